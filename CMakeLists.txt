@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.20)
+project(volsample VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(VOLSAMPLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VOLSAMPLE_BUILD_TESTS "Build the test suite" ON)
+option(VOLSAMPLE_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(TBB REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(NIFTI REQUIRED CONFIG)
+
+set(VOLSAMPLE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
+if(VOLSAMPLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The library: one concept per file under src/ (see docs/ARCHITECTURE.md).
+file(GLOB_RECURSE VOLSAMPLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(volsample STATIC ${VOLSAMPLE_SOURCES})
+target_include_directories(volsample PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(volsample PRIVATE ${VOLSAMPLE_WARNINGS})
+target_compile_definitions(volsample PUBLIC GLM_FORCE_XYZW_ONLY)
+target_link_libraries(volsample PUBLIC glm::glm fmt::fmt TBB::tbb nlohmann_json::nlohmann_json
+                                PRIVATE ZLIB::ZLIB PNG::PNG NIFTI::niftiio NIFTI::znz)
+
+# The command-line tool on top of the library.
+file(GLOB VOLSAMPLE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(volsample_cli ${VOLSAMPLE_CLI_SOURCES})
+set_target_properties(volsample_cli PROPERTIES OUTPUT_NAME volsample)
+target_compile_options(volsample_cli PRIVATE ${VOLSAMPLE_WARNINGS})
+target_link_libraries(volsample_cli PRIVATE volsample CLI11::CLI11)
+
+if(VOLSAMPLE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB VOLSAMPLE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
+  add_executable(volsample_tests ${VOLSAMPLE_TEST_SOURCES})
+  target_compile_options(volsample_tests PRIVATE ${VOLSAMPLE_WARNINGS})
+  target_link_libraries(volsample_tests PRIVATE volsample GTest::gtest GTest::gtest_main ZLIB::ZLIB)
+  target_compile_definitions(volsample_tests PRIVATE
+    VOLSAMPLE_CLI="$<TARGET_FILE:volsample_cli>"
+    VOLSAMPLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(volsample_tests volsample_cli)
+  include(GoogleTest)
+  gtest_discover_tests(volsample_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(VOLSAMPLE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB VOLSAMPLE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
+  if(VOLSAMPLE_BENCH_SOURCES)
+    add_executable(volsample_bench ${VOLSAMPLE_BENCH_SOURCES})
+    target_compile_options(volsample_bench PRIVATE ${VOLSAMPLE_WARNINGS})
+    target_link_libraries(volsample_bench PRIVATE volsample benchmark::benchmark benchmark::benchmark_main)
+  endif()
+endif()

@@ -1,0 +1,83 @@
+// Dense volume storage: a Grid plus densities stored as uint8, uint16 or float32.
+//
+// Value mapping (spec/INTERFACE.md): density D in [0, 1] is stored as
+// round(255 D) for uint8, round(65535 D) for uint16 and D itself for float32.
+// Volumes read from files (NRRD, NIfTI) may hold other sample types and
+// arbitrary ranges; they are converted to float32 on load and keep their raw
+// values (no remapping), see io/.
+#pragma once
+
+#include "volsample/grid.h"
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace vs {
+
+enum class DType { UInt8, UInt16, Float32 };
+
+std::string_view dtypeName(DType t);      // "uint8", "uint16", "float32"
+DType parseDType(std::string_view name);  // throws vs::Error on unknown names
+std::size_t dtypeSize(DType t);
+
+/// Quantize a density in [0, 1] to the stored integer (spec value mapping).
+inline std::uint8_t quantizeU8(float d) {
+  d = d < 0.f ? 0.f : (d > 1.f ? 1.f : d);
+  return static_cast<std::uint8_t>(d * 255.f + 0.5f);
+}
+inline std::uint16_t quantizeU16(float d) {
+  d = d < 0.f ? 0.f : (d > 1.f ? 1.f : d);
+  return static_cast<std::uint16_t>(d * 65535.f + 0.5f);
+}
+
+class Volume {
+ public:
+  Volume() = default;
+  /// Allocates a zero-filled volume. Checks the size against available memory
+  /// first and throws vs::Error stating the size when it does not fit.
+  Volume(const Grid& grid, DType dtype);
+
+  const Grid& grid() const { return grid_; }
+  DType dtype() const { return dtype_; }
+  std::size_t byteSize() const { return bytes_.size(); }
+
+  /// Raw storage (dims[0]*dims[1]*dims[2] samples of dtype(), i fastest).
+  std::uint8_t* data() { return bytes_.data(); }
+  const std::uint8_t* data() const { return bytes_.data(); }
+  template <class T>
+  T* as() {
+    return reinterpret_cast<T*>(bytes_.data());
+  }
+  template <class T>
+  const T* as() const {
+    return reinterpret_cast<const T*>(bytes_.data());
+  }
+
+  /// Sample value at linear index converted to double: for integer types the
+  /// stored integer divided by its maximum (the density), for float32 the value.
+  double density(std::size_t linearIndex) const;
+  double density(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return density(grid_.linear(i, j, k));
+  }
+
+  /// Free-form key/value pairs carried into the NRRD header (sorted, so output
+  /// is deterministic), e.g. per-object surface thresholds of the paper model.
+  std::map<std::string, std::string>& metadata() { return metadata_; }
+  const std::map<std::string, std::string>& metadata() const { return metadata_; }
+
+ private:
+  Grid grid_;
+  DType dtype_ = DType::UInt8;
+  std::vector<std::uint8_t> bytes_;
+  std::map<std::string, std::string> metadata_;
+};
+
+/// Throws vs::Error when a volume of `bytes` does not fit in the memory this
+/// machine has available (MemAvailable) or exceeds sane limits; the message
+/// states the requested size. `what` names the thing being allocated.
+void checkAllocation(std::uint64_t bytes, std::string_view what);
+
+}  // namespace vs

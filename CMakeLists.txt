@@ -20,7 +20,15 @@ find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
-find_package(NIFTI REQUIRED CONFIG)
+# Debian's NIFTIConfig.cmake points at the wrong library folder, so find
+# niftilib (NIfTI-1 reader, with znzlib for .nii.gz) directly.
+find_path(NIFTI_INCLUDE_DIR nifti1_io.h PATH_SUFFIXES nifti REQUIRED)
+find_library(NIFTI_IO_LIBRARY niftiio REQUIRED)
+find_library(NIFTI_ZNZ_LIBRARY znz REQUIRED)
+add_library(volsample_niftiio INTERFACE)
+target_include_directories(volsample_niftiio INTERFACE ${NIFTI_INCLUDE_DIR})
+target_link_libraries(volsample_niftiio INTERFACE ${NIFTI_IO_LIBRARY} ${NIFTI_ZNZ_LIBRARY} ZLIB::ZLIB m)
+find_package(Boost 1.74 REQUIRED)
 
 set(VOLSAMPLE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
 if(VOLSAMPLE_SANITIZE)
@@ -35,7 +43,7 @@ target_include_directories(volsample PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(volsample PRIVATE ${VOLSAMPLE_WARNINGS})
 target_compile_definitions(volsample PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(volsample PUBLIC glm::glm fmt::fmt TBB::tbb nlohmann_json::nlohmann_json
-                                PRIVATE ZLIB::ZLIB PNG::PNG NIFTI::niftiio NIFTI::znz)
+                                PRIVATE Boost::headers ZLIB::ZLIB PNG::PNG volsample_niftiio)
 
 # The command-line tool on top of the library.
 file(GLOB VOLSAMPLE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

@@ -1,0 +1,187 @@
+// volsample: the command-line tool on top of the library.
+//   volsample voxelize SCENE.json -o OUT.nrrd [options]
+//   volsample info FILE
+//   volsample slice VOLUME -o SLICE.png [--axis z] [--index K]
+#include "volsample/error.h"
+#include "volsample/io/info.h"
+#include "volsample/io/nrrd.h"
+#include "volsample/io/png.h"
+#include "volsample/io/slice.h"
+#include "volsample/scene.h"
+#include "volsample/voxelizer.h"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <optional>
+
+namespace {
+
+// Progress on stderr, only when it is a terminal (so logs and CI stay clean).
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)) {}
+  ~Progress() { finish(); }
+  void update(double fraction, const std::string& label) {
+    if (!enabled_) return;
+    std::lock_guard lock(mutex_);
+    std::fprintf(stderr, "\r%s: %3d%%", label.c_str(), static_cast<int>(100 * fraction));
+    std::fflush(stderr);
+    dirty_ = true;
+  }
+  void finish() {
+    if (enabled_ && dirty_) std::fprintf(stderr, "\r\033[K");
+    dirty_ = false;
+  }
+  bool enabled() const { return enabled_; }
+
+ private:
+  bool enabled_;
+  bool dirty_ = false;
+  std::mutex mutex_;
+};
+
+struct VoxelizeArgs {
+  std::string input, output, preview;
+  std::optional<std::string> dtype, model, kernel;
+  std::optional<double> radius, sigma;
+  int threads = 0;
+  std::string encoding = "gzip";
+  bool quiet = false, stats = false;
+};
+
+int runVoxelize(const VoxelizeArgs& a) {
+  const vs::Scene scene = vs::loadScene(a.input);
+  vs::VoxelizeOptions opt;
+  // Command-line options override the scene file (spec).
+  opt.model = a.model ? vs::parseModel(*a.model) : scene.model;
+  opt.dtype = a.dtype ? vs::parseDType(*a.dtype) : scene.dtype;
+  opt.filter = scene.filter;
+  if (a.kernel) opt.filter.kernel = vs::parseKernel(*a.kernel);
+  if (a.radius) opt.filter.radius = *a.radius;
+  if (a.sigma) opt.filter.sigma = *a.sigma;
+  opt.threads = a.threads;
+  const vs::NrrdEncoding enc =
+      a.encoding == "raw" ? vs::NrrdEncoding::Raw : vs::NrrdEncoding::Gzip;
+
+  Progress progress(!a.quiet);
+  if (progress.enabled())
+    opt.progress = [&](double f, const std::string& label) { progress.update(f, "voxelizing " + label); };
+  const auto t0 = std::chrono::steady_clock::now();
+  vs::VoxelizeResult result = vs::voxelize(scene.grid, scene.objects, opt);
+  const auto t1 = std::chrono::steady_clock::now();
+  progress.finish();
+  vs::writeNrrd(result.volume, a.output, enc);
+  if (!a.preview.empty()) {
+    vs::SliceOptions so;
+    so.axis = 2;
+    vs::writePng(vs::sliceImage(result.volume, so), a.preview);
+  }
+  if (a.stats) {
+    const double secs = std::chrono::duration<double>(t1 - t0).count();
+    std::fprintf(stderr,
+                 "voxelized %lld objects in %.3f s: %llu band voxels (%.1f M/s), %llu interior "
+                 "voxels filled\n",
+                 static_cast<long long>(scene.objects.size()), secs,
+                 static_cast<unsigned long long>(result.stats.bandVoxels),
+                 result.stats.bandVoxels / secs / 1e6,
+                 static_cast<unsigned long long>(result.stats.interiorVoxels));
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"volsample: alias-free (volume sampled) voxelization of geometric models"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "volsample 0.1.0");
+
+  VoxelizeArgs va;
+  auto* vox = app.add_subcommand("voxelize", "Voxelize a scene file into a NRRD volume");
+  vox->add_option("scene", va.input, "Scene file (JSON, see docs/SCENE.md)")->required();
+  vox->add_option("-o,--output", va.output, "Output volume (.nrrd)")->required();
+  vox->add_option("--dtype", va.dtype,
+                  "Voxel type: uint8 (round(255 D)), uint16 (round(65535 D)) or float32 (D). "
+                  "Default: the scene's dtype, else uint8")
+      ->check(CLI::IsMember({"uint8", "uint16", "float32"}));
+  vox->add_option("--model", va.model,
+                  "Density model: distance (surface at 0.5 everywhere), paper (per-entity tables, "
+                  "the 1993 scheme), exact (Eq. 1 itself) or point (0/1 baseline). Default: the "
+                  "scene's model, else distance")
+      ->check(CLI::IsMember({"paper", "distance", "exact", "point"}));
+  vox->add_option("--filter", va.kernel,
+                  "Filter weight: bartlett (1 - r/R), box or gaussian. Default: the scene's, else "
+                  "bartlett")
+      ->check(CLI::IsMember({"bartlett", "box", "gaussian"}));
+  vox->add_option("--radius", va.radius,
+                  "Filter support radius in voxels (smallest spacing). Default: the scene's, else 3");
+  vox->add_option("--sigma", va.sigma, "Gaussian sigma in voxels. Default: radius / 2");
+  vox->add_option("--threads", va.threads, "Worker threads; 0 = all cores. Default: 0")
+      ->check(CLI::NonNegativeNumber);
+  vox->add_option("--encoding", va.encoding, "NRRD encoding: gzip or raw. Default: gzip")
+      ->check(CLI::IsMember({"gzip", "raw"}));
+  vox->add_option("--preview", va.preview, "Also write the middle z slice as a PNG here");
+  vox->add_flag("-q,--quiet", va.quiet, "No progress output on stderr");
+  vox->add_flag("--stats", va.stats, "Print timing and voxel counts on stderr");
+
+  std::string infoPath;
+  auto* info = app.add_subcommand("info", "Describe a volume: dims, spacing, origin, dtype, values");
+  info->add_option("file", infoPath, "Volume file (.nrrd, .nii, .nii.gz)")->required();
+
+  std::string slicePath, sliceOut, axisName = "z";
+  vs::SliceOptions so;
+  std::vector<double> window;
+  auto* slice = app.add_subcommand("slice", "Write one slice of a volume as a PNG");
+  slice->add_option("volume", slicePath, "Volume file (.nrrd, .nii, .nii.gz)")->required();
+  slice->add_option("-o,--output", sliceOut, "Output image (.png)")->required();
+  slice->add_option("--axis", axisName, "Slice axis: x, y or z. Default: z")
+      ->check(CLI::IsMember({"x", "y", "z"}));
+  slice->add_option("--index", so.index, "Slice index along the axis. Default: the middle");
+  slice->add_option("--scale", so.scale, "Nearest-neighbour magnification. Default: 1")
+      ->check(CLI::PositiveNumber);
+  slice->add_option("--window", window,
+                    "Value range mapped to black..white (two numbers). Default: [0, 1] for "
+                    "densities, else the data's range")
+      ->expected(2);
+  slice->add_flag("--colormap", so.colormap, "Colour-map the values (viridis) instead of grey");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*vox) return runVoxelize(va);
+    if (*info) {
+      const vs::Volume v = vs::readVolume(infoPath);
+      std::fputs(vs::describeVolume(v).c_str(), stdout);
+      return 0;
+    }
+    if (*slice) {
+      so.axis = axisName == "x" ? 0 : axisName == "y" ? 1 : 2;
+      if (window.size() == 2) {
+        so.windowLow = window[0];
+        so.windowHigh = window[1];
+      }
+      const vs::Volume v = vs::readVolume(slicePath);
+      vs::writePng(vs::sliceImage(v, so), sliceOut);
+      return 0;
+    }
+  } catch (const vs::Error& e) {
+    std::fprintf(stderr, "volsample: error: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "volsample: error: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "volsample: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

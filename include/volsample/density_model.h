@@ -1,0 +1,64 @@
+// The four density models (--model): how a voxel's density is computed from a
+// shape. All four answer along rows of voxels so the voxelizer's inner loop
+// makes one virtual call per row, not per voxel.
+//
+//   point     0/1 at the voxel centre (the paper's baseline).
+//   distance  D = H(sd): the filtered half-space profile of the signed
+//             distance, so the surface is the 0.5 level for every entity
+//             (the paper's future work; Sramek & Kaufman).
+//   paper     the paper's scheme (Sec. 2, Fig. 3): identify the nearest entity
+//             (face, edge, vertex, sphere, tube), look the density up in that
+//             entity's Eq. 1 table, and normalize each entity table so that its
+//             surface value equals the object's own surface density (that of
+//             its first entity class: 0.5 for a solid face, less for a sphere).
+//   exact     Eq. 1 itself: the table of whatever the filter ball sees (plane,
+//             slab, sphere, tube), or numerical integration otherwise.
+#pragma once
+
+#include "volsample/density_table.h"
+#include "volsample/eq1_tables.h"
+#include "volsample/object.h"
+
+#include <memory>
+#include <mutex>
+#include <string_view>
+#include <vector>
+
+namespace vs {
+
+enum class Model { Paper, Distance, Exact, Point };
+
+std::string_view modelName(Model m);
+Model parseModel(std::string_view name);  // throws vs::Error
+
+/// Densities of one object (a shape or a CSG tree) under one model.
+class ObjectDensity {
+ public:
+  ObjectDensity(const Object& object, Model model, std::shared_ptr<Eq1Tables> tables,
+                double voxelUnit);
+  ~ObjectDensity();
+
+  /// out[i] = density at p0 + step * i, i < n (n <= kMaxRow).
+  void row(const Vec3& p0, const Vec3& step, int n, float* out) const;
+  /// Density at one point.
+  double at(const Vec3& p) const;
+
+  /// The density of the object's surface: the threshold that finds it (0.5
+  /// except for the paper model, where it is the first entity's surface value).
+  double surfaceDensity() const { return surface_; }
+  /// How far outside the surface (world units) densities can be non-zero.
+  double supportRadius() const { return support_; }
+  const Shape& shape() const { return *object_.shape; }
+
+  static constexpr int kMaxRow = 64;
+
+  struct Node;  // opaque evaluation tree (density_model.cpp)
+
+ private:
+  const Object& object_;
+  std::unique_ptr<Node> root_;
+  double surface_ = 0.5;
+  double support_ = 0.0;
+};
+
+}  // namespace vs

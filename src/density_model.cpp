@@ -1,0 +1,220 @@
+#include "volsample/density_model.h"
+
+#include "volsample/eq1_integrator.h"
+#include "volsample/error.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+namespace vs {
+
+std::string_view modelName(Model m) {
+  switch (m) {
+    case Model::Paper: return "paper";
+    case Model::Distance: return "distance";
+    case Model::Exact: return "exact";
+    case Model::Point: return "point";
+  }
+  return "?";
+}
+
+Model parseModel(std::string_view name) {
+  if (name == "paper") return Model::Paper;
+  if (name == "distance") return Model::Distance;
+  if (name == "exact") return Model::Exact;
+  if (name == "point") return Model::Point;
+  throw Error(
+      fmt::format("unknown model '{}' (expected paper, distance, exact or point)", name));
+}
+
+namespace {
+
+bool isLengthParam(EntityKind k) {
+  return k == EntityKind::Sphere || k == EntityKind::Tube || k == EntityKind::PlateFace ||
+         k == EntityKind::PlateEdge || k == EntityKind::PlateVertex;
+}
+
+EntityClass toVoxelUnits(EntityClass c, double u) {
+  if (isLengthParam(c.kind)) c.param /= u;
+  return c;
+}
+
+// The paper's normalization (Sec. 3): a monotone piecewise-linear remap that
+// sends an entity's own surface value v0 to the object's threshold tau and
+// keeps 0 -> 0 and 1 -> 1, so one threshold finds every entity's surface.
+DensityTable normalizedTo(const DensityTable& t, double tau) {
+  const double v0 = t(0.0);
+  if (v0 <= 0.0 || v0 >= 1.0 || std::abs(v0 - tau) < 1e-12) return t;
+  return t.mapped(
+      [=](double v) {
+        return v <= v0 ? v * tau / v0 : tau + (v - v0) * (1.0 - tau) / (1.0 - v0);
+      },
+      t.name() + fmt::format(" (normalized to {:.4f})", tau));
+}
+
+const Object& firstLeaf(const Object& o) {
+  return o.isCsg && !o.children.empty() ? firstLeaf(o.children.front()) : o;
+}
+
+}  // namespace
+
+struct ObjectDensity::Node {
+  Model model;
+  const Shape* shape = nullptr;
+  bool isCsg = false;
+  CsgOp op = CsgOp::Union;
+  std::vector<std::unique_ptr<Node>> children;
+  std::shared_ptr<Eq1Tables> tables;
+  double u = 1.0;  // voxel unit (world length)
+  double Rw = 3.0;
+  std::vector<DensityTable> entityTables;  // paper model, normalized
+
+  // Exact model: tables chosen per voxel by what the filter ball sees.
+  mutable std::mutex mutex;
+  mutable std::vector<std::tuple<LocalShape::Kind, double, Eq1Tables::TablePtr>> exactTables;
+
+  const DensityTable& exactTable(LocalShape::Kind kind, double b) const {
+    std::lock_guard lock(mutex);
+    for (const auto& [k, bb, t] : exactTables)
+      if (k == kind && bb == b) return *t;
+    Eq1Tables::TablePtr t = kind == LocalShape::Kind::Slab     ? tables->slab(b / u)
+                            : kind == LocalShape::Kind::Sphere ? tables->sphere(b / u)
+                                                               : tables->tube(b / u);
+    exactTables.emplace_back(kind, b, t);
+    return *t;
+  }
+
+  double exactAt(const Vec3& p) const {
+    const LocalShape ls = shape->localShape(p, Rw);
+    switch (ls.kind) {
+      case LocalShape::Kind::Outside: return 0.0;
+      case LocalShape::Kind::Inside: return 1.0;
+      case LocalShape::Kind::Plane: return tables->halfSpace()(ls.a / u);
+      case LocalShape::Kind::Slab: return exactTable(ls.kind, ls.b)(ls.a / u);
+      case LocalShape::Kind::Sphere:
+      case LocalShape::Kind::Tube: return exactTable(ls.kind, ls.b)((ls.a - ls.b) / u);
+      case LocalShape::Kind::Complex: break;
+    }
+    return tables->integrator().density(*shape, p, u);
+  }
+
+  void row(const Vec3& p0, const Vec3& step, int n, float* out) const {
+    if (isCsg) {
+      float tmp[kMaxRow];
+      children[0]->row(p0, step, n, out);
+      for (std::size_t c = 1; c < children.size(); ++c) {
+        children[c]->row(p0, step, n, tmp);
+        // Fractional CSG on densities (matte volumes): max, min, min(a, 1 - b).
+        switch (op) {
+          case CsgOp::Union:
+            for (int i = 0; i < n; ++i) out[i] = std::max(out[i], tmp[i]);
+            break;
+          case CsgOp::Intersection:
+            for (int i = 0; i < n; ++i) out[i] = std::min(out[i], tmp[i]);
+            break;
+          case CsgOp::Difference:
+            for (int i = 0; i < n; ++i) out[i] = std::min(out[i], 1.0f - tmp[i]);
+            break;
+        }
+      }
+      return;
+    }
+    switch (model) {
+      case Model::Point: {
+        float sd[kMaxRow];
+        shape->signedDistanceRow(p0, step, n, sd);
+        for (int i = 0; i < n; ++i) out[i] = sd[i] <= 0.0f ? 1.0f : 0.0f;
+        return;
+      }
+      case Model::Distance: {
+        float sd[kMaxRow];
+        shape->signedDistanceRow(p0, step, n, sd);
+        const DensityTable& H = tables->halfSpace();
+        const float inv = static_cast<float>(1.0 / u);
+        for (int i = 0; i < n; ++i) out[i] = H(sd[i] * inv);
+        return;
+      }
+      case Model::Paper: {
+        EntityHit hits[kMaxRow];
+        shape->nearestEntityRow(p0, step, n, hits);
+        const double inv = 1.0 / u;
+        for (int i = 0; i < n; ++i) out[i] = entityTables[hits[i].classIndex](hits[i].distance * inv);
+        return;
+      }
+      case Model::Exact:
+        for (int i = 0; i < n; ++i) out[i] = static_cast<float>(exactAt(p0 + step * double(i)));
+        return;
+    }
+  }
+};
+
+namespace {
+std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
+                                               const std::shared_ptr<Eq1Tables>& tables, double u,
+                                               double tau);
+}
+
+ObjectDensity::ObjectDensity(const Object& object, Model model, std::shared_ptr<Eq1Tables> tables,
+                             double voxelUnit)
+    : object_(object) {
+  if (!object.shape) throw Error("object has no shape");
+  const double Rw = tables->filter().radius() * voxelUnit;
+  support_ = model == Model::Point ? 0.0 : Rw;
+  if (model == Model::Paper) {
+    // The object's own surface density: its first entity's Eq. 1 surface value.
+    const Object& leaf = firstLeaf(object);
+    const auto classes = leaf.shape->entityClasses();
+    if (classes.empty()) throw Error("shape has no entity classes");
+    surface_ = (*tables->entity(toVoxelUnits(classes.front(), voxelUnit)))(0.0);
+  }
+  root_ = buildNode(object, model, tables, voxelUnit, surface_);
+}
+
+ObjectDensity::~ObjectDensity() = default;
+
+namespace {
+std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
+                                               const std::shared_ptr<Eq1Tables>& tables, double u,
+                                               double tau) {
+  auto node = std::make_unique<ObjectDensity::Node>();
+  node->model = model;
+  node->shape = o.shape.get();
+  node->tables = tables;
+  node->u = u;
+  node->Rw = tables->filter().radius() * u;
+  // The exact model integrates Eq. 1 over the CSG node's combined set; the
+  // others combine the children's densities.
+  node->isCsg = o.isCsg && model != Model::Exact;
+  node->op = o.op;
+  if (node->isCsg) {
+    for (std::size_t c = 0; c < o.children.size(); ++c) {
+      // A subtracted child enters as 1 - D, so its surface must sit at 1 - tau.
+      const bool subtracted = o.op == CsgOp::Difference && c > 0;
+      node->children.push_back(buildNode(o.children[c], model, tables, u, subtracted ? 1 - tau : tau));
+    }
+    if (node->children.empty()) throw Error("csg node has no children");
+  } else if (model == Model::Paper) {
+    for (const EntityClass& cls : o.shape->entityClasses())
+      node->entityTables.push_back(normalizedTo(*tables->entity(toVoxelUnits(cls, u)), tau));
+  }
+  return node;
+}
+}  // namespace
+
+void ObjectDensity::row(const Vec3& p0, const Vec3& step, int n, float* out) const {
+  for (int start = 0; start < n; start += kMaxRow) {
+    const int len = std::min(kMaxRow, n - start);
+    root_->row(p0 + step * double(start), step, len, out + start);
+  }
+}
+
+double ObjectDensity::at(const Vec3& p) const {
+  float v = 0.0f;
+  root_->row(p, Vec3(0.0), 1, &v);
+  return v;
+}
+
+}  // namespace vs

@@ -1,0 +1,44 @@
+#include "volsample/density_table.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace vs {
+
+DensityTable::DensityTable(std::string name, double x0, double x1, int n, const SampleFn& f,
+                           int midpointChecks)
+    : name_(std::move(name)), x0_(x0), x1_(x1) {
+  n = std::max(n, 2);
+  const double dx = (x1 - x0) / (n - 1);
+  invDx_ = 1.0 / dx;
+  last_ = n - 1;
+  values_.resize(n);
+  std::vector<double> exact(n);
+  for (int i = 0; i < n; ++i) {
+    double err = 0.0;
+    exact[i] = f(x0 + dx * i, &err);
+    values_[i] = static_cast<float>(exact[i]);
+    quadratureError_ = std::max(quadratureError_, err);
+    floatError_ = std::max(floatError_, std::abs(double(values_[i]) - exact[i]));
+  }
+  // Interpolation error, measured where it is largest for a smooth profile: midpoints.
+  const int checks = std::min(midpointChecks, n - 1);
+  for (int c = 0; c < checks; ++c) {
+    const int i = static_cast<int>((static_cast<long long>(c) * (n - 1)) / checks);
+    const double xm = x0 + dx * (i + 0.5);
+    double err = 0.0;
+    const double direct = f(xm, &err);
+    const double lin = 0.5 * (exact[i] + exact[i + 1]);
+    interpolationError_ = std::max(interpolationError_, std::abs(direct - lin));
+  }
+}
+
+DensityTable DensityTable::mapped(const std::function<double(double)>& g, std::string name) const {
+  DensityTable t = *this;
+  t.name_ = std::move(name);
+  for (float& v : t.values_) v = static_cast<float>(g(v));
+  return t;
+}
+
+}  // namespace vs

@@ -1,0 +1,376 @@
+#include "volsample/eq1_tables.h"
+
+#include "volsample/eq1_integrator.h"
+#include "volsample/error.h"
+
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace vs {
+
+namespace {
+
+using GK = boost::math::quadrature::gauss_kronrod<double, 21>;
+constexpr double kQuadTol = 1e-11;
+constexpr unsigned kQuadDepth = 12;
+
+// ∫ f over [a, b] split at the sorted breakpoints inside it (kinks of the
+// integrand), adding up the error estimates.
+template <class F>
+double integratePiecewise(F&& f, double a, double b, std::vector<double> breaks, double* error) {
+  breaks.push_back(a);
+  breaks.push_back(b);
+  std::sort(breaks.begin(), breaks.end());
+  double sum = 0.0, err = 0.0;
+  for (std::size_t i = 0; i + 1 < breaks.size(); ++i) {
+    const double lo = std::max(a, breaks[i]), hi = std::min(b, breaks[i + 1]);
+    if (hi <= lo) continue;
+    double e = 0.0;
+    sum += GK::integrate(f, lo, hi, kQuadDepth, kQuadTol, &e);
+    err += e;
+  }
+  if (error) *error = err;
+  return sum;
+}
+
+// Canonical entity geometry for the paper model's edge and vertex tables: an
+// intersection of half-spaces n·x <= c. Only what the integrator needs is real.
+class PlaneSetShape final : public Shape {
+ public:
+  struct Plane {
+    Vec3 n;
+    double c;
+  };
+  explicit PlaneSetShape(std::vector<Plane> planes) : planes_(std::move(planes)) {}
+  Aabb bounds() const override { return {Vec3(-1e300), Vec3(1e300)}; }
+  double signedDistance(const Vec3& p) const override {
+    double d = -std::numeric_limits<double>::infinity();
+    for (const Plane& pl : planes_) d = std::max(d, glm::dot(pl.n, p) - pl.c);
+    return d;
+  }
+  std::vector<EntityClass> entityClasses() const override { return {{}}; }
+  EntityHit nearestEntity(const Vec3& p) const override { return {0, signedDistance(p)}; }
+  LocalShape localShape(const Vec3&, double) const override { return {}; }
+  void rayIntervals(const Vec3& o, const Vec3& d, double tmax, IntervalList& out) const override {
+    out.clear();
+    double t0 = 0.0, t1 = tmax;
+    for (const Plane& pl : planes_) {
+      const double denom = glm::dot(pl.n, d), num = pl.c - glm::dot(pl.n, o);
+      if (std::abs(denom) < 1e-300) {
+        if (num < 0.0) return;
+      } else if (denom > 0.0) {
+        t1 = std::min(t1, num / denom);
+      } else {
+        t0 = std::max(t0, num / denom);
+      }
+    }
+    if (t1 > t0) out.push_back({t0, t1});
+  }
+
+ private:
+  std::vector<Plane> planes_;
+};
+
+// The solid infinite cone {x : angle(x, -z) <= beta}, apex at the origin.
+class ConeApexShape final : public Shape {
+ public:
+  explicit ConeApexShape(double beta) : cosB_(std::cos(beta)), sinB_(std::sin(beta)) {}
+  Aabb bounds() const override { return {Vec3(-1e300), Vec3(1e300)}; }
+  double signedDistance(const Vec3& p) const override {
+    // 2D problem in (rho, h = -z): distance to the ray at angle beta from the h axis.
+    const double rho = std::hypot(p.x, p.y), h = -p.z;
+    const double along = rho * sinB_ + h * cosB_;
+    const double across = rho * cosB_ - h * sinB_;  // > 0 outside the lateral surface
+    if (along <= 0.0) return std::hypot(rho, h) * (across > 0.0 || h < 0.0 ? 1.0 : -1.0);
+    return across;
+  }
+  std::vector<EntityClass> entityClasses() const override { return {{}}; }
+  EntityHit nearestEntity(const Vec3& p) const override { return {0, signedDistance(p)}; }
+  LocalShape localShape(const Vec3&, double) const override { return {}; }
+  void rayIntervals(const Vec3& o, const Vec3& d, double tmax, IntervalList& out) const override {
+    out.clear();
+    // Inside: -z >= cosB |x|, i.e. f(t) = (cos²B)|x|² - z² <= 0 and z <= 0.
+    const double c2 = cosB_ * cosB_;
+    const double A = c2 * glm::dot(d, d) - d.z * d.z;
+    const double B = 2.0 * (c2 * glm::dot(o, d) - o.z * d.z);
+    const double C = c2 * glm::dot(o, o) - o.z * o.z;
+    auto inside = [&](double t) {
+      const Vec3 x = o + d * t;
+      return x.z <= 0.0 && c2 * glm::dot(x, x) - x.z * x.z <= 0.0;
+    };
+    std::vector<double> ts = {0.0, tmax};
+    if (std::abs(A) > 1e-300) {
+      const double disc = B * B - 4 * A * C;
+      if (disc >= 0.0) {
+        const double sq = std::sqrt(disc);
+        ts.push_back((-B - sq) / (2 * A));
+        ts.push_back((-B + sq) / (2 * A));
+      }
+    } else if (std::abs(B) > 1e-300) {
+      ts.push_back(-C / B);
+    }
+    if (std::abs(d.z) > 1e-300) ts.push_back(-o.z / d.z);
+    std::sort(ts.begin(), ts.end());
+    for (std::size_t i = 0; i + 1 < ts.size(); ++i) {
+      const double a = std::max(0.0, ts[i]), b = std::min(tmax, ts[i + 1]);
+      if (b <= a) continue;
+      if (!inside(0.5 * (a + b))) continue;
+      if (!out.empty() && std::abs(out.back().t1 - a) < 1e-15) {
+        out.back().t1 = b;
+      } else {
+        out.push_back({a, b});
+      }
+    }
+  }
+
+ private:
+  double cosB_, sinB_;
+};
+
+}  // namespace
+
+std::shared_ptr<Eq1Tables> Eq1Tables::forFilter(const Filter& filter) {
+  static std::mutex m;
+  static std::map<std::string, std::weak_ptr<Eq1Tables>> instances;
+  std::lock_guard lock(m);
+  auto& slot = instances[filter.key()];
+  if (auto existing = slot.lock()) return existing;
+  auto created = std::make_shared<Eq1Tables>(filter);
+  slot = created;
+  return created;
+}
+
+Eq1Tables::Eq1Tables(const Filter& filter) : filter_(filter) {
+  const double R = filter.radius();
+  // 4097 samples over 2R keep the linear interpolation error near 1e-7 for
+  // every kernel (it scales with the profile's curvature times dx²/8).
+  halfSpace_ = std::make_shared<DensityTable>(
+      "half-space", -R, R, 4097, [this](double s, double* e) { return halfSpaceDirect(s, e); });
+  planeMarginal_ = std::make_shared<DensityTable>(
+      "thin-plane", -R, R, 4097, [this](double z, double* e) { return planeMarginalDirect(z, e); });
+  radialMass_ = std::make_shared<DensityTable>("radial-mass", 0.0, R, 4097, [this](double r,
+                                                                                   double* e) {
+    return integratePiecewise(
+        [this](double x) { return 4.0 * kPi * x * x * filter_.weight(x); }, 0.0, r, {}, e);
+  });
+  // The line marginal q(u) has a square-root edge at u = R; tabulated against
+  // L = sqrt(R² - u²), the half-length of the chord, it is smooth.
+  lineMarginal_ = std::make_shared<DensityTable>("line-marginal", 0.0, R, 4097, [this, R](double L, double* e) {
+    return lineMarginalDirect(std::sqrt(std::max(0.0, R * R - L * L)), e);
+  });
+  integrator_ = std::make_unique<Eq1Integrator>(filter_, *radialMass_, *halfSpace_, 24, 64);
+  tableIntegrator_ = std::make_unique<Eq1Integrator>(filter_, *radialMass_, *halfSpace_, 48, 128);
+}
+
+Eq1Tables::~Eq1Tables() = default;
+
+double Eq1Tables::halfSpaceDirect(double s, double* error) const {
+  // Archimedes: on a sphere shell of radius r the height z is uniform on
+  // [-r, r], so the shell's share inside {z < -s} is clamp((r - s) / 2r, 0, 1).
+  const double R = filter_.radius();
+  auto f = [&](double r) {
+    const double frac = r > 0.0 ? std::clamp((r - s) / (2.0 * r), 0.0, 1.0) : (s < 0 ? 1.0 : 0.0);
+    return filter_.weight(r) * 4.0 * kPi * r * r * frac;
+  };
+  return integratePiecewise(f, 0.0, R, {std::abs(s)}, error);
+}
+
+double Eq1Tables::planeMarginalDirect(double z, double* error) const {
+  const double R = filter_.radius();
+  if (std::abs(z) >= R) {
+    if (error) *error = 0.0;
+    return 0.0;
+  }
+  return integratePiecewise([&](double r) { return 2.0 * kPi * r * filter_.weight(r); },
+                            std::abs(z), R, {}, error);
+}
+
+double Eq1Tables::sphereDirect(double a, double s, double* error) const {
+  // Eq. 1 for a ball of radius a whose centre is rho from the sample: the share
+  // of the shell of radius r inside the ball is a spherical cap (Archimedes).
+  const double R = filter_.radius();
+  const double rho = std::max(0.0, a + s);
+  if (rho + R <= a || rho - R >= a) {  // the ball is wholly inside or outside
+    if (error) *error = 0.0;
+    return rho + R <= a ? 1.0 : 0.0;
+  }
+  auto f = [&](double r) {
+    double frac;
+    if (rho < 1e-12 || r < 1e-12) {
+      frac = r < a ? 1.0 : 0.0;
+      if (r < 1e-12) frac = rho < a ? 1.0 : 0.0;
+    } else {
+      const double c = (rho * rho + r * r - a * a) / (2.0 * rho * r);
+      frac = 0.5 * (1.0 - std::clamp(c, -1.0, 1.0));
+    }
+    return filter_.weight(r) * 4.0 * kPi * r * r * frac;
+  };
+  return integratePiecewise(f, 0.0, R, {std::abs(rho - a), rho + a}, error);
+}
+
+double Eq1Tables::lineMarginalDirect(double u, double* error) const {
+  // The filter integrated along a line at distance u from its centre.
+  const double R = filter_.radius();
+  if (u >= R) {
+    if (error) *error = 0.0;
+    return 0.0;
+  }
+  const double zmax = std::sqrt(R * R - u * u);
+  return 2.0 * integratePiecewise([&](double z) { return filter_.weight(std::hypot(u, z)); }, 0.0,
+                                  zmax, {}, error);
+}
+
+double Eq1Tables::tubeDirect(double a, double s, double* error) const {
+  // Eq. 1 in cylindrical coordinates around the sample: rings of radius u in
+  // the cross-section carry the line marginal q(u); the share of a ring inside
+  // the tube's disk is an arc.
+  const double R = filter_.radius();
+  const double rho = std::max(0.0, a + s);
+  if (rho + R <= a || rho - R >= a) {
+    if (error) *error = 0.0;
+    return rho + R <= a ? 1.0 : 0.0;
+  }
+  double innerErr = 0.0;
+  auto f = [&](double u) {
+    double frac;
+    if (rho < 1e-12 || u < 1e-12) {
+      frac = (u < 1e-12 ? rho : u) < a ? 1.0 : 0.0;
+    } else {
+      const double c = (rho * rho + u * u - a * a) / (2.0 * rho * u);
+      frac = std::acos(std::clamp(c, -1.0, 1.0)) / kPi;
+    }
+    return frac == 0.0 ? 0.0 : (*lineMarginal_)(std::sqrt(std::max(0.0, R * R - u * u))) * 2.0 * kPi * u * frac;
+  };
+  innerErr = lineMarginal_->maxError();
+  double outer = 0.0;
+  const double v = integratePiecewise(f, 0.0, R, {std::abs(rho - a), rho + a}, &outer);
+  if (error) *error = outer + innerErr;
+  return v;
+}
+
+Eq1Tables::TablePtr Eq1Tables::cached(const std::string& key,
+                                      const std::function<DensityTable()>& build) const {
+  {
+    std::lock_guard lock(mutex_);
+    auto it = cache_.find(key);
+    if (it != cache_.end()) return it->second;
+  }
+  // Built outside the lock so different tables build in parallel; a race
+  // builds the same deterministic table twice and keeps the first.
+  auto table = std::make_shared<const DensityTable>(build());
+  std::lock_guard lock(mutex_);
+  return cache_.emplace(key, table).first->second;
+}
+
+Eq1Tables::TablePtr Eq1Tables::slab(double t) const {
+  const double R = filter_.radius();
+  return cached(fmt::format("slab:{:.17g}", t), [=, this] {
+    return DensityTable(fmt::format("slab t={:g}", t), -t / 2.0, R, 2049, [=, this](double s,
+                                                                                  double* e) {
+      // Plate = half-space at depth s minus half-space at depth s + t.
+      double e1 = 0.0, e2 = 0.0;
+      const double v = halfSpaceDirect(s, &e1) - halfSpaceDirect(s + t, &e2);
+      if (e) *e = e1 + e2;
+      return v;
+    });
+  });
+}
+
+Eq1Tables::TablePtr Eq1Tables::sphere(double a) const {
+  const double R = filter_.radius();
+  return cached(fmt::format("sphere:{:.17g}", a), [=, this] {
+    return DensityTable(fmt::format("sphere a={:g}", a), std::max(-a, -R), R, 4097,
+                        [=, this](double s, double* e) { return sphereDirect(a, s, e); });
+  });
+}
+
+Eq1Tables::TablePtr Eq1Tables::tube(double a) const {
+  const double R = filter_.radius();
+  return cached(fmt::format("tube:{:.17g}", a), [=, this] {
+    return DensityTable(fmt::format("tube a={:g}", a), std::max(-a, -R), R, 1025,
+                        [=, this](double s, double* e) { return tubeDirect(a, s, e); });
+  });
+}
+
+Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
+  const double R = filter_.radius();
+  // Integrated numerically on a canonical copy of the entity; the table's error
+  // is the integrator's (measured in tests against identities and Monte Carlo).
+  // On the entity itself (d = 0) the value is known exactly from symmetry: the
+  // share of the filter in the entity's solid angle (`atEntity`).
+  auto numeric = [this, R](std::string name, std::shared_ptr<Shape> shape, Vec3 outward,
+                           double atEntity, std::function<double(double)> base = {}) {
+    return DensityTable(std::move(name), 0.0, R, 257, [=, this](double d, double* e) {
+      if (e) *e = d == 0.0 ? 0.0 : 1e-3;  // the integrator's stated accuracy for cornered sets
+      if (d == 0.0) return atEntity;
+      const double v = tableIntegrator_->density(*shape, outward * d, 1.0);
+      return base ? base(d) - v : v;
+    });
+  };
+  switch (cls.kind) {
+    case EntityKind::SolidFace:
+      return cached("face", [this] { return *halfSpace_; });
+    case EntityKind::Sphere: return sphere(cls.param);
+    case EntityKind::Tube: return tube(cls.param);
+    case EntityKind::PlateFace: return slab(cls.param);
+    case EntityKind::SolidEdge: {
+      const double h = std::clamp(cls.param, 1e-3, kPi) / 2.0;
+      return cached(fmt::format("edge:{:.17g}", cls.param), [=] {
+        auto wedge = std::make_shared<PlaneSetShape>(std::vector<PlaneSetShape::Plane>{
+            {{-std::sin(h), std::cos(h), 0}, 0}, {{-std::sin(h), -std::cos(h), 0}, 0}});
+        return numeric(fmt::format("solid edge {:g} deg", cls.param * 180 / kPi), wedge,
+                       Vec3(-1, 0, 0), h / kPi);
+      });
+    }
+    case EntityKind::SolidVertex: {
+      if (cls.param <= 0.0) {
+        return cached("corner", [=] {
+          auto octant = std::make_shared<PlaneSetShape>(std::vector<PlaneSetShape::Plane>{
+              {{1, 0, 0}, 0}, {{0, 1, 0}, 0}, {{0, 0, 1}, 0}});
+          return numeric("box corner", octant, glm::normalize(Vec3(1, 1, 1)), 0.125);
+        });
+      }
+      return cached(fmt::format("apex:{:.17g}", cls.param), [=] {
+        return numeric(fmt::format("cone apex {:g} deg", cls.param * 180 / kPi),
+                       std::make_shared<ConeApexShape>(cls.param), Vec3(0, 0, 1),
+                       (1.0 - std::cos(cls.param)) / 2.0);
+      });
+    }
+    case EntityKind::PlateEdge: {
+      const double t = cls.param;
+      const double plate = halfSpaceDirect(-t / 2) - halfSpaceDirect(t / 2);
+      return cached(fmt::format("plate-edge:{:.17g}", t), [=] {
+        auto shape = std::make_shared<PlaneSetShape>(std::vector<PlaneSetShape::Plane>{
+            {{0, 0, 1}, t / 2}, {{0, 0, -1}, t / 2}, {{1, 0, 0}, 0}});
+        return numeric(fmt::format("plate edge t={:g}", t), shape, Vec3(1, 0, 0), plate / 2);
+      });
+    }
+    case EntityKind::PlateVertex: {
+      const double t = cls.param, alpha = std::clamp(cls.param2, 1e-3, 2 * kPi - 1e-3);
+      return cached(fmt::format("plate-vertex:{:.17g}:{:.17g}", t, alpha), [=, this] {
+        // A convex corner is slab ∩ wedge; a reflex one is the slab minus the
+        // convex wedge of the exterior angle, on whose bisector we evaluate.
+        const bool reflex = alpha > kPi;
+        const double h = (reflex ? 2 * kPi - alpha : alpha) / 2.0;
+        auto shape = std::make_shared<PlaneSetShape>(std::vector<PlaneSetShape::Plane>{
+            {{0, 0, 1}, t / 2},
+            {{0, 0, -1}, t / 2},
+            {{-std::sin(h), std::cos(h), 0}, 0},
+            {{-std::sin(h), -std::cos(h), 0}, 0}});
+        const std::string name = fmt::format("plate vertex t={:g} angle={:g} deg", t,
+                                             alpha * 180 / kPi);
+        const double plate = halfSpaceDirect(-t / 2) - halfSpaceDirect(t / 2);
+        const double atVertex = plate * alpha / (2 * kPi);
+        if (!reflex) return numeric(name, shape, Vec3(-1, 0, 0), atVertex);
+        return numeric(name, shape, Vec3(1, 0, 0), atVertex, [plate](double) { return plate; });
+      });
+    }
+  }
+  throw Error("unknown entity kind");
+}
+
+}  // namespace vs

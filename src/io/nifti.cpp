@@ -1,0 +1,499 @@
+#include "volsample/io/nifti.h"
+
+#include <fmt/format.h>
+#include <nifti1_io.h>
+#include <nifti2.h>
+#include <sys/stat.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "volsample/error.h"
+
+namespace vs {
+
+namespace {
+
+constexpr std::size_t kChunkBytes = std::size_t(1) << 20;
+
+struct GzCloser {
+  void operator()(gzFile_s* f) const { gzclose(f); }
+};
+using GzPtr = std::unique_ptr<gzFile_s, GzCloser>;
+
+struct NiftiImageFree {
+  void operator()(nifti_image* p) const { nifti_image_free(p); }
+};
+
+[[noreturn]] void fail(const std::string& path, std::string_view message) {
+  throw Error(fmt::format("{}: {}", path, message));
+}
+
+// niftilib reports problems on stderr; our own checks give the messages.
+void quietNiftilib() {
+  static std::once_flag once;
+  std::call_once(once, [] { nifti_set_debug_level(0); });
+}
+
+// zlib's gz* functions read gzip and plain files alike, so .nii and .nii.gz
+// share one path; only the error wording differs.
+class Input {
+ public:
+  explicit Input(std::string path) : path_(std::move(path)) {
+    struct stat st {};
+    if (::stat(path_.c_str(), &st) != 0)
+      fail(path_, fmt::format("cannot open: {}", std::strerror(errno)));
+    if (!S_ISREG(st.st_mode)) fail(path_, "not a regular file");
+    fileSize_ = std::uint64_t(st.st_size);
+    file_.reset(gzopen(path_.c_str(), "rb"));
+    if (!file_) fail(path_, fmt::format("cannot open: {}", std::strerror(errno)));
+    gzbuffer(file_.get(), 1u << 17);
+  }
+
+  const std::string& path() const { return path_; }
+  std::uint64_t fileSize() const { return fileSize_; }
+  /// True for a plain (not gzip-compressed) file; valid after the first read.
+  bool plain() { return gzdirect(file_.get()) == 1; }
+
+  /// Reads up to n bytes; fewer only at the end of the file. Corrupt gzip
+  /// data throws; a cut-off gzip stream sets truncatedStream().
+  std::size_t read(void* dst, std::size_t n) {
+    auto* out = static_cast<std::uint8_t*>(dst);
+    std::size_t done = 0;
+    while (done < n) {
+      const unsigned want = unsigned(std::min<std::size_t>(n - done, 1u << 30));
+      const int got = gzread(file_.get(), out + done, want);
+      if (got < 0) failStream();
+      if (got == 0) break;
+      done += std::size_t(got);
+    }
+    if (done < n) {
+      int err = Z_OK;
+      gzerror(file_.get(), &err);
+      if (err == Z_BUF_ERROR)
+        truncatedStream_ = true;
+      else if (err != Z_OK)
+        failStream();
+    }
+    return done;
+  }
+
+  void skip(std::uint64_t n, std::string_view what) {
+    std::vector<std::uint8_t> buf(std::size_t(std::min<std::uint64_t>(n, kChunkBytes)));
+    while (n > 0) {
+      const std::size_t want = std::size_t(std::min<std::uint64_t>(n, buf.size()));
+      if (read(buf.data(), want) != want) fail(path_, fmt::format("truncated {}", what));
+      n -= want;
+    }
+  }
+
+  /// Reads on past the samples so zlib checks the gzip trailer (CRC, length).
+  void checkTrailer() {
+    std::uint8_t scratch[4096];
+    while (read(scratch, sizeof scratch) == sizeof scratch) {
+    }
+    if (truncatedStream_) fail(path_, "truncated gzip data: the stream ends before its end marker");
+  }
+
+  bool truncatedStream() const { return truncatedStream_; }
+
+ private:
+  [[noreturn]] void failStream() {
+    int err = Z_OK;
+    const char* msg = gzerror(file_.get(), &err);
+    if (err == Z_ERRNO) fail(path_, fmt::format("read error: {}", std::strerror(errno)));
+    fail(path_, fmt::format("corrupt gzip data: {}", msg ? msg : "invalid stream"));
+  }
+
+  std::string path_;
+  std::uint64_t fileSize_ = 0;
+  GzPtr file_;
+  bool truncatedStream_ = false;
+};
+
+// Byte-order-aware access to the raw header: fields are read before niftilib
+// sees the header, so bad values get our messages.
+class HeaderBytes {
+ public:
+  HeaderBytes(const std::uint8_t* p, bool swap) : p_(p), swap_(swap) {}
+  template <class T>
+  T get(std::size_t offset) const {
+    T v;
+    std::memcpy(&v, p_ + offset, sizeof(T));
+    if (swap_ && sizeof(T) > 1) nifti_swap_Nbytes(1, int(sizeof(T)), &v);
+    return v;
+  }
+
+ private:
+  const std::uint8_t* p_;
+  bool swap_;
+};
+
+struct SampleType {
+  enum Kind { Signed, Unsigned, Float } kind;
+  int size;
+};
+
+std::optional<SampleType> sampleType(int datatype) {
+  switch (datatype) {
+    case DT_UINT8:
+      return SampleType{SampleType::Unsigned, 1};
+    case DT_INT8:
+      return SampleType{SampleType::Signed, 1};
+    case DT_UINT16:
+      return SampleType{SampleType::Unsigned, 2};
+    case DT_INT16:
+      return SampleType{SampleType::Signed, 2};
+    case DT_UINT32:
+      return SampleType{SampleType::Unsigned, 4};
+    case DT_INT32:
+      return SampleType{SampleType::Signed, 4};
+    case DT_UINT64:
+      return SampleType{SampleType::Unsigned, 8};
+    case DT_INT64:
+      return SampleType{SampleType::Signed, 8};
+    case DT_FLOAT32:
+      return SampleType{SampleType::Float, 4};
+    case DT_FLOAT64:
+      return SampleType{SampleType::Float, 8};
+    default:
+      return std::nullopt;
+  }
+}
+
+template <class T>
+float loadAs(const std::uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return static_cast<float>(v);
+}
+
+void toFloat(const std::uint8_t* src, std::size_t count, SampleType t, float* dst) {
+  for (std::size_t i = 0; i < count; ++i, src += t.size) {
+    switch (t.kind) {
+      case SampleType::Signed:
+        dst[i] = t.size == 1   ? loadAs<std::int8_t>(src)
+                 : t.size == 2 ? loadAs<std::int16_t>(src)
+                 : t.size == 4 ? loadAs<std::int32_t>(src)
+                               : loadAs<std::int64_t>(src);
+        break;
+      case SampleType::Unsigned:
+        dst[i] = t.size == 1   ? loadAs<std::uint8_t>(src)
+                 : t.size == 2 ? loadAs<std::uint16_t>(src)
+                 : t.size == 4 ? loadAs<std::uint32_t>(src)
+                               : loadAs<std::uint64_t>(src);
+        break;
+      case SampleType::Float:
+        dst[i] = t.size == 4 ? loadAs<float>(src) : loadAs<double>(src);
+        break;
+    }
+  }
+}
+
+glm::dmat4 fromMat44(const mat44& m) {
+  glm::dmat4 r(1.0);
+  for (int row = 0; row < 4; ++row)
+    for (int col = 0; col < 4; ++col) r[col][row] = m.m[row][col];
+  return r;
+}
+
+// What the rest of the reader needs, in host byte order, from either version.
+struct Fields {
+  int version = 1;
+  bool onefile = true;
+  std::int64_t dim[8] = {};
+  int datatype = 0;
+  double voxOffset = 0;
+  double pixdim[8] = {};
+  double slope = 0, inter = 0;
+  int qformCode = 0, sformCode = 0;
+  glm::dmat4 qform{1.0}, sform{1.0};
+  std::string descrip;
+};
+
+Fields parseNifti1(const std::uint8_t* raw, bool swap, const std::string& path) {
+  const HeaderBytes h(raw, swap);
+  Fields f;
+  f.version = 1;
+  const char* magic = reinterpret_cast<const char*>(raw + offsetof(nifti_1_header, magic));
+  if (std::memcmp(magic, "n+1\0", 4) == 0)
+    f.onefile = true;
+  else if (std::memcmp(magic, "ni1\0", 4) == 0)
+    f.onefile = false;
+  else
+    fail(path, "not a NIfTI-1 file (no n+1/ni1 magic; plain ANALYZE 7.5 is not supported)");
+  for (int i = 0; i < 8; ++i)
+    f.dim[i] = h.get<std::int16_t>(offsetof(nifti_1_header, dim) + 2 * std::size_t(i));
+  f.datatype = h.get<std::int16_t>(offsetof(nifti_1_header, datatype));
+  f.voxOffset = h.get<float>(offsetof(nifti_1_header, vox_offset));
+  for (int i = 0; i < 8; ++i)
+    f.pixdim[i] = h.get<float>(offsetof(nifti_1_header, pixdim) + 4 * std::size_t(i));
+  if (f.dim[0] < 1 || f.dim[0] > 7)
+    fail(path, fmt::format("invalid header: dim[0] = {} (must be 1..7)", f.dim[0]));
+
+  // niftilib turns the header into transforms (quaternion -> matrix, sform
+  // rows, scaling); it swaps its own copy when needed.
+  nifti_1_header hdr;
+  std::memcpy(&hdr, raw, sizeof hdr);
+  std::unique_ptr<nifti_image, NiftiImageFree> nim(nifti_convert_nhdr2nim(hdr, nullptr));
+  if (!nim) fail(path, "invalid NIfTI-1 header (rejected by niftilib)");
+  f.slope = nim->scl_slope;
+  f.inter = nim->scl_inter;
+  f.qformCode = nim->qform_code;
+  f.sformCode = nim->sform_code;
+  f.qform = fromMat44(nim->qto_xyz);
+  f.sform = fromMat44(nim->sto_xyz);
+  f.descrip.assign(nim->descrip, strnlen(nim->descrip, sizeof nim->descrip));
+  return f;
+}
+
+// NIfTI-2 is not in the niftiio library volsample links (libnifti2 exports the
+// same symbol names), so its fields are read here; the quaternion still goes
+// through niftilib.
+Fields parseNifti2(const std::uint8_t* raw, bool swap, const std::string& path) {
+  const HeaderBytes h(raw, swap);
+  Fields f;
+  f.version = 2;
+  const char* magic = reinterpret_cast<const char*>(raw + offsetof(nifti_2_header, magic));
+  if (std::memcmp(magic, "n+2\0", 4) == 0)
+    f.onefile = true;
+  else if (std::memcmp(magic, "ni2\0", 4) == 0)
+    f.onefile = false;
+  else
+    fail(path, "not a NIfTI-2 file (no n+2/ni2 magic)");
+  for (int i = 0; i < 8; ++i)
+    f.dim[i] = h.get<std::int64_t>(offsetof(nifti_2_header, dim) + 8 * std::size_t(i));
+  f.datatype = h.get<std::int16_t>(offsetof(nifti_2_header, datatype));
+  f.voxOffset = double(h.get<std::int64_t>(offsetof(nifti_2_header, vox_offset)));
+  for (int i = 0; i < 8; ++i)
+    f.pixdim[i] = h.get<double>(offsetof(nifti_2_header, pixdim) + 8 * std::size_t(i));
+  if (f.dim[0] < 1 || f.dim[0] > 7)
+    fail(path, fmt::format("invalid header: dim[0] = {} (must be 1..7)", f.dim[0]));
+  f.slope = h.get<double>(offsetof(nifti_2_header, scl_slope));
+  f.inter = h.get<double>(offsetof(nifti_2_header, scl_inter));
+  f.qformCode = h.get<std::int32_t>(offsetof(nifti_2_header, qform_code));
+  f.sformCode = h.get<std::int32_t>(offsetof(nifti_2_header, sform_code));
+
+  const auto d = [&](std::size_t off) { return h.get<double>(off); };
+  const double qfac = f.pixdim[0] < 0 ? -1.0 : 1.0;
+  f.qform = fromMat44(nifti_quatern_to_mat44(
+      float(d(offsetof(nifti_2_header, quatern_b))), float(d(offsetof(nifti_2_header, quatern_c))),
+      float(d(offsetof(nifti_2_header, quatern_d))), 0.f, 0.f, 0.f, float(f.pixdim[1]),
+      float(f.pixdim[2]), float(f.pixdim[3]), float(qfac)));
+  // Offsets in full double precision.
+  f.qform[3] =
+      glm::dvec4(d(offsetof(nifti_2_header, qoffset_x)), d(offsetof(nifti_2_header, qoffset_y)),
+                 d(offsetof(nifti_2_header, qoffset_z)), 1.0);
+  const std::size_t rows[3] = {offsetof(nifti_2_header, srow_x), offsetof(nifti_2_header, srow_y),
+                               offsetof(nifti_2_header, srow_z)};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) f.sform[c][r] = d(rows[r] + 8 * std::size_t(c));
+  const char* descrip = reinterpret_cast<const char*>(raw + offsetof(nifti_2_header, descrip));
+  f.descrip.assign(descrip, strnlen(descrip, 80));
+  return f;
+}
+
+// The image file of a .hdr/.img pair.
+std::string imageFileOf(const std::string& path) {
+  auto endsWith = [&](std::string_view s) {
+    return path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0;
+  };
+  std::string stem;
+  if (endsWith(".hdr.gz"))
+    stem = path.substr(0, path.size() - 7);
+  else if (endsWith(".hdr"))
+    stem = path.substr(0, path.size() - 4);
+  else
+    fail(path, "header of a .hdr/.img pair (ni1 magic) but the name does not end in .hdr");
+  for (const char* ext : {".img", ".img.gz"}) {
+    struct stat st {};
+    if (::stat((stem + ext).c_str(), &st) == 0) return stem + ext;
+  }
+  fail(path, fmt::format("image file {}.img not found", stem));
+}
+
+}  // namespace
+
+NiftiVolume readNifti(const std::string& path) {
+  quietNiftilib();
+  Input in(path);
+
+  // --- header: its size says the version and the byte order
+  std::uint8_t raw[540] = {};
+  if (in.read(raw, 4) < 4) fail(path, "too short to be a NIfTI file");
+  std::int32_t hdrSize;
+  std::memcpy(&hdrSize, raw, 4);
+  bool swap = false;
+  std::int32_t swapped = hdrSize;
+  nifti_swap_4bytes(1, &swapped);
+  if (hdrSize != 348 && hdrSize != 540) {
+    if (swapped != 348 && swapped != 540)
+      fail(path, fmt::format("not a NIfTI file (header size {}, expected 348 or 540)", hdrSize));
+    swap = true;
+    hdrSize = swapped;
+  }
+  const std::size_t headerBytes = std::size_t(hdrSize);
+  if (std::size_t got = in.read(raw + 4, headerBytes - 4); got < headerBytes - 4)
+    fail(path, fmt::format("truncated header: expected {} bytes, got {}", headerBytes, got + 4));
+  const Fields f = hdrSize == 348 ? parseNifti1(raw, swap, path) : parseNifti2(raw, swap, path);
+
+  // --- dimensions and sample type
+  std::array<std::int64_t, 3> n{1, 1, 1};
+  std::int64_t extra = 1;
+  for (int i = 1; i <= f.dim[0]; ++i) {
+    if (f.dim[i] < 1) fail(path, fmt::format("invalid header: dim[{}] = {}", i, f.dim[i]));
+    if (i <= 3)
+      n[std::size_t(i - 1)] = f.dim[i];
+    else
+      extra *= f.dim[i];
+    if (extra > (std::int64_t(1) << 40)) fail(path, "invalid header: absurd dimensions");
+  }
+  if (extra != 1)
+    fail(path, fmt::format("{}D image with {} volumes: only 3D images (or 4D with one volume) are "
+                           "supported",
+                           f.dim[0], extra));
+  const auto type = sampleType(f.datatype);
+  if (!type)
+    fail(path, fmt::format("unsupported datatype {} ({})", f.datatype,
+                           nifti_datatype_string(f.datatype)));
+  const double countD = double(n[0]) * double(n[1]) * double(n[2]);
+  if (countD * 8 > 9e18) fail(path, "invalid header: absurd dimensions");
+  const std::size_t count = std::size_t(n[0] * n[1] * n[2]);
+  const std::uint64_t dataBytes = std::uint64_t(count) * std::uint64_t(type->size);
+  if (!std::isfinite(f.voxOffset) || f.voxOffset < 0 || f.voxOffset > double(std::int64_t(1) << 40))
+    fail(path, fmt::format("invalid header: vox_offset = {}", f.voxOffset));
+
+  // --- the affine, as the standard ranks them
+  NiftiVolume result;
+  glm::dmat4 affine(1.0);
+  if (f.sformCode > 0) {
+    affine = f.sform;
+    result.transformSource = "sform";
+  } else if (f.qformCode > 0) {
+    affine = f.qform;
+    result.transformSource = "qform";
+  } else {
+    for (int a = 0; a < 3; ++a) {
+      const double p = std::abs(f.pixdim[a + 1]);
+      affine[a][a] = std::isfinite(p) && p > 0 ? p : 1.0;
+    }
+    result.transformSource = "pixdim";
+  }
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 3; ++r)
+      if (!std::isfinite(affine[c][r]))
+        fail(path, fmt::format("invalid {}: non-finite entry", result.transformSource));
+
+  Grid grid;
+  grid.dims = n;
+  std::array<bool, 3> flip{false, false, false};
+  bool axisAligned = true;
+  for (int a = 0; a < 3; ++a) {
+    const double len = glm::length(glm::dvec3(affine[a]));
+    if (len == 0)
+      fail(path, fmt::format("degenerate {}: axis {} has zero length", result.transformSource, a));
+    for (int b = 0; b < 3; ++b)
+      if (b != a && std::abs(affine[a][b]) > 1e-6 * len) axisAligned = false;
+    grid.spacing[a] = len;
+  }
+  if (axisAligned) {
+    // Flip negative axes so spacing is positive; voxels keep their world spot.
+    for (int a = 0; a < 3; ++a) {
+      const double step = affine[a][a];
+      grid.origin[a] = affine[3][a];
+      if (step < 0) {
+        flip[std::size_t(a)] = true;
+        grid.origin[a] += step * double(n[std::size_t(a)] - 1);
+      }
+    }
+    result.worldFromIndex = glm::dmat4(1.0);
+    for (int a = 0; a < 3; ++a) {
+      result.worldFromIndex[a][a] = grid.spacing[a];
+      result.worldFromIndex[3][a] = grid.origin[a];
+    }
+  } else {
+    result.worldFromIndex = affine;  // a later stage resamples rotated data
+    const glm::dmat4& m = affine;
+    result.volume.metadata()["nifti_world_from_index"] =
+        fmt::format("{} {} {} {}; {} {} {} {}; {} {} {} {}", m[0][0], m[1][0], m[2][0], m[3][0],
+                    m[0][1], m[1][1], m[2][1], m[3][1], m[0][2], m[1][2], m[2][2], m[3][2]);
+  }
+
+  // --- where the samples are
+  std::optional<Input> imageFile;
+  Input* data = &in;
+  std::uint64_t offset = 0;
+  if (f.onefile) {
+    // The 4-byte extension flag follows the header; data starts after it.
+    offset = std::max<std::uint64_t>(std::uint64_t(f.voxOffset), headerBytes + 4);
+    in.skip(offset - headerBytes, "header extensions");
+  } else {
+    imageFile.emplace(imageFileOf(path));
+    data = &*imageFile;
+    offset = std::uint64_t(f.voxOffset);
+    data->skip(offset, "image file (shorter than vox_offset)");
+  }
+  // A plain file's size is known: reject a short one before allocating.
+  if (data->plain() && data->fileSize() < offset + dataBytes)
+    fail(data->path(), fmt::format("truncated data: expected {} bytes, got {}", dataBytes,
+                                   data->fileSize() > offset ? data->fileSize() - offset : 0));
+
+  checkAllocation(std::uint64_t(count) * 4,
+                  fmt::format("{}: a {}x{}x{} float32 volume", path, n[0], n[1], n[2]));
+  std::map<std::string, std::string> metadata = std::move(result.volume.metadata());
+  result.volume = Volume(grid, DType::Float32);
+  result.volume.metadata() = std::move(metadata);
+  float* dst = result.volume.as<float>();
+  const bool needSwap = swap && type->size > 1;
+  const bool scale = f.slope != 0 && std::isfinite(f.slope) && std::isfinite(f.inter);
+  const std::size_t perChunk = kChunkBytes / std::size_t(type->size);
+  std::vector<std::uint8_t> chunk(perChunk * std::size_t(type->size));
+  for (std::size_t done = 0; done < count;) {
+    const std::size_t k = std::min(perChunk, count - done);
+    const std::size_t want = k * std::size_t(type->size);
+    const std::size_t got = data->read(chunk.data(), want);
+    if (got < want)
+      fail(data->path(),
+           fmt::format("{}: expected {} bytes, got {}",
+                       data->truncatedStream() ? "truncated gzip data" : "truncated data",
+                       dataBytes, done * std::size_t(type->size) + got));
+    if (needSwap) nifti_swap_Nbytes(k, type->size, chunk.data());
+    toFloat(chunk.data(), k, *type, dst + done);
+    if (scale)
+      for (std::size_t i = 0; i < k; ++i)
+        dst[done + i] = float(double(dst[done + i]) * f.slope + f.inter);
+    done += k;
+  }
+  if (!data->plain()) data->checkTrailer();
+
+  // Flip in place along the axes found negative above.
+  const std::size_t nx = std::size_t(n[0]), ny = std::size_t(n[1]), nz = std::size_t(n[2]);
+  auto at = [&](std::size_t i, std::size_t j, std::size_t k) -> float& {
+    return dst[i + nx * (j + ny * k)];
+  };
+  if (flip[0])
+    for (std::size_t k = 0; k < nz; ++k)
+      for (std::size_t j = 0; j < ny; ++j) std::reverse(&at(0, j, k), &at(0, j, k) + nx);
+  if (flip[1])
+    for (std::size_t k = 0; k < nz; ++k)
+      for (std::size_t a = 0, b = ny - 1; a < b; ++a, --b)
+        std::swap_ranges(&at(0, a, k), &at(0, a, k) + nx, &at(0, b, k));
+  if (flip[2])
+    for (std::size_t a = 0, b = nz - 1; a < b; ++a, --b)
+      std::swap_ranges(&at(0, 0, a), &at(0, 0, a) + nx * ny, &at(0, 0, b));
+
+  result.volume.metadata()["nifti_transform"] = result.transformSource;
+  if (!f.descrip.empty()) result.volume.metadata()["nifti_descrip"] = f.descrip;
+  return result;
+}
+
+}  // namespace vs

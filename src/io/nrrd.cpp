@@ -1,0 +1,870 @@
+#include "volsample/io/nrrd.h"
+
+#include <fmt/format.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "volsample/error.h"
+#include "volsample/io/atomic_file.h"
+
+namespace vs {
+
+namespace {
+
+constexpr std::size_t kChunkBytes = std::size_t(1) << 20;
+// zlib counts in 32-bit uInt; feed it at most this much at once.
+constexpr std::size_t kMaxZlibSpan = std::size_t(1) << 30;
+
+// ---------------------------------------------------------------- sample types
+
+enum class SampleKind { Signed, Unsigned, Float };
+
+struct SampleType {
+  SampleKind kind;
+  int size;  // bytes
+};
+
+// The spellings the NRRD format (teem) accepts, plus a few common ones.
+std::optional<SampleType> parseSampleType(std::string_view s) {
+  using K = SampleKind;
+  struct Entry {
+    std::string_view name;
+    SampleType type;
+  };
+  static constexpr Entry kTypes[] = {
+      {"char", {K::Signed, 1}},
+      {"signed char", {K::Signed, 1}},
+      {"int8", {K::Signed, 1}},
+      {"int8_t", {K::Signed, 1}},
+      {"uchar", {K::Unsigned, 1}},
+      {"unsigned char", {K::Unsigned, 1}},
+      {"uint8", {K::Unsigned, 1}},
+      {"uint8_t", {K::Unsigned, 1}},
+      {"short", {K::Signed, 2}},
+      {"short int", {K::Signed, 2}},
+      {"signed short", {K::Signed, 2}},
+      {"signed short int", {K::Signed, 2}},
+      {"int16", {K::Signed, 2}},
+      {"int16_t", {K::Signed, 2}},
+      {"ushort", {K::Unsigned, 2}},
+      {"unsigned short", {K::Unsigned, 2}},
+      {"unsigned short int", {K::Unsigned, 2}},
+      {"uint16", {K::Unsigned, 2}},
+      {"uint16_t", {K::Unsigned, 2}},
+      {"int", {K::Signed, 4}},
+      {"signed int", {K::Signed, 4}},
+      {"int32", {K::Signed, 4}},
+      {"int32_t", {K::Signed, 4}},
+      {"uint", {K::Unsigned, 4}},
+      {"unsigned int", {K::Unsigned, 4}},
+      {"uint32", {K::Unsigned, 4}},
+      {"uint32_t", {K::Unsigned, 4}},
+      {"longlong", {K::Signed, 8}},
+      {"long long", {K::Signed, 8}},
+      {"long long int", {K::Signed, 8}},
+      {"signed long long", {K::Signed, 8}},
+      {"signed long long int", {K::Signed, 8}},
+      {"int64", {K::Signed, 8}},
+      {"int64_t", {K::Signed, 8}},
+      {"ulonglong", {K::Unsigned, 8}},
+      {"unsigned long long", {K::Unsigned, 8}},
+      {"unsigned long long int", {K::Unsigned, 8}},
+      {"uint64", {K::Unsigned, 8}},
+      {"uint64_t", {K::Unsigned, 8}},
+      {"float", {K::Float, 4}},
+      {"double", {K::Float, 8}},
+  };
+  for (const Entry& e : kTypes)
+    if (e.name == s) return e.type;
+  return std::nullopt;
+}
+
+std::string_view nrrdTypeName(DType t) {
+  switch (t) {
+    case DType::UInt8:
+      return "uint8";
+    case DType::UInt16:
+      return "uint16";
+    case DType::Float32:
+      return "float";
+  }
+  return "?";
+}
+
+// The dtype a file's samples are stored as in memory (spec: other types
+// become float32 holding the raw values).
+DType memoryDType(const SampleType& t) {
+  if (t.kind == SampleKind::Unsigned && t.size == 1) return DType::UInt8;
+  if (t.kind == SampleKind::Unsigned && t.size == 2) return DType::UInt16;
+  return DType::Float32;
+}
+
+void swapBytes(std::uint8_t* p, std::size_t count, int size) {
+  switch (size) {
+    case 2:
+      for (std::size_t i = 0; i < count; ++i, p += 2) {
+        std::uint16_t v;
+        std::memcpy(&v, p, 2);
+        v = __builtin_bswap16(v);
+        std::memcpy(p, &v, 2);
+      }
+      break;
+    case 4:
+      for (std::size_t i = 0; i < count; ++i, p += 4) {
+        std::uint32_t v;
+        std::memcpy(&v, p, 4);
+        v = __builtin_bswap32(v);
+        std::memcpy(p, &v, 4);
+      }
+      break;
+    case 8:
+      for (std::size_t i = 0; i < count; ++i, p += 8) {
+        std::uint64_t v;
+        std::memcpy(&v, p, 8);
+        v = __builtin_bswap64(v);
+        std::memcpy(p, &v, 8);
+      }
+      break;
+    default:
+      break;
+  }
+}
+
+template <class T>
+float loadAs(const std::uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return static_cast<float>(v);
+}
+
+// Converts `count` native-endian samples of type `t` to float.
+void toFloat(const std::uint8_t* src, std::size_t count, SampleType t, float* dst) {
+  using K = SampleKind;
+  for (std::size_t i = 0; i < count; ++i, src += t.size) {
+    switch (t.kind) {
+      case K::Signed:
+        dst[i] = t.size == 1   ? loadAs<std::int8_t>(src)
+                 : t.size == 2 ? loadAs<std::int16_t>(src)
+                 : t.size == 4 ? loadAs<std::int32_t>(src)
+                               : loadAs<std::int64_t>(src);
+        break;
+      case K::Unsigned:
+        dst[i] = t.size == 1   ? loadAs<std::uint8_t>(src)
+                 : t.size == 2 ? loadAs<std::uint16_t>(src)
+                 : t.size == 4 ? loadAs<std::uint32_t>(src)
+                               : loadAs<std::uint64_t>(src);
+        break;
+      case K::Float:
+        dst[i] = t.size == 4 ? loadAs<float>(src) : loadAs<double>(src);
+        break;
+    }
+  }
+}
+
+// ---------------------------------------------------------------- writing
+
+// Deflate stream in gzip format straight into the output file.
+class GzipWriter {
+ public:
+  explicit GzipWriter(AtomicFile& out) : out_(out), buffer_(std::size_t(1) << 18) {
+    // Level 6 (zlib's default): voxelized data is mostly long runs, which
+    // compress fast at any level, so the smaller file is worth it.
+    if (deflateInit2(&zs_, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+      throw Error(fmt::format("{}: cannot initialise zlib", out.path()));
+  }
+  ~GzipWriter() { deflateEnd(&zs_); }
+  GzipWriter(const GzipWriter&) = delete;
+  GzipWriter& operator=(const GzipWriter&) = delete;
+
+  void write(const std::uint8_t* data, std::size_t size) {
+    while (size > 0) {
+      const std::size_t n = std::min(size, kMaxZlibSpan);
+      zs_.next_in = const_cast<Bytef*>(data);
+      zs_.avail_in = static_cast<uInt>(n);
+      pump(Z_NO_FLUSH);
+      data += n;
+      size -= n;
+    }
+  }
+  void finish() { pump(Z_FINISH); }
+
+ private:
+  void pump(int flush) {
+    for (;;) {
+      zs_.next_out = buffer_.data();
+      zs_.avail_out = static_cast<uInt>(buffer_.size());
+      const int rc = deflate(&zs_, flush);
+      if (rc == Z_STREAM_ERROR)
+        throw Error(fmt::format("{}: zlib compression failed", out_.path()));
+      out_.write(buffer_.data(), buffer_.size() - zs_.avail_out);
+      if (flush == Z_FINISH ? rc == Z_STREAM_END : (zs_.avail_out != 0 && zs_.avail_in == 0))
+        return;
+    }
+  }
+
+  AtomicFile& out_;
+  z_stream zs_{};
+  std::vector<std::uint8_t> buffer_;
+};
+
+// NRRD escapes backslash and newline in key/value pairs.
+std::string escapeKeyValue(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '\\')
+      out += "\\\\";
+    else if (c == '\n')
+      out += "\\n";
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string unescapeKeyValue(std::string_view s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '\\' && i + 1 < s.size() && (s[i + 1] == 'n' || s[i + 1] == '\\')) {
+      out += s[i + 1] == 'n' ? '\n' : '\\';
+      ++i;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- reading
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::vector<std::string_view> splitWords(std::string_view s) {
+  std::vector<std::string_view> words;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    const std::size_t start = i;
+    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    if (i > start) words.push_back(s.substr(start, i - start));
+  }
+  return words;
+}
+
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+
+// All header problems go through here so they name the file.
+struct Context {
+  const std::string& path;
+
+  [[noreturn]] void fail(std::string_view message) const {
+    throw Error(fmt::format("{}: {}", path, message));
+  }
+
+  double number(std::string_view text, std::string_view field) const {
+    text = trim(text);
+    double v = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (ec != std::errc() || end != text.data() + text.size() || text.empty())
+      fail(fmt::format("'{}': invalid number '{}'", field, text));
+    if (std::isnan(v)) fail(fmt::format("'{}': NaN is not allowed", field));
+    if (!std::isfinite(v)) fail(fmt::format("'{}': infinite value '{}'", field, text));
+    return v;
+  }
+
+  long long integer(std::string_view text, std::string_view field) const {
+    text = trim(text);
+    long long v = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (ec != std::errc() || end != text.data() + text.size() || text.empty())
+      fail(fmt::format("'{}': invalid integer '{}'", field, text));
+    return v;
+  }
+
+  // "(a,b,c)" with optional spaces.
+  Vec3 vector(std::string_view text, std::string_view field) const {
+    text = trim(text);
+    if (text.size() < 2 || text.front() != '(' || text.back() != ')')
+      fail(fmt::format("'{}': expected a vector like (1,0,0), got '{}'", field, text));
+    text = text.substr(1, text.size() - 2);
+    Vec3 v(0.0);
+    int n = 0;
+    while (true) {
+      const std::size_t comma = text.find(',');
+      if (n == 3) fail(fmt::format("'{}': vector has more than 3 components", field));
+      v[n++] = number(text.substr(0, comma), field);
+      if (comma == std::string_view::npos) break;
+      text.remove_prefix(comma + 1);
+    }
+    if (n != 3)
+      fail(fmt::format("'{}': vector has {} components, expected 3 (space dimension 3)", field, n));
+    return v;
+  }
+};
+
+struct NrrdHeader {
+  std::optional<SampleType> type;
+  std::string typeName;
+  std::optional<long long> dimension;
+  std::vector<long long> sizes;
+  std::optional<std::vector<Vec3>> directions;
+  std::optional<std::vector<double>> spacings;
+  std::optional<std::vector<double>> axisMins;
+  std::vector<std::string> centers;
+  std::optional<Vec3> origin;
+  std::optional<int> spaceDimension;
+  std::optional<std::string> endian;
+  std::optional<std::string> encoding;
+  long long lineSkip = 0;
+  long long byteSkip = 0;
+  std::map<std::string, std::string> keyValues;
+};
+
+// Reads one line (without the line break); false at end of file.
+bool readLine(std::FILE* f, std::string& line, const Context& ctx) {
+  line.clear();
+  int c;
+  while ((c = std::fgetc(f)) != EOF && c != '\n') {
+    line += static_cast<char>(c);
+    if (line.size() > (std::size_t(1) << 20)) ctx.fail("header line longer than 1 MiB");
+  }
+  if (c == EOF && line.empty()) return false;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  return true;
+}
+
+int spaceDimensionOf(const std::string& space, const Context& ctx) {
+  static const char* k3[] = {"right-anterior-superior",
+                             "ras",
+                             "left-anterior-superior",
+                             "las",
+                             "left-posterior-superior",
+                             "lps",
+                             "scanner-xyz",
+                             "3d-right-handed",
+                             "3d-left-handed"};
+  static const char* k4[] = {"right-anterior-superior-time",
+                             "rast",
+                             "left-anterior-superior-time",
+                             "last",
+                             "left-posterior-superior-time",
+                             "lpst",
+                             "scanner-xyz-time",
+                             "3d-right-handed-time",
+                             "3d-left-handed-time"};
+  for (const char* s : k3)
+    if (space == s) return 3;
+  for (const char* s : k4)
+    if (space == s) return 4;
+  ctx.fail(fmt::format("unknown space '{}'", space));
+}
+
+void parseField(NrrdHeader& h, const std::string& field, std::string_view value,
+                const Context& ctx) {
+  if (field == "type") {
+    h.typeName = lower(value);
+    h.type = parseSampleType(h.typeName);
+    if (!h.type) ctx.fail(fmt::format("unknown type '{}'", value));
+  } else if (field == "dimension") {
+    h.dimension = ctx.integer(value, field);
+  } else if (field == "sizes") {
+    h.sizes.clear();
+    for (std::string_view w : splitWords(value)) h.sizes.push_back(ctx.integer(w, field));
+  } else if (field == "space directions") {
+    // Groups "(a,b,c)" separated by spaces; "none" marks a non-spatial axis.
+    std::vector<Vec3> dirs;
+    std::size_t i = 0;
+    while (i < value.size()) {
+      if (std::isspace(static_cast<unsigned char>(value[i]))) {
+        ++i;
+      } else if (value[i] == '(') {
+        const std::size_t close = value.find(')', i);
+        if (close == std::string_view::npos)
+          ctx.fail(fmt::format("'space directions': missing ')' in '{}'", value));
+        dirs.push_back(ctx.vector(value.substr(i, close - i + 1), field));
+        i = close + 1;
+      } else if (value.substr(i, 4) == "none") {
+        ctx.fail("'space directions': 'none' (non-spatial axis) is not supported");
+      } else {
+        ctx.fail(fmt::format("'space directions': unexpected text '{}'", value.substr(i)));
+      }
+    }
+    h.directions = std::move(dirs);
+  } else if (field == "spacings") {
+    std::vector<double> sp;
+    for (std::string_view w : splitWords(value)) sp.push_back(ctx.number(w, field));
+    h.spacings = std::move(sp);
+  } else if (field == "axis mins" || field == "axismins") {
+    std::vector<double> mins;
+    for (std::string_view w : splitWords(value)) mins.push_back(ctx.number(w, field));
+    h.axisMins = std::move(mins);
+  } else if (field == "centers" || field == "centerings") {
+    h.centers.clear();
+    for (std::string_view w : splitWords(value)) h.centers.push_back(lower(w));
+  } else if (field == "space origin") {
+    h.origin = ctx.vector(value, field);
+  } else if (field == "space") {
+    h.spaceDimension = spaceDimensionOf(lower(value), ctx);
+  } else if (field == "space dimension") {
+    h.spaceDimension = static_cast<int>(ctx.integer(value, field));
+  } else if (field == "endian") {
+    h.endian = lower(value);
+    if (*h.endian != "little" && *h.endian != "big")
+      ctx.fail(fmt::format("invalid endian '{}' (expected little or big)", value));
+  } else if (field == "encoding") {
+    std::string e = lower(value);
+    if (e == "gz") e = "gzip";
+    if (e == "txt" || e == "text") e = "ascii";
+    if (e != "raw" && e != "gzip" && e != "ascii")
+      ctx.fail(fmt::format("unsupported encoding '{}' (supported: raw, gzip, ascii)", value));
+    h.encoding = e;
+  } else if (field == "line skip" || field == "lineskip") {
+    h.lineSkip = ctx.integer(value, field);
+    if (h.lineSkip < 0) ctx.fail("'line skip' must be >= 0");
+  } else if (field == "byte skip" || field == "byteskip") {
+    h.byteSkip = ctx.integer(value, field);
+    if (h.byteSkip < -1) ctx.fail("'byte skip' must be >= -1");
+  } else if (field == "data file" || field == "datafile") {
+    ctx.fail("detached data ('data file') is not supported; use an attached header");
+  }
+  // Everything else (kinds, content, units, labels, thicknesses, measurement
+  // frame, min/max, ...) does not affect the samples or their placement.
+}
+
+// Sequential reader of the sample bytes after the header.
+class Source {
+ public:
+  virtual ~Source() = default;
+  /// Fills up to n bytes; fewer only at the end of the data.
+  virtual std::size_t read(std::uint8_t* dst, std::size_t n) = 0;
+  /// Called after all expected bytes were read (verifies what follows).
+  virtual void finish() {}
+};
+
+class RawSource final : public Source {
+ public:
+  RawSource(std::FILE* f, const Context& ctx) : f_(f), ctx_(ctx) {}
+  std::size_t read(std::uint8_t* dst, std::size_t n) override {
+    const std::size_t got = std::fread(dst, 1, n, f_);
+    if (got < n && std::ferror(f_)) ctx_.fail(fmt::format("read error: {}", std::strerror(errno)));
+    return got;
+  }
+
+ private:
+  std::FILE* f_;
+  const Context& ctx_;
+};
+
+class GzipSource final : public Source {
+ public:
+  GzipSource(std::FILE* f, const Context& ctx) : f_(f), ctx_(ctx), input_(std::size_t(1) << 18) {
+    // 15 + 32: accept gzip and zlib wrappers (both appear in the wild).
+    if (inflateInit2(&zs_, 15 + 32) != Z_OK) ctx.fail("cannot initialise zlib");
+  }
+  ~GzipSource() override { inflateEnd(&zs_); }
+
+  std::size_t read(std::uint8_t* dst, std::size_t n) override {
+    std::size_t produced = 0;
+    while (produced < n && !ended_) {
+      const std::size_t want = std::min(n - produced, kMaxZlibSpan);
+      zs_.next_out = dst + produced;
+      zs_.avail_out = static_cast<uInt>(want);
+      step();
+      produced += want - zs_.avail_out;
+    }
+    return produced;
+  }
+
+  // Drain to the end of the stream so the CRC and length trailer are checked:
+  // a damaged or cut-off trailer is an error even when all samples decoded.
+  void finish() override {
+    std::uint8_t scratch[4096];
+    while (!ended_) {
+      zs_.next_out = scratch;
+      zs_.avail_out = sizeof scratch;
+      step();
+    }
+    if (truncated_) ctx_.fail("truncated gzip data: the stream ends before its end marker");
+  }
+
+  bool truncated() const { return truncated_; }
+
+ private:
+  // One inflate call, reading more input first when needed. End of file
+  // before the stream's end marker marks the data truncated.
+  void step() {
+    if (zs_.avail_in == 0 && !refill()) {
+      truncated_ = true;
+      ended_ = true;
+      return;
+    }
+    const int rc = inflate(&zs_, Z_NO_FLUSH);
+    if (rc == Z_STREAM_END) {
+      // Concatenated gzip members are one stream (as gunzip treats them).
+      if (zs_.avail_in == 0) refill();
+      if (zs_.avail_in >= 2 && zs_.next_in[0] == 0x1f && zs_.next_in[1] == 0x8b)
+        inflateReset(&zs_);
+      else
+        ended_ = true;
+    } else if (rc == Z_DATA_ERROR || rc == Z_NEED_DICT) {
+      ctx_.fail(fmt::format("corrupt gzip data: {}", zs_.msg ? zs_.msg : "invalid stream"));
+    } else if (rc == Z_MEM_ERROR) {
+      ctx_.fail("out of memory while decompressing");
+    } else if (rc != Z_OK && rc != Z_BUF_ERROR) {
+      ctx_.fail(fmt::format("zlib error {} while decompressing", rc));
+    }
+  }
+
+  bool refill() {
+    const std::size_t got = std::fread(input_.data(), 1, input_.size(), f_);
+    if (got == 0 && std::ferror(f_)) ctx_.fail(fmt::format("read error: {}", std::strerror(errno)));
+    zs_.next_in = input_.data();
+    zs_.avail_in = static_cast<uInt>(got);
+    return got > 0;
+  }
+
+  std::FILE* f_;
+  const Context& ctx_;
+  std::vector<std::uint8_t> input_;
+  z_stream zs_{};
+  bool ended_ = false;
+  bool truncated_ = false;
+};
+
+// Reverses the order of voxels along one axis in place.
+void flipAxis(Volume& v, int axis) {
+  const auto& d = v.grid().dims;
+  const std::size_t es = dtypeSize(v.dtype());
+  std::uint8_t* base = v.data();
+  // Unit of contiguous bytes that moves as a whole, and how many per line.
+  const std::size_t inner = es * (axis == 0   ? 1
+                                  : axis == 1 ? std::size_t(d[0])
+                                              : std::size_t(d[0] * d[1]));
+  const std::size_t n = std::size_t(d[axis]);
+  const std::size_t outer = std::size_t(v.grid().voxelCount()) * es / (inner * n);
+  for (std::size_t o = 0; o < outer; ++o) {
+    std::uint8_t* line = base + o * inner * n;
+    for (std::size_t a = 0, b = n - 1; a < b; ++a, --b)
+      std::swap_ranges(line + a * inner, line + (a + 1) * inner, line + b * inner);
+  }
+}
+
+}  // namespace
+
+// ==================================================================== write
+
+void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encoding) {
+  const Grid& g = volume.grid();
+  for (int a = 0; a < 3; ++a)
+    if (g.dims[a] <= 0) throw Error(fmt::format("{}: cannot write an empty volume", path));
+  if (!allFinite(g.origin) || !allFinite(g.spacing) || g.spacing.x <= 0 || g.spacing.y <= 0 ||
+      g.spacing.z <= 0)
+    throw Error(fmt::format("{}: grid origin and spacing must be finite, spacing > 0", path));
+  if (volume.byteSize() != std::size_t(g.voxelCount()) * dtypeSize(volume.dtype()))
+    throw Error(fmt::format("{}: volume data size does not match its grid", path));
+
+  std::string header =
+      "NRRD0004\n"
+      "# Complete NRRD file format specification at:\n"
+      "# http://teem.sourceforge.net/nrrd/format.html\n";
+  auto out = std::back_inserter(header);
+  fmt::format_to(out, "type: {}\n", nrrdTypeName(volume.dtype()));
+  fmt::format_to(out, "dimension: 3\nspace dimension: 3\n");
+  fmt::format_to(out, "sizes: {} {} {}\n", g.dims[0], g.dims[1], g.dims[2]);
+  // Voxel centres at origin + spacing * index: exactly NRRD's cell-independent
+  // "space origin" (centre of the first sample) and "space directions".
+  fmt::format_to(out, "space directions: ({},0,0) (0,{},0) (0,0,{})\n", g.spacing.x, g.spacing.y,
+                 g.spacing.z);
+  fmt::format_to(out, "kinds: domain domain domain\n");
+  fmt::format_to(out, "endian: little\n");
+  fmt::format_to(out, "encoding: {}\n", encoding == NrrdEncoding::Gzip ? "gzip" : "raw");
+  fmt::format_to(out, "space origin: ({},{},{})\n", g.origin.x, g.origin.y, g.origin.z);
+  for (const auto& [key, value] : volume.metadata()) {  // std::map: sorted
+    if (key.empty() || key.find(":=") != std::string::npos ||
+        key.find_first_of("\r\n") != std::string::npos)
+      throw Error(
+          fmt::format("{}: invalid metadata key '{}' (must be non-empty, without ':=' or "
+                      "line breaks)",
+                      path, escapeKeyValue(key)));
+    fmt::format_to(out, "{}:={}\n", escapeKeyValue(key), escapeKeyValue(value));
+  }
+  header += '\n';
+
+  AtomicFile file(path);
+  file.write(header.data(), header.size());
+
+  const std::size_t es = dtypeSize(volume.dtype());
+  const bool swap = std::endian::native == std::endian::big && es > 1;
+  std::optional<GzipWriter> gz;
+  if (encoding == NrrdEncoding::Gzip) gz.emplace(file);
+  auto emit = [&](const std::uint8_t* p, std::size_t n) {
+    if (gz)
+      gz->write(p, n);
+    else
+      file.write(p, n);
+  };
+  if (!swap) {
+    emit(volume.data(), volume.byteSize());
+  } else {
+    // Big-endian host: swap a chunk at a time instead of copying the volume.
+    std::vector<std::uint8_t> chunk(kChunkBytes);
+    for (std::size_t pos = 0; pos < volume.byteSize(); pos += chunk.size()) {
+      const std::size_t n = std::min(chunk.size(), volume.byteSize() - pos);
+      std::memcpy(chunk.data(), volume.data() + pos, n);
+      swapBytes(chunk.data(), n / es, int(es));
+      emit(chunk.data(), n);
+    }
+  }
+  if (gz) gz->finish();
+  gz.reset();
+  file.commit();
+}
+
+// ===================================================================== read
+
+Volume readNrrd(const std::string& path) {
+  const Context ctx{path};
+  FilePtr file(std::fopen(path.c_str(), "rb"));
+  if (!file) ctx.fail(fmt::format("cannot open: {}", std::strerror(errno)));
+  std::FILE* f = file.get();
+
+  // --- header
+  char magic[8] = {};
+  if (std::fread(magic, 1, 8, f) != 8 || std::memcmp(magic, "NRRD000", 7) != 0 || magic[7] < '1' ||
+      magic[7] > '5')
+    ctx.fail("not a NRRD file (missing NRRD000x magic)");
+  std::string line;
+  if (!readLine(f, line, ctx) || !trim(line).empty()) ctx.fail("not a NRRD file (bad magic line)");
+
+  NrrdHeader h;
+  long long lineNo = 1;
+  while (readLine(f, line, ctx)) {
+    ++lineNo;
+    if (line.empty()) break;  // end of header; the data follows
+    if (line[0] == '#') continue;
+    const std::size_t kv = line.find(":=");
+    const std::size_t colon = line.find(": ");
+    if (kv != std::string::npos && (colon == std::string::npos || kv < colon)) {
+      h.keyValues[unescapeKeyValue(line.substr(0, kv))] = unescapeKeyValue(line.substr(kv + 2));
+      continue;
+    }
+    if (colon == std::string::npos)
+      ctx.fail(fmt::format("header line {}: expected 'field: value', got '{}'", lineNo, line));
+    parseField(h, lower(trim(std::string_view(line).substr(0, colon))),
+               trim(std::string_view(line).substr(colon + 2)), ctx);
+  }
+
+  // --- validate
+  if (!h.type) ctx.fail("missing field 'type'");
+  if (!h.dimension) ctx.fail("missing field 'dimension'");
+  if (*h.dimension != 3)
+    ctx.fail(
+        fmt::format("dimension is {}; only 3-dimensional volumes are supported", *h.dimension));
+  if (h.sizes.size() != 3)
+    ctx.fail(fmt::format("'sizes' has {} entries, expected 3", h.sizes.size()));
+  for (long long s : h.sizes)
+    if (s <= 0)
+      ctx.fail(fmt::format("invalid sizes '{} {} {}': each must be positive", h.sizes[0],
+                           h.sizes[1], h.sizes[2]));
+  if (!h.encoding) ctx.fail("missing field 'encoding'");
+  const SampleType type = *h.type;
+  if (!h.endian && type.size > 1 && *h.encoding != "ascii")
+    ctx.fail(fmt::format("missing field 'endian' (required for type '{}')", h.typeName));
+  if (h.spaceDimension && *h.spaceDimension != 3)
+    ctx.fail(fmt::format("space dimension is {}; only 3 is supported", *h.spaceDimension));
+
+  Grid grid;
+  for (int a = 0; a < 3; ++a) grid.dims[a] = h.sizes[a];
+  std::array<bool, 3> flip{false, false, false};
+  Vec3 step(1.0);  // signed per-axis step in world units
+  if (h.directions) {
+    if (h.directions->size() != 3)
+      ctx.fail(fmt::format("'space directions' has {} vectors, expected 3", h.directions->size()));
+    for (int a = 0; a < 3; ++a) {
+      const Vec3 d = (*h.directions)[a];
+      const double len = glm::length(d);
+      if (len == 0) ctx.fail(fmt::format("'space directions': axis {} has zero length", a));
+      for (int b = 0; b < 3; ++b)
+        if (b != a && std::abs(d[b]) > 1e-6 * len)
+          ctx.fail(fmt::format(
+              "'space directions' ({},{},{}) for axis {} is not axis-aligned; rotated grids are "
+              "not supported yet",
+              d.x, d.y, d.z, a));
+      step[a] = d[a];
+    }
+  } else if (h.spacings) {
+    if (h.spacings->size() != 3)
+      ctx.fail(fmt::format("'spacings' has {} entries, expected 3", h.spacings->size()));
+    for (int a = 0; a < 3; ++a) {
+      step[a] = (*h.spacings)[a];
+      if (step[a] == 0) ctx.fail("'spacings' must be non-zero");
+    }
+  }
+  Vec3 origin(0.0);
+  if (h.origin) {
+    origin = *h.origin;
+  } else if (h.axisMins) {
+    if (h.axisMins->size() != 3)
+      ctx.fail(fmt::format("'axis mins' has {} entries, expected 3", h.axisMins->size()));
+    for (int a = 0; a < 3; ++a) {
+      // A cell-centred axis starts half a sample before its first centre.
+      const bool cell = std::size_t(a) < h.centers.size() && h.centers[a] == "cell";
+      origin[a] = (*h.axisMins)[a] + (cell ? 0.5 * step[a] : 0.0);
+    }
+  }
+  for (int a = 0; a < 3; ++a) {
+    if (step[a] < 0) {
+      // Keep every voxel's world position: the last sample becomes the first.
+      flip[a] = true;
+      origin[a] += step[a] * double(grid.dims[a] - 1);
+      step[a] = -step[a];
+    }
+  }
+  grid.origin = origin;
+  grid.spacing = step;
+
+  const double countD = double(grid.dims[0]) * double(grid.dims[1]) * double(grid.dims[2]);
+  if (countD * 8 > 9e18)
+    ctx.fail(
+        fmt::format("sizes {} {} {} are absurdly large", grid.dims[0], grid.dims[1], grid.dims[2]));
+  const std::size_t count = std::size_t(grid.voxelCount());
+  const std::size_t fileBytes = count * std::size_t(type.size);
+  const DType dtype = memoryDType(type);
+
+  // --- position at the data
+  for (long long i = 0; i < h.lineSkip; ++i)
+    if (!readLine(f, line, ctx)) ctx.fail("'line skip' goes past the end of the file");
+  const std::string& encoding = *h.encoding;
+  if (encoding == "raw") {
+    const long here = std::ftell(f);
+    std::fseek(f, 0, SEEK_END);
+    const long end = std::ftell(f);
+    long start = here + long(h.byteSkip);
+    if (h.byteSkip == -1) start = end - long(fileBytes);
+    // Compare before allocating: a short file must not cost a huge buffer.
+    if (start < here || end - start < 0 || std::uint64_t(end - start) < fileBytes)
+      ctx.fail(fmt::format("truncated data: expected {} bytes, got {}", fileBytes,
+                           std::max<long>(0, end - std::max(start, here))));
+    std::fseek(f, start, SEEK_SET);
+  } else if (h.byteSkip == -1) {
+    ctx.fail("'byte skip: -1' is only valid with raw encoding");
+  }
+
+  checkAllocation(std::uint64_t(count) * dtypeSize(dtype),
+                  fmt::format("{}: a {}x{}x{} {} volume", path, grid.dims[0], grid.dims[1],
+                              grid.dims[2], dtypeName(dtype)));
+  Volume volume(grid, dtype);
+  volume.metadata() = std::move(h.keyValues);
+
+  if (encoding == "ascii") {
+    // Text data: whitespace (or comma) separated numbers, small by nature.
+    std::string text;
+    char buf[65536];
+    std::size_t got;
+    while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, got);
+    std::size_t pos = 0, n = 0;
+    auto isSep = [](char c) { return std::isspace(static_cast<unsigned char>(c)) || c == ','; };
+    while (n < count) {
+      while (pos < text.size() && isSep(text[pos])) ++pos;
+      if (pos >= text.size()) break;
+      std::size_t end = pos;
+      while (end < text.size() && !isSep(text[end])) ++end;
+      const double v = ctx.number(std::string_view(text).substr(pos, end - pos), "ascii data");
+      switch (dtype) {
+        case DType::UInt8:
+          volume.data()[n] = std::uint8_t(std::clamp(v, 0.0, 255.0));
+          break;
+        case DType::UInt16:
+          volume.as<std::uint16_t>()[n] = std::uint16_t(std::clamp(v, 0.0, 65535.0));
+          break;
+        case DType::Float32:
+          volume.as<float>()[n] = float(v);
+          break;
+      }
+      ++n;
+      pos = end;
+    }
+    if (n < count) ctx.fail(fmt::format("truncated data: expected {} values, got {}", count, n));
+  } else {
+    std::unique_ptr<Source> src;
+    GzipSource* gz = nullptr;
+    if (encoding == "gzip") {
+      auto g = std::make_unique<GzipSource>(f, ctx);
+      gz = g.get();
+      src = std::move(g);
+      // Byte skip for compressed data counts decompressed bytes.
+      std::vector<std::uint8_t> skip(std::size_t(std::min<long long>(h.byteSkip, 1 << 16)));
+      for (long long left = h.byteSkip; left > 0;) {
+        const std::size_t n = std::size_t(std::min<long long>(left, 1 << 16));
+        if (src->read(skip.data(), n) != n) ctx.fail("'byte skip' goes past the end of the data");
+        left -= (long long)n;
+      }
+    } else {
+      src = std::make_unique<RawSource>(f, ctx);
+    }
+    const bool swap =
+        type.size > 1 && (*h.endian == "big") != (std::endian::native == std::endian::big);
+    auto truncated = [&](std::size_t got) {
+      const char* what = !gz               ? "truncated data"
+                         : gz->truncated() ? "truncated gzip data"
+                                           : "gzip data too short";
+      ctx.fail(fmt::format("{}: expected {} bytes, got {}", what, fileBytes, got));
+    };
+    const bool sameType = int(dtypeSize(dtype)) == type.size &&
+                          (type.kind == SampleKind::Float) == (dtype == DType::Float32);
+    if (sameType) {
+      // Decode straight into the volume: no second copy of the data.
+      for (std::size_t pos = 0; pos < fileBytes;) {
+        const std::size_t want = std::min(fileBytes - pos, kMaxZlibSpan);
+        const std::size_t got = src->read(volume.data() + pos, want);
+        pos += got;
+        if (got < want) truncated(pos);
+      }
+      if (swap) swapBytes(volume.data(), count, type.size);
+    } else {
+      // Convert a chunk at a time into float32.
+      const std::size_t perChunk = kChunkBytes / std::size_t(type.size);
+      std::vector<std::uint8_t> chunk(perChunk * std::size_t(type.size));
+      float* dst = volume.as<float>();
+      for (std::size_t done = 0; done < count;) {
+        const std::size_t n = std::min(perChunk, count - done);
+        const std::size_t want = n * std::size_t(type.size);
+        const std::size_t got = src->read(chunk.data(), want);
+        if (got < want) truncated(done * std::size_t(type.size) + got);
+        if (swap) swapBytes(chunk.data(), n, type.size);
+        toFloat(chunk.data(), n, type, dst + done);
+        done += n;
+      }
+    }
+    src->finish();
+  }
+
+  for (int a = 0; a < 3; ++a)
+    if (flip[a]) flipAxis(volume, a);
+  return volume;
+}
+
+}  // namespace vs

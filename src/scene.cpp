@@ -1,0 +1,386 @@
+#include "volsample/scene.h"
+
+#include "volsample/error.h"
+#include "volsample/shapes/all.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace vs {
+
+namespace {
+
+using nlohmann::json;
+
+// A JSON value with its path, so every error names the key it is about.
+class Node {
+ public:
+  Node(const json& j, std::string path) : j_(j), path_(std::move(path)) {}
+
+  const json& raw() const { return j_; }
+  const std::string& path() const { return path_; }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw Error(fmt::format("{}: {}", path_.empty() ? "(top level)" : path_, what));
+  }
+
+  void requireObject(const std::set<std::string>& allowed) const {
+    if (!j_.is_object()) fail(fmt::format("must be an object, got {}", j_.type_name()));
+    for (const auto& [key, value] : j_.items()) {
+      if (!allowed.count(key)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        throw Error(fmt::format("{}: unknown key (allowed here: {})", child(key), list));
+      }
+    }
+  }
+
+  bool has(const std::string& key) const { return j_.contains(key); }
+  Node at(const std::string& key) const {
+    if (!j_.contains(key)) fail(fmt::format("missing required key '{}'", key));
+    return Node(j_.at(key), child(key));
+  }
+  Node at(std::size_t i) const { return Node(j_.at(i), fmt::format("{}[{}]", path_, i)); }
+
+  double number() const {
+    if (!j_.is_number()) fail(fmt::format("must be a number, got {}", j_.type_name()));
+    const double v = j_.get<double>();
+    if (!std::isfinite(v)) fail(fmt::format("must be finite (got {})", v));
+    return v;
+  }
+  double positive() const {
+    const double v = number();
+    if (v <= 0.0) fail(fmt::format("must be positive (got {:g})", v));
+    return v;
+  }
+  double nonNegative() const {
+    const double v = number();
+    if (v < 0.0) fail(fmt::format("must not be negative (got {:g})", v));
+    return v;
+  }
+  std::int64_t integer() const {
+    if (!j_.is_number_integer() && !(j_.is_number() && std::floor(number()) == number()))
+      fail(fmt::format("must be an integer, got {}", j_.dump()));
+    return j_.get<std::int64_t>();
+  }
+  std::string string() const {
+    if (!j_.is_string()) fail(fmt::format("must be a string, got {}", j_.type_name()));
+    return j_.get<std::string>();
+  }
+  std::size_t arraySize() const {
+    if (!j_.is_array()) fail(fmt::format("must be an array, got {}", j_.type_name()));
+    return j_.size();
+  }
+  Vec3 vec3() const {
+    if (arraySize() != 3) fail(fmt::format("must be an array of 3 numbers, got {}", j_.dump()));
+    return Vec3(at(0).number(), at(1).number(), at(2).number());
+  }
+  std::vector<Vec3> vec3List(std::size_t minCount) const {
+    const std::size_t n = arraySize();
+    if (n < minCount) fail(fmt::format("needs at least {} points (got {})", minCount, n));
+    std::vector<Vec3> out;
+    for (std::size_t i = 0; i < n; ++i) out.push_back(at(i).vec3());
+    return out;
+  }
+
+  std::string child(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+ private:
+  const json& j_;
+  std::string path_;
+};
+
+// Every object accepts these besides its own keys.
+const std::set<std::string> kCommonKeys = {"type", "name", "material", "scale", "rotate",
+                                           "translate", "pivot"};
+
+std::set<std::string> withCommon(std::set<std::string> keys) {
+  keys.insert(kCommonKeys.begin(), kCommonKeys.end());
+  return keys;
+}
+
+// Constructors of shapes throw vs::Error without a location; add it.
+template <class F>
+auto located(const Node& n, F&& make) {
+  try {
+    return make();
+  } catch (const Error& e) {
+    n.fail(e.what());
+  }
+}
+
+struct ParseContext {
+  double defaultThickness;  // one voxel (smallest spacing)
+};
+
+ShapePtr applyTransform(const Node& n, ShapePtr shape) {
+  if (!n.has("scale") && !n.has("rotate") && !n.has("translate")) {
+    if (n.has("pivot")) n.at("pivot").fail("'pivot' needs 'scale' or 'rotate'");
+    return shape;
+  }
+  // world = pivot + R * (s * (p - pivot)) + translate; pivot defaults to the
+  // centre of the object's bounds so a rotated box turns about its own centre.
+  const Aabb b = shape->bounds();
+  const Vec3 pivot = n.has("pivot") ? n.at("pivot").vec3() : 0.5 * (b.lo + b.hi);
+  const double s = n.has("scale") ? n.at("scale").positive() : 1.0;
+  Mat3 R(1.0);
+  if (n.has("rotate")) {
+    const Node r = n.at("rotate");
+    if (r.raw().is_array()) {
+      R = rotationFromEulerDeg(r.vec3());
+    } else {
+      r.requireObject({"axis", "angle_deg"});
+      const Vec3 axis = r.at("axis").vec3();
+      if (glm::length(axis) < 1e-12) r.at("axis").fail("must not be the zero vector");
+      R = rotationFromAxisAngle(axis, r.at("angle_deg").number());
+    }
+  }
+  const Vec3 t = n.has("translate") ? n.at("translate").vec3() : Vec3(0.0);
+  const Vec3 translation = pivot + t - R * (s * pivot);
+  return located(n, [&] {
+    return std::static_pointer_cast<const Shape>(
+        std::make_shared<TransformedShape>(shape, R, translation, s));
+  });
+}
+
+double thicknessOf(const Node& n, const ParseContext& ctx) {
+  return n.has("thickness") ? n.at("thickness").nonNegative() : ctx.defaultThickness;
+}
+
+Object parseObject(const Node& n, const ParseContext& ctx);
+
+ShapePtr parsePrimitive(const Node& n, const std::string& type, const ParseContext& ctx) {
+  auto make = [&](auto factory) {
+    return located(n, [&] { return std::static_pointer_cast<const Shape>(factory()); });
+  };
+  if (type == "sphere") {
+    n.requireObject(withCommon({"center", "radius"}));
+    const Vec3 c = n.at("center").vec3();
+    const double r = n.at("radius").positive();
+    return make([&] { return std::make_shared<Sphere>(c, r); });
+  }
+  if (type == "box") {
+    n.requireObject(withCommon({"min", "max", "center", "size"}));
+    if (n.has("min") || n.has("max")) {
+      if (n.has("center") || n.has("size")) n.fail("give either min/max or center/size, not both");
+      const Vec3 lo = n.at("min").vec3(), hi = n.at("max").vec3();
+      for (int a = 0; a < 3; ++a)
+        if (!(hi[a] > lo[a]))
+          n.at("max").fail(fmt::format("must exceed min on every axis (axis {}: {:g} <= {:g})", a,
+                                       hi[a], lo[a]));
+      return make([&] { return std::make_shared<Box>(0.5 * (lo + hi), 0.5 * (hi - lo), Mat3(1.0)); });
+    }
+    const Vec3 c = n.at("center").vec3(), size = n.at("size").vec3();
+    for (int a = 0; a < 3; ++a)
+      if (!(size[a] > 0)) n.at("size").fail(fmt::format("must be positive (got {:g})", size[a]));
+    return make([&] { return std::make_shared<Box>(c, 0.5 * size, Mat3(1.0)); });
+  }
+  if (type == "cylinder") {
+    n.requireObject(withCommon({"base", "top", "radius"}));
+    const Vec3 b = n.at("base").vec3(), t = n.at("top").vec3();
+    const double r = n.at("radius").positive();
+    return make([&] { return std::make_shared<Cylinder>(b, t, r); });
+  }
+  if (type == "cone") {
+    n.requireObject(withCommon({"base", "apex", "radius"}));
+    const Vec3 b = n.at("base").vec3(), a = n.at("apex").vec3();
+    const double r = n.at("radius").positive();
+    return make([&] { return std::make_shared<Cone>(b, a, r); });
+  }
+  if (type == "torus") {
+    n.requireObject(withCommon({"center", "axis", "major", "minor"}));
+    const Vec3 c = n.at("center").vec3(), ax = n.at("axis").vec3();
+    const double R = n.at("major").positive(), r = n.at("minor").positive();
+    return make([&] { return std::make_shared<Torus>(c, ax, R, r); });
+  }
+  if (type == "disk") {
+    n.requireObject(withCommon({"center", "normal", "radius", "thickness"}));
+    const Vec3 c = n.at("center").vec3(), nn = n.at("normal").vec3();
+    const double r = n.at("radius").positive(), t = thicknessOf(n, ctx);
+    return make([&] { return std::make_shared<Disk>(c, nn, r, t); });
+  }
+  if (type == "polygon") {
+    n.requireObject(withCommon({"vertices", "thickness"}));
+    const auto v = n.at("vertices").vec3List(3);
+    const double t = thicknessOf(n, ctx);
+    return make([&] { return std::make_shared<Polygon>(v, t); });
+  }
+  if (type == "segment") {
+    n.requireObject(withCommon({"a", "b", "radius"}));
+    const Vec3 a = n.at("a").vec3(), b = n.at("b").vec3();
+    const double r = n.at("radius").positive();
+    return make([&] { return std::make_shared<Capsule>(a, b, r); });
+  }
+  if (type == "polyline") {
+    n.requireObject(withCommon({"points", "radius"}));
+    const auto pts = n.at("points").vec3List(2);
+    const double r = n.at("radius").positive();
+    return make([&] { return std::make_shared<Polyline>(pts, r); });
+  }
+  if (type == "mesh" || type == "volume")
+    n.at("type").fail(fmt::format("'{}' objects are not supported by this version yet", type));
+  n.at("type").fail(fmt::format(
+      "unknown object type '{}' (expected sphere, box, cylinder, cone, torus, disk, polygon, "
+      "segment, polyline or csg)",
+      type));
+}
+
+Object parseObject(const Node& n, const ParseContext& ctx) {
+  if (!n.raw().is_object()) n.fail(fmt::format("must be an object, got {}", n.raw().type_name()));
+  Object obj;
+  obj.type = n.at("type").string();
+  if (n.has("name")) obj.name = n.at("name").string();
+  if (n.has("material")) {
+    const Node m = n.at("material");
+    m.requireObject({"color", "ambient", "diffuse", "specular", "shininess", "reflectivity"});
+    if (m.has("color")) m.at("color").vec3();
+    for (const char* k : {"ambient", "diffuse", "specular", "shininess", "reflectivity"})
+      if (m.has(k)) m.at(k).nonNegative();
+    obj.material = m.raw();
+  }
+  if (obj.type == "csg") {
+    n.requireObject(withCommon({"op", "children"}));
+    const std::string op = n.at("op").string();
+    if (op == "union") obj.op = CsgOp::Union;
+    else if (op == "intersection") obj.op = CsgOp::Intersection;
+    else if (op == "difference") obj.op = CsgOp::Difference;
+    else n.at("op").fail(fmt::format("unknown op '{}' (expected union, intersection or difference)", op));
+    const Node kids = n.at("children");
+    const std::size_t count = kids.arraySize();
+    if (count < 1 || (obj.op != CsgOp::Union && count < 2))
+      kids.fail(fmt::format("'{}' needs at least {} children (got {})", op,
+                            obj.op == CsgOp::Union ? 1 : 2, count));
+    std::vector<ShapePtr> shapes;
+    for (std::size_t i = 0; i < count; ++i) {
+      obj.children.push_back(parseObject(kids.at(i), ctx));
+      shapes.push_back(obj.children.back().shape);
+    }
+    obj.isCsg = true;
+    const CsgOp csgOp = obj.op;
+    obj.shape = located(n, [&] {
+      return std::static_pointer_cast<const Shape>(std::make_shared<CsgShape>(csgOp, shapes));
+    });
+    if (n.has("scale") || n.has("rotate") || n.has("translate"))
+      n.fail("a csg node cannot be transformed; transform its children");
+    return obj;
+  }
+  obj.shape = applyTransform(n, parsePrimitive(n, obj.type, ctx));
+  return obj;
+}
+
+Grid parseGrid(const Node& n) {
+  n.requireObject({"dims", "origin", "spacing"});
+  Grid g;
+  const Node dims = n.at("dims");
+  if (dims.arraySize() != 3) dims.fail("must be an array of 3 integers");
+  for (int a = 0; a < 3; ++a) {
+    const Node d = dims.at(a);
+    const std::int64_t v = d.integer();
+    if (v <= 0) d.fail(fmt::format("must be positive (got {})", v));
+    if (v > 1 << 16) d.fail(fmt::format("is absurdly large ({} > 65536 voxels)", v));
+    g.dims[a] = v;
+  }
+  if (n.has("origin")) g.origin = n.at("origin").vec3();
+  if (n.has("spacing")) {
+    const Node s = n.at("spacing");
+    if (s.raw().is_array()) {
+      g.spacing = s.vec3();
+      for (int a = 0; a < 3; ++a)
+        if (!(g.spacing[a] > 0)) s.at(a).fail(fmt::format("must be positive (got {:g})", g.spacing[a]));
+    } else {
+      g.spacing = Vec3(s.positive());
+    }
+  }
+  return g;
+}
+
+}  // namespace
+
+Scene parseScene(const std::string& text, const std::string& sourceName,
+                 const std::filesystem::path& baseDir) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    std::string msg = e.what();
+    if (auto p = msg.find("] "); p != std::string::npos) msg = msg.substr(p + 2);
+    throw Error(fmt::format("{}: invalid JSON: {}", sourceName, msg));
+  }
+  try {
+    Scene scene;
+    const Node root(j, "");
+    root.requireObject({"grid", "filter", "model", "dtype", "objects", "camera", "lights",
+                        "render", "description"});
+    scene.grid = parseGrid(root.at("grid"));
+    if (root.has("filter")) {
+      const Node f = root.at("filter");
+      f.requireObject({"kernel", "radius", "sigma"});
+      if (f.has("kernel")) {
+        const Node k = f.at("kernel");
+        try {
+          scene.filter.kernel = parseKernel(k.string());
+        } catch (const Error& e) {
+          k.fail(e.what());
+        }
+      }
+      if (f.has("radius")) scene.filter.radius = f.at("radius").positive();
+      if (f.has("sigma")) scene.filter.sigma = f.at("sigma").positive();
+      try {
+        Filter check(scene.filter);
+      } catch (const Error& e) {
+        f.fail(e.what());
+      }
+    }
+    if (root.has("model")) {
+      const Node m = root.at("model");
+      try {
+        scene.model = parseModel(m.string());
+      } catch (const Error& e) {
+        m.fail(e.what());
+      }
+    }
+    if (root.has("dtype")) {
+      const Node d = root.at("dtype");
+      try {
+        scene.dtype = parseDType(d.string());
+      } catch (const Error& e) {
+        d.fail(e.what());
+      }
+    }
+    if (root.has("description")) root.at("description").string();
+    const ParseContext ctx{scene.grid.voxelUnit()};
+    const Node objs = root.at("objects");
+    const std::size_t count = objs.arraySize();
+    for (std::size_t i = 0; i < count; ++i) scene.objects.push_back(parseObject(objs.at(i), ctx));
+    for (const char* k : {"camera", "render"}) {
+      if (root.has(k)) {
+        const Node c = root.at(k);
+        if (!c.raw().is_object()) c.fail("must be an object");
+      }
+    }
+    if (root.has("lights")) root.at("lights").arraySize();
+    scene.camera = j.value("camera", json());
+    scene.lights = j.value("lights", json());
+    scene.render = j.value("render", json());
+    (void)baseDir;
+    return scene;
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", sourceName, e.what()));
+  }
+}
+
+Scene loadScene(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open scene file", path.string()));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  Scene s = parseScene(ss.str(), path.string(), path.parent_path());
+  s.file = path;
+  return s;
+}
+
+}  // namespace vs

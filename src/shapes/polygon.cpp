@@ -1,0 +1,226 @@
+#include "volsample/shapes/polygon.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+namespace vs {
+
+namespace {
+
+double cross2(const Vec2& a, const Vec2& b) { return a.x * b.y - a.y * b.x; }
+
+double pointSegmentDistance(const Vec2& q, const Vec2& a, const Vec2& b) {
+  Vec2 e = b - a, w = q - a;
+  double l2 = glm::dot(e, e);
+  double t = l2 > 0.0 ? std::clamp(glm::dot(w, e) / l2, 0.0, 1.0) : 0.0;
+  return glm::length(w - t * e);
+}
+
+double segmentDistance(const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1) {
+  double o1 = cross2(p1 - p0, q0 - p0), o2 = cross2(p1 - p0, q1 - p0);
+  double o3 = cross2(q1 - q0, p0 - q0), o4 = cross2(q1 - q0, p1 - q0);
+  if (((o1 < 0.0 && o2 > 0.0) || (o1 > 0.0 && o2 < 0.0)) &&
+      ((o3 < 0.0 && o4 > 0.0) || (o3 > 0.0 && o4 < 0.0)))
+    return 0.0;  // proper crossing
+  return std::min(std::min(pointSegmentDistance(q0, p0, p1), pointSegmentDistance(q1, p0, p1)),
+                  std::min(pointSegmentDistance(p0, q0, q1), pointSegmentDistance(p1, q0, q1)));
+}
+
+}  // namespace
+
+Polygon::Polygon(const std::vector<Vec3>& vertices, double thickness) : thickness_(thickness) {
+  const size_t n = vertices.size();
+  if (n < 3) throw Error(fmt::format("polygon needs at least 3 vertices (got {})", n));
+  for (size_t i = 0; i < n; ++i) detail::requireFinite(vertices[i], fmt::format("vertex {}", i));
+  detail::requireNonNegative(thickness, "thickness");
+
+  Aabb box;
+  for (const Vec3& v : vertices) box.expand(v);
+  const double size = glm::length(box.hi - box.lo);
+  const double tol = 1e-12 * size;
+  for (size_t i = 0; i < n; ++i) {
+    size_t j = (i + 1) % n;
+    if (glm::length(vertices[j] - vertices[i]) <= tol) {
+      if (j == 0)
+        throw Error(fmt::format(
+            "polygon vertices {} and 0 coincide (do not repeat the first vertex at the end)", i));
+      throw Error(fmt::format("polygon vertices {} and {} coincide", i, j));
+    }
+  }
+  std::vector<Vec3> distinct;
+  for (const Vec3& v : vertices) {
+    if (std::none_of(distinct.begin(), distinct.end(),
+                     [&](const Vec3& u) { return glm::length(u - v) <= tol; }))
+      distinct.push_back(v);
+    if (distinct.size() >= 3) break;
+  }
+  if (distinct.size() < 3) throw Error("polygon has fewer than 3 distinct vertices");
+
+  // Plane through v0 and the first two vertices that span it well, so the
+  // message names the first vertex off the plane the user started.
+  const Vec3& v0 = vertices[0];
+  size_t i1 = 1;
+  while (glm::length(vertices[i1] - v0) <= 1e-3 * size) ++i1;  // exists: size > 0
+  Vec3 span = vertices[i1] - v0;
+  Vec3 best(0.0);
+  for (size_t i = 1; i < n; ++i) {
+    Vec3 c = glm::cross(span, vertices[i] - v0);
+    if (glm::length(c) > glm::length(best)) best = c;
+    if (glm::length(c) > 1e-3 * size * glm::length(span)) break;
+  }
+  if (glm::length(best) <= 1e-9 * size * glm::length(span))
+    throw Error("polygon vertices are collinear");
+  normal_ = glm::normalize(best);
+  for (size_t i = 0; i < n; ++i) {
+    double off = std::abs(glm::dot(vertices[i] - v0, normal_));
+    if (off > 1e-6 * size)
+      throw Error(fmt::format(
+          "polygon vertices are not coplanar (vertex {} is {:.3g} off the plane)", i, off));
+  }
+
+  // Mid-plane through the vertices' mean; tiny deviations are projected away.
+  origin_ = Vec3(0.0);
+  for (const Vec3& v : vertices) origin_ += v;
+  origin_ /= double(n);
+  detail::orthonormalFrame(normal_, uAxis_, vAxis_);
+  verts_.resize(n + 1);
+  for (size_t i = 0; i < n; ++i) {
+    double z;
+    verts_[i] = project(vertices[i], z);
+  }
+  double area2 = 0.0;
+  for (size_t i = 0; i < n; ++i) area2 += cross2(verts_[i], verts_[(i + 1) % n]);
+  if (area2 < 0.0) {
+    // Counter-clockwise about the normal: flip the frame, keep the vertex order.
+    normal_ = -normal_;
+    vAxis_ = -vAxis_;
+    for (size_t i = 0; i < n; ++i) verts_[i].y = -verts_[i].y;
+    area2 = -area2;
+  }
+  verts_[n] = verts_[0];
+
+  for (size_t i = 0; i < n; ++i) {
+    Vec2 e0 = verts_[i + 1] - verts_[i];
+    Vec2 e1 = verts_[(i + 2) % n] - verts_[i + 1];
+    if (std::abs(cross2(e0, e1)) <= 1e-12 * glm::length(e0) * glm::length(e1) &&
+        glm::dot(e0, e1) < 0.0)
+      throw Error(fmt::format("polygon folds back on itself at vertex {}", (i + 1) % n));
+    for (size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;  // adjacent through vertex 0
+      if (segmentDistance(verts_[i], verts_[i + 1], verts_[j], verts_[j + 1]) <= 1e-9 * size)
+        throw Error(fmt::format("polygon is self-intersecting (edges {}-{} and {}-{} touch)", i,
+                                (i + 1) % n, j, (j + 1) % n));
+    }
+  }
+  if (0.5 * area2 <= 1e-12 * size * size) throw Error("polygon has zero area");
+
+  edges_.resize(n);
+  invLen2_.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    edges_[i] = verts_[i + 1] - verts_[i];
+    invLen2_[i] = 1.0 / glm::dot(edges_[i], edges_[i]);
+  }
+
+  // Interior angle = pi - turning angle (counter-clockwise outline).
+  classes_ = {{EntityKind::PlateFace, thickness_, 0.0}, {EntityKind::PlateEdge, thickness_, 0.0}};
+  angles_.resize(n);
+  vertexClass_.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2& ein = edges_[(i + n - 1) % n];
+    const Vec2& eout = edges_[i];
+    angles_[i] = kPi - std::atan2(cross2(ein, eout), glm::dot(ein, eout));
+    int cls = -1;
+    for (size_t c = 2; c < classes_.size(); ++c)
+      if (std::abs(classes_[c].param2 - angles_[i]) <= 1e-6) cls = int(c);
+    if (cls < 0) {
+      cls = int(classes_.size());
+      classes_.push_back({EntityKind::PlateVertex, thickness_, angles_[i]});
+    }
+    vertexClass_[i] = cls;
+  }
+  corners_.resize(n);
+  for (size_t i = 0; i < n; ++i)
+    corners_[i] = origin_ + verts_[i].x * uAxis_ + verts_[i].y * vAxis_;
+}
+
+bool Polygon::inside2d(const Vec2& q) const {
+  bool in = false;
+  for (size_t i = 0; i + 1 < verts_.size(); ++i) {
+    const Vec2& a = verts_[i];
+    const Vec2& b = verts_[i + 1];
+    if ((a.y > q.y) != (b.y > q.y) && q.x < a.x + (q.y - a.y) * edges_[i].x / edges_[i].y) in = !in;
+  }
+  return in;
+}
+
+Aabb Polygon::bounds() const {
+  Aabb b;
+  Vec3 h = 0.5 * thickness_ * normal_;
+  for (const Vec3& c : corners_) {
+    b.expand(c + h);
+    b.expand(c - h);
+  }
+  return b;
+}
+
+LocalShape Polygon::localShape(const Vec3& p, double r) const {
+  double z;
+  Near n = nearest(project(p, z));
+  double d2 = n.signedDist();
+  double dz = std::abs(z) - 0.5 * thickness_;
+  double d = detail::cappedSdf(d2, dz);
+  if (d >= r) return {LocalShape::Kind::Outside};
+  if (d <= -r) return {LocalShape::Kind::Inside};
+  if (d2 <= -r) return {LocalShape::Kind::Slab, dz, thickness_};
+  return {LocalShape::Kind::Complex};
+}
+
+void Polygon::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
+                           IntervalList& out) const {
+  out.clear();
+  if (thickness_ <= 0.0) return;
+  double ts0, ts1;
+  if (!detail::raySlab(origin, dir, origin_, normal_, -0.5 * thickness_, 0.5 * thickness_, ts0,
+                       ts1))
+    return;
+  ts0 = std::max(ts0, 0.0);
+  ts1 = std::min(ts1, tmax);
+  if (!(ts1 > ts0)) return;
+  double z;
+  Vec2 p0 = project(origin, z);
+  Vec2 d(glm::dot(dir, uAxis_), glm::dot(dir, vAxis_));
+  if (glm::dot(d, d) < 1e-24) {
+    // Along the normal: the projection does not move.
+    if (inside2d(p0 + 0.5 * (ts0 + ts1) * d)) out.push_back({ts0, ts1});
+    return;
+  }
+  // Parameters where the projected line crosses an edge, then classify the gaps
+  // by their midpoints (robust where the line passes through a vertex).
+  std::vector<double> ts;
+  ts.reserve(angles_.size() + 2);
+  ts.push_back(ts0);
+  for (size_t i = 0; i < angles_.size(); ++i) {
+    double den = cross2(d, edges_[i]);
+    if (den == 0.0) continue;
+    Vec2 w = verts_[i] - p0;
+    double s = cross2(w, d) / den;
+    if (s < -1e-12 || s > 1.0 + 1e-12) continue;
+    double t = cross2(w, edges_[i]) / den;
+    if (t > ts0 && t < ts1) ts.push_back(t);
+  }
+  ts.push_back(ts1);
+  std::sort(ts.begin() + 1, ts.end() - 1);
+  for (size_t i = 0; i + 1 < ts.size(); ++i) {
+    double a = ts[i], b = ts[i + 1];
+    // An unbounded last gap (ray in the plane, tmax = inf) lies outside the bounded outline.
+    if (!(b > a) || !std::isfinite(b) || !inside2d(p0 + 0.5 * (a + b) * d)) continue;
+    if (!out.empty() && out.back().t1 >= a) {
+      out.back().t1 = b;
+    } else {
+      out.push_back({a, b});
+    }
+  }
+}
+
+}  // namespace vs

@@ -1,0 +1,200 @@
+#include "volsample/voxelizer.h"
+
+#include "volsample/error.h"
+
+#include <fmt/format.h>
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <thread>
+
+namespace vs {
+
+namespace {
+
+constexpr int kBx = 8, kBy = 4, kBz = 4;  // brick size in voxels
+
+template <class T>
+T fullValue() {
+  if constexpr (std::is_same_v<T, float>) {
+    return 1.0f;
+  } else {
+    return std::numeric_limits<T>::max();
+  }
+}
+
+template <class T>
+T quantize(float d) {
+  if constexpr (std::is_same_v<T, std::uint8_t>) {
+    return quantizeU8(d);
+  } else if constexpr (std::is_same_v<T, std::uint16_t>) {
+    return quantizeU16(d);
+  } else {
+    return std::clamp(d, 0.0f, 1.0f);
+  }
+}
+
+struct Range3 {
+  std::int64_t lo[3], hi[3];  // voxel index range [lo, hi)
+};
+
+template <class T>
+VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density, Model model,
+                          const std::function<void(double)>& progress) {
+  const Grid& g = vol.grid();
+  T* data = vol.as<T>();
+  VoxelizeStats stats;
+
+  // 1. The voxels the filter can reach: bounds dilated by the support radius.
+  const Aabb b = density.shape().bounds().dilated(density.supportRadius());
+  Range3 r;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = (b.lo[a] - g.origin[a]) / g.spacing[a];
+    const double hi = (b.hi[a] - g.origin[a]) / g.spacing[a];
+    r.lo[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(lo)), 0, g.dims[a]);
+    r.hi[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::ceil(hi)) + 1, 0, g.dims[a]);
+    if (!(lo < 1e18 && hi > -1e18)) return stats;  // non-finite bounds: nothing to do
+    if (r.hi[a] <= r.lo[a]) return stats;
+  }
+  const std::int64_t nbx = (r.hi[0] - r.lo[0] + kBx - 1) / kBx;
+  const std::int64_t nby = (r.hi[1] - r.lo[1] + kBy - 1) / kBy;
+  const std::int64_t nbz = (r.hi[2] - r.lo[2] + kBz - 1) / kBz;
+  const std::int64_t rows = nby * nbz;
+  // 2. A brick whose centre is farther than this from the surface has constant
+  // density: the filter support plus the brick's half diagonal.
+  const double halfDiag = 0.5 * glm::length(Vec3(kBx, kBy, kBz) * g.spacing);
+  const double cull = density.supportRadius() + halfDiag;
+  const Vec3 stepX(g.spacing.x, 0, 0);
+  (void)model;
+
+  std::atomic<std::uint64_t> band{0}, interior{0}, skipped{0};
+  std::atomic<std::int64_t> done{0};
+  std::atomic<int> reported{0};
+
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 1), [&](const auto& range) {
+    std::vector<signed char> cls(static_cast<std::size_t>(nbx));
+    float buf[ObjectDensity::kMaxRow];
+    std::uint64_t myBand = 0, myInterior = 0, mySkipped = 0;
+    for (std::int64_t row = range.begin(); row != range.end(); ++row) {
+      const std::int64_t by = row % nby, bz = row / nby;
+      const std::int64_t j0 = r.lo[1] + by * kBy, j1 = std::min(j0 + kBy, r.hi[1]);
+      const std::int64_t k0 = r.lo[2] + bz * kBz, k1 = std::min(k0 + kBz, r.hi[2]);
+      // Classify the bricks of this brick row: -1 outside, 1 inside, 0 band.
+      for (std::int64_t bx = 0; bx < nbx; ++bx) {
+        const std::int64_t i0 = r.lo[0] + bx * kBx;
+        const Vec3 centre = g.worldFromIndex(Vec3(i0 + 0.5 * (kBx - 1), j0 + 0.5 * (kBy - 1),
+                                                  k0 + 0.5 * (kBz - 1)));
+        const double d = density.shape().signedDistance(centre);
+        cls[bx] = d >= cull ? -1 : (d <= -cull ? 1 : 0);
+        if (cls[bx] == -1) ++mySkipped;
+      }
+      for (std::int64_t k = k0; k < k1; ++k) {
+        for (std::int64_t j = j0; j < j1; ++j) {
+          T* line = data + g.linear(0, j, k);
+          std::int64_t bx = 0;
+          while (bx < nbx) {
+            const std::int64_t i0 = r.lo[0] + bx * kBx;
+            if (cls[bx] == 1) {
+              // 3a. Deep inside: fill the whole run of inside bricks at memory speed.
+              std::int64_t end = bx;
+              while (end < nbx && cls[end] == 1) ++end;
+              const std::int64_t i1 = std::min(r.lo[0] + end * kBx, r.hi[0]);
+              std::fill(line + i0, line + i1, fullValue<T>());
+              myInterior += static_cast<std::uint64_t>(i1 - i0);
+              bx = end;
+              continue;
+            }
+            if (cls[bx] == 0) {
+              // 3b. Band: evaluate the model along the brick's row.
+              const std::int64_t i1 = std::min(i0 + kBx, r.hi[0]);
+              const int n = static_cast<int>(i1 - i0);
+              density.row(g.worldFromIndex(i0, j, k), stepX, n, buf);
+              for (int i = 0; i < n; ++i) line[i0 + i] = std::max(line[i0 + i], quantize<T>(buf[i]));
+              myBand += static_cast<std::uint64_t>(n);
+            }
+            ++bx;
+          }
+        }
+      }
+      if (progress) {
+        const std::int64_t d = ++done;
+        const int pct = static_cast<int>(100 * d / rows);
+        int prev = reported.load();
+        while (pct > prev && !reported.compare_exchange_weak(prev, pct)) {
+        }
+        if (pct > prev) progress(double(d) / double(rows));
+      }
+    }
+    band += myBand;
+    interior += myInterior;
+    skipped += mySkipped;
+  });
+  stats.bandVoxels = band;
+  stats.interiorVoxels = interior;
+  stats.skippedBricks = skipped;
+  return stats;
+}
+
+}  // namespace
+
+VoxelizeStats voxelizeInto(Volume& volume, const ObjectDensity& density, Model model,
+                           const std::function<void(double)>& progress) {
+  switch (volume.dtype()) {
+    case DType::UInt8: return writeObject<std::uint8_t>(volume, density, model, progress);
+    case DType::UInt16: return writeObject<std::uint16_t>(volume, density, model, progress);
+    case DType::Float32: return writeObject<float>(volume, density, model, progress);
+  }
+  return {};
+}
+
+VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
+                        const VoxelizeOptions& options) {
+  if (options.threads < 0) throw Error(fmt::format("--threads must be >= 0 (got {})", options.threads));
+  const Filter filter(options.filter);
+  auto tables = Eq1Tables::forFilter(filter);
+  const double u = grid.voxelUnit();
+
+  const int threads = options.threads > 0 ? options.threads
+                                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                            static_cast<std::size_t>(threads));
+
+  VoxelizeResult result{Volume(grid, options.dtype), {}, {}};
+  Volume& vol = result.volume;
+  for (std::size_t o = 0; o < objects.size(); ++o) {
+    const Object& obj = objects[o];
+    const ObjectDensity density(obj, options.model, tables, u);
+    const std::string label = fmt::format("object {}/{} ({})", o + 1, objects.size(),
+                                          obj.name.empty() ? obj.type : obj.name);
+    std::function<void(double)> progress;
+    if (options.progress) progress = [&](double f) { options.progress(f, label); };
+    const VoxelizeStats s = voxelizeInto(vol, density, options.model, progress);
+    result.stats.bandVoxels += s.bandVoxels;
+    result.stats.interiorVoxels += s.interiorVoxels;
+    result.stats.skippedBricks += s.skippedBricks;
+    result.objects.push_back({obj.name, obj.type, density.surfaceDensity()});
+  }
+
+  // Provenance and per-object thresholds in the header (the renderer reads them).
+  auto& md = vol.metadata();
+  md["volsample_model"] = std::string(modelName(options.model));
+  md["volsample_filter"] = std::string(kernelName(filter.kernel()));
+  md["volsample_filter_radius"] = fmt::format("{:g}", filter.radius());
+  if (filter.kernel() == Kernel::Gaussian) md["volsample_filter_sigma"] = fmt::format("{:g}", filter.sigma());
+  md["volsample_objects"] = fmt::format("{}", objects.size());
+  for (std::size_t o = 0; o < result.objects.size(); ++o) {
+    const ObjectInfo& info = result.objects[o];
+    md[fmt::format("volsample_object{}_type", o)] = info.type;
+    if (!info.name.empty()) md[fmt::format("volsample_object{}_name", o)] = info.name;
+    md[fmt::format("volsample_object{}_threshold", o)] = fmt::format("{:.9g}", info.surfaceDensity);
+  }
+  return result;
+}
+
+}  // namespace vs

@@ -161,6 +161,17 @@ ObjectDensity::ObjectDensity(const Object& object, Model model, std::shared_ptr<
                              double voxelUnit)
     : object_(object) {
   if (!object.shape) throw Error("object has no shape");
+  // A plate of thickness 0 has no volume: Eq. 1 and point sampling give 0
+  // everywhere. Only the distance model gives it meaning (its density peaks at
+  // exactly 0.5 on the plate: the surface is the plate itself).
+  if (model != Model::Distance) {
+    for (const EntityClass& c : object.shape->entityClasses())
+      if ((c.kind == EntityKind::PlateFace) && c.param <= 0.0)
+        throw Error(fmt::format(
+            "thickness 0 has no volume under the {} model; give a positive thickness or use "
+            "--model distance",
+            modelName(model)));
+  }
   const double Rw = tables->filter().radius() * voxelUnit;
   support_ = model == Model::Point ? 0.0 : Rw;
   if (model == Model::Paper) {

@@ -4,6 +4,7 @@
 #include "volsample/error.h"
 
 #include <boost/math/quadrature/gauss_kronrod.hpp>
+#include <boost/math/quadrature/tanh_sinh.hpp>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -246,8 +247,19 @@ double Eq1Tables::tubeDirect(double a, double s, double* error) const {
     return frac == 0.0 ? 0.0 : (*lineMarginal_)(std::sqrt(std::max(0.0, R * R - u * u))) * 2.0 * kPi * u * frac;
   };
   innerErr = lineMarginal_->maxError();
-  double outer = 0.0;
-  const double v = integratePiecewise(f, 0.0, R, {std::abs(rho - a), rho + a}, &outer);
+  // The arc share has square-root edges at the breakpoints: tanh-sinh handles
+  // endpoint singularities where Gauss-Kronrod would subdivide endlessly.
+  thread_local boost::math::quadrature::tanh_sinh<double> tanhSinh;
+  std::vector<double> br = {0.0, R, std::abs(rho - a), rho + a};
+  std::sort(br.begin(), br.end());
+  double outer = 0.0, v = 0.0;
+  for (std::size_t i = 0; i + 1 < br.size(); ++i) {
+    const double lo = br[i], hi = std::min(R, br[i + 1]);
+    if (hi <= lo) continue;
+    double e = 0.0;
+    v += tanhSinh.integrate(f, lo, hi, 1e-10, &e);
+    outer += e * std::abs(v);
+  }
   if (error) *error = outer + innerErr;
   return v;
 }

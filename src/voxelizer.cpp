@@ -169,7 +169,13 @@ VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
   Volume& vol = result.volume;
   for (std::size_t o = 0; o < objects.size(); ++o) {
     const Object& obj = objects[o];
-    const ObjectDensity density(obj, options.model, tables, u);
+    std::unique_ptr<ObjectDensity> densityPtr;
+    try {
+      densityPtr = std::make_unique<ObjectDensity>(obj, options.model, tables, u);
+    } catch (const Error& e) {
+      throw Error(fmt::format("objects[{}] ({}): {}", o, obj.type, e.what()));
+    }
+    const ObjectDensity& density = *densityPtr;
     const std::string label = fmt::format("object {}/{} ({})", o + 1, objects.size(),
                                           obj.name.empty() ? obj.type : obj.name);
     std::function<void(double)> progress;

@@ -2,6 +2,7 @@
 //   volsample voxelize SCENE.json -o OUT.nrrd [options]
 //   volsample info FILE
 //   volsample slice VOLUME -o SLICE.png [--axis z] [--index K]
+#include "volsample/eq1_tables.h"
 #include "volsample/error.h"
 #include "volsample/io/info.h"
 #include "volsample/io/nrrd.h"
@@ -94,6 +95,32 @@ int runVoxelize(const VoxelizeArgs& a) {
   return 0;
 }
 
+int runTables(const std::string& kernel, double radius, double sigma) {
+  const vs::Filter filter({vs::parseKernel(kernel), radius, sigma});
+  const vs::Eq1Tables t(filter);
+  std::printf("filter %s, radius %g voxels%s\n", kernel.c_str(), radius,
+              filter.kernel() == vs::Kernel::Gaussian ? fmt::format(", sigma {:g}", filter.sigma()).c_str() : "");
+  std::printf("%-44s %8s %12s %12s %12s\n", "table", "samples", "quadrature", "interp", "max error");
+  auto row = [](const vs::DensityTable& d) {
+    std::printf("%-44s %8d %12.2e %12.2e %12.2e\n", d.name().c_str(), d.size(), d.quadratureError(),
+                d.interpolationError(), d.maxError());
+  };
+  row(t.halfSpace());
+  row(t.planeMarginal());
+  row(t.radialMass());
+  for (double a : {1.0, 2.0, 4.0, 8.0, 16.0, 64.0}) row(*t.sphere(a));
+  for (double a : {1.0, 2.0, 4.0, 16.0}) row(*t.tube(a));
+  for (double th : {0.5, 1.0, 2.0}) row(*t.slab(th));
+  using vs::EntityKind;
+  for (const vs::EntityClass& c :
+       {vs::EntityClass{EntityKind::SolidEdge, vs::kPi / 2}, vs::EntityClass{EntityKind::SolidVertex, 0.0},
+        vs::EntityClass{EntityKind::SolidVertex, 0.35}, vs::EntityClass{EntityKind::PlateEdge, 1.0},
+        vs::EntityClass{EntityKind::PlateVertex, 1.0, vs::kPi / 2},
+        vs::EntityClass{EntityKind::PlateVertex, 1.0, 1.5 * vs::kPi}})
+    row(*t.entity(c));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -133,11 +160,13 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "Describe a volume: dims, spacing, origin, dtype, values");
   info->add_option("file", infoPath, "Volume file (.nrrd, .nii, .nii.gz)")->required();
 
-  std::string slicePath, sliceOut, axisName = "z";
+  std::vector<std::string> slicePaths;
+  std::string sliceOut, axisName = "z";
   vs::SliceOptions so;
   std::vector<double> window;
-  auto* slice = app.add_subcommand("slice", "Write one slice of a volume as a PNG");
-  slice->add_option("volume", slicePath, "Volume file (.nrrd, .nii, .nii.gz)")->required();
+  auto* slice = app.add_subcommand(
+      "slice", "Write one slice of a volume as a PNG (several volumes: side by side)");
+  slice->add_option("volumes", slicePaths, "Volume file(s) (.nrrd, .nii, .nii.gz)")->required();
   slice->add_option("-o,--output", sliceOut, "Output image (.png)")->required();
   slice->add_option("--axis", axisName, "Slice axis: x, y or z. Default: z")
       ->check(CLI::IsMember({"x", "y", "z"}));
@@ -149,6 +178,15 @@ int main(int argc, char** argv) {
                     "densities, else the data's range")
       ->expected(2);
   slice->add_flag("--colormap", so.colormap, "Colour-map the values (viridis) instead of grey");
+
+  std::string tablesKernel = "bartlett";
+  double tablesRadius = 3.0, tablesSigma = 0.0;
+  auto* tables = app.add_subcommand(
+      "tables", "Print the Eq. 1 lookup tables' sizes and numerical errors for a filter");
+  tables->add_option("--filter", tablesKernel, "bartlett, box or gaussian. Default: bartlett")
+      ->check(CLI::IsMember({"bartlett", "box", "gaussian"}));
+  tables->add_option("--radius", tablesRadius, "Filter radius in voxels. Default: 3");
+  tables->add_option("--sigma", tablesSigma, "Gaussian sigma in voxels. Default: radius / 2");
 
   try {
     app.parse(argc, argv);
@@ -169,10 +207,12 @@ int main(int argc, char** argv) {
         so.windowLow = window[0];
         so.windowHigh = window[1];
       }
-      const vs::Volume v = vs::readVolume(slicePath);
-      vs::writePng(vs::sliceImage(v, so), sliceOut);
+      std::vector<vs::Image> images;
+      for (const std::string& path : slicePaths) images.push_back(vs::sliceImage(vs::readVolume(path), so));
+      vs::writePng(images.size() == 1 ? images.front() : vs::sideBySide(images, 4 * so.scale), sliceOut);
       return 0;
     }
+    if (*tables) return runTables(tablesKernel, tablesRadius, tablesSigma);
   } catch (const vs::Error& e) {
     std::fprintf(stderr, "volsample: error: %s\n", e.what());
     return 1;

@@ -1,5 +1,7 @@
 #include "volsample/density_table.h"
 
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -14,12 +16,13 @@ DensityTable::DensityTable(std::string name, double x0, double x1, int n, const 
   invDx_ = 1.0 / dx;
   last_ = n - 1;
   values_.resize(n);
-  std::vector<double> exact(n);
+  std::vector<double> exact(n), errors(n);
+  // Samples are independent, so they are computed in parallel; the result does
+  // not depend on the thread count.
+  tbb::parallel_for(0, n, [&](int i) { exact[i] = f(x0 + dx * i, &errors[i]); });
   for (int i = 0; i < n; ++i) {
-    double err = 0.0;
-    exact[i] = f(x0 + dx * i, &err);
     values_[i] = static_cast<float>(exact[i]);
-    quadratureError_ = std::max(quadratureError_, err);
+    quadratureError_ = std::max(quadratureError_, errors[i]);
     floatError_ = std::max(floatError_, std::abs(double(values_[i]) - exact[i]));
   }
   // Interpolation error, measured where it is largest for a smooth profile: midpoints.

@@ -316,7 +316,7 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
   // share of the filter in the entity's solid angle (`atEntity`).
   auto numeric = [this, R](std::string name, std::shared_ptr<Shape> shape, Vec3 outward,
                            double atEntity, std::function<double(double)> base = {}) {
-    return DensityTable(std::move(name), 0.0, R, 257, [=, this](double d, double* e) {
+    return DensityTable(std::move(name), 0.0, R, 129, [=, this](double d, double* e) {
       if (e) *e = d == 0.0 ? 0.0 : 1e-3;  // the integrator's stated accuracy for cornered sets
       if (d == 0.0) return atEntity;
       const double v = tableIntegrator_->density(*shape, outward * d, 1.0);

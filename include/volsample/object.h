@@ -10,8 +10,6 @@
 
 namespace vs {
 
-enum class CsgOp { Union, Intersection, Difference };
-
 struct Object {
   std::string type;  // scene "type" ("sphere", "csg", ...)
   std::string name;

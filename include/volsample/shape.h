@@ -129,4 +129,7 @@ class ShapeImpl : public Shape {
 
 using ShapePtr = std::shared_ptr<const Shape>;
 
+/// Boolean set operations (CsgShape) and fractional density operations (CSG nodes).
+enum class CsgOp { Union, Intersection, Difference };
+
 }  // namespace vs

@@ -3,7 +3,6 @@
 
 #include <vector>
 
-#include "volsample/object.h"  // CsgOp (defined there for the scene's CSG nodes)
 #include "volsample/shape.h"
 
 namespace vs {

@@ -208,8 +208,8 @@ void registerInterior() {
         // Split like the voxelizer does (a slab per task), so thread counts compare.
         const std::size_t slab = std::size_t(n) * n;
         for (auto _ : state) {
-          tbb::parallel_for(tbb::blocked_range<std::size_t>(0, std::size_t(n)), [&](const auto& r) {
-            std::memset(buf.data() + r.begin() * slab, 255, (r.end() - r.begin()) * slab);
+          tbb::parallel_for(tbb::blocked_range<std::size_t>(0, std::size_t(n)), [&](const auto& part) {
+            std::memset(buf.data() + part.begin() * slab, 255, (part.end() - part.begin()) * slab);
           });
           benchmark::ClobberMemory();
         }

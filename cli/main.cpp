@@ -2,6 +2,15 @@
 //   volsample voxelize SCENE.json -o OUT.nrrd [options]
 //   volsample info FILE
 //   volsample slice VOLUME -o SLICE.png [--axis z] [--index K]
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <optional>
+
 #include "volsample/eq1_tables.h"
 #include "volsample/error.h"
 #include "volsample/io/info.h"
@@ -10,15 +19,6 @@
 #include "volsample/io/slice.h"
 #include "volsample/scene.h"
 #include "volsample/voxelizer.h"
-
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
-#include <unistd.h>
-
-#include <chrono>
-#include <cstdio>
-#include <mutex>
-#include <optional>
 
 namespace {
 
@@ -66,14 +66,20 @@ int runVoxelize(const VoxelizeArgs& a) {
   if (a.radius) opt.filter.radius = *a.radius;
   if (a.sigma) opt.filter.sigma = *a.sigma;
   opt.threads = a.threads;
-  const vs::NrrdEncoding enc =
-      a.encoding == "raw" ? vs::NrrdEncoding::Raw : vs::NrrdEncoding::Gzip;
+  const vs::NrrdEncoding enc = a.encoding == "raw" ? vs::NrrdEncoding::Raw : vs::NrrdEncoding::Gzip;
 
   Progress progress(!a.quiet);
   if (progress.enabled())
-    opt.progress = [&](double f, const std::string& label) { progress.update(f, "voxelizing " + label); };
+    opt.progress = [&](double f, const std::string& label) {
+      progress.update(f, "voxelizing " + label);
+    };
   const auto t0 = std::chrono::steady_clock::now();
-  vs::VoxelizeResult result = vs::voxelize(scene.grid, scene.objects, opt);
+  vs::VoxelizeResult result;
+  try {
+    result = vs::voxelize(scene.grid, scene.objects, opt);
+  } catch (const vs::Error& e) {
+    throw vs::Error(fmt::format("{}: {}", a.input, e.what()));  // name the scene, as parsing does
+  }
   const auto t1 = std::chrono::steady_clock::now();
   progress.finish();
   vs::writeNrrd(result.volume, a.output, enc);
@@ -99,8 +105,11 @@ int runTables(const std::string& kernel, double radius, double sigma) {
   const vs::Filter filter({vs::parseKernel(kernel), radius, sigma});
   const vs::Eq1Tables t(filter);
   std::printf("filter %s, radius %g voxels%s\n", kernel.c_str(), radius,
-              filter.kernel() == vs::Kernel::Gaussian ? fmt::format(", sigma {:g}", filter.sigma()).c_str() : "");
-  std::printf("%-44s %8s %12s %12s %12s\n", "table", "samples", "quadrature", "interp", "max error");
+              filter.kernel() == vs::Kernel::Gaussian
+                  ? fmt::format(", sigma {:g}", filter.sigma()).c_str()
+                  : "");
+  std::printf("%-44s %8s %12s %12s %12s\n", "table", "samples", "quadrature", "interp",
+              "max error");
   auto row = [](const vs::DensityTable& d) {
     std::printf("%-44s %8d %12.2e %12.2e %12.2e\n", d.name().c_str(), d.size(), d.quadratureError(),
                 d.interpolationError(), d.maxError());
@@ -113,7 +122,8 @@ int runTables(const std::string& kernel, double radius, double sigma) {
   for (double th : {0.5, 1.0, 2.0}) row(*t.slab(th));
   using vs::EntityKind;
   for (const vs::EntityClass& c :
-       {vs::EntityClass{EntityKind::SolidEdge, vs::kPi / 2}, vs::EntityClass{EntityKind::SolidVertex, 0.0},
+       {vs::EntityClass{EntityKind::SolidEdge, vs::kPi / 2},
+        vs::EntityClass{EntityKind::SolidVertex, 0.0},
         vs::EntityClass{EntityKind::SolidVertex, 0.35}, vs::EntityClass{EntityKind::PlateEdge, 1.0},
         vs::EntityClass{EntityKind::PlateVertex, 1.0, vs::kPi / 2},
         vs::EntityClass{EntityKind::PlateVertex, 1.0, 1.5 * vs::kPi}})
@@ -145,8 +155,9 @@ int main(int argc, char** argv) {
                   "Filter weight: bartlett (1 - r/R), box or gaussian. Default: the scene's, else "
                   "bartlett")
       ->check(CLI::IsMember({"bartlett", "box", "gaussian"}));
-  vox->add_option("--radius", va.radius,
-                  "Filter support radius in voxels (smallest spacing). Default: the scene's, else 3");
+  vox->add_option(
+      "--radius", va.radius,
+      "Filter support radius in voxels (smallest spacing). Default: the scene's, else 3");
   vox->add_option("--sigma", va.sigma, "Gaussian sigma in voxels. Default: radius / 2");
   vox->add_option("--threads", va.threads, "Worker threads; 0 = all cores. Default: 0")
       ->check(CLI::NonNegativeNumber);
@@ -157,7 +168,8 @@ int main(int argc, char** argv) {
   vox->add_flag("--stats", va.stats, "Print timing and voxel counts on stderr");
 
   std::string infoPath;
-  auto* info = app.add_subcommand("info", "Describe a volume: dims, spacing, origin, dtype, values");
+  auto* info =
+      app.add_subcommand("info", "Describe a volume: dims, spacing, origin, dtype, values");
   info->add_option("file", infoPath, "Volume file (.nrrd, .nii, .nii.gz)")->required();
 
   std::vector<std::string> slicePaths;
@@ -173,9 +185,10 @@ int main(int argc, char** argv) {
   slice->add_option("--index", so.index, "Slice index along the axis. Default: the middle");
   slice->add_option("--scale", so.scale, "Nearest-neighbour magnification. Default: 1")
       ->check(CLI::PositiveNumber);
-  slice->add_option("--window", window,
-                    "Value range mapped to black..white (two numbers). Default: [0, 1] for "
-                    "densities, else the data's range")
+  slice
+      ->add_option("--window", window,
+                   "Value range mapped to black..white (two numbers). Default: [0, 1] for "
+                   "densities, else the data's range")
       ->expected(2);
   slice->add_flag("--colormap", so.colormap, "Colour-map the values (viridis) instead of grey");
 
@@ -208,8 +221,10 @@ int main(int argc, char** argv) {
         so.windowHigh = window[1];
       }
       std::vector<vs::Image> images;
-      for (const std::string& path : slicePaths) images.push_back(vs::sliceImage(vs::readVolume(path), so));
-      vs::writePng(images.size() == 1 ? images.front() : vs::sideBySide(images, 4 * so.scale), sliceOut);
+      for (const std::string& path : slicePaths)
+        images.push_back(vs::sliceImage(vs::readVolume(path), so));
+      vs::writePng(images.size() == 1 ? images.front() : vs::sideBySide(images, 4 * so.scale),
+                   sliceOut);
       return 0;
     }
     if (*tables) return runTables(tablesKernel, tablesRadius, tablesSigma);

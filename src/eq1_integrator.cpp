@@ -1,6 +1,5 @@
 #include "volsample/eq1_integrator.h"
 
-
 #include <algorithm>
 #include <cmath>
 
@@ -70,7 +69,8 @@ double Eq1Integrator::density(const Shape& shape, const Vec3& p, double voxelUni
     fm[a] = shape.signedDistance(p - e);
   }
   const Vec3 g(fp[0] - fm[0], fp[1] - fm[1], fp[2] - fm[2]);
-  const double laplacian = (fp[0] + fm[0] + fp[1] + fm[1] + fp[2] + fm[2] - 6.0 * sw) / (hstep * hstep);
+  const double laplacian =
+      (fp[0] + fm[0] + fp[1] + fm[1] + fp[2] + fm[2] - 6.0 * sw) / (hstep * hstep);
   const double gl = glm::length(g);
   const Vec3 n = gl > 1e-12 ? g / gl : Vec3(0, 0, 1);
   Vec3 e1, e2;
@@ -85,7 +85,8 @@ double Eq1Integrator::density(const Shape& shape, const Vec3& p, double voxelUni
   if (s > 0.0 && laplacian > 1e-9) {
     const double rho = 2.0 / (laplacian * voxelUnit);  // voxel units
     const double a = rho - s;
-    if (a > 0.0 && rho > a) breaks.push_back(-std::sqrt(std::max(0.0, 1.0 - (a * a) / (rho * rho))));
+    if (a > 0.0 && rho > a)
+      breaks.push_back(-std::sqrt(std::max(0.0, 1.0 - (a * a) / (rho * rho))));
   }
   std::sort(breaks.begin(), breaks.end());
 

@@ -1,15 +1,15 @@
 #include "volsample/eq1_tables.h"
 
-#include "volsample/eq1_integrator.h"
-#include "volsample/error.h"
-
-#include <boost/math/quadrature/gauss_kronrod.hpp>
-#include <boost/math/quadrature/tanh_sinh.hpp>
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+#include <boost/math/quadrature/tanh_sinh.hpp>
 #include <cmath>
 #include <limits>
+
+#include "volsample/eq1_integrator.h"
+#include "volsample/error.h"
 
 namespace vs {
 
@@ -153,16 +153,17 @@ Eq1Tables::Eq1Tables(const Filter& filter) : filter_(filter) {
       "half-space", -R, R, 4097, [this](double s, double* e) { return halfSpaceDirect(s, e); });
   planeMarginal_ = std::make_shared<DensityTable>(
       "thin-plane", -R, R, 4097, [this](double z, double* e) { return planeMarginalDirect(z, e); });
-  radialMass_ = std::make_shared<DensityTable>("radial-mass", 0.0, R, 4097, [this](double r,
-                                                                                   double* e) {
-    return integratePiecewise(
-        [this](double x) { return 4.0 * kPi * x * x * filter_.weight(x); }, 0.0, r, {}, e);
-  });
+  radialMass_ =
+      std::make_shared<DensityTable>("radial-mass", 0.0, R, 4097, [this](double r, double* e) {
+        return integratePiecewise(
+            [this](double x) { return 4.0 * kPi * x * x * filter_.weight(x); }, 0.0, r, {}, e);
+      });
   // The line marginal q(u) has a square-root edge at u = R; tabulated against
   // L = sqrt(R² - u²), the half-length of the chord, it is smooth.
-  lineMarginal_ = std::make_shared<DensityTable>("line-marginal", 0.0, R, 4097, [this, R](double L, double* e) {
-    return lineMarginalDirect(std::sqrt(std::max(0.0, R * R - L * L)), e);
-  });
+  lineMarginal_ =
+      std::make_shared<DensityTable>("line-marginal", 0.0, R, 4097, [this, R](double L, double* e) {
+        return lineMarginalDirect(std::sqrt(std::max(0.0, R * R - L * L)), e);
+      });
   integrator_ = std::make_unique<Eq1Integrator>(filter_, *radialMass_, *halfSpace_, 24, 64);
   tableIntegrator_ = std::make_unique<Eq1Integrator>(filter_, *radialMass_, *halfSpace_, 48, 128);
 }
@@ -244,7 +245,9 @@ double Eq1Tables::tubeDirect(double a, double s, double* error) const {
       const double c = (rho * rho + u * u - a * a) / (2.0 * rho * u);
       frac = std::acos(std::clamp(c, -1.0, 1.0)) / kPi;
     }
-    return frac == 0.0 ? 0.0 : (*lineMarginal_)(std::sqrt(std::max(0.0, R * R - u * u))) * 2.0 * kPi * u * frac;
+    return frac == 0.0
+               ? 0.0
+               : (*lineMarginal_)(std::sqrt(std::max(0.0, R * R - u * u))) * 2.0 * kPi * u * frac;
   };
   innerErr = lineMarginal_->maxError();
   // The arc share has square-root edges at the breakpoints: tanh-sinh handles
@@ -281,14 +284,14 @@ Eq1Tables::TablePtr Eq1Tables::cached(const std::string& key,
 Eq1Tables::TablePtr Eq1Tables::slab(double t) const {
   const double R = filter_.radius();
   return cached(fmt::format("slab:{:.17g}", t), [=, this] {
-    return DensityTable(fmt::format("slab t={:g}", t), -t / 2.0, R, 2049, [=, this](double s,
-                                                                                  double* e) {
-      // Plate = half-space at depth s minus half-space at depth s + t.
-      double e1 = 0.0, e2 = 0.0;
-      const double v = halfSpaceDirect(s, &e1) - halfSpaceDirect(s + t, &e2);
-      if (e) *e = e1 + e2;
-      return v;
-    });
+    return DensityTable(fmt::format("slab t={:g}", t), -t / 2.0, R, 2049,
+                        [=, this](double s, double* e) {
+                          // Plate = half-space at depth s minus half-space at depth s + t.
+                          double e1 = 0.0, e2 = 0.0;
+                          const double v = halfSpaceDirect(s, &e1) - halfSpaceDirect(s + t, &e2);
+                          if (e) *e = e1 + e2;
+                          return v;
+                        });
   });
 }
 
@@ -326,9 +329,12 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
   switch (cls.kind) {
     case EntityKind::SolidFace:
       return cached("face", [this] { return *halfSpace_; });
-    case EntityKind::Sphere: return sphere(cls.param);
-    case EntityKind::Tube: return tube(cls.param);
-    case EntityKind::PlateFace: return slab(cls.param);
+    case EntityKind::Sphere:
+      return sphere(cls.param);
+    case EntityKind::Tube:
+      return tube(cls.param);
+    case EntityKind::PlateFace:
+      return slab(cls.param);
     case EntityKind::SolidEdge: {
       const double h = std::clamp(cls.param, 1e-3, kPi) / 2.0;
       return cached(fmt::format("edge:{:.17g}", cls.param), [=] {
@@ -341,8 +347,8 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
     case EntityKind::SolidVertex: {
       if (cls.param <= 0.0) {
         return cached("corner", [=] {
-          auto octant = std::make_shared<PlaneSetShape>(std::vector<PlaneSetShape::Plane>{
-              {{1, 0, 0}, 0}, {{0, 1, 0}, 0}, {{0, 0, 1}, 0}});
+          auto octant = std::make_shared<PlaneSetShape>(
+              std::vector<PlaneSetShape::Plane>{{{1, 0, 0}, 0}, {{0, 1, 0}, 0}, {{0, 0, 1}, 0}});
           return numeric("box corner", octant, glm::normalize(Vec3(1, 1, 1)), 0.125);
         });
       }
@@ -368,13 +374,13 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
         // convex wedge of the exterior angle, on whose bisector we evaluate.
         const bool reflex = alpha > kPi;
         const double h = (reflex ? 2 * kPi - alpha : alpha) / 2.0;
-        auto shape = std::make_shared<PlaneSetShape>(std::vector<PlaneSetShape::Plane>{
-            {{0, 0, 1}, t / 2},
-            {{0, 0, -1}, t / 2},
-            {{-std::sin(h), std::cos(h), 0}, 0},
-            {{-std::sin(h), -std::cos(h), 0}, 0}});
-        const std::string name = fmt::format("plate vertex t={:g} angle={:g} deg", t,
-                                             alpha * 180 / kPi);
+        auto shape = std::make_shared<PlaneSetShape>(
+            std::vector<PlaneSetShape::Plane>{{{0, 0, 1}, t / 2},
+                                              {{0, 0, -1}, t / 2},
+                                              {{-std::sin(h), std::cos(h), 0}, 0},
+                                              {{-std::sin(h), -std::cos(h), 0}, 0}});
+        const std::string name =
+            fmt::format("plate vertex t={:g} angle={:g} deg", t, alpha * 180 / kPi);
         const double plate = halfSpaceDirect(-t / 2) - halfSpaceDirect(t / 2);
         const double atVertex = plate * alpha / (2 * kPi);
         if (!reflex) return numeric(name, shape, Vec3(-1, 0, 0), atVertex);

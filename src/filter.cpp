@@ -1,20 +1,23 @@
 #include "volsample/filter.h"
 
-#include "volsample/error.h"
-#include "volsample/math.h"
-
-#include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <fmt/format.h>
 
+#include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <cmath>
+
+#include "volsample/error.h"
+#include "volsample/math.h"
 
 namespace vs {
 
 std::string_view kernelName(Kernel k) {
   switch (k) {
-    case Kernel::Bartlett: return "bartlett";
-    case Kernel::Box: return "box";
-    case Kernel::Gaussian: return "gaussian";
+    case Kernel::Bartlett:
+      return "bartlett";
+    case Kernel::Box:
+      return "box";
+    case Kernel::Gaussian:
+      return "gaussian";
   }
   return "?";
 }
@@ -57,9 +60,12 @@ double Filter::weight(double r) const {
   const double R = spec_.radius;
   if (r > R || r < 0.0) return 0.0;
   switch (spec_.kernel) {
-    case Kernel::Bartlett: return norm_ * (1.0 - r / R);
-    case Kernel::Box: return norm_;
-    case Kernel::Gaussian: return norm_ * std::exp(-r * r / (2.0 * sigma_ * sigma_));
+    case Kernel::Bartlett:
+      return norm_ * (1.0 - r / R);
+    case Kernel::Box:
+      return norm_;
+    case Kernel::Gaussian:
+      return norm_ * std::exp(-r * r / (2.0 * sigma_ * sigma_));
   }
   return 0.0;
 }

@@ -1,14 +1,14 @@
 #include "volsample/scene.h"
 
-#include "volsample/error.h"
-#include "volsample/shapes/all.h"
-
 #include <fmt/format.h>
 
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
+
+#include "volsample/error.h"
+#include "volsample/shapes/all.h"
 
 namespace vs {
 
@@ -87,7 +87,9 @@ class Node {
     return out;
   }
 
-  std::string child(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string child(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
 
  private:
   const json& j_;
@@ -95,8 +97,8 @@ class Node {
 };
 
 // Every object accepts these besides its own keys.
-const std::set<std::string> kCommonKeys = {"type", "name", "material", "scale", "rotate",
-                                           "translate", "pivot"};
+const std::set<std::string> kCommonKeys = {"type",   "name",      "material", "scale",
+                                           "rotate", "translate", "pivot"};
 
 std::set<std::string> withCommon(std::set<std::string> keys) {
   keys.insert(kCommonKeys.begin(), kCommonKeys.end());
@@ -172,7 +174,8 @@ ShapePtr parsePrimitive(const Node& n, const std::string& type, const ParseConte
         if (!(hi[a] > lo[a]))
           n.at("max").fail(fmt::format("must exceed min on every axis (axis {}: {:g} <= {:g})", a,
                                        hi[a], lo[a]));
-      return make([&] { return std::make_shared<Box>(0.5 * (lo + hi), 0.5 * (hi - lo), Mat3(1.0)); });
+      return make(
+          [&] { return std::make_shared<Box>(0.5 * (lo + hi), 0.5 * (hi - lo), Mat3(1.0)); });
     }
     const Vec3 c = n.at("center").vec3(), size = n.at("size").vec3();
     for (int a = 0; a < 3; ++a)
@@ -245,10 +248,15 @@ Object parseObject(const Node& n, const ParseContext& ctx) {
   if (obj.type == "csg") {
     n.requireObject(withCommon({"op", "children"}));
     const std::string op = n.at("op").string();
-    if (op == "union") obj.op = CsgOp::Union;
-    else if (op == "intersection") obj.op = CsgOp::Intersection;
-    else if (op == "difference") obj.op = CsgOp::Difference;
-    else n.at("op").fail(fmt::format("unknown op '{}' (expected union, intersection or difference)", op));
+    if (op == "union")
+      obj.op = CsgOp::Union;
+    else if (op == "intersection")
+      obj.op = CsgOp::Intersection;
+    else if (op == "difference")
+      obj.op = CsgOp::Difference;
+    else
+      n.at("op").fail(
+          fmt::format("unknown op '{}' (expected union, intersection or difference)", op));
     const Node kids = n.at("children");
     const std::size_t count = kids.arraySize();
     if (count < 1 || (obj.op != CsgOp::Union && count < 2))
@@ -290,7 +298,8 @@ Grid parseGrid(const Node& n) {
     if (s.raw().is_array()) {
       g.spacing = s.vec3();
       for (int a = 0; a < 3; ++a)
-        if (!(g.spacing[a] > 0)) s.at(a).fail(fmt::format("must be positive (got {:g})", g.spacing[a]));
+        if (!(g.spacing[a] > 0))
+          s.at(a).fail(fmt::format("must be positive (got {:g})", g.spacing[a]));
     } else {
       g.spacing = Vec3(s.positive());
     }
@@ -305,7 +314,8 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error carries "line L, column C"; out_of_range (e.g. 1e999) only the token.
     std::string msg = e.what();
     if (auto p = msg.find("] "); p != std::string::npos) msg = msg.substr(p + 2);
     throw Error(fmt::format("{}: invalid JSON: {}", sourceName, msg));
@@ -313,8 +323,8 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
   try {
     Scene scene;
     const Node root(j, "");
-    root.requireObject({"grid", "filter", "model", "dtype", "objects", "camera", "lights",
-                        "render", "description"});
+    root.requireObject({"grid", "filter", "model", "dtype", "objects", "camera", "lights", "render",
+                        "description"});
     scene.grid = parseGrid(root.at("grid"));
     if (root.has("filter")) {
       const Node f = root.at("filter");

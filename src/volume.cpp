@@ -1,20 +1,23 @@
 #include "volsample/volume.h"
 
-#include "volsample/error.h"
-
 #include <fmt/format.h>
 
 #include <fstream>
 #include <limits>
 #include <string>
 
+#include "volsample/error.h"
+
 namespace vs {
 
 std::string_view dtypeName(DType t) {
   switch (t) {
-    case DType::UInt8: return "uint8";
-    case DType::UInt16: return "uint16";
-    case DType::Float32: return "float32";
+    case DType::UInt8:
+      return "uint8";
+    case DType::UInt16:
+      return "uint16";
+    case DType::Float32:
+      return "float32";
   }
   return "?";
 }
@@ -28,9 +31,12 @@ DType parseDType(std::string_view name) {
 
 std::size_t dtypeSize(DType t) {
   switch (t) {
-    case DType::UInt8: return 1;
-    case DType::UInt16: return 2;
-    case DType::Float32: return 4;
+    case DType::UInt8:
+      return 1;
+    case DType::UInt16:
+      return 2;
+    case DType::Float32:
+      return 4;
   }
   return 1;
 }
@@ -74,11 +80,11 @@ Volume::Volume(const Grid& grid, DType dtype) : grid_(grid), dtype_(dtype) {
       throw Error(fmt::format("grid dims must be positive, got [{}, {}, {}]", grid.dims[0],
                               grid.dims[1], grid.dims[2]));
   }
-  const double total = double(grid.dims[0]) * double(grid.dims[1]) * double(grid.dims[2]) *
-                       double(dtypeSize(dtype));
+  const double total =
+      double(grid.dims[0]) * double(grid.dims[1]) * double(grid.dims[2]) * double(dtypeSize(dtype));
   if (total > double(std::numeric_limits<std::int64_t>::max()) / 2)
-    throw Error(fmt::format("grid [{}, {}, {}] is absurdly large ({})", grid.dims[0],
-                            grid.dims[1], grid.dims[2], humanBytes(total)));
+    throw Error(fmt::format("grid [{}, {}, {}] is absurdly large ({})", grid.dims[0], grid.dims[1],
+                            grid.dims[2], humanBytes(total)));
   checkAllocation(static_cast<std::uint64_t>(total),
                   fmt::format("a {}x{}x{} {} volume", grid.dims[0], grid.dims[1], grid.dims[2],
                               dtypeName(dtype)));
@@ -87,9 +93,12 @@ Volume::Volume(const Grid& grid, DType dtype) : grid_(grid), dtype_(dtype) {
 
 double Volume::density(std::size_t idx) const {
   switch (dtype_) {
-    case DType::UInt8: return bytes_[idx] / 255.0;
-    case DType::UInt16: return as<std::uint16_t>()[idx] / 65535.0;
-    case DType::Float32: return as<float>()[idx];
+    case DType::UInt8:
+      return bytes_[idx] / 255.0;
+    case DType::UInt16:
+      return as<std::uint16_t>()[idx] / 65535.0;
+    case DType::Float32:
+      return as<float>()[idx];
   }
   return 0.0;
 }

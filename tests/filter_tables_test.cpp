@@ -1,14 +1,14 @@
 // Eq. 1 tables against closed forms derived by hand, identities, and an
 // independent cubature (cylindrical coordinates instead of spherical shells).
-#include "volsample/eq1_integrator.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
-#include "volsample/filter.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+
+#include "volsample/eq1_integrator.h"
+#include "volsample/eq1_tables.h"
+#include "volsample/error.h"
+#include "volsample/filter.h"
 
 namespace vs {
 namespace {
@@ -31,8 +31,12 @@ double closedHalfSpace(Kernel k, double R, double sigma, double s) {
   const double x = std::min(std::abs(s) / R, 1.0), sg = s < 0 ? -1.0 : 1.0;
   double F = 0;
   switch (k) {
-    case Kernel::Bartlett: F = x - x * x * x + 0.5 * x * x * x * x; break;
-    case Kernel::Box: F = (3 * x - x * x * x) / 4; break;
+    case Kernel::Bartlett:
+      F = x - x * x * x + 0.5 * x * x * x * x;
+      break;
+    case Kernel::Box:
+      F = (3 * x - x * x * x) / 4;
+      break;
     case Kernel::Gaussian: {
       const double c = gaussNorm(R, sigma), u = std::min(std::abs(s), R);
       F = 2 * kPi * c * sigma * sigma *
@@ -48,8 +52,10 @@ double closedPlane(Kernel k, double R, double sigma, double z) {
   const double x = std::abs(z) / R;
   if (x >= 1) return 0;
   switch (k) {
-    case Kernel::Bartlett: return (1 - 3 * x * x + 2 * x * x * x) / R;
-    case Kernel::Box: return 3 * (1 - x * x) / (4 * R);
+    case Kernel::Bartlett:
+      return (1 - 3 * x * x + 2 * x * x * x) / R;
+    case Kernel::Box:
+      return 3 * (1 - x * x) / (4 * R);
     case Kernel::Gaussian:
       return 2 * kPi * gaussNorm(R, sigma) * sigma * sigma *
              (std::exp(-z * z / (2 * sigma * sigma)) - std::exp(-R * R / (2 * sigma * sigma)));
@@ -160,7 +166,8 @@ double sphereByCylindricalCubature(const Filter& f, double a, double rho) {
   double total = 0;
   for (std::size_t i = 0; i + 1 < zs.size(); ++i) {
     total += gl(zs[i], zs[i + 1], [&](double z) {
-      const double umax = std::sqrt(std::max(0.0, std::min(R * R - z * z, a * a - (z - rho) * (z - rho))));
+      const double umax =
+          std::sqrt(std::max(0.0, std::min(R * R - z * z, a * a - (z - rho) * (z - rho))));
       return gl(0, umax, [&](double u) { return 2 * kPi * u * f.weight(std::hypot(u, z)); });
     });
   }

@@ -12,19 +12,19 @@
 // the quadrature error of their (small) difference from the plane.
 #pragma once
 
+#include <vector>
+
 #include "volsample/density_table.h"
 #include "volsample/filter.h"
 #include "volsample/shape.h"
-
-#include <vector>
 
 namespace vs {
 
 class Eq1Integrator {
  public:
   /// nU Gauss-Legendre nodes on each side of the horizon, nPhi azimuth steps.
-  Eq1Integrator(const Filter& filter, const DensityTable& radialMass,
-                const DensityTable& halfSpace, int nU, int nPhi);
+  Eq1Integrator(const Filter& filter, const DensityTable& radialMass, const DensityTable& halfSpace,
+                int nU, int nPhi);
 
   /// Density at world point p; `voxelUnit` converts world lengths to voxel units.
   double density(const Shape& shape, const Vec3& p, double voxelUnit) const;

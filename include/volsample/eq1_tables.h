@@ -17,14 +17,14 @@
 // Each table states its numerical error (DensityTable::maxError).
 #pragma once
 
-#include "volsample/density_table.h"
-#include "volsample/filter.h"
-#include "volsample/shape.h"
-
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+
+#include "volsample/density_table.h"
+#include "volsample/filter.h"
+#include "volsample/shape.h"
 
 namespace vs {
 

@@ -6,10 +6,10 @@
 // indexFromWorld.
 #pragma once
 
-#include "volsample/math.h"
-
 #include <cstddef>
 #include <cstdint>
+
+#include "volsample/math.h"
 
 namespace vs {
 

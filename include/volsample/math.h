@@ -1,10 +1,9 @@
 // Vector math for volsample: thin aliases over glm (double precision for geometry).
 #pragma once
 
-#include <glm/glm.hpp>
-
 #include <array>
 #include <cmath>
+#include <glm/glm.hpp>
 
 namespace vs {
 

@@ -1,12 +1,11 @@
 // A scene object as the voxelizer sees it: a shape, or a CSG node over objects.
 #pragma once
 
-#include "volsample/shape.h"
-
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
+
+#include "volsample/shape.h"
 
 namespace vs {
 

@@ -6,18 +6,17 @@
 // key's path, e.g. "scene.json: objects[2].radius: must be positive (got -1)".
 #pragma once
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
 #include "volsample/density_model.h"
 #include "volsample/filter.h"
 #include "volsample/grid.h"
 #include "volsample/object.h"
 #include "volsample/volume.h"
-
-#include <nlohmann/json.hpp>
-
-#include <filesystem>
-#include <optional>
-#include <string>
-#include <vector>
 
 namespace vs {
 

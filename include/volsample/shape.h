@@ -20,11 +20,11 @@
 // (a disk is a flat cylinder, a polygon a prism), so every query is well defined.
 #pragma once
 
-#include "volsample/math.h"
-
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "volsample/math.h"
 
 namespace vs {
 
@@ -64,11 +64,11 @@ struct LocalShape {
   enum class Kind {
     Outside,  // ball and solid disjoint
     Inside,   // ball inside the solid
-    Plane,    // ball ∩ solid = ball ∩ half-space; a = signed distance of the centre to the plane
-              // (negative inside)
-    Slab,     // ball ∩ solid = ball ∩ {|z| <= b/2}; a = signed distance |z| - b/2, b = thickness
-    Sphere,   // ball ∩ solid = ball ∩ sphere; a = distance to sphere centre, b = sphere radius
-    Tube,     // ball ∩ solid = ball ∩ infinite cylinder; a = distance to axis, b = tube radius
+    Plane,   // ball ∩ solid = ball ∩ half-space; a = signed distance of the centre to the plane
+             // (negative inside)
+    Slab,    // ball ∩ solid = ball ∩ {|z| <= b/2}; a = signed distance |z| - b/2, b = thickness
+    Sphere,  // ball ∩ solid = ball ∩ sphere; a = distance to sphere centre, b = sphere radius
+    Tube,    // ball ∩ solid = ball ∩ infinite cylinder; a = distance to axis, b = tube radius
     Complex,  // anything else: integrate Eq. 1 numerically
   };
   Kind kind = Kind::Complex;

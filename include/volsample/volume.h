@@ -7,13 +7,13 @@
 // values (no remapping), see io/.
 #pragma once
 
-#include "volsample/grid.h"
-
 #include <cstdint>
 #include <map>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "volsample/grid.h"
 
 namespace vs {
 

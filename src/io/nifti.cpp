@@ -1,4 +1,5 @@
 #include "volsample/io/nifti.h"
+#include "volsample/io/sample_type.h"
 
 #include <fmt/format.h>
 #include <nifti1_io.h>
@@ -138,66 +139,33 @@ class HeaderBytes {
   bool swap_;
 };
 
-struct SampleType {
-  enum Kind { Signed, Unsigned, Float } kind;
-  int size;
-};
-
 std::optional<SampleType> sampleType(int datatype) {
   switch (datatype) {
     case DT_UINT8:
-      return SampleType{SampleType::Unsigned, 1};
+      return SampleType{SampleKind::Unsigned, 1};
     case DT_INT8:
-      return SampleType{SampleType::Signed, 1};
+      return SampleType{SampleKind::Signed, 1};
     case DT_UINT16:
-      return SampleType{SampleType::Unsigned, 2};
+      return SampleType{SampleKind::Unsigned, 2};
     case DT_INT16:
-      return SampleType{SampleType::Signed, 2};
+      return SampleType{SampleKind::Signed, 2};
     case DT_UINT32:
-      return SampleType{SampleType::Unsigned, 4};
+      return SampleType{SampleKind::Unsigned, 4};
     case DT_INT32:
-      return SampleType{SampleType::Signed, 4};
+      return SampleType{SampleKind::Signed, 4};
     case DT_UINT64:
-      return SampleType{SampleType::Unsigned, 8};
+      return SampleType{SampleKind::Unsigned, 8};
     case DT_INT64:
-      return SampleType{SampleType::Signed, 8};
+      return SampleType{SampleKind::Signed, 8};
     case DT_FLOAT32:
-      return SampleType{SampleType::Float, 4};
+      return SampleType{SampleKind::Float, 4};
     case DT_FLOAT64:
-      return SampleType{SampleType::Float, 8};
+      return SampleType{SampleKind::Float, 8};
     default:
       return std::nullopt;
   }
 }
 
-template <class T>
-float loadAs(const std::uint8_t* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  return static_cast<float>(v);
-}
-
-void toFloat(const std::uint8_t* src, std::size_t count, SampleType t, float* dst) {
-  for (std::size_t i = 0; i < count; ++i, src += t.size) {
-    switch (t.kind) {
-      case SampleType::Signed:
-        dst[i] = t.size == 1   ? loadAs<std::int8_t>(src)
-                 : t.size == 2 ? loadAs<std::int16_t>(src)
-                 : t.size == 4 ? loadAs<std::int32_t>(src)
-                               : loadAs<std::int64_t>(src);
-        break;
-      case SampleType::Unsigned:
-        dst[i] = t.size == 1   ? loadAs<std::uint8_t>(src)
-                 : t.size == 2 ? loadAs<std::uint16_t>(src)
-                 : t.size == 4 ? loadAs<std::uint32_t>(src)
-                               : loadAs<std::uint64_t>(src);
-        break;
-      case SampleType::Float:
-        dst[i] = t.size == 4 ? loadAs<float>(src) : loadAs<double>(src);
-        break;
-    }
-  }
-}
 
 glm::dmat4 fromMat44(const mat44& m) {
   glm::dmat4 r(1.0);
@@ -467,7 +435,7 @@ NiftiVolume readNifti(const std::string& path) {
                        data->truncatedStream() ? "truncated gzip data" : "truncated data",
                        dataBytes, done * std::size_t(type->size) + got));
     if (needSwap) nifti_swap_Nbytes(k, type->size, chunk.data());
-    toFloat(chunk.data(), k, *type, dst + done);
+    samplesToFloat(chunk.data(), k, *type, dst + done);
     if (scale)
       for (std::size_t i = 0; i < k; ++i)
         dst[done + i] = float(double(dst[done + i]) * f.slope + f.inter);

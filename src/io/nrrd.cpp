@@ -1,4 +1,5 @@
 #include "volsample/io/nrrd.h"
+#include "volsample/io/sample_type.h"
 
 #include <fmt/format.h>
 #include <zlib.h>
@@ -27,13 +28,6 @@ constexpr std::size_t kChunkBytes = std::size_t(1) << 20;
 constexpr std::size_t kMaxZlibSpan = std::size_t(1) << 30;
 
 // ---------------------------------------------------------------- sample types
-
-enum class SampleKind { Signed, Unsigned, Float };
-
-struct SampleType {
-  SampleKind kind;
-  int size;  // bytes
-};
 
 // The spellings the NRRD format (teem) accepts, plus a few common ones.
 std::optional<SampleType> parseSampleType(std::string_view s) {
@@ -138,37 +132,6 @@ void swapBytes(std::uint8_t* p, std::size_t count, int size) {
       break;
     default:
       break;
-  }
-}
-
-template <class T>
-float loadAs(const std::uint8_t* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  return static_cast<float>(v);
-}
-
-// Converts `count` native-endian samples of type `t` to float.
-void toFloat(const std::uint8_t* src, std::size_t count, SampleType t, float* dst) {
-  using K = SampleKind;
-  for (std::size_t i = 0; i < count; ++i, src += t.size) {
-    switch (t.kind) {
-      case K::Signed:
-        dst[i] = t.size == 1   ? loadAs<std::int8_t>(src)
-                 : t.size == 2 ? loadAs<std::int16_t>(src)
-                 : t.size == 4 ? loadAs<std::int32_t>(src)
-                               : loadAs<std::int64_t>(src);
-        break;
-      case K::Unsigned:
-        dst[i] = t.size == 1   ? loadAs<std::uint8_t>(src)
-                 : t.size == 2 ? loadAs<std::uint16_t>(src)
-                 : t.size == 4 ? loadAs<std::uint32_t>(src)
-                               : loadAs<std::uint64_t>(src);
-        break;
-      case K::Float:
-        dst[i] = t.size == 4 ? loadAs<float>(src) : loadAs<double>(src);
-        break;
-    }
   }
 }
 
@@ -855,7 +818,7 @@ Volume readNrrd(const std::string& path) {
         const std::size_t got = src->read(chunk.data(), want);
         if (got < want) truncated(done * std::size_t(type.size) + got);
         if (swap) swapBytes(chunk.data(), n, type.size);
-        toFloat(chunk.data(), n, type, dst + done);
+        samplesToFloat(chunk.data(), n, type, dst + done);
         done += n;
       }
     }

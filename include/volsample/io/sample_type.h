@@ -1,0 +1,19 @@
+// Sample types of volume files (NRRD, NIfTI) and their conversion to float.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace vs {
+
+enum class SampleKind { Signed, Unsigned, Float };
+
+struct SampleType {
+  SampleKind kind;
+  int size;  // bytes: 1, 2, 4 or 8
+};
+
+/// Converts `count` native-endian samples of type `t` to float.
+void samplesToFloat(const std::uint8_t* src, std::size_t count, SampleType t, float* dst);
+
+}  // namespace vs

@@ -1,0 +1,38 @@
+#include "volsample/io/sample_type.h"
+
+#include <cstring>
+
+namespace vs {
+
+namespace {
+template <class T>
+float loadAs(const std::uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));  // unaligned-safe
+  return static_cast<float>(v);
+}
+}  // namespace
+
+void samplesToFloat(const std::uint8_t* src, std::size_t count, SampleType t, float* dst) {
+  for (std::size_t i = 0; i < count; ++i, src += t.size) {
+    switch (t.kind) {
+      case SampleKind::Signed:
+        dst[i] = t.size == 1   ? loadAs<std::int8_t>(src)
+                 : t.size == 2 ? loadAs<std::int16_t>(src)
+                 : t.size == 4 ? loadAs<std::int32_t>(src)
+                               : loadAs<std::int64_t>(src);
+        break;
+      case SampleKind::Unsigned:
+        dst[i] = t.size == 1   ? loadAs<std::uint8_t>(src)
+                 : t.size == 2 ? loadAs<std::uint16_t>(src)
+                 : t.size == 4 ? loadAs<std::uint32_t>(src)
+                               : loadAs<std::uint64_t>(src);
+        break;
+      case SampleKind::Float:
+        dst[i] = t.size == 4 ? loadAs<float>(src) : loadAs<double>(src);
+        break;
+    }
+  }
+}
+
+}  // namespace vs

@@ -1,0 +1,688 @@
+// The voxelizer: what ends up in the volume for every model, primitive and
+// dtype (deep inside full, far outside empty, only the band evaluated), thread
+// independence, union by maximum, CSG identities on densities, the value
+// mapping, where each voxel is evaluated, statistics, metadata and interior
+// filling.
+#include "volsample/voxelizer.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "volsample/eq1_tables.h"
+#include "volsample/error.h"
+#include "volsample/scene.h"
+#include "volsample/shapes/all.h"
+
+namespace vs {
+namespace {
+
+constexpr Model kModels[] = {Model::Paper, Model::Distance, Model::Exact, Model::Point};
+constexpr DType kDTypes[] = {DType::UInt8, DType::UInt16, DType::Float32};
+
+std::string name(Model m) { return std::string(modelName(m)); }
+
+Object leaf(const std::string& type, ShapePtr shape) {
+  Object o;
+  o.type = type;
+  o.shape = std::move(shape);
+  return o;
+}
+
+Object sphereObj(const Vec3& c, double r) { return leaf("sphere", std::make_shared<Sphere>(c, r)); }
+
+Object boxObj(const Vec3& lo, const Vec3& hi) {
+  return leaf("box", std::make_shared<Box>(Box::fromMinMax(lo, hi)));
+}
+
+Object csgObj(CsgOp op, std::vector<Object> children) {
+  Object o;
+  o.type = "csg";
+  o.isCsg = true;
+  o.op = op;
+  std::vector<ShapePtr> shapes;
+  for (const Object& c : children) shapes.push_back(c.shape);
+  o.shape = std::make_shared<CsgShape>(op, shapes);
+  o.children = std::move(children);
+  return o;
+}
+
+Grid cubeGrid(std::int64_t n) {
+  Grid g;
+  g.dims = {n, n, n};
+  return g;
+}
+
+VoxelizeResult vox(const Grid& g, const std::vector<Object>& objects, Model model,
+                   DType dtype = DType::Float32, int threads = 0, FilterSpec filter = {}) {
+  VoxelizeOptions opt;
+  opt.model = model;
+  opt.dtype = dtype;
+  opt.threads = threads;
+  opt.filter = filter;
+  return voxelize(g, objects, opt);
+}
+
+std::size_t count(const Volume& v) { return static_cast<std::size_t>(v.grid().voxelCount()); }
+
+// Stored value of voxel `idx` as a double in stored units (0..255, 0..65535, D).
+double stored(const Volume& v, std::size_t idx) {
+  switch (v.dtype()) {
+    case DType::UInt8: return v.as<std::uint8_t>()[idx];
+    case DType::UInt16: return v.as<std::uint16_t>()[idx];
+    case DType::Float32: return v.as<float>()[idx];
+  }
+  return -1;
+}
+
+double fullValue(DType t) {
+  return t == DType::UInt8 ? 255.0 : (t == DType::UInt16 ? 65535.0 : 1.0);
+}
+
+bool sameBytes(const Volume& a, const Volume& b) {
+  return a.byteSize() == b.byteSize() && std::memcmp(a.data(), b.data(), a.byteSize()) == 0;
+}
+
+// One of each primitive (and CSG nodes), each large enough to have voxels
+// deeper than the filter radius R = 3, in a 32^3 grid with unit spacing.
+const char* kPrimitivesScene = R"({
+  "grid": { "dims": [32, 32, 32] },
+  "objects": [
+    { "type": "sphere", "center": [16.2, 15.7, 16.1], "radius": 9 },
+    { "type": "box", "min": [7, 7.5, 8], "max": [25, 24.5, 24] },
+    { "type": "box", "center": [16, 16, 16], "size": [16, 14, 12], "rotate": [20, 30, 15] },
+    { "type": "cylinder", "base": [16, 16, 5], "top": [16, 16, 27], "radius": 9 },
+    { "type": "cylinder", "base": [6, 8, 7], "top": [26, 24, 25], "radius": 5 },
+    { "type": "cone", "base": [16, 16, 4], "apex": [16, 16, 28], "radius": 11 },
+    { "type": "torus", "center": [16, 16, 16], "axis": [0, 1, 1], "major": 9, "minor": 4.5 },
+    { "type": "disk", "center": [16, 16, 16], "normal": [1, 2, 3], "radius": 12, "thickness": 8 },
+    { "type": "polygon", "thickness": 8, "vertices": [[4, 4, 16], [28, 4, 16], [28, 14, 16],
+                                                      [14, 14, 16], [14, 28, 16], [4, 28, 16]] },
+    { "type": "segment", "a": [6, 10, 16], "b": [26, 22, 16], "radius": 5 },
+    { "type": "polyline", "points": [[5, 5, 10], [16, 26, 16], [27, 5, 22]], "radius": 4.5 },
+    { "type": "csg", "op": "difference", "children": [
+      { "type": "box", "center": [16, 16, 16], "size": [20, 20, 20] },
+      { "type": "sphere", "center": [25, 25, 25], "radius": 10 } ] },
+    { "type": "csg", "op": "intersection", "children": [
+      { "type": "sphere", "center": [16, 16, 16], "radius": 12 },
+      { "type": "box", "center": [16, 16, 16], "size": [18, 18, 18] } ] },
+    { "type": "csg", "op": "union", "children": [
+      { "type": "sphere", "center": [11, 16, 16], "radius": 7 },
+      { "type": "csg", "op": "difference", "children": [
+        { "type": "cylinder", "base": [16, 16, 6], "top": [16, 16, 26], "radius": 8 },
+        { "type": "sphere", "center": [22, 16, 16], "radius": 4 } ] } ] }
+  ]
+})";
+
+const Scene& primitives() {
+  static const Scene scene = parseScene(kPrimitivesScene, "primitives");
+  return scene;
+}
+
+std::string label(const Object& o, std::size_t i) {
+  std::string s = "objects[" + std::to_string(i) + "] " + o.type;
+  if (o.isCsg) s += o.op == CsgOp::Union ? " union" : (o.op == CsgOp::Difference ? " difference" : " intersection");
+  return s;
+}
+
+// Voxelizations of each primitive alone, cached across tests: [object][model][dtype].
+// The exact model runs in float32 and uint8 only (it integrates numerically).
+const Volume* primitiveVolume(std::size_t object, Model model, DType dtype) {
+  static std::map<std::tuple<std::size_t, Model, DType>, std::unique_ptr<Volume>> cache;
+  if (model == Model::Exact && dtype == DType::UInt16) return nullptr;
+  auto key = std::make_tuple(object, model, dtype);
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second.get();
+  const Scene& s = primitives();
+  auto r = vox(s.grid, {s.objects[object]}, model, dtype);
+  auto v = std::make_unique<Volume>(std::move(r.volume));
+  return cache.emplace(key, std::move(v)).first->second.get();
+}
+
+// --- Deep inside, far outside, band only -------------------------------------
+
+TEST(VoxelizerPrimitives, DeepInsideFullFarOutsideZeroForEveryModelAndDtype) {
+  const Scene& s = primitives();
+  const Grid& g = s.grid;
+  const double R = 3.0 * g.voxelUnit();
+  ASSERT_EQ(s.objects.size(), 14u);
+  for (std::size_t o = 0; o < s.objects.size(); ++o) {
+    const Shape& shape = *s.objects[o].shape;
+    // Signed distance (a bound with the true sign for CSG) at every voxel centre.
+    std::vector<double> sd(count(g.voxelCount() ? Volume(g, DType::UInt8) : Volume()));
+    for (std::int64_t k = 0; k < g.dims[2]; ++k)
+      for (std::int64_t j = 0; j < g.dims[1]; ++j)
+        for (std::int64_t i = 0; i < g.dims[0]; ++i)
+          sd[g.linear(i, j, k)] = shape.signedDistance(g.worldFromIndex(i, j, k));
+    for (Model m : kModels) {
+      // The point model's support is the surface itself.
+      const double reach = m == Model::Point ? 1e-9 : R + 1e-6;
+      for (DType t : kDTypes) {
+        const Volume* v = primitiveVolume(o, m, t);
+        if (!v) continue;
+        SCOPED_TRACE(label(s.objects[o], o) + " model " + name(m) + " dtype " +
+                     std::string(dtypeName(t)));
+        ASSERT_EQ(v->dtype(), t);
+        std::size_t deep = 0, far = 0, badDeep = 0, badFar = 0;
+        for (std::size_t idx = 0; idx < sd.size(); ++idx) {
+          const double val = stored(*v, idx);
+          if (sd[idx] < -reach) {
+            ++deep;
+            if (val != fullValue(t)) ++badDeep;
+          } else if (sd[idx] > reach) {
+            ++far;
+            if (val != 0.0) ++badFar;
+          }
+        }
+        EXPECT_GT(deep, 20u);  // the test is not vacuous
+        EXPECT_GT(far, 1000u);
+        EXPECT_EQ(badDeep, 0u) << "voxels deeper than R that are not exactly full";
+        EXPECT_EQ(badFar, 0u) << "voxels farther than R outside that are not exactly 0";
+      }
+    }
+  }
+}
+
+TEST(VoxelizerPrimitives, ValuesStayInUnitRangeAndBandIsFractional) {
+  const Scene& s = primitives();
+  for (std::size_t o = 0; o < s.objects.size(); ++o) {
+    for (Model m : kModels) {
+      SCOPED_TRACE(label(s.objects[o], o) + " model " + name(m));
+      const Volume& v = *primitiveVolume(o, m, DType::Float32);
+      const float* p = v.as<float>();
+      std::size_t bad = 0, fractional = 0, ones = 0;
+      for (std::size_t i = 0; i < count(v); ++i) {
+        if (!(p[i] >= 0.0f && p[i] <= 1.0f)) ++bad;  // also catches NaN
+        if (p[i] > 0.0f && p[i] < 1.0f) ++fractional;
+        if (p[i] == 1.0f) ++ones;
+      }
+      EXPECT_EQ(bad, 0u);
+      EXPECT_GT(ones, 0u);
+      if (m == Model::Point)
+        EXPECT_EQ(fractional, 0u);
+      else
+        EXPECT_GT(fractional, 500u);  // a real transition band, not a point-sampled step
+    }
+  }
+}
+
+TEST(VoxelizerPrimitives, DtypeMappingIsRoundOfScaledDensity) {
+  const Scene& s = primitives();
+  for (std::size_t o = 0; o < s.objects.size(); ++o) {
+    for (Model m : kModels) {
+      SCOPED_TRACE(label(s.objects[o], o) + " model " + name(m));
+      const float* f = primitiveVolume(o, m, DType::Float32)->as<float>();
+      const std::uint8_t* u8 = primitiveVolume(o, m, DType::UInt8)->as<std::uint8_t>();
+      std::size_t bad8 = 0, bad16 = 0, n = count(*primitiveVolume(o, m, DType::Float32));
+      for (std::size_t i = 0; i < n; ++i)
+        if (u8[i] != std::lround(255.0 * double(f[i]))) ++bad8;
+      EXPECT_EQ(bad8, 0u) << "uint8 != round(255 D)";
+      if (const Volume* v16 = primitiveVolume(o, m, DType::UInt16)) {
+        const std::uint16_t* u16 = v16->as<std::uint16_t>();
+        for (std::size_t i = 0; i < n; ++i)
+          if (u16[i] != std::lround(65535.0 * double(f[i]))) ++bad16;
+        EXPECT_EQ(bad16, 0u) << "uint16 != round(65535 D)";
+      }
+    }
+  }
+}
+
+TEST(VoxelizerPrimitives, PointModelIsContainsAtEveryVoxelCentre) {
+  const Scene& s = primitives();
+  const Grid& g = s.grid;
+  for (std::size_t o = 0; o < s.objects.size(); ++o) {
+    SCOPED_TRACE(label(s.objects[o], o));
+    const Shape& shape = *s.objects[o].shape;
+    const Volume& v = *primitiveVolume(o, Model::Point, DType::UInt8);
+    std::size_t mismatches = 0, inside = 0;
+    for (std::int64_t k = 0; k < g.dims[2]; ++k)
+      for (std::int64_t j = 0; j < g.dims[1]; ++j)
+        for (std::int64_t i = 0; i < g.dims[0]; ++i) {
+          const bool in = shape.contains(g.worldFromIndex(i, j, k));
+          inside += in;
+          const std::uint8_t val = v.as<std::uint8_t>()[g.linear(i, j, k)];
+          if (val != (in ? 255 : 0)) ++mismatches;
+        }
+    EXPECT_GT(inside, 100u);
+    EXPECT_EQ(mismatches, 0u);
+  }
+}
+
+TEST(VoxelizerPrimitives, PointModelCountsVoxelCentresOnTheSurfaceAsInside) {
+  // Box faces on integer planes put voxel centres exactly on the surface
+  // (sdf == 0, contains() is true): point sampling must agree with contains().
+  const Grid g = cubeGrid(16);
+  const Object box = boxObj(Vec3(3, 4, 5), Vec3(11, 12, 13));
+  const Volume v = vox(g, {box}, Model::Point, DType::UInt8).volume;
+  std::size_t full = 0;
+  for (std::size_t i = 0; i < count(v); ++i) full += v.as<std::uint8_t>()[i] == 255;
+  EXPECT_EQ(full, 9u * 9u * 9u);
+  EXPECT_EQ(v.as<std::uint8_t>()[g.linear(3, 4, 5)], 255);
+  EXPECT_EQ(v.as<std::uint8_t>()[g.linear(11, 12, 13)], 255);
+  EXPECT_EQ(v.as<std::uint8_t>()[g.linear(2, 4, 5)], 0);
+  EXPECT_EQ(v.as<std::uint8_t>()[g.linear(12, 12, 13)], 0);
+}
+
+// --- Threads ------------------------------------------------------------------
+
+TEST(VoxelizerThreads, OneAndTwoThreadsAreBitIdentical) {
+  const Scene s = parseScene(R"({
+    "grid": { "dims": [40, 36, 34], "origin": [-1.3, 0.4, 0.25], "spacing": [1, 1, 1.1] },
+    "objects": [
+      { "type": "sphere", "center": [14, 15, 16], "radius": 8 },
+      { "type": "box", "min": [12, 10, 9], "max": [26, 22, 20], "rotate": [10, 0, 25] },
+      { "type": "cylinder", "base": [8, 25, 4], "top": [30, 25, 30], "radius": 4 },
+      { "type": "torus", "center": [22, 18, 18], "axis": [1, 0, 1], "major": 8, "minor": 2.5 },
+      { "type": "csg", "op": "difference", "children": [
+        { "type": "box", "center": [20, 16, 16], "size": [14, 14, 14] },
+        { "type": "sphere", "center": [26, 22, 22], "radius": 7 } ] }
+    ]
+  })",
+                             "threads");
+  for (Model m : kModels) {
+    for (DType t : {DType::UInt8, DType::Float32}) {
+      if (m == Model::Exact && t == DType::UInt8) continue;  // keep the numerical model cheap
+      SCOPED_TRACE(name(m) + " " + std::string(dtypeName(t)));
+      const VoxelizeResult one = vox(s.grid, s.objects, m, t, 1);
+      const VoxelizeResult two = vox(s.grid, s.objects, m, t, 2);
+      EXPECT_TRUE(sameBytes(one.volume, two.volume));
+      EXPECT_EQ(one.stats.bandVoxels, two.stats.bandVoxels);
+      EXPECT_EQ(one.stats.interiorVoxels, two.stats.interiorVoxels);
+      EXPECT_EQ(one.volume.metadata(), two.volume.metadata());
+      // And the volume is not trivially empty.
+      double sum = 0;
+      for (std::size_t i = 0; i < count(one.volume); ++i) sum += one.volume.density(i);
+      EXPECT_GT(sum, 1000.0);
+    }
+  }
+}
+
+TEST(VoxelizerThreads, NegativeThreadCountIsRejected) {
+  const Grid g = cubeGrid(8);
+  EXPECT_THROW(vox(g, {sphereObj(Vec3(4), 2)}, Model::Distance, DType::UInt8, -1), Error);
+}
+
+// --- Union by maximum ---------------------------------------------------------
+
+TEST(VoxelizerUnion, OverlappingObjectsGiveVoxelwiseMaximum) {
+  const Grid g = cubeGrid(32);
+  const Object a = sphereObj(Vec3(12.3, 15.1, 16.2), 7.5);
+  const Object b = sphereObj(Vec3(19.1, 16.4, 15.7), 6.2);
+  const Object c = boxObj(Vec3(14, 6, 6), Vec3(24, 14, 27));
+  for (Model m : kModels) {
+    for (DType t : {DType::UInt8, DType::Float32}) {
+      SCOPED_TRACE(name(m) + " " + std::string(dtypeName(t)));
+      const Volume va = vox(g, {a}, m, t).volume, vb = vox(g, {b}, m, t).volume;
+      const Volume ab = vox(g, {a, b}, m, t).volume, ba = vox(g, {b, a}, m, t).volume;
+      std::size_t bad = 0, overlap = 0;
+      for (std::size_t i = 0; i < count(ab); ++i) {
+        const double want = std::max(stored(va, i), stored(vb, i));
+        if (stored(ab, i) != want) ++bad;
+        if (stored(va, i) > 0 && stored(vb, i) > 0) ++overlap;
+      }
+      EXPECT_GT(overlap, 100u);
+      EXPECT_EQ(bad, 0u);
+      EXPECT_TRUE(sameBytes(ab, ba)) << "scene order must not matter";
+      if (m == Model::Exact) continue;  // the box's edges integrate numerically
+      const Volume vc = vox(g, {c}, m, t).volume;
+      const Volume abc = vox(g, {a, c, b}, m, t).volume;
+      bad = 0;
+      for (std::size_t i = 0; i < count(abc); ++i)
+        if (stored(abc, i) != std::max({stored(va, i), stored(vb, i), stored(vc, i)})) ++bad;
+      EXPECT_EQ(bad, 0u);
+    }
+  }
+}
+
+// --- CSG identities on densities ----------------------------------------------
+
+// A: a cylinder (caps, side and rims); Big contains A dilated by more than R;
+// Far lies outside the grid's reach.
+struct CsgFixture {
+  Grid g = cubeGrid(32);
+  Object a = leaf("cylinder", std::make_shared<Cylinder>(Vec3(15.3, 16.2, 9.4), Vec3(16.1, 15.8, 22.7), 6.3));
+  Object s = sphereObj(Vec3(19.4, 14.2, 17.3), 5.5);
+  Object big = boxObj(Vec3(1, 1, 1), Vec3(31, 31, 31));
+  Object far = sphereObj(Vec3(120, 110, 100), 6);
+};
+
+TEST(VoxelizerCsg, IdentitiesHoldVoxelByVoxel) {
+  const CsgFixture f;
+  for (Model m : {Model::Paper, Model::Distance, Model::Point}) {
+    for (DType t : {DType::UInt8, DType::Float32}) {
+      SCOPED_TRACE(name(m) + " " + std::string(dtypeName(t)));
+      const Volume va = vox(f.g, {f.a}, m, t).volume;
+      auto same = [&](const Object& o) { return sameBytes(vox(f.g, {o}, m, t).volume, va); };
+      EXPECT_TRUE(same(csgObj(CsgOp::Union, {f.a, f.a}))) << "union(A, A) = A";
+      EXPECT_TRUE(same(csgObj(CsgOp::Intersection, {f.a, f.a}))) << "intersection(A, A) = A";
+      EXPECT_TRUE(same(csgObj(CsgOp::Difference, {f.a, f.far}))) << "difference(A, far) = A";
+      EXPECT_TRUE(same(csgObj(CsgOp::Intersection, {f.a, f.big}))) << "A ∩ (B ⊇ A) = A";
+      EXPECT_TRUE(same(csgObj(CsgOp::Intersection, {f.big, f.a}))) << "(B ⊇ A) ∩ A = A";
+      EXPECT_TRUE(same(csgObj(CsgOp::Union, {f.a}))) << "union of one child";
+      const Volume empty = vox(f.g, {csgObj(CsgOp::Difference, {f.a, f.big})}, m, t).volume;
+      std::size_t nonzero = 0;
+      for (std::size_t i = 0; i < count(empty); ++i) nonzero += stored(empty, i) != 0.0;
+      EXPECT_EQ(nonzero, 0u) << "A - (B ⊇ A) = 0";
+    }
+  }
+}
+
+TEST(VoxelizerCsg, UnionAndIntersectionAreCommutative) {
+  // Children with the same threshold under every model: cylinder and box
+  // (both 0.5 in the paper model, whose CSG nodes take the first leaf's
+  // threshold), and two spheres of equal radius.
+  const CsgFixture f;
+  const Object box = boxObj(Vec3(12.5, 8.2, 13.1), Vec3(25.4, 21.3, 19.7));
+  const Object s2 = sphereObj(Vec3(13.1, 17.5, 15.2), 5.5);
+  for (Model m : {Model::Paper, Model::Distance, Model::Point}) {
+    for (CsgOp op : {CsgOp::Union, CsgOp::Intersection}) {
+      SCOPED_TRACE(name(m) + (op == CsgOp::Union ? " union" : " intersection"));
+      for (const auto& [x, y] : {std::pair{f.a, box}, std::pair{f.s, s2}}) {
+        const Volume xy = vox(f.g, {csgObj(op, {x, y})}, m, DType::Float32).volume;
+        const Volume yx = vox(f.g, {csgObj(op, {y, x})}, m, DType::Float32).volume;
+        EXPECT_TRUE(sameBytes(xy, yx));
+        double sum = 0;
+        for (std::size_t i = 0; i < count(xy); ++i) sum += xy.density(i);
+        EXPECT_GT(sum, 50.0);
+      }
+    }
+  }
+}
+
+TEST(VoxelizerCsg, ExactModelIdentitiesAtSampledPoints) {
+  // The exact model integrates Eq. 1 over the combined set; compare densities
+  // at points around A's surface (voxelizing would integrate every band voxel).
+  const CsgFixture f;
+  auto tables = Eq1Tables::forFilter(Filter(FilterSpec{}));
+  const ObjectDensity da(f.a, Model::Exact, tables, 1.0);
+  const Object uAA = csgObj(CsgOp::Union, {f.a, f.a});
+  const Object iAA = csgObj(CsgOp::Intersection, {f.a, f.a});
+  const Object dAfar = csgObj(CsgOp::Difference, {f.a, f.far});
+  const Object iAbig = csgObj(CsgOp::Intersection, {f.a, f.big});
+  const Object dAbig = csgObj(CsgOp::Difference, {f.a, f.big});
+  const Object uAS = csgObj(CsgOp::Union, {f.a, f.s}), uSA = csgObj(CsgOp::Union, {f.s, f.a});
+  const Object iAS = csgObj(CsgOp::Intersection, {f.a, f.s});
+  const Object iSA = csgObj(CsgOp::Intersection, {f.s, f.a});
+  const ObjectDensity duAA(uAA, Model::Exact, tables, 1.0), diAA(iAA, Model::Exact, tables, 1.0);
+  const ObjectDensity ddAfar(dAfar, Model::Exact, tables, 1.0);
+  const ObjectDensity diAbig(iAbig, Model::Exact, tables, 1.0);
+  const ObjectDensity ddAbig(dAbig, Model::Exact, tables, 1.0);
+  const ObjectDensity duAS(uAS, Model::Exact, tables, 1.0), duSA(uSA, Model::Exact, tables, 1.0);
+  const ObjectDensity diAS(iAS, Model::Exact, tables, 1.0), diSA(iSA, Model::Exact, tables, 1.0);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(6.0, 26.0);
+  int tested = 0;
+  double worstSelf = 0;
+  while (tested < 60) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    const double d = f.a.shape->signedDistance(p);
+    if (std::abs(d) > 3.5 && tested % 3 != 0) continue;  // mostly the band
+    ++tested;
+    SCOPED_TRACE(testing::Message() << "p = " << p.x << ", " << p.y << ", " << p.z);
+    const double ref = da.at(p);
+    worstSelf = std::max({worstSelf, std::abs(duAA.at(p) - ref), std::abs(diAA.at(p) - ref)});
+    EXPECT_NEAR(duAA.at(p), ref, 2e-3);
+    EXPECT_NEAR(diAA.at(p), ref, 2e-3);
+    EXPECT_NEAR(ddAfar.at(p), ref, 1e-6);
+    EXPECT_NEAR(diAbig.at(p), ref, 1e-6);
+    EXPECT_EQ(ddAbig.at(p), 0.0);
+    EXPECT_NEAR(duAS.at(p), duSA.at(p), 1e-6);
+    EXPECT_NEAR(diAS.at(p), diSA.at(p), 1e-6);
+    EXPECT_GE(duAS.at(p), ref - 2e-3);  // union contains A
+    EXPECT_LE(diAS.at(p), ref + 2e-3);  // intersection is inside A
+  }
+  RecordProperty("worst_exact_self_union_error", std::to_string(worstSelf));
+}
+
+// --- Where each voxel is evaluated --------------------------------------------
+
+TEST(VoxelizerGrid, VoxelIJKIsEvaluatedAtOriginPlusSpacingTimesIJK) {
+  Grid g;
+  g.dims = {24, 30, 18};
+  g.origin = Vec3(-3.7, 2.1, 5.3);
+  g.spacing = Vec3(0.5, 0.75, 1.25);  // voxel unit 0.5, R = 1.5 world units
+  const Object sphere = sphereObj(Vec3(1.13, 12.3, 16.1), 3.3);
+  const Object box = leaf("box", std::make_shared<Box>(Vec3(2.2, 11.4, 15.2), Vec3(2.6, 3.1, 4.4),
+                                                       rotationFromEulerDeg(Vec3(12, -20, 33))));
+  auto tables = Eq1Tables::forFilter(Filter(FilterSpec{}));
+  for (Model m : kModels) {
+    for (const Object* o : {&sphere, &box}) {
+      if (m == Model::Exact && o == &box) continue;  // tilted edges integrate numerically
+      SCOPED_TRACE(name(m) + " " + o->type);
+      const Volume v = vox(g, {*o}, m, DType::Float32).volume;
+      const ObjectDensity density(*o, m, tables, g.voxelUnit());
+      double worst = 0, worstShifted = 0;
+      std::size_t partial = 0;
+      for (std::int64_t k = 0; k < g.dims[2]; ++k)
+        for (std::int64_t j = 0; j < g.dims[1]; ++j)
+          for (std::int64_t i = 0; i < g.dims[0]; ++i) {
+            const double got = v.as<float>()[g.linear(i, j, k)];
+            const double want = density.at(g.worldFromIndex(i, j, k));
+            worst = std::max(worst, std::abs(got - want));
+            // The cell-corner convention would sample half a voxel off.
+            const Vec3 corner = g.worldFromIndex(Vec3(i + 0.5, j + 0.5, k + 0.5));
+            worstShifted = std::max(worstShifted, std::abs(got - density.at(corner)));
+            partial += got > 0 && got < 1;
+          }
+      if (m != Model::Point) EXPECT_GT(partial, 200u);
+      EXPECT_LE(worst, m == Model::Point ? 0.0 : 1e-6);
+      EXPECT_GT(worstShifted, 0.05) << "the comparison must be able to see a half-voxel shift";
+    }
+  }
+  // Explicit spot check: the voxel whose centre is nearest the sphere centre is full.
+  const Volume v = vox(g, {sphere}, Model::Distance, DType::UInt8).volume;
+  const Vec3 ijk = glm::round(g.indexFromWorld(Vec3(1.13, 12.3, 16.1)));
+  EXPECT_EQ(v.as<std::uint8_t>()[g.linear(std::int64_t(ijk.x), std::int64_t(ijk.y),
+                                          std::int64_t(ijk.z))],
+            255);
+  EXPECT_EQ(v.as<std::uint8_t>()[g.linear(0, 0, 0)], 0);
+}
+
+TEST(VoxelizerGrid, FilterRadiusIsInUnitsOfTheSmallestSpacing) {
+  // Same sphere, spacing halved on one axis: the band (D strictly between 0
+  // and 1) is 2R * 0.5 world units thick, so no fractional voxel is farther
+  // than R * 0.5 (plus rounding) from the surface.
+  Grid g;
+  g.dims = {40, 20, 20};
+  g.spacing = Vec3(0.5, 1.0, 1.0);
+  const Object s = sphereObj(Vec3(10.2, 9.7, 10.1), 6.0);
+  const Volume v = vox(g, {s}, Model::Distance, DType::Float32).volume;
+  double widest = 0;
+  for (std::int64_t k = 0; k < g.dims[2]; ++k)
+    for (std::int64_t j = 0; j < g.dims[1]; ++j)
+      for (std::int64_t i = 0; i < g.dims[0]; ++i) {
+        const float d = v.as<float>()[g.linear(i, j, k)];
+        if (d > 0 && d < 1)
+          widest = std::max(widest, std::abs(s.shape->signedDistance(g.worldFromIndex(i, j, k))));
+      }
+  EXPECT_LE(widest, 1.5 + 1e-6);
+  EXPECT_GT(widest, 1.2);
+}
+
+// --- Statistics: only the band is evaluated -------------------------------------
+
+TEST(VoxelizerStats, BigSphereEvaluatesOnlyAThinBand) {
+  const Grid g = cubeGrid(64);
+  const Vec3 c(32.2, 31.7, 32.4);
+  const double radius = 28.0, R = 3.0;
+  const Object s = sphereObj(c, radius);
+  const VoxelizeResult r = vox(g, {s}, Model::Distance, DType::UInt8);
+  // A band brick (8x4x4) has its centre within R + halfDiag of the surface, so
+  // every voxel evaluated is within R + 2 halfDiag; every voxel deeper than
+  // that lies in an interior brick.
+  const double halfDiag = 0.5 * std::sqrt(8.0 * 8 + 4 * 4 + 4 * 4);
+  std::uint64_t nearSurface = 0, deep = 0, withinR = 0;
+  for (std::int64_t k = 0; k < 64; ++k)
+    for (std::int64_t j = 0; j < 64; ++j)
+      for (std::int64_t i = 0; i < 64; ++i) {
+        const double d = glm::length(g.worldFromIndex(i, j, k) - c) - radius;
+        nearSurface += std::abs(d) <= R + 2 * halfDiag + 1e-9;
+        deep += d < -(R + 2 * halfDiag) - 1e-9;
+        withinR += std::abs(d) <= R;
+      }
+  const std::uint64_t total = 64ull * 64 * 64;
+  EXPECT_LE(r.stats.bandVoxels, nearSurface);
+  EXPECT_GE(r.stats.bandVoxels, withinR);  // every fractional voxel is evaluated
+  EXPECT_GE(r.stats.interiorVoxels, deep);
+  EXPECT_GT(r.stats.skippedBricks, 0u);
+  EXPECT_LE(r.stats.bandVoxels + r.stats.interiorVoxels, total);
+  EXPECT_LT(r.stats.bandVoxels, total * 6 / 10) << "band " << r.stats.bandVoxels;
+  EXPECT_GT(r.stats.interiorVoxels, total / 10);
+
+  // A small sphere in the same grid touches only a few bricks.
+  const VoxelizeResult small = vox(g, {sphereObj(Vec3(20.5, 40.2, 33.3), 4.0)}, Model::Distance);
+  EXPECT_LT(small.stats.bandVoxels, total / 50);
+  EXPECT_EQ(small.stats.interiorVoxels, 0u);
+}
+
+// --- Metadata -------------------------------------------------------------------
+
+TEST(VoxelizerMetadata, RecordsModelFilterAndPerObjectThresholds) {
+  const Grid g = cubeGrid(24);
+  Object sphere = sphereObj(Vec3(8, 8, 8), 5);
+  sphere.name = "ball";
+  const Object box = boxObj(Vec3(12, 12, 12), Vec3(20, 20, 20));
+  const Object plate = leaf("polygon", std::make_shared<Polygon>(
+                                           std::vector<Vec3>{{4, 14, 12}, {10, 14, 12}, {7, 20, 12}},
+                                           1.0));
+  const VoxelizeResult r = vox(g, {sphere, box, plate}, Model::Paper, DType::UInt8);
+  ASSERT_EQ(r.objects.size(), 3u);
+  EXPECT_EQ(r.objects[0].name, "ball");
+  EXPECT_EQ(r.objects[0].type, "sphere");
+  EXPECT_EQ(r.objects[1].type, "box");
+  // Paper model: a sphere's surface density is below 1/2 (Fig. 2), a solid's face 1/2.
+  EXPECT_LT(r.objects[0].surfaceDensity, 0.5);
+  EXPECT_GT(r.objects[0].surfaceDensity, 0.3);
+  EXPECT_NEAR(r.objects[1].surfaceDensity, 0.5, 1e-6);
+  // A thin plate's surface density is well below 1/2 (the slab table at its face).
+  auto tables = Eq1Tables::forFilter(Filter(FilterSpec{}));
+  EXPECT_NEAR(r.objects[2].surfaceDensity, (*tables->slab(1.0))(0.0), 1e-6);
+  EXPECT_NEAR(r.objects[0].surfaceDensity, (*tables->sphere(5.0))(0.0), 1e-6);
+  EXPECT_LT(r.objects[2].surfaceDensity, 0.45);
+
+  const auto& md = r.volume.metadata();
+  auto get = [&](const std::string& key) {
+    auto it = md.find(key);
+    return it == md.end() ? std::string("<missing>") : it->second;
+  };
+  EXPECT_EQ(get("volsample_model"), "paper");
+  EXPECT_EQ(get("volsample_filter"), "bartlett");
+  EXPECT_EQ(std::stod(get("volsample_filter_radius")), 3.0);
+  EXPECT_EQ(get("volsample_objects"), "3");
+  EXPECT_EQ(get("volsample_object0_type"), "sphere");
+  EXPECT_EQ(get("volsample_object0_name"), "ball");
+  EXPECT_EQ(get("volsample_object2_type"), "polygon");
+  for (int o = 0; o < 3; ++o)
+    EXPECT_NEAR(std::stod(get("volsample_object" + std::to_string(o) + "_threshold")),
+                r.objects[o].surfaceDensity, 1e-8);
+
+  // Other models: every surface is the 0.5 level; the filter is recorded.
+  const VoxelizeResult d = vox(g, {sphere, box}, Model::Distance, DType::UInt8, 0,
+                               FilterSpec{Kernel::Gaussian, 2.5, 0.9});
+  EXPECT_EQ(d.volume.metadata().at("volsample_model"), "distance");
+  EXPECT_EQ(d.volume.metadata().at("volsample_filter"), "gaussian");
+  EXPECT_EQ(std::stod(d.volume.metadata().at("volsample_filter_radius")), 2.5);
+  EXPECT_EQ(std::stod(d.volume.metadata().at("volsample_filter_sigma")), 0.9);
+  for (const ObjectInfo& info : d.objects) EXPECT_EQ(info.surfaceDensity, 0.5);
+  EXPECT_EQ(std::stod(d.volume.metadata().at("volsample_object0_threshold")), 0.5);
+  const VoxelizeResult e = vox(g, {sphere}, Model::Exact, DType::UInt8, 0,
+                               FilterSpec{Kernel::Box, 2.0, 0.0});
+  EXPECT_EQ(e.volume.metadata().at("volsample_model"), "exact");
+  EXPECT_EQ(e.volume.metadata().at("volsample_filter"), "box");
+  EXPECT_EQ(e.volume.metadata().count("volsample_filter_sigma"), 0u);
+}
+
+// --- Interior filling -------------------------------------------------------------
+
+// Largest s (voxel units) at which the profile's stored value is full: the
+// interior of a voxelized sphere is the ball shrunk by -s.
+double fullDepth(const DensityTable& t, DType dtype, double lo, double hi) {
+  auto full = [&](double s) {
+    const float d = t(s);
+    return dtype == DType::UInt8 ? quantizeU8(d) == 255 : d == 1.0f;
+  };
+  EXPECT_TRUE(full(lo));
+  EXPECT_FALSE(full(hi));
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (full(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+TEST(VoxelizerInterior, SphereInteriorIsThePointSampledShrunkBall) {
+  const Grid g = cubeGrid(64);
+  const Vec3 c(32.3, 31.6, 32.1);
+  const double radius = 20.0, R = 3.0;
+  const Object s = sphereObj(c, radius);
+  auto tables = Eq1Tables::forFilter(Filter(FilterSpec{}));
+  auto ballCount = [&](double rr) {  // point sampling of the ball of radius rr
+    std::size_t n = 0;
+    for (std::int64_t k = 0; k < 64; ++k)
+      for (std::int64_t j = 0; j < 64; ++j)
+        for (std::int64_t i = 0; i < 64; ++i) n += glm::length(g.worldFromIndex(i, j, k) - c) <= rr;
+    return n;
+  };
+  const std::size_t shrunk = ballCount(radius - R);
+  ASSERT_GT(shrunk, 20000u);
+  for (Model m : {Model::Distance, Model::Paper, Model::Exact}) {
+    for (DType t : {DType::UInt8, DType::Float32}) {
+      SCOPED_TRACE(name(m) + " " + std::string(dtypeName(t)));
+      const Volume v = vox(g, {s}, m, t).volume;
+      std::size_t full = 0;
+      for (std::size_t i = 0; i < count(v); ++i) full += stored(v, i) == fullValue(t);
+      // The profile's own full depth: half-space for distance, the radius-20
+      // sphere table (Eq. 1) for paper and exact.
+      const DensityTable& profile =
+          m == Model::Distance ? tables->halfSpace() : *tables->sphere(radius);
+      const double s255 = fullDepth(profile, t, -R - 0.5, 0.0);
+      const std::size_t lo = ballCount(radius + s255 - 1e-6), hi = ballCount(radius + s255 + 1e-6);
+      EXPECT_GE(full, shrunk) << "every voxel deeper than R must be full";
+      EXPECT_GE(full, lo);
+      EXPECT_LE(full, hi);
+      if (t == DType::Float32) {
+        // In float32 the full region is the ball shrunk by R, to a hair.
+        EXPECT_LE(full, ballCount(radius - R + 0.05));
+      } else {
+        EXPECT_LE(full, ballCount(radius - R + 0.6));
+      }
+    }
+  }
+  // Point model: the full region is the ball itself.
+  const Volume p = vox(g, {s}, Model::Point, DType::UInt8).volume;
+  std::size_t full = 0;
+  for (std::size_t i = 0; i < count(p); ++i) full += p.as<std::uint8_t>()[i] == 255;
+  EXPECT_EQ(full, ballCount(radius));
+}
+
+// --- Errors ------------------------------------------------------------------------
+
+TEST(VoxelizerErrors, ThicknessZeroPlateNamesTheObject) {
+  const Grid g = cubeGrid(16);
+  const Object disk =
+      leaf("disk", std::make_shared<Disk>(Vec3(8, 8, 8), Vec3(0, 0, 1), 5.0, 0.0));
+  for (Model m : {Model::Paper, Model::Exact, Model::Point}) {
+    try {
+      vox(g, {sphereObj(Vec3(3, 3, 3), 2), disk}, m, DType::UInt8);
+      ADD_FAILURE() << "no error for " << name(m);
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("thickness 0"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("objects[1]"), std::string::npos) << msg;
+    }
+  }
+  const VoxelizeResult r = vox(g, {disk}, Model::Distance, DType::Float32);
+  double peak = 0;
+  for (std::size_t i = 0; i < count(r.volume); ++i) peak = std::max(peak, r.volume.density(i));
+  EXPECT_NEAR(peak, 0.5, 1e-6);  // voxel centres lie on the plate at z = 8
+}
+
+}  // namespace
+}  // namespace vs

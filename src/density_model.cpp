@@ -2,6 +2,8 @@
 
 #include "volsample/eq1_integrator.h"
 #include "volsample/error.h"
+#include "volsample/shapes/box.h"
+#include "volsample/shapes/sphere.h"
 
 #include <fmt/format.h>
 
@@ -71,6 +73,9 @@ struct ObjectDensity::Node {
   double u = 1.0;  // voxel unit (world length)
   double Rw = 3.0;
   std::vector<DensityTable> entityTables;  // paper model, normalized
+  // Leaves whose shape has an inlined kernel for runAt() (see inlineRun).
+  enum class Inlined { None, Sphere, Box };
+  Inlined inlined = Inlined::None;
 
   // Exact model: tables chosen per voxel by what the filter ball sees.
   mutable std::mutex mutex;
@@ -96,6 +101,7 @@ struct ObjectDensity::Node {
       case LocalShape::Kind::Slab: return exactTable(ls.kind, ls.b)(ls.a / u);
       case LocalShape::Kind::Sphere:
       case LocalShape::Kind::Tube: return exactTable(ls.kind, ls.b)((ls.a - ls.b) / u);
+      case LocalShape::Kind::Wedge: return tables->quadrant()(ls.a / u, ls.b / u);
       case LocalShape::Kind::Complex: break;
     }
     return tables->integrator().density(*shape, p, u);
@@ -147,6 +153,36 @@ struct ObjectDensity::Node {
       case Model::Exact:
         for (int i = 0; i < n; ++i) out[i] = static_cast<float>(exactAt(p0 + step * double(i)));
         return;
+    }
+  }
+
+  // row()'s arithmetic for a leaf of final shape type S, but at given points
+  // and with S::sdf / S::entity inlined: the voxelizer's hot loop for the
+  // commonest primitives. Each expression is row()'s own (same operations in
+  // the same order and precision), so the values are identical.
+  template <class S>
+  void inlineRun(const S& s, const double* x, double y, double z, int n, float* out) const {
+    switch (model) {
+      case Model::Point:
+        for (int i = 0; i < n; ++i)
+          out[i] = static_cast<float>(s.sdf(Vec3(x[i], y, z))) <= 0.0f ? 1.0f : 0.0f;
+        return;
+      case Model::Distance: {
+        const DensityTable& H = tables->halfSpace();
+        const float inv = static_cast<float>(1.0 / u);
+        for (int i = 0; i < n; ++i) out[i] = H(static_cast<float>(s.sdf(Vec3(x[i], y, z))) * inv);
+        return;
+      }
+      case Model::Paper: {
+        const DensityTable* t = entityTables.data();
+        const double inv = 1.0 / u;
+        for (int i = 0; i < n; ++i) {
+          const EntityHit h = s.entity(Vec3(x[i], y, z));
+          out[i] = t[h.classIndex](h.distance * inv);
+        }
+        return;
+      }
+      case Model::Exact: break;  // never inlined (buildNode)
     }
   }
 };
@@ -211,6 +247,11 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
     for (const EntityClass& cls : o.shape->entityClasses())
       node->entityTables.push_back(normalizedTo(*tables->entity(toVoxelUnits(cls, u)), tau));
   }
+  // The exact model asks localShape() per voxel, so inlining the sdf gains nothing there.
+  if (!node->isCsg && model != Model::Exact) {
+    if (dynamic_cast<const Sphere*>(node->shape)) node->inlined = ObjectDensity::Node::Inlined::Sphere;
+    if (dynamic_cast<const Box*>(node->shape)) node->inlined = ObjectDensity::Node::Inlined::Box;
+  }
   return node;
 }
 }  // namespace
@@ -220,6 +261,39 @@ void ObjectDensity::row(const Vec3& p0, const Vec3& step, int n, float* out) con
     const int len = std::min(kMaxRow, n - start);
     root_->row(p0 + step * double(start), step, len, out + start);
   }
+}
+
+void ObjectDensity::runAt(const double* x, double y, double z, double dx, int segment, int n,
+                          float* out) const {
+  const Node& r = *root_;
+  switch (r.inlined) {
+    case Node::Inlined::Sphere:
+      return r.inlineRun(static_cast<const Sphere&>(*r.shape), x, y, z, n, out);
+    case Node::Inlined::Box: return r.inlineRun(static_cast<const Box&>(*r.shape), x, y, z, n, out);
+    case Node::Inlined::None: break;
+  }
+  // One virtual row() per segment, placed exactly as the caller's x[] says.
+  const Vec3 step(dx, 0.0, 0.0);
+  for (int s = 0; s < n; s += segment) r.row(Vec3(x[s], y, z), step, std::min(segment, n - s), out + s);
+}
+
+void ObjectDensity::distancesAt(const double* x, double y, double z, int n, double* out) const {
+  const Node& r = *root_;
+  switch (r.inlined) {
+    case Node::Inlined::Sphere: {
+      const auto& s = static_cast<const Sphere&>(*r.shape);
+      for (int i = 0; i < n; ++i) out[i] = s.sdf(Vec3(x[i], y, z));
+      return;
+    }
+    case Node::Inlined::Box: {
+      const auto& b = static_cast<const Box&>(*r.shape);
+      for (int i = 0; i < n; ++i) out[i] = b.sdf(Vec3(x[i], y, z));
+      return;
+    }
+    case Node::Inlined::None: break;
+  }
+  const Shape& s = *object_.shape;
+  for (int i = 0; i < n; ++i) out[i] = s.signedDistance(Vec3(x[i], y, z));
 }
 
 double ObjectDensity::at(const Vec3& p) const {

@@ -44,4 +44,27 @@ DensityTable DensityTable::mapped(const std::function<double(double)>& g, std::s
   return t;
 }
 
+DensityTable2D::DensityTable2D(std::string name, double x0, double x1, int n, const SampleFn& f)
+    : name_(std::move(name)), x0_(x0), n_(std::max(n, 2)) {
+  const double dx = (x1 - x0) / (n_ - 1);
+  invDx_ = 1.0 / dx;
+  values_.resize(static_cast<std::size_t>(n_) * n_);
+  std::vector<double> errors(values_.size());
+  tbb::parallel_for(0, n_, [&](int j) {
+    for (int i = 0; i < n_; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * n_ + i;
+      values_[k] = static_cast<float>(f(x0 + dx * i, x0 + dx * j, &errors[k]));
+    }
+  });
+  for (double e : errors) quadratureError_ = std::max(quadratureError_, e);
+  // Interpolation error at cell centres along the diagonal and one off-diagonal line.
+  for (int c = 0; c + 1 < n_; c += std::max(1, n_ / 32)) {
+    for (int row : {c, (c + n_ / 3) % (n_ - 1)}) {
+      const double x = x0 + dx * (c + 0.5), y = x0 + dx * (row + 0.5);
+      double e = 0.0;
+      interpolationError_ = std::max(interpolationError_, std::abs(f(x, y, &e) - (*this)(x, y)));
+    }
+  }
+}
+
 }  // namespace vs

@@ -10,6 +10,7 @@
 
 #include "volsample/eq1_integrator.h"
 #include "volsample/error.h"
+#include "volsample/quadrature.h"
 
 namespace vs {
 
@@ -265,6 +266,95 @@ double Eq1Tables::tubeDirect(double a, double s, double* error) const {
   }
   if (error) *error = outer + innerErr;
   return v;
+}
+
+namespace {
+// Angular measure of the circle of radius u (about the origin) inside the
+// quadrant {x <= -a, y <= -b}: the intersection of two arcs.
+double quadrantArc(double a, double b, double u) {
+  // An allowed arc {θ : cos(θ - centre) >= c/u}; returns its pieces in
+  // [0, 2π), or -1 for the whole circle.
+  auto arc = [u](double c, double centre, double out[2][2]) -> int {
+    const double k = c / u;
+    if (k >= 1.0) return 0;    // the plane lies beyond the circle
+    if (k <= -1.0) return -1;  // the circle lies inside the half-plane
+    const double w = std::acos(k);  // half-width about `centre`
+    double lo = centre - w, hi = centre + w;
+    // Normalize into [0, 2π) as up to two intervals.
+    const double twoPi = 2 * kPi;
+    while (lo < 0) lo += twoPi, hi += twoPi;
+    while (lo >= twoPi) lo -= twoPi, hi -= twoPi;
+    if (hi <= twoPi) {
+      out[0][0] = lo, out[0][1] = hi;
+      return 1;
+    }
+    out[0][0] = lo, out[0][1] = twoPi;
+    out[1][0] = 0.0, out[1][1] = hi - twoPi;
+    return 2;
+  };
+  // x <= -a  ⇔  cos(θ) <= -a/u  ⇔  cos(θ - π) >= a/u: half-width acos(a/u) about π.
+  double A[2][2], B[2][2];
+  const int na = arc(a, kPi, A), nb = arc(b, 1.5 * kPi, B);
+  if (na == 0 || nb == 0) return 0.0;
+  if (na < 0 && nb < 0) return 2 * kPi;
+  auto measure = [](const double I[2][2], int n) {
+    double m = 0;
+    for (int i = 0; i < n; ++i) m += I[i][1] - I[i][0];
+    return m;
+  };
+  if (na < 0) return measure(B, nb);
+  if (nb < 0) return measure(A, na);
+  double m = 0;
+  for (int i = 0; i < na; ++i)
+    for (int j = 0; j < nb; ++j)
+      m += std::max(0.0, std::min(A[i][1], B[j][1]) - std::max(A[i][0], B[j][0]));
+  return m;
+}
+}  // namespace
+
+double Eq1Tables::quadrantDirect(double a, double b, double* error) const {
+  // The wedge is invariant along its edge, so Eq. 1 reduces to the plane of the
+  // cross-section: D = ∫₀ᴿ q(u) u Θ(u) du, with q the filter's line marginal and
+  // Θ the angle of the circle of radius u inside the quadrant.
+  const double R = filter_.radius();
+  auto f = [&](double u) {
+    if (u <= 0.0) return 0.0;
+    const double q = (*lineMarginal_)(std::sqrt(std::max(0.0, R * R - u * u)));
+    return q * u * quadrantArc(a, b, u);
+  };
+  // Between breakpoints the arc measure has square-root edges (acos near ±1);
+  // the smoothstep substitution u = lo + (hi - lo)(3t² - 2t³) makes the
+  // integrand smooth at both ends, so a fixed 20-point Gauss-Legendre rule per
+  // piece is accurate to ~1e-9 (checked against tanh-sinh in the tests).
+  static const std::vector<std::pair<double, double>> gl = gaussLegendre(20);
+  std::vector<double> br = {0.0, R, std::abs(a), std::abs(b), std::hypot(a, b)};
+  std::sort(br.begin(), br.end());
+  double v = 0.0;
+  const double err = lineMarginal_->maxError() * kPi * R * R + 1e-9;
+  for (std::size_t i = 0; i + 1 < br.size(); ++i) {
+    const double lo = br[i], hi = std::min(R, br[i + 1]);
+    if (hi <= lo) continue;
+    double piece = 0.0;
+    for (const auto& [x, w] : gl) {
+      const double t = 0.5 * (x + 1.0);
+      const double uu = lo + (hi - lo) * t * t * (3.0 - 2.0 * t);
+      const double du = (hi - lo) * 6.0 * t * (1.0 - t);
+      piece += 0.5 * w * f(uu) * du;
+    }
+    v += piece;
+  }
+  if (error) *error = err;
+  return std::clamp(v, 0.0, 1.0);
+}
+
+const DensityTable2D& Eq1Tables::quadrant() const {
+  std::call_once(quadrantOnce_, [this] {
+    const double R = filter_.radius();
+    quadrant_ = std::make_unique<DensityTable2D>(
+        "box edge (quadrant)", -R, R, 193,
+        [this](double a, double b, double* e) { return quadrantDirect(a, b, e); });
+  });
+  return *quadrant_;
 }
 
 Eq1Tables::TablePtr Eq1Tables::cached(const std::string& key,

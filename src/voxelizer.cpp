@@ -44,6 +44,16 @@ struct Range3 {
   std::int64_t lo[3], hi[3];  // voxel index range [lo, hi)
 };
 
+// Band runs are evaluated in chunks of this many voxels (a multiple of the
+// brick width, so chunks start on brick boundaries as runAt() requires).
+constexpr int kChunk = 32 * kBx;
+
+// A maximal run of bricks of one class along a brick row.
+struct BrickRun {
+  std::int64_t i0, i1;  // voxel range [i0, i1)
+  signed char cls;      // -1 outside, 0 band, 1 inside
+};
+
 template <class T>
 VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density, Model model,
                           const std::function<void(double)>& progress) {
@@ -70,55 +80,71 @@ VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density, Model model
   // density: the filter support plus the brick's half diagonal.
   const double halfDiag = 0.5 * glm::length(Vec3(kBx, kBy, kBz) * g.spacing);
   const double cull = density.supportRadius() + halfDiag;
-  const Vec3 stepX(g.spacing.x, 0, 0);
   (void)model;
+
+  // World x of the voxels and of the brick centres, the same for every row.
+  // Voxels are placed brick by brick (brick start + i * spacing), the
+  // arithmetic of the density models' row(), so results do not depend on how
+  // long the runs handed to runAt() are.
+  std::vector<double> voxelX(static_cast<std::size_t>(nbx * kBx));
+  std::vector<double> brickX(static_cast<std::size_t>(nbx));
+  for (std::int64_t bx = 0; bx < nbx; ++bx) {
+    const std::int64_t i0 = r.lo[0] + bx * kBx;
+    const double x0 = g.worldFromIndex(i0, 0, 0).x;
+    for (int i = 0; i < kBx; ++i) voxelX[bx * kBx + i] = x0 + g.spacing.x * double(i);
+    brickX[bx] = g.worldFromIndex(Vec3(i0 + 0.5 * (kBx - 1), 0, 0)).x;
+  }
 
   std::atomic<std::uint64_t> band{0}, interior{0}, skipped{0};
   std::atomic<std::int64_t> done{0};
   std::atomic<int> reported{0};
 
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 1), [&](const auto& range) {
-    std::vector<signed char> cls(static_cast<std::size_t>(nbx));
-    float buf[ObjectDensity::kMaxRow];
+    std::vector<double> dist(static_cast<std::size_t>(nbx));
+    std::vector<BrickRun> runs;
+    runs.reserve(static_cast<std::size_t>(nbx));
+    float buf[kChunk];
     std::uint64_t myBand = 0, myInterior = 0, mySkipped = 0;
     for (std::int64_t row = range.begin(); row != range.end(); ++row) {
       const std::int64_t by = row % nby, bz = row / nby;
       const std::int64_t j0 = r.lo[1] + by * kBy, j1 = std::min(j0 + kBy, r.hi[1]);
       const std::int64_t k0 = r.lo[2] + bz * kBz, k1 = std::min(k0 + kBz, r.hi[2]);
-      // Classify the bricks of this brick row: -1 outside, 1 inside, 0 band.
+      // Classify the bricks of this brick row by the distance at their centres
+      // (-1 outside, 1 inside, 0 band) and merge them into runs, so that each
+      // voxel row below is a handful of fills and runAt() calls.
+      const Vec3 centre = g.worldFromIndex(
+          Vec3(double(r.lo[0]), j0 + 0.5 * (kBy - 1), k0 + 0.5 * (kBz - 1)));
+      density.distancesAt(brickX.data(), centre.y, centre.z, static_cast<int>(nbx), dist.data());
+      runs.clear();
       for (std::int64_t bx = 0; bx < nbx; ++bx) {
-        const std::int64_t i0 = r.lo[0] + bx * kBx;
-        const Vec3 centre = g.worldFromIndex(Vec3(i0 + 0.5 * (kBx - 1), j0 + 0.5 * (kBy - 1),
-                                                  k0 + 0.5 * (kBz - 1)));
-        const double d = density.shape().signedDistance(centre);
-        cls[bx] = d >= cull ? -1 : (d <= -cull ? 1 : 0);
-        if (cls[bx] == -1) ++mySkipped;
+        const double d = dist[bx];
+        const signed char cls = d >= cull ? -1 : (d <= -cull ? 1 : 0);
+        if (cls == -1) ++mySkipped;
+        const std::int64_t i0 = r.lo[0] + bx * kBx, i1 = std::min(i0 + kBx, r.hi[0]);
+        if (!runs.empty() && runs.back().cls == cls)
+          runs.back().i1 = i1;
+        else
+          runs.push_back({i0, i1, cls});
       }
       for (std::int64_t k = k0; k < k1; ++k) {
         for (std::int64_t j = j0; j < j1; ++j) {
           T* line = data + g.linear(0, j, k);
-          std::int64_t bx = 0;
-          while (bx < nbx) {
-            const std::int64_t i0 = r.lo[0] + bx * kBx;
-            if (cls[bx] == 1) {
-              // 3a. Deep inside: fill the whole run of inside bricks at memory speed.
-              std::int64_t end = bx;
-              while (end < nbx && cls[end] == 1) ++end;
-              const std::int64_t i1 = std::min(r.lo[0] + end * kBx, r.hi[0]);
-              std::fill(line + i0, line + i1, fullValue<T>());
-              myInterior += static_cast<std::uint64_t>(i1 - i0);
-              bx = end;
-              continue;
+          const Vec3 p = g.worldFromIndex(0, j, k);
+          for (const BrickRun& run : runs) {
+            if (run.cls == 1) {
+              // 3a. Deep inside: fill the whole run at memory speed.
+              std::fill(line + run.i0, line + run.i1, fullValue<T>());
+              myInterior += static_cast<std::uint64_t>(run.i1 - run.i0);
+            } else if (run.cls == 0) {
+              // 3b. Band: evaluate the model along the run, a chunk at a time.
+              for (std::int64_t c0 = run.i0; c0 < run.i1; c0 += kChunk) {
+                const int n = static_cast<int>(std::min<std::int64_t>(kChunk, run.i1 - c0));
+                density.runAt(voxelX.data() + (c0 - r.lo[0]), p.y, p.z, g.spacing.x, kBx, n, buf);
+                T* out = line + c0;
+                for (int i = 0; i < n; ++i) out[i] = std::max(out[i], quantize<T>(buf[i]));
+              }
+              myBand += static_cast<std::uint64_t>(run.i1 - run.i0);
             }
-            if (cls[bx] == 0) {
-              // 3b. Band: evaluate the model along the brick's row.
-              const std::int64_t i1 = std::min(i0 + kBx, r.hi[0]);
-              const int n = static_cast<int>(i1 - i0);
-              density.row(g.worldFromIndex(i0, j, k), stepX, n, buf);
-              for (int i = 0; i < n; ++i) line[i0 + i] = std::max(line[i0 + i], quantize<T>(buf[i]));
-              myBand += static_cast<std::uint64_t>(n);
-            }
-            ++bx;
           }
         }
       }

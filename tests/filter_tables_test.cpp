@@ -9,6 +9,7 @@
 #include "volsample/eq1_tables.h"
 #include "volsample/error.h"
 #include "volsample/filter.h"
+#include "volsample/quadrature.h"
 
 namespace vs {
 namespace {
@@ -130,25 +131,7 @@ TEST_P(TablesByFilter, DeepInsideIsExactlyOne) {
 // in z and in u (cylindrical coordinates; the tables use spherical shells).
 double sphereByCylindricalCubature(const Filter& f, double a, double rho) {
   const double R = f.radius();
-  // Gauss-Legendre 64 nodes on [-1,1] computed by Newton (test-local).
-  static const auto nodes = [] {
-    std::vector<std::pair<double, double>> n(64);
-    for (int i = 0; i < 64; ++i) {
-      double x = std::cos(kPi * (i + 0.75) / 64.5), dp = 1;
-      for (int it = 0; it < 100; ++it) {
-        double p0 = 1, p1 = x;
-        for (int k = 2; k <= 64; ++k) {
-          const double p2 = ((2.0 * k - 1) * x * p1 - (k - 1.0) * p0) / k;
-          p0 = p1;
-          p1 = p2;
-        }
-        dp = 64 * (x * p1 - p0) / (x * x - 1);
-        x -= p1 / dp;
-      }
-      n[i] = {x, 2 / ((1 - x * x) * dp * dp)};
-    }
-    return n;
-  }();
+  static const auto nodes = gaussLegendre(64);
   auto gl = [&](double lo, double hi, auto&& g) {
     double s = 0;
     for (auto [x, w] : nodes) s += w * g(0.5 * (lo + hi) + 0.5 * (hi - lo) * x);
@@ -309,6 +292,69 @@ TEST(Filter, RejectsBadParameters) {
   EXPECT_THROW(Filter({Kernel::Gaussian, 3.0, std::numeric_limits<double>::infinity()}), Error);
   EXPECT_THROW(parseKernel("lanczos"), Error);
   EXPECT_EQ(Filter({Kernel::Gaussian, 3.0, 0.0}).sigma(), 1.5);
+}
+
+}  // namespace
+}  // namespace vs
+
+namespace vs {
+namespace {
+
+// The quadrant by an independent cubature, in Cartesian coordinates of the
+// cross-section with the Bartlett line marginal in closed form (R = 3):
+// Q(a,b) = ∫∫_{x <= -a, y <= -b, x²+y² <= 9} q(√(x²+y²)) dx dy.
+double quadrantByCartesianCubature(double a, double b) {
+  static const auto gl = gaussLegendre(64);
+  const double c = 3 / (kPi * 27);
+  auto q = [&](double u2) {
+    const double L = std::sqrt(std::max(0.0, 9 - u2)), u = std::sqrt(u2);
+    return c * (2 * L - (3 * L + (u > 0 ? u2 * std::asinh(L / u) : 0.0)) / 3);
+  };
+  auto integrate = [&](double lo, double hi, auto&& g) {
+    double sum = 0;
+    if (hi <= lo) return 0.0;
+    // Smoothstep substitution: the integrands have square-root edges at the disk.
+    for (auto [x, w] : gl) {
+      const double t = 0.5 * (x + 1), s = lo + (hi - lo) * t * t * (3 - 2 * t);
+      sum += 0.5 * w * g(s) * (hi - lo) * 6 * t * (1 - t);
+    }
+    return sum;
+  };
+  const double xhi = std::min(-a, 3.0);
+  std::vector<double> xs = {-3.0, xhi};
+  if (std::abs(b) < 3 && -std::sqrt(9 - b * b) < xhi) xs.push_back(-std::sqrt(9 - b * b));
+  if (std::abs(b) < 3 && std::sqrt(9 - b * b) < xhi) xs.push_back(std::sqrt(9 - b * b));
+  std::sort(xs.begin(), xs.end());
+  double total = 0;
+  for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
+    total += integrate(std::max(-3.0, xs[i]), std::min(xhi, xs[i + 1]), [&](double x) {
+      const double ymax = std::sqrt(std::max(0.0, 9 - x * x));
+      return integrate(-ymax, std::min(-b, ymax), [&](double y) { return q(x * x + y * y); });
+    });
+  }
+  return total;
+}
+
+TEST(Tables, QuadrantIsExactOnItsIdentities) {
+  // Box edge (two perpendicular half-spaces) by signed distances a, b:
+  // Q(a,b) + Q(-a,b) = H(b); Q(a,b) = Q(b,a); Q(0,0) = 1/4; far inside = 1.
+  const Filter f({Kernel::Bartlett, 3.0, 0.0});
+  const Eq1Tables t(f);
+  const DensityTable2D& Q = t.quadrant();
+  EXPECT_LT(Q.maxError(), 5e-5);  // bilinear on a 193² grid
+  EXPECT_NEAR(Q(0, 0), 0.25, 1e-6);
+  EXPECT_FLOAT_EQ(Q(-3, -3), 1.0f);
+  EXPECT_FLOAT_EQ(Q(3, -1), 0.0f);
+  for (double a = -2.9; a < 3; a += 0.37) {
+    for (double b = -2.9; b < 3; b += 0.41) {
+      EXPECT_NEAR(t.quadrantDirect(a, b) + t.quadrantDirect(-a, b), t.halfSpace()(b), 1e-6);
+      EXPECT_NEAR(Q(a, b), Q(b, a), 1e-6);
+      EXPECT_NEAR(Q(a, b), t.quadrantDirect(a, b), 5e-5);
+      EXPECT_NEAR(t.quadrantDirect(a, b), quadrantByCartesianCubature(a, b), 2e-6) << a << "," << b;
+      // Far from one plane it is the other's half-space.
+      EXPECT_NEAR(t.quadrantDirect(-3.0, b), t.halfSpace()(b), 1e-6);
+    }
+  }
 }
 
 }  // namespace

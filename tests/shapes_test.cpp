@@ -119,7 +119,7 @@ std::vector<Case> makeCases() {
     Mat3 R = rotationFromAxisAngle({1, 2, 3}, 37);
     Case c{"box", std::make_shared<Box>(ctr, e, R), 1.0};
     c.f = boxFeatures(ctr, e, R);
-    c.expectKinds = {Kind::Inside, Kind::Outside, Kind::Plane};
+    c.expectKinds = {Kind::Inside, Kind::Outside, Kind::Plane, Kind::Wedge};
     cs.push_back(c);
   }
   {
@@ -502,6 +502,24 @@ TEST(ShapeProperties, LocalShapeAnswersHoldInTheBall) {
             };
             if (std::abs(rho(p) - ls.a) > tol) continue;
             ok = ok || agrees([&](const Vec3& x) { return rho(x) - ls.b; });
+          }
+          break;
+        case Kind::Wedge:
+          // Two perpendicular face planes whose signed distances are a and b.
+          for (const PlaneF& p1 : c.f.planes) {
+            for (const PlaneF& p2 : c.f.planes) {
+              for (double s1 : {1.0, -1.0}) {
+                for (double s2 : {1.0, -1.0}) {
+                  const Vec3 n1 = s1 * p1.n, n2 = s2 * p2.n;
+                  if (std::abs(glm::dot(n1, n2)) > 1e-9) continue;
+                  if (std::abs(glm::dot(p - p1.c, n1) - ls.a) > tol) continue;
+                  if (std::abs(glm::dot(p - p2.c, n2) - ls.b) > tol) continue;
+                  ok = ok || agrees([&](const Vec3& x) {
+                         return std::max(glm::dot(x - p1.c, n1), glm::dot(x - p2.c, n2));
+                       });
+                }
+              }
+            }
           }
           break;
         case Kind::Complex:

@@ -40,6 +40,19 @@ class ObjectDensity {
 
   /// out[i] = density at p0 + step * i, i < n (n <= kMaxRow).
   void row(const Vec3& p0, const Vec3& step, int n, float* out) const;
+  /// The voxelizer's band query along one grid row: out[i] = density at
+  /// (x[i], y, z), i < n (any n). The run is made of segments of `segment`
+  /// (<= kMaxRow) voxels; x[i] must equal x[s] + dx * (i - s) evaluated in
+  /// double, s the start of i's segment, which is where row(Vec3(x[s], y, z),
+  /// Vec3(dx, 0, 0), ...) places the voxels. A sphere or box under the point,
+  /// distance or paper model is evaluated in one inlined loop over x[] (no
+  /// virtual call per voxel or per segment); anything else goes through row()
+  /// segment by segment. Both give row()'s values bit for bit.
+  void runAt(const double* x, double y, double z, double dx, int segment, int n,
+             float* out) const;
+  /// out[i] = shape().signedDistance((x[i], y, z)), i < n: the voxelizer's brick
+  /// culling, inlined for spheres and boxes.
+  void distancesAt(const double* x, double y, double z, int n, double* out) const;
   /// Density at one point.
   double at(const Vec3& p) const;
 

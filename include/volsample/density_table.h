@@ -7,6 +7,7 @@
 // measured against direct evaluation at interval midpoints.
 #pragma once
 
+#include <algorithm>
 #include <functional>
 #include <string>
 #include <vector>
@@ -52,6 +53,41 @@ class DensityTable {
   double x0_ = 0.0, x1_ = 1.0, invDx_ = 1.0, last_ = 1.0;
   std::vector<float> values_;
   double quadratureError_ = 0.0, interpolationError_ = 0.0, floatError_ = 0.0;
+};
+
+/// A 2D profile on a uniform n x n grid over [x0, x1]², bilinear, with
+/// arguments clamped to the range (the profile is constant beyond it).
+class DensityTable2D {
+ public:
+  using SampleFn = std::function<double(double x, double y, double* error)>;
+  DensityTable2D() = default;
+  DensityTable2D(std::string name, double x0, double x1, int n, const SampleFn& f);
+
+  float operator()(double x, double y) const {
+    const double last = n_ - 1;
+    const double u = std::clamp((x - x0_) * invDx_, 0.0, last);
+    const double v = std::clamp((y - x0_) * invDx_, 0.0, last);
+    const int i = std::min(static_cast<int>(u), n_ - 2), j = std::min(static_cast<int>(v), n_ - 2);
+    const float fu = static_cast<float>(u - i), fv = static_cast<float>(v - j);
+    const float* r0 = &values_[static_cast<std::size_t>(j) * n_ + i];
+    const float* r1 = r0 + n_;
+    const float a = r0[0] + fu * (r0[1] - r0[0]);
+    const float b = r1[0] + fu * (r1[1] - r1[0]);
+    return a + fv * (b - a);
+  }
+
+  const std::string& name() const { return name_; }
+  int size() const { return n_; }
+  double maxError() const { return quadratureError_ + interpolationError_; }
+  double quadratureError() const { return quadratureError_; }
+  double interpolationError() const { return interpolationError_; }
+
+ private:
+  std::string name_;
+  double x0_ = 0.0, invDx_ = 1.0;
+  int n_ = 0;
+  std::vector<float> values_;
+  double quadratureError_ = 0.0, interpolationError_ = 0.0;
 };
 
 }  // namespace vs

@@ -48,6 +48,11 @@ class Eq1Tables {
   TablePtr slab(double thickness) const;
   TablePtr sphere(double radius) const;
   TablePtr tube(double radius) const;
+  /// Two perpendicular half-spaces (a box edge), by the signed distances a, b to
+  /// their planes: the 2D integral of the filter's line marginal over a quadrant.
+  const DensityTable2D& quadrant() const;
+  double quadrantDirect(double a, double b, double* error = nullptr) const;
+
   /// Unnormalized Eq. 1 table of a paper-model entity class (lengths in voxel units).
   TablePtr entity(const EntityClass& cls) const;
 
@@ -69,6 +74,8 @@ class Eq1Tables {
   Filter filter_;
   TablePtr halfSpace_, planeMarginal_, radialMass_, lineMarginal_;
   std::unique_ptr<Eq1Integrator> integrator_, tableIntegrator_;
+  mutable std::once_flag quadrantOnce_;
+  mutable std::unique_ptr<DensityTable2D> quadrant_;
   mutable std::mutex mutex_;
   mutable std::map<std::string, TablePtr> cache_;
 };

@@ -69,6 +69,8 @@ struct LocalShape {
     Slab,    // ball ∩ solid = ball ∩ {|z| <= b/2}; a = signed distance |z| - b/2, b = thickness
     Sphere,  // ball ∩ solid = ball ∩ sphere; a = distance to sphere centre, b = sphere radius
     Tube,    // ball ∩ solid = ball ∩ infinite cylinder; a = distance to axis, b = tube radius
+    Wedge,    // ball ∩ solid = ball ∩ two perpendicular half-spaces (a box edge); a, b = signed
+              // distances to the two planes (negative inside)
     Complex,  // anything else: integrate Eq. 1 numerically
   };
   Kind kind = Kind::Complex;

@@ -52,22 +52,21 @@ LocalShape Box::localShape(const Vec3& p, double r) const {
   Vec3 q = toLocal(p);
   // Signed distances to the two planes of each axis; a plane the ball does not
   // lie fully inside of is "reached".
-  int reached = 0, axis = -1, side = 0;
+  int reached = 0, axes[6];
+  double dists[6];
   for (int a = 0; a < 3; ++a) {
     for (int s = 0; s < 2; ++s) {
       double dist = (s == 0 ? q[a] : -q[a]) - half_[a];
       if (dist > -r) {
-        ++reached;
-        if (axis >= 0 && axis != a) return {LocalShape::Kind::Complex};
-        axis = a;
-        side = s;
+        axes[reached] = a;
+        dists[reached++] = dist;
       }
     }
   }
-  if (reached == 1)
-    return {LocalShape::Kind::Plane, (side == 0 ? q[axis] : -q[axis]) - half_[axis]};
-  if (reached == 2)
-    return {LocalShape::Kind::Slab, std::abs(q[axis]) - half_[axis], 2.0 * half_[axis]};
+  if (reached == 1) return {LocalShape::Kind::Plane, dists[0]};
+  if (reached == 2 && axes[0] == axes[1])
+    return {LocalShape::Kind::Slab, std::abs(q[axes[0]]) - half_[axes[0]], 2.0 * half_[axes[0]]};
+  if (reached == 2) return {LocalShape::Kind::Wedge, dists[0], dists[1]};  // one edge
   return {LocalShape::Kind::Complex};
 }
 

@@ -120,6 +120,9 @@ int runTables(const std::string& kernel, double radius, double sigma) {
   for (double a : {1.0, 2.0, 4.0, 8.0, 16.0, 64.0}) row(*t.sphere(a));
   for (double a : {1.0, 2.0, 4.0, 16.0}) row(*t.tube(a));
   for (double th : {0.5, 1.0, 2.0}) row(*t.slab(th));
+  const vs::DensityTable2D& q = t.quadrant();
+  std::printf("%-44s %5dx%-4d %12.2e %12.2e %12.2e\n", q.name().c_str(), q.size(), q.size(),
+              q.quadratureError(), q.interpolationError(), q.maxError());
   using vs::EntityKind;
   for (const vs::EntityClass& c :
        {vs::EntityClass{EntityKind::SolidEdge, vs::kPi / 2},

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <tuple>
 
 namespace vs {
@@ -61,6 +62,49 @@ const Object& firstLeaf(const Object& o) {
   return o.isCsg && !o.children.empty() ? firstLeaf(o.children.front()) : o;
 }
 
+// DensityTable::operator() without its two early returns, for the inlined
+// band loops: the argument is clamped to the table instead, and a copy of the
+// last sample pads the last interval, so the loop has no data-dependent
+// branch (a band row crosses the table's range twice, which mispredicts).
+// Clamping gives the end values exactly (the interpolation weight is then 0),
+// so the values are DensityTable's bit for bit; sameAs() checks that at build
+// time, and a table that differs (if DensityTable's lookup ever changes) is
+// simply not used (see buildNode).
+class Lookup {
+ public:
+  explicit Lookup(const DensityTable& t)
+      : x0_(t.x0()), invDx_(1.0 / ((t.x1() - t.x0()) / (t.size() - 1))), last_(t.size() - 1) {
+    v_ = t.values();
+    v_.push_back(v_.back());
+  }
+
+  float operator()(double x) const {
+    double u = (x - x0_) * invDx_;
+    u = u > 0.0 ? u : 0.0;
+    u = u < last_ ? u : last_;
+    const int i = static_cast<int>(u);
+    const float t = static_cast<float>(u - i);
+    return v_[i] + t * (v_[i + 1] - v_[i]);
+  }
+
+  /// Bitwise equal to `t` at every sample, between samples and beyond both ends.
+  bool sameAs(const DensityTable& t) const {
+    const double dx = (t.x1() - t.x0()) / (t.size() - 1);
+    for (int i = -2; i <= t.size() + 1; ++i) {
+      for (double f : {0.0, 0.25, 0.5, 0.999}) {
+        const double x = t.x0() + dx * (i + f);
+        const float a = (*this)(x), b = t(x);
+        if (std::memcmp(&a, &b, sizeof a) != 0) return false;
+      }
+    }
+    return true;
+  }
+
+ private:
+  double x0_, invDx_, last_;
+  std::vector<float> v_;
+};
+
 }  // namespace
 
 struct ObjectDensity::Node {
@@ -73,9 +117,12 @@ struct ObjectDensity::Node {
   double u = 1.0;  // voxel unit (world length)
   double Rw = 3.0;
   std::vector<DensityTable> entityTables;  // paper model, normalized
-  // Leaves whose shape has an inlined kernel for runAt() (see inlineRun).
+  // Leaves whose shape has an inlined kernel for runAt() (see inlineRun), with
+  // branch-free copies of their tables: entityTables (paper) or the half-space
+  // table (distance).
   enum class Inlined { None, Sphere, Box };
   Inlined inlined = Inlined::None;
+  std::vector<Lookup> lookups;
 
   // Exact model: tables chosen per voxel by what the filter ball sees.
   mutable std::mutex mutex;
@@ -168,13 +215,13 @@ struct ObjectDensity::Node {
           out[i] = static_cast<float>(s.sdf(Vec3(x[i], y, z))) <= 0.0f ? 1.0f : 0.0f;
         return;
       case Model::Distance: {
-        const DensityTable& H = tables->halfSpace();
+        const Lookup& H = lookups.front();
         const float inv = static_cast<float>(1.0 / u);
         for (int i = 0; i < n; ++i) out[i] = H(static_cast<float>(s.sdf(Vec3(x[i], y, z))) * inv);
         return;
       }
       case Model::Paper: {
-        const DensityTable* t = entityTables.data();
+        const Lookup* t = lookups.data();
         const double inv = 1.0 / u;
         for (int i = 0; i < n; ++i) {
           const EntityHit h = s.entity(Vec3(x[i], y, z));
@@ -248,9 +295,18 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
       node->entityTables.push_back(normalizedTo(*tables->entity(toVoxelUnits(cls, u)), tau));
   }
   // The exact model asks localShape() per voxel, so inlining the sdf gains nothing there.
+  using Inlined = ObjectDensity::Node::Inlined;
   if (!node->isCsg && model != Model::Exact) {
-    if (dynamic_cast<const Sphere*>(node->shape)) node->inlined = ObjectDensity::Node::Inlined::Sphere;
-    if (dynamic_cast<const Box*>(node->shape)) node->inlined = ObjectDensity::Node::Inlined::Box;
+    if (dynamic_cast<const Sphere*>(node->shape)) node->inlined = Inlined::Sphere;
+    if (dynamic_cast<const Box*>(node->shape)) node->inlined = Inlined::Box;
+    std::vector<const DensityTable*> used;
+    if (model == Model::Distance) used.push_back(&tables->halfSpace());
+    if (model == Model::Paper)
+      for (const DensityTable& t : node->entityTables) used.push_back(&t);
+    for (const DensityTable* t : used) {
+      node->lookups.emplace_back(*t);
+      if (!node->lookups.back().sameAs(*t)) node->inlined = Inlined::None;
+    }
   }
   return node;
 }

@@ -426,6 +426,14 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
     case EntityKind::PlateFace:
       return slab(cls.param);
     case EntityKind::SolidEdge: {
+      if (std::abs(cls.param - kPi / 2) < 1e-12) {
+        // A right-angle edge: exact from the quadrant, along the bisector.
+        return cached("edge:right", [this, R] {
+          return DensityTable("solid edge 90 deg", 0.0, R, 257, [this](double d, double* e) {
+            return quadrantDirect(d / std::sqrt(2.0), d / std::sqrt(2.0), e);
+          });
+        });
+      }
       const double h = std::clamp(cls.param, 1e-3, kPi) / 2.0;
       return cached(fmt::format("edge:{:.17g}", cls.param), [=] {
         auto wedge = std::make_shared<PlaneSetShape>(std::vector<PlaneSetShape::Plane>{

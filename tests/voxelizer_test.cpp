@@ -282,7 +282,8 @@ bool roundsTo(double q, float d, double scale) {
   const double exact = scale * double(d);
   if (q == double(std::lround(exact))) return true;
   const double frac = exact - std::floor(exact);
-  return std::abs(frac - 0.5) < 1e-3 && std::abs(q - exact) < 0.5 + 1e-3;
+  const double floatRounding = scale * 2.5e-7;  // a few float ulps of scale * d
+  return std::abs(frac - 0.5) < floatRounding && std::abs(q - exact) < 0.5 + floatRounding;
 }
 
 TEST(VoxelizerPrimitives, DtypeMappingIsRoundOfScaledDensity) {
@@ -310,8 +311,12 @@ TEST(VoxelizerPrimitives, DtypeMappingIsRoundOfScaledDensity) {
       }
       EXPECT_EQ(bad8, 0u) << "uint8 != round(255 D)";
       EXPECT_EQ(bad16, 0u) << "uint16 != round(65535 D)";
-      if (u8) EXPECT_GE(double(exact8), 0.999 * double(count(*f)));
-      if (u16) EXPECT_GE(double(exact16), 0.99 * double(count(*f)));
+      if (u8) {
+        EXPECT_GE(double(exact8), 0.999 * double(count(*f)));
+      }
+      if (u16) {
+        EXPECT_GE(double(exact16), 0.99 * double(count(*f)));
+      }
     }
   }
 }
@@ -609,7 +614,9 @@ TEST(VoxelizerGrid, VoxelIJKIsEvaluatedAtOriginPlusSpacingTimesIJK) {
             worstShifted = std::max(worstShifted, std::abs(got - density.at(corner)));
             partial += got > 0 && got < 1;
           }
-      if (m != Model::Point) EXPECT_GT(partial, 200u);
+      if (m != Model::Point) {
+        EXPECT_GT(partial, 200u);
+      }
       EXPECT_LE(worst, m == Model::Point ? 0.0 : 1e-6);
       EXPECT_GT(worstShifted, 0.05) << "the comparison must be able to see a half-voxel shift";
     }

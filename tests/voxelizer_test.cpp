@@ -86,9 +86,12 @@ std::size_t count(const Volume& v) { return static_cast<std::size_t>(v.grid().vo
 // Stored value of voxel `idx` as a double in stored units (0..255, 0..65535, D).
 double stored(const Volume& v, std::size_t idx) {
   switch (v.dtype()) {
-    case DType::UInt8: return v.as<std::uint8_t>()[idx];
-    case DType::UInt16: return v.as<std::uint16_t>()[idx];
-    case DType::Float32: return v.as<float>()[idx];
+    case DType::UInt8:
+      return v.as<std::uint8_t>()[idx];
+    case DType::UInt16:
+      return v.as<std::uint16_t>()[idx];
+    case DType::Float32:
+      return v.as<float>()[idx];
   }
   return -1;
 }
@@ -139,7 +142,9 @@ const Scene& primitives() {
 
 std::string label(const Object& o, std::size_t i) {
   std::string s = "objects[" + std::to_string(i) + "] " + o.type;
-  if (o.isCsg) s += o.op == CsgOp::Union ? " union" : (o.op == CsgOp::Difference ? " difference" : " intersection");
+  if (o.isCsg)
+    s += o.op == CsgOp::Union ? " union"
+                              : (o.op == CsgOp::Difference ? " difference" : " intersection");
   return s;
 }
 
@@ -148,7 +153,7 @@ std::string label(const Object& o, std::size_t i) {
 // and uint8 for the first two); elsewhere its deep and far voxels are checked
 // through ObjectDensity::at.
 bool exactVoxelized(std::size_t object, DType dtype) {
-  const bool cheap = object == 0 || object == 1 || object == 3 || object == 9;
+  const bool cheap = object == 0 || object == 1 || object == 3 || object == 9 || object == 11;
   return dtype == DType::Float32 ? cheap : (dtype == DType::UInt8 && object <= 1);
 }
 
@@ -324,10 +329,10 @@ TEST(VoxelizerPrimitives, DtypeMappingIsRoundOfScaledDensity) {
 TEST(VoxelizerPrimitives, DISABLED_QuantizationRoundsNearTiesCorrectly) {
   // BUG (include/volsample/volume.h, quantizeU8 / quantizeU16): `d * 255.f +
   // 0.5f` is evaluated in float, so values just below a half-integer round up.
-  EXPECT_EQ(quantizeU8(0.809803903f), 206);      // 255 D = 206.4999953; got 207
-  EXPECT_EQ(quantizeU8(0.93921566f), 239);       // 255 D = 239.4999933; got 240
-  EXPECT_EQ(quantizeU16(0.91077286f), 59687);    // 65535 D = 59687.49938; got 59688
-  EXPECT_EQ(quantizeU16(0.551087201f), 36115);   // 65535 D = 36115.49969; got 36116
+  EXPECT_EQ(quantizeU8(0.809803903f), 206);     // 255 D = 206.4999953; got 207
+  EXPECT_EQ(quantizeU8(0.93921566f), 239);      // 255 D = 239.4999933; got 240
+  EXPECT_EQ(quantizeU16(0.91077286f), 59687);   // 65535 D = 59687.49938; got 59688
+  EXPECT_EQ(quantizeU16(0.551087201f), 36115);  // 65535 D = 36115.49969; got 36116
 }
 
 TEST(VoxelizerPrimitives, PointModelIsContainsAtEveryVoxelCentre) {
@@ -357,8 +362,8 @@ TEST(VoxelizerPrimitives, DISABLED_PointModelCsgDifferenceAgreesWithContainsOnTh
   // child's surface (sd <= 0), so voxel centres exactly on the cut become 0,
   // while CsgShape::contains (max(sdA, -sdB) <= 0) says they are inside.
   const Grid g = cubeGrid(32);
-  const Object d = csgObj(CsgOp::Difference, {boxObj(Vec3(6), Vec3(26)),
-                                             sphereObj(Vec3(25, 25, 25), 10)});
+  const Object d =
+      csgObj(CsgOp::Difference, {boxObj(Vec3(6), Vec3(26)), sphereObj(Vec3(25, 25, 25), 10)});
   const Vec3 p = g.worldFromIndex(25, 25, 15);  // 10 from the sphere's centre, inside the box
   ASSERT_TRUE(d.shape->contains(p));
   const Volume v = vox(g, {d}, Model::Point, DType::UInt8).volume;
@@ -375,7 +380,7 @@ TEST(VoxelizerPrimitives, DISABLED_PaperModelIsExactlyZeroFartherThanRFromEdges)
   const Object box = boxObj(Vec3(7, 7.5, 8), Vec3(25, 24.5, 24));
   auto tables = tablesFor(FilterSpec{});
   const ObjectDensity density(box, Model::Paper, tables, 1.0);
-  EXPECT_EQ(density.at(Vec3(29, 29, 29)), 0.0);  // 6.6 from the corner; got 1.47e-7
+  EXPECT_EQ(density.at(Vec3(29, 29, 29)), 0.0);    // 6.6 from the corner; got 1.47e-7
   EXPECT_EQ(density.at(Vec3(28.5, 28, 16)), 0.0);  // 4.9 from an edge; got 2.8e-8
   const Volume v = vox(g, {box}, Model::Paper, DType::Float32).volume;
   const std::vector<double> sd = voxelDistances(g, *box.shape);
@@ -490,7 +495,8 @@ TEST(VoxelizerUnion, OverlappingObjectsGiveVoxelwiseMaximum) {
 // Far lies outside the grid's reach.
 struct CsgFixture {
   Grid g = cubeGrid(32);
-  Object a = leaf("cylinder", std::make_shared<Cylinder>(Vec3(15.3, 16.2, 9.4), Vec3(16.1, 15.8, 22.7), 6.3));
+  Object a = leaf("cylinder",
+                  std::make_shared<Cylinder>(Vec3(15.3, 16.2, 9.4), Vec3(16.1, 15.8, 22.7), 6.3));
   Object s = sphereObj(Vec3(19.4, 14.2, 17.3), 5.5);
   Object big = boxObj(Vec3(1, 1, 1), Vec3(31, 31, 31));
   Object far = sphereObj(Vec3(120, 110, 100), 6);
@@ -624,9 +630,9 @@ TEST(VoxelizerGrid, VoxelIJKIsEvaluatedAtOriginPlusSpacingTimesIJK) {
   // Explicit spot check: the voxel whose centre is nearest the sphere centre is full.
   const Volume v = vox(g, {sphere}, Model::Distance, DType::UInt8).volume;
   const Vec3 ijk = glm::round(g.indexFromWorld(Vec3(1.13, 12.3, 16.1)));
-  EXPECT_EQ(v.as<std::uint8_t>()[g.linear(std::int64_t(ijk.x), std::int64_t(ijk.y),
-                                          std::int64_t(ijk.z))],
-            255);
+  EXPECT_EQ(
+      v.as<std::uint8_t>()[g.linear(std::int64_t(ijk.x), std::int64_t(ijk.y), std::int64_t(ijk.z))],
+      255);
   EXPECT_EQ(v.as<std::uint8_t>()[g.linear(0, 0, 0)], 0);
 }
 
@@ -694,9 +700,9 @@ TEST(VoxelizerMetadata, RecordsModelFilterAndPerObjectThresholds) {
   Object sphere = sphereObj(Vec3(8, 8, 8), 5);
   sphere.name = "ball";
   const Object box = boxObj(Vec3(12, 12, 12), Vec3(20, 20, 20));
-  const Object plate = leaf("polygon", std::make_shared<Polygon>(
-                                           std::vector<Vec3>{{4, 14, 12}, {10, 14, 12}, {7, 20, 12}},
-                                           1.0));
+  const Object plate = leaf(
+      "polygon",
+      std::make_shared<Polygon>(std::vector<Vec3>{{4, 14, 12}, {10, 14, 12}, {7, 20, 12}}, 1.0));
   const VoxelizeResult r = vox(g, {sphere, box, plate}, Model::Paper, DType::UInt8);
   ASSERT_EQ(r.objects.size(), 3u);
   EXPECT_EQ(r.objects[0].name, "ball");
@@ -737,8 +743,8 @@ TEST(VoxelizerMetadata, RecordsModelFilterAndPerObjectThresholds) {
   EXPECT_EQ(std::stod(d.volume.metadata().at("volsample_filter_sigma")), 0.9);
   for (const ObjectInfo& info : d.objects) EXPECT_EQ(info.surfaceDensity, 0.5);
   EXPECT_EQ(std::stod(d.volume.metadata().at("volsample_object0_threshold")), 0.5);
-  const VoxelizeResult e = vox(g, {sphere}, Model::Exact, DType::UInt8, 0,
-                               FilterSpec{Kernel::Box, 2.0, 0.0});
+  const VoxelizeResult e =
+      vox(g, {sphere}, Model::Exact, DType::UInt8, 0, FilterSpec{Kernel::Box, 2.0, 0.0});
   EXPECT_EQ(e.volume.metadata().at("volsample_model"), "exact");
   EXPECT_EQ(e.volume.metadata().at("volsample_filter"), "box");
   EXPECT_EQ(e.volume.metadata().count("volsample_filter_sigma"), 0u);
@@ -811,8 +817,7 @@ TEST(VoxelizerInterior, SphereInteriorIsThePointSampledShrunkBall) {
 
 TEST(VoxelizerErrors, ThicknessZeroPlateNamesTheObject) {
   const Grid g = cubeGrid(16);
-  const Object disk =
-      leaf("disk", std::make_shared<Disk>(Vec3(8, 8, 8), Vec3(0, 0, 1), 5.0, 0.0));
+  const Object disk = leaf("disk", std::make_shared<Disk>(Vec3(8, 8, 8), Vec3(0, 0, 1), 5.0, 0.0));
   for (Model m : {Model::Paper, Model::Exact, Model::Point}) {
     try {
       vox(g, {sphereObj(Vec3(3, 3, 3), 2), disk}, m, DType::UInt8);

@@ -82,11 +82,18 @@ int runVoxelize(const VoxelizeArgs& a) {
   }
   const auto t1 = std::chrono::steady_clock::now();
   progress.finish();
-  vs::writeNrrd(result.volume, a.output, enc);
+  // Both outputs or neither: the preview is rendered and written first, and
+  // removed again if the volume cannot be written.
   if (!a.preview.empty()) {
     vs::SliceOptions so;
     so.axis = 2;
     vs::writePng(vs::sliceImage(result.volume, so), a.preview);
+  }
+  try {
+    vs::writeNrrd(result.volume, a.output, enc);
+  } catch (...) {
+    if (!a.preview.empty()) std::remove(a.preview.c_str());
+    throw;
   }
   if (a.stats) {
     const double secs = std::chrono::duration<double>(t1 - t0).count();
@@ -138,6 +145,10 @@ int runTables(const std::string& kernel, double radius, double sigma) {
 
 int main(int argc, char** argv) {
   CLI::App app{"volsample: alias-free (volume sampled) voxelization of geometric models"};
+  // One line per usage error, in the same form as every other error.
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return fmt::format("volsample: error: {}\n", e.what());
+  });
   app.require_subcommand(1);
   app.set_version_flag("--version", "volsample 0.1.0");
 

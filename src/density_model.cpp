@@ -10,6 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <tuple>
 
 namespace vs {
@@ -104,6 +107,63 @@ class Lookup {
   double x0_, invDx_, last_;
   std::vector<float> v_;
 };
+
+#if defined(__SSE2__)
+// Two doubles in one SSE2 register, for the shapes' sdfLanes() templates.
+// Each operation is the IEEE operation of the scalar code, lane by lane
+// (SSE2 is part of x86-64, so no run-time dispatch is needed).
+struct D2 {
+  __m128d v;
+  D2() = default;
+  D2(__m128d r) : v(r) {}
+  explicit D2(double a) : v(_mm_set1_pd(a)) {}
+  static D2 load(const double* p) { return {_mm_loadu_pd(p)}; }
+  void store(double* p) const { _mm_storeu_pd(p, v); }
+};
+inline D2 operator+(D2 a, D2 b) { return {_mm_add_pd(a.v, b.v)}; }
+inline D2 operator-(D2 a, D2 b) { return {_mm_sub_pd(a.v, b.v)}; }
+inline D2 operator*(D2 a, D2 b) { return {_mm_mul_pd(a.v, b.v)}; }
+inline D2 sqrt(D2 a) { return {_mm_sqrt_pd(a.v)}; }
+inline D2 abs(D2 a) { return {_mm_andnot_pd(_mm_set1_pd(-0.0), a.v)}; }  // std::abs (fabs)
+// maxpd(x, y) is x > y ? x : y, so these are std::max / std::min exactly, NaNs included.
+inline D2 max(D2 a, D2 b) { return {_mm_max_pd(b.v, a.v)}; }
+inline D2 min(D2 a, D2 b) { return {_mm_min_pd(b.v, a.v)}; }
+#endif
+
+// Signed distances of the voxels (x[i], y, z), i < n, two per instruction
+// where SSE2 is available; the same values as s.sdf().
+template <class S>
+void sdfBlock(const S& s, const double* x, double y, double z, int n, double* out) {
+  int i = 0;
+#if defined(__SSE2__)
+  const D2 yy(y), zz(z);
+  for (; i + 2 <= n; i += 2) s.sdfLanes(D2::load(x + i), yy, zz).store(out + i);
+#endif
+  for (; i < n; ++i) out[i] = s.sdfLanes(x[i], y, z);
+}
+
+// Nearest entities (paper model), likewise.
+void entityBlock(const Sphere& s, const double* x, double y, double z, int n, EntityHit* out) {
+  double d[ObjectDensity::kMaxRow];
+  sdfBlock(s, x, y, z, n, d);
+  for (int i = 0; i < n; ++i) out[i] = {0, d[i]};  // Sphere::entity
+}
+void entityBlock(const Box& b, const double* x, double y, double z, int n, EntityHit* out) {
+  int i = 0;
+#if defined(__SSE2__)
+  // The rotation and offsets in lanes; the face/edge/corner choice per voxel.
+  const D2 yy(y), zz(z);
+  for (; i + 2 <= n; i += 2) {
+    D2 q[3];
+    b.offsetsLanes(D2::load(x + i), yy, zz, q);
+    double qx[2], qy[2], qz[2];
+    q[0].store(qx), q[1].store(qy), q[2].store(qz);
+    out[i] = Box::entityFromOffsets(qx[0], qy[0], qz[0]);
+    out[i + 1] = Box::entityFromOffsets(qx[1], qy[1], qz[1]);
+  }
+#endif
+  for (; i < n; ++i) out[i] = b.entity(Vec3(x[i], y, z));
+}
 
 }  // namespace
 
@@ -209,24 +269,36 @@ struct ObjectDensity::Node {
   // the same order and precision), so the values are identical.
   template <class S>
   void inlineRun(const S& s, const double* x, double y, double z, int n, float* out) const {
+    for (int b = 0; b < n; b += kMaxRow)
+      inlineBlock(s, x + b, y, z, std::min(kMaxRow, n - b), out + b);
+  }
+
+  // Geometry (in SIMD lanes) and table lookups run as separate loops: fused,
+  // one voxel's dependency chain (sqrt, float/double conversions, the lookup)
+  // is longer than the out-of-order window can overlap.
+  template <class S>
+  void inlineBlock(const S& s, const double* x, double y, double z, int n, float* out) const {
     switch (model) {
-      case Model::Point:
-        for (int i = 0; i < n; ++i)
-          out[i] = static_cast<float>(s.sdf(Vec3(x[i], y, z))) <= 0.0f ? 1.0f : 0.0f;
+      case Model::Point: {
+        double sd[kMaxRow];
+        sdfBlock(s, x, y, z, n, sd);
+        for (int i = 0; i < n; ++i) out[i] = static_cast<float>(sd[i]) <= 0.0f ? 1.0f : 0.0f;
         return;
+      }
       case Model::Distance: {
+        double sd[kMaxRow];
+        sdfBlock(s, x, y, z, n, sd);
         const Lookup& H = lookups.front();
         const float inv = static_cast<float>(1.0 / u);
-        for (int i = 0; i < n; ++i) out[i] = H(static_cast<float>(s.sdf(Vec3(x[i], y, z))) * inv);
+        for (int i = 0; i < n; ++i) out[i] = H(static_cast<float>(sd[i]) * inv);
         return;
       }
       case Model::Paper: {
+        EntityHit hits[kMaxRow];
+        entityBlock(s, x, y, z, n, hits);
         const Lookup* t = lookups.data();
         const double inv = 1.0 / u;
-        for (int i = 0; i < n; ++i) {
-          const EntityHit h = s.entity(Vec3(x[i], y, z));
-          out[i] = t[h.classIndex](h.distance * inv);
-        }
+        for (int i = 0; i < n; ++i) out[i] = t[hits[i].classIndex](hits[i].distance * inv);
         return;
       }
       case Model::Exact: break;  // never inlined (buildNode)
@@ -281,7 +353,9 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
   node->Rw = tables->filter().radius() * u;
   // The exact model integrates Eq. 1 over the CSG node's combined set; the
   // others combine the children's densities.
-  node->isCsg = o.isCsg && model != Model::Exact;
+  // Point sampling is a set membership test, so it too uses the combined set
+  // (closed, like Shape::contains); the others combine densities.
+  node->isCsg = o.isCsg && model != Model::Exact && model != Model::Point;
   node->op = o.op;
   if (node->isCsg) {
     for (std::size_t c = 0; c < o.children.size(); ++c) {
@@ -336,16 +410,14 @@ void ObjectDensity::runAt(const double* x, double y, double z, double dx, int se
 void ObjectDensity::distancesAt(const double* x, double y, double z, int n, double* out) const {
   const Node& r = *root_;
   switch (r.inlined) {
-    case Node::Inlined::Sphere: {
-      const auto& s = static_cast<const Sphere&>(*r.shape);
-      for (int i = 0; i < n; ++i) out[i] = s.sdf(Vec3(x[i], y, z));
+    case Node::Inlined::Sphere:
+      for (int b = 0; b < n; b += kMaxRow)
+        sdfBlock(static_cast<const Sphere&>(*r.shape), x + b, y, z, std::min(kMaxRow, n - b), out + b);
       return;
-    }
-    case Node::Inlined::Box: {
-      const auto& b = static_cast<const Box&>(*r.shape);
-      for (int i = 0; i < n; ++i) out[i] = b.sdf(Vec3(x[i], y, z));
+    case Node::Inlined::Box:
+      for (int b = 0; b < n; b += kMaxRow)
+        sdfBlock(static_cast<const Box&>(*r.shape), x + b, y, z, std::min(kMaxRow, n - b), out + b);
       return;
-    }
     case Node::Inlined::None: break;
   }
   const Shape& s = *object_.shape;

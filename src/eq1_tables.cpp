@@ -412,6 +412,9 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
     return DensityTable(std::move(name), 0.0, R, 129, [=, this](double d, double* e) {
       if (e) *e = d == 0.0 ? 0.0 : 1e-3;  // the integrator's stated accuracy for cornered sets
       if (d == 0.0) return atEntity;
+      // A ball whose centre is R or farther from a convex entity along its
+      // outward bisector does not reach it: exactly 0, not quadrature noise.
+      if (d >= R && !base) return 0.0;
       const double v = tableIntegrator_->density(*shape, outward * d, 1.0);
       return base ? base(d) - v : v;
     });

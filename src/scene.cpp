@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -304,6 +305,12 @@ Grid parseGrid(const Node& n) {
       g.spacing = Vec3(s.positive());
     }
   }
+  // The grid's far corner must be a finite world position (e.g. spacing 1e308 is not).
+  for (int a = 0; a < 3; ++a) {
+    const double far = g.origin[a] + g.spacing[a] * double(g.dims[a] - 1);
+    if (!(std::abs(far) < 1e300) || !(g.spacing[a] > 1e-300))
+      n.fail(fmt::format("origin + spacing * dims is not a usable world position on axis {}", a));
+  }
   return g;
 }
 
@@ -318,6 +325,16 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
     // parse_error carries "line L, column C"; out_of_range (e.g. 1e999) only the token.
     std::string msg = e.what();
     if (auto p = msg.find("] "); p != std::string::npos) msg = msg.substr(p + 2);
+    // out_of_range names only the token; find it in the text for a line and column.
+    if (auto q = msg.find("parsing '"); q != std::string::npos && e.id == 406) {
+      const std::string token = msg.substr(q + 9, msg.find('\'', q + 9) - (q + 9));
+      if (auto at = text.find(token); at != std::string::npos) {
+        const auto line = 1 + std::count(text.begin(), text.begin() + long(at), '\n');
+        const auto lineStart = text.rfind('\n', at);
+        const auto column = at - (lineStart == std::string::npos ? 0 : lineStart + 1) + 1;
+        msg = fmt::format("line {}, column {}: {}", line, column, msg);
+      }
+    }
     throw Error(fmt::format("{}: invalid JSON: {}", sourceName, msg));
   }
   try {

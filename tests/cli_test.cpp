@@ -454,7 +454,7 @@ TEST(CliBadInput, NumberOverflowFailsNamingTheFile) {
   }
 }
 
-TEST(CliBadInput, DISABLED_NumberOverflowNamesTheLocation) {
+TEST(CliBadInput, NumberOverflowNamesTheLocation) {
   // BUG (src/scene.cpp, parseScene): the overflow is reported as
   // "scene.json: invalid JSON: number overflow parsing '1e999'", with neither
   // the key path (objects[0].radius, grid.origin[1]) nor the line and column
@@ -494,7 +494,7 @@ TEST(CliBadInput, ThicknessZeroUnderThePaperModelNamesTheObject) {
   EXPECT_EQ(cli(d, "voxelize scene.json -o out.nrrd --model distance").rc, 0);
 }
 
-TEST(CliBadInput, DISABLED_GridWhoseExtentOverflowsIsRejected) {
+TEST(CliBadInput, GridWhoseExtentOverflowsIsRejected) {
   // BUG (src/scene.cpp, parseGrid): every number is finite, but voxel centres
   // origin + spacing * i overflow to inf; the run succeeds and writes a NRRD
   // whose extent is infinite.
@@ -537,7 +537,7 @@ TEST(CliBadInput, UnknownOptionValuesFail) {
   }
 }
 
-TEST(CliBadInput, DISABLED_UsageErrorsPrintExactlyOneLine) {
+TEST(CliBadInput, UsageErrorsPrintExactlyOneLine) {
   // BUG (cli/main.cpp, main: `return app.exit(e)` for CLI::ParseError): CLI11
   // prints the error and then "Run with --help for more information." on a
   // second line, e.g. for `--model blob`:
@@ -602,7 +602,7 @@ TEST(CliOutput, AnExistingOutputIsUntouchedWhenALaterRunFails) {
   EXPECT_EQ(readFile(d / "out.nrrd"), nrrd);
 }
 
-TEST(CliOutput, DISABLED_FailedPreviewLeavesNoVolume) {
+TEST(CliOutput, FailedPreviewLeavesNoVolume) {
   // BUG (cli/main.cpp, runVoxelize): the NRRD is committed before the preview
   // PNG is attempted, so `--preview nodir/p.png` exits 1 ("nodir/p.png: cannot
   // create file in 'nodir'") but leaves out.nrrd behind (or replaces an

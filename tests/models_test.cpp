@@ -559,9 +559,7 @@ TEST(ModelAgreement, AllModelsAgreeFarFromSurfaces) {
       const double want = sd < 0 ? 1.0 : 0.0;
       (sd < 0 ? inside : outside)++;
       for (std::size_t k = 0; k < probes.size(); ++k) {
-        // Paper model far outside edges: see the DISABLED_ test in voxelizer_test.cpp.
-        const double tol = kModels[k] == Model::Paper && sd > 0 ? 1e-6 : 0.0;
-        EXPECT_NEAR((*probes[k])(p), want, tol) << name(kModels[k]) << " sd=" << sd;
+        EXPECT_EQ((*probes[k])(p), want) << name(kModels[k]) << " sd=" << sd;
       }
     }
     EXPECT_GT(inside, 3);

@@ -198,9 +198,7 @@ TEST(VoxelizerPrimitives, DeepInsideFullFarOutsideZeroForEveryModelAndDtype) {
         SCOPED_TRACE(label(s.objects[o], o) + " model " + name(m) + " dtype " +
                      std::string(dtypeName(t)));
         ASSERT_EQ(v->dtype(), t);
-        // Known bug (DISABLED_PaperModelIsExactlyZeroFartherThanRFromEdges): the
-        // paper model's edge and corner tables end a little above 0.
-        const double farTolerance = m == Model::Paper && t == DType::Float32 ? 1e-6 : 0.0;
+        const double farTolerance = 0.0;
         std::size_t deep = 0, far = 0, badDeep = 0, badFar = 0;
         for (std::size_t idx = 0; idx < sd.size(); ++idx) {
           const double val = stored(*v, idx);
@@ -279,16 +277,9 @@ TEST(VoxelizerPrimitives, ValuesStayInUnitRangeAndBandIsFractional) {
   }
 }
 
-// Whether `q` is round(scale * d) (spec value mapping). The library rounds in
-// float arithmetic, which is off by one when scale * d lies within float
-// rounding of a half-integer (DISABLED_QuantizationRoundsNearTiesCorrectly);
-// only such near-ties may differ here.
+// Whether `q` is round(scale * d) (spec value mapping), exactly.
 bool roundsTo(double q, float d, double scale) {
-  const double exact = scale * double(d);
-  if (q == double(std::lround(exact))) return true;
-  const double frac = exact - std::floor(exact);
-  const double floatRounding = scale * 2.5e-7;  // a few float ulps of scale * d
-  return std::abs(frac - 0.5) < floatRounding && std::abs(q - exact) < 0.5 + floatRounding;
+  return q == double(std::lround(scale * double(d)));
 }
 
 TEST(VoxelizerPrimitives, DtypeMappingIsRoundOfScaledDensity) {
@@ -326,7 +317,7 @@ TEST(VoxelizerPrimitives, DtypeMappingIsRoundOfScaledDensity) {
   }
 }
 
-TEST(VoxelizerPrimitives, DISABLED_QuantizationRoundsNearTiesCorrectly) {
+TEST(VoxelizerPrimitives, QuantizationRoundsNearTiesCorrectly) {
   // BUG (include/volsample/volume.h, quantizeU8 / quantizeU16): `d * 255.f +
   // 0.5f` is evaluated in float, so values just below a half-integer round up.
   EXPECT_EQ(quantizeU8(0.809803903f), 206);     // 255 D = 206.4999953; got 207
@@ -356,7 +347,7 @@ TEST(VoxelizerPrimitives, PointModelIsContainsAtEveryVoxelCentre) {
   }
 }
 
-TEST(VoxelizerPrimitives, DISABLED_PointModelCsgDifferenceAgreesWithContainsOnTheCut) {
+TEST(VoxelizerPrimitives, PointModelCsgDifferenceAgreesWithContainsOnTheCut) {
   // BUG (src/density_model.cpp, Node::row, CsgOp::Difference): point sampling
   // combines the children as min(a, 1 - b) with b = 1 on the subtracted
   // child's surface (sd <= 0), so voxel centres exactly on the cut become 0,
@@ -370,7 +361,7 @@ TEST(VoxelizerPrimitives, DISABLED_PointModelCsgDifferenceAgreesWithContainsOnTh
   EXPECT_EQ(v.as<std::uint8_t>()[g.linear(25, 25, 15)], 255);  // got 0
 }
 
-TEST(VoxelizerPrimitives, DISABLED_PaperModelIsExactlyZeroFartherThanRFromEdges) {
+TEST(VoxelizerPrimitives, PaperModelIsExactlyZeroFartherThanRFromEdges) {
   // BUG (src/eq1_tables.cpp, Eq1Tables::entity, `numeric`): the numerically
   // integrated edge and corner tables end at d = R with a small non-zero value
   // (1.4e-8 for the 90-degree edge, 3.7e-8 for the box corner; times 2 and 4

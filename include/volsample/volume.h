@@ -24,13 +24,15 @@ DType parseDType(std::string_view name);  // throws vs::Error on unknown names
 std::size_t dtypeSize(DType t);
 
 /// Quantize a density in [0, 1] to the stored integer (spec value mapping).
+// In double, where 255 d and 65535 d are exact for any float d, so ties round
+// the way round() says.
 inline std::uint8_t quantizeU8(float d) {
-  d = d < 0.f ? 0.f : (d > 1.f ? 1.f : d);
-  return static_cast<std::uint8_t>(d * 255.f + 0.5f);
+  const double x = d < 0.f ? 0.0 : (d > 1.f ? 1.0 : double(d));
+  return static_cast<std::uint8_t>(x * 255.0 + 0.5);
 }
 inline std::uint16_t quantizeU16(float d) {
-  d = d < 0.f ? 0.f : (d > 1.f ? 1.f : d);
-  return static_cast<std::uint16_t>(d * 65535.f + 0.5f);
+  const double x = d < 0.f ? 0.0 : (d > 1.f ? 1.0 : double(d));
+  return static_cast<std::uint16_t>(x * 65535.0 + 0.5);
 }
 
 class Volume {

@@ -3,6 +3,8 @@
 
 #include "volsample/shape.h"
 
+#include <cmath>
+
 namespace vs {
 
 class Sphere final : public ShapeImpl<Sphere> {
@@ -13,7 +15,16 @@ class Sphere final : public ShapeImpl<Sphere> {
   const Vec3& center() const { return center_; }
   double radius() const { return radius_; }
 
-  double sdf(const Vec3& p) const { return glm::length(p - center_) - radius_; }
+  double sdf(const Vec3& p) const { return sdfLanes(p.x, p.y, p.z); }
+  /// sdf() for D = double or a SIMD pack of doubles (the voxelizer's kernels in
+  /// density_model.cpp): one definition, so every lane equals sdf() bit for bit.
+  /// D needs +, -, * and a sqrt() found by argument-dependent lookup.
+  template <class D>
+  D sdfLanes(const D& x, const D& y, const D& z) const {
+    using std::sqrt;
+    const D dx = x - D(center_.x), dy = y - D(center_.y), dz = z - D(center_.z);
+    return sqrt(dx * dx + dy * dy + dz * dz) - D(radius_);  // glm::length's order
+  }
   /// One class {Sphere, radius}; the distance is the signed distance.
   EntityHit entity(const Vec3& p) const { return {0, sdf(p)}; }
 

@@ -8,7 +8,6 @@
 //
 // Counters (all per second of wall time, since the work runs on TBB threads):
 //   band/s      VoxelizeStats::bandVoxels per second (voxels the model evaluates)
-//   ns/band     wall time per band voxel, interior fill and culling included
 //   interior/s  voxels filled as deep inside, per second
 //   bytes/s     bytes written per second (memset peers and the interior fill)
 //
@@ -17,12 +16,6 @@
 // same run: the point model (the cheapest model: one sdf per voxel) and memset
 // of the same buffer (memory speed).
 #include <benchmark/benchmark.h>
-
-#include "volsample/density_model.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
-
 #include <fmt/format.h>
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -31,6 +24,11 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "volsample/density_model.h"
+#include "volsample/eq1_tables.h"
+#include "volsample/scene.h"
+#include "volsample/voxelizer.h"
 
 namespace {
 
@@ -51,9 +49,8 @@ std::unique_ptr<Case> makeCase(int dims, const std::string& objectJson, Model mo
       dims, objectJson);
   c->scene = parseScene(text, "bench");
   const Filter filter(c->scene.filter);
-  c->density = std::make_unique<ObjectDensity>(c->scene.objects.front(), model,
-                                               Eq1Tables::forFilter(filter),
-                                               c->scene.grid.voxelUnit());
+  c->density = std::make_unique<ObjectDensity>(
+      c->scene.objects.front(), model, Eq1Tables::forFilter(filter), c->scene.grid.voxelUnit());
   c->volume = Volume(c->scene.grid, dtype);
   return c;
 }
@@ -62,12 +59,12 @@ void setCounters(benchmark::State& state, const VoxelizeStats& s, std::size_t va
   using C = benchmark::Counter;
   const double band = double(s.bandVoxels), interior = double(s.interiorVoxels);
   state.counters["band/s"] = C(band, C::kIsIterationInvariantRate, C::kIs1000);
-  state.counters["ns/band"] = C(band * 1e-9, C::kIsIterationInvariantRate | C::kInvert);
   state.counters["interior/s"] = C(interior, C::kIsIterationInvariantRate, C::kIs1000);
   state.counters["band"] = C(band);
   state.counters["interior"] = C(interior);
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
-                          static_cast<std::int64_t>((s.bandVoxels + s.interiorVoxels) * valueBytes));
+  state.SetBytesProcessed(
+      static_cast<std::int64_t>(state.iterations()) *
+      static_cast<std::int64_t>((s.bandVoxels + s.interiorVoxels) * valueBytes));
 }
 
 void runVoxelize(benchmark::State& state, Case& c, int threads) {
@@ -104,8 +101,10 @@ const Primitive kPrimitives[] = {
      nullptr},
     {"cylinder", R"({"type": "cylinder", "base": [48, 48, 16], "top": [48, 48, 80], "radius": 28})",
      nullptr},
-    {"cone", R"({"type": "cone", "base": [48, 48, 12], "apex": [48, 48, 84], "radius": 32})", nullptr},
-    {"torus", R"({"type": "torus", "center": [48, 48, 48], "axis": [0, 1, 1], "major": 28, "minor": 9})",
+    {"cone", R"({"type": "cone", "base": [48, 48, 12], "apex": [48, 48, 84], "radius": 32})",
+     nullptr},
+    {"torus",
+     R"({"type": "torus", "center": [48, 48, 48], "axis": [0, 1, 1], "major": 28, "minor": 9})",
      nullptr},
     {"disk",
      R"({"type": "disk", "center": [48, 48, 48], "normal": [0, 0, 1], "radius": 40, "thickness": 2})",
@@ -114,7 +113,8 @@ const Primitive kPrimitives[] = {
      R"({"type": "polygon", "vertices": [[8, 88, 48], [88, 88, 48], [88, 48, 48], [48, 48, 48],
                                           [48, 8, 48], [8, 8, 48]], "thickness": 2})",
      nullptr},
-    {"segment", R"({"type": "segment", "a": [12, 12, 12], "b": [84, 84, 84], "radius": 8})", nullptr},
+    {"segment", R"({"type": "segment", "a": [12, 12, 12], "b": [84, 84, 84], "radius": 8})",
+     nullptr},
 };
 
 void registerPrimitives() {
@@ -122,25 +122,33 @@ void registerPrimitives() {
     const char* name;
     Model model;
   };
-  const M models[] = {{"distance", Model::Distance}, {"paper", Model::Paper}, {"point", Model::Point}};
+  const M models[] = {
+      {"distance", Model::Distance}, {"paper", Model::Paper}, {"point", Model::Point}};
   for (const Primitive& p : kPrimitives) {
     for (const M& m : models) {
       for (int threads : {1, 2}) {
-        const std::string name = fmt::format("voxelize/{}/{}/uint8/threads:{}", p.name, m.name, threads);
-        benchmark::RegisterBenchmark(name.c_str(), [p, m, threads](benchmark::State& state) {
-          auto c = makeCase(96, p.json, m.model, DType::UInt8);
-          c->scene.model = m.model;
-          runVoxelize(state, *c, threads);
-        })->UseRealTime()->Unit(benchmark::kMillisecond);
+        const std::string name =
+            fmt::format("voxelize/{}/{}/uint8/threads:{}", p.name, m.name, threads);
+        benchmark::RegisterBenchmark(name.c_str(),
+                                     [p, m, threads](benchmark::State& state) {
+                                       auto c = makeCase(96, p.json, m.model, DType::UInt8);
+                                       c->scene.model = m.model;
+                                       runVoxelize(state, *c, threads);
+                                     })
+            ->UseRealTime()
+            ->Unit(benchmark::kMillisecond);
       }
     }
     if (p.smallJson) {
       const std::string name = fmt::format("voxelize/{}/exact/uint8/threads:2", p.name);
-      benchmark::RegisterBenchmark(name.c_str(), [p](benchmark::State& state) {
-        auto c = makeCase(40, p.smallJson, Model::Exact, DType::UInt8);
-        c->scene.model = Model::Exact;
-        runVoxelize(state, *c, 2);
-      })->UseRealTime()->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(name.c_str(),
+                                   [p](benchmark::State& state) {
+                                     auto c = makeCase(40, p.smallJson, Model::Exact, DType::UInt8);
+                                     c->scene.model = Model::Exact;
+                                     runVoxelize(state, *c, 2);
+                                   })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
     }
   }
   // Output types: the quantization path of each dtype.
@@ -149,11 +157,14 @@ void registerPrimitives() {
     for (DType d : {DType::UInt16, DType::Float32}) {
       const std::string name =
           fmt::format("voxelize/{}/distance/{}/threads:2", p.name, dtypeName(d));
-      benchmark::RegisterBenchmark(name.c_str(), [p, d](benchmark::State& state) {
-        auto c = makeCase(96, p.json, Model::Distance, d);
-        c->scene.model = Model::Distance;
-        runVoxelize(state, *c, 2);
-      })->UseRealTime()->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(name.c_str(),
+                                   [p, d](benchmark::State& state) {
+                                     auto c = makeCase(96, p.json, Model::Distance, d);
+                                     c->scene.model = Model::Distance;
+                                     runVoxelize(state, *c, 2);
+                                   })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
     }
   }
 }
@@ -167,14 +178,20 @@ void registerScaling() {
     for (int r : {16, 32, 64, 128, 256}) {
       const std::string name = fmt::format("scaling/sphere/{}/r:{}/threads:2", model, r);
       const Model m = parseModel(model);
-      benchmark::RegisterBenchmark(name.c_str(), [m, r](benchmark::State& state) {
-        const int n = 2 * r + 16;
-        auto c = makeCase(n, fmt::format(R"({{"type": "sphere", "center": [{0}, {0}, {0}], "radius": {1}}})",
-                                         0.5 * (n - 1), r),
-                          m, DType::UInt8);
-        c->scene.model = m;
-        runVoxelize(state, *c, 2);
-      })->UseRealTime()->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(
+          name.c_str(),
+          [m, r](benchmark::State& state) {
+            const int n = 2 * r + 16;
+            auto c = makeCase(
+                n,
+                fmt::format(R"({{"type": "sphere", "center": [{0}, {0}, {0}], "radius": {1}}})",
+                            0.5 * (n - 1), r),
+                m, DType::UInt8);
+            c->scene.model = m;
+            runVoxelize(state, *c, 2);
+          })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
     }
   }
 }
@@ -183,38 +200,60 @@ void registerScaling() {
 // 3. Interior fill vs. memory speed. A sphere much larger than the grid makes
 // every brick deep inside, so voxelizeInto() is brick culling plus the
 // interior fill alone; its bytes/s is compared with memset of the same buffer
-// on the same number of threads.
+// on the same number of threads, once as one memset per slab (large memsets
+// use non-temporal stores, the machine's peak) and once per voxel row of n
+// bytes, the granularity the voxelizer fills at.
 
 void registerInterior() {
   for (int r : {64, 128, 256}) {
     const int n = 2 * r + 16;
     for (int threads : {1, 2}) {
       const std::string name = fmt::format("interior/grid:{}/uint8/threads:{}", n, threads);
-      benchmark::RegisterBenchmark(name.c_str(), [n, threads](benchmark::State& state) {
-        auto c = makeCase(n,
-                          fmt::format(R"({{"type": "sphere", "center": [{0}, {0}, {0}], "radius": 1e5}})",
-                                      0.5 * (n - 1)),
-                          Model::Distance, DType::UInt8);
-        runVoxelize(state, *c, threads);
-      })->UseRealTime()->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(
+          name.c_str(),
+          [n, threads](benchmark::State& state) {
+            auto c = makeCase(
+                n,
+                fmt::format(R"({{"type": "sphere", "center": [{0}, {0}, {0}], "radius": 1e5}})",
+                            0.5 * (n - 1)),
+                Model::Distance, DType::UInt8);
+            runVoxelize(state, *c, threads);
+          })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
 
-      const std::string peer = fmt::format("memset/grid:{}/uint8/threads:{}", n, threads);
-      benchmark::RegisterBenchmark(peer.c_str(), [n, threads](benchmark::State& state) {
-        tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                                  static_cast<std::size_t>(threads));
-        const std::size_t bytes = std::size_t(n) * n * n;
-        std::vector<std::uint8_t> buf(bytes);
-        std::memset(buf.data(), 1, bytes);  // fault the pages in
-        // Split like the voxelizer does (a slab per task), so thread counts compare.
-        const std::size_t slab = std::size_t(n) * n;
-        for (auto _ : state) {
-          tbb::parallel_for(tbb::blocked_range<std::size_t>(0, std::size_t(n)), [&](const auto& part) {
-            std::memset(buf.data() + part.begin() * slab, 255, (part.end() - part.begin()) * slab);
-          });
-          benchmark::ClobberMemory();
-        }
-        state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * bytes));
-      })->UseRealTime()->Unit(benchmark::kMillisecond);
+      for (bool perRow : {false, true}) {
+        const std::string peer = fmt::format("{}/grid:{}/uint8/threads:{}",
+                                             perRow ? "memset_lines" : "memset", n, threads);
+        benchmark::RegisterBenchmark(
+            peer.c_str(),
+            [n, threads, perRow](benchmark::State& state) {
+              tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                        static_cast<std::size_t>(threads));
+              const std::size_t bytes = std::size_t(n) * n * n;
+              std::vector<std::uint8_t> buf(bytes);
+              std::memset(buf.data(), 1, bytes);  // fault the pages in
+              // Split like the voxelizer does (a slab per task), so thread counts compare.
+              const std::size_t slab = std::size_t(n) * n;
+              for (auto _ : state) {
+                tbb::parallel_for(tbb::blocked_range<std::size_t>(0, std::size_t(n)),
+                                  [&](const auto& part) {
+                                    std::uint8_t* p = buf.data() + part.begin() * slab;
+                                    const std::size_t len = (part.end() - part.begin()) * slab;
+                                    if (!perRow) {
+                                      std::memset(p, 255, len);
+                                    } else {
+                                      for (std::size_t o = 0; o < len; o += std::size_t(n))
+                                        std::memset(p + o, 255, n);
+                                    }
+                                  });
+                benchmark::ClobberMemory();
+              }
+              state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * bytes));
+            })
+            ->UseRealTime()
+            ->Unit(benchmark::kMillisecond);
+      }
     }
   }
 }

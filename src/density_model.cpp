@@ -142,13 +142,15 @@ void sdfBlock(const S& s, const double* x, double y, double z, int n, double* ou
   for (; i < n; ++i) out[i] = s.sdfLanes(x[i], y, z);
 }
 
-// Nearest entities (paper model), likewise.
-void entityBlock(const Sphere& s, const double* x, double y, double z, int n, EntityHit* out) {
-  double d[ObjectDensity::kMaxRow];
-  sdfBlock(s, x, y, z, n, d);
-  for (int i = 0; i < n; ++i) out[i] = {0, d[i]};  // Sphere::entity
+// Nearest entities (paper model), likewise: EntityHit {cls[i], dist[i]}.
+void entityBlock(const Sphere& s, const double* x, double y, double z, int n, int* cls,
+                 double* dist) {
+  sdfBlock(s, x, y, z, n, dist);
+  std::fill(cls, cls + n, 0);  // Sphere::entity
 }
-void entityBlock(const Box& b, const double* x, double y, double z, int n, EntityHit* out) {
+void entityBlock(const Box& b, const double* x, double y, double z, int n, int* cls,
+                 double* dist) {
+  const auto put = [&](int i, const EntityHit& h) { cls[i] = h.classIndex, dist[i] = h.distance; };
   int i = 0;
 #if defined(__SSE2__)
   // The rotation and offsets in lanes; the face/edge/corner choice per voxel.
@@ -158,11 +160,11 @@ void entityBlock(const Box& b, const double* x, double y, double z, int n, Entit
     b.offsetsLanes(D2::load(x + i), yy, zz, q);
     double qx[2], qy[2], qz[2];
     q[0].store(qx), q[1].store(qy), q[2].store(qz);
-    out[i] = Box::entityFromOffsets(qx[0], qy[0], qz[0]);
-    out[i + 1] = Box::entityFromOffsets(qx[1], qy[1], qz[1]);
+    put(i, Box::entityFromOffsets(qx[0], qy[0], qz[0]));
+    put(i + 1, Box::entityFromOffsets(qx[1], qy[1], qz[1]));
   }
 #endif
-  for (; i < n; ++i) out[i] = b.entity(Vec3(x[i], y, z));
+  for (; i < n; ++i) put(i, b.entity(Vec3(x[i], y, z)));
 }
 
 }  // namespace
@@ -209,6 +211,7 @@ struct ObjectDensity::Node {
       case LocalShape::Kind::Sphere:
       case LocalShape::Kind::Tube: return exactTable(ls.kind, ls.b)((ls.a - ls.b) / u);
       case LocalShape::Kind::Wedge: return tables->quadrant()(ls.a / u, ls.b / u);
+      case LocalShape::Kind::Corner: return tables->octantDirect(ls.a / u, ls.b / u, ls.c / u);
       case LocalShape::Kind::Complex: break;
     }
     return tables->integrator().density(*shape, p, u);
@@ -294,11 +297,13 @@ struct ObjectDensity::Node {
         return;
       }
       case Model::Paper: {
-        EntityHit hits[kMaxRow];
-        entityBlock(s, x, y, z, n, hits);
+        // Not EntityHit[]: its member initializers would zero the array on every call.
+        int cls[kMaxRow];
+        double dist[kMaxRow];
+        entityBlock(s, x, y, z, n, cls, dist);
         const Lookup* t = lookups.data();
         const double inv = 1.0 / u;
-        for (int i = 0; i < n; ++i) out[i] = t[hits[i].classIndex](hits[i].distance * inv);
+        for (int i = 0; i < n; ++i) out[i] = t[cls[i]](dist[i] * inv);
         return;
       }
       case Model::Exact: break;  // never inlined (buildNode)

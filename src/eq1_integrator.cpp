@@ -70,6 +70,9 @@ double Eq1Integrator::density(const Shape& shape, const Vec3& p, double voxelUni
 
   IntervalList intervals;
   intervals.reserve(8);
+  std::vector<double> ring(static_cast<std::size_t>(nPhi_));
+  constexpr double kJump = 0.1;  // a jump in radial mass between azimuth neighbours
+  constexpr int kRefine = 8;
   double correction = 0.0;
   for (std::size_t b = 0; b + 1 < breaks.size(); ++b) {
     const double half = 0.5 * (breaks[b + 1] - breaks[b]);
@@ -89,14 +92,32 @@ double Eq1Integrator::density(const Shape& shape, const Vec3& p, double voxelUni
       } else if (s < 0.0) {
         plane = 1.0;
       }
-      for (int j = 0; j < nPhi_; ++j) {
-        const Vec3 dir = n * u + (e1 * cosPhi_[j] + e2 * sinPhi_[j]) * st;
+      // The radial mass inside the solid along one direction.
+      auto solidAlong = [&](double c, double sn) {
+        const Vec3 dir = n * u + (e1 * c + e2 * sn) * st;
         shape.rayIntervals(p, dir, Rw, intervals);
-        double solid = 0.0;
-        for (const Interval& iv : intervals) {
-          solid += radialMass_(std::min(iv.t1, Rw) / voxelUnit) - radialMass_(iv.t0 / voxelUnit);
+        double m = 0.0;
+        for (const Interval& iv : intervals)
+          m += radialMass_(std::min(iv.t1, Rw) / voxelUnit) - radialMass_(iv.t0 / voxelUnit);
+        return m;
+      };
+      for (int j = 0; j < nPhi_; ++j) ring[j] = solidAlong(cosPhi_[j], sinPhi_[j]);
+      // Where the solid's edge or silhouette crosses this ring the integrand
+      // jumps between neighbouring azimuths; such cells are resampled finely,
+      // which turns the midpoint rule's O(1) error there into O(1/kRefine).
+      for (int j = 0; j < nPhi_; ++j) {
+        const double prev = ring[(j + nPhi_ - 1) % nPhi_], next = ring[(j + 1) % nPhi_];
+        double value = ring[j];
+        if (std::abs(value - prev) > kJump || std::abs(value - next) > kJump) {
+          const double phi0 = 2.0 * kPi * j / nPhi_, dphi = 2.0 * kPi / nPhi_;
+          value = 0.0;
+          for (int k = 0; k < kRefine; ++k) {
+            const double phi = phi0 + dphi * (k + 0.5) / kRefine;
+            value += solidAlong(std::cos(phi), std::sin(phi));
+          }
+          value /= kRefine;
         }
-        correction += ringWeight * (solid - plane);
+        correction += ringWeight * (value - plane);
       }
     }
   }

@@ -347,6 +347,59 @@ double Eq1Tables::quadrantDirect(double a, double b, double* error) const {
   return std::clamp(v, 0.0, 1.0);
 }
 
+namespace {
+// ∫ f over [lo, hi] with the smoothstep substitution (smooth at square-root
+// edges at both ends) and a fixed Gauss-Legendre rule.
+template <class F>
+double smoothstepGL(const std::vector<std::pair<double, double>>& gl, double lo, double hi, F&& f) {
+  if (hi <= lo) return 0.0;
+  double sum = 0.0;
+  for (const auto& [x, w] : gl) {
+    const double t = 0.5 * (x + 1.0);
+    sum += 0.5 * w * f(lo + (hi - lo) * t * t * (3.0 - 2.0 * t)) * (hi - lo) * 6.0 * t * (1.0 - t);
+  }
+  return sum;
+}
+}  // namespace
+
+double Eq1Tables::octantDirect(double a, double b, double c) const {
+  // Slice the octant {x <= -a, y <= -b, z <= -c} at heights z: each slice is a
+  // quadrant, integrated like quadrantDirect but with the slice of the filter,
+  // h(√(ρ² + z²)) for ρ <= √(R² - z²). Breaks where the slice radius passes the
+  // quadrant's kinks keep both integrands smooth between breakpoints.
+  static const std::vector<std::pair<double, double>> gl = gaussLegendre(16);
+  const double R = filter_.radius();
+  const double zhi = std::min(-c, R);
+  if (zhi <= -R) return 0.0;
+  // z = 0 too: the slices' profile has a kink there (|z|³ terms for Bartlett).
+  std::vector<double> zb = {-R, zhi};
+  if (zhi > 0.0) zb.push_back(0.0);
+  for (double k : {std::abs(a), std::abs(b), std::hypot(a, b)}) {
+    if (k < R) {
+      const double z = std::sqrt(R * R - k * k);
+      for (double zz : {-z, z})
+        if (zz > -R && zz < zhi) zb.push_back(zz);
+    }
+  }
+  std::sort(zb.begin(), zb.end());
+  auto slice = [&](double z) {
+    const double rmax = std::sqrt(std::max(0.0, R * R - z * z));
+    std::vector<double> br = {0.0, rmax};
+    for (double k : {std::abs(a), std::abs(b), std::hypot(a, b)})
+      if (k < rmax) br.push_back(k);
+    std::sort(br.begin(), br.end());
+    double v = 0.0;
+    for (std::size_t i = 0; i + 1 < br.size(); ++i)
+      v += smoothstepGL(gl, br[i], br[i + 1], [&](double rho) {
+        return rho <= 0.0 ? 0.0 : filter_.weight(std::hypot(rho, z)) * rho * quadrantArc(a, b, rho);
+      });
+    return v;
+  };
+  double total = 0.0;
+  for (std::size_t i = 0; i + 1 < zb.size(); ++i) total += smoothstepGL(gl, zb[i], zb[i + 1], slice);
+  return std::clamp(total, 0.0, 1.0);
+}
+
 const DensityTable2D& Eq1Tables::quadrant() const {
   std::call_once(quadrantOnce_, [this] {
     const double R = filter_.radius();

@@ -294,6 +294,28 @@ TEST(Filter, RejectsBadParameters) {
   EXPECT_EQ(Filter({Kernel::Gaussian, 3.0, 0.0}).sigma(), 1.5);
 }
 
+TEST(Tables, OctantIsExactOnItsIdentities) {
+  // Box corner by signed distances: O(0,0,0) = 1/8, O(a,b,c) + O(-a,b,c) = Q(b,c),
+  // symmetric in its arguments, and a far plane leaves the quadrant.
+  for (const FilterSpec& spec : {FilterSpec{}, FilterSpec{Kernel::Gaussian, 2.0, 0.0}}) {
+    const Filter f(spec);
+    const Eq1Tables t(f);
+    const double R = f.radius();
+    EXPECT_NEAR(t.octantDirect(0, 0, 0), 0.125, 1e-7);
+    EXPECT_NEAR(t.octantDirect(-R, -R, -R), 1.0, 1e-7);
+    for (double a : {-1.7, -0.3, 0.0, 0.8, 2.1}) {
+      for (double b : {-0.9, 0.4, 1.3}) {
+        for (double c : {-1.2, 0.2, 1.6}) {
+          const double sum = t.octantDirect(a, b, c) + t.octantDirect(-a, b, c);
+          EXPECT_NEAR(sum, t.quadrantDirect(b, c), 1e-6) << a << "," << b << "," << c;
+          EXPECT_NEAR(t.octantDirect(a, b, c), t.octantDirect(c, a, b), 1e-6);
+        }
+        EXPECT_NEAR(t.octantDirect(a, b, -R), t.quadrantDirect(a, b), 1e-6);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace vs
 

@@ -244,7 +244,6 @@ TEST(ModelExact, EdgesCornersAndRimsMatchAHighResolutionIntegration) {
   };
   for (double a : {-1.6, -0.4, 0.0, 0.9, 2.2})
     for (double bb : {-1.1, 0.0, 0.6, 1.9}) check(Db, b, Vec3(5 + a, 5 + bb, 0.7));  // edge
-  // Points exactly on a corner or a rim: DISABLED_ExactlyOnCornersAndRimsWithin1e3.
   for (const Vec3& d : {Vec3(0.5, 0.5, 0.5), Vec3(-1, -0.5, -1.5), Vec3(1.2, -0.8, 0.3),
                         Vec3(-2, 0.4, 1.1), Vec3(0.05, -0.03, 0.02)})
     check(Db, b, Vec3(5) + d);  // corner
@@ -255,14 +254,11 @@ TEST(ModelExact, EdgesCornersAndRimsMatchAHighResolutionIntegration) {
   RecordProperty("worst_error_vs_reference", std::to_string(worst));
 }
 
-TEST(ModelExact, DISABLED_ExactlyOnCornersAndRimsWithin1e3) {
-  // BUG (src/eq1_integrator.cpp with the (24, 64) integrator of
-  // Eq1Tables::integrator()): exactly on a box corner or a cylinder rim the
-  // quadrature error exceeds 1e-3: box [-5, 5]^3 at (5, 5, 5) gives 0.126738
-  // (1/8 + 1.74e-3; the (128, 384) reference gives 0.124812), and the rim of
-  // the cylinder (0,0,-6)-(0,0,6), r = 7, at (7, 0.3, 6) gives 0.231303 vs the
-  // reference 0.232844. Voxel centres land exactly there whenever box corners
-  // or cylinder caps are on the grid.
+TEST(ModelExact, ExactlyOnCornersAndRimsWithin1e3) {
+  // Voxel centres land exactly on corners and rims whenever box corners or
+  // cylinder caps are on the grid: the hardest points for the integrator (its
+  // integrand is a step function of direction there). Box corners use the
+  // octant integral; rims the integrator with azimuth refinement.
   auto tables = tablesFor();
   const Eq1Integrator reference(Filter(FilterSpec{}), tables->radialMass(), tables->halfSpace(),
                                 128, 384);
@@ -280,9 +276,8 @@ TEST(ModelExact, CornerNearOneEighthEdgeOneQuarterFaceOneHalf) {
   for (const FilterSpec& f : {FilterSpec{}, FilterSpec{Kernel::Box, 2.0, 0.0}}) {
     const Probe D(box(Vec3(-6, -7, -8), Vec3(6, 7, 8)), Model::Exact, 1.0, f);
     SCOPED_TRACE(std::string(kernelName(f.kernel)));
-    // Exactly on the corner: DISABLED_ExactlyOnCornersAndRimsWithin1e3 (1/8 + 1.7e-3).
-    EXPECT_NEAR(D(Vec3(6, 7, 8)), 0.125, 2e-3);
-    EXPECT_NEAR(D(Vec3(-6, 7, -8)), 0.125, 2e-3);
+    EXPECT_NEAR(D(Vec3(6, 7, 8)), 0.125, 1e-6);
+    EXPECT_NEAR(D(Vec3(-6, 7, -8)), 0.125, 1e-6);
     EXPECT_NEAR(D(Vec3(6, 7, 0.3)), 0.25, 1e-3);
     EXPECT_NEAR(D(Vec3(-6, 1.1, -8)), 0.25, 1e-3);
     EXPECT_NEAR(D(Vec3(6, 0.5, -0.5)), 0.5, 1e-5);

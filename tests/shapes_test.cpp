@@ -119,7 +119,7 @@ std::vector<Case> makeCases() {
     Mat3 R = rotationFromAxisAngle({1, 2, 3}, 37);
     Case c{"box", std::make_shared<Box>(ctr, e, R), 1.0};
     c.f = boxFeatures(ctr, e, R);
-    c.expectKinds = {Kind::Inside, Kind::Outside, Kind::Plane, Kind::Wedge};
+    c.expectKinds = {Kind::Inside, Kind::Outside, Kind::Plane, Kind::Wedge, Kind::Corner};
     cs.push_back(c);
   }
   {
@@ -443,7 +443,7 @@ TEST(ShapeProperties, LocalShapeAnswersHoldInTheBall) {
   for (const Case& c : cases()) {
     SCOPED_TRACE(c.name);
     const Aabb region = c.shape->bounds().dilated(0.3 * c.scale);
-    std::vector<int> seen(7, 0);
+    std::vector<int> seen(size_t(Kind::Complex) + 1, 0);
     std::vector<Vec3> samples(64);
     for (int i = 0; i < 3000; ++i) {
       Vec3 p = rng.inBox(region);
@@ -522,10 +522,32 @@ TEST(ShapeProperties, LocalShapeAnswersHoldInTheBall) {
             }
           }
           break;
+        case Kind::Corner:
+          // Three mutually perpendicular face planes at signed distances a, b, c.
+          for (const PlaneF& p1 : c.f.planes)
+            for (const PlaneF& p2 : c.f.planes)
+              for (const PlaneF& p3 : c.f.planes)
+                for (int signs = 0; signs < 8; ++signs) {
+                  const Vec3 n1 = (signs & 1 ? -1.0 : 1.0) * p1.n;
+                  const Vec3 n2 = (signs & 2 ? -1.0 : 1.0) * p2.n;
+                  const Vec3 n3 = (signs & 4 ? -1.0 : 1.0) * p3.n;
+                  if (std::abs(glm::dot(n1, n2)) > 1e-9 || std::abs(glm::dot(n1, n3)) > 1e-9 ||
+                      std::abs(glm::dot(n2, n3)) > 1e-9)
+                    continue;
+                  if (std::abs(glm::dot(p - p1.c, n1) - ls.a) > tol ||
+                      std::abs(glm::dot(p - p2.c, n2) - ls.b) > tol ||
+                      std::abs(glm::dot(p - p3.c, n3) - ls.c) > tol)
+                    continue;
+                  ok = ok || agrees([&](const Vec3& x) {
+                         return std::max({glm::dot(x - p1.c, n1), glm::dot(x - p2.c, n2),
+                                          glm::dot(x - p3.c, n3)});
+                       });
+                }
+          break;
         case Kind::Complex:
           break;
       }
-      ASSERT_TRUE(ok) << "kind " << int(ls.kind) << " a=" << ls.a << " b=" << ls.b << " r=" << r
+      ASSERT_TRUE(ok) << c.name << " kind " << int(ls.kind) << " c=" << ls.c << " a=" << ls.a << " b=" << ls.b << " r=" << r
                       << " p=(" << p.x << "," << p.y << "," << p.z << ")";
     }
     for (Kind k : c.expectKinds)

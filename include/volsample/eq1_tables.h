@@ -53,6 +53,10 @@ class Eq1Tables {
   const DensityTable2D& quadrant() const;
   double quadrantDirect(double a, double b, double* error = nullptr) const;
 
+  /// Three mutually perpendicular half-spaces (a box corner), by the signed
+  /// distances to their planes: a nested integral over cross-sections (no table).
+  double octantDirect(double a, double b, double c) const;
+
   /// Unnormalized Eq. 1 table of a paper-model entity class (lengths in voxel units).
   TablePtr entity(const EntityClass& cls) const;
 

@@ -71,11 +71,14 @@ struct LocalShape {
     Tube,    // ball ∩ solid = ball ∩ infinite cylinder; a = distance to axis, b = tube radius
     Wedge,    // ball ∩ solid = ball ∩ two perpendicular half-spaces (a box edge); a, b = signed
               // distances to the two planes (negative inside)
+    Corner,   // ball ∩ solid = ball ∩ three mutually perpendicular half-spaces (a box corner);
+              // a, b, c = signed distances to the three planes
     Complex,  // anything else: integrate Eq. 1 numerically
   };
   Kind kind = Kind::Complex;
   double a = 0.0;
   double b = 0.0;
+  double c = 0.0;
 };
 
 /// Sorted, disjoint parameter intervals [t0, t1] along a ray.

@@ -87,6 +87,7 @@ LocalShape TransformedShape::localShape(const Vec3& p, double r) const {
   LocalShape s = child_->localShape(toLocal(p), r * invScale_);
   s.a *= scale_;
   s.b *= scale_;
+  s.c *= scale_;
   return s;
 }
 

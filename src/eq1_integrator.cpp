@@ -1,9 +1,9 @@
 #include "volsample/eq1_integrator.h"
 
-#include "volsample/quadrature.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "volsample/quadrature.h"
 
 namespace vs {
 

@@ -276,8 +276,8 @@ double quadrantArc(double a, double b, double u) {
   // [0, 2π), or -1 for the whole circle.
   auto arc = [u](double c, double centre, double out[2][2]) -> int {
     const double k = c / u;
-    if (k >= 1.0) return 0;    // the plane lies beyond the circle
-    if (k <= -1.0) return -1;  // the circle lies inside the half-plane
+    if (k >= 1.0) return 0;         // the plane lies beyond the circle
+    if (k <= -1.0) return -1;       // the circle lies inside the half-plane
     const double w = std::acos(k);  // half-width about `centre`
     double lo = centre - w, hi = centre + w;
     // Normalize into [0, 2π) as up to two intervals.
@@ -396,7 +396,8 @@ double Eq1Tables::octantDirect(double a, double b, double c) const {
     return v;
   };
   double total = 0.0;
-  for (std::size_t i = 0; i + 1 < zb.size(); ++i) total += smoothstepGL(gl, zb[i], zb[i + 1], slice);
+  for (std::size_t i = 0; i + 1 < zb.size(); ++i)
+    total += smoothstepGL(gl, zb[i], zb[i + 1], slice);
   return std::clamp(total, 0.0, 1.0);
 }
 
@@ -461,8 +462,10 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
   // On the entity itself (d = 0) the value is known exactly from symmetry: the
   // share of the filter in the entity's solid angle (`atEntity`).
   auto numeric = [this, R](std::string name, std::shared_ptr<Shape> shape, Vec3 outward,
-                           double atEntity, std::function<double(double)> base = {}) {
-    return DensityTable(std::move(name), 0.0, R, 129, [=, this](double d, double* e) {
+                           double atEntity, std::function<double(double)> base = {},
+                           double x0 = 0.0) {
+    const int n = x0 < 0.0 ? 257 : 129;
+    return DensityTable(std::move(name), x0, R, n, [=, this](double d, double* e) {
       if (e) *e = d == 0.0 ? 0.0 : 1e-3;  // the integrator's stated accuracy for cornered sets
       if (d == 0.0) return atEntity;
       // A ball whose centre is R or farther from a convex entity along its
@@ -518,7 +521,9 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
       return cached(fmt::format("plate-edge:{:.17g}", t), [=] {
         auto shape = std::make_shared<PlaneSetShape>(std::vector<PlaneSetShape::Plane>{
             {{0, 0, 1}, t / 2}, {{0, 0, -1}, t / 2}, {{1, 0, 0}, 0}});
-        return numeric(fmt::format("plate edge t={:g}", t), shape, Vec3(1, 0, 0), plate / 2);
+        // Negative d: inside the plate, in-plane, nearer the rim than the faces.
+        return numeric(fmt::format("plate edge t={:g}", t), shape, Vec3(1, 0, 0), plate / 2, {},
+                       -R);
       });
     }
     case EntityKind::PlateVertex: {

@@ -1,8 +1,8 @@
 #include "volsample/quadrature.h"
 
-#include "volsample/math.h"
-
 #include <cmath>
+
+#include "volsample/math.h"
 
 namespace vs {
 

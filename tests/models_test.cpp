@@ -428,7 +428,7 @@ TEST(ModelPaper, ContinuousAcrossEntityBoundariesWithinTheMeasuredJump) {
   EXPECT_NEAR(Dc(Vec3(9 + 1e-9, 0, 8 - 1e-7)), Dc(Vec3(9 + 1e-9, 0, 8 + 1e-7)), 1e-5);
 }
 
-TEST(ModelPaper, DISABLED_PlateRimIsContinuousFromInside) {
+TEST(ModelPaper, PlateRimIsContinuousFromInside) {
   // BUG (include/volsample/shapes/disk.h and polygon.h, entity()): a point
   // whose projection is on the plate is always given the face class with
   // |z| - t/2, even when it is nearer the rim side, so inside a thick plate

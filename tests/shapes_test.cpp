@@ -427,8 +427,13 @@ TEST(ShapeProperties, EntityHitsAreConsistent) {
       ASSERT_LT(h.classIndex, int(classes.size()));
       EntityKind k = classes[size_t(h.classIndex)].kind;
       if (k == EntityKind::SolidEdge || k == EntityKind::SolidVertex ||
-          k == EntityKind::PlateEdge || k == EntityKind::PlateVertex) {
+          k == EntityKind::PlateVertex) {
         ASSERT_GE(h.distance, 0.0);
+      }
+      // A plate's edge is also the nearest entity inside the plate near its rim
+      // side, where its distance is the (negative) signed distance to that side.
+      if (k == EntityKind::PlateEdge && h.distance < 0.0) {
+        ASSERT_NEAR(h.distance, c.shape->signedDistance(p), 1e-12 * c.scale);
       }
       if (c.hitIsSdf) {
         ASSERT_NEAR(h.distance, c.shape->signedDistance(p), 1e-12 * c.scale);
@@ -547,8 +552,9 @@ TEST(ShapeProperties, LocalShapeAnswersHoldInTheBall) {
         case Kind::Complex:
           break;
       }
-      ASSERT_TRUE(ok) << c.name << " kind " << int(ls.kind) << " c=" << ls.c << " a=" << ls.a << " b=" << ls.b << " r=" << r
-                      << " p=(" << p.x << "," << p.y << "," << p.z << ")";
+      ASSERT_TRUE(ok) << c.name << " kind " << int(ls.kind) << " c=" << ls.c << " a=" << ls.a
+                      << " b=" << ls.b << " r=" << r << " p=(" << p.x << "," << p.y << "," << p.z
+                      << ")";
     }
     for (Kind k : c.expectKinds)
       EXPECT_GT(seen[size_t(k)], 0) << "kind " << int(k) << " never seen";

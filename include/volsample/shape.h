@@ -53,7 +53,9 @@ struct EntityClass {
 ///   SolidFace/Sphere/Tube/PlateFace: signed distance to that surface (negative inside);
 ///   SolidEdge/SolidVertex:           distance to the edge line / vertex point (>= 0);
 ///   PlateEdge/PlateVertex:           distance to the mid-plane polygon's edge line /
-///                                    vertex point (>= 0).
+///                                    vertex point (>= 0); inside the plate, where the
+///                                    rim side is nearer than the faces, PlateEdge
+///                                    carries the negative distance to that side.
 struct EntityHit {
   int classIndex = 0;
   double distance = 0.0;
@@ -69,10 +71,10 @@ struct LocalShape {
     Slab,    // ball ∩ solid = ball ∩ {|z| <= b/2}; a = signed distance |z| - b/2, b = thickness
     Sphere,  // ball ∩ solid = ball ∩ sphere; a = distance to sphere centre, b = sphere radius
     Tube,    // ball ∩ solid = ball ∩ infinite cylinder; a = distance to axis, b = tube radius
-    Wedge,    // ball ∩ solid = ball ∩ two perpendicular half-spaces (a box edge); a, b = signed
-              // distances to the two planes (negative inside)
-    Corner,   // ball ∩ solid = ball ∩ three mutually perpendicular half-spaces (a box corner);
-              // a, b, c = signed distances to the three planes
+    Wedge,   // ball ∩ solid = ball ∩ two perpendicular half-spaces (a box edge); a, b = signed
+             // distances to the two planes (negative inside)
+    Corner,  // ball ∩ solid = ball ∩ three mutually perpendicular half-spaces (a box corner);
+             // a, b, c = signed distances to the three planes
     Complex,  // anything else: integrate Eq. 1 numerically
   };
   Kind kind = Kind::Complex;

@@ -67,7 +67,7 @@ LocalShape Box::localShape(const Vec3& p, double r) const {
   if (reached == 2 && axes[0] == axes[1])
     return {LocalShape::Kind::Slab, std::abs(q[axes[0]]) - half_[axes[0]], 2.0 * half_[axes[0]]};
   if (reached == 2) return {LocalShape::Kind::Wedge, dists[0], dists[1]};  // one edge
-  if (reached == 3 && axes[0] != axes[1] && axes[1] != axes[2])  // one corner
+  if (reached == 3 && axes[0] != axes[1] && axes[1] != axes[2])            // one corner
     return {LocalShape::Kind::Corner, dists[0], dists[1], dists[2]};
   return {LocalShape::Kind::Complex};
 }

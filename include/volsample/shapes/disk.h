@@ -32,10 +32,15 @@ class Disk final : public ShapeImpl<Disk> {
     return detail::cappedSdf(rho - radius_, std::abs(z) - 0.5 * thickness_);
   }
   /// Classes: 0 {PlateFace, t}, 1 {PlateEdge, t}. Over the disk: the face with
-  /// |z| - t/2; beyond the rim: the edge with the distance to the mid-plane rim circle.
+  /// |z| - t/2; beyond the rim: the edge with the distance to the mid-plane rim
+  /// circle; inside the plate nearer the rim than the faces: the edge with minus
+  /// the in-plane distance to the rim.
   EntityHit entity(const Vec3& p) const {
     double z, rho;
     local(p, z, rho);
+    // Inside the plate and nearer its rim side than its faces: the rim, at a
+    // negative in-plane distance (the paper model's edge table covers it).
+    if (rho <= radius_ && radius_ - rho < 0.5 * thickness_ - std::abs(z)) return {1, rho - radius_};
     if (rho <= radius_) return {0, std::abs(z) - 0.5 * thickness_};
     double dr = rho - radius_;
     return {1, std::sqrt(dr * dr + z * z)};

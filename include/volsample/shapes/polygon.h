@@ -44,6 +44,10 @@ class Polygon final : public ShapeImpl<Polygon> {
   EntityHit entity(const Vec3& p) const {
     double z;
     Near n = nearest(project(p, z));
+    // Inside the plate and nearer a side than the faces: that edge, at minus the
+    // in-plane distance (vertices inside are rare enough to share the edge table).
+    if (n.inside && n.dist2 < std::pow(std::max(0.0, 0.5 * thickness_ - std::abs(z)), 2))
+      return {1, -std::sqrt(n.dist2)};
     if (n.inside) return {0, std::abs(z) - 0.5 * thickness_};
     double d = std::sqrt(n.dist2 + z * z);
     if (n.t > 0.0 && n.t < 1.0) return {1, d};

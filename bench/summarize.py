@@ -94,11 +94,14 @@ def main():
         m = re.match(r"scaling/sphere/([^/]+)/r:(\d+)/threads:2", name)
         if m:
             t = seconds(b)
+            one = runs.get(f"scaling/sphere/{m.group(1)}/r:{m.group(2)}/threads:1")
             rows.append([m.group(1), m.group(2), f"{b['band']:.0f}", f"{b['interior']:.0f}",
-                         f"{t * 1e3:.2f}", f"{t * 1e9 / b['band']:.2f}", mps(b["band"] / t)])
+                         f"{t * 1e3:.2f}", f"{t * 1e9 / b['band']:.2f}", mps(b["band"] / t),
+                         f"{seconds(one) * 1e3:.2f}" if one else "-",
+                         f"{seconds(one) / t:.2f}" if one else "-"])
     print("\n## Scaling: sphere of radius r on a (2r+16)^3 uint8 grid, 2 threads\n")
     print(table(["model", "r", "band voxels", "interior voxels", "ms", "ns / band voxel",
-                 "M band/s"], rows))
+                 "M band/s", "ms 1 thr", "speed-up 2 thr"], rows))
 
     # 3. Interior fill vs memset.
     rows = []

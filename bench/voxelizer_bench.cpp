@@ -176,22 +176,28 @@ void registerPrimitives() {
 void registerScaling() {
   for (const char* model : {"distance", "paper"}) {
     for (int r : {16, 32, 64, 128, 256}) {
-      const std::string name = fmt::format("scaling/sphere/{}/r:{}/threads:2", model, r);
-      const Model m = parseModel(model);
-      benchmark::RegisterBenchmark(
-          name.c_str(),
-          [m, r](benchmark::State& state) {
-            const int n = 2 * r + 16;
-            auto c = makeCase(
-                n,
-                fmt::format(R"({{"type": "sphere", "center": [{0}, {0}, {0}], "radius": {1}}})",
-                            0.5 * (n - 1), r),
-                m, DType::UInt8);
-            c->scene.model = m;
-            runVoxelize(state, *c, 2);
-          })
-          ->UseRealTime()
-          ->Unit(benchmark::kMillisecond);
+      // One thread too for the large spheres: thread scaling on work that
+      // dwarfs the task overhead.
+      for (int threads : {1, 2}) {
+        if (threads == 1 && (r < 64 || std::string(model) != "distance")) continue;
+        const std::string name =
+            fmt::format("scaling/sphere/{}/r:{}/threads:{}", model, r, threads);
+        const Model m = parseModel(model);
+        benchmark::RegisterBenchmark(
+            name.c_str(),
+            [m, r, threads](benchmark::State& state) {
+              const int n = 2 * r + 16;
+              auto c = makeCase(
+                  n,
+                  fmt::format(R"({{"type": "sphere", "center": [{0}, {0}, {0}], "radius": {1}}})",
+                              0.5 * (n - 1), r),
+                  m, DType::UInt8);
+              c->scene.model = m;
+              runVoxelize(state, *c, threads);
+            })
+            ->UseRealTime()
+            ->Unit(benchmark::kMillisecond);
+      }
     }
   }
 }

@@ -8,12 +8,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
-#include <tuple>
 
 namespace vs {
 
@@ -186,18 +187,41 @@ struct ObjectDensity::Node {
   Inlined inlined = Inlined::None;
   std::vector<Lookup> lookups;
 
-  // Exact model: tables chosen per voxel by what the filter ball sees.
+  // Exact model: tables chosen per voxel by what the filter ball sees. They
+  // are looked up for every voxel from every thread, so finding one takes no
+  // lock: entries are only appended, under the mutex, and published by the
+  // release store of exactCount (a shape asks for a handful of tables; any
+  // beyond the slots go to a list searched under the lock).
+  struct ExactEntry {
+    LocalShape::Kind kind;
+    double b;
+    Eq1Tables::TablePtr table;
+  };
+  static constexpr int kExactSlots = 16;
+  mutable std::array<ExactEntry, kExactSlots> exactSlots;
+  mutable std::atomic<int> exactCount{0};
   mutable std::mutex mutex;
-  mutable std::vector<std::tuple<LocalShape::Kind, double, Eq1Tables::TablePtr>> exactTables;
+  mutable std::vector<ExactEntry> exactOverflow;
 
   const DensityTable& exactTable(LocalShape::Kind kind, double b) const {
+    const int published = exactCount.load(std::memory_order_acquire);
+    for (int i = 0; i < published; ++i)
+      if (exactSlots[i].kind == kind && exactSlots[i].b == b) return *exactSlots[i].table;
     std::lock_guard lock(mutex);
-    for (const auto& [k, bb, t] : exactTables)
-      if (k == kind && bb == b) return *t;
+    const int count = exactCount.load(std::memory_order_relaxed);
+    for (int i = published; i < count; ++i)
+      if (exactSlots[i].kind == kind && exactSlots[i].b == b) return *exactSlots[i].table;
+    for (const ExactEntry& e : exactOverflow)
+      if (e.kind == kind && e.b == b) return *e.table;
     Eq1Tables::TablePtr t = kind == LocalShape::Kind::Slab     ? tables->slab(b / u)
                             : kind == LocalShape::Kind::Sphere ? tables->sphere(b / u)
                                                                : tables->tube(b / u);
-    exactTables.emplace_back(kind, b, t);
+    if (count < kExactSlots) {
+      exactSlots[count] = {kind, b, t};
+      exactCount.store(count + 1, std::memory_order_release);
+    } else {
+      exactOverflow.push_back({kind, b, t});
+    }
     return *t;
   }
 
@@ -409,20 +433,25 @@ void ObjectDensity::runAt(const double* x, double y, double z, double dx, int se
   }
   // One virtual row() per segment, placed exactly as the caller's x[] says.
   const Vec3 step(dx, 0.0, 0.0);
-  for (int s = 0; s < n; s += segment) r.row(Vec3(x[s], y, z), step, std::min(segment, n - s), out + s);
+  for (int s = 0; s < n; s += segment)
+    r.row(Vec3(x[s], y, z), step, std::min(segment, n - s), out + s);
 }
 
 void ObjectDensity::distancesAt(const double* x, double y, double z, int n, double* out) const {
   const Node& r = *root_;
   switch (r.inlined) {
-    case Node::Inlined::Sphere:
+    case Node::Inlined::Sphere: {
+      const auto& s = static_cast<const Sphere&>(*r.shape);
       for (int b = 0; b < n; b += kMaxRow)
-        sdfBlock(static_cast<const Sphere&>(*r.shape), x + b, y, z, std::min(kMaxRow, n - b), out + b);
+        sdfBlock(s, x + b, y, z, std::min(kMaxRow, n - b), out + b);
       return;
-    case Node::Inlined::Box:
+    }
+    case Node::Inlined::Box: {
+      const auto& s = static_cast<const Box&>(*r.shape);
       for (int b = 0; b < n; b += kMaxRow)
-        sdfBlock(static_cast<const Box&>(*r.shape), x + b, y, z, std::min(kMaxRow, n - b), out + b);
+        sdfBlock(s, x + b, y, z, std::min(kMaxRow, n - b), out + b);
       return;
+    }
     case Node::Inlined::None: break;
   }
   const Shape& s = *object_.shape;

@@ -136,14 +136,14 @@ class ConeApexShape final : public Shape {
 }  // namespace
 
 std::shared_ptr<Eq1Tables> Eq1Tables::forFilter(const Filter& filter) {
+  // Kept for the life of the process: tables are small (a few MiB at most) and
+  // costly to build, and a process typically uses one or two filters.
   static std::mutex m;
-  static std::map<std::string, std::weak_ptr<Eq1Tables>> instances;
+  static std::map<std::string, std::shared_ptr<Eq1Tables>> instances;
   std::lock_guard lock(m);
   auto& slot = instances[filter.key()];
-  if (auto existing = slot.lock()) return existing;
-  auto created = std::make_shared<Eq1Tables>(filter);
-  slot = created;
-  return created;
+  if (!slot) slot = std::make_shared<Eq1Tables>(filter);
+  return slot;
 }
 
 Eq1Tables::Eq1Tables(const Filter& filter) : filter_(filter) {

@@ -54,11 +54,102 @@ struct BrickRun {
   signed char cls;      // -1 outside, 0 band, 1 inside
 };
 
+// What the workers share: read-only while they run.
+template <class T>
+struct ObjectPass {
+  T* data;
+  const ObjectDensity* density;
+  Grid grid;
+  Range3 r;
+  std::int64_t nbx, nby;
+  double cull;
+  // World x of the voxels and of the brick centres, the same for every row.
+  // Voxels are placed brick by brick (brick start + i * spacing), the
+  // arithmetic of the density models' row(), so results do not depend on how
+  // long the runs handed to runAt() are.
+  std::vector<double> voxelX, brickX;
+};
+
+// Per-task scratch space and counters.
+struct Worker {
+  std::vector<double> dist;
+  std::vector<signed char> cls;
+  std::vector<BrickRun> runs;
+  float buf[kChunk];
+  std::uint64_t band = 0, interior = 0, skipped = 0;
+};
+
+// Steps 2 and 3 for one brick row. The pass's values are copied into locals
+// first: a store through T* (a character type for uint8) may alias anything,
+// so values read through references would be reloaded after every store.
+template <class T>
+void writeBrickRow(const ObjectPass<T>& pass, std::int64_t row, Worker& w) {
+  const Grid& g = pass.grid;
+  const ObjectDensity& density = *pass.density;
+  const std::int64_t nbx = pass.nbx, lo0 = pass.r.lo[0], hi0 = pass.r.hi[0];
+  const std::int64_t by = row % pass.nby, bz = row / pass.nby;
+  const std::int64_t j0 = pass.r.lo[1] + by * kBy, j1 = std::min(j0 + kBy, pass.r.hi[1]);
+  const std::int64_t k0 = pass.r.lo[2] + bz * kBz, k1 = std::min(k0 + kBz, pass.r.hi[2]);
+  const double cull = pass.cull, dx = g.spacing.x;
+  const double* voxelX = pass.voxelX.data();
+  T* const data = pass.data;
+
+  // 2. Classify the bricks by the distance at their centres (-1 outside,
+  // 1 inside, 0 band) and merge them into runs, so that each voxel row below
+  // is a handful of fills and runAt() calls.
+  const Vec3 centre =
+      g.worldFromIndex(Vec3(double(lo0), j0 + 0.5 * (kBy - 1), k0 + 0.5 * (kBz - 1)));
+  density.distancesAt(pass.brickX.data(), centre.y, centre.z, static_cast<int>(nbx),
+                      w.dist.data());
+  signed char* const cls = w.cls.data();
+  for (std::int64_t bx = 0; bx < nbx; ++bx) {
+    const double d = w.dist[bx];
+    cls[bx] = static_cast<signed char>((d <= -cull) - (d >= cull));
+  }
+  std::vector<BrickRun>& runs = w.runs;
+  runs.clear();
+  for (std::int64_t bx = 0; bx < nbx;) {
+    std::int64_t end = bx + 1;
+    while (end < nbx && cls[end] == cls[bx]) ++end;
+    runs.push_back({lo0 + bx * kBx, std::min(lo0 + end * kBx, hi0), cls[bx]});
+    if (cls[bx] == -1) w.skipped += static_cast<std::uint64_t>(end - bx);
+    bx = end;
+  }
+
+  // 3. Fill the inside runs, evaluate the band runs.
+  std::uint64_t band = 0, interior = 0;
+  for (std::int64_t k = k0; k < k1; ++k) {
+    for (std::int64_t j = j0; j < j1; ++j) {
+      T* const line = data + g.linear(0, j, k);
+      const double y = g.origin.y + g.spacing.y * double(j);  // worldFromIndex(., j, k)
+      const double z = g.origin.z + g.spacing.z * double(k);
+      for (const BrickRun& run : runs) {
+        if (run.cls == 1) {
+          // 3a. Deep inside: fill the whole run at memory speed.
+          std::fill(line + run.i0, line + run.i1, fullValue<T>());
+          interior += static_cast<std::uint64_t>(run.i1 - run.i0);
+        } else if (run.cls == 0) {
+          // 3b. Band: evaluate the model along the run, a chunk at a time.
+          for (std::int64_t c0 = run.i0; c0 < run.i1; c0 += kChunk) {
+            const int n = static_cast<int>(std::min<std::int64_t>(kChunk, run.i1 - c0));
+            density.runAt(voxelX + (c0 - lo0), y, z, dx, kBx, n, w.buf);
+            T* const out = line + c0;
+            for (int i = 0; i < n; ++i) out[i] = std::max(out[i], quantize<T>(w.buf[i]));
+          }
+          band += static_cast<std::uint64_t>(run.i1 - run.i0);
+        }
+      }
+    }
+  }
+  w.band += band;
+  w.interior += interior;
+}
+
 template <class T>
 VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density, Model model,
                           const std::function<void(double)>& progress) {
+  (void)model;
   const Grid& g = vol.grid();
-  T* data = vol.as<T>();
   VoxelizeStats stats;
 
   // 1. The voxels the filter can reach: bounds dilated by the support radius.
@@ -72,82 +163,34 @@ VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density, Model model
     if (!(lo < 1e18 && hi > -1e18)) return stats;  // non-finite bounds: nothing to do
     if (r.hi[a] <= r.lo[a]) return stats;
   }
-  const std::int64_t nbx = (r.hi[0] - r.lo[0] + kBx - 1) / kBx;
-  const std::int64_t nby = (r.hi[1] - r.lo[1] + kBy - 1) / kBy;
+  ObjectPass<T> pass{vol.as<T>(), &density, g, r, 0, 0, 0.0, {}, {}};
+  pass.nbx = (r.hi[0] - r.lo[0] + kBx - 1) / kBx;
+  pass.nby = (r.hi[1] - r.lo[1] + kBy - 1) / kBy;
   const std::int64_t nbz = (r.hi[2] - r.lo[2] + kBz - 1) / kBz;
-  const std::int64_t rows = nby * nbz;
+  const std::int64_t rows = pass.nby * nbz;
   // 2. A brick whose centre is farther than this from the surface has constant
   // density: the filter support plus the brick's half diagonal.
   const double halfDiag = 0.5 * glm::length(Vec3(kBx, kBy, kBz) * g.spacing);
-  const double cull = density.supportRadius() + halfDiag;
-  (void)model;
-
-  // World x of the voxels and of the brick centres, the same for every row.
-  // Voxels are placed brick by brick (brick start + i * spacing), the
-  // arithmetic of the density models' row(), so results do not depend on how
-  // long the runs handed to runAt() are.
-  std::vector<double> voxelX(static_cast<std::size_t>(nbx * kBx));
-  std::vector<double> brickX(static_cast<std::size_t>(nbx));
-  for (std::int64_t bx = 0; bx < nbx; ++bx) {
+  pass.cull = density.supportRadius() + halfDiag;
+  pass.voxelX.resize(static_cast<std::size_t>(pass.nbx * kBx));
+  pass.brickX.resize(static_cast<std::size_t>(pass.nbx));
+  for (std::int64_t bx = 0; bx < pass.nbx; ++bx) {
     const std::int64_t i0 = r.lo[0] + bx * kBx;
     const double x0 = g.worldFromIndex(i0, 0, 0).x;
-    for (int i = 0; i < kBx; ++i) voxelX[bx * kBx + i] = x0 + g.spacing.x * double(i);
-    brickX[bx] = g.worldFromIndex(Vec3(i0 + 0.5 * (kBx - 1), 0, 0)).x;
+    for (int i = 0; i < kBx; ++i) pass.voxelX[bx * kBx + i] = x0 + g.spacing.x * double(i);
+    pass.brickX[bx] = g.worldFromIndex(Vec3(i0 + 0.5 * (kBx - 1), 0, 0)).x;
   }
 
   std::atomic<std::uint64_t> band{0}, interior{0}, skipped{0};
   std::atomic<std::int64_t> done{0};
   std::atomic<int> reported{0};
-
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 1), [&](const auto& range) {
-    std::vector<double> dist(static_cast<std::size_t>(nbx));
-    std::vector<BrickRun> runs;
-    runs.reserve(static_cast<std::size_t>(nbx));
-    float buf[kChunk];
-    std::uint64_t myBand = 0, myInterior = 0, mySkipped = 0;
+    Worker w;
+    w.dist.resize(static_cast<std::size_t>(pass.nbx));
+    w.cls.resize(static_cast<std::size_t>(pass.nbx));
+    w.runs.reserve(static_cast<std::size_t>(pass.nbx));
     for (std::int64_t row = range.begin(); row != range.end(); ++row) {
-      const std::int64_t by = row % nby, bz = row / nby;
-      const std::int64_t j0 = r.lo[1] + by * kBy, j1 = std::min(j0 + kBy, r.hi[1]);
-      const std::int64_t k0 = r.lo[2] + bz * kBz, k1 = std::min(k0 + kBz, r.hi[2]);
-      // Classify the bricks of this brick row by the distance at their centres
-      // (-1 outside, 1 inside, 0 band) and merge them into runs, so that each
-      // voxel row below is a handful of fills and runAt() calls.
-      const Vec3 centre = g.worldFromIndex(
-          Vec3(double(r.lo[0]), j0 + 0.5 * (kBy - 1), k0 + 0.5 * (kBz - 1)));
-      density.distancesAt(brickX.data(), centre.y, centre.z, static_cast<int>(nbx), dist.data());
-      runs.clear();
-      for (std::int64_t bx = 0; bx < nbx; ++bx) {
-        const double d = dist[bx];
-        const signed char cls = d >= cull ? -1 : (d <= -cull ? 1 : 0);
-        if (cls == -1) ++mySkipped;
-        const std::int64_t i0 = r.lo[0] + bx * kBx, i1 = std::min(i0 + kBx, r.hi[0]);
-        if (!runs.empty() && runs.back().cls == cls)
-          runs.back().i1 = i1;
-        else
-          runs.push_back({i0, i1, cls});
-      }
-      for (std::int64_t k = k0; k < k1; ++k) {
-        for (std::int64_t j = j0; j < j1; ++j) {
-          T* line = data + g.linear(0, j, k);
-          const Vec3 p = g.worldFromIndex(0, j, k);
-          for (const BrickRun& run : runs) {
-            if (run.cls == 1) {
-              // 3a. Deep inside: fill the whole run at memory speed.
-              std::fill(line + run.i0, line + run.i1, fullValue<T>());
-              myInterior += static_cast<std::uint64_t>(run.i1 - run.i0);
-            } else if (run.cls == 0) {
-              // 3b. Band: evaluate the model along the run, a chunk at a time.
-              for (std::int64_t c0 = run.i0; c0 < run.i1; c0 += kChunk) {
-                const int n = static_cast<int>(std::min<std::int64_t>(kChunk, run.i1 - c0));
-                density.runAt(voxelX.data() + (c0 - r.lo[0]), p.y, p.z, g.spacing.x, kBx, n, buf);
-                T* out = line + c0;
-                for (int i = 0; i < n; ++i) out[i] = std::max(out[i], quantize<T>(buf[i]));
-              }
-              myBand += static_cast<std::uint64_t>(run.i1 - run.i0);
-            }
-          }
-        }
-      }
+      writeBrickRow(pass, row, w);
       if (progress) {
         const std::int64_t d = ++done;
         const int pct = static_cast<int>(100 * d / rows);
@@ -157,9 +200,9 @@ VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density, Model model
         if (pct > prev) progress(double(d) / double(rows));
       }
     }
-    band += myBand;
-    interior += myInterior;
-    skipped += mySkipped;
+    band += w.band;
+    interior += w.interior;
+    skipped += w.skipped;
   });
   stats.bandVoxels = band;
   stats.interiorVoxels = interior;

@@ -1,6 +1,7 @@
 // The four density models (--model): how a voxel's density is computed from a
 // shape. All four answer along rows of voxels so the voxelizer's inner loop
-// makes one virtual call per row, not per voxel.
+// makes one virtual call per row, not per voxel; spheres and boxes (the
+// commonest primitives) have inlined kernels with none at all (runAt).
 //
 //   point     0/1 at the voxel centre (the paper's baseline).
 //   distance  D = H(sd): the filtered half-space profile of the signed

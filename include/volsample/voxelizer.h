@@ -9,11 +9,13 @@
 //      voxels the filter can reach are ever touched, Sec. 2);
 //   2. classify 8x4x4 bricks with one distance bound at the brick centre:
 //      far outside (skipped), deep inside (filled with 1, no per-voxel work),
-//      or in the band;
-//   3. evaluate the model along the rows of band bricks and keep the maximum.
+//      or in the band; consecutive bricks of one class along x form runs;
+//   3. fill the inside runs, evaluate the model along each voxel row of the
+//      band runs (ObjectDensity::runAt: one inlined SIMD loop per run for
+//      spheres and boxes) and keep the maximum.
 // Bricks are distributed over threads (oneTBB) by whole brick rows, and every
 // voxel is written by exactly one task per object, so the output is
-// bit-identical for any thread count.
+// bit-identical for any thread count. docs/BENCHMARKS.md has the speeds.
 #pragma once
 
 #include "volsample/density_model.h"

@@ -144,6 +144,17 @@ ShapePtr applyTransform(const Node& n, ShapePtr shape) {
   }
   const Vec3 t = n.has("translate") ? n.at("translate").vec3() : Vec3(0.0);
   const Vec3 translation = pivot + t - R * (s * pivot);
+  // A box stays a box under a rigid motion and uniform scale: fold the
+  // transform into its own centre, extents and axes, which keeps the
+  // voxelizer's inlined box kernels (an oriented box is a Box, not a wrapper).
+  if (const auto* box = dynamic_cast<const Box*>(shape.get())) {
+    const Vec3 centre = R * (s * box->center()) + translation;
+    const Vec3 half = s * box->halfExtents();
+    const Mat3 axes = R * box->rotation();
+    return located(n, [&] {
+      return std::static_pointer_cast<const Shape>(std::make_shared<Box>(centre, half, axes));
+    });
+  }
   return located(n, [&] {
     return std::static_pointer_cast<const Shape>(
         std::make_shared<TransformedShape>(shape, R, translation, s));

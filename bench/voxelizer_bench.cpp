@@ -70,11 +70,10 @@ void setCounters(benchmark::State& state, const VoxelizeStats& s, std::size_t va
 void runVoxelize(benchmark::State& state, Case& c, int threads) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                             static_cast<std::size_t>(threads));
-  const Model model = c.scene.model;
   // Untimed warm-up: touches every page and gives the (per-call constant) stats.
-  const VoxelizeStats stats = voxelizeInto(c.volume, *c.density, model);
+  const VoxelizeStats stats = voxelizeInto(c.volume, *c.density);
   for (auto _ : state) {
-    VoxelizeStats s = voxelizeInto(c.volume, *c.density, model);
+    VoxelizeStats s = voxelizeInto(c.volume, *c.density);
     benchmark::DoNotOptimize(s);
     benchmark::ClobberMemory();
   }

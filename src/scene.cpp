@@ -327,8 +327,7 @@ Grid parseGrid(const Node& n) {
 
 }  // namespace
 
-Scene parseScene(const std::string& text, const std::string& sourceName,
-                 const std::filesystem::path& baseDir) {
+Scene parseScene(const std::string& text, const std::string& sourceName) {
   json j;
   try {
     j = json::parse(text);
@@ -404,7 +403,6 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
     scene.camera = j.value("camera", json());
     scene.lights = j.value("lights", json());
     scene.render = j.value("render", json());
-    (void)baseDir;
     return scene;
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", sourceName, e.what()));
@@ -416,7 +414,7 @@ Scene loadScene(const std::filesystem::path& path) {
   if (!in) throw Error(fmt::format("{}: cannot open scene file", path.string()));
   std::ostringstream ss;
   ss << in.rdbuf();
-  Scene s = parseScene(ss.str(), path.string(), path.parent_path());
+  Scene s = parseScene(ss.str(), path.string());
   s.file = path;
   return s;
 }

@@ -1,7 +1,5 @@
 #include "volsample/voxelizer.h"
 
-#include "volsample/error.h"
-
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/global_control.h>
@@ -13,6 +11,8 @@
 #include <cmath>
 #include <memory>
 #include <thread>
+
+#include "volsample/error.h"
 
 namespace vs {
 
@@ -99,8 +99,7 @@ void writeBrickRow(const ObjectPass<T>& pass, std::int64_t row, Worker& w) {
   // is a handful of fills and runAt() calls.
   const Vec3 centre =
       g.worldFromIndex(Vec3(double(lo0), j0 + 0.5 * (kBy - 1), k0 + 0.5 * (kBz - 1)));
-  density.distancesAt(pass.brickX.data(), centre.y, centre.z, static_cast<int>(nbx),
-                      w.dist.data());
+  density.distancesAt(pass.brickX.data(), centre.y, centre.z, static_cast<int>(nbx), w.dist.data());
   signed char* const cls = w.cls.data();
   for (std::int64_t bx = 0; bx < nbx; ++bx) {
     const double d = w.dist[bx];
@@ -146,9 +145,8 @@ void writeBrickRow(const ObjectPass<T>& pass, std::int64_t row, Worker& w) {
 }
 
 template <class T>
-VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density, Model model,
+VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density,
                           const std::function<void(double)>& progress) {
-  (void)model;
   const Grid& g = vol.grid();
   VoxelizeStats stats;
 
@@ -212,25 +210,30 @@ VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density, Model model
 
 }  // namespace
 
-VoxelizeStats voxelizeInto(Volume& volume, const ObjectDensity& density, Model model,
+VoxelizeStats voxelizeInto(Volume& volume, const ObjectDensity& density,
                            const std::function<void(double)>& progress) {
   switch (volume.dtype()) {
-    case DType::UInt8: return writeObject<std::uint8_t>(volume, density, model, progress);
-    case DType::UInt16: return writeObject<std::uint16_t>(volume, density, model, progress);
-    case DType::Float32: return writeObject<float>(volume, density, model, progress);
+    case DType::UInt8:
+      return writeObject<std::uint8_t>(volume, density, progress);
+    case DType::UInt16:
+      return writeObject<std::uint16_t>(volume, density, progress);
+    case DType::Float32:
+      return writeObject<float>(volume, density, progress);
   }
   return {};
 }
 
 VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
                         const VoxelizeOptions& options) {
-  if (options.threads < 0) throw Error(fmt::format("--threads must be >= 0 (got {})", options.threads));
+  if (options.threads < 0)
+    throw Error(fmt::format("--threads must be >= 0 (got {})", options.threads));
   const Filter filter(options.filter);
   auto tables = Eq1Tables::forFilter(filter);
   const double u = grid.voxelUnit();
 
-  const int threads = options.threads > 0 ? options.threads
-                                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = options.threads > 0
+                          ? options.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                             static_cast<std::size_t>(threads));
 
@@ -249,7 +252,7 @@ VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
                                           obj.name.empty() ? obj.type : obj.name);
     std::function<void(double)> progress;
     if (options.progress) progress = [&](double f) { options.progress(f, label); };
-    const VoxelizeStats s = voxelizeInto(vol, density, options.model, progress);
+    const VoxelizeStats s = voxelizeInto(vol, density, progress);
     result.stats.bandVoxels += s.bandVoxels;
     result.stats.interiorVoxels += s.interiorVoxels;
     result.stats.skippedBricks += s.skippedBricks;
@@ -261,7 +264,8 @@ VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
   md["volsample_model"] = std::string(modelName(options.model));
   md["volsample_filter"] = std::string(kernelName(filter.kernel()));
   md["volsample_filter_radius"] = fmt::format("{:g}", filter.radius());
-  if (filter.kernel() == Kernel::Gaussian) md["volsample_filter_sigma"] = fmt::format("{:g}", filter.sigma());
+  if (filter.kernel() == Kernel::Gaussian)
+    md["volsample_filter_sigma"] = fmt::format("{:g}", filter.sigma());
   md["volsample_objects"] = fmt::format("{}", objects.size());
   for (std::size_t o = 0; o < result.objects.size(); ++o) {
     const ObjectInfo& info = result.objects[o];

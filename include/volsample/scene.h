@@ -34,7 +34,6 @@ struct Scene {
 Scene loadScene(const std::filesystem::path& path);
 
 /// Parses scene JSON text; `sourceName` prefixes error messages.
-Scene parseScene(const std::string& text, const std::string& sourceName,
-                 const std::filesystem::path& baseDir = {});
+Scene parseScene(const std::string& text, const std::string& sourceName);
 
 }  // namespace vs

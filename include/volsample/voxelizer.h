@@ -18,14 +18,14 @@
 // bit-identical for any thread count. docs/BENCHMARKS.md has the speeds.
 #pragma once
 
+#include <cstdint>
+#include <functional>
+#include <vector>
+
 #include "volsample/density_model.h"
 #include "volsample/filter.h"
 #include "volsample/object.h"
 #include "volsample/volume.h"
-
-#include <cstdint>
-#include <functional>
-#include <vector>
 
 namespace vs {
 
@@ -60,7 +60,7 @@ VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
                         const VoxelizeOptions& options);
 
 /// Writes one object into an existing volume (union by maximum).
-VoxelizeStats voxelizeInto(Volume& volume, const ObjectDensity& density, Model model,
+VoxelizeStats voxelizeInto(Volume& volume, const ObjectDensity& density,
                            const std::function<void(double)>& progress = {});
 
 }  // namespace vs

@@ -312,41 +312,6 @@ double quadrantArc(double a, double b, double u) {
 }
 }  // namespace
 
-double Eq1Tables::quadrantDirect(double a, double b, double* error) const {
-  // The wedge is invariant along its edge, so Eq. 1 reduces to the plane of the
-  // cross-section: D = ∫₀ᴿ q(u) u Θ(u) du, with q the filter's line marginal and
-  // Θ the angle of the circle of radius u inside the quadrant.
-  const double R = filter_.radius();
-  auto f = [&](double u) {
-    if (u <= 0.0) return 0.0;
-    const double q = (*lineMarginal_)(std::sqrt(std::max(0.0, R * R - u * u)));
-    return q * u * quadrantArc(a, b, u);
-  };
-  // Between breakpoints the arc measure has square-root edges (acos near ±1);
-  // the smoothstep substitution u = lo + (hi - lo)(3t² - 2t³) makes the
-  // integrand smooth at both ends, so a fixed 20-point Gauss-Legendre rule per
-  // piece is accurate to ~1e-9 (checked against tanh-sinh in the tests).
-  static const std::vector<std::pair<double, double>> gl = gaussLegendre(20);
-  std::vector<double> br = {0.0, R, std::abs(a), std::abs(b), std::hypot(a, b)};
-  std::sort(br.begin(), br.end());
-  double v = 0.0;
-  const double err = lineMarginal_->maxError() * kPi * R * R + 1e-9;
-  for (std::size_t i = 0; i + 1 < br.size(); ++i) {
-    const double lo = br[i], hi = std::min(R, br[i + 1]);
-    if (hi <= lo) continue;
-    double piece = 0.0;
-    for (const auto& [x, w] : gl) {
-      const double t = 0.5 * (x + 1.0);
-      const double uu = lo + (hi - lo) * t * t * (3.0 - 2.0 * t);
-      const double du = (hi - lo) * 6.0 * t * (1.0 - t);
-      piece += 0.5 * w * f(uu) * du;
-    }
-    v += piece;
-  }
-  if (error) *error = err;
-  return std::clamp(v, 0.0, 1.0);
-}
-
 namespace {
 // ∫ f over [lo, hi] with the smoothstep substitution (smooth at square-root
 // edges at both ends) and a fixed Gauss-Legendre rule.
@@ -361,6 +326,34 @@ double smoothstepGL(const std::vector<std::pair<double, double>>& gl, double lo,
   return sum;
 }
 }  // namespace
+
+double Eq1Tables::quadrantDirect(double a, double b, double* error) const {
+  // The wedge is invariant along its edge, so Eq. 1 reduces to the plane of the
+  // cross-section: D = ∫₀ᴿ q(u) u Θ(u) du, with q the filter's line marginal and
+  // Θ the angle of the circle of radius u inside the quadrant.
+  const double R = filter_.radius();
+  auto f = [&](double u) {
+    if (u <= 0.0) return 0.0;
+    const double q = (*lineMarginal_)(std::sqrt(std::max(0.0, R * R - u * u)));
+    return q * u * quadrantArc(a, b, u);
+  };
+  // Between breakpoints the arc measure has square-root edges (acos near ±1);
+  // the smoothstep substitution u = lo + (hi - lo)(3t² - 2t³) makes the
+  // integrand smooth at both ends, so a fixed 20-point Gauss-Legendre rule per
+  // piece is accurate to ~1e-9 (checked against a Cartesian cubature in the tests).
+  static const std::vector<std::pair<double, double>> gl = gaussLegendre(20);
+  std::vector<double> br = {0.0, R, std::abs(a), std::abs(b), std::hypot(a, b)};
+  std::sort(br.begin(), br.end());
+  double v = 0.0;
+  const double err = lineMarginal_->maxError() * kPi * R * R + 1e-9;
+  for (std::size_t i = 0; i + 1 < br.size(); ++i) {
+    const double lo = br[i], hi = std::min(R, br[i + 1]);
+    if (hi <= lo) continue;
+    v += smoothstepGL(gl, lo, hi, f);
+  }
+  if (error) *error = err;
+  return std::clamp(v, 0.0, 1.0);
+}
 
 double Eq1Tables::octantDirect(double a, double b, double c) const {
   // Slice the octant {x <= -a, y <= -b, z <= -c} at heights z: each slice is a

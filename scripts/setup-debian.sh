@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libglm-dev libfmt-dev nlohmann-json3-dev libcli11-dev libtbb-dev libboost-dev
-  zlib1g-dev libpng-dev libnifti2-dev
+  zlib1g-dev libpng-dev libnifti2-dev libassimp-dev
   libgtest-dev libbenchmark-dev
 )
 

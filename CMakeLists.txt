@@ -29,6 +29,8 @@ add_library(volsample_niftiio INTERFACE)
 target_include_directories(volsample_niftiio INTERFACE ${NIFTI_INCLUDE_DIR})
 target_link_libraries(volsample_niftiio INTERFACE ${NIFTI_IO_LIBRARY} ${NIFTI_ZNZ_LIBRARY} ZLIB::ZLIB m)
 find_package(Boost 1.74 REQUIRED)
+# Mesh files (OBJ, STL, PLY, glTF, ...): Debian's libassimp-dev.
+find_package(assimp REQUIRED)
 
 set(VOLSAMPLE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
 if(VOLSAMPLE_SANITIZE)
@@ -43,7 +45,8 @@ target_include_directories(volsample PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(volsample PRIVATE ${VOLSAMPLE_WARNINGS})
 target_compile_definitions(volsample PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(volsample PUBLIC glm::glm fmt::fmt TBB::tbb nlohmann_json::nlohmann_json
-                                PRIVATE Boost::headers ZLIB::ZLIB PNG::PNG volsample_niftiio)
+                                PRIVATE Boost::headers ZLIB::ZLIB PNG::PNG volsample_niftiio
+                                        assimp::assimp)
 
 # The command-line tool on top of the library.
 file(GLOB VOLSAMPLE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
@@ -74,5 +77,16 @@ if(VOLSAMPLE_BUILD_BENCH)
     add_executable(volsample_bench ${VOLSAMPLE_BENCH_SOURCES})
     target_compile_options(volsample_bench PRIVATE ${VOLSAMPLE_WARNINGS})
     target_link_libraries(volsample_bench PRIVATE volsample benchmark::benchmark benchmark::benchmark_main)
+  endif()
+  # The OpenVDB peer of the mesh benchmark (bench/mesh_vs_openvdb.sh), only
+  # when Debian's libopenvdb-dev is installed: the project never needs it.
+  # Found directly: Debian's FindOpenVDB.cmake insists on Boost.Iostreams'
+  # CMake files, which the library itself does not need here.
+  find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h)
+  find_library(OPENVDB_LIBRARY openvdb)
+  if(OPENVDB_INCLUDE_DIR AND OPENVDB_LIBRARY)
+    add_executable(volsample_openvdb_peer bench/openvdb_peer/mesh_to_level_set.cpp)
+    target_include_directories(volsample_openvdb_peer PRIVATE ${OPENVDB_INCLUDE_DIR})
+    target_link_libraries(volsample_openvdb_peer PRIVATE volsample ${OPENVDB_LIBRARY} TBB::tbb)
   endif()
 endif()

@@ -1,5 +1,6 @@
 // volsample: the command-line tool on top of the library.
 //   volsample voxelize SCENE.json -o OUT.nrrd [options]
+//   volsample voxelize MESH (--res N | --spacing S) -o OUT.nrrd [options]
 //   volsample info FILE
 //   volsample slice VOLUME -o SLICE.png [--axis z] [--index K]
 #include <fmt/format.h>
@@ -11,12 +12,14 @@
 #include <mutex>
 #include <optional>
 
+#include "commands.h"
 #include "volsample/eq1_tables.h"
 #include "volsample/error.h"
 #include "volsample/io/info.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/io/png.h"
 #include "volsample/io/slice.h"
+#include "volsample/mesh/mesh_scene.h"
 #include "volsample/scene.h"
 #include "volsample/voxelizer.h"
 
@@ -53,10 +56,45 @@ struct VoxelizeArgs {
   int threads = 0;
   std::string encoding = "gzip";
   bool quiet = false, stats = false;
+  // The mesh shortcut (docs/MESHES.md): a mesh file instead of a scene.
+  std::optional<int> res;
+  std::optional<double> spacing, thickness;
+  std::string solid = "auto";
 };
 
+// Non-fatal input problems of the objects (and their CSG children).
+void printWarnings(const std::vector<vs::Object>& objects) {
+  for (const vs::Object& o : objects) {
+    for (const std::string& w : o.warnings)
+      std::fprintf(stderr, "volsample: warning: %s\n", w.c_str());
+    printWarnings(o.children);
+  }
+}
+
 int runVoxelize(const VoxelizeArgs& a) {
-  const vs::Scene scene = vs::loadScene(a.input);
+  const bool mesh = vs::isMeshPath(a.input);
+  if (!mesh && (a.res || a.spacing || a.thickness || a.solid != "auto"))
+    throw vs::Error(
+        fmt::format("{}: --res, --spacing, --solid and --thickness apply to mesh files "
+                    "only (a scene file has its own grid)",
+                    a.input));
+  vs::Scene scene;
+  if (mesh) {
+    vs::MeshSceneOptions mo;
+    mo.res = a.res;
+    mo.spacing = a.spacing;
+    if (a.kernel) mo.filter.kernel = vs::parseKernel(*a.kernel);
+    if (a.radius) mo.filter.radius = *a.radius;
+    if (a.sigma) mo.filter.sigma = *a.sigma;
+    mo.solid = a.solid == "true"    ? vs::MeshSolid::Solid
+               : a.solid == "false" ? vs::MeshSolid::Shell
+                                    : vs::MeshSolid::Auto;
+    mo.thickness = a.thickness;
+    scene = vs::meshScene(a.input, mo);
+  } else {
+    scene = vs::loadScene(a.input);
+  }
+  if (!a.quiet) printWarnings(scene.objects);
   vs::VoxelizeOptions opt;
   // Command-line options override the scene file (spec).
   opt.model = a.model ? vs::parseModel(*a.model) : scene.model;
@@ -154,7 +192,24 @@ int main(int argc, char** argv) {
 
   VoxelizeArgs va;
   auto* vox = app.add_subcommand("voxelize", "Voxelize a scene file into a NRRD volume");
-  vox->add_option("scene", va.input, "Scene file (JSON, see docs/SCENE.md)")->required();
+  vox->add_option("scene", va.input,
+                  "Scene file (JSON, see docs/SCENE.md), or a mesh file (OBJ, STL, PLY, OFF, glTF, "
+                  "...) with --res or --spacing (docs/MESHES.md)")
+      ->required();
+  vox->add_option("--res", va.res,
+                  "Mesh input: voxels along the longest side of the mesh's bounds (the grid adds "
+                  "the filter margin). No default: give --res or --spacing")
+      ->check(CLI::PositiveNumber);
+  vox->add_option("--spacing", va.spacing,
+                  "Mesh input: the voxel size in the mesh's units (instead of --res). No default")
+      ->check(CLI::PositiveNumber);
+  vox->add_option("--solid", va.solid,
+                  "Mesh input: true (a solid), false (a shell --thickness thick) or auto (closed "
+                  "meshes, and open ones whose winding numbers still enclose a volume, are "
+                  "solids). Default: auto")
+      ->check(CLI::IsMember({"auto", "true", "false"}));
+  vox->add_option("--thickness", va.thickness,
+                  "Mesh input: shell thickness in the mesh's units. Default: one voxel");
   vox->add_option("-o,--output", va.output, "Output volume (.nrrd)")->required();
   vox->add_option("--dtype", va.dtype,
                   "Voxel type: uint8 (round(255 D)), uint16 (round(65535 D)) or float32 (D). "
@@ -215,6 +270,10 @@ int main(int argc, char** argv) {
   tables->add_option("--radius", tablesRadius, "Filter radius in voxels. Default: 3");
   tables->add_option("--sigma", tablesSigma, "Gaussian sigma in voxels. Default: radius / 2");
 
+  const vs_cli::Subcommand molecule = vs_cli::addMoleculeCommand(app);
+  const vs_cli::Subcommand render = vs_cli::addRenderCommand(app);
+  const vs_cli::Subcommand accuracy = vs_cli::addAccuracyCommand(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -242,6 +301,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*tables) return runTables(tablesKernel, tablesRadius, tablesSigma);
+    if (*molecule.app) return molecule.run();
+    if (*render.app) return render.run();
+    if (*accuracy.app) return accuracy.run();
   } catch (const vs::Error& e) {
     std::fprintf(stderr, "volsample: error: %s\n", e.what());
     return 1;

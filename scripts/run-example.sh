@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the bundled example: installs what is missing, builds, and
 # voxelizes examples/primitives.json into out/primitives.nrrd, with a PNG slice
-# of it (out/primitives-slice.png) and the point-sampled baseline beside it.
+# of it (out/primitives-slice.png) and the point-sampled baseline beside it,
+# then ray traces the paper's Figure 5 (out/figure5.png).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
@@ -12,6 +13,8 @@ $vs voxelize examples/primitives.json -o out/primitives-point.nrrd --model point
 $vs slice out/primitives.nrrd --axis z --index 48 --scale 3 -o out/primitives-slice.png
 $vs slice out/primitives-point.nrrd --axis z --index 48 --scale 3 -o out/primitives-point-slice.png
 $vs info out/primitives.nrrd
+# The paper's Figure 5, ray traced through its volume sampled voxels.
+$vs render examples/figure5-sphere-disk-cone.json -o out/figure5.png --stats
 echo
 echo "wrote out/primitives.nrrd (volume sampled, distance model) and out/primitives-point.nrrd (point sampled)"
-echo "look at out/primitives-slice.png beside out/primitives-point-slice.png"
+echo "look at out/primitives-slice.png beside out/primitives-point-slice.png, and at out/figure5.png"

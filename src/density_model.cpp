@@ -1,10 +1,5 @@
 #include "volsample/density_model.h"
 
-#include "volsample/eq1_integrator.h"
-#include "volsample/error.h"
-#include "volsample/shapes/box.h"
-#include "volsample/shapes/sphere.h"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,6 +7,11 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+
+#include "volsample/eq1_integrator.h"
+#include "volsample/error.h"
+#include "volsample/shapes/box.h"
+#include "volsample/shapes/sphere.h"
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -20,10 +20,14 @@ namespace vs {
 
 std::string_view modelName(Model m) {
   switch (m) {
-    case Model::Paper: return "paper";
-    case Model::Distance: return "distance";
-    case Model::Exact: return "exact";
-    case Model::Point: return "point";
+    case Model::Paper:
+      return "paper";
+    case Model::Distance:
+      return "distance";
+    case Model::Exact:
+      return "exact";
+    case Model::Point:
+      return "point";
   }
   return "?";
 }
@@ -33,8 +37,7 @@ Model parseModel(std::string_view name) {
   if (name == "distance") return Model::Distance;
   if (name == "exact") return Model::Exact;
   if (name == "point") return Model::Point;
-  throw Error(
-      fmt::format("unknown model '{}' (expected paper, distance, exact or point)", name));
+  throw Error(fmt::format("unknown model '{}' (expected paper, distance, exact or point)", name));
 }
 
 namespace {
@@ -56,14 +59,19 @@ DensityTable normalizedTo(const DensityTable& t, double tau) {
   const double v0 = t(0.0);
   if (v0 <= 0.0 || v0 >= 1.0 || std::abs(v0 - tau) < 1e-12) return t;
   return t.mapped(
-      [=](double v) {
-        return v <= v0 ? v * tau / v0 : tau + (v - v0) * (1.0 - tau) / (1.0 - v0);
-      },
+      [=](double v) { return v <= v0 ? v * tau / v0 : tau + (v - v0) * (1.0 - tau) / (1.0 - v0); },
       t.name() + fmt::format(" (normalized to {:.4f})", tau));
 }
 
 const Object& firstLeaf(const Object& o) {
   return o.isCsg && !o.children.empty() ? firstLeaf(o.children.front()) : o;
+}
+
+bool hasSampled(const Object& o) {
+  if (o.sampled) return true;
+  for (const Object& c : o.children)
+    if (hasSampled(c)) return true;
+  return false;
 }
 
 // DensityTable::operator() without its two early returns, for the inlined
@@ -149,8 +157,7 @@ void entityBlock(const Sphere& s, const double* x, double y, double z, int n, in
   sdfBlock(s, x, y, z, n, dist);
   std::fill(cls, cls + n, 0);  // Sphere::entity
 }
-void entityBlock(const Box& b, const double* x, double y, double z, int n, int* cls,
-                 double* dist) {
+void entityBlock(const Box& b, const double* x, double y, double z, int n, int* cls, double* dist) {
   const auto put = [&](int i, const EntityHit& h) { cls[i] = h.classIndex, dist[i] = h.distance; };
   int i = 0;
 #if defined(__SSE2__)
@@ -173,7 +180,9 @@ void entityBlock(const Box& b, const double* x, double y, double z, int n, int* 
 struct ObjectDensity::Node {
   Model model;
   const Shape* shape = nullptr;
+  const SampledField* sampled = nullptr;  // a "volume" leaf: densities come from the data
   bool isCsg = false;
+  bool product = false;  // product matte algebra instead of min/max
   CsgOp op = CsgOp::Union;
   std::vector<std::unique_ptr<Node>> children;
   std::shared_ptr<Eq1Tables> tables;
@@ -228,15 +237,23 @@ struct ObjectDensity::Node {
   double exactAt(const Vec3& p) const {
     const LocalShape ls = shape->localShape(p, Rw);
     switch (ls.kind) {
-      case LocalShape::Kind::Outside: return 0.0;
-      case LocalShape::Kind::Inside: return 1.0;
-      case LocalShape::Kind::Plane: return tables->halfSpace()(ls.a / u);
-      case LocalShape::Kind::Slab: return exactTable(ls.kind, ls.b)(ls.a / u);
+      case LocalShape::Kind::Outside:
+        return 0.0;
+      case LocalShape::Kind::Inside:
+        return 1.0;
+      case LocalShape::Kind::Plane:
+        return tables->halfSpace()(ls.a / u);
+      case LocalShape::Kind::Slab:
+        return exactTable(ls.kind, ls.b)(ls.a / u);
       case LocalShape::Kind::Sphere:
-      case LocalShape::Kind::Tube: return exactTable(ls.kind, ls.b)((ls.a - ls.b) / u);
-      case LocalShape::Kind::Wedge: return tables->quadrant()(ls.a / u, ls.b / u);
-      case LocalShape::Kind::Corner: return tables->octantDirect(ls.a / u, ls.b / u, ls.c / u);
-      case LocalShape::Kind::Complex: break;
+      case LocalShape::Kind::Tube:
+        return exactTable(ls.kind, ls.b)((ls.a - ls.b) / u);
+      case LocalShape::Kind::Wedge:
+        return tables->quadrant()(ls.a / u, ls.b / u);
+      case LocalShape::Kind::Corner:
+        return tables->octantDirect(ls.a / u, ls.b / u, ls.c / u);
+      case LocalShape::Kind::Complex:
+        break;
     }
     return tables->integrator().density(*shape, p, u);
   }
@@ -247,6 +264,22 @@ struct ObjectDensity::Node {
       children[0]->row(p0, step, n, out);
       for (std::size_t c = 1; c < children.size(); ++c) {
         children[c]->row(p0, step, n, tmp);
+        if (product) {
+          // The product algebra (docs/SAMPLED.md): a + b - ab, ab, a(1 - b);
+          // the same as min/max where either operand is 0 or 1.
+          switch (op) {
+            case CsgOp::Union:
+              for (int i = 0; i < n; ++i) out[i] = out[i] + tmp[i] - out[i] * tmp[i];
+              break;
+            case CsgOp::Intersection:
+              for (int i = 0; i < n; ++i) out[i] = out[i] * tmp[i];
+              break;
+            case CsgOp::Difference:
+              for (int i = 0; i < n; ++i) out[i] = out[i] * (1.0f - tmp[i]);
+              break;
+          }
+          continue;
+        }
         // Fractional CSG on densities (matte volumes): max, min, min(a, 1 - b).
         switch (op) {
           case CsgOp::Union:
@@ -262,6 +295,7 @@ struct ObjectDensity::Node {
       }
       return;
     }
+    if (sampled) return sampled->row(p0, step, n, out);  // sampled already, under any model
     switch (model) {
       case Model::Point: {
         float sd[kMaxRow];
@@ -281,7 +315,8 @@ struct ObjectDensity::Node {
         EntityHit hits[kMaxRow];
         shape->nearestEntityRow(p0, step, n, hits);
         const double inv = 1.0 / u;
-        for (int i = 0; i < n; ++i) out[i] = entityTables[hits[i].classIndex](hits[i].distance * inv);
+        for (int i = 0; i < n; ++i)
+          out[i] = entityTables[hits[i].classIndex](hits[i].distance * inv);
         return;
       }
       case Model::Exact:
@@ -330,7 +365,8 @@ struct ObjectDensity::Node {
         for (int i = 0; i < n; ++i) out[i] = t[cls[i]](dist[i] * inv);
         return;
       }
-      case Model::Exact: break;  // never inlined (buildNode)
+      case Model::Exact:
+        break;  // never inlined (buildNode)
     }
   }
 };
@@ -384,22 +420,27 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
   // others combine the children's densities.
   // Point sampling is a set membership test, so it too uses the combined set
   // (closed, like Shape::contains); the others combine densities.
-  node->isCsg = o.isCsg && model != Model::Exact && model != Model::Point;
+  // A tree with sampled data has no set to integrate or test: it always
+  // combines densities, its primitives each under the model (docs/SAMPLED.md).
+  node->isCsg = o.isCsg && ((model != Model::Exact && model != Model::Point) || hasSampled(o));
   node->op = o.op;
+  node->product = o.productMatte;
+  node->sampled = o.sampled.get();
   if (node->isCsg) {
     for (std::size_t c = 0; c < o.children.size(); ++c) {
       // A subtracted child enters as 1 - D, so its surface must sit at 1 - tau.
       const bool subtracted = o.op == CsgOp::Difference && c > 0;
-      node->children.push_back(buildNode(o.children[c], model, tables, u, subtracted ? 1 - tau : tau));
+      node->children.push_back(
+          buildNode(o.children[c], model, tables, u, subtracted ? 1 - tau : tau));
     }
     if (node->children.empty()) throw Error("csg node has no children");
-  } else if (model == Model::Paper) {
+  } else if (model == Model::Paper && !node->sampled) {
     for (const EntityClass& cls : o.shape->entityClasses())
       node->entityTables.push_back(normalizedTo(*tables->entity(toVoxelUnits(cls, u)), tau));
   }
   // The exact model asks localShape() per voxel, so inlining the sdf gains nothing there.
   using Inlined = ObjectDensity::Node::Inlined;
-  if (!node->isCsg && model != Model::Exact) {
+  if (!node->isCsg && model != Model::Exact && !node->sampled) {
     if (dynamic_cast<const Sphere*>(node->shape)) node->inlined = Inlined::Sphere;
     if (dynamic_cast<const Box*>(node->shape)) node->inlined = Inlined::Box;
     std::vector<const DensityTable*> used;
@@ -428,8 +469,10 @@ void ObjectDensity::runAt(const double* x, double y, double z, double dx, int se
   switch (r.inlined) {
     case Node::Inlined::Sphere:
       return r.inlineRun(static_cast<const Sphere&>(*r.shape), x, y, z, n, out);
-    case Node::Inlined::Box: return r.inlineRun(static_cast<const Box&>(*r.shape), x, y, z, n, out);
-    case Node::Inlined::None: break;
+    case Node::Inlined::Box:
+      return r.inlineRun(static_cast<const Box&>(*r.shape), x, y, z, n, out);
+    case Node::Inlined::None:
+      break;
   }
   // One virtual row() per segment, placed exactly as the caller's x[] says.
   const Vec3 step(dx, 0.0, 0.0);
@@ -452,7 +495,8 @@ void ObjectDensity::distancesAt(const double* x, double y, double z, int n, doub
         sdfBlock(s, x + b, y, z, std::min(kMaxRow, n - b), out + b);
       return;
     }
-    case Node::Inlined::None: break;
+    case Node::Inlined::None:
+      break;
   }
   const Shape& s = *object_.shape;
   for (int i = 0; i < n; ++i) out[i] = s.signedDistance(Vec3(x[i], y, z));

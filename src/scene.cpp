@@ -9,6 +9,9 @@
 #include <sstream>
 
 #include "volsample/error.h"
+#include "volsample/mesh/mesh_shape.h"
+#include "volsample/sampled/sampled_shape.h"
+#include "volsample/sampled/volume_object.h"
 #include "volsample/shapes/all.h"
 
 namespace vs {
@@ -117,7 +120,9 @@ auto located(const Node& n, F&& make) {
 }
 
 struct ParseContext {
-  double defaultThickness;  // one voxel (smallest spacing)
+  double defaultThickness;             // one voxel (smallest spacing)
+  std::filesystem::path baseDir = {};  // relative file paths resolve against it
+  DatasetCache* datasets = nullptr;    // "volume" objects' data, read once per file
 };
 
 ShapePtr applyTransform(const Node& n, ShapePtr shape) {
@@ -236,12 +241,173 @@ ShapePtr parsePrimitive(const Node& n, const std::string& type, const ParseConte
     const double r = n.at("radius").positive();
     return make([&] { return std::make_shared<Polyline>(pts, r); });
   }
-  if (type == "mesh" || type == "volume")
-    n.at("type").fail(fmt::format("'{}' objects are not supported by this version yet", type));
   n.at("type").fail(fmt::format(
       "unknown object type '{}' (expected sphere, box, cylinder, cone, torus, disk, polygon, "
-      "segment, polyline or csg)",
+      "segment, polyline, mesh, volume or csg)",
       type));
+}
+
+// "window": "auto" | [lo, hi] | {"level", "width"} | {"percentiles": [p0, p1], "ignore_zero"}.
+WindowSpec parseWindow(const Node& w) {
+  WindowSpec spec;
+  if (w.raw().is_string()) {
+    if (w.string() != "auto") w.fail("must be \"auto\", [lo, hi] or an object");
+    return spec;
+  }
+  if (w.raw().is_array()) {
+    if (w.arraySize() != 2) w.fail("must be [lo, hi]");
+    spec.kind = WindowSpec::Kind::Range;
+    spec.a = w.at(0).number(), spec.b = w.at(1).number();
+    if (!(spec.b > spec.a))
+      w.fail(fmt::format("hi must exceed lo (got [{:g}, {:g}])", spec.a, spec.b));
+    return spec;
+  }
+  w.requireObject({"level", "width", "percentiles", "ignore_zero"});
+  if (w.has("percentiles")) {
+    if (w.has("level") || w.has("width"))
+      w.fail("give either level/width or percentiles, not both");
+    const Node p = w.at("percentiles");
+    if (p.arraySize() != 2) p.fail("must be [p0, p1]");
+    spec.kind = WindowSpec::Kind::Percentiles;
+    spec.a = p.at(0).number(), spec.b = p.at(1).number();
+    if (!(spec.a >= 0 && spec.b <= 100 && spec.a < spec.b))
+      p.fail(fmt::format("need 0 <= p0 < p1 <= 100 (got [{:g}, {:g}])", spec.a, spec.b));
+    if (w.has("ignore_zero")) {
+      const Node z = w.at("ignore_zero");
+      if (!z.raw().is_boolean())
+        z.fail(fmt::format("must be true or false, got {}", z.raw().type_name()));
+      spec.ignoreZero = z.raw().get<bool>();
+    }
+    return spec;
+  }
+  if (w.has("ignore_zero")) w.at("ignore_zero").fail("only applies to percentiles");
+  spec.kind = WindowSpec::Kind::LevelWidth;
+  spec.a = w.at("level").number();
+  spec.b = w.at("width").positive();
+  return spec;
+}
+
+// A "volume" object (docs/SAMPLED.md): the dataset, windowed and placed; the
+// common transform keys move it like any object.
+void parseVolume(const Node& n, const ParseContext& ctx, Object& obj) {
+  n.requireObject(withCommon({"file", "window", "interpolation", "origin", "spacing"}));
+  const Node f = n.at("file");
+  std::filesystem::path file = f.string();
+  if (file.is_relative()) file = ctx.baseDir / file;
+  VolumeSpec spec;
+  if (n.has("origin")) spec.origin = n.at("origin").vec3();
+  if (n.has("spacing")) {
+    const Node s = n.at("spacing");
+    if (s.raw().is_array()) {
+      spec.spacing = s.vec3();
+      for (int a = 0; a < 3; ++a)
+        if (!((*spec.spacing)[a] > 0))
+          s.at(a).fail(fmt::format("must be positive (got {:g})", (*spec.spacing)[a]));
+    } else {
+      spec.spacing = Vec3(s.positive());
+    }
+  }
+  if (n.has("interpolation")) {
+    const Node i = n.at("interpolation");
+    located(i, [&] { return spec.interpolation = parseInterpolation(i.string()); });
+  }
+  if (n.has("window")) spec.window = parseWindow(n.at("window"));
+  std::shared_ptr<const Dataset> data;
+  try {
+    data = ctx.datasets->get(file.string());
+  } catch (const Error& e) {
+    f.fail(e.what());
+  }
+  SampledFieldPtr field =
+      located(n.has("window") ? n.at("window") : n, [&] { return makeVolumeField(*data, spec); });
+  ShapePtr shape = std::make_shared<SampledShape>(field);
+  const ShapePtr moved = applyTransform(n, shape);
+  if (const auto* t = dynamic_cast<const TransformedShape*>(moved.get())) {
+    // Fold the transform into the placement: world = T * worldFromIndex.
+    glm::dmat4 T(1.0);
+    const Vec3 o = t->toWorld(Vec3(0.0));
+    for (int a = 0; a < 3; ++a) {
+      Vec3 e(0.0);
+      e[a] = 1.0;
+      T[a] = glm::dvec4(t->toWorld(e) - o, 0.0);
+    }
+    T[3] = glm::dvec4(o, 1.0);
+    field = located(n, [&] {
+      return std::make_shared<const SampledField>(field->placed(T * field->worldFromIndex()));
+    });
+    shape = std::make_shared<SampledShape>(field);
+  }
+  obj.sampled = field;
+  obj.shape = shape;
+}
+
+// The object named `name` anywhere in the objects (or csg children), and its key path.
+const json* findNamed(const json& objects, const std::string& name, const std::string& path,
+                      std::string& found) {
+  if (!objects.is_array()) return nullptr;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const json& o = objects[i];
+    if (!o.is_object()) continue;
+    const std::string here = fmt::format("{}[{}]", path, i);
+    if (o.contains("name") && o["name"].is_string() && o["name"] == name) {
+      found = here;
+      return &o;
+    }
+    if (o.contains("children"))
+      if (const json* c = findNamed(o["children"], name, here + ".children", found)) return c;
+  }
+  return nullptr;
+}
+
+// A "mesh" object (docs/MESHES.md). The scene transform is baked into the
+// vertices, so distances stay exact and the voxelizer's narrow-band mesh path
+// sees the mesh itself; a stand-in with the mesh's bounds lets applyTransform
+// work it out (default pivot: the centre of the bounds).
+void parseMesh(const Node& n, const ParseContext& ctx, Object& obj) {
+  n.requireObject(withCommon({"file", "solid", "thickness"}));
+  const Node f = n.at("file");
+  std::filesystem::path file = f.string();
+  if (file.is_relative()) file = ctx.baseDir / file;
+  MeshSolid mode = MeshSolid::Auto;
+  if (n.has("solid")) {
+    const Node s = n.at("solid");
+    if (s.raw().is_boolean())
+      mode = s.raw().get<bool>() ? MeshSolid::Solid : MeshSolid::Shell;
+    else if (!(s.raw().is_string() && s.raw().get<std::string>() == "auto"))
+      s.fail(fmt::format("must be true, false or \"auto\" (got {})", s.raw().dump()));
+  }
+  const double thickness = thicknessOf(n, ctx);
+  MeshReport report;
+  TriangleMesh mesh = located(f, [&] { return loadMesh(file, &report); });
+  if (report.degenerate > 0)
+    obj.warnings.push_back(fmt::format("{}: skipped {} degenerate triangle{}", file.string(),
+                                       report.degenerate, report.degenerate == 1 ? "" : "s"));
+  if (report.duplicate > 0)
+    obj.warnings.push_back(fmt::format("{}: skipped {} duplicate triangle{}", file.string(),
+                                       report.duplicate, report.duplicate == 1 ? "" : "s"));
+  struct StandIn final : Shape {
+    Aabb box;
+    Aabb bounds() const override { return box; }
+    double signedDistance(const Vec3&) const override { return 0.0; }
+    std::vector<EntityClass> entityClasses() const override { return {}; }
+    EntityHit nearestEntity(const Vec3&) const override { return {}; }
+    LocalShape localShape(const Vec3&, double) const override { return {}; }
+    void rayIntervals(const Vec3&, const Vec3&, double, IntervalList& out) const override {
+      out.clear();
+    }
+  };
+  auto standIn = std::make_shared<StandIn>();
+  standIn->box = mesh.bounds();
+  const ShapePtr moved = applyTransform(n, standIn);
+  if (const auto* t = dynamic_cast<const TransformedShape*>(moved.get()))
+    mesh.transform([t](const Vec3& q) { return t->toWorld(q); });
+  auto shape =
+      located(n, [&] { return std::make_shared<MeshShape>(std::move(mesh), mode, thickness); });
+  const MeshAnalysis& a = shape->analysis();
+  if (a.flipped > 0 || a.internal > 0)
+    obj.warnings.push_back(fmt::format("{}: reoriented {} and dropped {} internal triangles",
+                                       file.string(), a.flipped, a.internal));
+  obj.shape = shape;
 }
 
 Object parseObject(const Node& n, const ParseContext& ctx) {
@@ -258,8 +424,16 @@ Object parseObject(const Node& n, const ParseContext& ctx) {
     obj.material = m.raw();
   }
   if (obj.type == "csg") {
-    n.requireObject(withCommon({"op", "children"}));
+    n.requireObject(withCommon({"op", "children", "algebra"}));
     const std::string op = n.at("op").string();
+    if (n.has("algebra")) {
+      // How the densities combine (docs/SAMPLED.md): min/max or product.
+      const Node al = n.at("algebra");
+      const std::string name = al.string();
+      if (name != "minmax" && name != "product")
+        al.fail(fmt::format("unknown algebra '{}' (expected minmax or product)", name));
+      obj.productMatte = name == "product";
+    }
     if (op == "union")
       obj.op = CsgOp::Union;
     else if (op == "intersection")
@@ -286,6 +460,14 @@ Object parseObject(const Node& n, const ParseContext& ctx) {
     });
     if (n.has("scale") || n.has("rotate") || n.has("translate"))
       n.fail("a csg node cannot be transformed; transform its children");
+    return obj;
+  }
+  if (obj.type == "volume") {
+    parseVolume(n, ctx, obj);
+    return obj;
+  }
+  if (obj.type == "mesh") {
+    parseMesh(n, ctx, obj);
     return obj;
   }
   obj.shape = applyTransform(n, parsePrimitive(n, obj.type, ctx));
@@ -327,7 +509,8 @@ Grid parseGrid(const Node& n) {
 
 }  // namespace
 
-Scene parseScene(const std::string& text, const std::string& sourceName) {
+Scene parseScene(const std::string& text, const std::string& sourceName,
+                 const std::filesystem::path& baseDir) {
   json j;
   try {
     j = json::parse(text);
@@ -352,7 +535,30 @@ Scene parseScene(const std::string& text, const std::string& sourceName) {
     const Node root(j, "");
     root.requireObject({"grid", "filter", "model", "dtype", "objects", "camera", "lights", "render",
                         "description"});
-    scene.grid = parseGrid(root.at("grid"));
+    DatasetCache datasets;
+    const Node gridNode = root.at("grid");
+    if (gridNode.raw().is_object() && gridNode.has("from")) {
+      // The dataset's own grid (docs/SAMPLED.md): primitives are voxelized
+      // straight onto the scan's lattice, which is then not resampled at all.
+      gridNode.requireObject({"from"});
+      const Node from = gridNode.at("from");
+      const std::string name = from.string();
+      std::string vpath;
+      const json* vj =
+          root.has("objects") ? findNamed(j["objects"], name, "objects", vpath) : nullptr;
+      if (!vj || !vj->contains("type") || (*vj)["type"] != "volume")
+        from.fail(fmt::format("no \"volume\" object named '{}'", name));
+      const Object v = parseObject(Node(*vj, vpath), ParseContext{1.0, baseDir, &datasets});
+      const auto g = v.sampled->axisAlignedGrid();
+      if (!g)
+        from.fail(fmt::format(
+            "volume '{}' is not placed axis-aligned (rotated or flipped), so its lattice is no "
+            "grid; give dims, origin and spacing instead",
+            name));
+      scene.grid = *g;
+    } else {
+      scene.grid = parseGrid(gridNode);
+    }
     if (root.has("filter")) {
       const Node f = root.at("filter");
       f.requireObject({"kernel", "radius", "sigma"});
@@ -389,7 +595,7 @@ Scene parseScene(const std::string& text, const std::string& sourceName) {
       }
     }
     if (root.has("description")) root.at("description").string();
-    const ParseContext ctx{scene.grid.voxelUnit()};
+    const ParseContext ctx{scene.grid.voxelUnit(), baseDir, &datasets};
     const Node objs = root.at("objects");
     const std::size_t count = objs.arraySize();
     for (std::size_t i = 0; i < count; ++i) scene.objects.push_back(parseObject(objs.at(i), ctx));
@@ -414,7 +620,7 @@ Scene loadScene(const std::filesystem::path& path) {
   if (!in) throw Error(fmt::format("{}: cannot open scene file", path.string()));
   std::ostringstream ss;
   ss << in.rdbuf();
-  Scene s = parseScene(ss.str(), path.string());
+  Scene s = parseScene(ss.str(), path.string(), path.parent_path());
   s.file = path;
   return s;
 }

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "volsample/error.h"
+#include "volsample/mesh/mesh_voxelizer.h"
 
 namespace vs {
 
@@ -252,7 +253,11 @@ VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
                                           obj.name.empty() ? obj.type : obj.name);
     std::function<void(double)> progress;
     if (options.progress) progress = [&](double f) { options.progress(f, label); };
-    const VoxelizeStats s = voxelizeInto(vol, density, progress);
+    // A mesh at the top level takes the narrow-band mesh path (mesh_voxelizer.h).
+    VoxelizeStats s;
+    const auto* mesh = obj.isCsg ? nullptr : dynamic_cast<const MeshShape*>(obj.shape.get());
+    if (!mesh || !voxelizeMeshInto(vol, *mesh, options.model, density, *tables, progress, s))
+      s = voxelizeInto(vol, density, progress);
     result.stats.bandVoxels += s.bandVoxels;
     result.stats.interiorVoxels += s.interiorVoxels;
     result.stats.skippedBricks += s.skippedBricks;

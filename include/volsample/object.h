@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "volsample/sampled/field.h"
 #include "volsample/shape.h"
 
 namespace vs {
@@ -18,7 +19,14 @@ struct Object {
   bool isCsg = false;
   CsgOp op = CsgOp::Union;
   std::vector<Object> children;
+  /// CSG nodes: how densities combine (docs/SAMPLED.md): min/max (the
+  /// default, the paper's matte volumes) or the product algebra.
+  bool productMatte = false;
+  /// A "volume" object: the sampled field (its shape is a SampledShape).
+  SampledFieldPtr sampled;
   nlohmann::json material;  // kept for the renderer
+  /// Non-fatal input problems (e.g. skipped degenerate mesh triangles); the CLI prints them.
+  std::vector<std::string> warnings;
 };
 
 }  // namespace vs

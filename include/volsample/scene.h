@@ -33,7 +33,9 @@ struct Scene {
 /// Reads and validates a scene file; relative paths inside resolve against its folder.
 Scene loadScene(const std::filesystem::path& path);
 
-/// Parses scene JSON text; `sourceName` prefixes error messages.
-Scene parseScene(const std::string& text, const std::string& sourceName);
+/// Parses scene JSON text; `sourceName` prefixes error messages and relative
+/// file paths ("volume" objects) resolve against `baseDir`.
+Scene parseScene(const std::string& text, const std::string& sourceName,
+                 const std::filesystem::path& baseDir = {});
 
 }  // namespace vs

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# The mesh benchmark of docs/BENCHMARKS.md: the whole `volsample voxelize MESH
+# --res N` command (distance model, uint8, default gzip output: reading the
+# mesh, voxelizing, filling, writing) against OpenVDB's meshToLevelSet with a
+# half width of 3 voxels on the same mesh and voxel size (bench/openvdb_peer/,
+# built when libopenvdb-dev is installed), run alternately in the same run.
+# Wall time is the minimum of RUNS runs, CPU time (user + system) too; peak
+# memory (max RSS) from /usr/bin/time. CPU time is the fairer comparison when
+# other work loads the machine. Needs the meshes of ../shared/data/meshes.
+#
+#   bench/mesh_vs_openvdb.sh                 bunny00 and armadillo at 128 256 512
+#   RES="256 512 1024" bench/mesh_vs_openvdb.sh
+#
+# Environment: BUILD_DIR (default build-bench), MESH_DIR, MESHES, RES, RUNS
+# (default 3), THREADS (default 2), OUT_DIR.
+set -euo pipefail
+
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${BUILD_DIR:-$root/build-bench}
+out=${OUT_DIR:-$build/mesh-bench}
+mesh_dir=${MESH_DIR:-$root/../shared/data/meshes}
+meshes=${MESHES:-bunny00 armadillo}
+resolutions=${RES:-128 256 512}
+runs=${RUNS:-3}
+threads=${THREADS:-2}
+mkdir -p "$out"
+
+echo "== build ($build)" >&2
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release > "$out/cmake.log"
+cmake --build "$build" -j"$(nproc)" --target volsample_cli > "$out/build.log"
+peer=""
+if cmake --build "$build" -j"$(nproc)" --target volsample_openvdb_peer >> "$out/build.log" 2>&1; then
+  peer="$build/volsample_openvdb_peer"
+else
+  echo "OpenVDB not found: volsample only (install libopenvdb-dev for the peer)" >&2
+fi
+echo "nproc: $(nproc); CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'); load: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
+
+tsv="$out/results.tsv"
+: > "$tsv"
+for m in $meshes; do
+  file="$mesh_dir/$m.off"
+  for n in $resolutions; do
+    for r in $(seq "$runs"); do
+      # volsample: wall and max RSS of the whole command; its own voxelize time and band voxels.
+      /usr/bin/time -f "%e %M %U %S" -o "$out/time.txt" "$build/volsample" voxelize "$file" --res "$n" \
+        -o "$out/out.nrrd" --threads "$threads" -q --stats 2> "$out/stats.txt"
+      read -r wall rss usr sys < "$out/time.txt"
+      vox=$(sed -n 's/.* in \([0-9.]*\) s: \([0-9]*\) band.*/\1 \2/p' "$out/stats.txt")
+      sizes=$(sed -n 's/^sizes: //p' "$out/out.nrrd" | head -1)
+      echo -e "volsample\t$m\t$n\t$r\t$wall\t$rss\t$vox\t$sizes\t$usr $sys" >> "$tsv"
+      if [ -n "$peer" ]; then
+        /usr/bin/time -f "%e %M %U %S" -o "$out/time.txt" "$peer" "$file" "$n" "$threads" > "$out/peer.txt"
+        read -r wall rss usr sys < "$out/time.txt"
+        echo -e "openvdb\t$m\t$n\t$r\t$wall\t$rss\t$(cat "$out/peer.txt")\t-\t$usr $sys" >> "$tsv"
+      fi
+    done
+  done
+done
+python3 - "$tsv" << 'PY'
+import sys, collections
+rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1]) if l.strip()]
+vs, vdb = collections.defaultdict(list), collections.defaultdict(list)
+for r in rows:
+    (vs if r[0] == "volsample" else vdb)[(r[1], int(r[2]))].append(r)
+print("| mesh | --res | grid | band voxels | volsample s | of it voxelize() s | ns / band voxel "
+      "| OpenVDB s | volsample / OpenVDB | CPU s volsample / OpenVDB | peak MiB | dense uint8 MiB "
+      "| peak / dense | OpenVDB peak MiB |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+def cpu(r):
+    u, s = r[8].split()
+    return float(u) + float(s)
+for key in vs:
+    a = min(vs[key], key=lambda r: float(r[4]))
+    wall, rss = float(a[4]), int(a[5]) / 1024
+    voxs = min(float(r[6].split()[0]) for r in vs[key])
+    band = int(a[6].split()[1])
+    dims = [int(x) for x in a[7].split()]
+    dense = dims[0] * dims[1] * dims[2] / 2**20
+    peakmax = max(int(r[5]) for r in vs[key]) / 1024
+    if vdb.get(key):
+        b = min(vdb[key], key=lambda r: float(r[4]))
+        pw, prss = float(b[4]), max(int(r[5]) for r in vdb[key]) / 1024
+        ratio, pws, prs = f"{wall / pw:.2f}", f"{pw:.3f}", f"{prss:.0f}"
+        c1, c2 = min(cpu(r) for r in vs[key]), min(cpu(r) for r in vdb[key])
+        cpus = f"{c1:.2f} / {c2:.2f}"
+    else:
+        ratio = pws = prs = cpus = "-"
+    # ns per band voxel of the whole command (reading, voxelizing, writing).
+    print(f"| {key[0]} | {key[1]} | {'x'.join(map(str, dims))} | {band} | {wall:.3f} | "
+          f"{voxs:.3f} | {wall * 1e9 / band:.0f} | {pws} | {ratio} | {cpus} | {peakmax:.1f} | "
+          f"{dense:.1f} | {peakmax / dense:.2f} | {prs} |")
+PY

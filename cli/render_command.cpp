@@ -1,0 +1,255 @@
+// volsample render: voxelize a scene (or read its volume) and ray trace it.
+// docs/RENDER.md describes every option; the spec's part is
+//   volsample render SCENE.json -o IMAGE.png [--volume IN.nrrd] [--width W]
+//                    [--height H] [--aov-dir DIR]
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "commands.h"
+#include "volsample/error.h"
+#include "volsample/io/info.h"
+#include "volsample/io/pfm.h"
+#include "volsample/io/png.h"
+#include "volsample/render/render.h"
+#include "volsample/scene.h"
+#include "volsample/voxelizer.h"
+
+namespace vs_cli {
+
+namespace {
+
+struct RenderArgs {
+  std::string scene, output, volume, aovDir;
+  std::optional<int> width, height, maxDepth, bisection, spp, threads;
+  std::optional<double> step, threshold;
+  std::optional<std::string> tracer, antialias, shading, normals, hits, model, dtype, kernel;
+  std::optional<double> radius, sigma;
+  bool noShadows = false, hardShadows = false, noSkip = false, stats = false;
+};
+
+bool sameGrid(const vs::Grid& a, const vs::Grid& b) {
+  if (a.dims != b.dims) return false;
+  for (int i = 0; i < 3; ++i) {
+    const double tol = 1e-6 * std::max(1.0, std::abs(b.spacing[i]) * double(b.dims[i]));
+    if (std::abs(a.origin[i] - b.origin[i]) > tol) return false;
+    if (std::abs(a.spacing[i] - b.spacing[i]) > 1e-6 * b.spacing[i]) return false;
+  }
+  return true;
+}
+
+std::string describeGrid(const vs::Grid& g) {
+  return fmt::format("dims {}x{}x{}, origin ({:g}, {:g}, {:g}), spacing ({:g}, {:g}, {:g})",
+                     g.dims[0], g.dims[1], g.dims[2], g.origin.x, g.origin.y, g.origin.z,
+                     g.spacing.x, g.spacing.y, g.spacing.z);
+}
+
+// Reads the model and filter a volume was made with from its NRRD keys.
+void volumeProvenance(const vs::Volume& v, const std::string& path, vs::Model& model,
+                      vs::FilterSpec& filter) {
+  const auto& md = v.metadata();
+  try {
+    if (auto it = md.find("volsample_model"); it != md.end()) model = vs::parseModel(it->second);
+    if (auto it = md.find("volsample_filter"); it != md.end())
+      filter.kernel = vs::parseKernel(it->second);
+    if (auto it = md.find("volsample_filter_radius"); it != md.end())
+      filter.radius = std::stod(it->second);
+    if (auto it = md.find("volsample_filter_sigma"); it != md.end())
+      filter.sigma = std::stod(it->second);
+  } catch (const vs::Error& e) {
+    throw vs::Error(fmt::format("{}: {}", path, e.what()));
+  } catch (const std::exception&) {
+    throw vs::Error(fmt::format("{}: unreadable volsample_filter_* key", path));
+  }
+}
+
+// CLI11's range checks let NaN through (every comparison is false): check here.
+void checkOption(const std::optional<double>& v, const char* name, double lo, double hi) {
+  if (v && !(*v >= lo && *v <= hi))
+    throw vs::Error(fmt::format("{}: must be in [{:g}, {:g}] (got {})", name, lo, hi, *v));
+}
+
+int runRender(const RenderArgs& a) {
+  checkOption(a.step, "--step", 0.01, 4.0);
+  checkOption(a.threshold, "--threshold", 1e-6, 1.0 - 1e-6);
+  checkOption(a.radius, "--radius", 1e-6, 64.0);
+  checkOption(a.sigma, "--sigma", 1e-6, 1e6);
+  const vs::Scene scene = vs::loadScene(a.scene);
+  vs::RenderInputs in;
+  in.scene = &scene;
+  // The renderer's JSON blocks: errors name the scene file and the key path.
+  try {
+    in.settings = vs::parseRenderSettings(scene.render);
+    in.camera = vs::Camera::fromJson(scene.camera);
+    in.lights = vs::parseLights(scene.lights);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i)
+      in.materials.push_back(
+          vs::parseMaterial(scene.objects[i].material, fmt::format("objects[{}].material", i)));
+  } catch (const vs::Error& e) {
+    throw vs::Error(fmt::format("{}: {}", a.scene, e.what()));
+  }
+  vs::RenderSettings& s = in.settings;
+  // Command-line options override the scene file (spec).
+  if (a.width) s.width = *a.width;
+  if (a.height) s.height = *a.height;
+  if (a.tracer)
+    s.tracer = *a.tracer == "analytic" ? vs::TracerKind::Analytic : vs::TracerKind::Discrete;
+  if (a.antialias) s.antialias = vs::parseAntialias(*a.antialias);
+  if (a.shading) s.shading = *a.shading == "flat" ? vs::Shading::Flat : vs::Shading::Phong;
+  if (a.normals) s.normals = vs::parseGradientMethod(*a.normals);
+  if (a.hits) s.cubicHits = *a.hits == "tricubic";
+  if (a.step) s.step = *a.step;
+  if (a.threshold) s.threshold = *a.threshold;
+  if (a.bisection) s.bisectionLevels = *a.bisection;
+  if (a.maxDepth) s.maxDepth = *a.maxDepth;
+  if (a.spp) s.spp = *a.spp;
+  if (a.threads) s.threads = *a.threads;
+  if (a.noShadows) s.shadows = false;
+  if (a.hardShadows) s.softShadows = false;
+  if (a.noSkip) s.skipEmpty = false;
+  vs::checkAllocation(std::uint64_t(s.width) * std::uint64_t(s.height) * 9 * sizeof(float),
+                      "the image and its AOVs");
+
+  // The volume: read and checked against the scene's grid, or voxelized now.
+  in.model = a.model ? vs::parseModel(*a.model) : scene.model;
+  in.filter = scene.filter;
+  if (a.kernel) in.filter.kernel = vs::parseKernel(*a.kernel);
+  if (a.radius) in.filter.radius = *a.radius;
+  if (a.sigma) in.filter.sigma = *a.sigma;
+  vs::Volume volume;
+  const vs::RenderMode* mode = vs::findRenderMode(s.mode);
+  const bool needVolume = mode->needsVolume && s.tracer == vs::TracerKind::Discrete;
+  if (needVolume && !a.volume.empty()) {
+    volume = vs::readVolume(a.volume);
+    if (!sameGrid(volume.grid(), scene.grid))
+      throw vs::Error(fmt::format("{}: grid ({}) differs from the grid of {} ({})", a.volume,
+                                  describeGrid(volume.grid()), a.scene, describeGrid(scene.grid)));
+    volumeProvenance(volume, a.volume, in.model, in.filter);
+    try {
+      in.thresholds = vs::objectThresholds(scene, in.model, in.filter, &volume, s.threshold);
+    } catch (const vs::Error& e) {
+      throw vs::Error(fmt::format("{}: {}", a.volume, e.what()));
+    }
+  } else if (needVolume) {
+    vs::VoxelizeOptions opt;
+    opt.model = in.model;
+    opt.dtype = a.dtype ? vs::parseDType(*a.dtype) : scene.dtype;
+    opt.filter = in.filter;
+    opt.threads = s.threads;
+    try {
+      volume = vs::voxelize(scene.grid, scene.objects, opt).volume;
+    } catch (const vs::Error& e) {
+      throw vs::Error(fmt::format("{}: {}", a.scene, e.what()));
+    }
+    in.thresholds = vs::objectThresholds(scene, in.model, in.filter, &volume, s.threshold);
+  } else {
+    in.thresholds = std::vector<double>(scene.objects.size(), s.threshold.value_or(0.5));
+  }
+  if (needVolume) in.volume = &volume;
+
+  const vs::RenderOutput out = vs::render(in);
+
+  // Outputs: the AOVs first, then the PNG; a failure removes what was written.
+  std::vector<std::string> written;
+  try {
+    if (!a.aovDir.empty()) {
+      std::filesystem::create_directories(a.aovDir);
+      const std::filesystem::path dir(a.aovDir);
+      for (auto [name, data] :
+           {std::pair{"position.pfm", &out.position}, std::pair{"normal.pfm", &out.normal},
+            std::pair{"color.pfm", &out.color}}) {
+        const std::string path = (dir / name).string();
+        vs::writePfm({out.width, out.height, 3, *data}, path);
+        written.push_back(path);
+      }
+    }
+    vs::Image img;
+    img.width = out.width, img.height = out.height, img.channels = 3;
+    img.pixels = vs::toSrgb8(out.color);
+    vs::writePng(img, a.output);
+  } catch (...) {
+    for (const std::string& p : written) std::remove(p.c_str());
+    throw;
+  }
+  if (a.stats) {
+    const auto& st = out.stats;
+    const double rays = double(st.primaryRays + st.shadowRays + st.reflectionRays);
+    std::fprintf(stderr,
+                 "rendered %dx%d in %.3f s: %llu primary, %llu shadow, %llu reflection rays "
+                 "(%.2f M rays/s), %llu samples\n",
+                 out.width, out.height, st.seconds, (unsigned long long)st.primaryRays,
+                 (unsigned long long)st.shadowRays, (unsigned long long)st.reflectionRays,
+                 rays / st.seconds / 1e6, (unsigned long long)st.samples);
+  }
+  return 0;
+}
+
+}  // namespace
+
+Subcommand addRenderCommand(CLI::App& app) {
+  auto a = std::make_shared<RenderArgs>();
+  CLI::App* c = app.add_subcommand(
+      "render", "Ray trace a scene: voxelize it (or read --volume) and trace the volume (Fig. 4)");
+  c->add_option("scene", a->scene, "Scene file (JSON, see docs/SCENE.md)")->required();
+  c->add_option("-o,--output", a->output, "Output image (.png, 8-bit sRGB)")->required();
+  c->add_option("--volume", a->volume,
+                "Trace this volume (.nrrd, .nii) instead of voxelizing the scene; its grid must "
+                "be the scene's. Thresholds come from its volsample_object<i>_threshold keys");
+  c->add_option("--width", a->width, "Image width in pixels. Default: render.width, else 512")
+      ->check(CLI::Range(1, 16384));
+  c->add_option("--height", a->height, "Image height in pixels. Default: render.height, else 512")
+      ->check(CLI::Range(1, 16384));
+  c->add_option("--aov-dir", a->aovDir,
+                "Also write position.pfm, normal.pfm and color.pfm here (created if missing)");
+  c->add_option("--tracer", a->tracer,
+                "discrete (through the volume, Fig. 4) or analytic (exact ray-primitive "
+                "intersection, the conventional ray tracer). Default: render.tracer, else discrete")
+      ->check(CLI::IsMember({"discrete", "analytic"}));
+  c->add_option("--spp", a->spp,
+                "Analytic tracer: samples per pixel (Hammersley, box filter). Default: 1")
+      ->check(CLI::Range(1, 4096));
+  c->add_option("--antialias", a->antialias,
+                "off, closeness (the paper's closeness ratio) or coverage (inverted density "
+                "profile over the pixel footprint). Default: render.antialias, else closeness")
+      ->check(CLI::IsMember({"off", "closeness", "coverage"}));
+  c->add_option("--shading", a->shading, "phong or flat (material colour times coverage)")
+      ->check(CLI::IsMember({"phong", "flat"}));
+  c->add_option("--normals", a->normals,
+                "Normal estimator: central (the paper's six samples), catmull-rom or bspline "
+                "(tricubic gradients). Default: bspline")
+      ->check(CLI::IsMember({"central", "catmull-rom", "bspline"}));
+  c->add_option("--hits", a->hits,
+                "Hit reconstruction: trilinear (Fig. 4) or tricubic (the trilinear hit refined on "
+                "the Catmull-Rom interpolant). Default: render.hits, else trilinear")
+      ->check(CLI::IsMember({"trilinear", "tricubic"}));
+  c->add_option("--step", a->step, "Ray step in voxels. Default: render.step, else 0.5")
+      ->check(CLI::Range(0.01, 4.0));
+  c->add_option("--threshold", a->threshold,
+                "Surface density for every object. Default: 0.5, or each object's own (paper)")
+      ->check(CLI::Range(1e-6, 1.0 - 1e-6));
+  c->add_option("--bisection-levels", a->bisection, "Binary search levels. Default: 8")
+      ->check(CLI::Range(0, 40));
+  c->add_option("--max-depth", a->maxDepth, "Reflection depth. Default: 2")
+      ->check(CLI::Range(0, 16));
+  c->add_flag("--no-shadows", a->noShadows, "No shadow rays");
+  c->add_flag("--hard-shadows", a->hardShadows, "Shadow rays hit or miss (no partial blockage)");
+  c->add_flag("--no-skip", a->noSkip, "No empty-space skipping: plain stepping along every ray");
+  c->add_option("--model", a->model, "Density model when voxelizing (see voxelize --help)")
+      ->check(CLI::IsMember({"paper", "distance", "exact", "point"}));
+  c->add_option("--dtype", a->dtype, "Voxel type when voxelizing")
+      ->check(CLI::IsMember({"uint8", "uint16", "float32"}));
+  c->add_option("--filter", a->kernel, "Filter when voxelizing: bartlett, box or gaussian")
+      ->check(CLI::IsMember({"bartlett", "box", "gaussian"}));
+  c->add_option("--radius", a->radius, "Filter radius in voxels when voxelizing. Default: 3");
+  c->add_option("--sigma", a->sigma, "Gaussian sigma in voxels. Default: radius / 2");
+  c->add_option("--threads", a->threads, "Worker threads; 0 = all cores. Default: 0")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("--stats", a->stats, "Print time, ray counts and rays/s on stderr");
+  return {c, [a] { return runRender(*a); }};
+}
+
+}  // namespace vs_cli

@@ -1,0 +1,82 @@
+// The discrete ray tracer of Sec. 3: rays through the volume's trilinear field.
+//
+// Intersection (Fig. 4): trilinear samples every `step` voxels; where the
+// density reaches the surface threshold, binary search between the last two
+// positions (`bisection_levels` halvings, then one linear interpolation in the
+// final bracket). Empty space is skipped with the skip grid's 3D DDA (bricks
+// whose maximum is below what the ray looks for), fine stepping inside the
+// others; with skipping off every sample along the ray is taken (the peer the
+// benchmark compares against).
+//
+// Thresholds: one per object (the paper model's own surface densities, else
+// 0.5). The volume holds the union (max) of the objects, so a sample does not
+// say which object made it; where a sample reaches the lowest threshold, the
+// owner is the object with the smallest exact signed distance there (shapes'
+// signedDistance; no label volume, zero extra memory), and its threshold
+// decides. Normals: gradient estimator of sampler.h at the hit point.
+//
+// Near misses (antialiasing): the strongest local maximum of the density along
+// the ray below the threshold, refined by a parabola through three samples.
+// Shadow rays: hard = blocked on any crossing; soft = 1 - max closeness ratio
+// along the ray (the paper's partial blockage through fuzzy silhouettes).
+// Secondary rays start on a surface: they first "leave" it (the density falls
+// from the threshold) before anything counts.
+#pragma once
+
+#include <vector>
+
+#include "volsample/render/sampler.h"
+#include "volsample/render/skip_grid.h"
+#include "volsample/render/tracer.h"
+#include "volsample/shape.h"
+
+namespace vs {
+
+struct DiscreteTracerOptions {
+  double step = 0.5;  // voxels (smallest spacing)
+  int bisectionLevels = 8;
+  GradientMethod normals = GradientMethod::Central;
+  /// Refine each hit on the tricubic Catmull-Rom interpolant (a secant search
+  /// within a step of the trilinear hit) instead of stopping at the trilinear
+  /// threshold crossing (the paper's).
+  bool cubicHits = false;
+  bool skipEmpty = true;
+  int brickSize = 8;
+};
+
+class DiscreteTracer : public Tracer {
+ public:
+  /// `shapes[i]` and `thresholds[i]` per top-level object; all borrowed.
+  DiscreteTracer(const VolumeSampler& sampler, std::vector<const Shape*> shapes,
+                 std::vector<double> thresholds, const DiscreteTracerOptions& options);
+
+  TraceResult trace(const Ray& ray, double tmin, double tmax, bool fromSurface, bool nearMisses,
+                    TraceCounters& counters) const override;
+  Vec3 normal(const Vec3& p, int object) const override;
+  double transmittance(const Ray& ray, double tmax, bool soft,
+                       TraceCounters& counters) const override;
+  bool fuzzy() const override { return true; }
+
+  /// The object whose surface is nearest p (smallest signed distance).
+  int owner(const Vec3& p) const;
+  double threshold(int object) const { return thresholds_[object]; }
+  const VolumeSampler& sampler() const { return *sampler_; }
+
+  /// After a hit at tHit on `object`: the density maximum along the ray just
+  /// past the hit (the ray's deepest point in the fuzzy band, for coverage) and
+  /// where the ray leaves the object again (infinity when it does not within
+  /// the search range of 64 voxels).
+  void interiorPeak(const Ray& ray, double tHit, double* peakDensity, double* tExit,
+                    TraceCounters& counters) const;
+
+ private:
+  const VolumeSampler* sampler_;
+  std::vector<const Shape*> shapes_;
+  std::vector<double> thresholds_;
+  double minThreshold_ = 0.5;
+  DiscreteTracerOptions options_;
+  double stepWorld_;
+  SkipGrid skip_;
+};
+
+}  // namespace vs

@@ -1,0 +1,83 @@
+// Rendering a scene: inputs, outputs and the mode dispatch of `volsample render`.
+//
+// A render mode (render key "mode") is one entry of renderModes(): its name,
+// the render keys only it accepts, and its function. "surface" (the default)
+// is the ray tracer of this issue (integrator.h over the discrete tracer of
+// Fig. 4 or the analytic one); a new mode, e.g. direct volume rendering, adds
+// one entry in src/render/render_modes.cpp and nothing else here.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "volsample/density_model.h"
+#include "volsample/filter.h"
+#include "volsample/render/camera.h"
+#include "volsample/render/light.h"
+#include "volsample/render/material.h"
+#include "volsample/render/render_settings.h"
+#include "volsample/scene.h"
+#include "volsample/volume.h"
+
+namespace vs {
+
+/// Everything a mode needs. The scene and the volume are borrowed.
+struct RenderInputs {
+  const Scene* scene = nullptr;
+  const Volume* volume = nullptr;  // null when the mode needs none (analytic tracer)
+  Model model = Model::Distance;   // the model that made the volume
+  FilterSpec filter;               // the filter that made it (coverage inverts its profile)
+  std::vector<double> thresholds;  // surface density per top-level object
+  std::vector<Material> materials;
+  std::vector<Light> lights;
+  Camera camera;
+  RenderSettings settings;
+};
+
+struct RenderStats {
+  std::uint64_t primaryRays = 0, shadowRays = 0, reflectionRays = 0;
+  std::uint64_t samples = 0;  // trilinear samples taken (discrete tracer)
+  double seconds = 0.0;
+};
+
+/// Linear RGB plus the primary rays' first hit (spec AOVs): rows top to
+/// bottom, 3 floats per pixel; position and normal are NaN where the ray missed.
+struct RenderOutput {
+  int width = 0, height = 0;
+  std::vector<float> color, position, normal;
+  RenderStats stats;
+};
+
+using RenderFn = RenderOutput (*)(const RenderInputs&);
+
+struct RenderMode {
+  std::string name;
+  std::vector<std::string> keys;  // render keys only this mode accepts
+  bool needsVolume = true;        // when false for the settings, no voxelization
+  RenderFn render = nullptr;
+};
+
+/// The known modes ("surface", ...). An unknown mode is an error.
+const std::vector<RenderMode>& renderModes();
+const RenderMode* findRenderMode(std::string_view name);
+
+/// Renders with the mode named in inputs.settings.mode (threads per settings).
+RenderOutput render(const RenderInputs& inputs);
+
+/// The surface mode: Whitted-style ray tracing (integrator.h).
+RenderOutput renderSurface(const RenderInputs& inputs);
+
+/// Surface density of each top-level object: `override` if set, else from the
+/// volume's NRRD keys volsample_object<i>_threshold when present, else the
+/// model's own (ObjectDensity::surfaceDensity: 0.5, or the paper model's
+/// per-object value). Throws vs::Error when the volume's object count differs.
+std::vector<double> objectThresholds(const Scene& scene, Model model, const FilterSpec& filter,
+                                     const Volume* volume, std::optional<double> override);
+
+/// Linear RGB in [0, 1] → 8-bit sRGB PNG pixels (row 0 at the top).
+std::vector<std::uint8_t> toSrgb8(const std::vector<float>& linearRgb);
+
+}  // namespace vs

@@ -1,0 +1,59 @@
+// The scene's "render" block and the render command's options, parsed into one
+// struct (spec/INTERFACE.md "render"; every key is listed in docs/SCENE.md).
+//
+// Keys common to every mode are parsed here. `mode` picks the renderer
+// (render.h: renderModes()); keys that only one mode knows are listed in that
+// mode's entry and kept as raw JSON in RenderSettings::modeKeys, so adding a
+// mode adds its keys without touching this parser. Unknown keys are errors.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "volsample/math.h"
+#include "volsample/render/sampler.h"
+
+namespace vs {
+
+enum class Antialias {
+  Off,        // hit or miss
+  Closeness,  // the paper's closeness ratio of near misses (Sec. 3)
+  Coverage,   // pixel coverage from the inverted density profile (docs/RENDER.md)
+};
+enum class Shading { Phong, Flat };
+enum class TracerKind { Discrete, Analytic };
+
+struct RenderSettings {
+  std::string mode = "surface";  // "surface": the discrete/analytic ray tracer
+  int width = 512, height = 512;
+  Vec3 background{0.0};
+  std::optional<double> threshold;  // unset: 0.5, or each object's own (paper model)
+  double step = 0.5;                // voxels, along the ray (Fig. 4's ray_stepping_incr)
+  int bisectionLevels = 8;          // Fig. 4's Binary_Search levels
+  int maxDepth = 2;                 // reflection bounces
+  bool shadows = true;
+  bool softShadows = true;
+  Antialias antialias = Antialias::Closeness;
+  Shading shading = Shading::Phong;
+  GradientMethod normals = GradientMethod::BSpline;
+  bool cubicHits = false;  // "hits": "tricubic" (else "trilinear", the paper's)
+  TracerKind tracer = TracerKind::Discrete;
+  int spp = 1;             // analytic tracer: samples per pixel (a square: 1, 4, 9, ...)
+  bool skipEmpty = true;   // empty-space skipping (skip_grid.h); off = plain stepping
+  int brickSize = 8;       // skip grid brick, voxels
+  Vec3 ambientLight{1.0};  // ambient term = material.ambient * colour * ambientLight
+  int threads = 0;         // 0 = all cores
+  nlohmann::json modeKeys = nlohmann::json::object();  // keys owned by the mode
+};
+
+/// Parses the "render" object (null = defaults) for the modes known to
+/// renderModes(). Errors name the key path: "render.step: must be positive".
+RenderSettings parseRenderSettings(const nlohmann::json& j, const std::string& path = "render");
+
+std::string_view antialiasName(Antialias a);
+Antialias parseAntialias(std::string_view name);  // throws vs::Error
+GradientMethod parseGradientMethod(std::string_view name);
+std::string_view gradientMethodName(GradientMethod m);
+
+}  // namespace vs

@@ -1,0 +1,245 @@
+// Mesh files: OFF by hand, everything else through assimp (see mesh.h).
+#include <assimp/scene.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <assimp/Importer.hpp>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <unordered_map>
+
+#include "volsample/error.h"
+#include "volsample/mesh/mesh.h"
+
+namespace vs {
+
+Aabb TriangleMesh::bounds() const {
+  Aabb b;
+  for (const auto& t : triangles)
+    for (std::uint32_t i : t) b.expand(vertices[i]);
+  return b;
+}
+
+namespace {
+
+using Tri = std::array<std::uint32_t, 3>;
+
+// OFF is read here rather than by assimp: assimp 5.2's OFF reader silently
+// clamps out-of-range indices and accepts truncated files (and a truncated
+// file then trips an assertion in its triangulation step), while the files are
+// simple enough to check completely: the header's counts must be met.
+void readOff(const std::string& text, const std::string& name, std::vector<Vec3>& verts,
+             std::vector<Tri>& tris) {
+  std::size_t pos = 0, lineNo = 0;
+  std::string_view line;
+  // The next line that is not empty or a comment, split into numbers.
+  auto nextLine = [&]() -> bool {
+    while (pos < text.size()) {
+      std::size_t end = text.find('\n', pos);
+      if (end == std::string::npos) end = text.size();
+      line = std::string_view(text).substr(pos, end - pos);
+      pos = end + 1;
+      ++lineNo;
+      if (auto h = line.find('#'); h != std::string_view::npos) line = line.substr(0, h);
+      if (line.find_first_not_of(" \t\r") != std::string_view::npos) return true;
+    }
+    return false;
+  };
+  auto numbers = [&](std::string_view s, std::vector<double>& out) {
+    out.clear();
+    const char* p = s.data();
+    const char* e = s.data() + s.size();
+    while (true) {
+      while (p < e && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+      if (p >= e) break;
+      double v;
+      auto [q, ec] = std::from_chars(p, e, v);
+      if (ec != std::errc() && ec != std::errc::result_out_of_range)
+        throw Error(fmt::format("{}: line {}: not a number: '{}'", name, lineNo,
+                                std::string(p, std::min<std::size_t>(e - p, 20))));
+      out.push_back(v);
+      p = q;
+    }
+  };
+  if (!nextLine()) throw Error(fmt::format("{}: empty file", name));
+  std::string_view head = line.substr(line.find_first_not_of(" \t"));
+  if (head.substr(0, 3) != "OFF")
+    throw Error(fmt::format("{}: not an OFF file (first line does not start with OFF)", name));
+  std::vector<double> nums;
+  numbers(head.substr(3), nums);
+  if (nums.empty()) {
+    if (!nextLine()) throw Error(fmt::format("{}: truncated: no vertex/face counts", name));
+    numbers(line, nums);
+  }
+  if (nums.size() < 2 || nums[0] < 0 || nums[1] < 0 || nums[0] != std::floor(nums[0]) ||
+      nums[1] != std::floor(nums[1]) || nums[0] > 4e9 || nums[1] > 4e9)
+    throw Error(fmt::format("{}: line {}: bad vertex/face counts", name, lineNo));
+  const auto nv = static_cast<std::size_t>(nums[0]), nf = static_cast<std::size_t>(nums[1]);
+  verts.reserve(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    if (!nextLine())
+      throw Error(
+          fmt::format("{}: truncated: the header promises {} vertices, found {}", name, nv, i));
+    numbers(line, nums);
+    if (nums.size() < 3)
+      throw Error(fmt::format("{}: line {}: vertex {} needs 3 coordinates", name, lineNo, i));
+    verts.emplace_back(nums[0], nums[1], nums[2]);
+  }
+  tris.reserve(nf);
+  for (std::size_t f = 0; f < nf; ++f) {
+    if (!nextLine())
+      throw Error(
+          fmt::format("{}: truncated: the header promises {} faces, found {}", name, nf, f));
+    numbers(line, nums);
+    const double k = nums.empty() ? 0 : nums[0];
+    if (k < 3 || k != std::floor(k) || nums.size() < 1 + static_cast<std::size_t>(k))
+      throw Error(
+          fmt::format("{}: line {}: face {} is not a list of 3 or more indices", name, lineNo, f));
+    const auto n = static_cast<std::size_t>(k);
+    std::vector<std::uint32_t> idx(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const double v = nums[1 + j];
+      if (v < 0 || v >= double(nv) || v != std::floor(v))
+        throw Error(fmt::format("{}: line {}: face {} has vertex index {} (the file has {})", name,
+                                lineNo, f, v, nv));
+      idx[j] = static_cast<std::uint32_t>(v);
+    }
+    for (std::size_t j = 1; j + 1 < n; ++j) tris.push_back({idx[0], idx[j], idx[j + 1]});
+  }
+}
+
+// Appends the meshes of `node` and its children, in world space of the file.
+void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent,
+             const std::string& name, std::vector<Vec3>& verts, std::vector<Tri>& tris) {
+  const aiMatrix4x4 m = parent * node->mTransformation;
+  for (unsigned k = 0; k < node->mNumMeshes; ++k) {
+    const aiMesh* mesh = scene->mMeshes[node->mMeshes[k]];
+    const auto base = static_cast<std::uint32_t>(verts.size());
+    for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
+      const aiVector3D v = m * mesh->mVertices[i];
+      verts.emplace_back(v.x, v.y, v.z);
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices < 3) continue;  // points and lines have no surface
+      for (unsigned j = 0; j < face.mNumIndices; ++j)
+        if (face.mIndices[j] >= mesh->mNumVertices)
+          throw Error(fmt::format("{}: face {} has vertex index {} (the mesh has {})", name, f,
+                                  face.mIndices[j], mesh->mNumVertices));
+      for (unsigned j = 1; j + 1 < face.mNumIndices; ++j)
+        tris.push_back(
+            {base + face.mIndices[0], base + face.mIndices[j], base + face.mIndices[j + 1]});
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c)
+    collect(scene, node->mChildren[c], m, name, verts, tris);
+}
+
+}  // namespace
+
+TriangleMesh cleanMesh(std::vector<Vec3> vertices, const std::vector<Tri>& triangles,
+                       const std::string& source, MeshReport* report) {
+  MeshReport rep;
+  rep.inputVertices = vertices.size();
+  rep.inputTriangles = triangles.size();
+  for (std::size_t i = 0; i < vertices.size(); ++i)
+    if (!allFinite(vertices[i]))
+      throw Error(fmt::format("{}: vertex {} has a non-finite coordinate ({}, {}, {})", source, i,
+                              vertices[i].x, vertices[i].y, vertices[i].z));
+  // Join vertices at bitwise identical positions (-0 and +0 alike), keeping
+  // the first index of each: files that store a corner once per triangle
+  // (STL, unindexed glTF) then share edges.
+  struct Key {
+    double x, y, z;
+    bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
+  };
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      std::uint64_t h[3];
+      std::memcpy(&h[0], &k.x, 8), std::memcpy(&h[1], &k.y, 8), std::memcpy(&h[2], &k.z, 8);
+      return std::size_t((h[0] * 0x9E3779B97F4A7C15ull) ^ (h[1] * 0xC2B2AE3D27D4EB4Full) ^
+                         (h[2] * 0x165667B19E3779F9ull));
+    }
+  };
+  std::unordered_map<Key, std::uint32_t, Hash> seen;
+  seen.reserve(vertices.size());
+  std::vector<std::uint32_t> remap(vertices.size());
+  TriangleMesh mesh;
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    const Vec3 v = vertices[i] + Vec3(0.0);  // -0 + 0 = +0
+    auto [it, fresh] = seen.try_emplace(Key{v.x, v.y, v.z}, std::uint32_t(mesh.vertices.size()));
+    if (fresh) mesh.vertices.push_back(v);
+    remap[i] = it->second;
+  }
+  rep.joinedVertices = vertices.size() - mesh.vertices.size();
+  mesh.triangles.reserve(triangles.size());
+  std::unordered_map<Key, char, Hash> corners;  // sorted corner triples seen (as doubles: exact)
+  for (const Tri& t : triangles) {
+    for (std::uint32_t i : t)
+      if (i >= vertices.size())
+        throw Error(fmt::format("{}: triangle index {} out of range ({} vertices)", source, i,
+                                vertices.size()));
+    const Tri r{remap[t[0]], remap[t[1]], remap[t[2]]};
+    // Degenerate: a repeated corner, or an area that vanishes relative to the
+    // edge lengths (collinear corners).
+    const Vec3 &a = mesh.vertices[r[0]], &b = mesh.vertices[r[1]], &c = mesh.vertices[r[2]];
+    const double cr = glm::length(glm::cross(b - a, c - a));
+    const double e2 = glm::dot(b - a, b - a) + glm::dot(c - b, c - b) + glm::dot(a - c, a - c);
+    if (r[0] == r[1] || r[1] == r[2] || r[0] == r[2] || !(cr > 1e-12 * e2)) {
+      ++rep.degenerate;
+      continue;
+    }
+    Tri sorted = r;
+    std::sort(sorted.begin(), sorted.end());
+    if (!corners.try_emplace(Key{double(sorted[0]), double(sorted[1]), double(sorted[2])}, 0)
+             .second) {
+      ++rep.duplicate;
+      continue;
+    }
+    mesh.triangles.push_back(r);
+  }
+  if (mesh.triangles.empty())
+    throw Error(rep.inputTriangles == 0 ? fmt::format("{}: the mesh has no triangles", source)
+                                        : fmt::format("{}: all {} triangles are degenerate", source,
+                                                      rep.inputTriangles));
+  if (report) *report = rep;
+  return mesh;
+}
+
+TriangleMesh loadMesh(const std::filesystem::path& path, MeshReport* report) {
+  const std::string name = path.string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(fmt::format("{}: is a directory, not a mesh file", name));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open mesh file", name));
+  std::vector<Vec3> verts;
+  std::vector<Tri> tris;
+  std::string ext = path.extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (ext == ".off") {
+    in.seekg(0, std::ios::end);
+    std::string text(static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');
+    in.seekg(0);
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    if (!in) throw Error(fmt::format("{}: read error", name));
+    readOff(text, name, verts, tris);
+  } else {
+    in.seekg(0, std::ios::end);
+    if (in.tellg() <= 0) throw Error(fmt::format("{}: empty file", name));
+    Assimp::Importer importer;
+    // No post-processing: triangulation and joining are done here (assimp's
+    // joining compares normals and texture coordinates too, which would keep
+    // STL's per-face corners apart).
+    const aiScene* scene = importer.ReadFile(name, 0);
+    if (!scene || !scene->mRootNode)
+      throw Error(fmt::format("{}: cannot read mesh: {}", name, importer.GetErrorString()));
+    collect(scene, scene->mRootNode, aiMatrix4x4(), name, verts, tris);
+  }
+  return cleanMesh(std::move(verts), tris, name, report);
+}
+
+}  // namespace vs

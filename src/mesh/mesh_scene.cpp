@@ -1,0 +1,100 @@
+#include "volsample/mesh/mesh_scene.h"
+
+#include <fmt/format.h>
+#include <oneapi/tbb/task_group.h>
+
+#include <cmath>
+
+#include "volsample/eq1_tables.h"
+#include "volsample/error.h"
+
+namespace vs {
+
+constexpr std::int64_t kMaxDim = 1 << 16;  // voxels along an axis, as for scene grids
+
+static Scene fitScene(const std::filesystem::path& file, const MeshSceneOptions& o,
+                      const Filter& filter);
+
+bool isMeshPath(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext != ".json";
+}
+
+Scene meshScene(const std::filesystem::path& file, const MeshSceneOptions& o) {
+  if (o.res.has_value() == o.spacing.has_value())
+    throw Error(
+        fmt::format("{}: a mesh needs exactly one of --res N or --spacing S", file.string()));
+  if (o.res && (*o.res < 1 || *o.res > kMaxDim - 64))
+    throw Error(fmt::format("--res must be between 1 and {} (got {})", kMaxDim - 64, *o.res));
+  if (o.spacing && !(*o.spacing > 0.0 && std::isfinite(*o.spacing)))
+    throw Error(fmt::format("--spacing must be a positive number (got {})", *o.spacing));
+  if (o.thickness && !(*o.thickness >= 0.0 && std::isfinite(*o.thickness)))
+    throw Error(fmt::format("--thickness must be >= 0 (got {})", *o.thickness));
+  const Filter filter(o.filter);  // validates the radius
+
+  // The Eq. 1 tables are built once per process (Eq1Tables::forFilter) by
+  // voxelize(); building them now, on another core while the mesh is read and
+  // analysed, takes their start-up time off the command's critical path.
+  tbb::task_group tables;
+  tables.run([&] { Eq1Tables::forFilter(filter); });
+  try {
+    Scene scene = fitScene(file, o, filter);
+    tables.wait();
+    return scene;
+  } catch (...) {
+    tables.wait();
+    throw;
+  }
+}
+
+static Scene fitScene(const std::filesystem::path& file, const MeshSceneOptions& o,
+                      const Filter& filter) {
+  MeshReport report;
+  TriangleMesh mesh = loadMesh(file, &report);
+  const Aabb b = mesh.bounds();
+  const Vec3 ext = b.hi - b.lo;
+  const double longest = std::max(ext.x, std::max(ext.y, ext.z));
+  const double h = o.spacing ? *o.spacing : longest / *o.res;
+  if (!(h > 0.0)) throw Error(fmt::format("{}: the mesh has no extent", file.string()));
+  const double thickness = o.thickness ? *o.thickness : h;
+
+  Scene scene;
+  scene.filter = o.filter;
+  scene.file = file;
+  const double shell = o.solid == MeshSolid::Shell ? 0.5 * thickness : 0.0;
+  // Shells from Auto are only known after the analysis; half a thickness of
+  // margin more is cheap, so Auto reserves it too.
+  const double extra = o.solid == MeshSolid::Auto ? 0.5 * thickness : shell;
+  const auto margin = static_cast<std::int64_t>(std::ceil(filter.radius() + extra / h)) + 1;
+  for (int a = 0; a < 3; ++a) {
+    const double n = std::ceil(ext[a] / h - 1e-9) + 1.0 + 2.0 * double(margin);
+    if (!(n <= double(kMaxDim)))
+      throw Error(fmt::format("{}: voxel size {:g} gives {:.0f} voxels along {} (at most {})",
+                              file.string(), h, n, "xyz"[a], kMaxDim));
+    scene.grid.dims[a] = static_cast<std::int64_t>(n);
+  }
+  scene.grid.spacing = Vec3(h);
+  scene.grid.origin = b.lo - double(margin) * h;
+
+  Object obj;
+  obj.type = "mesh";
+  obj.name = file.filename().string();
+  if (report.degenerate > 0)
+    obj.warnings.push_back(fmt::format("{}: skipped {} degenerate triangle{}", file.string(),
+                                       report.degenerate, report.degenerate == 1 ? "" : "s"));
+  if (report.duplicate > 0)
+    obj.warnings.push_back(fmt::format("{}: skipped {} duplicate triangle{}", file.string(),
+                                       report.duplicate, report.duplicate == 1 ? "" : "s"));
+  std::shared_ptr<MeshShape> shape;
+  try {
+    shape = std::make_shared<MeshShape>(std::move(mesh), o.solid, thickness);
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", file.string(), e.what()));
+  }
+  obj.shape = shape;
+  scene.objects.push_back(std::move(obj));
+  return scene;
+}
+
+}  // namespace vs

@@ -1,0 +1,425 @@
+#include "volsample/mesh/mesh_shape.h"
+
+#include <fmt/format.h>
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+#include <map>
+#include <numeric>
+
+#include "volsample/error.h"
+
+namespace vs {
+
+namespace {
+
+using Tri = MeshShape::Tri;
+
+// One corner-to-corner edge of a triangle, keyed by its unordered vertex pair.
+struct HalfEdge {
+  std::uint32_t lo, hi;
+  int tri, k;  // edge k of tri: corner k -> corner k + 1
+  bool operator<(const HalfEdge& o) const {
+    return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : tri != o.tri ? tri < o.tri : k < o.k;
+  }
+};
+
+std::vector<HalfEdge> halfEdges(const std::vector<Tri>& tris) {
+  std::vector<HalfEdge> e;
+  e.reserve(3 * tris.size());
+  for (int t = 0; t < static_cast<int>(tris.size()); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = tris[t][k], b = tris[t][(k + 1) % 3];
+      e.push_back({std::min(a, b), std::max(a, b), t, k});
+    }
+  std::sort(e.begin(), e.end());
+  return e;
+}
+
+// Calls f(first, last) for each group of half-edges on one undirected edge.
+template <class F>
+void forEachEdge(const std::vector<HalfEdge>& e, F&& f) {
+  for (std::size_t i = 0; i < e.size();) {
+    std::size_t j = i + 1;
+    while (j < e.size() && e[j].lo == e[i].lo && e[j].hi == e[i].hi) ++j;
+    f(i, j);
+    i = j;
+  }
+}
+
+Vec3 triNormal(const std::vector<Vec3>& v, const Tri& t) {
+  return glm::cross(v[t[1]] - v[t[0]], v[t[2]] - v[t[0]]);
+}
+
+constexpr double kDeg = kPi / 180.0;
+
+}  // namespace
+
+MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
+    : v_(std::move(mesh.vertices)), thickness_(thickness) {
+  if (!(thickness >= 0.0) || !std::isfinite(thickness))
+    throw Error(fmt::format("thickness must be >= 0 (got {})", thickness));
+  std::vector<Tri> tris = std::move(mesh.triangles);
+  if (tris.empty()) throw Error("the mesh has no triangles");
+  orient(tris, analysis_);
+
+  // Internal faces (nested or overlapping shells): only possible with several
+  // pieces or non-manifold edges, so a clean single shell skips this pass.
+  if (analysis_.components > 1 || analysis_.nonManifoldEdges > 0) {
+    const TriangleBvh all(v_, tris);
+    std::vector<unsigned char> keep(tris.size());
+    tbb::parallel_for(std::size_t(0), tris.size(), [&](std::size_t t) {
+      const Vec3 c = (v_[tris[t][0]] + v_[tris[t][1]] + v_[tris[t][2]]) / 3.0;
+      const double w = all.winding(c, static_cast<int>(t));
+      keep[t] = w >= 0.0 && w < 1.0;  // one side w - 1/2 < 1/2, the other w + 1/2 >= 1/2
+    });
+    std::vector<Tri> kept;
+    for (std::size_t t = 0; t < tris.size(); ++t)
+      if (keep[t]) kept.push_back(tris[t]);
+    analysis_.internal = tris.size() - kept.size();
+    if (kept.empty()) throw Error("every triangle is internal: the mesh bounds no solid");
+    tris = std::move(kept);
+  }
+  t_ = std::move(tris);
+  buildFeatures();
+
+  bvh_ = TriangleBvh(v_, t_);
+  // Auto: closed meshes are solid. An open one is solid when it still
+  // encloses: the area-weighted mean of the winding number of the other
+  // triangles at each centroid (the mean of its two sides' w) is 1/2 for a
+  // closed surface, shrinks with the holes' solid angle, and is 0 for a flat
+  // sheet; solid when it is at least 1/4.
+  if (mode == MeshSolid::Auto && !analysis_.closed) {
+    std::vector<double> w(t_.size()), area(t_.size());
+    tbb::parallel_for(std::size_t(0), t_.size(), [&](std::size_t t) {
+      const Vec3 c = (v_[t_[t][0]] + v_[t_[t][1]] + v_[t_[t][2]]) / 3.0;
+      area[t] = 0.5 * glm::length(triNormal(v_, t_[t]));
+      w[t] = bvh_.winding(c, static_cast<int>(t)) * area[t];
+    });
+    double sum = 0.0;
+    for (std::size_t t = 0; t < t_.size(); ++t) sum += w[t];  // in order: deterministic
+    analysis_.enclosure = sum / analysis_.area;
+  }
+  analysis_.solid = mode == MeshSolid::Solid ||
+                    (mode == MeshSolid::Auto && (analysis_.closed || analysis_.enclosure >= 0.25));
+  if (analysis_.solid) {
+    classes_.push_back({EntityKind::SolidFace, 0.0});
+    std::map<std::pair<int, long>, int> index;  // (kind, bin) -> class
+    auto classFor = [&](EntityKind kind, double param, long bin) {
+      auto [it, fresh] = index.try_emplace({int(kind), bin}, int(classes_.size()));
+      if (fresh) classes_.push_back({kind, param});
+      return it->second;
+    };
+    // Edge and corner entities in 5 degree bins (a smooth mesh has few tables).
+    for (std::size_t e = 0; e < edgeClass_.size(); ++e) {
+      const double a = edgeAngle_[e];
+      if (a < 0.0) continue;
+      const long bin = std::lround(a / (5 * kDeg));
+      edgeClass_[e] = bin == 18 ? classFor(EntityKind::SolidEdge, kPi / 2, 18)
+                                : classFor(EntityKind::SolidEdge, bin * 5 * kDeg, bin);
+    }
+    for (std::size_t v = 0; v < vertClass_.size(); ++v) {
+      const double b = vertApex_[v];
+      if (b < 0.0) continue;
+      const long bin = b == 0.0 ? -1 : std::max(1L, std::lround(b / (5 * kDeg)));
+      vertClass_[v] = classFor(EntityKind::SolidVertex, bin < 0 ? 0.0 : bin * 5 * kDeg, bin);
+    }
+  } else {
+    classes_.push_back({EntityKind::PlateFace, thickness_});
+  }
+  edgeAngle_.clear(), edgeAngle_.shrink_to_fit();
+  vertApex_.clear(), vertApex_.shrink_to_fit();
+#if defined(__GLIBC__)
+  // The analysis' temporary lists go back to the system now: glibc keeps
+  // freed heap otherwise, and it would add to the peak next to the volume.
+  malloc_trim(0);
+#endif
+}
+
+void MeshShape::orient(std::vector<Tri>& tris, MeshAnalysis& a) const {
+  const int n = static_cast<int>(tris.size());
+  const std::vector<HalfEdge> e = halfEdges(tris);
+  // Neighbours across manifold edges, and whether they run the edge the same
+  // way (which consistent orientation forbids).
+  std::vector<std::array<int, 3>> nb(n, {-1, -1, -1});
+  std::vector<std::array<bool, 3>> same(n);
+  forEachEdge(e, [&](std::size_t i, std::size_t j) {
+    if (j - i == 1) ++a.boundaryEdges;
+    if (j - i > 2) ++a.nonManifoldEdges;
+    if (j - i != 2) return;
+    const HalfEdge &x = e[i], &y = e[i + 1];
+    const bool s = tris[x.tri][x.k] == tris[y.tri][y.k];
+    nb[x.tri][x.k] = y.tri, same[x.tri][x.k] = s;
+    nb[y.tri][y.k] = x.tri, same[y.tri][y.k] = s;
+  });
+  std::vector<signed char> flip(n, -1);
+  std::vector<int> queue;
+  for (int seed = 0; seed < n; ++seed) {
+    if (flip[seed] >= 0) continue;
+    ++a.components;
+    queue.assign(1, seed);
+    flip[seed] = 0;
+    std::size_t flips = 0;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const int t = queue[q];
+      flips += flip[t];
+      for (int k = 0; k < 3; ++k) {
+        const int u = nb[t][k];
+        if (u < 0 || flip[u] >= 0) continue;
+        flip[u] = static_cast<signed char>(flip[t] ^ same[t][k]);
+        queue.push_back(u);
+      }
+    }
+    // The piece keeps the orientation most of its triangles had.
+    if (2 * flips > queue.size())
+      for (int t : queue) flip[t] ^= 1;
+  }
+  // An inside-out file: negative signed volume (about the centroid, which
+  // makes it meaningful for open meshes too).
+  Vec3 c(0.0);
+  for (const Vec3& p : v_) c += p;
+  c /= double(std::max<std::size_t>(1, v_.size()));
+  double vol = 0.0;
+  for (int t = 0; t < n; ++t) {
+    const double s =
+        glm::dot(v_[tris[t][0]] - c, glm::cross(v_[tris[t][1]] - c, v_[tris[t][2]] - c));
+    vol += flip[t] ? -s : s;
+  }
+  for (int t = 0; t < n; ++t) {
+    if (vol < 0.0) flip[t] ^= 1;
+    if (flip[t]) {
+      std::swap(tris[t][1], tris[t][2]);
+      ++a.flipped;
+    }
+  }
+}
+
+void MeshShape::buildFeatures() {
+  const int n = static_cast<int>(t_.size());
+  std::vector<Vec3> faceN(n);  // double here; stored as float for signs
+  for (int t = 0; t < n; ++t) {
+    const Vec3 c = triNormal(v_, t_[t]);
+    analysis_.area += 0.5 * glm::length(c);
+    faceN[t] = glm::normalize(c);
+  }
+  const std::vector<HalfEdge> e = halfEdges(t_);
+  triEdge_.assign(n, {-1, -1, -1});
+  edgeN_.clear(), edgeOpen_.clear(), edgeAngle_.clear();
+  analysis_.boundaryEdges = analysis_.nonManifoldEdges = 0;
+  vertOpen_.assign(v_.size(), 0);
+  forEachEdge(e, [&](std::size_t i, std::size_t j) {
+    const int id = static_cast<int>(edgeN_.size());
+    Vec3 sum(0.0);
+    for (std::size_t h = i; h < j; ++h) {
+      triEdge_[e[h].tri][e[h].k] = id;
+      sum += faceN[e[h].tri];
+    }
+    const bool open = j - i != 2;
+    if (j - i == 1) {
+      ++analysis_.boundaryEdges;
+      analysis_.boundaryLength += glm::length(v_[e[i].lo] - v_[e[i].hi]);
+    }
+    if (j - i > 2) ++analysis_.nonManifoldEdges;
+    if (open) vertOpen_[e[i].lo] = vertOpen_[e[i].hi] = 1;
+    edgeOpen_.push_back(open);
+    edgeN_.push_back(open ? glm::vec3(0.0f) : glm::vec3(sum));
+    // Interior dihedral angle of convex edges (the paper's edge entity); -1
+    // for open, flat (> 175 deg) and concave edges, which use the face table.
+    double angle = -1.0;
+    if (!open) {
+      const int t1 = e[i].tri, t2 = e[i + 1].tri;
+      const Tri& b = t_[t2];
+      const std::uint32_t o2 = b[0] != e[i].lo && b[0] != e[i].hi   ? b[0]
+                               : b[1] != e[i].lo && b[1] != e[i].hi ? b[1]
+                                                                    : b[2];
+      const bool convex = glm::dot(faceN[t1], v_[o2] - v_[e[i].lo]) < 0.0;
+      const double between = std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
+      if (convex && kPi - between < 175 * kDeg) angle = kPi - between;
+    }
+    edgeAngle_.push_back(angle);
+  });
+  analysis_.closed = analysis_.boundaryEdges == 0 && analysis_.nonManifoldEdges == 0;
+  edgeClass_.assign(edgeN_.size(), -1);
+
+  // Angle-weighted vertex pseudo-normals; convex corners' solid angle.
+  std::vector<Vec3> vertN(v_.size(), Vec3(0.0));
+  std::vector<double> angleSum(v_.size(), 0.0);
+  std::vector<int> edgeCount(v_.size(), 0), concave(v_.size(), 0);
+  for (int t = 0; t < n; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t p = t_[t][k];
+      const Vec3 u = v_[t_[t][(k + 1) % 3]] - v_[p], w = v_[t_[t][(k + 2) % 3]] - v_[p];
+      const double ang =
+          std::acos(std::clamp(glm::dot(u, w) / (glm::length(u) * glm::length(w)), -1.0, 1.0));
+      vertN[p] += ang * faceN[t];
+    }
+  vertN_.assign(vertN.begin(), vertN.end());
+  for (std::size_t id = 0, h = 0; h < e.size(); ++id) {
+    // Walk the edge groups again in the same order to accumulate per-vertex angles.
+    std::size_t j = h + 1;
+    while (j < e.size() && e[j].lo == e[h].lo && e[j].hi == e[h].hi) ++j;
+    for (std::uint32_t p : {e[h].lo, e[h].hi}) {
+      ++edgeCount[p];
+      if (edgeAngle_[id] >= 0.0)
+        angleSum[p] += edgeAngle_[id];
+      else if (!edgeOpen_[id]) {
+        // Flat or concave: flat ones add pi, concave ones disqualify the corner.
+        const int t1 = e[h].tri, t2 = e[h + 1].tri;
+        const double between = std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
+        const Tri& b = t_[t2];
+        const std::uint32_t o2 = b[0] != e[h].lo && b[0] != e[h].hi   ? b[0]
+                                 : b[1] != e[h].lo && b[1] != e[h].hi ? b[1]
+                                                                      : b[2];
+        const bool convex = glm::dot(faceN[t1], v_[o2] - v_[e[h].lo]) <= 0.0;
+        if (convex)
+          angleSum[p] += kPi - between;
+        else
+          concave[p] = 1;
+      }
+    }
+    h = j;
+  }
+  vertApex_.assign(v_.size(), -1.0);
+  vertClass_.assign(v_.size(), -1);
+  // Distinct face normals per vertex, for the box-corner test.
+  std::vector<std::vector<int>> facesAt(v_.size());
+  for (int t = 0; t < n; ++t)
+    for (std::uint32_t p : t_[t]) facesAt[p].push_back(t);
+  for (std::size_t p = 0; p < v_.size(); ++p) {
+    if (vertOpen_[p] || concave[p] || edgeCount[p] < 3) continue;
+    // Spherical polygon of the interior directions: area = sum of its angles
+    // (the dihedral angles) - (m - 2) pi.
+    const double omega = angleSum[p] - (edgeCount[p] - 2) * kPi;
+    if (!(omega > 0.0 && omega < 2 * kPi)) continue;
+    const double apex = std::acos(std::clamp(1.0 - omega / (2 * kPi), -1.0, 1.0));
+    if (apex > 85 * kDeg) continue;  // nearly flat: the face table
+    std::vector<Vec3> dirs;
+    for (int t : facesAt[p]) {
+      bool seen = false;
+      for (const Vec3& d : dirs) seen = seen || glm::dot(d, faceN[t]) > 1.0 - 1e-9;
+      if (!seen) dirs.push_back(faceN[t]);
+    }
+    const bool boxCorner = dirs.size() == 3 && std::abs(glm::dot(dirs[0], dirs[1])) < 1e-9 &&
+                           std::abs(glm::dot(dirs[1], dirs[2])) < 1e-9 &&
+                           std::abs(glm::dot(dirs[0], dirs[2])) < 1e-9;
+    vertApex_[p] = boxCorner ? 0.0 : apex;
+  }
+  faceN_.assign(faceN.begin(), faceN.end());
+}
+
+Aabb MeshShape::bounds() const {
+  Aabb b;
+  for (const Tri& t : t_)
+    for (std::uint32_t i : t) b.expand(v_[i]);
+  return analysis_.solid ? b : b.dilated(0.5 * thickness_);
+}
+
+bool MeshShape::inside(const Vec3& p, const TriangleBvh::Hit& h) const {
+  Vec3 n;
+  if (h.feature == 0) {
+    n = Vec3(faceN_[h.triangle]);
+  } else if (h.feature < 4) {
+    const int e = triEdge_[h.triangle][h.feature - 1];
+    if (edgeOpen_[e]) return winding(p) >= 0.5;
+    n = Vec3(edgeN_[e]);
+  } else {
+    const std::uint32_t v = t_[h.triangle][h.feature - 4];
+    if (vertOpen_[v]) return winding(p) >= 0.5;
+    n = Vec3(vertN_[v]);
+  }
+  return glm::dot(p - h.point, n) <= 0.0;
+}
+
+EntityHit MeshShape::entityOf(const Vec3& p, const TriangleBvh::Hit& h) const {
+  const double d = std::sqrt(h.dist2);
+  if (!analysis_.solid) return {0, d - 0.5 * thickness_};
+  if (inside(p, h)) return {0, -d};
+  int cls = -1;
+  if (h.feature >= 1 && h.feature < 4) cls = edgeClass_[triEdge_[h.triangle][h.feature - 1]];
+  if (h.feature >= 4) cls = vertClass_[t_[h.triangle][h.feature - 4]];
+  return cls >= 0 ? EntityHit{cls, d} : EntityHit{0, d};
+}
+
+LocalShape MeshShape::localShape(const Vec3& p, double r) const {
+  const TriangleBvh::Hit h = bvh_.closest(p);
+  const double d = std::sqrt(h.dist2);
+  using K = LocalShape::Kind;
+  const double reach = analysis_.solid ? r : r + 0.5 * thickness_;
+  if (d >= reach) {
+    if (!analysis_.solid) return {K::Outside};
+    return {inside(p, h) ? K::Inside : K::Outside};
+  }
+  if (!analysis_.solid && d - 0.5 * thickness_ <= -r) return {K::Inside};
+  // One plane, one orientation, no open edge among the triangles within reach.
+  const Vec3 n = glm::normalize(triNormal(v_, t_[h.triangle]));
+  const Vec3 a0 = v_[t_[h.triangle][0]];
+  const double scale = std::max(1e-300, glm::length(bounds().hi - bounds().lo));
+  bool plane = true;
+  bvh_.forEachNear(p, reach, [&](int t) {
+    if (!plane) return;
+    int f;
+    const Tri& tr = t_[t];
+    const Vec3 q = closestPointOnTriangle(p, v_[tr[0]], v_[tr[1]], v_[tr[2]], f);
+    if (glm::dot(p - q, p - q) >= reach * reach) return;
+    if (glm::dot(glm::normalize(triNormal(v_, tr)), n) < 1.0 - 1e-12 ||
+        std::abs(glm::dot(v_[tr[0]] - a0, n)) > 1e-12 * scale)
+      plane = false;
+    for (int k = 0; k < 3; ++k) plane = plane && !edgeOpen_[triEdge_[t][k]];
+  });
+  if (!plane) return {K::Complex};
+  const double z = glm::dot(p - a0, n);
+  if (analysis_.solid) return {K::Plane, z};
+  return {K::Slab, std::abs(z) - 0.5 * thickness_, thickness_};
+}
+
+void MeshShape::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
+                             IntervalList& out) const {
+  out.clear();
+  if (!analysis_.solid)
+    throw Error(
+        "the exact model does not integrate mesh shells (solid: false); use the "
+        "distance, paper or point model");
+  // Crossings (Moller-Trumbore), each marked entering (dir . n < 0) or leaving;
+  // the state after a crossing is its kind, which makes the two hits of a ray
+  // through a shared edge count once.
+  std::vector<std::pair<double, bool>> hits;
+  bvh_.forEachOnSegment(origin, dir, tmax, [&](int t) {
+    const Tri& tr = t_[t];
+    const Vec3 e1 = v_[tr[1]] - v_[tr[0]], e2 = v_[tr[2]] - v_[tr[0]];
+    const Vec3 pv = glm::cross(dir, e2);
+    const double det = glm::dot(e1, pv);
+    if (det == 0.0) return;
+    const double inv = 1.0 / det;
+    const Vec3 tv = origin - v_[tr[0]];
+    const double u = glm::dot(tv, pv) * inv;
+    if (u < 0.0 || u > 1.0) return;
+    const Vec3 qv = glm::cross(tv, e1);
+    const double w = glm::dot(dir, qv) * inv;
+    if (w < 0.0 || u + w > 1.0) return;
+    const double s = glm::dot(e2, qv) * inv;
+    if (s > 0.0 && s <= tmax) hits.push_back({s, glm::dot(dir, Vec3(faceN_[t])) < 0.0});
+  });
+  std::sort(hits.begin(), hits.end());
+  // The state at the origin: the first crossing tells it (leaving means the
+  // ray started inside), which also holds for an origin on the surface; a ray
+  // that crosses nothing is inside where its middle is.
+  bool in;
+  if (!hits.empty()) {
+    in = !hits.front().second;
+  } else {
+    const Vec3 mid = origin + (0.5 * tmax) * dir;
+    in = contains(mid);
+  }
+  double start = 0.0;
+  for (const auto& [s, entering] : hits) {
+    if (in && !entering) out.push_back({start, s});
+    if (!in && entering) start = s;
+    in = entering;
+  }
+  if (in && tmax > start) out.push_back({start, tmax});
+}
+
+}  // namespace vs

@@ -1,0 +1,213 @@
+#include "volsample/render/accuracy.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+#include "volsample/render/camera.h"
+#include "volsample/render/discrete_tracer.h"
+#include "volsample/shapes/sphere.h"
+#include "volsample/voxelizer.h"
+
+namespace vs {
+
+namespace {
+
+void accumulate(ErrorStats& s, double e) {
+  ++s.count;
+  s.mean += e;
+  s.rms += e * e;
+  s.max = std::max(s.max, e);
+}
+
+void finish(ErrorStats& s) {
+  if (s.count == 0) return;
+  s.mean /= double(s.count);
+  s.rms = std::sqrt(s.rms / double(s.count));
+}
+
+}  // namespace
+
+AccuracyReport sphereAccuracy(const AccuracyOptions& o) {
+  // The volume sampled sphere.
+  Grid grid;
+  grid.dims = {o.dims, o.dims, o.dims};
+  Object sphere;
+  sphere.type = "sphere";
+  sphere.shape = std::make_shared<Sphere>(o.center, o.radius);
+  VoxelizeOptions vo;
+  vo.model = o.model;
+  vo.filter = o.filter;
+  vo.dtype = o.dtype;
+  const VoxelizeResult vr = voxelize(grid, {sphere}, vo);
+  const VolumeSampler sampler(vr.volume);
+  DiscreteTracerOptions to;
+  to.step = o.step;
+  to.bisectionLevels = o.bisectionLevels;
+  to.normals = o.normals;
+  to.cubicHits = o.cubicHits;
+  const DiscreteTracer tracer(sampler, {sphere.shape.get()}, {vr.objects[0].surfaceDensity}, to);
+
+  // An orthographic view of the whole sphere.
+  const Vec3 d = glm::normalize(o.viewDir);
+  const Vec3 up = std::abs(d.z) < 0.9 ? Vec3(0, 0, 1) : Vec3(0, 1, 0);
+  const Camera cam(Camera::Type::Orthographic, o.center - d * (2.0 * o.radius), o.center, up,
+                   2.2 * o.radius);
+  AccuracyReport rep;
+  rep.width = o.width;
+  const std::size_t n = std::size_t(o.width) * std::size_t(o.width);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  rep.intersectionError.assign(n, nan);
+  rep.normalError.assign(n, nan);
+  rep.kind.assign(n, 0);
+  TraceCounters counters;
+  for (int y = 0; y < o.width; ++y)
+    for (int x = 0; x < o.width; ++x) {
+      const Ray ray = cam.pixelRay(x, y, o.width, o.width);
+      // The exact intersection: |origin + t dir - c| = r.
+      const Vec3 oc = ray.origin - o.center;
+      const double b = glm::dot(oc, ray.dir);
+      const double disc = b * b - (glm::dot(oc, oc) - o.radius * o.radius);
+      const bool exactHit = disc >= 0.0;
+      const double tExact = exactHit ? -b - std::sqrt(disc) : 0.0;
+      const double impact = std::sqrt(std::max(0.0, glm::dot(oc, oc) - b * b));
+      const TraceResult r =
+          tracer.trace(ray, 0.0, std::numeric_limits<double>::infinity(), false, false, counters);
+      const std::size_t i = std::size_t(y) * o.width + x;
+      ++rep.rays;
+      if (r.hit && exactHit) {
+        rep.kind[i] = 1;
+        const double e = std::abs(r.t - tExact);  // spacing 1: world = voxels
+        const Vec3 nEst = tracer.normal(r.position, 0);
+        const Vec3 nTrue = glm::normalize(r.position - o.center);
+        const double ang = std::acos(std::clamp(glm::dot(nEst, nTrue), -1.0, 1.0)) * 180.0 / kPi;
+        rep.intersectionError[i] = float(e);
+        rep.normalError[i] = float(ang);
+        accumulate(rep.intersection, e);
+        accumulate(rep.normal, ang);
+        accumulate(rep.surface, std::abs(glm::length(r.position - o.center) - o.radius));
+        if (impact > o.radius - 2.0) {
+          accumulate(rep.rimIntersection, e);
+          accumulate(rep.rimNormal, ang);
+        } else {
+          accumulate(rep.coreIntersection, e);
+          accumulate(rep.coreNormal, ang);
+        }
+      } else if (r.hit) {
+        rep.kind[i] = 2;
+        ++rep.falseHits;
+      } else if (exactHit) {
+        rep.kind[i] = 3;
+        ++rep.falseMisses;
+      }
+    }
+  for (ErrorStats* s : {&rep.intersection, &rep.surface, &rep.normal, &rep.coreIntersection,
+                        &rep.coreNormal, &rep.rimIntersection, &rep.rimNormal})
+    finish(*s);
+  return rep;
+}
+
+const char* antialiasStudyScene(bool sphereOnly) {
+  if (sphereOnly)
+    return R"({
+  "grid": { "dims": [64, 64, 64] },
+  "objects": [
+    { "type": "sphere", "center": [31.7, 32.2, 32.4], "radius": 21.3, "material": {"color": [1, 1, 1]} } ],
+  "camera": { "type": "orthographic", "eye": [32, -30, 44], "look_at": [32, 32, 32], "width": 50 },
+  "render": { "width": 128, "height": 128, "shading": "flat" }
+})";
+  return R"({
+  "grid": { "dims": [64, 64, 64] },
+  "objects": [
+    { "type": "sphere", "center": [20.3, 32.2, 36.1], "radius": 13.4, "material": {"color": [1, 1, 1]} },
+    { "type": "box", "center": [45.1, 32.3, 38.7], "size": [13, 20, 15], "rotate": [20, 30, 17],
+      "material": {"color": [1, 1, 1]} },
+    { "type": "disk", "center": [32.4, 30.0, 16.2], "normal": [0.2, -0.8, 1], "radius": 16,
+      "thickness": 2, "material": {"color": [1, 1, 1]} } ],
+  "camera": { "type": "orthographic", "eye": [32, -30, 44], "look_at": [32, 32, 28], "width": 60 },
+  "render": { "width": 128, "height": 128, "shading": "flat" }
+})";
+}
+
+std::vector<EdgeStats> antialiasStudy(RenderInputs in, int refSpp) {
+  in.settings.shading = Shading::Flat;
+  in.settings.tracer = TracerKind::Analytic;
+  in.settings.spp = refSpp;
+  const RenderOutput ref = render(in);
+  const int W = ref.width, H = ref.height;
+  auto grey = [](const RenderOutput& o, int x, int y) {
+    const std::size_t i = (std::size_t(y) * o.width + x) * 3;
+    return (o.color[i] + o.color[i + 1] + o.color[i + 2]) / 3.0;
+  };
+  std::vector<char> edge(std::size_t(W) * H, 0);
+  for (int y = 1; y + 1 < H; ++y)
+    for (int x = 1; x + 1 < W; ++x) {
+      double lo = 1e9, hi = -1e9;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const double v = grey(ref, x + dx, y + dy);
+          lo = std::min(lo, v), hi = std::max(hi, v);
+        }
+      edge[std::size_t(y) * W + x] = hi - lo > 0.05;
+    }
+  auto compare = [&](const std::string& name, const RenderOutput& o) {
+    EdgeStats s;
+    s.mode = name;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        if (!edge[std::size_t(y) * W + x]) continue;
+        const double e = grey(o, x, y) - grey(ref, x, y);
+        ++s.pixels;
+        s.rmse += e * e, s.bias += e, s.maxAbs = std::max(s.maxAbs, std::abs(e));
+      }
+    if (s.pixels) s.rmse = std::sqrt(s.rmse / double(s.pixels)), s.bias /= double(s.pixels);
+    return s;
+  };
+  std::vector<EdgeStats> out;
+  in.settings.spp = 1;
+  out.push_back(compare("analytic 1 spp", render(in)));
+  in.settings.tracer = TracerKind::Discrete;
+  for (Antialias a : {Antialias::Off, Antialias::Closeness, Antialias::Coverage}) {
+    in.settings.antialias = a;
+    out.push_back(compare(fmt::format("discrete, {}", antialiasName(a)), render(in)));
+  }
+  return out;
+}
+
+Image errorImage(const AccuracyReport& rep, const std::vector<float>& errors,
+                 const double bins[3]) {
+  Image img;
+  img.width = img.height = rep.width;
+  img.channels = 3;
+  img.pixels.resize(std::size_t(rep.width) * rep.width * 3);
+  for (std::size_t i = 0; i < errors.size(); ++i) {
+    std::uint8_t c[3] = {0, 0, 0};
+    switch (rep.kind[i]) {
+      case 1: {
+        const double e = errors[i];
+        if (e < bins[0])
+          c[1] = 200;  // green
+        else if (e < bins[1])
+          c[0] = 230, c[1] = 220;  // yellow
+        else if (e < bins[2])
+          c[0] = 220;  // red
+        else
+          c[0] = 230, c[2] = 230;  // magenta: beyond the paper's bins
+        break;
+      }
+      case 2:
+        c[2] = 255;
+        break;  // false hit: blue
+      case 3:
+        c[0] = c[1] = c[2] = 255;
+        break;  // false miss: white
+      default:
+        break;
+    }
+    for (int a = 0; a < 3; ++a) img.pixels[i * 3 + a] = c[a];
+  }
+  return img;
+}
+
+}  // namespace vs

@@ -1,0 +1,73 @@
+#include "volsample/render/analytic_tracer.h"
+
+#include <cmath>
+
+namespace vs {
+
+AnalyticTracer::AnalyticTracer(std::vector<const Shape*> shapes, double voxelUnit)
+    : shapes_(std::move(shapes)), unit_(voxelUnit) {
+  for (const Shape* s : shapes_) bounds_.expand(s->bounds());
+}
+
+namespace {
+
+// Slab test of a ray against a box: the t range inside it.
+bool clipBox(const Aabb& b, const Ray& ray, double& t0, double& t1) {
+  for (int a = 0; a < 3; ++a) {
+    if (ray.dir[a] == 0.0) {
+      if (ray.origin[a] < b.lo[a] || ray.origin[a] > b.hi[a]) return false;
+      continue;
+    }
+    double ta = (b.lo[a] - ray.origin[a]) / ray.dir[a], tb = (b.hi[a] - ray.origin[a]) / ray.dir[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1;
+}
+
+}  // namespace
+
+TraceResult AnalyticTracer::trace(const Ray& ray, double tmin, double tmax, bool fromSurface, bool,
+                                  TraceCounters&) const {
+  TraceResult r;
+  // A secondary ray starts on a surface: entries closer than this are that surface.
+  const double eps = fromSurface ? 1e-6 * unit_ : 0.0;
+  double c0 = 0.0, c1 = tmax;
+  if (bounds_.empty() || !clipBox(bounds_.dilated(unit_), ray, c0, c1)) return r;
+  IntervalList iv;
+  for (std::size_t i = 0; i < shapes_.size(); ++i) {
+    shapes_[i]->rayIntervals(ray.origin, ray.dir, std::min(tmax, c1 + unit_), iv);
+    for (const Interval& in : iv) {
+      if (in.t0 > tmin + eps && in.t0 < r.t) {
+        r.hit = true, r.t = in.t0, r.object = int(i);
+        break;
+      }
+    }
+  }
+  if (r.hit) r.position = ray.at(r.t);
+  return r;
+}
+
+Vec3 AnalyticTracer::normal(const Vec3& p, int object) const {
+  // Gradient of the exact signed distance by central differences (h << voxel).
+  const Shape& s = *shapes_[object];
+  const double h = 1e-4 * unit_;
+  Vec3 g;
+  for (int a = 0; a < 3; ++a) {
+    Vec3 e(0.0);
+    e[a] = h;
+    g[a] = s.signedDistance(p + e) - s.signedDistance(p - e);
+  }
+  const double len = glm::length(g);
+  return len > 0.0 ? g / len : Vec3(0.0);
+}
+
+double AnalyticTracer::transmittance(const Ray& ray, double tmax, bool, TraceCounters& c) const {
+  ++c.shadowRays;
+  TraceCounters unused;
+  const TraceResult r = trace(ray, 0.0, tmax, true, false, unused);
+  return r.hit && r.t < tmax ? 0.0 : 1.0;
+}
+
+}  // namespace vs

@@ -1,0 +1,269 @@
+#include "volsample/render/discrete_tracer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "volsample/error.h"
+
+namespace vs {
+
+namespace {
+
+// A secondary ray has left its own surface once the density rose again by this
+// much above its running minimum (uint8 quantization is 1/255 ≈ 0.004), or
+// fell below a quarter of the threshold.
+constexpr double kEscapeRise = 0.02;
+constexpr double kEscapeFloor = 0.25;
+
+// The vertex of the parabola through three samples (t0 < t1 < t2, D1 the
+// largest): where a near miss really peaks between the samples.
+void parabolaPeak(double t0, double d0, double t1, double d1, double t2, double d2, double* tp,
+                  double* dp) {
+  const double a = t0 - t1, b = t2 - t1;  // t1 at 0
+  const double denom = a * b * (a - b);
+  *tp = t1;
+  *dp = d1;
+  if (denom == 0.0) return;
+  const double A = (b * (d0 - d1) - a * (d2 - d1)) / denom;
+  const double B = (a * a * (d2 - d1) - b * b * (d0 - d1)) / denom;
+  if (!(A < 0.0)) return;
+  const double x = std::clamp(-B / (2.0 * A), a, b);
+  *tp = t1 + x;
+  *dp = std::max(d1, d1 + B * x + A * x * x);
+}
+
+}  // namespace
+
+DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const Shape*> shapes,
+                               std::vector<double> thresholds, const DiscreteTracerOptions& options)
+    : sampler_(&sampler),
+      shapes_(std::move(shapes)),
+      thresholds_(std::move(thresholds)),
+      options_(options),
+      stepWorld_(options.step * sampler.grid().voxelUnit()),
+      skip_(sampler, options.brickSize) {
+  if (shapes_.size() != thresholds_.size())
+    throw Error("discrete tracer: one threshold per object needed");
+  if (!(options.step > 0.0)) throw Error("discrete tracer: step must be positive");
+  minThreshold_ =
+      thresholds_.empty() ? 0.5 : *std::min_element(thresholds_.begin(), thresholds_.end());
+}
+
+int DiscreteTracer::owner(const Vec3& p) const {
+  if (shapes_.size() <= 1) return 0;
+  int best = 0;
+  double bestD = shapes_[0]->signedDistance(p);
+  for (std::size_t i = 1; i < shapes_.size(); ++i) {
+    const double d = shapes_[i]->signedDistance(p);
+    if (d < bestD) bestD = d, best = int(i);
+  }
+  return best;
+}
+
+Vec3 DiscreteTracer::normal(const Vec3& p, int) const {
+  // Density rises inwards, so the outward normal is minus the gradient (Sec. 3).
+  const Vec3 g = sampler_->gradient(p, options_.normals);
+  const double len = glm::length(g);
+  return len > 0.0 ? -g / len : Vec3(0.0);
+}
+
+namespace {
+
+// March along a ray in [t0, t1]: fine samples on the lattice t0 + k h inside
+// bricks that may hold what we look for, none in the others (skip grid DDA).
+// f(t, D, contiguous) returns false to stop; contiguous is false for the first
+// sample after skipped space (taken at the brick's entry).
+template <class F>
+void march(const VolumeSampler& s, const SkipGrid& skip, bool skipEmpty, const Ray& ray, double t0,
+           double t1, double h, double skipBelow, std::uint64_t& samples, F&& f) {
+  if (!skip.clip(ray, t0, t1)) return;
+  const Vec3 oi = s.grid().indexFromWorld(ray.origin);
+  const Vec3 di = ray.dir / s.grid().spacing;
+  bool contiguous = false;
+  auto fine = [&](double a, double b) -> bool {
+    auto k = static_cast<std::int64_t>(std::ceil((a - t0) / h));
+    if (!contiguous) {
+      ++samples;
+      if (!f(a, s.atIndex(oi + di * a), false)) return false;
+      contiguous = true;
+      if (t0 + double(k) * h <= a) ++k;
+    }
+    for (double t = t0 + double(k) * h; t < b; t = t0 + double(++k) * h) {
+      ++samples;
+      if (!f(t, s.atIndex(oi + di * t), true)) return false;
+    }
+    return true;
+  };
+  if (!skipEmpty) {
+    fine(t0, t1);
+    return;
+  }
+  skip.traverse(ray, t0, t1, [&](double a, double b, float, float mx) {
+    if (mx == 0.0f || double(mx) < skipBelow) {
+      contiguous = false;  // nothing here reaches skipBelow
+      return true;
+    }
+    return fine(a, b);
+  });
+}
+
+}  // namespace
+
+TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool fromSurface,
+                                  bool nearMisses, TraceCounters& counters) const {
+  TraceResult r;
+  const double tauMin = minThreshold_;
+  double prevT = tmin, prevD = 0.0;
+  bool havePrev = false, escaping = fromSurface, found = false;
+  double runMin = 2.0;
+  double t1s = 0, d1s = -1, t2s = 0, d2s = -1;  // the last two samples, for peaks
+  double hitA = 0, hitB = 0, dA = 0, dB = 0;
+  int hitObject = -1;
+  // Near misses need every non-zero brick; a plain hit only bricks reaching tauMin.
+  const double skipBelow = nearMisses ? 0.0 : tauMin;
+  march(*sampler_, skip_, options_.skipEmpty, ray, tmin, tmax, stepWorld_, skipBelow,
+        counters.samples, [&](double t, double D, bool contiguous) {
+          if (!contiguous) d1s = d2s = -1, havePrev = false;
+          if (escaping) {
+            runMin = std::min(runMin, D);
+            if (D > runMin + kEscapeRise || runMin < kEscapeFloor * tauMin) {
+              escaping = false;
+            } else {
+              prevT = t, prevD = D, havePrev = true;
+              return true;
+            }
+          }
+          // Fig. 4: the threshold is crossed between the previous and this sample.
+          if (D >= tauMin && havePrev) {
+            const int o = owner(ray.at(t));
+            const double tau = thresholds_[o];
+            if (D >= tau && prevD < tau) {
+              found = true;
+              hitA = prevT, dA = prevD, hitB = t, dB = D, hitObject = o;
+              return false;
+            }
+          }
+          // Sec. 3: a near miss is a local density maximum below the threshold.
+          if (nearMisses && d2s >= 0.0 && d1s > d2s && d1s > D) {
+            double tp, dp;
+            parabolaPeak(t2s, d2s, t1s, d1s, t, D, &tp, &dp);
+            const int o = owner(ray.at(tp));
+            const double ratio = std::min(1.0, dp / thresholds_[o]);
+            if (ratio > r.nearRatio) {
+              r.nearRatio = ratio, r.nearDensity = dp, r.nearT = tp, r.nearObject = o;
+            }
+          }
+          t2s = t1s, d2s = d1s, t1s = t, d1s = D;
+          prevT = t, prevD = D, havePrev = true;
+          return true;
+        });
+  if (!found) return r;
+  // Fig. 4's Binary_Search between the last two positions, then one linear
+  // interpolation inside the final bracket.
+  const double tau = thresholds_[hitObject];
+  const Vec3 oi = sampler_->grid().indexFromWorld(ray.origin);
+  const Vec3 di = ray.dir / sampler_->grid().spacing;
+  double a = hitA, b = hitB;
+  for (int level = 0; level < options_.bisectionLevels; ++level) {
+    const double m = 0.5 * (a + b);
+    const double dm = sampler_->atIndex(oi + di * m);
+    ++counters.samples;
+    if (dm >= tau)
+      b = m, dB = dm;
+    else
+      a = m, dA = dm;
+  }
+  const double f = dB > dA ? std::clamp((tau - dA) / (dB - dA), 0.0, 1.0) : 0.5;
+  r.hit = true;
+  r.t = a + f * (b - a);
+  if (options_.cubicHits) {
+    // The tricubic field's crossing near the trilinear one: bisection from a
+    // bracket four steps before to one after (at a grazing hit the two
+    // surfaces' crossings lie far apart along the ray), then a final linear
+    // interpolation.
+    auto g = [&](double t) {
+      ++counters.samples;
+      return sampler_->cubicAtIndex(oi + di * t) - tau;
+    };
+    double lo = std::max(tmin, r.t - 4.0 * stepWorld_), hi = r.t + stepWorld_;
+    double glo = g(lo), ghi = g(hi);
+    if (glo < 0.0 && ghi >= 0.0) {
+      for (int i = 0; i < 24; ++i) {
+        const double m = 0.5 * (lo + hi), gm = g(m);
+        if (gm >= 0.0)
+          hi = m, ghi = gm;
+        else
+          lo = m, glo = gm;
+      }
+      r.t = lo + (hi - lo) * (-glo / (ghi - glo));
+    }
+  }
+  r.position = ray.at(r.t);
+  r.object = hitObject;
+  if (r.nearT >= r.t) r.nearRatio = 0.0, r.nearObject = -1;
+  return r;
+}
+
+double DiscreteTracer::transmittance(const Ray& ray, double tmax, bool soft,
+                                     TraceCounters& counters) const {
+  ++counters.shadowRays;
+  const double tauMin = minThreshold_;
+  bool blocked = false;
+  // The ray starts on the lit surface, inside its fuzzy band, where the
+  // density falls as it leaves; only a rise above the running minimum is
+  // something else in the way (so the own band never shadows, and uint8
+  // noise on it neither).
+  double runMin = 2.0, maxRatio = 0.0;
+  march(*sampler_, skip_, options_.skipEmpty, ray, 0.0, tmax, stepWorld_, soft ? 0.0 : tauMin,
+        counters.samples, [&](double t, double D, bool) {
+          runMin = std::min(runMin, D);
+          const double rise = D - runMin;
+          if (rise <= kEscapeRise) return true;
+          if (D >= tauMin || (soft && rise > maxRatio * tauMin)) {
+            const double tau = thresholds_[owner(ray.at(t))];
+            if (D >= tau) {
+              blocked = true;
+              return false;
+            }
+            // Sec. 3: partial blockage of light through the fuzzy silhouette.
+            maxRatio = std::max(maxRatio, rise / tau);
+          }
+          return true;
+        });
+  if (blocked) return 0.0;
+  return soft ? 1.0 - std::min(1.0, maxRatio) : 1.0;
+}
+
+void DiscreteTracer::interiorPeak(const Ray& ray, double tHit, double* peakDensity, double* tExit,
+                                  TraceCounters& counters) const {
+  const double u = sampler_->grid().voxelUnit();
+  const double tEnd = tHit + 64.0 * u;
+  const Vec3 oi = sampler_->grid().indexFromWorld(ray.origin);
+  const Vec3 di = ray.dir / sampler_->grid().spacing;
+  const double tau = thresholds_[owner(ray.at(tHit))];
+  double peak = sampler_->atIndex(oi + di * tHit);
+  bool rising = true;
+  *tExit = std::numeric_limits<double>::infinity();
+  for (double t = tHit + stepWorld_; t < tEnd; t += stepWorld_) {
+    const double D = sampler_->atIndex(oi + di * t);
+    ++counters.samples;
+    if (rising) {
+      if (D >= 0.999) {  // saturated: deep inside, full coverage
+        *peakDensity = 1.0;
+        return;
+      }
+      if (D > peak) {
+        peak = D;
+        continue;
+      }
+      rising = false;
+    }
+    if (D < tau) {
+      *tExit = t;
+      break;
+    }
+  }
+  *peakDensity = peak;
+}
+
+}  // namespace vs

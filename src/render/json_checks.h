@@ -1,0 +1,100 @@
+// Strict reading of the renderer's JSON blocks (camera, lights, render), with
+// the key path in every message, in the same form as the scene parser's.
+#pragma once
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "volsample/error.h"
+#include "volsample/math.h"
+
+namespace vs::render_internal {
+
+class JsonAt {
+ public:
+  JsonAt(const nlohmann::json& j, std::string path) : j_(j), path_(std::move(path)) {}
+
+  const nlohmann::json& raw() const { return j_; }
+  const std::string& path() const { return path_; }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw Error(fmt::format("{}: {}", path_, what));
+  }
+  void requireObject(const std::set<std::string>& allowed) const {
+    if (!j_.is_object()) fail(fmt::format("must be an object, got {}", j_.type_name()));
+    for (const auto& [key, value] : j_.items()) {
+      if (!allowed.count(key)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        throw Error(fmt::format("{}.{}: unknown key (allowed here: {})", path_, key, list));
+      }
+    }
+  }
+  bool has(const std::string& key) const { return j_.is_object() && j_.contains(key); }
+  JsonAt at(const std::string& key) const {
+    if (!has(key)) fail(fmt::format("missing required key '{}'", key));
+    return JsonAt(j_.at(key), path_ + "." + key);
+  }
+  JsonAt at(std::size_t i) const { return JsonAt(j_.at(i), fmt::format("{}[{}]", path_, i)); }
+
+  double number() const {
+    if (!j_.is_number()) fail(fmt::format("must be a number, got {}", j_.type_name()));
+    const double v = j_.get<double>();
+    if (!std::isfinite(v)) fail(fmt::format("must be finite (got {})", v));
+    return v;
+  }
+  double positive() const {
+    const double v = number();
+    if (!(v > 0.0)) fail(fmt::format("must be positive (got {:g})", v));
+    return v;
+  }
+  double nonNegative() const {
+    const double v = number();
+    if (v < 0.0) fail(fmt::format("must not be negative (got {:g})", v));
+    return v;
+  }
+  double inRange(double lo, double hi) const {
+    const double v = number();
+    if (v < lo || v > hi) fail(fmt::format("must be in [{:g}, {:g}] (got {:g})", lo, hi, v));
+    return v;
+  }
+  long long integer(long long lo, long long hi) const {
+    const double v = number();
+    if (std::floor(v) != v) fail(fmt::format("must be an integer, got {}", j_.dump()));
+    if (v < double(lo) || v > double(hi))
+      fail(fmt::format("must be an integer in [{}, {}] (got {})", lo, hi, j_.dump()));
+    return static_cast<long long>(v);
+  }
+  bool boolean() const {
+    if (!j_.is_boolean()) fail(fmt::format("must be true or false, got {}", j_.dump()));
+    return j_.get<bool>();
+  }
+  std::string string() const {
+    if (!j_.is_string()) fail(fmt::format("must be a string, got {}", j_.type_name()));
+    return j_.get<std::string>();
+  }
+  std::size_t arraySize() const {
+    if (!j_.is_array()) fail(fmt::format("must be an array, got {}", j_.type_name()));
+    return j_.size();
+  }
+  Vec3 vec3() const {
+    if (arraySize() != 3) fail(fmt::format("must be an array of 3 numbers, got {}", j_.dump()));
+    return Vec3(at(0).number(), at(1).number(), at(2).number());
+  }
+  /// Three numbers in [0, 1] (a colour).
+  Vec3 color() const {
+    const Vec3 c = vec3();
+    for (int a = 0; a < 3; ++a) at(a).inRange(0.0, 1.0);
+    return c;
+  }
+
+ private:
+  const nlohmann::json& j_;
+  std::string path_;
+};
+
+}  // namespace vs::render_internal

@@ -1,0 +1,173 @@
+#include "volsample/render/render.h"
+
+#include <fmt/format.h>
+#include <oneapi/tbb/blocked_range2d.h>
+#include <oneapi/tbb/combinable.h>
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "volsample/eq1_tables.h"
+#include "volsample/error.h"
+#include "volsample/render/analytic_tracer.h"
+#include "volsample/render/discrete_tracer.h"
+#include "volsample/render/integrator.h"
+
+namespace vs {
+
+const RenderMode* findRenderMode(std::string_view name) {
+  for (const RenderMode& m : renderModes())
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+RenderOutput render(const RenderInputs& inputs) {
+  const RenderMode* mode = findRenderMode(inputs.settings.mode);
+  if (!mode) throw Error(fmt::format("render.mode: unknown mode '{}'", inputs.settings.mode));
+  const int threads = inputs.settings.threads > 0
+                          ? inputs.settings.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                            static_cast<std::size_t>(threads));
+  const auto t0 = std::chrono::steady_clock::now();
+  RenderOutput out = mode->render(inputs);
+  out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+std::vector<double> objectThresholds(const Scene& scene, Model model, const FilterSpec& filter,
+                                     const Volume* volume, std::optional<double> override) {
+  const std::size_t n = scene.objects.size();
+  if (override) return std::vector<double>(n, *override);
+  std::vector<double> out(n, 0.5);
+  if (volume) {
+    const auto& md = volume->metadata();
+    if (auto it = md.find("volsample_objects"); it != md.end()) {
+      if (it->second != fmt::format("{}", n))
+        throw Error(fmt::format("the volume has {} objects (volsample_objects) but the scene {}",
+                                it->second, n));
+    }
+    bool all = true;
+    for (std::size_t i = 0; i < n; ++i) {
+      auto t = md.find(fmt::format("volsample_object{}_threshold", i));
+      if (t == md.end()) {
+        all = false;
+        break;
+      }
+      char* end = nullptr;
+      const double v = std::strtod(t->second.c_str(), &end);
+      if (end == t->second.c_str() || *end != '\0' || !(v > 0.0 && v < 1.0))
+        throw Error(fmt::format("volsample_object{}_threshold: not a density in (0, 1): '{}'", i,
+                                t->second));
+      out[i] = v;
+    }
+    if (all) return out;
+  }
+  // The model's own surface densities (0.5 except for the paper model).
+  if (model == Model::Paper) {
+    const auto tables = Eq1Tables::forFilter(Filter(filter));
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] =
+          ObjectDensity(scene.objects[i], model, tables, scene.grid.voxelUnit()).surfaceDensity();
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> toSrgb8(const std::vector<float>& linear) {
+  std::vector<std::uint8_t> out(linear.size());
+  for (std::size_t i = 0; i < linear.size(); ++i) {
+    const double c = std::clamp(double(linear[i]), 0.0, 1.0);
+    const double s = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+    out[i] = static_cast<std::uint8_t>(std::lround(255.0 * s));
+  }
+  return out;
+}
+
+static bool containsSampledData(const Object& o) {
+  if (o.sampled) return true;
+  for (const Object& c : o.children)
+    if (containsSampledData(c)) return true;
+  return false;
+}
+
+RenderOutput renderSurface(const RenderInputs& in) {
+  const RenderSettings& s = in.settings;
+  if (!in.scene) throw Error("render: no scene");
+  if (in.materials.size() != in.scene->objects.size())
+    throw Error("render: one material per object needed");
+  std::vector<const Shape*> shapes;
+  for (const Object& o : in.scene->objects) shapes.push_back(o.shape.get());
+
+  // The tracer: the discrete one over the volume (Fig. 4), or the analytic one.
+  std::unique_ptr<VolumeSampler> sampler;
+  std::unique_ptr<Tracer> tracer;
+  const DiscreteTracer* discrete = nullptr;
+  std::unique_ptr<ProfileInverse> inverse;
+  std::shared_ptr<Eq1Tables> tables;
+  if (s.tracer == TracerKind::Discrete) {
+    if (!in.volume) throw Error("render: the discrete tracer needs a volume");
+    sampler = std::make_unique<VolumeSampler>(*in.volume);
+    DiscreteTracerOptions o;
+    o.step = s.step;
+    o.bisectionLevels = s.bisectionLevels;
+    o.normals = s.normals;
+    o.cubicHits = s.cubicHits;
+    o.skipEmpty = s.skipEmpty;
+    o.brickSize = s.brickSize;
+    auto d = std::make_unique<DiscreteTracer>(*sampler, shapes, in.thresholds, o);
+    discrete = d.get();
+    tracer = std::move(d);
+    tables = Eq1Tables::forFilter(Filter(in.filter));
+    inverse = std::make_unique<ProfileInverse>(tables->halfSpace());
+  } else {
+    // Sampled data has no exact surface to intersect: its shape is only its support box.
+    for (std::size_t i = 0; i < in.scene->objects.size(); ++i)
+      if (containsSampledData(in.scene->objects[i]))
+        throw Error(fmt::format(
+            "render: objects[{}]{}: the analytic tracer cannot trace sampled data (a volume "
+            "object); use the discrete tracer",
+            i, in.scene->objects[i].name.empty() ? "" : " ('" + in.scene->objects[i].name + "')"));
+    tracer = std::make_unique<AnalyticTracer>(shapes, in.scene->grid.voxelUnit());
+  }
+  const Integrator integrator(in, *tracer, discrete, inverse.get());
+
+  RenderOutput out;
+  out.width = s.width, out.height = s.height;
+  const std::size_t n = std::size_t(s.width) * std::size_t(s.height) * 3;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  out.color.assign(n, 0.0f);
+  out.position.assign(n, nan);
+  out.normal.assign(n, nan);
+  tbb::combinable<TraceCounters> counters;
+  // 16x16 tiles; every pixel is written once by one task: bit-identical for any thread count.
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, s.height, 16, 0, s.width, 16),
+                    [&](const tbb::blocked_range2d<int>& r) {
+                      TraceCounters& c = counters.local();
+                      for (int y = r.rows().begin(); y < r.rows().end(); ++y)
+                        for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
+                          const Integrator::Pixel p = integrator.pixel(x, y, c);
+                          const std::size_t i = (std::size_t(y) * s.width + x) * 3;
+                          for (int a = 0; a < 3; ++a) {
+                            out.color[i + a] = static_cast<float>(std::clamp(p.color[a], 0.0, 1.0));
+                            if (p.hit) {
+                              out.position[i + a] = static_cast<float>(p.position[a]);
+                              out.normal[i + a] = static_cast<float>(p.normal[a]);
+                            }
+                          }
+                        }
+                    });
+  counters.combine_each([&](const TraceCounters& c) {
+    out.stats.samples += c.samples;
+    out.stats.shadowRays += c.shadowRays;
+    out.stats.reflectionRays += c.reflectionRays;
+  });
+  out.stats.primaryRays = std::uint64_t(s.width) * std::uint64_t(s.height) *
+                          std::uint64_t(s.tracer == TracerKind::Analytic ? s.spp : 1);
+  return out;
+}
+
+}  // namespace vs

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "volsample/error.h"
+#include "volsample/json_at.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/sampled/sampled_shape.h"
 #include "volsample/sampled/volume_object.h"
@@ -19,86 +20,6 @@ namespace vs {
 namespace {
 
 using nlohmann::json;
-
-// A JSON value with its path, so every error names the key it is about.
-class Node {
- public:
-  Node(const json& j, std::string path) : j_(j), path_(std::move(path)) {}
-
-  const json& raw() const { return j_; }
-  const std::string& path() const { return path_; }
-
-  [[noreturn]] void fail(const std::string& what) const {
-    throw Error(fmt::format("{}: {}", path_.empty() ? "(top level)" : path_, what));
-  }
-
-  void requireObject(const std::set<std::string>& allowed) const {
-    if (!j_.is_object()) fail(fmt::format("must be an object, got {}", j_.type_name()));
-    for (const auto& [key, value] : j_.items()) {
-      if (!allowed.count(key)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        throw Error(fmt::format("{}: unknown key (allowed here: {})", child(key), list));
-      }
-    }
-  }
-
-  bool has(const std::string& key) const { return j_.contains(key); }
-  Node at(const std::string& key) const {
-    if (!j_.contains(key)) fail(fmt::format("missing required key '{}'", key));
-    return Node(j_.at(key), child(key));
-  }
-  Node at(std::size_t i) const { return Node(j_.at(i), fmt::format("{}[{}]", path_, i)); }
-
-  double number() const {
-    if (!j_.is_number()) fail(fmt::format("must be a number, got {}", j_.type_name()));
-    const double v = j_.get<double>();
-    if (!std::isfinite(v)) fail(fmt::format("must be finite (got {})", v));
-    return v;
-  }
-  double positive() const {
-    const double v = number();
-    if (v <= 0.0) fail(fmt::format("must be positive (got {:g})", v));
-    return v;
-  }
-  double nonNegative() const {
-    const double v = number();
-    if (v < 0.0) fail(fmt::format("must not be negative (got {:g})", v));
-    return v;
-  }
-  std::int64_t integer() const {
-    if (!j_.is_number_integer() && !(j_.is_number() && std::floor(number()) == number()))
-      fail(fmt::format("must be an integer, got {}", j_.dump()));
-    return j_.get<std::int64_t>();
-  }
-  std::string string() const {
-    if (!j_.is_string()) fail(fmt::format("must be a string, got {}", j_.type_name()));
-    return j_.get<std::string>();
-  }
-  std::size_t arraySize() const {
-    if (!j_.is_array()) fail(fmt::format("must be an array, got {}", j_.type_name()));
-    return j_.size();
-  }
-  Vec3 vec3() const {
-    if (arraySize() != 3) fail(fmt::format("must be an array of 3 numbers, got {}", j_.dump()));
-    return Vec3(at(0).number(), at(1).number(), at(2).number());
-  }
-  std::vector<Vec3> vec3List(std::size_t minCount) const {
-    const std::size_t n = arraySize();
-    if (n < minCount) fail(fmt::format("needs at least {} points (got {})", minCount, n));
-    std::vector<Vec3> out;
-    for (std::size_t i = 0; i < n; ++i) out.push_back(at(i).vec3());
-    return out;
-  }
-
-  std::string child(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
-
- private:
-  const json& j_;
-  std::string path_;
-};
 
 // Every object accepts these besides its own keys.
 const std::set<std::string> kCommonKeys = {"type",   "name",      "material", "scale",
@@ -111,7 +32,7 @@ std::set<std::string> withCommon(std::set<std::string> keys) {
 
 // Constructors of shapes throw vs::Error without a location; add it.
 template <class F>
-auto located(const Node& n, F&& make) {
+auto located(const JsonAt& n, F&& make) {
   try {
     return make();
   } catch (const Error& e) {
@@ -125,7 +46,7 @@ struct ParseContext {
   DatasetCache* datasets = nullptr;    // "volume" objects' data, read once per file
 };
 
-ShapePtr applyTransform(const Node& n, ShapePtr shape) {
+ShapePtr applyTransform(const JsonAt& n, ShapePtr shape) {
   if (!n.has("scale") && !n.has("rotate") && !n.has("translate")) {
     if (n.has("pivot")) n.at("pivot").fail("'pivot' needs 'scale' or 'rotate'");
     return shape;
@@ -137,7 +58,7 @@ ShapePtr applyTransform(const Node& n, ShapePtr shape) {
   const double s = n.has("scale") ? n.at("scale").positive() : 1.0;
   Mat3 R(1.0);
   if (n.has("rotate")) {
-    const Node r = n.at("rotate");
+    const JsonAt r = n.at("rotate");
     if (r.raw().is_array()) {
       R = rotationFromEulerDeg(r.vec3());
     } else {
@@ -166,13 +87,13 @@ ShapePtr applyTransform(const Node& n, ShapePtr shape) {
   });
 }
 
-double thicknessOf(const Node& n, const ParseContext& ctx) {
+double thicknessOf(const JsonAt& n, const ParseContext& ctx) {
   return n.has("thickness") ? n.at("thickness").nonNegative() : ctx.defaultThickness;
 }
 
-Object parseObject(const Node& n, const ParseContext& ctx);
+Object parseObject(const JsonAt& n, const ParseContext& ctx);
 
-ShapePtr parsePrimitive(const Node& n, const std::string& type, const ParseContext& ctx) {
+ShapePtr parsePrimitive(const JsonAt& n, const std::string& type, const ParseContext& ctx) {
   auto make = [&](auto factory) {
     return located(n, [&] { return std::static_pointer_cast<const Shape>(factory()); });
   };
@@ -248,7 +169,7 @@ ShapePtr parsePrimitive(const Node& n, const std::string& type, const ParseConte
 }
 
 // "window": "auto" | [lo, hi] | {"level", "width"} | {"percentiles": [p0, p1], "ignore_zero"}.
-WindowSpec parseWindow(const Node& w) {
+WindowSpec parseWindow(const JsonAt& w) {
   WindowSpec spec;
   if (w.raw().is_string()) {
     if (w.string() != "auto") w.fail("must be \"auto\", [lo, hi] or an object");
@@ -266,14 +187,14 @@ WindowSpec parseWindow(const Node& w) {
   if (w.has("percentiles")) {
     if (w.has("level") || w.has("width"))
       w.fail("give either level/width or percentiles, not both");
-    const Node p = w.at("percentiles");
+    const JsonAt p = w.at("percentiles");
     if (p.arraySize() != 2) p.fail("must be [p0, p1]");
     spec.kind = WindowSpec::Kind::Percentiles;
     spec.a = p.at(0).number(), spec.b = p.at(1).number();
     if (!(spec.a >= 0 && spec.b <= 100 && spec.a < spec.b))
       p.fail(fmt::format("need 0 <= p0 < p1 <= 100 (got [{:g}, {:g}])", spec.a, spec.b));
     if (w.has("ignore_zero")) {
-      const Node z = w.at("ignore_zero");
+      const JsonAt z = w.at("ignore_zero");
       if (!z.raw().is_boolean())
         z.fail(fmt::format("must be true or false, got {}", z.raw().type_name()));
       spec.ignoreZero = z.raw().get<bool>();
@@ -289,15 +210,15 @@ WindowSpec parseWindow(const Node& w) {
 
 // A "volume" object (docs/SAMPLED.md): the dataset, windowed and placed; the
 // common transform keys move it like any object.
-void parseVolume(const Node& n, const ParseContext& ctx, Object& obj) {
+void parseVolume(const JsonAt& n, const ParseContext& ctx, Object& obj) {
   n.requireObject(withCommon({"file", "window", "interpolation", "origin", "spacing"}));
-  const Node f = n.at("file");
+  const JsonAt f = n.at("file");
   std::filesystem::path file = f.string();
   if (file.is_relative()) file = ctx.baseDir / file;
   VolumeSpec spec;
   if (n.has("origin")) spec.origin = n.at("origin").vec3();
   if (n.has("spacing")) {
-    const Node s = n.at("spacing");
+    const JsonAt s = n.at("spacing");
     if (s.raw().is_array()) {
       spec.spacing = s.vec3();
       for (int a = 0; a < 3; ++a)
@@ -308,7 +229,7 @@ void parseVolume(const Node& n, const ParseContext& ctx, Object& obj) {
     }
   }
   if (n.has("interpolation")) {
-    const Node i = n.at("interpolation");
+    const JsonAt i = n.at("interpolation");
     located(i, [&] { return spec.interpolation = parseInterpolation(i.string()); });
   }
   if (n.has("window")) spec.window = parseWindow(n.at("window"));
@@ -363,14 +284,14 @@ const json* findNamed(const json& objects, const std::string& name, const std::s
 // vertices, so distances stay exact and the voxelizer's narrow-band mesh path
 // sees the mesh itself; a stand-in with the mesh's bounds lets applyTransform
 // work it out (default pivot: the centre of the bounds).
-void parseMesh(const Node& n, const ParseContext& ctx, Object& obj) {
+void parseMesh(const JsonAt& n, const ParseContext& ctx, Object& obj) {
   n.requireObject(withCommon({"file", "solid", "thickness"}));
-  const Node f = n.at("file");
+  const JsonAt f = n.at("file");
   std::filesystem::path file = f.string();
   if (file.is_relative()) file = ctx.baseDir / file;
   MeshSolid mode = MeshSolid::Auto;
   if (n.has("solid")) {
-    const Node s = n.at("solid");
+    const JsonAt s = n.at("solid");
     if (s.raw().is_boolean())
       mode = s.raw().get<bool>() ? MeshSolid::Solid : MeshSolid::Shell;
     else if (!(s.raw().is_string() && s.raw().get<std::string>() == "auto"))
@@ -410,13 +331,13 @@ void parseMesh(const Node& n, const ParseContext& ctx, Object& obj) {
   obj.shape = shape;
 }
 
-Object parseObject(const Node& n, const ParseContext& ctx) {
+Object parseObject(const JsonAt& n, const ParseContext& ctx) {
   if (!n.raw().is_object()) n.fail(fmt::format("must be an object, got {}", n.raw().type_name()));
   Object obj;
   obj.type = n.at("type").string();
   if (n.has("name")) obj.name = n.at("name").string();
   if (n.has("material")) {
-    const Node m = n.at("material");
+    const JsonAt m = n.at("material");
     m.requireObject({"color", "ambient", "diffuse", "specular", "shininess", "reflectivity"});
     if (m.has("color")) m.at("color").vec3();
     for (const char* k : {"ambient", "diffuse", "specular", "shininess", "reflectivity"})
@@ -428,7 +349,7 @@ Object parseObject(const Node& n, const ParseContext& ctx) {
     const std::string op = n.at("op").string();
     if (n.has("algebra")) {
       // How the densities combine (docs/SAMPLED.md): min/max or product.
-      const Node al = n.at("algebra");
+      const JsonAt al = n.at("algebra");
       const std::string name = al.string();
       if (name != "minmax" && name != "product")
         al.fail(fmt::format("unknown algebra '{}' (expected minmax or product)", name));
@@ -443,7 +364,7 @@ Object parseObject(const Node& n, const ParseContext& ctx) {
     else
       n.at("op").fail(
           fmt::format("unknown op '{}' (expected union, intersection or difference)", op));
-    const Node kids = n.at("children");
+    const JsonAt kids = n.at("children");
     const std::size_t count = kids.arraySize();
     if (count < 1 || (obj.op != CsgOp::Union && count < 2))
       kids.fail(fmt::format("'{}' needs at least {} children (got {})", op,
@@ -474,13 +395,13 @@ Object parseObject(const Node& n, const ParseContext& ctx) {
   return obj;
 }
 
-Grid parseGrid(const Node& n) {
+Grid parseGrid(const JsonAt& n) {
   n.requireObject({"dims", "origin", "spacing"});
   Grid g;
-  const Node dims = n.at("dims");
+  const JsonAt dims = n.at("dims");
   if (dims.arraySize() != 3) dims.fail("must be an array of 3 integers");
   for (int a = 0; a < 3; ++a) {
-    const Node d = dims.at(a);
+    const JsonAt d = dims.at(a);
     const std::int64_t v = d.integer();
     if (v <= 0) d.fail(fmt::format("must be positive (got {})", v));
     if (v > 1 << 16) d.fail(fmt::format("is absurdly large ({} > 65536 voxels)", v));
@@ -488,7 +409,7 @@ Grid parseGrid(const Node& n) {
   }
   if (n.has("origin")) g.origin = n.at("origin").vec3();
   if (n.has("spacing")) {
-    const Node s = n.at("spacing");
+    const JsonAt s = n.at("spacing");
     if (s.raw().is_array()) {
       g.spacing = s.vec3();
       for (int a = 0; a < 3; ++a)
@@ -532,23 +453,23 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
   }
   try {
     Scene scene;
-    const Node root(j, "");
+    const JsonAt root(j, "");
     root.requireObject({"grid", "filter", "model", "dtype", "objects", "camera", "lights", "render",
                         "description"});
     DatasetCache datasets;
-    const Node gridNode = root.at("grid");
+    const JsonAt gridNode = root.at("grid");
     if (gridNode.raw().is_object() && gridNode.has("from")) {
       // The dataset's own grid (docs/SAMPLED.md): primitives are voxelized
       // straight onto the scan's lattice, which is then not resampled at all.
       gridNode.requireObject({"from"});
-      const Node from = gridNode.at("from");
+      const JsonAt from = gridNode.at("from");
       const std::string name = from.string();
       std::string vpath;
       const json* vj =
           root.has("objects") ? findNamed(j["objects"], name, "objects", vpath) : nullptr;
       if (!vj || !vj->contains("type") || (*vj)["type"] != "volume")
         from.fail(fmt::format("no \"volume\" object named '{}'", name));
-      const Object v = parseObject(Node(*vj, vpath), ParseContext{1.0, baseDir, &datasets});
+      const Object v = parseObject(JsonAt(*vj, vpath), ParseContext{1.0, baseDir, &datasets});
       const auto g = v.sampled->axisAlignedGrid();
       if (!g)
         from.fail(fmt::format(
@@ -560,10 +481,10 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
       scene.grid = parseGrid(gridNode);
     }
     if (root.has("filter")) {
-      const Node f = root.at("filter");
+      const JsonAt f = root.at("filter");
       f.requireObject({"kernel", "radius", "sigma"});
       if (f.has("kernel")) {
-        const Node k = f.at("kernel");
+        const JsonAt k = f.at("kernel");
         try {
           scene.filter.kernel = parseKernel(k.string());
         } catch (const Error& e) {
@@ -579,7 +500,7 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
       }
     }
     if (root.has("model")) {
-      const Node m = root.at("model");
+      const JsonAt m = root.at("model");
       try {
         scene.model = parseModel(m.string());
       } catch (const Error& e) {
@@ -587,7 +508,7 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
       }
     }
     if (root.has("dtype")) {
-      const Node d = root.at("dtype");
+      const JsonAt d = root.at("dtype");
       try {
         scene.dtype = parseDType(d.string());
       } catch (const Error& e) {
@@ -596,12 +517,12 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
     }
     if (root.has("description")) root.at("description").string();
     const ParseContext ctx{scene.grid.voxelUnit(), baseDir, &datasets};
-    const Node objs = root.at("objects");
+    const JsonAt objs = root.at("objects");
     const std::size_t count = objs.arraySize();
     for (std::size_t i = 0; i < count; ++i) scene.objects.push_back(parseObject(objs.at(i), ctx));
     for (const char* k : {"camera", "render"}) {
       if (root.has(k)) {
-        const Node c = root.at(k);
+        const JsonAt c = root.at(k);
         if (!c.raw().is_object()) c.fail("must be an object");
       }
     }

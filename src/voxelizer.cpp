@@ -21,26 +21,6 @@ namespace {
 
 constexpr int kBx = 8, kBy = 4, kBz = 4;  // brick size in voxels
 
-template <class T>
-T fullValue() {
-  if constexpr (std::is_same_v<T, float>) {
-    return 1.0f;
-  } else {
-    return std::numeric_limits<T>::max();
-  }
-}
-
-template <class T>
-T quantize(float d) {
-  if constexpr (std::is_same_v<T, std::uint8_t>) {
-    return quantizeU8(d);
-  } else if constexpr (std::is_same_v<T, std::uint16_t>) {
-    return quantizeU16(d);
-  } else {
-    return std::clamp(d, 0.0f, 1.0f);
-  }
-}
-
 struct Range3 {
   std::int64_t lo[3], hi[3];  // voxel index range [lo, hi)
 };
@@ -126,7 +106,7 @@ void writeBrickRow(const ObjectPass<T>& pass, std::int64_t row, Worker& w) {
       for (const BrickRun& run : runs) {
         if (run.cls == 1) {
           // 3a. Deep inside: fill the whole run at memory speed.
-          std::fill(line + run.i0, line + run.i1, fullValue<T>());
+          std::fill(line + run.i0, line + run.i1, fullDensityAs<T>());
           interior += static_cast<std::uint64_t>(run.i1 - run.i0);
         } else if (run.cls == 0) {
           // 3b. Band: evaluate the model along the run, a chunk at a time.
@@ -134,7 +114,7 @@ void writeBrickRow(const ObjectPass<T>& pass, std::int64_t row, Worker& w) {
             const int n = static_cast<int>(std::min<std::int64_t>(kChunk, run.i1 - c0));
             density.runAt(voxelX + (c0 - lo0), y, z, dx, kBx, n, w.buf);
             T* const out = line + c0;
-            for (int i = 0; i < n; ++i) out[i] = std::max(out[i], quantize<T>(w.buf[i]));
+            for (int i = 0; i < n; ++i) out[i] = std::max(out[i], quantizeAs<T>(w.buf[i]));
           }
           band += static_cast<std::uint64_t>(run.i1 - run.i0);
         }

@@ -29,4 +29,12 @@ struct Object {
   std::vector<std::string> warnings;
 };
 
+/// Whether the object or any CSG child under it is sampled data (a "volume").
+inline bool containsSampledData(const Object& o) {
+  if (o.sampled) return true;
+  for (const Object& c : o.children)
+    if (containsSampledData(c)) return true;
+  return false;
+}
+
 }  // namespace vs

@@ -8,9 +8,11 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "volsample/grid.h"
@@ -33,6 +35,27 @@ inline std::uint8_t quantizeU8(float d) {
 inline std::uint16_t quantizeU16(float d) {
   const double x = d < 0.f ? 0.0 : (d > 1.f ? 1.0 : double(d));
   return static_cast<std::uint16_t>(x * 65535.0 + 0.5);
+}
+
+/// The stored value of density d for sample type T (uint8_t, uint16_t or float).
+template <class T>
+T quantizeAs(float d) {
+  if constexpr (std::is_same_v<T, std::uint8_t>) {
+    return quantizeU8(d);
+  } else if constexpr (std::is_same_v<T, std::uint16_t>) {
+    return quantizeU16(d);
+  } else {
+    return d < 0.f ? 0.f : (d > 1.f ? 1.f : d);
+  }
+}
+/// The stored value of density 1 (deep inside) for sample type T.
+template <class T>
+constexpr T fullDensityAs() {
+  if constexpr (std::is_same_v<T, float>) {
+    return 1.0f;
+  } else {
+    return std::numeric_limits<T>::max();
+  }
 }
 
 class Volume {

@@ -17,26 +17,6 @@ namespace vs {
 
 namespace {
 
-// The voxelizer's value mapping (voxelizer.cpp, volume.h).
-template <class T>
-T fullValue() {
-  if constexpr (std::is_same_v<T, float>) {
-    return 1.0f;
-  } else {
-    return std::numeric_limits<T>::max();
-  }
-}
-template <class T>
-T quantize(float d) {
-  if constexpr (std::is_same_v<T, std::uint8_t>) {
-    return quantizeU8(d);
-  } else if constexpr (std::is_same_v<T, std::uint16_t>) {
-    return quantizeU16(d);
-  } else {
-    return std::clamp(d, 0.0f, 1.0f);
-  }
-}
-
 // The paper model's normalization, as ObjectDensity applies it
 // (density_model.cpp): v0 -> tau, 0 -> 0, 1 -> 1, piecewise linear.
 DensityTable normalizedTo(const DensityTable& t, double tau) {
@@ -301,7 +281,7 @@ void finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* l
       case Model::Exact:
         break;  // not taken (voxelizeMeshInto)
     }
-    line[i] = std::max(line[i], quantize<T>(v));
+    line[i] = std::max(line[i], quantizeAs<T>(v));
     buf.bandX.push_back(i);
     buf.bandIn.push_back(in);
   }
@@ -328,14 +308,14 @@ void finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* l
     return mesh.winding(world((a + b) / 2)) >= 0.5;
   };
   auto fill = [&](std::int64_t a, std::int64_t b) {
-    std::fill(line + a, line + b, fullValue<T>());
+    std::fill(line + a, line + b, fullDensityAs<T>());
     interior += static_cast<std::uint64_t>(b - a);
   };
   // Where the sides disagree (a row through a hole): the winding number per voxel.
   auto perVoxel = [&](std::int64_t a, std::int64_t b) {
     for (std::int64_t i = a; i < b; ++i)
       if (mesh.winding(world(i)) >= 0.5) {
-        line[i] = fullValue<T>();
+        line[i] = fullDensityAs<T>();
         ++interior;
       }
   };

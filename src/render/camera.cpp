@@ -2,12 +2,10 @@
 
 #include <fmt/format.h>
 
-#include "json_checks.h"
 #include "volsample/error.h"
+#include "volsample/json_at.h"
 
 namespace vs {
-
-using render_internal::JsonAt;
 
 Camera::Camera(Type type, const Vec3& eye, const Vec3& lookAt, const Vec3& up, double fovDegOrWidth)
     : type_(type), eye_(eye) {

@@ -12,6 +12,7 @@
 
 #include "volsample/eq1_tables.h"
 #include "volsample/error.h"
+#include "volsample/json_at.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/render/sampler.h"
 #include "volsample/render/skip_grid.h"
@@ -62,67 +63,38 @@ const std::vector<std::string>& dvrKeys() {
   return keys;
 }
 
-namespace {
-
-[[noreturn]] void failAt(const std::string& path, const std::string& what) {
-  throw Error(fmt::format("{}: {}", path, what));
-}
-
-double numberAt(const nlohmann::json& j, const std::string& path) {
-  if (!j.is_number()) failAt(path, fmt::format("must be a number, got {}", j.type_name()));
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) failAt(path, "must be finite");
-  return v;
-}
-
-double unitAt(const nlohmann::json& j, const std::string& path) {
-  const double v = numberAt(j, path);
-  if (!(v >= 0.0 && v <= 1.0)) failAt(path, fmt::format("must be in [0, 1] (got {:g})", v));
-  return v;
-}
-
-}  // namespace
-
 DvrSettings parseDvrSettings(const nlohmann::json& keys, const std::string& path) {
   DvrSettings s;
   if (keys.is_null()) return s;
-  if (keys.contains("transfer_function")) {
-    const std::string tp = path + ".transfer_function";
-    const nlohmann::json& tf = keys.at("transfer_function");
-    if (!tf.is_array() || tf.empty())
-      failAt(tp, "must be a non-empty array of {value, color, opacity} points");
+  const JsonAt n(keys, path);
+  if (n.has("transfer_function")) {
+    const JsonAt tf = n.at("transfer_function");
+    if (tf.arraySize() == 0) tf.fail("must be a non-empty array of {value, color, opacity} points");
     s.transfer.clear();
-    for (std::size_t i = 0; i < tf.size(); ++i) {
-      const std::string pp = fmt::format("{}[{}]", tp, i);
-      const nlohmann::json& p = tf[i];
-      if (!p.is_object()) failAt(pp, "must be an object {value, color, opacity}");
-      for (const auto& [k, v] : p.items())
-        if (k != "value" && k != "color" && k != "opacity")
-          failAt(pp + "." + k, "unknown key (allowed here: color, opacity, value)");
+    for (std::size_t i = 0; i < tf.arraySize(); ++i) {
+      const JsonAt p = tf.at(i);
+      p.requireObject({"value", "color", "opacity"});
       TransferPoint t;
-      if (!p.contains("value")) failAt(pp, "missing required key 'value'");
-      t.value = numberAt(p["value"], pp + ".value");
+      const JsonAt v = p.at("value");
+      t.value = v.number();
       if (!s.transfer.empty() && !(t.value > s.transfer.back().value))
-        failAt(pp + ".value", fmt::format("must increase (got {:g} after {:g})", t.value,
-                                          s.transfer.back().value));
-      if (p.contains("color")) {
-        const nlohmann::json& c = p["color"];
-        if (!c.is_array() || c.size() != 3) failAt(pp + ".color", "must be [r, g, b]");
-        for (int a = 0; a < 3; ++a) t.color[a] = unitAt(c[a], fmt::format("{}.color[{}]", pp, a));
-      }
-      if (p.contains("opacity")) t.opacity = unitAt(p["opacity"], pp + ".opacity");
+        v.fail(
+            fmt::format("must increase (got {:g} after {:g})", t.value, s.transfer.back().value));
+      if (p.has("color")) t.color = p.at("color").color();
+      if (p.has("opacity")) t.opacity = p.at("opacity").inRange(0.0, 1.0);
       s.transfer.push_back(t);
     }
   }
-  if (keys.contains("opacity_cutoff")) {
-    s.opacityCutoff = unitAt(keys.at("opacity_cutoff"), path + ".opacity_cutoff");
-    if (s.opacityCutoff == 0.0) failAt(path + ".opacity_cutoff", "must be positive");
+  if (n.has("opacity_cutoff")) {
+    const JsonAt c = n.at("opacity_cutoff");
+    s.opacityCutoff = c.inRange(0.0, 1.0);
+    if (s.opacityCutoff == 0.0) c.fail("must be positive");
   }
-  if (keys.contains("volume_shading")) {
-    const nlohmann::json& v = keys.at("volume_shading");
-    if (!v.is_string() || (v != "phong" && v != "none"))
-      failAt(path + ".volume_shading", "must be \"phong\" or \"none\"");
-    s.volumeShading = v == "phong";
+  if (n.has("volume_shading")) {
+    const JsonAt v = n.at("volume_shading");
+    const std::string m = v.string();
+    if (m != "phong" && m != "none") v.fail("must be \"phong\" or \"none\"");
+    s.volumeShading = m == "phong";
   }
   return s;
 }
@@ -130,13 +102,6 @@ DvrSettings parseDvrSettings(const nlohmann::json& keys, const std::string& path
 // --- rendering -------------------------------------------------------------------
 
 namespace {
-
-bool hasSampledLeaf(const Object& o) {
-  if (o.sampled) return true;
-  for (const Object& c : o.children)
-    if (hasSampledLeaf(c)) return true;
-  return false;
-}
 
 struct Hit {
   bool any = false;
@@ -160,7 +125,7 @@ struct DvrRenderer::Impl {
     corrected_[kAlphaTable + 1] = 1.0;
     std::vector<std::size_t> scans, geometry;
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-      if (hasSampledLeaf(scene.objects[i])) {
+      if (containsSampledData(scene.objects[i])) {
         scans.push_back(i);
         if (scanMaterial_ < 0) scanMaterial_ = int(i);
       } else {
@@ -436,40 +401,16 @@ RenderOutput DvrRenderer::render() const {
   const RenderInputs& in = r.in_;
   const RenderSettings& s = in.settings;
 
-  RenderOutput out;
-  out.width = s.width, out.height = s.height;
-  const std::size_t n = std::size_t(s.width) * std::size_t(s.height) * 3;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  out.color.assign(n, 0.0f);
-  out.position.assign(n, nan);
-  out.normal.assign(n, nan);
-  tbb::combinable<TraceCounters> counters;
-  // 16x16 tiles; each pixel is written by one task from its own ray alone.
-  tbb::parallel_for(tbb::blocked_range2d<int>(0, s.height, 16, 0, s.width, 16),
-                    [&](const tbb::blocked_range2d<int>& tile) {
-                      TraceCounters& c = counters.local();
-                      for (int y = tile.rows().begin(); y < tile.rows().end(); ++y)
-                        for (int x = tile.cols().begin(); x < tile.cols().end(); ++x) {
-                          Hit hit;
-                          const Vec3 L = r.radiance(in.camera.pixelRay(x, y, s.width, s.height),
-                                                    false, 0, &hit, c);
-                          const std::size_t i =
-                              (std::size_t(y) * std::size_t(s.width) + std::size_t(x)) * 3;
-                          for (int a = 0; a < 3; ++a) {
-                            out.color[i + a] = static_cast<float>(std::clamp(L[a], 0.0, 1.0));
-                            if (hit.any) {
-                              out.position[i + a] = static_cast<float>(hit.position[a]);
-                              out.normal[i + a] = static_cast<float>(hit.normal[a]);
-                            }
-                          }
-                        }
-                    });
-  out.stats.primaryRays = std::uint64_t(s.width) * std::uint64_t(s.height);
-  counters.combine_each([&](const TraceCounters& c) {
-    out.stats.samples += c.samples;
-    out.stats.shadowRays += c.shadowRays;
-    out.stats.reflectionRays += c.reflectionRays;
+  RenderOutput out = renderPixels(s.width, s.height, [&](int x, int y, TraceCounters& c) {
+    Hit hit;
+    PixelSample p;
+    p.color = r.radiance(in.camera.pixelRay(x, y, s.width, s.height), false, 0, &hit, c);
+    p.hit = hit.any;
+    p.position = hit.position;
+    p.normal = hit.normal;
+    return p;
   });
+  out.stats.primaryRays = std::uint64_t(s.width) * std::uint64_t(s.height);
   return out;
 }
 

@@ -2,11 +2,9 @@
 
 #include <limits>
 
-#include "json_checks.h"
+#include "volsample/json_at.h"
 
 namespace vs {
-
-using render_internal::JsonAt;
 
 Vec3 Light::toLight(const Vec3& p, double* distance) const {
   if (type == Type::Directional) {

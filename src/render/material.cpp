@@ -1,10 +1,8 @@
 #include "volsample/render/material.h"
 
-#include "json_checks.h"
+#include "volsample/json_at.h"
 
 namespace vs {
-
-using render_internal::JsonAt;
 
 Material parseMaterial(const nlohmann::json& j, const std::string& path) {
   Material m;

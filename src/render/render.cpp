@@ -87,11 +87,38 @@ std::vector<std::uint8_t> toSrgb8(const std::vector<float>& linear) {
   return out;
 }
 
-static bool containsSampledData(const Object& o) {
-  if (o.sampled) return true;
-  for (const Object& c : o.children)
-    if (containsSampledData(c)) return true;
-  return false;
+RenderOutput renderPixels(int width, int height,
+                          const std::function<PixelSample(int, int, TraceCounters&)>& pixel) {
+  RenderOutput out;
+  out.width = width, out.height = height;
+  const std::size_t n = std::size_t(width) * std::size_t(height) * 3;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  out.color.assign(n, 0.0f);
+  out.position.assign(n, nan);
+  out.normal.assign(n, nan);
+  tbb::combinable<TraceCounters> counters;
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, height, 16, 0, width, 16),
+                    [&](const tbb::blocked_range2d<int>& r) {
+                      TraceCounters& c = counters.local();
+                      for (int y = r.rows().begin(); y < r.rows().end(); ++y)
+                        for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
+                          const PixelSample p = pixel(x, y, c);
+                          const std::size_t i = (std::size_t(y) * std::size_t(width) + x) * 3;
+                          for (int a = 0; a < 3; ++a) {
+                            out.color[i + a] = static_cast<float>(std::clamp(p.color[a], 0.0, 1.0));
+                            if (p.hit) {
+                              out.position[i + a] = static_cast<float>(p.position[a]);
+                              out.normal[i + a] = static_cast<float>(p.normal[a]);
+                            }
+                          }
+                        }
+                    });
+  counters.combine_each([&](const TraceCounters& c) {
+    out.stats.samples += c.samples;
+    out.stats.shadowRays += c.shadowRays;
+    out.stats.reflectionRays += c.reflectionRays;
+  });
+  return out;
 }
 
 RenderOutput renderSurface(const RenderInputs& in) {
@@ -135,36 +162,8 @@ RenderOutput renderSurface(const RenderInputs& in) {
   }
   const Integrator integrator(in, *tracer, discrete, inverse.get());
 
-  RenderOutput out;
-  out.width = s.width, out.height = s.height;
-  const std::size_t n = std::size_t(s.width) * std::size_t(s.height) * 3;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  out.color.assign(n, 0.0f);
-  out.position.assign(n, nan);
-  out.normal.assign(n, nan);
-  tbb::combinable<TraceCounters> counters;
-  // 16x16 tiles; every pixel is written once by one task: bit-identical for any thread count.
-  tbb::parallel_for(tbb::blocked_range2d<int>(0, s.height, 16, 0, s.width, 16),
-                    [&](const tbb::blocked_range2d<int>& r) {
-                      TraceCounters& c = counters.local();
-                      for (int y = r.rows().begin(); y < r.rows().end(); ++y)
-                        for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
-                          const Integrator::Pixel p = integrator.pixel(x, y, c);
-                          const std::size_t i = (std::size_t(y) * s.width + x) * 3;
-                          for (int a = 0; a < 3; ++a) {
-                            out.color[i + a] = static_cast<float>(std::clamp(p.color[a], 0.0, 1.0));
-                            if (p.hit) {
-                              out.position[i + a] = static_cast<float>(p.position[a]);
-                              out.normal[i + a] = static_cast<float>(p.normal[a]);
-                            }
-                          }
-                        }
-                    });
-  counters.combine_each([&](const TraceCounters& c) {
-    out.stats.samples += c.samples;
-    out.stats.shadowRays += c.shadowRays;
-    out.stats.reflectionRays += c.reflectionRays;
-  });
+  RenderOutput out = renderPixels(
+      s.width, s.height, [&](int x, int y, TraceCounters& c) { return integrator.pixel(x, y, c); });
   out.stats.primaryRays = std::uint64_t(s.width) * std::uint64_t(s.height) *
                           std::uint64_t(s.tracer == TracerKind::Analytic ? s.spp : 1);
   return out;

@@ -2,12 +2,10 @@
 
 #include <set>
 
-#include "json_checks.h"
+#include "volsample/json_at.h"
 #include "volsample/render/render.h"
 
 namespace vs {
-
-using render_internal::JsonAt;
 
 std::string_view antialiasName(Antialias a) {
   switch (a) {

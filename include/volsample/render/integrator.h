@@ -26,11 +26,7 @@ class Integrator {
   Integrator(const RenderInputs& inputs, const Tracer& tracer, const DiscreteTracer* discrete,
              const ProfileInverse* inverse);
 
-  struct Pixel {
-    Vec3 color{0.0};
-    bool hit = false;
-    Vec3 position{0.0}, normal{0.0};
-  };
+  using Pixel = PixelSample;
   /// Pixel (x, y) of the settings' image: one ray through its centre, or
   /// `spp` Hammersley-distributed rays (analytic reference).
   Pixel pixel(int x, int y, TraceCounters& counters) const;

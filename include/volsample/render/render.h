@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -19,6 +20,7 @@
 #include "volsample/render/light.h"
 #include "volsample/render/material.h"
 #include "volsample/render/render_settings.h"
+#include "volsample/render/tracer.h"
 #include "volsample/scene.h"
 #include "volsample/volume.h"
 
@@ -50,6 +52,21 @@ struct RenderOutput {
   std::vector<float> color, position, normal;
   RenderStats stats;
 };
+
+/// One pixel: its linear RGB and its primary ray's first hit (for the AOVs).
+struct PixelSample {
+  Vec3 color{0.0};
+  bool hit = false;
+  Vec3 position{0.0}, normal{0.0};
+};
+
+/// Runs pixel(x, y, counters) for every pixel of a width x height image over
+/// 16x16 oneTBB tiles. Each pixel is written once, by one task, from its own
+/// rays alone, so the image is bit-identical for any thread count. Colours are
+/// clamped to [0, 1]; the stats get the counters' sums (primaryRays is left to
+/// the caller, who knows its rays per pixel).
+RenderOutput renderPixels(int width, int height,
+                          const std::function<PixelSample(int, int, TraceCounters&)>& pixel);
 
 using RenderFn = RenderOutput (*)(const RenderInputs&);
 

@@ -1,18 +1,21 @@
-// Strict reading of the renderer's JSON blocks (camera, lights, render), with
-// the key path in every message, in the same form as the scene parser's.
+// Strict reading of JSON input (scene files, the renderer's blocks): a value
+// with its key path, so every error names the key it is about, e.g.
+// "objects[2].radius: must be positive (got -1)". Unknown keys are errors.
 #pragma once
 
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "volsample/error.h"
 #include "volsample/math.h"
 
-namespace vs::render_internal {
+namespace vs {
 
 class JsonAt {
  public:
@@ -22,22 +25,25 @@ class JsonAt {
   const std::string& path() const { return path_; }
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw Error(fmt::format("{}: {}", path_, what));
+    throw Error(fmt::format("{}: {}", path_.empty() ? "(top level)" : path_, what));
   }
+
+  /// Must be an object whose keys are all in `allowed`.
   void requireObject(const std::set<std::string>& allowed) const {
     if (!j_.is_object()) fail(fmt::format("must be an object, got {}", j_.type_name()));
     for (const auto& [key, value] : j_.items()) {
       if (!allowed.count(key)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        throw Error(fmt::format("{}.{}: unknown key (allowed here: {})", path_, key, list));
+        throw Error(fmt::format("{}: unknown key (allowed here: {})", child(key), list));
       }
     }
   }
+
   bool has(const std::string& key) const { return j_.is_object() && j_.contains(key); }
   JsonAt at(const std::string& key) const {
     if (!has(key)) fail(fmt::format("missing required key '{}'", key));
-    return JsonAt(j_.at(key), path_ + "." + key);
+    return JsonAt(j_.at(key), child(key));
   }
   JsonAt at(std::size_t i) const { return JsonAt(j_.at(i), fmt::format("{}[{}]", path_, i)); }
 
@@ -61,6 +67,11 @@ class JsonAt {
     const double v = number();
     if (v < lo || v > hi) fail(fmt::format("must be in [{:g}, {:g}] (got {:g})", lo, hi, v));
     return v;
+  }
+  std::int64_t integer() const {
+    if (!j_.is_number_integer() && !(j_.is_number() && std::floor(number()) == number()))
+      fail(fmt::format("must be an integer, got {}", j_.dump()));
+    return j_.get<std::int64_t>();
   }
   long long integer(long long lo, long long hi) const {
     const double v = number();
@@ -91,10 +102,21 @@ class JsonAt {
     for (int a = 0; a < 3; ++a) at(a).inRange(0.0, 1.0);
     return c;
   }
+  std::vector<Vec3> vec3List(std::size_t minCount) const {
+    const std::size_t n = arraySize();
+    if (n < minCount) fail(fmt::format("needs at least {} points (got {})", minCount, n));
+    std::vector<Vec3> out;
+    for (std::size_t i = 0; i < n; ++i) out.push_back(at(i).vec3());
+    return out;
+  }
+
+  std::string child(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
 
  private:
   const nlohmann::json& j_;
   std::string path_;
 };
 
-}  // namespace vs::render_internal
+}  // namespace vs

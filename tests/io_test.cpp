@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "nifti_files.h"
 #include "volsample/error.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/info.h"
@@ -436,36 +437,9 @@ namespace {
 constexpr int kNx = 4, kNy = 3, kNz = 2;
 int niftiValue(int i, int j, int k) { return i + 10 * j + 100 * k; }
 
-nifti_1_header baseHeader1() {
-  nifti_1_header h;
-  std::memset(&h, 0, sizeof h);
-  h.sizeof_hdr = 348;
-  std::memcpy(h.magic, "n+1", 4);
-  h.dim[0] = 3;
-  h.dim[1] = kNx;
-  h.dim[2] = kNy;
-  h.dim[3] = kNz;
-  for (int i = 4; i < 8; ++i) h.dim[i] = 1;
-  h.datatype = DT_INT16;
-  h.bitpix = 16;
-  h.pixdim[0] = 1;
-  h.pixdim[1] = 2;
-  h.pixdim[2] = 3;
-  h.pixdim[3] = 4;
-  h.vox_offset = 352;
-  return h;
-}
+nifti_1_header baseHeader1() { return vs::test::int16Header1(kNx, kNy, kNz); }
 
-std::string int16Data() {
-  std::string data;
-  for (int k = 0; k < kNz; ++k)
-    for (int j = 0; j < kNy; ++j)
-      for (int i = 0; i < kNx; ++i) {
-        const std::int16_t v = std::int16_t(niftiValue(i, j, k));
-        data.append(reinterpret_cast<const char*>(&v), 2);
-      }
-  return data;
-}
+std::string int16Data() { return vs::test::int16Samples(kNx, kNy, kNz, niftiValue); }
 
 template <class Header>
 void writeNifti(const std::string& path, const Header& h, const std::string& data) {

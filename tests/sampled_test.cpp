@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "nifti_files.h"
 #include "volsample/error.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/render/dvr.h"
@@ -83,42 +84,15 @@ void expectError(F&& f, const std::vector<std::string>& needles) {
   }
 }
 
-// --- NIfTI files made by hand (as tests/io_test.cpp does) --------------------
+// --- NIfTI files made by hand (tests/nifti_files.h) ----------------------------
 
 // 5 x 4 x 3 int16 image, value 1 + i + 10 j + 100 k (all distinct, none zero).
 constexpr int kNx = 5, kNy = 4, kNz = 3;
 int value(int i, int j, int k) { return 1 + i + 10 * j + 100 * k; }
 
-nifti_1_header header() {
-  nifti_1_header h;
-  std::memset(&h, 0, sizeof h);
-  h.sizeof_hdr = 348;
-  std::memcpy(h.magic, "n+1", 4);
-  h.dim[0] = 3;
-  h.dim[1] = kNx;
-  h.dim[2] = kNy;
-  h.dim[3] = kNz;
-  for (int i = 4; i < 8; ++i) h.dim[i] = 1;
-  h.datatype = DT_INT16;
-  h.bitpix = 16;
-  h.pixdim[0] = 1;
-  h.pixdim[1] = 2;
-  h.pixdim[2] = 3;
-  h.pixdim[3] = 4;
-  h.vox_offset = 352;
-  return h;
-}
+nifti_1_header header() { return vs::test::int16Header1(kNx, kNy, kNz); }
 
-std::string int16Data() {
-  std::string data;
-  for (int k = 0; k < kNz; ++k)
-    for (int j = 0; j < kNy; ++j)
-      for (int i = 0; i < kNx; ++i) {
-        const std::int16_t v = std::int16_t(value(i, j, k));
-        data.append(reinterpret_cast<const char*>(&v), 2);
-      }
-  return data;
-}
+std::string int16Data() { return vs::test::int16Samples(kNx, kNy, kNz, value); }
 
 void writeNifti(const std::string& path, const nifti_1_header& h, const std::string& data) {
   std::string bytes(reinterpret_cast<const char*>(&h), sizeof h);

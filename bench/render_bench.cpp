@@ -61,15 +61,10 @@ const Prepared& prepared(const std::string& name, int dims) {
   o.dtype = p->scene.dtype;
   p->volume = voxelize(p->scene.grid, p->scene.objects, o).volume;
   RenderInputs& in = p->in;
-  in.scene = &p->scene;
+  in = renderInputsFromScene(p->scene, "scene");
   in.volume = &p->volume;
   in.model = p->scene.model;
   in.filter = p->scene.filter;
-  in.settings = parseRenderSettings(p->scene.render);
-  in.camera = Camera::fromJson(p->scene.camera);
-  in.lights = parseLights(p->scene.lights);
-  for (const Object& obj : p->scene.objects)
-    in.materials.push_back(parseMaterial(obj.material, "m"));
   in.thresholds = objectThresholds(p->scene, in.model, in.filter, &p->volume, std::nullopt);
   return *cache.emplace(key, std::move(p)).first->second;
 }

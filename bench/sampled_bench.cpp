@@ -98,13 +98,7 @@ BENCHMARK_CAPTURE(BM_Intermix, resampled_cubic,
     ->UseRealTime();
 
 vs::RenderInputs inputsFor(const vs::Scene& scene) {
-  vs::RenderInputs in;
-  in.scene = &scene;
-  in.settings = vs::parseRenderSettings(scene.render);
-  in.camera = vs::Camera::fromJson(scene.camera);
-  in.lights = vs::parseLights(scene.lights);
-  for (const vs::Object& o : scene.objects)
-    in.materials.push_back(vs::parseMaterial(o.material, "material"));
+  vs::RenderInputs in = vs::renderInputsFromScene(scene, "scene");
   in.model = scene.model;
   in.filter = scene.filter;
   in.thresholds.assign(scene.objects.size(), 0.5);

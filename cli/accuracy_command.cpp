@@ -38,19 +38,7 @@ int runAntialiasStudy(const AccuracyArgs& a) {
   const vs::Scene scene =
       builtIn ? vs::parseScene(vs::antialiasStudyScene(a.scene == "sphere"), "antialias study")
               : vs::loadScene(a.scene);
-  vs::RenderInputs in;
-  in.scene = &scene;
-  const std::string name = builtIn ? "antialias study" : a.scene;
-  try {
-    in.settings = vs::parseRenderSettings(scene.render);
-    in.camera = vs::Camera::fromJson(scene.camera);
-    in.lights = vs::parseLights(scene.lights);
-    for (std::size_t i = 0; i < scene.objects.size(); ++i)
-      in.materials.push_back(
-          vs::parseMaterial(scene.objects[i].material, fmt::format("objects[{}].material", i)));
-  } catch (const vs::Error& e) {
-    throw vs::Error(fmt::format("{}: {}", name, e.what()));
-  }
+  vs::RenderInputs in = vs::renderInputsFromScene(scene, builtIn ? "antialias study" : a.scene);
   in.model = vs::parseModel(a.model);
   in.filter = scene.filter;
   in.filter.kernel = vs::parseKernel(a.kernel);

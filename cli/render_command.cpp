@@ -79,19 +79,8 @@ int runRender(const RenderArgs& a) {
   checkOption(a.radius, "--radius", 1e-6, 64.0);
   checkOption(a.sigma, "--sigma", 1e-6, 1e6);
   const vs::Scene scene = vs::loadScene(a.scene);
-  vs::RenderInputs in;
-  in.scene = &scene;
   // The renderer's JSON blocks: errors name the scene file and the key path.
-  try {
-    in.settings = vs::parseRenderSettings(scene.render);
-    in.camera = vs::Camera::fromJson(scene.camera);
-    in.lights = vs::parseLights(scene.lights);
-    for (std::size_t i = 0; i < scene.objects.size(); ++i)
-      in.materials.push_back(
-          vs::parseMaterial(scene.objects[i].material, fmt::format("objects[{}].material", i)));
-  } catch (const vs::Error& e) {
-    throw vs::Error(fmt::format("{}: {}", a.scene, e.what()));
-  }
+  vs::RenderInputs in = vs::renderInputsFromScene(scene, a.scene);
   vs::RenderSettings& s = in.settings;
   // Command-line options override the scene file (spec).
   if (a.width) s.width = *a.width;

@@ -456,14 +456,9 @@ std::unique_ptr<Rendered> prepare(const std::string& json, DType dtype = DType::
   o.model = r->scene.model;
   r->volume = voxelize(r->scene.grid, r->scene.objects, o).volume;
   RenderInputs& in = r->in;
-  in.scene = &r->scene;
+  in = renderInputsFromScene(r->scene, "scene.json");
   in.volume = &r->volume;
   in.model = r->scene.model;
-  in.settings = parseRenderSettings(r->scene.render);
-  in.camera = Camera::fromJson(r->scene.camera);
-  in.lights = parseLights(r->scene.lights);
-  for (std::size_t i = 0; i < r->scene.objects.size(); ++i)
-    in.materials.push_back(parseMaterial(r->scene.objects[i].material, "m"));
   in.thresholds = objectThresholds(r->scene, in.model, in.filter, &r->volume, std::nullopt);
   return r;
 }

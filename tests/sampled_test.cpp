@@ -477,13 +477,8 @@ void writeBlock(const std::string& path, int n, float v, const Vec3& origin) {
 }
 
 vs::RenderOutput renderScene(const vs::Scene& s, int threads = 0) {
-  vs::RenderInputs in;
-  in.scene = &s;
-  in.settings = vs::parseRenderSettings(s.render);
+  vs::RenderInputs in = vs::renderInputsFromScene(s, "scene");
   in.settings.threads = threads;
-  in.camera = vs::Camera::fromJson(s.camera);
-  in.lights = vs::parseLights(s.lights);
-  for (const vs::Object& o : s.objects) in.materials.push_back(vs::parseMaterial(o.material, "m"));
   in.model = s.model;
   in.filter = s.filter;
   return vs::render(in);

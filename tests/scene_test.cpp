@@ -1,11 +1,12 @@
 // Scene parsing: transforms mean what docs/SCENE.md says.
-#include "volsample/error.h"
 #include "volsample/scene.h"
-#include "volsample/shapes/all.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include "volsample/error.h"
+#include "volsample/shapes/all.h"
 
 namespace vs {
 namespace {

@@ -87,6 +87,22 @@ std::vector<std::uint8_t> toSrgb8(const std::vector<float>& linear) {
   return out;
 }
 
+RenderInputs renderInputsFromScene(const Scene& scene, const std::string& sourceName) {
+  RenderInputs in;
+  in.scene = &scene;
+  try {
+    in.settings = parseRenderSettings(scene.render);
+    in.camera = Camera::fromJson(scene.camera);
+    in.lights = parseLights(scene.lights);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i)
+      in.materials.push_back(
+          parseMaterial(scene.objects[i].material, fmt::format("objects[{}].material", i)));
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", sourceName, e.what()));
+  }
+  return in;
+}
+
 RenderOutput renderPixels(int width, int height,
                           const std::function<PixelSample(int, int, TraceCounters&)>& pixel) {
   RenderOutput out;

@@ -81,6 +81,11 @@ struct RenderMode {
 const std::vector<RenderMode>& renderModes();
 const RenderMode* findRenderMode(std::string_view name);
 
+/// The inputs a scene's own blocks give: render settings, camera, lights and
+/// one material per object; `scene` must outlive them. Errors are prefixed with
+/// `sourceName` (the scene file), e.g. "scene.json: camera.fov_deg: ...".
+RenderInputs renderInputsFromScene(const Scene& scene, const std::string& sourceName);
+
 /// Renders with the mode named in inputs.settings.mode (threads per settings).
 RenderOutput render(const RenderInputs& inputs);
 

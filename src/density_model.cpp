@@ -40,6 +40,14 @@ Model parseModel(std::string_view name) {
   throw Error(fmt::format("unknown model '{}' (expected paper, distance, exact or point)", name));
 }
 
+DensityTable normalizedTo(const DensityTable& t, double tau) {
+  const double v0 = t(0.0);
+  if (v0 <= 0.0 || v0 >= 1.0 || std::abs(v0 - tau) < 1e-12) return t;
+  return t.mapped(
+      [=](double v) { return v <= v0 ? v * tau / v0 : tau + (v - v0) * (1.0 - tau) / (1.0 - v0); },
+      t.name() + fmt::format(" (normalized to {:.4f})", tau));
+}
+
 namespace {
 
 bool isLengthParam(EntityKind k) {
@@ -52,26 +60,8 @@ EntityClass toVoxelUnits(EntityClass c, double u) {
   return c;
 }
 
-// The paper's normalization (Sec. 3): a monotone piecewise-linear remap that
-// sends an entity's own surface value v0 to the object's threshold tau and
-// keeps 0 -> 0 and 1 -> 1, so one threshold finds every entity's surface.
-DensityTable normalizedTo(const DensityTable& t, double tau) {
-  const double v0 = t(0.0);
-  if (v0 <= 0.0 || v0 >= 1.0 || std::abs(v0 - tau) < 1e-12) return t;
-  return t.mapped(
-      [=](double v) { return v <= v0 ? v * tau / v0 : tau + (v - v0) * (1.0 - tau) / (1.0 - v0); },
-      t.name() + fmt::format(" (normalized to {:.4f})", tau));
-}
-
 const Object& firstLeaf(const Object& o) {
   return o.isCsg && !o.children.empty() ? firstLeaf(o.children.front()) : o;
-}
-
-bool hasSampled(const Object& o) {
-  if (o.sampled) return true;
-  for (const Object& c : o.children)
-    if (hasSampled(c)) return true;
-  return false;
 }
 
 // DensityTable::operator() without its two early returns, for the inlined
@@ -422,7 +412,8 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
   // (closed, like Shape::contains); the others combine densities.
   // A tree with sampled data has no set to integrate or test: it always
   // combines densities, its primitives each under the model (docs/SAMPLED.md).
-  node->isCsg = o.isCsg && ((model != Model::Exact && model != Model::Point) || hasSampled(o));
+  node->isCsg =
+      o.isCsg && ((model != Model::Exact && model != Model::Point) || containsSampledData(o));
   node->op = o.op;
   node->product = o.productMatte;
   node->sampled = o.sampled.get();

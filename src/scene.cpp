@@ -300,12 +300,7 @@ void parseMesh(const JsonAt& n, const ParseContext& ctx, Object& obj) {
   const double thickness = thicknessOf(n, ctx);
   MeshReport report;
   TriangleMesh mesh = located(f, [&] { return loadMesh(file, &report); });
-  if (report.degenerate > 0)
-    obj.warnings.push_back(fmt::format("{}: skipped {} degenerate triangle{}", file.string(),
-                                       report.degenerate, report.degenerate == 1 ? "" : "s"));
-  if (report.duplicate > 0)
-    obj.warnings.push_back(fmt::format("{}: skipped {} duplicate triangle{}", file.string(),
-                                       report.duplicate, report.duplicate == 1 ? "" : "s"));
+  obj.warnings = meshWarnings(file.string(), report);
   struct StandIn final : Shape {
     Aabb box;
     Aabb bounds() const override { return box; }

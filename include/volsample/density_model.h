@@ -16,18 +16,24 @@
 //             slab, sphere, tube), or numerical integration otherwise.
 #pragma once
 
-#include "volsample/density_table.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/object.h"
-
 #include <memory>
 #include <mutex>
 #include <string_view>
 #include <vector>
 
+#include "volsample/density_table.h"
+#include "volsample/eq1_tables.h"
+#include "volsample/object.h"
+
 namespace vs {
 
 enum class Model { Paper, Distance, Exact, Point };
+
+/// The paper's normalization (Sec. 3): a monotone piecewise-linear remap of an
+/// entity table that sends its own surface value v0 = t(0) to the object's
+/// threshold tau and keeps 0 -> 0 and 1 -> 1, so one threshold finds every
+/// entity's surface.
+DensityTable normalizedTo(const DensityTable& t, double tau);
 
 std::string_view modelName(Model m);
 Model parseModel(std::string_view name);  // throws vs::Error
@@ -49,8 +55,7 @@ class ObjectDensity {
   /// distance or paper model is evaluated in one inlined loop over x[] (no
   /// virtual call per voxel or per segment); anything else goes through row()
   /// segment by segment. Both give row()'s values bit for bit.
-  void runAt(const double* x, double y, double z, double dx, int segment, int n,
-             float* out) const;
+  void runAt(const double* x, double y, double z, double dx, int segment, int n, float* out) const;
   /// out[i] = shape().signedDistance((x[i], y, z)), i < n: the voxelizer's brick
   /// culling, inlined for spheres and boxes.
   void distancesAt(const double* x, double y, double z, int n, double* out) const;

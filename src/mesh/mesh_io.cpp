@@ -209,6 +209,17 @@ TriangleMesh cleanMesh(std::vector<Vec3> vertices, const std::vector<Tri>& trian
   return mesh;
 }
 
+std::vector<std::string> meshWarnings(const std::string& file, const MeshReport& report) {
+  std::vector<std::string> out;
+  const auto skipped = [&](std::size_t n, const char* what) {
+    if (n > 0)
+      out.push_back(fmt::format("{}: skipped {} {} triangle{}", file, n, what, n == 1 ? "" : "s"));
+  };
+  skipped(report.degenerate, "degenerate");
+  skipped(report.duplicate, "duplicate");
+  return out;
+}
+
 TriangleMesh loadMesh(const std::filesystem::path& path, MeshReport* report) {
   const std::string name = path.string();
   std::error_code ec;

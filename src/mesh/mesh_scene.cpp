@@ -80,12 +80,7 @@ static Scene fitScene(const std::filesystem::path& file, const MeshSceneOptions&
   Object obj;
   obj.type = "mesh";
   obj.name = file.filename().string();
-  if (report.degenerate > 0)
-    obj.warnings.push_back(fmt::format("{}: skipped {} degenerate triangle{}", file.string(),
-                                       report.degenerate, report.degenerate == 1 ? "" : "s"));
-  if (report.duplicate > 0)
-    obj.warnings.push_back(fmt::format("{}: skipped {} duplicate triangle{}", file.string(),
-                                       report.duplicate, report.duplicate == 1 ? "" : "s"));
+  obj.warnings = meshWarnings(file.string(), report);
   std::shared_ptr<MeshShape> shape;
   try {
     shape = std::make_shared<MeshShape>(std::move(mesh), o.solid, thickness);

@@ -17,16 +17,6 @@ namespace vs {
 
 namespace {
 
-// The paper model's normalization, as ObjectDensity applies it
-// (density_model.cpp): v0 -> tau, 0 -> 0, 1 -> 1, piecewise linear.
-DensityTable normalizedTo(const DensityTable& t, double tau) {
-  const double v0 = t(0.0);
-  if (v0 <= 0.0 || v0 >= 1.0 || std::abs(v0 - tau) < 1e-12) return t;
-  return t.mapped(
-      [=](double v) { return v <= v0 ? v * tau / v0 : tau + (v - v0) * (1.0 - tau) / (1.0 - v0); },
-      t.name() + fmt::format(" (normalized to {:.4f})", tau));
-}
-
 constexpr int kGroup = 8;  // z slices per task
 
 // floor / ceil to an index, clamped first so that vertices far outside the

@@ -44,6 +44,9 @@ struct MeshReport {
   std::size_t joinedVertices = 0;  // vertices merged into an earlier one at the same position
 };
 
+/// The report's non-fatal problems as warning lines ("<file>: skipped 3 degenerate triangles").
+std::vector<std::string> meshWarnings(const std::string& file, const MeshReport& report);
+
 /// Reads a mesh file. Throws vs::Error "<file>: <problem>".
 TriangleMesh loadMesh(const std::filesystem::path& path, MeshReport* report = nullptr);
 

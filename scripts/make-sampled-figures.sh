@@ -14,8 +14,7 @@ if [ -z "${VS:-}" ]; then
   VS=build/volsample
 fi
 mkdir -p out docs/images
-# The simulated dataset: C60's electron-density-like field from its atoms.
-"$VS" molecule examples/molecules/c60.xyz -o out/c60.nrrd
+# Figure 7 simulates C60's electron-density-like field from its atoms on load.
 "$VS" render examples/figure7-molecule-mirrors.json -o docs/images/figure7-molecule-mirrors.png
 "$VS" render examples/figure8-head-cutaway.json -o docs/images/figure8-head-cutaway-dvr.png
 "$VS" render examples/figure8-head-cutaway-surface.json \

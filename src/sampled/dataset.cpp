@@ -8,6 +8,7 @@
 #include "volsample/error.h"
 #include "volsample/io/nifti.h"
 #include "volsample/io/nrrd.h"
+#include "volsample/sampled/molecule.h"
 
 namespace vs {
 
@@ -58,8 +59,10 @@ Dataset loadDataset(const std::string& path) {
     d.values = rawValues(nv.volume);
     d.worldFromIndex = nv.worldFromIndex;
     d.transformSource = nv.transformSource;
-  } else if (endsWith(path, ".nrrd")) {
-    const Volume v = readNrrd(path);
+  } else if (endsWith(path, ".nrrd") || endsWith(path, ".xyz")) {
+    // An .xyz file of atoms is simulated on load (molecule.h, default options):
+    // the same field `volsample molecule` writes, so Figure 7 needs no pre-step.
+    const Volume v = endsWith(path, ".xyz") ? moleculeDensity(readXyz(path)) : readNrrd(path);
     d.dims = v.grid().dims;
     d.values = rawValues(v);
     d.worldFromIndex = affineOf(v.grid());
@@ -68,7 +71,7 @@ Dataset loadDataset(const std::string& path) {
     if (v.dtype() == DType::UInt16) d.storedRange = {{0.0, 65535.0}};
   } else {
     throw Error(
-        fmt::format("{}: unknown volume format (expected .nii, .nii.gz, .hdr or .nrrd)", path));
+        fmt::format("{}: unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd or .xyz atoms)", path));
   }
   // A NaN would poison every interpolated value near it and every window.
   for (std::size_t n = 0; n < d.values.size(); ++n) {

@@ -1,7 +1,7 @@
 #include "volsample/io/nrrd.h"
-#include "volsample/io/sample_type.h"
 
 #include <fmt/format.h>
+#include <oneapi/tbb/parallel_for.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string_view>
@@ -18,6 +19,7 @@
 
 #include "volsample/error.h"
 #include "volsample/io/atomic_file.h"
+#include "volsample/io/sample_type.h"
 
 namespace vs {
 
@@ -137,49 +139,83 @@ void swapBytes(std::uint8_t* p, std::size_t count, int size) {
 
 // ---------------------------------------------------------------- writing
 
-// Deflate stream in gzip format straight into the output file.
-class GzipWriter {
- public:
-  explicit GzipWriter(AtomicFile& out) : out_(out), buffer_(std::size_t(1) << 18) {
-    // Level 6 (zlib's default): voxelized data is mostly long runs, which
-    // compress fast at any level, so the smaller file is worth it.
-    if (deflateInit2(&zs_, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
-      throw Error(fmt::format("{}: cannot initialise zlib", out.path()));
-  }
-  ~GzipWriter() { deflateEnd(&zs_); }
-  GzipWriter(const GzipWriter&) = delete;
-  GzipWriter& operator=(const GzipWriter&) = delete;
-
-  void write(const std::uint8_t* data, std::size_t size) {
-    while (size > 0) {
-      const std::size_t n = std::min(size, kMaxZlibSpan);
-      zs_.next_in = const_cast<Bytef*>(data);
-      zs_.avail_in = static_cast<uInt>(n);
-      pump(Z_NO_FLUSH);
-      data += n;
-      size -= n;
-    }
-  }
-  void finish() { pump(Z_FINISH); }
-
- private:
-  void pump(int flush) {
-    for (;;) {
-      zs_.next_out = buffer_.data();
-      zs_.avail_out = static_cast<uInt>(buffer_.size());
-      const int rc = deflate(&zs_, flush);
-      if (rc == Z_STREAM_ERROR)
-        throw Error(fmt::format("{}: zlib compression failed", out_.path()));
-      out_.write(buffer_.data(), buffer_.size() - zs_.avail_out);
-      if (flush == Z_FINISH ? rc == Z_STREAM_END : (zs_.avail_out != 0 && zs_.avail_in == 0))
+// Parallel gzip, the pigz scheme, written by hand because zlib compresses on
+// one thread only (and gzip took half of a mesh voxelization's time). The
+// stream is cut into fixed blocks; each is deflated on its own (raw deflate,
+// primed with the 32 KiB before it as dictionary, ended by a sync flush that
+// byte-aligns it, the last by Z_FINISH) and the blocks are concatenated after
+// one gzip header, followed by the combined CRC-32 and the length: one
+// ordinary gzip member. Fixed blocks make the bytes the same for any number
+// of threads. `bytes(pos, n, scratch)` returns stream bytes [pos, pos + n),
+// in place or copied into scratch.
+using StreamBytes =
+    std::function<const std::uint8_t*(std::size_t, std::size_t, std::vector<std::uint8_t>&)>;
+void writeGzip(AtomicFile& out, std::size_t size, const StreamBytes& bytes) {
+  constexpr std::size_t kBlock = std::size_t(1) << 20, kDict = std::size_t(1) << 15;
+  constexpr std::size_t kBatch = 8;  // blocks in flight: bounds the extra memory
+  const std::size_t blocks = std::max<std::size_t>(1, (size + kBlock - 1) / kBlock);
+  // mtime 0, no name, xfl 0, OS 3 (Unix): what zlib writes at level 6.
+  const std::uint8_t header[10] = {0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3};
+  out.write(header, sizeof header);
+  struct Done {
+    std::vector<std::uint8_t> bytes;
+    uLong crc = 0;
+    std::size_t length = 0;
+    bool failed = false;
+  };
+  uLong crc = crc32(0L, Z_NULL, 0);
+  for (std::size_t first = 0; first < blocks; first += kBatch) {
+    const std::size_t count = std::min(kBatch, blocks - first);
+    std::vector<Done> done(count);
+    tbb::parallel_for(std::size_t(0), count, [&](std::size_t t) {
+      const std::size_t b = first + t;
+      const std::size_t pos = b * kBlock, n = std::min(kBlock, size - std::min(size, pos));
+      const std::size_t dict = std::min(kDict, pos);
+      std::vector<std::uint8_t> scratch;
+      const std::uint8_t* in = bytes(pos - dict, dict + n, scratch);
+      Done& d = done[t];
+      d.length = n;
+      d.crc = crc32(0L, in + dict, static_cast<uInt>(n));
+      z_stream zs{};
+      if (deflateInit2(&zs, 6, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+        d.failed = true;
         return;
+      }
+      if (dict > 0) deflateSetDictionary(&zs, in, static_cast<uInt>(dict));
+      zs.next_in = const_cast<Bytef*>(in + dict);
+      zs.avail_in = static_cast<uInt>(n);
+      const bool last = b + 1 == blocks;
+      // Output grows in steps: voxel data compresses well, so no worst-case buffer.
+      constexpr std::size_t kStep = std::size_t(1) << 16;
+      for (;;) {
+        const std::size_t used = d.bytes.size();
+        d.bytes.resize(used + kStep);
+        zs.next_out = d.bytes.data() + used;
+        zs.avail_out = static_cast<uInt>(kStep);
+        const int rc = deflate(&zs, last ? Z_FINISH : Z_SYNC_FLUSH);
+        d.bytes.resize(d.bytes.size() - zs.avail_out);
+        if (rc == Z_STREAM_ERROR) {
+          d.failed = true;
+          break;
+        }
+        if (last ? rc == Z_STREAM_END : (zs.avail_in == 0 && zs.avail_out != 0)) break;
+      }
+      deflateEnd(&zs);
+    });
+    for (const Done& d : done) {
+      if (d.failed) throw Error(fmt::format("{}: zlib compression failed", out.path()));
+      out.write(d.bytes.data(), d.bytes.size());
+      crc = crc32_combine(crc, d.crc, static_cast<z_off_t>(d.length));
     }
   }
-
-  AtomicFile& out_;
-  z_stream zs_{};
-  std::vector<std::uint8_t> buffer_;
-};
+  std::uint8_t trailer[8];
+  const std::uint32_t isize = static_cast<std::uint32_t>(size);  // mod 2^32, as gzip says
+  for (int i = 0; i < 4; ++i) {
+    trailer[i] = static_cast<std::uint8_t>(crc >> (8 * i));
+    trailer[4 + i] = static_cast<std::uint8_t>(isize >> (8 * i));
+  }
+  out.write(trailer, sizeof trailer);
+}
 
 // NRRD escapes backslash and newline in key/value pairs.
 std::string escapeKeyValue(std::string_view s) {
@@ -581,28 +617,25 @@ void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encod
 
   const std::size_t es = dtypeSize(volume.dtype());
   const bool swap = std::endian::native == std::endian::big && es > 1;
-  std::optional<GzipWriter> gz;
-  if (encoding == NrrdEncoding::Gzip) gz.emplace(file);
-  auto emit = [&](const std::uint8_t* p, std::size_t n) {
-    if (gz)
-      gz->write(p, n);
-    else
-      file.write(p, n);
+  // Stream bytes [pos, pos + n): little-endian samples (pos and n are multiples
+  // of the sample size; a big-endian host swaps a copy, never the volume).
+  auto bytes = [&](std::size_t pos, std::size_t n, std::vector<std::uint8_t>& scratch) {
+    if (!swap) return static_cast<const std::uint8_t*>(volume.data() + pos);
+    scratch.assign(volume.data() + pos, volume.data() + pos + n);
+    swapBytes(scratch.data(), n / es, int(es));
+    return static_cast<const std::uint8_t*>(scratch.data());
   };
-  if (!swap) {
-    emit(volume.data(), volume.byteSize());
+  if (encoding == NrrdEncoding::Gzip) {
+    writeGzip(file, volume.byteSize(), bytes);
+  } else if (!swap) {
+    file.write(volume.data(), volume.byteSize());
   } else {
-    // Big-endian host: swap a chunk at a time instead of copying the volume.
-    std::vector<std::uint8_t> chunk(kChunkBytes);
-    for (std::size_t pos = 0; pos < volume.byteSize(); pos += chunk.size()) {
-      const std::size_t n = std::min(chunk.size(), volume.byteSize() - pos);
-      std::memcpy(chunk.data(), volume.data() + pos, n);
-      swapBytes(chunk.data(), n / es, int(es));
-      emit(chunk.data(), n);
+    std::vector<std::uint8_t> chunk;
+    for (std::size_t pos = 0; pos < volume.byteSize(); pos += kChunkBytes) {
+      const std::size_t n = std::min(kChunkBytes, volume.byteSize() - pos);
+      file.write(bytes(pos, n, chunk), n);
     }
   }
-  if (gz) gz->finish();
-  gz.reset();
   file.commit();
 }
 

@@ -1,5 +1,4 @@
 #include "volsample/io/nifti.h"
-#include "volsample/io/sample_type.h"
 
 #include <fmt/format.h>
 #include <nifti1_io.h>
@@ -19,6 +18,7 @@
 #include <vector>
 
 #include "volsample/error.h"
+#include "volsample/io/sample_type.h"
 
 namespace vs {
 
@@ -165,7 +165,6 @@ std::optional<SampleType> sampleType(int datatype) {
       return std::nullopt;
   }
 }
-
 
 glm::dmat4 fromMat44(const mat44& m) {
   glm::dmat4 r(1.0);

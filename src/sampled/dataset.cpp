@@ -70,8 +70,8 @@ Dataset loadDataset(const std::string& path) {
     if (v.dtype() == DType::UInt8) d.storedRange = {{0.0, 255.0}};
     if (v.dtype() == DType::UInt16) d.storedRange = {{0.0, 65535.0}};
   } else {
-    throw Error(
-        fmt::format("{}: unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd or .xyz atoms)", path));
+    throw Error(fmt::format(
+        "{}: unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd or .xyz atoms)", path));
   }
   // A NaN would poison every interpolated value near it and every window.
   for (std::size_t n = 0; n < d.values.size(); ++n) {

@@ -1,9 +1,9 @@
 // Solid ball: the paper's sphere primitive, one curved entity.
 #pragma once
 
-#include "volsample/shape.h"
-
 #include <cmath>
+
+#include "volsample/shape.h"
 
 namespace vs {
 

@@ -4,6 +4,7 @@
 //   volsample info FILE
 //   volsample slice VOLUME -o SLICE.png [--axis z] [--index K]
 #include <fmt/format.h>
+#include <oneapi/tbb/global_control.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -72,6 +73,10 @@ void printWarnings(const std::vector<vs::Object>& objects) {
 }
 
 int runVoxelize(const VoxelizeArgs& a) {
+  // --threads bounds the whole command (mesh analysis, the gzip writer), not only voxelize().
+  std::optional<tbb::global_control> threadLimit;
+  if (a.threads > 0)
+    threadLimit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(a.threads));
   const bool mesh = vs::isMeshPath(a.input);
   if (!mesh && (a.res || a.spacing || a.thickness || a.solid != "auto"))
     throw vs::Error(

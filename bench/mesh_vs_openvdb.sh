@@ -16,6 +16,8 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/common.sh
+source "$root/bench/common.sh"
 build=${BUILD_DIR:-$root/build-bench}
 out=${OUT_DIR:-$build/mesh-bench}
 mesh_dir=${MESH_DIR:-$root/../shared/data/meshes}
@@ -26,15 +28,14 @@ threads=${THREADS:-2}
 mkdir -p "$out"
 
 echo "== build ($build)" >&2
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release > "$out/cmake.log"
-cmake --build "$build" -j"$(nproc)" --target volsample_cli > "$out/build.log"
+bench_build "$build" "$out" volsample_cli
 peer=""
 if cmake --build "$build" -j"$(nproc)" --target volsample_openvdb_peer >> "$out/build.log" 2>&1; then
   peer="$build/volsample_openvdb_peer"
 else
   echo "OpenVDB not found: volsample only (install libopenvdb-dev for the peer)" >&2
 fi
-echo "nproc: $(nproc); CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'); load: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
+bench_machine >&2
 
 tsv="$out/results.tsv"
 : > "$tsv"

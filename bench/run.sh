@@ -12,6 +12,8 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/common.sh
+source "$root/bench/common.sh"
 build=${BUILD_DIR:-$root/build-bench}
 out=${OUT_DIR:-$build/bench-results}
 reps=${REPS:-3}
@@ -21,12 +23,10 @@ filter=${FILTER:-.}
 mkdir -p "$out"
 
 echo "== build ($build)"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release > "$out/cmake.log"
-cmake --build "$build" -j"$(nproc)" --target volsample_bench volsample_cli > "$out/build.log"
+bench_build "$build" "$out" volsample_bench volsample_cli
 
 echo "== machine"
-echo "nproc: $(nproc); CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //')"
-echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+bench_machine
 
 echo "== benchmarks (repetitions: $reps)"
 "$build/volsample_bench" --benchmark_filter="$filter" --benchmark_repetitions="$reps" \

@@ -14,19 +14,18 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/common.sh
+source "$root/bench/common.sh"
 build=${BUILD_DIR:-$root/build-bench}
 out=${OUT_DIR:-$build/bench-results}
 reps=${REPS:-3}
 [ -n "${QUICK:-}" ] && reps=1
-mkdir -p "$out" "$root/out"
+mkdir -p "$out"
 
 echo "== build ($build)"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release > "$out/cmake-sampled.log"
-cmake --build "$build" -j"$(nproc)" --target volsample_bench volsample_cli > "$out/build-sampled.log"
-echo "nproc: $(nproc); CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //')"
-echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+bench_build "$build" "$out" volsample_bench volsample_cli
+bench_machine
 
-"$build/volsample" molecule "$root/examples/molecules/c60.xyz" -o "$root/out/c60.nrrd"
 cd "$root"
 "$build/volsample_bench" --benchmark_filter='^sampled/' --benchmark_repetitions="$reps" \
   --benchmark_report_aggregates_only=true --benchmark_min_time=0.1 \

@@ -8,7 +8,7 @@
 // bench/sampled.sh runs from ($VOLSAMPLE_ROOT overrides it). The head lives
 // outside the repository (../shared/data/volumes/ch2.nii.gz, or
 // $VOLSAMPLE_HEAD); without it those benchmarks report an error and are
-// skipped. Figure 7 reads out/c60.nrrd (bench/sampled.sh makes it).
+// skipped. Figure 7 simulates its molecule from examples/molecules/c60.xyz.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -153,11 +153,6 @@ BENCHMARK(BM_SurfaceHead)
 // Figure 7: the molecule in three mirrors (reflection and shadow rays).
 void BM_DvrMolecule(benchmark::State& state) {
   const fs::path scenePath = root() / "examples/figure7-molecule-mirrors.json";
-  if (!fs::exists(root() / "out/c60.nrrd")) {
-    state.SkipWithError(
-        "no out/c60.nrrd (volsample molecule examples/molecules/c60.xyz -o out/c60.nrrd)");
-    return;
-  }
   const vs::Scene scene = vs::loadScene(scenePath);
   const vs::RenderInputs in = inputsFor(scene);
   const vs::DvrRenderer r(in);

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "test_support.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/io/png.h"
 #include "volsample/scene.h"
@@ -30,71 +31,19 @@ namespace fs = std::filesystem;
 #error "VOLSAMPLE_CLI must name the built volsample binary"
 #endif
 
-// A fresh directory: work/ is the CLI's working directory (and the one whose
+// test::TempDir: work/ is the CLI's working directory (and the one whose
 // listing is checked), logs/ keeps its stdout and stderr.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "volsample-cli-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    root_ = tmpl;
-    fs::create_directory(work());
-    fs::create_directory(logs());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(root_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  fs::path work() const { return root_ / "work"; }
-  fs::path logs() const { return root_ / "logs"; }
-  fs::path operator/(const std::string& name) const { return work() / name; }
-
- private:
-  fs::path root_;
-};
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-void writeFile(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-// Every entry under dir (recursively, hidden ones too), relative to it.
-std::set<std::string> listing(const fs::path& dir) {
-  std::set<std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    out.insert(fs::relative(e.path(), dir).string());
-  return out;
-}
+using test::CliRun;
+using test::listing;
+using test::readFile;
+using test::TempDir;
+using test::writeFile;
+CliRun cli(const TempDir& d, const std::string& args) { return test::runCli(d, args); }
 
 std::string show(const std::set<std::string>& s) {
   std::string out;
   for (const auto& x : s) out += (out.empty() ? "" : ", ") + x;
   return "{" + out + "}";
-}
-
-struct CliRun {
-  int rc = -1;
-  std::string out, err;
-};
-
-CliRun cli(const TempDir& d, const std::string& args) {
-  const std::string cmd = "cd '" + d.work().string() + "' && '" VOLSAMPLE_CLI "' " + args + " >'" +
-                          (d.logs() / "out").string() + "' 2>'" + (d.logs() / "err").string() +
-                          "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = readFile(d.logs() / "out");
-  r.err = readFile(d.logs() / "err");
-  return r;
 }
 
 std::size_t lines(const std::string& s) {

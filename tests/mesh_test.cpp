@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "test_support.h"
 #include "volsample/eq1_tables.h"
 #include "volsample/error.h"
 #include "volsample/io/info.h"
@@ -127,25 +128,8 @@ double mass(const Volume& v) {
 
 // ---------------------------------------------------------------- files
 
-class TempDir {
- public:
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "volsample-mesh-XXXXXX").string();
-    if (!mkdtemp(t.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = t;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  fs::path operator/(const std::string& n) const { return path_ / n; }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-void writeText(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+using test::TempDir;
+using test::writeFile;
 
 std::string offText(const TriangleMesh& m) {
   std::ostringstream o;
@@ -263,7 +247,7 @@ TEST(MeshLoad, EveryFormatGivesTheSameJoinedBox) {
       {"boxb.stl", stlBinary(box)}, {"box.ply", plyAscii(box)}, {"box.gltf", gltf(box)}};
   for (const auto& [name, text] : files) {
     SCOPED_TRACE(name);
-    writeText(dir / name, text);
+    writeFile(dir / name, text);
     MeshReport rep;
     const TriangleMesh m = loadMesh(dir / name, &rep);
     EXPECT_EQ(m.vertices.size(), 8u);  // STL's 36 corners joined
@@ -282,23 +266,23 @@ TEST(MeshLoad, EveryFormatGivesTheSameJoinedBox) {
 
 TEST(MeshLoad, PolygonsAreFanTriangulated) {
   const TempDir dir;
-  writeText(dir / "quad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  writeFile(dir / "quad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
   EXPECT_EQ(loadMesh(dir / "quad.off").triangles.size(), 2u);
 }
 
 TEST(MeshLoad, BadFilesFailNamingTheFileAndTheProblem) {
   const TempDir dir;
   const std::string d = dir.path().string();
-  writeText(dir / "empty.obj", "");
-  writeText(dir / "empty.off", "");
-  writeText(dir / "garbage.stl", "this is not a mesh\n");
-  writeText(dir / "trunc.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
-  writeText(dir / "truncf.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
-  writeText(dir / "index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
-  writeText(dir / "nan.off", "OFF\n3 1 0\n0 0 0\n1 0 0\nnan 1 0\n3 0 1 2\n");
-  writeText(dir / "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n");
-  writeText(dir / "points.obj", "v 0 0 0\nv 1 0 0\n");
-  writeText(dir / "flat.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n");
+  writeFile(dir / "empty.obj", "");
+  writeFile(dir / "empty.off", "");
+  writeFile(dir / "garbage.stl", "this is not a mesh\n");
+  writeFile(dir / "trunc.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
+  writeFile(dir / "truncf.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  writeFile(dir / "index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  writeFile(dir / "nan.off", "OFF\n3 1 0\n0 0 0\n1 0 0\nnan 1 0\n3 0 1 2\n");
+  writeFile(dir / "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n");
+  writeFile(dir / "points.obj", "v 0 0 0\nv 1 0 0\n");
+  writeFile(dir / "flat.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n");
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"missing.off", "cannot open"},
       {"empty.obj", "empty"},
@@ -556,10 +540,10 @@ TEST(MeshScene, MeshObjectsLoadTransformAndReportProblems) {
   TriangleMesh box = boxMesh(Vec3(0), Vec3(2));
   box.vertices.push_back(Vec3(1, 0, 0));
   box.triangles.push_back({0, 1, 8});  // degenerate
-  writeText(dir / "box.off", offText(box));
+  writeFile(dir / "box.off", offText(box));
   const std::string scene = R"({ "grid": { "dims": [20, 20, 20] }, "objects": [
       { "type": "mesh", "file": "box.off", "scale": 3, "translate": [5, 6, 4] } ] })";
-  writeText(dir / "scene.json", scene);
+  writeFile(dir / "scene.json", scene);
   const Scene s = loadScene(dir / "scene.json");
   ASSERT_EQ(s.objects.size(), 1u);
   ASSERT_EQ(s.objects[0].warnings.size(), 1u);
@@ -577,7 +561,7 @@ TEST(MeshScene, MeshObjectsLoadTransformAndReportProblems) {
   EXPECT_LE(maxDiffU8(v, ref), 1);
 
   auto bad = [&](const std::string& obj) {
-    writeText(dir / "bad.json", R"({ "grid": { "dims": [8, 8, 8] }, "objects": [ )" + obj + "] }");
+    writeFile(dir / "bad.json", R"({ "grid": { "dims": [8, 8, 8] }, "objects": [ )" + obj + "] }");
     return errorOf([&] { loadScene(dir / "bad.json"); });
   };
   EXPECT_NE(bad(R"({"type": "mesh", "file": "nope.off"})").find("objects[0].file: "),
@@ -593,7 +577,7 @@ TEST(MeshScene, MeshObjectsLoadTransformAndReportProblems) {
 
 TEST(MeshScene, ShortcutFitsTheGridToTheBoundsPlusTheMargin) {
   const TempDir dir;
-  writeText(dir / "box.obj", objText(boxMesh(Vec3(0, 0, 0), Vec3(10, 5, 2))));
+  writeFile(dir / "box.obj", objText(boxMesh(Vec3(0, 0, 0), Vec3(10, 5, 2))));
   MeshSceneOptions o;
   o.res = 40;
   const Scene s = meshScene(dir / "box.obj", o);
@@ -614,26 +598,14 @@ TEST(MeshScene, ShortcutFitsTheGridToTheBoundsPlusTheMargin) {
 // ---------------------------------------------------------------- CLI
 
 #ifdef VOLSAMPLE_CLI
-struct CliRun {
-  int status;
-  std::string err;
-};
-
-CliRun cli(const TempDir& dir, const std::string& args) {
-  const std::string cmd =
-      "cd '" + dir.path().string() + "' && '" VOLSAMPLE_CLI "' " + args + " > out.log 2> err.log";
-  const int rc = std::system(cmd.c_str());
-  std::ifstream in(dir / "err.log");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
-}
+using test::CliRun;
+CliRun cli(const TempDir& dir, const std::string& args) { return test::runCli(dir, args); }
 
 TEST(MeshCli, VoxelizesAMeshFileWithoutAScene) {
   const TempDir dir;
-  writeText(dir / "box.stl", stlBinary(boxMesh(Vec3(0), Vec3(4, 3, 2))));
+  writeFile(dir / "box.stl", stlBinary(boxMesh(Vec3(0), Vec3(4, 3, 2))));
   const CliRun r = cli(dir, "voxelize box.stl --res 16 -o box.nrrd");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_EQ(r.err, "");
   const Volume v = readVolume((dir / "box.nrrd").string());
   EXPECT_EQ(v.grid().dims[0], 16 + 1 + 2 * 5);
@@ -642,17 +614,17 @@ TEST(MeshCli, VoxelizesAMeshFileWithoutAScene) {
   EXPECT_EQ(v.density(0, 0, 0), 0.0);
   // --spacing and --solid false give a shell.
   const CliRun s = cli(dir, "voxelize box.stl --spacing 0.25 --solid false -o shell.nrrd");
-  ASSERT_EQ(s.status, 0) << s.err;
+  ASSERT_EQ(s.rc, 0) << s.err;
   const Volume sh = readVolume((dir / "shell.nrrd").string());
   EXPECT_EQ(sh.density(sh.grid().dims[0] / 2, sh.grid().dims[1] / 2, sh.grid().dims[2] / 2), 0.0);
 }
 
 TEST(MeshCli, BadMeshInputFailsWithOneLineAndNoOutput) {
   const TempDir dir;
-  writeText(dir / "nan.off", "OFF\n3 1 0\n0 0 0\n1 0 0\nnan 1 0\n3 0 1 2\n");
-  writeText(dir / "empty.stl", "");
-  writeText(dir / "ok.off", offText(boxMesh(Vec3(0), Vec3(1))));
-  writeText(dir / "s.json", R"({"grid": {"dims": [4, 4, 4]}, "objects": []})");
+  writeFile(dir / "nan.off", "OFF\n3 1 0\n0 0 0\n1 0 0\nnan 1 0\n3 0 1 2\n");
+  writeFile(dir / "empty.stl", "");
+  writeFile(dir / "ok.off", offText(boxMesh(Vec3(0), Vec3(1))));
+  writeFile(dir / "s.json", R"({"grid": {"dims": [4, 4, 4]}, "objects": []})");
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"voxelize nan.off --res 8 -o o.nrrd", "nan.off: vertex 2 has a non-finite coordinate"},
       {"voxelize empty.stl --res 8 -o o.nrrd", "empty.stl: empty file"},
@@ -665,7 +637,7 @@ TEST(MeshCli, BadMeshInputFailsWithOneLineAndNoOutput) {
   for (const auto& [args, want] : cases) {
     SCOPED_TRACE(args);
     const CliRun r = cli(dir, args);
-    EXPECT_NE(r.status, 0);
+    EXPECT_NE(r.rc, 0);
     EXPECT_NE(r.err.find("volsample: error: "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(want), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -677,9 +649,9 @@ TEST(MeshCli, DegenerateTrianglesAreAWarning) {
   const TempDir dir;
   TriangleMesh box = boxMesh(Vec3(0), Vec3(1));
   box.triangles.push_back({0, 0, 1});
-  writeText(dir / "box.off", offText(box));
+  writeFile(dir / "box.off", offText(box));
   const CliRun r = cli(dir, "voxelize box.off --res 8 -o o.nrrd");
-  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.rc, 0);
   EXPECT_EQ(r.err, "volsample: warning: box.off: skipped 1 degenerate triangle\n");
   EXPECT_EQ(cli(dir, "voxelize box.off --res 8 -o o.nrrd -q").err, "");
 }

@@ -20,6 +20,7 @@
 #include <set>
 #include <string>
 
+#include "test_support.h"
 #include "volsample/error.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/io/pfm.h"
@@ -629,37 +630,17 @@ TEST(Accuracy, SphereStudyMeetsThePapersBoundsWithUint8) {
 
 // --- Files ---------------------------------------------------------------------------------
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "volsample-render-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    root_ = tmpl;
-    fs::create_directory(root_ / "work");
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(root_, ec);
-  }
-  fs::path work() const { return root_ / "work"; }
-  fs::path operator/(const std::string& n) const { return work() / n; }
-  fs::path log() const { return root_ / "err"; }
-
- private:
-  fs::path root_;
-};
-
-std::string readAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using test::listing;
+using test::readFile;
+using test::TempDir;
+using test::writeFile;
 
 TEST(Pfm, RoundTripsAndStoresRowsBottomToTop) {
   TempDir d;
   PfmImage img{3, 2, 3, {}};
   for (int i = 0; i < 18; ++i) img.pixels.push_back(float(i));
   writePfm(img, (d / "a.pfm").string());
-  const std::string bytes = readAll(d / "a.pfm");
+  const std::string bytes = readFile(d / "a.pfm");
   const std::string header = "PF\n3 2\n-1.0\n";
   ASSERT_EQ(bytes.size(), header.size() + 18 * 4);
   EXPECT_EQ(bytes.substr(0, header.size()), header);
@@ -672,25 +653,14 @@ TEST(Pfm, RoundTripsAndStoresRowsBottomToTop) {
 
 #ifdef VOLSAMPLE_CLI
 int runCli(const TempDir& d, const std::string& args, std::string* err) {
-  const std::string cmd = "cd '" + d.work().string() + "' && '" VOLSAMPLE_CLI "' " + args +
-                          " >/dev/null 2>'" + d.log().string() + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  *err = readAll(d.log());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const test::CliRun r = test::runCli(d, args);
+  *err = r.err;
+  return r.rc;
 }
-
-std::set<std::string> listing(const fs::path& dir) {
-  std::set<std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    out.insert(fs::relative(e.path(), dir).string());
-  return out;
-}
-
-void writeText(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 
 TEST(CliRender, WritesThePngAndAovsInTheSpecLayout) {
   TempDir d;
-  writeText(d / "scene.json", kEdgeScene);
+  writeFile(d / "scene.json", kEdgeScene);
   std::string err;
   ASSERT_EQ(runCli(d, "render scene.json -o out.png --width 40 --height 30 --aov-dir aov", &err), 0)
       << err;
@@ -698,7 +668,7 @@ TEST(CliRender, WritesThePngAndAovsInTheSpecLayout) {
   EXPECT_EQ(png.width, 40);
   EXPECT_EQ(png.height, 30);
   for (const char* name : {"position.pfm", "normal.pfm", "color.pfm"}) {
-    const std::string bytes = readAll(d / "aov" / name);
+    const std::string bytes = readFile(d / "aov" / name);
     const std::string header = "PF\n40 30\n-1.0\n";
     ASSERT_EQ(bytes.substr(0, header.size()), header) << name;
     EXPECT_EQ(bytes.size(), header.size() + 40 * 30 * 12) << name;
@@ -735,17 +705,17 @@ TEST(CliRender, WritesThePngAndAovsInTheSpecLayout) {
 TEST(CliRender, AVolumeFromVoxelizeRendersLikeTheSceneItself) {
   // The paper model: per-object thresholds come from the NRRD keys.
   TempDir d;
-  writeText(d / "scene.json", kEdgeScene);
+  writeFile(d / "scene.json", kEdgeScene);
   std::string err;
   ASSERT_EQ(runCli(d, "voxelize scene.json -o v.nrrd --model paper -q", &err), 0) << err;
   ASSERT_EQ(runCli(d, "render scene.json -o a.png --volume v.nrrd --width 32 --height 32", &err), 0)
       << err;
   ASSERT_EQ(runCli(d, "render scene.json -o b.png --model paper --width 32 --height 32", &err), 0)
       << err;
-  EXPECT_EQ(readAll(d / "a.png"), readAll(d / "b.png"));
+  EXPECT_EQ(readFile(d / "a.png"), readFile(d / "b.png"));
   // The distance model's image differs (other thresholds and densities).
   ASSERT_EQ(runCli(d, "render scene.json -o c.png --width 32 --height 32", &err), 0) << err;
-  EXPECT_NE(readAll(d / "a.png"), readAll(d / "c.png"));
+  EXPECT_NE(readFile(d / "a.png"), readFile(d / "c.png"));
 }
 
 TEST(CliRender, BadInputFailsWithOneLineAndNoFiles) {
@@ -793,7 +763,7 @@ TEST(CliRender, BadInputFailsWithOneLineAndNoFiles) {
   };
   for (const Case& c : cases) {
     TempDir d;
-    writeText(d / "scene.json", c.scene);
+    writeFile(d / "scene.json", c.scene);
     {
       // A valid volume with another grid, for the --volume case.
       Volume v(Grid{{8, 8, 8}, Vec3(0.0), Vec3(1.0)}, DType::UInt8);

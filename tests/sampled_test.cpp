@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "nifti_files.h"
+#include "test_support.h"
 #include "volsample/error.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/render/dvr.h"
@@ -38,34 +39,9 @@ namespace {
 namespace fs = std::filesystem;
 using vs::Vec3;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "volsample-sampled-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    root_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(root_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return root_; }
-  std::string file(const std::string& name) const { return (root_ / name).string(); }
-
- private:
-  fs::path root_;
-};
-
-void writeFile(const std::string& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-std::string readFile(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using vs::test::readFile;
+using vs::test::TempDir;
+using vs::test::writeFile;
 
 vs::Scene sceneIn(const TempDir& d, const std::string& json) {
   return vs::parseScene(json, "scene.json", d.path());
@@ -584,25 +560,11 @@ TEST(SampledDvr, BadTransferFunctionsAndKeysNameTheKeyPath) {
 
 // --- Bad input through the command line: one line, non-zero, no output ------------
 
-struct CliRun {
-  int rc;
-  std::string err;
-};
+using vs::test::CliRun;
 
-CliRun cli(const TempDir& d, const std::string& args) {
-  const std::string cmd = "cd '" + d.path().string() + "' && '" VOLSAMPLE_CLI "' " + args +
-                          " >/dev/null 2>'" + d.file("err.log") + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, readFile(d.file("err.log"))};
-  fs::remove(d.file("err.log"));
-  return r;
-}
+CliRun cli(const TempDir& d, const std::string& args) { return vs::test::runCli(d, args); }
 
-std::set<std::string> listing(const TempDir& d) {
-  std::set<std::string> out;
-  for (const auto& e : fs::directory_iterator(d.path())) out.insert(e.path().filename().string());
-  return out;
-}
+std::set<std::string> listing(const TempDir& d) { return vs::test::listing(d.path()); }
 
 TEST(SampledBadInput, DamagedFilesAndBadKeysFailWithOneLineAndNoOutput) {
   TempDir d;

@@ -1,0 +1,98 @@
+// What the test suites share: a temporary directory, whole-file reads and
+// writes, and running the volsample binary the way a user does.
+#pragma once
+
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vs::test {
+
+namespace fs = std::filesystem;
+
+/// A fresh directory under the system's temporary directory, removed with
+/// everything in it. Files go in work() (= path()); logs() is a sibling that
+/// holds a CLI run's stdout and stderr, so work() shows only what a command
+/// wrote.
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "volsample-test-XXXXXX").string();
+    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+    root_ = tmpl;
+    work_ = root_ / "work";
+    fs::create_directory(work_);
+    fs::create_directory(logs());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    // A test may have taken its own permissions away (unwritable folders).
+    fs::permissions(work_, fs::perms::owner_all, fs::perm_options::add, ec);
+    fs::remove_all(root_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const fs::path& path() const { return work_; }
+  const fs::path& work() const { return work_; }
+  fs::path logs() const { return root_ / "logs"; }
+  fs::path operator/(const std::string& name) const { return work_ / name; }
+  std::string file(const std::string& name) const { return (work_ / name).string(); }
+  /// The names directly in work().
+  std::vector<std::string> entries() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(work_)) names.push_back(e.path().filename());
+    return names;
+  }
+
+ private:
+  fs::path root_, work_;
+};
+
+inline std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+inline void writeFile(const fs::path& p, const std::string& bytes) {
+  std::ofstream(p, std::ios::binary) << bytes;
+}
+
+/// Every entry under dir (recursively, hidden ones too), relative to it.
+inline std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    out.insert(fs::relative(e.path(), dir).string());
+  return out;
+}
+
+#ifdef VOLSAMPLE_CLI
+struct CliRun {
+  int rc = -1;
+  std::string out, err;
+};
+
+/// Runs `volsample ARGS` in d.work() with an empty stdin; stdout and stderr
+/// are captured through d.logs().
+inline CliRun runCli(const TempDir& d, const std::string& args) {
+  const std::string cmd = "cd '" + d.work().string() + "' && '" VOLSAMPLE_CLI "' " + args + " >'" +
+                          (d.logs() / "out").string() + "' 2>'" + (d.logs() / "err").string() +
+                          "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = readFile(d.logs() / "out");
+  r.err = readFile(d.logs() / "err");
+  return r;
+}
+#endif
+
+}  // namespace vs::test

@@ -12,6 +12,7 @@
 
 #include <memory>
 
+#include "../tests/test_meshes.h"
 #include "volsample/eq1_tables.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/mesh/mesh_voxelizer.h"
@@ -22,28 +23,7 @@ namespace {
 
 using namespace vs;
 
-TriangleMesh sphereMesh(const Vec3& c, double r, int nLon, int nLat) {
-  TriangleMesh m;
-  m.vertices.push_back(c + Vec3(0, 0, r));
-  for (int i = 1; i < nLat; ++i)
-    for (int j = 0; j < nLon; ++j) {
-      const double th = kPi * i / nLat, ph = 2 * kPi * j / nLon;
-      m.vertices.push_back(
-          c + r * Vec3(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
-    }
-  m.vertices.push_back(c - Vec3(0, 0, r));
-  auto at = [&](int ring, int j) { return std::uint32_t(1 + (ring - 1) * nLon + (j % nLon)); };
-  const auto south = std::uint32_t(m.vertices.size() - 1);
-  for (int j = 0; j < nLon; ++j) m.triangles.push_back({0, at(1, j), at(1, j + 1)});
-  for (int i = 1; i + 1 < nLat; ++i)
-    for (int j = 0; j < nLon; ++j) {
-      m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-      m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-    }
-  for (int j = 0; j < nLon; ++j)
-    m.triangles.push_back({at(nLat - 1, j), south, at(nLat - 1, j + 1)});
-  return m;
-}
+using test::sphereMesh;
 
 void setCounters(benchmark::State& state, const VoxelizeStats& s) {
   using C = benchmark::Counter;

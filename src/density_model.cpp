@@ -473,25 +473,23 @@ void ObjectDensity::runAt(const double* x, double y, double z, double dx, int se
 
 void ObjectDensity::distancesAt(const double* x, double y, double z, int n, double* out) const {
   const Node& r = *root_;
+  const auto blocks = [&](const auto& s) {
+    for (int b = 0; b < n; b += kMaxRow)
+      sdfBlock(s, x + b, y, z, std::min(kMaxRow, n - b), out + b);
+  };
   switch (r.inlined) {
-    case Node::Inlined::Sphere: {
-      const auto& s = static_cast<const Sphere&>(*r.shape);
-      for (int b = 0; b < n; b += kMaxRow)
-        sdfBlock(s, x + b, y, z, std::min(kMaxRow, n - b), out + b);
-      return;
-    }
-    case Node::Inlined::Box: {
-      const auto& s = static_cast<const Box&>(*r.shape);
-      for (int b = 0; b < n; b += kMaxRow)
-        sdfBlock(s, x + b, y, z, std::min(kMaxRow, n - b), out + b);
-      return;
-    }
+    case Node::Inlined::Sphere:
+      return blocks(static_cast<const Sphere&>(*r.shape));
+    case Node::Inlined::Box:
+      return blocks(static_cast<const Box&>(*r.shape));
     case Node::Inlined::None:
       break;
   }
   const Shape& s = *object_.shape;
   for (int i = 0; i < n; ++i) out[i] = s.signedDistance(Vec3(x[i], y, z));
 }
+
+const std::vector<DensityTable>& ObjectDensity::entityTables() const { return root_->entityTables; }
 
 double ObjectDensity::at(const Vec3& p) const {
   float v = 0.0f;

@@ -30,7 +30,7 @@ std::set<std::string> withCommon(std::set<std::string> keys) {
   return keys;
 }
 
-// Constructors of shapes throw vs::Error without a location; add it.
+// Shape constructors and name parsers throw vs::Error without a location; add it.
 template <class F>
 auto located(const JsonAt& n, F&& make) {
   try {
@@ -89,6 +89,22 @@ ShapePtr applyTransform(const JsonAt& n, ShapePtr shape) {
 
 double thicknessOf(const JsonAt& n, const ParseContext& ctx) {
   return n.has("thickness") ? n.at("thickness").nonNegative() : ctx.defaultThickness;
+}
+
+// A file path; a relative one resolves against the scene's directory.
+std::filesystem::path filePath(const JsonAt& f, const ParseContext& ctx) {
+  std::filesystem::path file = f.string();
+  if (file.is_relative()) file = ctx.baseDir / file;
+  return file;
+}
+
+// "spacing": one positive number or three.
+Vec3 parseSpacing(const JsonAt& s) {
+  if (!s.raw().is_array()) return Vec3(s.positive());
+  const Vec3 spacing = s.vec3();
+  for (int a = 0; a < 3; ++a)
+    if (!(spacing[a] > 0)) s.at(a).fail(fmt::format("must be positive (got {:g})", spacing[a]));
+  return spacing;
 }
 
 Object parseObject(const JsonAt& n, const ParseContext& ctx);
@@ -213,32 +229,17 @@ WindowSpec parseWindow(const JsonAt& w) {
 void parseVolume(const JsonAt& n, const ParseContext& ctx, Object& obj) {
   n.requireObject(withCommon({"file", "window", "interpolation", "origin", "spacing"}));
   const JsonAt f = n.at("file");
-  std::filesystem::path file = f.string();
-  if (file.is_relative()) file = ctx.baseDir / file;
+  const std::filesystem::path file = filePath(f, ctx);
   VolumeSpec spec;
   if (n.has("origin")) spec.origin = n.at("origin").vec3();
-  if (n.has("spacing")) {
-    const JsonAt s = n.at("spacing");
-    if (s.raw().is_array()) {
-      spec.spacing = s.vec3();
-      for (int a = 0; a < 3; ++a)
-        if (!((*spec.spacing)[a] > 0))
-          s.at(a).fail(fmt::format("must be positive (got {:g})", (*spec.spacing)[a]));
-    } else {
-      spec.spacing = Vec3(s.positive());
-    }
-  }
+  if (n.has("spacing")) spec.spacing = parseSpacing(n.at("spacing"));
   if (n.has("interpolation")) {
     const JsonAt i = n.at("interpolation");
     located(i, [&] { return spec.interpolation = parseInterpolation(i.string()); });
   }
   if (n.has("window")) spec.window = parseWindow(n.at("window"));
-  std::shared_ptr<const Dataset> data;
-  try {
-    data = ctx.datasets->get(file.string());
-  } catch (const Error& e) {
-    f.fail(e.what());
-  }
+  const std::shared_ptr<const Dataset> data =
+      located(f, [&] { return ctx.datasets->get(file.string()); });
   SampledFieldPtr field =
       located(n.has("window") ? n.at("window") : n, [&] { return makeVolumeField(*data, spec); });
   ShapePtr shape = std::make_shared<SampledShape>(field);
@@ -287,8 +288,7 @@ const json* findNamed(const json& objects, const std::string& name, const std::s
 void parseMesh(const JsonAt& n, const ParseContext& ctx, Object& obj) {
   n.requireObject(withCommon({"file", "solid", "thickness"}));
   const JsonAt f = n.at("file");
-  std::filesystem::path file = f.string();
-  if (file.is_relative()) file = ctx.baseDir / file;
+  const std::filesystem::path file = filePath(f, ctx);
   MeshSolid mode = MeshSolid::Auto;
   if (n.has("solid")) {
     const JsonAt s = n.at("solid");
@@ -403,17 +403,7 @@ Grid parseGrid(const JsonAt& n) {
     g.dims[a] = v;
   }
   if (n.has("origin")) g.origin = n.at("origin").vec3();
-  if (n.has("spacing")) {
-    const JsonAt s = n.at("spacing");
-    if (s.raw().is_array()) {
-      g.spacing = s.vec3();
-      for (int a = 0; a < 3; ++a)
-        if (!(g.spacing[a] > 0))
-          s.at(a).fail(fmt::format("must be positive (got {:g})", g.spacing[a]));
-    } else {
-      g.spacing = Vec3(s.positive());
-    }
-  }
+  if (n.has("spacing")) g.spacing = parseSpacing(n.at("spacing"));
   // The grid's far corner must be a finite world position (e.g. spacing 1e308 is not).
   for (int a = 0; a < 3; ++a) {
     const double far = g.origin[a] + g.spacing[a] * double(g.dims[a] - 1);
@@ -480,35 +470,19 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
       f.requireObject({"kernel", "radius", "sigma"});
       if (f.has("kernel")) {
         const JsonAt k = f.at("kernel");
-        try {
-          scene.filter.kernel = parseKernel(k.string());
-        } catch (const Error& e) {
-          k.fail(e.what());
-        }
+        scene.filter.kernel = located(k, [&] { return parseKernel(k.string()); });
       }
       if (f.has("radius")) scene.filter.radius = f.at("radius").positive();
       if (f.has("sigma")) scene.filter.sigma = f.at("sigma").positive();
-      try {
-        Filter check(scene.filter);
-      } catch (const Error& e) {
-        f.fail(e.what());
-      }
+      located(f, [&] { Filter check(scene.filter); });
     }
     if (root.has("model")) {
       const JsonAt m = root.at("model");
-      try {
-        scene.model = parseModel(m.string());
-      } catch (const Error& e) {
-        m.fail(e.what());
-      }
+      scene.model = located(m, [&] { return parseModel(m.string()); });
     }
     if (root.has("dtype")) {
       const JsonAt d = root.at("dtype");
-      try {
-        scene.dtype = parseDType(d.string());
-      } catch (const Error& e) {
-        d.fail(e.what());
-      }
+      scene.dtype = located(d, [&] { return parseDType(d.string()); });
     }
     if (root.has("description")) root.at("description").string();
     const ParseContext ctx{scene.grid.voxelUnit(), baseDir, &datasets};

@@ -67,6 +67,9 @@ class ObjectDensity {
   double surfaceDensity() const { return surface_; }
   /// How far outside the surface (world units) densities can be non-zero.
   double supportRadius() const { return support_; }
+  /// The paper model's normalized entity tables of a single shape (not a CSG
+  /// tree), indexed like shape().entityClasses(); empty otherwise.
+  const std::vector<DensityTable>& entityTables() const;
   const Shape& shape() const { return *object_.shape; }
 
   static constexpr int kMaxRow = 64;

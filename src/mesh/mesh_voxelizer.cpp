@@ -1,6 +1,5 @@
 #include "volsample/mesh/mesh_voxelizer.h"
 
-#include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -44,8 +43,8 @@ struct Pass {
   float rb;    // band radius, voxel units
   Vec3 scale;  // voxel spacing in voxel units
   const DensityTable* H = nullptr;
-  std::vector<DensityTable> entity;  // paper model
-  Aabb box;                          // the mesh's bounds (world)
+  const std::vector<DensityTable>* entity = nullptr;  // paper model (ObjectDensity's)
+  Aabb box;                                           // the mesh's bounds (world)
 };
 
 // Step 2 for one triangle on slice k: the branch-free point-triangle squared
@@ -238,9 +237,12 @@ void finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* l
   float* const rowD = buf.d2.data() + j * nx;
   const int* const rowT = buf.tri.data() + j * nx;
   const Vec3 p0 = P.g.worldFromIndex(0, j, k);
+  auto world = [&](std::int64_t i) {  // worldFromIndex(i, j, k)
+    return Vec3(P.g.origin.x + P.g.spacing.x * double(i), p0.y, p0.z);
+  };
   for (int i = lo; i < hi; ++i) {
     if (!(rowD[i] < rb2)) continue;
-    const Vec3 p(P.g.origin.x + P.g.spacing.x * double(i), p0.y, p0.z);  // worldFromIndex(i, j, k)
+    const Vec3 p = world(i);
     const auto& t = Tr[rowT[i]];
     TriangleBvh::Hit h;
     h.triangle = rowT[i];
@@ -265,7 +267,7 @@ void finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* l
         break;
       case Model::Paper: {
         const EntityHit e = mesh.entityOf(p, h);
-        v = P.entity[e.classIndex](e.distance * invU);
+        v = (*P.entity)[e.classIndex](e.distance * invU);
         break;
       }
       case Model::Exact:
@@ -286,9 +288,6 @@ void finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* l
   // band radius (> one voxel) from the surface, so its side is that of its
   // neighbours along the row; the ends of a row take the side of the point
   // there (outside when outside the mesh's bounds).
-  auto world = [&](std::int64_t i) {
-    return Vec3(P.g.origin.x + P.g.spacing.x * double(i), p0.y, p0.z);
-  };
   auto outsideBox = [&](const Vec3& p) {
     return p.x < P.box.lo.x || p.x > P.box.hi.x || p.y < P.box.lo.y || p.y > P.box.hi.y ||
            p.z < P.box.lo.z || p.z > P.box.hi.z;
@@ -362,8 +361,7 @@ VoxelizeStats write(Volume& vol, const Pass& P, const std::function<void(double)
   {
     std::vector<std::uint32_t> at(start.begin(), start.end() - 1);
     for (std::uint32_t ti = 0; ti < Tr.size(); ++ti) {
-      std::int64_t k0, k1;
-      kRange(Tr[ti], k0, k1);
+      const std::int64_t k0 = slices[ti][0], k1 = slices[ti][1];
       for (std::int64_t q = k0 / kGroup; k0 <= k1 && q <= k1 / kGroup; ++q) bins[at[q]++] = ti;
     }
   }
@@ -426,11 +424,7 @@ bool voxelizeMeshInto(Volume& volume, const MeshShape& mesh, Model model,
   P.rb = static_cast<float>(std::max(support + shell, 1.01 * maxSpacing + shell));
   P.H = &tables.halfSpace();
   P.box = mesh.bounds();
-  if (model == Model::Paper)
-    for (EntityClass c : mesh.entityClasses()) {
-      if (c.kind == EntityKind::PlateFace) c.param /= P.u;
-      P.entity.push_back(normalizedTo(*tables.entity(c), density.surfaceDensity()));
-    }
+  P.entity = &density.entityTables();  // paper model; empty otherwise
   switch (volume.dtype()) {
     case DType::UInt8:
       stats = write<std::uint8_t>(volume, P, progress);

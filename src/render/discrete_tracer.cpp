@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "volsample/error.h"
 
@@ -31,6 +32,14 @@ void parabolaPeak(double t0, double d0, double t1, double d1, double t2, double 
   *tp = t1 + x;
   *dp = std::max(d1, d1 + B * x + A * x * x);
 }
+
+// The ray in fractional index space: world t maps to index o + d * t.
+struct IndexRay {
+  Vec3 o, d;
+  IndexRay(const Grid& g, const Ray& ray)
+      : o(g.indexFromWorld(ray.origin)), d(ray.dir / g.spacing) {}
+  Vec3 at(double t) const { return o + d * t; }
+};
 
 }  // namespace
 
@@ -77,20 +86,19 @@ template <class F>
 void march(const VolumeSampler& s, const SkipGrid& skip, bool skipEmpty, const Ray& ray, double t0,
            double t1, double h, double skipBelow, std::uint64_t& samples, F&& f) {
   if (!skip.clip(ray, t0, t1)) return;
-  const Vec3 oi = s.grid().indexFromWorld(ray.origin);
-  const Vec3 di = ray.dir / s.grid().spacing;
+  const IndexRay ir(s.grid(), ray);
   bool contiguous = false;
   auto fine = [&](double a, double b) -> bool {
     auto k = static_cast<std::int64_t>(std::ceil((a - t0) / h));
     if (!contiguous) {
       ++samples;
-      if (!f(a, s.atIndex(oi + di * a), false)) return false;
+      if (!f(a, s.atIndex(ir.at(a)), false)) return false;
       contiguous = true;
       if (t0 + double(k) * h <= a) ++k;
     }
     for (double t = t0 + double(k) * h; t < b; t = t0 + double(++k) * h) {
       ++samples;
-      if (!f(t, s.atIndex(oi + di * t), true)) return false;
+      if (!f(t, s.atIndex(ir.at(t)), true)) return false;
     }
     return true;
   };
@@ -161,12 +169,11 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   // Fig. 4's Binary_Search between the last two positions, then one linear
   // interpolation inside the final bracket.
   const double tau = thresholds_[hitObject];
-  const Vec3 oi = sampler_->grid().indexFromWorld(ray.origin);
-  const Vec3 di = ray.dir / sampler_->grid().spacing;
+  const IndexRay ir(sampler_->grid(), ray);
   double a = hitA, b = hitB;
   for (int level = 0; level < options_.bisectionLevels; ++level) {
     const double m = 0.5 * (a + b);
-    const double dm = sampler_->atIndex(oi + di * m);
+    const double dm = sampler_->atIndex(ir.at(m));
     ++counters.samples;
     if (dm >= tau)
       b = m, dB = dm;
@@ -183,7 +190,7 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
     // interpolation.
     auto g = [&](double t) {
       ++counters.samples;
-      return sampler_->cubicAtIndex(oi + di * t) - tau;
+      return sampler_->cubicAtIndex(ir.at(t)) - tau;
     };
     double lo = std::max(tmin, r.t - 4.0 * stepWorld_), hi = r.t + stepWorld_;
     double glo = g(lo), ghi = g(hi);
@@ -238,14 +245,13 @@ void DiscreteTracer::interiorPeak(const Ray& ray, double tHit, double* peakDensi
                                   TraceCounters& counters) const {
   const double u = sampler_->grid().voxelUnit();
   const double tEnd = tHit + 64.0 * u;
-  const Vec3 oi = sampler_->grid().indexFromWorld(ray.origin);
-  const Vec3 di = ray.dir / sampler_->grid().spacing;
+  const IndexRay ir(sampler_->grid(), ray);
   const double tau = thresholds_[owner(ray.at(tHit))];
-  double peak = sampler_->atIndex(oi + di * tHit);
+  double peak = sampler_->atIndex(ir.at(tHit));
   bool rising = true;
   *tExit = std::numeric_limits<double>::infinity();
   for (double t = tHit + stepWorld_; t < tEnd; t += stepWorld_) {
-    const double D = sampler_->atIndex(oi + di * t);
+    const double D = sampler_->atIndex(ir.at(t));
     ++counters.samples;
     if (rising) {
       if (D >= 0.999) {  // saturated: deep inside, full coverage

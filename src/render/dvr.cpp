@@ -1,9 +1,6 @@
 #include "volsample/render/dvr.h"
 
 #include <fmt/format.h>
-#include <oneapi/tbb/blocked_range2d.h>
-#include <oneapi/tbb/combinable.h>
-#include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -272,15 +269,13 @@ struct DvrRenderer::Impl {
 
   bool clipToGrid(const Ray& ray, double& t0, double& t1) const {
     const Aabb box = scan_->domainIndex();
-    const Grid& g = grid();
+    const Vec3 lo = grid().worldFromIndex(box.lo), hi = grid().worldFromIndex(box.hi);
     for (int a = 0; a < 3; ++a) {
-      const double lo = g.origin[a] + g.spacing[a] * box.lo[a];
-      const double hi = g.origin[a] + g.spacing[a] * box.hi[a];
       if (ray.dir[a] == 0.0) {
-        if (ray.origin[a] < lo || ray.origin[a] > hi) return false;
+        if (ray.origin[a] < lo[a] || ray.origin[a] > hi[a]) return false;
         continue;
       }
-      double ta = (lo - ray.origin[a]) / ray.dir[a], tb = (hi - ray.origin[a]) / ray.dir[a];
+      double ta = (lo[a] - ray.origin[a]) / ray.dir[a], tb = (hi[a] - ray.origin[a]) / ray.dir[a];
       if (ta > tb) std::swap(ta, tb);
       t0 = std::max(t0, ta);
       t1 = std::min(t1, tb);

@@ -58,8 +58,7 @@ Integrator::Pixel Integrator::pixel(int x, int y, TraceCounters& c) const {
   if (h.hit) {
     px.hit = true;
     px.position = h.position;
-    Vec3 n = tracer_.normal(h.position, h.object);
-    px.normal = n;
+    px.normal = tracer_.normal(h.position, h.object);
   }
   return px;
 }
@@ -77,19 +76,22 @@ double Integrator::screenEdge(const Vec3& g, bool primary, double* nx, double* n
   return full > 0.0 ? len / full : 0.0;
 }
 
-double Integrator::nearAlpha(const Ray& ray, const TraceResult& r, const Footprint& fp,
+double Integrator::bandDistance(int object, double density) const {
+  const double tau = discrete_->threshold(object);
+  return inverse_->distance(std::clamp(density * 0.5 / tau, 0.0, 1.0)) * unit_;
+}
+
+double Integrator::nearAlpha(const Ray& ray, const TraceResult& r, double sd, const Footprint& fp,
                              bool primary) const {
   if (s_.antialias == Antialias::Closeness || !inverse_ || !discrete_) return r.nearRatio;
-  // Coverage: the near miss's distance to the surface from the inverted profile.
+  // Coverage: the near miss's distance sd to the surface from the inverted profile.
   const Vec3 p = ray.at(r.nearT);
-  const double tau = discrete_->threshold(r.nearObject);
-  const double s = inverse_->distance(std::clamp(r.nearDensity * 0.5 / tau, 0.0, 1.0)) * unit_;
   double nx, ny;
   const Vec3 g = discrete_->sampler().gradient(p, s_.normals);
   // Only an edge seen side-on has its gradient across the ray; otherwise keep
   // the paper's ratio.
   if (screenEdge(g, primary, &nx, &ny) < 0.5) return r.nearRatio;
-  return squareCoverage(s / fp.at(r.nearT), nx, ny);
+  return squareCoverage(sd / fp.at(r.nearT), nx, ny);
 }
 
 Vec3 Integrator::radiance(const Ray& ray, double tmin, bool fromSurface, int depth, int layer,
@@ -113,8 +115,7 @@ Vec3 Integrator::radiance(const Ray& ray, double tmin, bool fromSurface, int dep
       discrete_->interiorPeak(ray, r.t, &peak, &tExit, c);
       double nx, ny;
       if (peak < 0.999 && std::isfinite(tExit) && screenEdge(n, primary, &nx, &ny) >= 0.5) {
-        const double tau = discrete_->threshold(r.object);
-        const double sd = inverse_->distance(std::clamp(peak * 0.5 / tau, 0.0, 1.0)) * unit_;
+        const double sd = bandDistance(r.object, peak);
         const double cov = squareCoverage(sd / fp.at(r.t), nx, ny);
         if (cov < 1.0) {
           const Vec3 behind =
@@ -125,7 +126,9 @@ Vec3 Integrator::radiance(const Ray& ray, double tmin, bool fromSurface, int dep
     }
   }
   if (fuzzy && r.nearObject >= 0 && r.nearRatio > 0.0) {
-    const double a = std::clamp(nearAlpha(ray, r, fp, primary), 0.0, 1.0);
+    // The near miss's distance to the threshold surface (inverted profile).
+    const double sd = inverse_ && discrete_ ? bandDistance(r.nearObject, r.nearDensity) : 0.0;
+    const double a = std::clamp(nearAlpha(ray, r, sd, fp, primary), 0.0, 1.0);
     if (a > 0.0) {
       Vec3 p = ray.at(r.nearT);
       Vec3 n = tracer_.normal(p, r.nearObject);
@@ -133,16 +136,11 @@ Vec3 Integrator::radiance(const Ray& ray, double tmin, bool fromSurface, int dep
       // Shade the surface the ray passed by, not the empty point beside it
       // (whose shadow ray would start inside the fuzzy band): step back onto
       // the threshold surface along the normal by the inverted profile.
-      if (inverse_ && discrete_) {
-        const double tau = discrete_->threshold(r.nearObject);
-        const double sd =
-            inverse_->distance(std::clamp(r.nearDensity * 0.5 / tau, 0.0, 1.0)) * unit_;
-        if (sd > 0.0) {
-          p -= sd * n;
-          // The gradient is reliable on the surface, not out where D is tiny.
-          const Vec3 ns = tracer_.normal(p, r.nearObject);
-          if (glm::length(ns) > 0.0) n = ns;
-        }
+      if (sd > 0.0) {
+        p -= sd * n;
+        // The gradient is reliable on the surface, not out where D is tiny.
+        const Vec3 ns = tracer_.normal(p, r.nearObject);
+        if (glm::length(ns) > 0.0) n = ns;
       }
       const Vec3 nearColor = shade(p, n, r.nearObject, ray, r.nearT, depth, fp, c);
       return a * nearColor + (1.0 - a) * solid;

@@ -42,7 +42,13 @@ class Integrator {
                 const Footprint& fp, bool primary, Pixel* aov, TraceCounters& c) const;
   Vec3 shade(const Vec3& p, const Vec3& n, int object, const Ray& ray, double t, int depth,
              const Footprint& fp, TraceCounters& c) const;
-  double nearAlpha(const Ray& ray, const TraceResult& r, const Footprint& fp, bool primary) const;
+  /// The near miss's alpha: its closeness ratio, or with coverage the pixel share
+  /// of an edge at distance `sd` (bandDistance) from the ray.
+  double nearAlpha(const Ray& ray, const TraceResult& r, double sd, const Footprint& fp,
+                   bool primary) const;
+  /// Distance (world units) from the threshold surface of `object` to where
+  /// its density is `density`, by the inverted profile (needs discrete_ and inverse_).
+  double bandDistance(int object, double density) const;
   double screenEdge(const Vec3& g, bool primary, double* nx, double* ny) const;
 
   const RenderInputs& in_;

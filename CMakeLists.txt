@@ -5,13 +5,24 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Position-independent code, so the static library links into the Python module.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
+# ccache when present: the sanitizer, fuzz and Python builds share most objects.
+find_program(VOLSAMPLE_CCACHE ccache)
+if(VOLSAMPLE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${VOLSAMPLE_CCACHE})
+endif()
 
 option(VOLSAMPLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VOLSAMPLE_TSAN "Build with ThreadSanitizer (docs/RELIABILITY.md)" OFF)
+option(VOLSAMPLE_FUZZ "Build the libFuzzer targets in fuzz/ (clang; docs/RELIABILITY.md)" OFF)
 option(VOLSAMPLE_BUILD_TESTS "Build the test suite" ON)
 option(VOLSAMPLE_BUILD_BENCH "Build the benchmarks" ON)
+option(VOLSAMPLE_BUILD_PYTHON "Build the Python module when pybind11 and Python 3 are found (python/)" ON)
 
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -31,22 +42,38 @@ target_link_libraries(volsample_niftiio INTERFACE ${NIFTI_IO_LIBRARY} ${NIFTI_ZN
 find_package(Boost 1.74 REQUIRED)
 # Mesh files (OBJ, STL, PLY, glTF, ...): Debian's libassimp-dev.
 find_package(assimp REQUIRED)
+# .vdb volumes (io/vdb.h, the only file that includes OpenVDB): Debian's
+# libopenvdb-dev, found directly because Debian's FindOpenVDB.cmake insists on
+# Boost.Iostreams' CMake files, which nothing here needs.
+find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h REQUIRED)
+find_library(OPENVDB_LIBRARY openvdb REQUIRED)
+find_package(Imath REQUIRED)  # OpenVDB's headers use Imath's half (a link dependency)
 
 set(VOLSAMPLE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
 if(VOLSAMPLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(VOLSAMPLE_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+if(VOLSAMPLE_FUZZ)
+  # Coverage instrumentation for everything; only the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # The library: one concept per file under src/ (see docs/ARCHITECTURE.md).
 file(GLOB_RECURSE VOLSAMPLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(volsample STATIC ${VOLSAMPLE_SOURCES})
-target_include_directories(volsample PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(volsample PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(volsample PRIVATE ${VOLSAMPLE_WARNINGS})
 target_compile_definitions(volsample PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(volsample PUBLIC glm::glm fmt::fmt TBB::tbb nlohmann_json::nlohmann_json
                                 PRIVATE Boost::headers ZLIB::ZLIB PNG::PNG volsample_niftiio
-                                        assimp::assimp)
+                                        assimp::assimp ${OPENVDB_LIBRARY} Imath::Imath)
+target_include_directories(volsample PRIVATE ${OPENVDB_INCLUDE_DIR})
 
 # The command-line tool on top of the library.
 file(GLOB VOLSAMPLE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
@@ -70,6 +97,20 @@ if(VOLSAMPLE_BUILD_TESTS)
   gtest_discover_tests(volsample_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# The Python module (python/, docs/PYTHON.md) and the C++ package that
+# `cmake --install` puts in place for find_package(volsample) (cmake/install.cmake).
+# Sanitizer builds leave out the module and the package test: an instrumented
+# module cannot load into Debian's uninstrumented python3, nor an instrumented
+# static library link into an uninstrumented consumer.
+set(VOLSAMPLE_INSTRUMENTED OFF)
+if(VOLSAMPLE_SANITIZE OR VOLSAMPLE_TSAN OR VOLSAMPLE_FUZZ)
+  set(VOLSAMPLE_INSTRUMENTED ON)
+endif()
+if(VOLSAMPLE_BUILD_PYTHON AND NOT VOLSAMPLE_INSTRUMENTED)
+  add_subdirectory(python)
+endif()
+include(cmake/install.cmake)
+
 if(VOLSAMPLE_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   file(GLOB VOLSAMPLE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
@@ -78,16 +119,24 @@ if(VOLSAMPLE_BUILD_BENCH)
     target_compile_options(volsample_bench PRIVATE ${VOLSAMPLE_WARNINGS})
     target_link_libraries(volsample_bench PRIVATE volsample benchmark::benchmark benchmark::benchmark_main)
   endif()
-  # The OpenVDB peer of the mesh benchmark (bench/mesh_vs_openvdb.sh), only
-  # when Debian's libopenvdb-dev is installed: the project never needs it.
-  # Found directly: Debian's FindOpenVDB.cmake insists on Boost.Iostreams'
-  # CMake files, which the library itself does not need here.
-  find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h)
-  find_library(OPENVDB_LIBRARY openvdb)
+  # The OpenVDB peer of the mesh benchmark (bench/mesh_vs_openvdb.sh); OpenVDB
+  # itself is found above (the library writes .vdb).
   if(OPENVDB_INCLUDE_DIR AND OPENVDB_LIBRARY)
     # Not part of "all": bench/mesh_vs_openvdb.sh builds it by name.
     add_executable(volsample_openvdb_peer EXCLUDE_FROM_ALL bench/openvdb_peer/mesh_to_level_set.cpp)
     target_include_directories(volsample_openvdb_peer PRIVATE ${OPENVDB_INCLUDE_DIR})
     target_link_libraries(volsample_openvdb_peer PRIVATE volsample ${OPENVDB_LIBRARY} TBB::tbb)
   endif()
+endif()
+
+# libFuzzer targets, one per parser (docs/RELIABILITY.md, scripts/fuzz.sh).
+if(VOLSAMPLE_FUZZ)
+  file(GLOB VOLSAMPLE_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/*_fuzz.cpp)
+  foreach(src ${VOLSAMPLE_FUZZ_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_compile_options(${name} PRIVATE ${VOLSAMPLE_WARNINGS})
+    target_link_libraries(${name} PRIVATE volsample)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
 endif()

@@ -17,9 +17,9 @@
 #include "volsample/eq1_tables.h"
 #include "volsample/error.h"
 #include "volsample/io/info.h"
-#include "volsample/io/nrrd.h"
 #include "volsample/io/png.h"
 #include "volsample/io/slice.h"
+#include "volsample/io/volume_formats.h"
 #include "volsample/mesh/mesh_scene.h"
 #include "volsample/scene.h"
 #include "volsample/voxelizer.h"
@@ -50,6 +50,40 @@ class Progress {
   std::mutex mutex_;
 };
 
+// Passes everything on to the output's sink and adds up the time spent in it
+// (conversion, compression, writing), so --stats can say where time goes.
+class TimedSink : public vs::VoxelSink {
+ public:
+  explicit TimedSink(vs::VoxelSink& next) : next_(next) {}
+  void begin(const vs::Grid& grid, const vs::IndexBox& region, vs::DType dtype,
+             const std::map<std::string, std::string>& metadata) override {
+    timed([&] { next_.begin(grid, region, dtype, metadata); });
+  }
+  std::int64_t slabDepth() const override { return next_.slabDepth(); }
+  vs::SlabView acquire(const vs::IndexBox& box) override {
+    vs::SlabView v;
+    timed([&] { v = next_.acquire(box); });
+    return v;
+  }
+  void commit(const vs::SlabView& slab) override {
+    timed([&] { next_.commit(slab); });
+  }
+  void finish() override {
+    timed([&] { next_.finish(); });
+  }
+  double seconds() const { return seconds_; }
+
+ private:
+  template <class F>
+  void timed(F&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  vs::VoxelSink& next_;
+  double seconds_ = 0.0;
+};
+
 struct VoxelizeArgs {
   std::string input, output, preview;
   std::optional<std::string> dtype, model, kernel;
@@ -61,6 +95,7 @@ struct VoxelizeArgs {
   std::optional<int> res;
   std::optional<double> spacing, thickness;
   std::string solid = "auto";
+  std::vector<std::int64_t> region;  // I0 J0 K0 I1 J1 K1
 };
 
 // Non-fatal input problems of the objects (and their CSG children).
@@ -109,7 +144,22 @@ int runVoxelize(const VoxelizeArgs& a) {
   if (a.radius) opt.filter.radius = *a.radius;
   if (a.sigma) opt.filter.sigma = *a.sigma;
   opt.threads = a.threads;
-  const vs::NrrdEncoding enc = a.encoding == "raw" ? vs::NrrdEncoding::Raw : vs::NrrdEncoding::Gzip;
+  if (!a.region.empty()) {
+    vs::IndexBox r{{a.region[0], a.region[1], a.region[2]},
+                   {a.region[3], a.region[4], a.region[5]}};
+    vs::checkRegion(scene.grid, r, a.input + ": --region");
+    opt.region = r;
+  }
+  vs::VolumeWriteOptions wopt;
+  wopt.nrrdEncoding = a.encoding == "raw" ? vs::NrrdEncoding::Raw : vs::NrrdEncoding::Gzip;
+  // The output's format by its extension, checked before any work; sparse
+  // formats (.vdb) get a sink that never holds the dense grid.
+  std::unique_ptr<vs::VoxelSink> sink = vs::outputSink(a.output, wopt);
+  // The preview is the middle z slice of the output, taken as it passes.
+  TimedSink timed(*sink);
+  std::optional<vs::SliceTap> tap;
+  vs::VoxelSink* target = &timed;
+  if (!a.preview.empty()) target = &tap.emplace(timed);
 
   Progress progress(!a.quiet);
   if (progress.enabled())
@@ -117,36 +167,48 @@ int runVoxelize(const VoxelizeArgs& a) {
       progress.update(f, "voxelizing " + label);
     };
   const auto t0 = std::chrono::steady_clock::now();
-  vs::VoxelizeResult result;
+  vs::VoxelizeSummary result;
+  // Both outputs or neither: the preview is written as soon as its slice has
+  // passed, and removed again if the volume cannot be completed.
+  bool previewWritten = false;
+  if (tap)
+    tap->onSlice([&](const vs::Volume& slice) {
+      vs::writePng(vs::sliceImage(slice, vs::SliceOptions{}), a.preview);
+      previewWritten = true;
+    });
   try {
-    result = vs::voxelize(scene.grid, scene.objects, opt);
-  } catch (const vs::Error& e) {
-    throw vs::Error(fmt::format("{}: {}", a.input, e.what()));  // name the scene, as parsing does
+    try {
+      result = vs::voxelizeToSink(scene.grid, scene.objects, opt, *target);
+    } catch (const vs::Error& e) {
+      // Name the scene, as parsing does (file errors already name the output).
+      const std::string what = e.what();
+      if (what.rfind(a.output, 0) == 0 || (!a.preview.empty() && what.rfind(a.preview, 0) == 0))
+        throw;
+      throw vs::Error(fmt::format("{}: {}", a.input, what));
+    }
+  } catch (...) {
+    if (previewWritten) std::remove(a.preview.c_str());
+    throw;
   }
   const auto t1 = std::chrono::steady_clock::now();
   progress.finish();
-  // Both outputs or neither: the preview is rendered and written first, and
-  // removed again if the volume cannot be written.
-  if (!a.preview.empty()) {
-    vs::SliceOptions so;
-    so.axis = 2;
-    vs::writePng(vs::sliceImage(result.volume, so), a.preview);
-  }
-  try {
-    vs::writeNrrd(result.volume, a.output, enc);
-  } catch (...) {
-    if (!a.preview.empty()) std::remove(a.preview.c_str());
-    throw;
-  }
   if (a.stats) {
-    const double secs = std::chrono::duration<double>(t1 - t0).count();
+    // Voxelizing is the time outside the sink; the sink's share is the
+    // output's conversion, compression and writing.
+    const double total = std::chrono::duration<double>(t1 - t0).count();
+    const double secs = std::max(1e-9, total - timed.seconds());
+    const auto d = opt.region ? opt.region->dims() : scene.grid.dims;
     std::fprintf(stderr,
                  "voxelized %lld objects in %.3f s: %llu band voxels (%.1f M/s), %llu interior "
-                 "voxels filled\n",
+                 "voxels filled\n"
+                 "wrote %s (%lld x %lld x %lld %s) in %.3f s\n",
                  static_cast<long long>(scene.objects.size()), secs,
                  static_cast<unsigned long long>(result.stats.bandVoxels),
                  result.stats.bandVoxels / secs / 1e6,
-                 static_cast<unsigned long long>(result.stats.interiorVoxels));
+                 static_cast<unsigned long long>(result.stats.interiorVoxels), a.output.c_str(),
+                 static_cast<long long>(d[0]), static_cast<long long>(d[1]),
+                 static_cast<long long>(d[2]), std::string(vs::dtypeName(opt.dtype)).c_str(),
+                 timed.seconds());
   }
   return 0;
 }
@@ -196,7 +258,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "volsample 0.1.0");
 
   VoxelizeArgs va;
-  auto* vox = app.add_subcommand("voxelize", "Voxelize a scene file into a NRRD volume");
+  auto* vox = app.add_subcommand(
+      "voxelize", "Voxelize a scene or mesh file into a volume (NRRD, NIfTI or OpenVDB)");
   vox->add_option("scene", va.input,
                   "Scene file (JSON, see docs/SCENE.md), or a mesh file (OBJ, STL, PLY, OFF, glTF, "
                   "...) with --res or --spacing (docs/MESHES.md)")
@@ -215,7 +278,15 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "true", "false"}));
   vox->add_option("--thickness", va.thickness,
                   "Mesh input: shell thickness in the mesh's units. Default: one voxel");
-  vox->add_option("-o,--output", va.output, "Output volume (.nrrd)")->required();
+  vox->add_option("-o,--output", va.output,
+                  "Output volume; the format follows the extension: .nrrd, .nii, .nii.gz (NIfTI-1) "
+                  "or .vdb (OpenVDB, written sparse: the dense grid is never allocated)")
+      ->required();
+  vox->add_option("--region", va.region,
+                  "Only voxels I0 <= i < I1, J0 <= j < J1, K0 <= k < K1 of the grid: a volume of "
+                  "dims (I1-I0, J1-J0, K1-K0) whose voxel (0,0,0) is the grid's (I0,J0,K0), "
+                  "bit-identical to that block of the whole result")
+      ->expected(6);
   vox->add_option("--dtype", va.dtype,
                   "Voxel type: uint8 (round(255 D)), uint16 (round(65535 D)) or float32 (D). "
                   "Default: the scene's dtype, else uint8")
@@ -237,14 +308,15 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   vox->add_option("--encoding", va.encoding, "NRRD encoding: gzip or raw. Default: gzip")
       ->check(CLI::IsMember({"gzip", "raw"}));
-  vox->add_option("--preview", va.preview, "Also write the middle z slice as a PNG here");
+  vox->add_option("--preview", va.preview,
+                  "Also write the middle z slice of the output as a PNG here");
   vox->add_flag("-q,--quiet", va.quiet, "No progress output on stderr");
   vox->add_flag("--stats", va.stats, "Print timing and voxel counts on stderr");
 
   std::string infoPath;
   auto* info =
       app.add_subcommand("info", "Describe a volume: dims, spacing, origin, dtype, values");
-  info->add_option("file", infoPath, "Volume file (.nrrd, .nii, .nii.gz)")->required();
+  info->add_option("file", infoPath, "Volume file (.nrrd, .nii, .nii.gz, .vdb)")->required();
 
   std::vector<std::string> slicePaths;
   std::string sliceOut, axisName = "z";
@@ -252,7 +324,8 @@ int main(int argc, char** argv) {
   std::vector<double> window;
   auto* slice = app.add_subcommand(
       "slice", "Write one slice of a volume as a PNG (several volumes: side by side)");
-  slice->add_option("volumes", slicePaths, "Volume file(s) (.nrrd, .nii, .nii.gz)")->required();
+  slice->add_option("volumes", slicePaths, "Volume file(s) (.nrrd, .nii, .nii.gz, .vdb)")
+      ->required();
   slice->add_option("-o,--output", sliceOut, "Output image (.png)")->required();
   slice->add_option("--axis", axisName, "Slice axis: x, y or z. Default: z")
       ->check(CLI::IsMember({"x", "y", "z"}));

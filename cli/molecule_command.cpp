@@ -3,7 +3,7 @@
 #include <string>
 
 #include "commands.h"
-#include "volsample/io/nrrd.h"
+#include "volsample/io/volume_formats.h"
 #include "volsample/sampled/molecule.h"
 
 namespace vs_cli {
@@ -15,12 +15,13 @@ Subcommand addMoleculeCommand(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand(
-      "molecule",
-      "Simulate a molecule's electron density (Gaussian atoms) from an XYZ file, as NRRD");
+      "molecule", "Simulate a molecule's electron density (Gaussian atoms) from an XYZ file");
   sub->add_option("atoms", a->input,
                   "Atom positions (.xyz: count, comment, 'El x y z' lines, angstroms)")
       ->required();
-  sub->add_option("-o,--output", a->output, "Output volume (.nrrd, float32, world units angstroms)")
+  sub->add_option("-o,--output", a->output,
+                  "Output volume, format by extension (.nrrd, .nii, .nii.gz, .vdb); float32, world "
+                  "units angstroms")
       ->required();
   sub->add_option("--spacing", a->options.spacing, "Grid spacing in angstroms. Default: 0.2")
       ->check(CLI::PositiveNumber);
@@ -31,14 +32,17 @@ Subcommand addMoleculeCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--threads", a->options.threads, "Worker threads; 0 = all cores. Default: 0")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--encoding", a->encoding, "NRRD encoding: gzip or raw. Default: gzip")
+  sub->add_option("--encoding", a->encoding,
+                  "NRRD encoding (.nrrd output only): gzip or raw. Default: gzip")
       ->check(CLI::IsMember({"gzip", "raw"}));
   Subcommand out;
   out.app = sub;
   out.run = [a] {
+    vs::outputFormat(a->output);  // a bad extension fails before the simulation
     const vs::Volume v = vs::moleculeDensity(vs::readXyz(a->input), a->options);
-    vs::writeNrrd(v, a->output,
-                  a->encoding == "raw" ? vs::NrrdEncoding::Raw : vs::NrrdEncoding::Gzip);
+    vs::VolumeWriteOptions write;
+    write.nrrdEncoding = a->encoding == "raw" ? vs::NrrdEncoding::Raw : vs::NrrdEncoding::Gzip;
+    vs::writeVolume(v, a->output, write);
     return 0;
   };
   return out;

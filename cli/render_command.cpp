@@ -12,9 +12,9 @@
 
 #include "commands.h"
 #include "volsample/error.h"
-#include "volsample/io/info.h"
 #include "volsample/io/pfm.h"
 #include "volsample/io/png.h"
+#include "volsample/io/volume_formats.h"
 #include "volsample/render/render.h"
 #include "volsample/scene.h"
 #include "volsample/voxelizer.h"
@@ -100,6 +100,7 @@ int runRender(const RenderArgs& a) {
   if (a.noShadows) s.shadows = false;
   if (a.hardShadows) s.softShadows = false;
   if (a.noSkip) s.skipEmpty = false;
+  vs::checkRenderWork(s);
   vs::checkAllocation(std::uint64_t(s.width) * std::uint64_t(s.height) * 9 * sizeof(float),
                       "the image and its AOVs");
 
@@ -203,7 +204,7 @@ Subcommand addRenderCommand(CLI::App& app) {
       ->check(CLI::Range(1, 4096));
   c->add_option("--antialias", a->antialias,
                 "off, closeness (the paper's closeness ratio) or coverage (inverted density "
-                "profile over the pixel footprint). Default: render.antialias, else closeness")
+                "profile over the pixel footprint). Default: render.antialias, else coverage")
       ->check(CLI::IsMember({"off", "closeness", "coverage"}));
   c->add_option("--shading", a->shading, "phong or flat (material colour times coverage)")
       ->check(CLI::IsMember({"phong", "flat"}));

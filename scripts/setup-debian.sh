@@ -6,8 +6,17 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libglm-dev libfmt-dev nlohmann-json3-dev libcli11-dev libtbb-dev libboost-dev
-  zlib1g-dev libpng-dev libnifti2-dev libassimp-dev
+  zlib1g-dev libpng-dev libnifti2-dev libassimp-dev libopenvdb-dev
   libgtest-dev libbenchmark-dev
+  # .ci/run's sanitizer and fuzz builds (docs/RELIABILITY.md): clang with
+  # libFuzzer and the sanitizer runtimes; ccache shares objects between builds.
+  clang libclang-rt-14-dev ccache
+  # The Python package (python/, docs/PYTHON.md) and its tests and examples.
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-setuptools python3-pip
+  python3-venv python3-meshio python3-matplotlib python3-pil
+  # Test only: tests/formats_test.cpp reads our .nii.gz and .vdb files with
+  # the formats' own Python readers (skipped when they are absent).
+  python3-nibabel python3-openvdb
 )
 
 missing=()

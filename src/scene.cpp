@@ -40,21 +40,36 @@ auto located(const JsonAt& n, F&& make) {
   }
 }
 
+// Resource limits (docs/RELIABILITY.md): inputs past them are refused before
+// any work, with the number they would need.
+constexpr int kMaxJsonDepth = 200;                     // nesting of arrays and objects
+constexpr int kMaxCsgDepth = 64;                       // csg nodes inside csg nodes
+constexpr double kMaxGridVoxels = double(1ull << 40);  // ~1.1e12, e.g. 10240^3
+
 struct ParseContext {
   double defaultThickness;             // one voxel (smallest spacing)
   std::filesystem::path baseDir = {};  // relative file paths resolve against it
   DatasetCache* datasets = nullptr;    // "volume" objects' data, read once per file
+  int csgDepth = 0;                    // csg nodes above this object
 };
 
-ShapePtr applyTransform(const JsonAt& n, ShapePtr shape) {
+// Where scale and rotation act when no "pivot" is given.
+enum class DefaultPivot {
+  BoundsCentre,  // primitives and volumes: a rotated box turns about its own centre
+  Origin,        // meshes: about the file's own origin, as in every modelling tool
+};
+
+ShapePtr applyTransform(const JsonAt& n, ShapePtr shape,
+                        DefaultPivot defaultPivot = DefaultPivot::BoundsCentre) {
   if (!n.has("scale") && !n.has("rotate") && !n.has("translate")) {
     if (n.has("pivot")) n.at("pivot").fail("'pivot' needs 'scale' or 'rotate'");
     return shape;
   }
-  // world = pivot + R * (s * (p - pivot)) + translate; pivot defaults to the
-  // centre of the object's bounds so a rotated box turns about its own centre.
+  // world = pivot + R * (s * (p - pivot)) + translate (DefaultPivot above).
   const Aabb b = shape->bounds();
-  const Vec3 pivot = n.has("pivot") ? n.at("pivot").vec3() : 0.5 * (b.lo + b.hi);
+  const Vec3 pivot = n.has("pivot")                         ? n.at("pivot").vec3()
+                     : defaultPivot == DefaultPivot::Origin ? Vec3(0.0)
+                                                            : 0.5 * (b.lo + b.hi);
   const double s = n.has("scale") ? n.at("scale").positive() : 1.0;
   Mat3 R(1.0);
   if (n.has("rotate")) {
@@ -284,7 +299,8 @@ const json* findNamed(const json& objects, const std::string& name, const std::s
 // A "mesh" object (docs/MESHES.md). The scene transform is baked into the
 // vertices, so distances stay exact and the voxelizer's narrow-band mesh path
 // sees the mesh itself; a stand-in with the mesh's bounds lets applyTransform
-// work it out (default pivot: the centre of the bounds).
+// work it out. The transform acts about the file's own origin (the contract):
+// world = translate + R(rotate) * (scale * v), unless a "pivot" is given.
 void parseMesh(const JsonAt& n, const ParseContext& ctx, Object& obj) {
   n.requireObject(withCommon({"file", "solid", "thickness"}));
   const JsonAt f = n.at("file");
@@ -314,7 +330,7 @@ void parseMesh(const JsonAt& n, const ParseContext& ctx, Object& obj) {
   };
   auto standIn = std::make_shared<StandIn>();
   standIn->box = mesh.bounds();
-  const ShapePtr moved = applyTransform(n, standIn);
+  const ShapePtr moved = applyTransform(n, standIn, DefaultPivot::Origin);
   if (const auto* t = dynamic_cast<const TransformedShape*>(moved.get()))
     mesh.transform([t](const Vec3& q) { return t->toWorld(q); });
   auto shape =
@@ -364,9 +380,13 @@ Object parseObject(const JsonAt& n, const ParseContext& ctx) {
     if (count < 1 || (obj.op != CsgOp::Union && count < 2))
       kids.fail(fmt::format("'{}' needs at least {} children (got {})", op,
                             obj.op == CsgOp::Union ? 1 : 2, count));
+    if (ctx.csgDepth >= kMaxCsgDepth)
+      n.fail(fmt::format("csg nodes are nested more than {} deep", kMaxCsgDepth));
+    ParseContext inner = ctx;
+    ++inner.csgDepth;
     std::vector<ShapePtr> shapes;
     for (std::size_t i = 0; i < count; ++i) {
-      obj.children.push_back(parseObject(kids.at(i), ctx));
+      obj.children.push_back(parseObject(kids.at(i), inner));
       shapes.push_back(obj.children.back().shape);
     }
     obj.isCsg = true;
@@ -402,6 +422,11 @@ Grid parseGrid(const JsonAt& n) {
     if (v > 1 << 16) d.fail(fmt::format("is absurdly large ({} > 65536 voxels)", v));
     g.dims[a] = v;
   }
+  if (const double voxels = double(g.dims[0]) * double(g.dims[1]) * double(g.dims[2]);
+      voxels > kMaxGridVoxels)
+    dims.fail(fmt::format(
+        "[{}, {}, {}] is {:.3g} voxels (at least {:.1f} TiB of memory), over the limit of {:.3g}",
+        g.dims[0], g.dims[1], g.dims[2], voxels, voxels / double(1ull << 40), kMaxGridVoxels));
   if (n.has("origin")) g.origin = n.at("origin").vec3();
   if (n.has("spacing")) g.spacing = parseSpacing(n.at("spacing"));
   // The grid's far corner must be a finite world position (e.g. spacing 1e308 is not).
@@ -419,7 +444,14 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
                  const std::filesystem::path& baseDir) {
   json j;
   try {
-    j = json::parse(text);
+    // The parser itself is iterative, but copying and printing a json value
+    // recurse: refuse absurd nesting while parsing.
+    j = json::parse(text, [&](int depth, json::parse_event_t, json&) {
+      if (depth > kMaxJsonDepth)
+        throw Error(fmt::format("{}: invalid JSON: nested more than {} levels deep", sourceName,
+                                kMaxJsonDepth));
+      return true;
+    });
   } catch (const json::exception& e) {
     // parse_error carries "line L, column C"; out_of_range (e.g. 1e999) only the token.
     std::string msg = e.what();

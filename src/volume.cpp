@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <atomic>
 #include <fstream>
 #include <limits>
 #include <string>
@@ -65,7 +66,17 @@ std::string humanBytes(double b) {
 }
 }  // namespace
 
+namespace {
+std::atomic<std::uint64_t> memoryCeiling{0};
+}  // namespace
+
+void setMemoryLimit(std::uint64_t bytes) { memoryCeiling.store(bytes); }
+std::uint64_t memoryLimit() { return memoryCeiling.load(); }
+
 void checkAllocation(std::uint64_t bytes, std::string_view what) {
+  if (const std::uint64_t cap = memoryCeiling.load(); cap != 0 && bytes > cap)
+    throw Error(fmt::format("{} needs {}, over the memory limit of {}", what,
+                            humanBytes(double(bytes)), humanBytes(double(cap))));
   const std::uint64_t available = availableMemoryBytes();
   // Leave a quarter of what is free for the rest of the process and the OS.
   if (available != 0 && double(bytes) > 0.75 * double(available)) {

@@ -4,7 +4,6 @@
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/parallel_for.h>
-#include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -13,7 +12,6 @@
 #include <thread>
 
 #include "volsample/error.h"
-#include "volsample/mesh/mesh_voxelizer.h"
 
 namespace vs {
 
@@ -21,33 +19,37 @@ namespace {
 
 constexpr int kBx = 8, kBy = 4, kBz = 4;  // brick size in voxels
 
-struct Range3 {
-  std::int64_t lo[3], hi[3];  // voxel index range [lo, hi)
-};
-
 // Band runs are evaluated in chunks of this many voxels (a multiple of the
 // brick width, so chunks start on brick boundaries as runAt() requires).
 constexpr int kChunk = 32 * kBx;
 
+std::int64_t floorDiv(std::int64_t a, std::int64_t b) {
+  return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+
 // A maximal run of bricks of one class along a brick row.
 struct BrickRun {
-  std::int64_t i0, i1;  // voxel range [i0, i1)
+  std::int64_t i0, i1;  // voxel range [i0, i1), clipped to the pass's range
   signed char cls;      // -1 outside, 0 band, 1 inside
 };
 
-// What the workers share: read-only while they run.
+// What the workers share for one write: read-only while they run. Bricks are
+// aligned to the grid (brick b covers global voxels [b * size, (b + 1) *
+// size)), so which voxels share a brick, and the arithmetic that places them,
+// does not depend on the region or the slab.
 template <class T>
-struct ObjectPass {
-  T* data;
+struct BrickPass {
+  const SlabView* slab;
   const ObjectDensity* density;
-  Grid grid;
-  Range3 r;
-  std::int64_t nbx, nby;
+  const Grid* grid;
+  IndexBox r;                  // voxels written: reach ∩ slab
+  std::int64_t bx0, by0, bz0;  // first brick (global brick index)
+  std::int64_t nbx, nby;       // bricks along x and y
   double cull;
-  // World x of the voxels and of the brick centres, the same for every row.
-  // Voxels are placed brick by brick (brick start + i * spacing), the
-  // arithmetic of the density models' row(), so results do not depend on how
-  // long the runs handed to runAt() are.
+  // World x of the voxels of the bricks bx0 .. bx0 + nbx and of their centres,
+  // the same for every row. Voxels are placed brick by brick (brick start +
+  // i * spacing), the arithmetic of the density models' row(), so results do
+  // not depend on how long the runs handed to runAt() are.
   std::vector<double> voxelX, brickX;
 };
 
@@ -60,61 +62,74 @@ struct Worker {
   std::uint64_t band = 0, interior = 0, skipped = 0;
 };
 
-// Steps 2 and 3 for one brick row. The pass's values are copied into locals
-// first: a store through T* (a character type for uint8) may alias anything,
-// so values read through references would be reloaded after every store.
+// Classification and writing for one brick row. The pass's values are copied
+// into locals first: a store through T* (a character type for uint8) may
+// alias anything, so values read through references would be reloaded after
+// every store.
 template <class T>
-void writeBrickRow(const ObjectPass<T>& pass, std::int64_t row, Worker& w) {
-  const Grid& g = pass.grid;
+void writeBrickRow(const BrickPass<T>& pass, std::int64_t row, Worker& w) {
+  const Grid& g = *pass.grid;
+  const SlabView& slab = *pass.slab;
   const ObjectDensity& density = *pass.density;
   const std::int64_t nbx = pass.nbx, lo0 = pass.r.lo[0], hi0 = pass.r.hi[0];
-  const std::int64_t by = row % pass.nby, bz = row / pass.nby;
-  const std::int64_t j0 = pass.r.lo[1] + by * kBy, j1 = std::min(j0 + kBy, pass.r.hi[1]);
-  const std::int64_t k0 = pass.r.lo[2] + bz * kBz, k1 = std::min(k0 + kBz, pass.r.hi[2]);
+  const std::int64_t x0 = pass.bx0 * kBx;  // first voxel of the first brick
+  const std::int64_t by = pass.by0 + row % pass.nby, bz = pass.bz0 + row / pass.nby;
+  const std::int64_t j0 = std::max(pass.r.lo[1], by * kBy),
+                     j1 = std::min((by + 1) * kBy, pass.r.hi[1]);
+  const std::int64_t k0 = std::max(pass.r.lo[2], bz * kBz),
+                     k1 = std::min((bz + 1) * kBz, pass.r.hi[2]);
   const double cull = pass.cull, dx = g.spacing.x;
   const double* voxelX = pass.voxelX.data();
-  T* const data = pass.data;
 
-  // 2. Classify the bricks by the distance at their centres (-1 outside,
+  // Classify the bricks by the distance at their centres (-1 outside,
   // 1 inside, 0 band) and merge them into runs, so that each voxel row below
   // is a handful of fills and runAt() calls.
-  const Vec3 centre =
-      g.worldFromIndex(Vec3(double(lo0), j0 + 0.5 * (kBy - 1), k0 + 0.5 * (kBz - 1)));
+  const Vec3 centre = g.worldFromIndex(
+      Vec3(double(x0), double(by * kBy) + 0.5 * (kBy - 1), double(bz * kBz) + 0.5 * (kBz - 1)));
   density.distancesAt(pass.brickX.data(), centre.y, centre.z, static_cast<int>(nbx), w.dist.data());
   signed char* const cls = w.cls.data();
-  for (std::int64_t bx = 0; bx < nbx; ++bx) {
-    const double d = w.dist[bx];
-    cls[bx] = static_cast<signed char>((d <= -cull) - (d >= cull));
+  for (std::int64_t b = 0; b < nbx; ++b) {
+    const double d = w.dist[b];
+    cls[b] = static_cast<signed char>((d <= -cull) - (d >= cull));
   }
   std::vector<BrickRun>& runs = w.runs;
   runs.clear();
-  for (std::int64_t bx = 0; bx < nbx;) {
-    std::int64_t end = bx + 1;
-    while (end < nbx && cls[end] == cls[bx]) ++end;
-    runs.push_back({lo0 + bx * kBx, std::min(lo0 + end * kBx, hi0), cls[bx]});
-    if (cls[bx] == -1) w.skipped += static_cast<std::uint64_t>(end - bx);
-    bx = end;
+  for (std::int64_t b = 0; b < nbx;) {
+    std::int64_t end = b + 1;
+    while (end < nbx && cls[end] == cls[b]) ++end;
+    runs.push_back({std::max(lo0, x0 + b * kBx), std::min(x0 + end * kBx, hi0), cls[b]});
+    if (cls[b] == -1) w.skipped += static_cast<std::uint64_t>(end - b);
+    b = end;
   }
 
-  // 3. Fill the inside runs, evaluate the band runs.
+  // Fill the inside runs, evaluate the band runs.
+  T* const data = slab.as<T>();
+  const std::int64_t sx = slab.box.lo[0];
   std::uint64_t band = 0, interior = 0;
   for (std::int64_t k = k0; k < k1; ++k) {
     for (std::int64_t j = j0; j < j1; ++j) {
-      T* const line = data + g.linear(0, j, k);
+      // line[i - sx] is global voxel (i, j, k).
+      T* const line = data + slab.offset(sx, j, k);
       const double y = g.origin.y + g.spacing.y * double(j);  // worldFromIndex(., j, k)
       const double z = g.origin.z + g.spacing.z * double(k);
       for (const BrickRun& run : runs) {
         if (run.cls == 1) {
-          // 3a. Deep inside: fill the whole run at memory speed.
-          std::fill(line + run.i0, line + run.i1, fullDensityAs<T>());
+          // Deep inside: fill the whole run at memory speed.
+          std::fill(line + (run.i0 - sx), line + (run.i1 - sx), fullDensityAs<T>());
           interior += static_cast<std::uint64_t>(run.i1 - run.i0);
         } else if (run.cls == 0) {
-          // 3b. Band: evaluate the model along the run, a chunk at a time.
-          for (std::int64_t c0 = run.i0; c0 < run.i1; c0 += kChunk) {
+          // Band: evaluate the model along the run, a chunk at a time; chunks
+          // start on a brick boundary (a run clipped by the region may start
+          // inside a brick: its first voxels are evaluated, not written).
+          const std::int64_t start = x0 + floorDiv(run.i0 - x0, kBx) * kBx;
+          for (std::int64_t c0 = start; c0 < run.i1; c0 += kChunk) {
             const int n = static_cast<int>(std::min<std::int64_t>(kChunk, run.i1 - c0));
-            density.runAt(voxelX + (c0 - lo0), y, z, dx, kBx, n, w.buf);
-            T* const out = line + c0;
-            for (int i = 0; i < n; ++i) out[i] = std::max(out[i], quantizeAs<T>(w.buf[i]));
+            density.runAt(voxelX + (c0 - x0), y, z, dx, kBx, n, w.buf);
+            const std::int64_t first = std::max(c0, run.i0);
+            T* const out = line + (first - sx);
+            const float* const in = w.buf + (first - c0);
+            const int m = static_cast<int>(c0 + n - first);
+            for (int i = 0; i < m; ++i) out[i] = std::max(out[i], quantizeAs<T>(in[i]));
           }
           band += static_cast<std::uint64_t>(run.i1 - run.i0);
         }
@@ -125,44 +140,56 @@ void writeBrickRow(const ObjectPass<T>& pass, std::int64_t row, Worker& w) {
   w.interior += interior;
 }
 
-template <class T>
-VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density,
-                          const std::function<void(double)>& progress) {
-  const Grid& g = vol.grid();
-  VoxelizeStats stats;
-
-  // 1. The voxels the filter can reach: bounds dilated by the support radius.
-  const Aabb b = density.shape().bounds().dilated(density.supportRadius());
-  Range3 r;
-  for (int a = 0; a < 3; ++a) {
-    const double lo = (b.lo[a] - g.origin[a]) / g.spacing[a];
-    const double hi = (b.hi[a] - g.origin[a]) / g.spacing[a];
-    r.lo[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(lo)), 0, g.dims[a]);
-    r.hi[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::ceil(hi)) + 1, 0, g.dims[a]);
-    if (!(lo < 1e18 && hi > -1e18)) return stats;  // non-finite bounds: nothing to do
-    if (r.hi[a] <= r.lo[a]) return stats;
+// Calls progress(done / total) at most ~100 times, from any thread.
+class ProgressCounter {
+ public:
+  ProgressCounter(const std::function<void(double)>& progress, std::int64_t total)
+      : progress_(progress), total_(std::max<std::int64_t>(1, total)) {}
+  void step() {
+    if (!progress_) return;
+    const std::int64_t d = ++done_;
+    const int pct = static_cast<int>(100 * d / total_);
+    int prev = reported_.load();
+    while (pct > prev && !reported_.compare_exchange_weak(prev, pct)) {
+    }
+    if (pct > prev) progress_(double(d) / double(total_));
   }
-  ObjectPass<T> pass{vol.as<T>(), &density, g, r, 0, 0, 0.0, {}, {}};
-  pass.nbx = (r.hi[0] - r.lo[0] + kBx - 1) / kBx;
-  pass.nby = (r.hi[1] - r.lo[1] + kBy - 1) / kBy;
-  const std::int64_t nbz = (r.hi[2] - r.lo[2] + kBz - 1) / kBz;
+
+ private:
+  const std::function<void(double)>& progress_;
+  std::int64_t total_;
+  std::atomic<std::int64_t> done_{0};
+  std::atomic<int> reported_{0};
+};
+
+template <class T>
+VoxelizeStats writeBricks(const Grid& g, const IndexBox& r, const ObjectDensity& density,
+                          const SlabView& slab, const std::function<void(double)>& progress) {
+  VoxelizeStats stats;
+  if (r.empty()) return stats;
+  BrickPass<T> pass{&slab, &density, &g, r, 0, 0, 0, 0, 0, 0.0, {}, {}};
+  pass.bx0 = floorDiv(r.lo[0], kBx);
+  pass.by0 = floorDiv(r.lo[1], kBy);
+  pass.bz0 = floorDiv(r.lo[2], kBz);
+  pass.nbx = floorDiv(r.hi[0] - 1, kBx) - pass.bx0 + 1;
+  pass.nby = floorDiv(r.hi[1] - 1, kBy) - pass.by0 + 1;
+  const std::int64_t nbz = floorDiv(r.hi[2] - 1, kBz) - pass.bz0 + 1;
   const std::int64_t rows = pass.nby * nbz;
-  // 2. A brick whose centre is farther than this from the surface has constant
+  // A brick whose centre is farther than this from the surface has constant
   // density: the filter support plus the brick's half diagonal.
   const double halfDiag = 0.5 * glm::length(Vec3(kBx, kBy, kBz) * g.spacing);
   pass.cull = density.supportRadius() + halfDiag;
   pass.voxelX.resize(static_cast<std::size_t>(pass.nbx * kBx));
   pass.brickX.resize(static_cast<std::size_t>(pass.nbx));
-  for (std::int64_t bx = 0; bx < pass.nbx; ++bx) {
-    const std::int64_t i0 = r.lo[0] + bx * kBx;
+  for (std::int64_t b = 0; b < pass.nbx; ++b) {
+    const std::int64_t i0 = (pass.bx0 + b) * kBx;
     const double x0 = g.worldFromIndex(i0, 0, 0).x;
-    for (int i = 0; i < kBx; ++i) pass.voxelX[bx * kBx + i] = x0 + g.spacing.x * double(i);
-    pass.brickX[bx] = g.worldFromIndex(Vec3(i0 + 0.5 * (kBx - 1), 0, 0)).x;
+    for (int i = 0; i < kBx; ++i) pass.voxelX[b * kBx + i] = x0 + g.spacing.x * double(i);
+    pass.brickX[b] = g.worldFromIndex(Vec3(i0 + 0.5 * (kBx - 1), 0, 0)).x;
   }
 
   std::atomic<std::uint64_t> band{0}, interior{0}, skipped{0};
-  std::atomic<std::int64_t> done{0};
-  std::atomic<int> reported{0};
+  ProgressCounter counter(progress, rows);
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 1), [&](const auto& range) {
     Worker w;
     w.dist.resize(static_cast<std::size_t>(pass.nbx));
@@ -170,14 +197,7 @@ VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density,
     w.runs.reserve(static_cast<std::size_t>(pass.nbx));
     for (std::int64_t row = range.begin(); row != range.end(); ++row) {
       writeBrickRow(pass, row, w);
-      if (progress) {
-        const std::int64_t d = ++done;
-        const int pct = static_cast<int>(100 * d / rows);
-        int prev = reported.load();
-        while (pct > prev && !reported.compare_exchange_weak(prev, pct)) {
-        }
-        if (pct > prev) progress(double(d) / double(rows));
-      }
+      counter.step();
     }
     band += w.band;
     interior += w.interior;
@@ -189,25 +209,83 @@ VoxelizeStats writeObject(Volume& vol, const ObjectDensity& density,
   return stats;
 }
 
-}  // namespace
-
-VoxelizeStats voxelizeInto(Volume& volume, const ObjectDensity& density,
-                           const std::function<void(double)>& progress) {
-  switch (volume.dtype()) {
+VoxelizeStats writeBricksAnyType(const Grid& g, const IndexBox& r, const ObjectDensity& density,
+                                 const SlabView& slab,
+                                 const std::function<void(double)>& progress) {
+  switch (slab.dtype) {
     case DType::UInt8:
-      return writeObject<std::uint8_t>(volume, density, progress);
+      return writeBricks<std::uint8_t>(g, r, density, slab, progress);
     case DType::UInt16:
-      return writeObject<std::uint16_t>(volume, density, progress);
+      return writeBricks<std::uint16_t>(g, r, density, slab, progress);
     case DType::Float32:
-      return writeObject<float>(volume, density, progress);
+      return writeBricks<float>(g, r, density, slab, progress);
   }
   return {};
 }
 
-VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
-                        const VoxelizeOptions& options) {
+// The generic writer: bricks classified by distance, rows through the model.
+class BrickWriter final : public ObjectWriter {
+ public:
+  explicit BrickWriter(const WriterContext& c)
+      : grid_(*c.grid),
+        density_(*c.density),
+        reach_(reachOf(grid_, c.region, density_.shape().bounds(), density_.supportRadius())) {}
+  IndexBox reach() const override { return reach_; }
+  VoxelizeStats write(const SlabView& slab, const std::function<void(double)>& progress) override {
+    return writeBricksAnyType(grid_, reach_.intersected(slab.box), density_, slab, progress);
+  }
+
+ private:
+  const Grid& grid_;
+  const ObjectDensity& density_;
+  IndexBox reach_;
+};
+
+}  // namespace
+
+IndexBox reachOf(const Grid& g, const IndexBox& region, const Aabb& bounds, double support) {
+  const Aabb b = bounds.dilated(support);
+  IndexBox r;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = (b.lo[a] - g.origin[a]) / g.spacing[a];
+    const double hi = (b.hi[a] - g.origin[a]) / g.spacing[a];
+    if (!(lo < 1e18 && hi > -1e18) || !(lo <= hi)) return {};  // empty or non-finite bounds
+    // Clamped before the conversion, so far-away bounds do not overflow.
+    r.lo[a] = static_cast<std::int64_t>(std::floor(std::max(lo, -1.0)));
+    r.hi[a] = static_cast<std::int64_t>(std::ceil(std::min(hi, 1e18))) + 1;
+  }
+  return r.intersected(region);
+}
+
+std::unique_ptr<ObjectWriter> makeObjectWriter(const WriterContext& context) {
+  if (auto fast = context.density->shape().fastWriter(context)) return fast;
+  return std::make_unique<BrickWriter>(context);
+}
+
+void checkRegion(const Grid& grid, const IndexBox& region, const std::string& what) {
+  const bool ok = grid.box().contains(region) && !region.empty();
+  if (!ok)
+    throw Error(
+        fmt::format("{} [{}, {}, {}] to [{}, {}, {}] must be a non-empty block within the grid's "
+                    "[0, 0, 0] to [{}, {}, {}] (I0 < I1 <= nx, ...)",
+                    what, region.lo[0], region.lo[1], region.lo[2], region.hi[0], region.hi[1],
+                    region.hi[2], grid.dims[0], grid.dims[1], grid.dims[2]));
+}
+
+VoxelizeStats voxelizeInto(Volume& volume, const ObjectDensity& density,
+                           const std::function<void(double)>& progress) {
+  const Grid& g = volume.grid();
+  const SlabView all{g.box(), volume.dtype(), volume.data()};
+  const IndexBox r = reachOf(g, g.box(), density.shape().bounds(), density.supportRadius());
+  return writeBricksAnyType(g, r, density, all, progress);
+}
+
+VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& objects,
+                               const VoxelizeOptions& options, VoxelSink& sink) {
   if (options.threads < 0)
     throw Error(fmt::format("--threads must be >= 0 (got {})", options.threads));
+  const IndexBox region = options.region ? *options.region : grid.box();
+  checkRegion(grid, region, options.region ? "--region" : "the grid");
   const Filter filter(options.filter);
   auto tables = Eq1Tables::forFilter(filter);
   const double u = grid.voxelUnit();
@@ -218,47 +296,80 @@ VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                             static_cast<std::size_t>(threads));
 
-  VoxelizeResult result{Volume(grid, options.dtype), {}, {}};
-  Volume& vol = result.volume;
+  // 1. Each object's density model and writer, once.
+  VoxelizeSummary summary;
+  std::vector<std::unique_ptr<ObjectDensity>> densities;
+  std::vector<std::unique_ptr<ObjectWriter>> writers;
   for (std::size_t o = 0; o < objects.size(); ++o) {
     const Object& obj = objects[o];
-    std::unique_ptr<ObjectDensity> densityPtr;
     try {
-      densityPtr = std::make_unique<ObjectDensity>(obj, options.model, tables, u);
+      densities.push_back(std::make_unique<ObjectDensity>(obj, options.model, tables, u));
+      WriterContext context{&grid, region, options.model, densities.back().get(), tables.get()};
+      // A CSG node's combined shape is only a bound: its children's fast
+      // paths do not apply to it, so it takes the generic writer.
+      writers.push_back(obj.isCsg ? std::make_unique<BrickWriter>(context)
+                                  : makeObjectWriter(context));
     } catch (const Error& e) {
       throw Error(fmt::format("objects[{}] ({}): {}", o, obj.type, e.what()));
     }
-    const ObjectDensity& density = *densityPtr;
-    const std::string label = fmt::format("object {}/{} ({})", o + 1, objects.size(),
-                                          obj.name.empty() ? obj.type : obj.name);
-    std::function<void(double)> progress;
-    if (options.progress) progress = [&](double f) { options.progress(f, label); };
-    // A mesh at the top level takes the narrow-band mesh path (mesh_voxelizer.h).
-    VoxelizeStats s;
-    const auto* mesh = obj.isCsg ? nullptr : dynamic_cast<const MeshShape*>(obj.shape.get());
-    if (!mesh || !voxelizeMeshInto(vol, *mesh, options.model, density, *tables, progress, s))
-      s = voxelizeInto(vol, density, progress);
-    result.stats.bandVoxels += s.bandVoxels;
-    result.stats.interiorVoxels += s.interiorVoxels;
-    result.stats.skippedBricks += s.skippedBricks;
-    result.objects.push_back({obj.name, obj.type, density.surfaceDensity()});
+    summary.objects.push_back({obj.name, obj.type, densities.back()->surfaceDensity()});
   }
 
-  // Provenance and per-object thresholds in the header (the renderer reads them).
-  auto& md = vol.metadata();
+  // Provenance and per-object thresholds for the header (the renderer reads
+  // them), known before any voxel: a streaming sink writes its header first.
+  auto& md = summary.metadata;
   md["volsample_model"] = std::string(modelName(options.model));
   md["volsample_filter"] = std::string(kernelName(filter.kernel()));
   md["volsample_filter_radius"] = fmt::format("{:g}", filter.radius());
   if (filter.kernel() == Kernel::Gaussian)
     md["volsample_filter_sigma"] = fmt::format("{:g}", filter.sigma());
   md["volsample_objects"] = fmt::format("{}", objects.size());
-  for (std::size_t o = 0; o < result.objects.size(); ++o) {
-    const ObjectInfo& info = result.objects[o];
+  for (std::size_t o = 0; o < summary.objects.size(); ++o) {
+    const ObjectInfo& info = summary.objects[o];
     md[fmt::format("volsample_object{}_type", o)] = info.type;
     if (!info.name.empty()) md[fmt::format("volsample_object{}_name", o)] = info.name;
     md[fmt::format("volsample_object{}_threshold", o)] = fmt::format("{:.9g}", info.surfaceDensity);
   }
-  return result;
+  if (options.region) {
+    md["volsample_region"] = fmt::format("{} {} {} {} {} {}", region.lo[0], region.lo[1],
+                                         region.lo[2], region.hi[0], region.hi[1], region.hi[2]);
+  }
+
+  // 2. The region in z-slabs; every object that reaches a slab writes into it.
+  sink.begin(grid, region, options.dtype, md);
+  const std::int64_t depth = sink.slabDepth() > 0 ? sink.slabDepth() : region.size(2);
+  const std::int64_t slabs = (region.size(2) + depth - 1) / depth;
+  for (std::int64_t s = 0; s < slabs; ++s) {
+    IndexBox box = region;
+    box.lo[2] = region.lo[2] + s * depth;
+    box.hi[2] = std::min(region.hi[2], box.lo[2] + depth);
+    const SlabView slab = sink.acquire(box);
+    for (std::size_t o = 0; o < writers.size(); ++o) {
+      if (writers[o]->reach().intersected(box).empty()) continue;
+      std::function<void(double)> progress;
+      if (options.progress) {
+        if (slabs == 1) {
+          const Object& obj = objects[o];
+          const std::string label = fmt::format("object {}/{} ({})", o + 1, objects.size(),
+                                                obj.name.empty() ? obj.type : obj.name);
+          progress = [&options, label](double f) { options.progress(f, label); };
+        }
+      }
+      summary.stats += writers[o]->write(slab, progress);
+    }
+    sink.commit(slab);
+    if (options.progress && slabs > 1) options.progress(double(s + 1) / double(slabs), "slabs");
+  }
+
+  sink.finish();
+  return summary;
+}
+
+VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
+                        const VoxelizeOptions& options) {
+  DenseSink sink;
+  VoxelizeSummary s = voxelizeToSink(grid, objects, options, sink);
+  return {sink.release(), std::move(s.objects), s.stats};
 }
 
 }  // namespace vs

@@ -27,6 +27,7 @@
 #include "volsample/io/nrrd.h"
 #include "volsample/io/png.h"
 #include "volsample/io/slice.h"
+#include "volsample/io/volume_formats.h"
 #include "volsample/volume.h"
 
 namespace fs = std::filesystem;
@@ -264,7 +265,7 @@ TEST(NrrdTest, BadInputsThrowNamingTheFile) {
   check("huge.nrrd", replace("sizes: 2 2 2", "sizes: 100000 100000 100000"), {});
   std::string hugeGz = replace("sizes: 2 2 2", "sizes: 100000 100000 100000");
   hugeGz.replace(hugeGz.find("encoding: raw"), 13, "encoding: gzip");
-  check("hugegz.nrrd", hugeGz, {"memory"});
+  check("hugegz.nrrd", hugeGz, {"gzip data can hold at most", "1032:1"});
   check("type.nrrd", replace("uchar", "quaternion"), {"unknown type"});
   check("notype.nrrd", replace("type: uchar\n", ""), {"missing", "type"});
   check("dim.nrrd", replace("dimension: 3", "dimension: 4"), {"dimension"});

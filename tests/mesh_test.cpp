@@ -23,7 +23,7 @@
 #include "test_support.h"
 #include "volsample/eq1_tables.h"
 #include "volsample/error.h"
-#include "volsample/io/info.h"
+#include "volsample/io/volume_formats.h"
 #include "volsample/mesh/mesh_scene.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/scene.h"
@@ -264,7 +264,8 @@ TEST(MeshLoad, BadFilesFailNamingTheFileAndTheProblem) {
       {"points.obj", "no triangles"},
       {"flat.off", "all 1 triangles are degenerate"},
   };
-  for (const auto& [name, want] : cases) {
+  for (const auto& c : cases) {
+    const std::string &name = c.first, &want = c.second;  // clang 14: no lambda-captured bindings
     SCOPED_TRACE(name);
     const std::string msg = errorOf([&] { loadMesh(dir / name); });
     EXPECT_NE(msg.find((dir / name).string()), std::string::npos) << msg;
@@ -516,17 +517,35 @@ TEST(MeshScene, MeshObjectsLoadTransformAndReportProblems) {
   ASSERT_EQ(s.objects.size(), 1u);
   ASSERT_EQ(s.objects[0].warnings.size(), 1u);
   EXPECT_NE(s.objects[0].warnings[0].find("skipped 1 degenerate triangle"), std::string::npos);
-  // Scale 3 about the centre (1, 1, 1), then translate: [-2, 4] + t.
+  // Scale 3 about the file's origin, then translate: [0, 6] + t (INTERFACE.md).
   const Aabb b = s.objects[0].shape->bounds();
-  EXPECT_NEAR(b.lo.x, 3.0, 1e-12);
-  EXPECT_NEAR(b.hi.y, 10.0, 1e-12);
-  EXPECT_NEAR(b.hi.z, 8.0, 1e-12);
+  EXPECT_NEAR(b.lo.x, 5.0, 1e-12);
+  EXPECT_NEAR(b.hi.y, 12.0, 1e-12);
+  EXPECT_NEAR(b.hi.z, 10.0, 1e-12);
   const Volume v = voxelize(s.grid, s.objects, {}).volume;
-  const Volume ref =
-      vox(s.grid,
-          {shapeObj("box", std::make_shared<Box>(Box::fromMinMax(Vec3(3, 4, 2), Vec3(9, 10, 8))))},
-          Model::Distance);
+  const Volume ref = vox(
+      s.grid,
+      {shapeObj("box", std::make_shared<Box>(Box::fromMinMax(Vec3(5, 6, 4), Vec3(11, 12, 10))))},
+      Model::Distance);
   EXPECT_LE(maxDiffU8(v, ref), 1);
+
+  // world = translate + R(rotate) * (scale * v): the file's corner (2, 0, 0)
+  // scales to (4, 0, 0), turns 90 degrees about z to (0, 4, 0), then moves by t;
+  // an explicit pivot still wins.
+  const auto boundsOf = [&](const std::string& obj) {
+    writeFile(dir / "t.json", R"({ "grid": { "dims": [8, 8, 8] }, "objects": [ )" + obj + "] }");
+    return loadScene(dir / "t.json").objects[0].shape->bounds();
+  };
+  const Aabb r = boundsOf(
+      R"({"type": "mesh", "file": "box.off", "scale": 2, "rotate": [0, 0, 90], "translate": [10, 0, 1]})");
+  EXPECT_NEAR(r.lo.x, 6.0, 1e-9);
+  EXPECT_NEAR(r.hi.x, 10.0, 1e-9);
+  EXPECT_NEAR(r.lo.y, 0.0, 1e-9);
+  EXPECT_NEAR(r.hi.y, 4.0, 1e-9);
+  EXPECT_NEAR(r.lo.z, 1.0, 1e-9);
+  const Aabb p = boundsOf(R"({"type": "mesh", "file": "box.off", "scale": 2, "pivot": [1, 1, 1]})");
+  EXPECT_NEAR(p.lo.x, -1.0, 1e-9);
+  EXPECT_NEAR(p.hi.x, 3.0, 1e-9);
 
   auto bad = [&](const std::string& obj) {
     writeFile(dir / "bad.json", R"({ "grid": { "dims": [8, 8, 8] }, "objects": [ )" + obj + "] }");

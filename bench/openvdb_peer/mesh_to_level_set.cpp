@@ -1,9 +1,12 @@
 // The benchmark peer of `volsample voxelize MESH --res N` (bench/mesh_vs_openvdb.sh):
 // OpenVDB's mesh-to-level-set (narrow band of half width 3 voxels) on the same
-// mesh and voxel size, timed from reading the mesh (with volsample's loader,
-// so both sides read the file the same way) to the finished grid.
+// mesh and voxel size. The mesh is read with volsample's loader (so both sides
+// read the file the same way); the time is that of meshToLevelSet alone, the
+// mesh already in memory (the terms), and the load time is printed
+// beside it.
 //
-//   volsample_openvdb_peer MESH N THREADS   prints "seconds active_voxels voxel_size"
+//   volsample_openvdb_peer MESH N THREADS
+//     prints "seconds active_voxels voxel_size load_seconds"
 #include <oneapi/tbb/global_control.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/MeshToVolume.h>
@@ -25,6 +28,7 @@ int main(int argc, char** argv) {
   openvdb::initialize();
   const auto t0 = std::chrono::steady_clock::now();
   const vs::TriangleMesh mesh = vs::loadMesh(argv[1]);
+  const auto tLoaded = std::chrono::steady_clock::now();
   const vs::Aabb b = mesh.bounds();
   const vs::Vec3 ext = b.hi - b.lo;
   const double h = std::max(ext.x, std::max(ext.y, ext.z)) / res;  // as volsample's --res
@@ -44,7 +48,8 @@ int main(int argc, char** argv) {
   openvdb::FloatGrid::Ptr grid =
       openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, world, tris, 3.0f);
   const auto t1 = std::chrono::steady_clock::now();
-  std::printf("%.4f %llu %.9g\n", std::chrono::duration<double>(t1 - t0).count(),
-              static_cast<unsigned long long>(grid->activeVoxelCount()), h);
+  std::printf("%.4f %llu %.9g %.4f\n", std::chrono::duration<double>(t1 - tLoaded).count(),
+              static_cast<unsigned long long>(grid->activeVoxelCount()), h,
+              std::chrono::duration<double>(tLoaded - t0).count());
   return 0;
 }

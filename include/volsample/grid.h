@@ -6,6 +6,8 @@
 // indexFromWorld.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
@@ -13,12 +15,48 @@
 
 namespace vs {
 
+/// A box of voxel indices [lo, hi) per axis (i, j, k): a region of a grid
+/// (`--region I0 J0 K0 I1 J1 K1`), a z-slab of the output, a tile.
+struct IndexBox {
+  std::array<std::int64_t, 3> lo{0, 0, 0}, hi{0, 0, 0};
+
+  std::int64_t size(int axis) const { return std::max<std::int64_t>(0, hi[axis] - lo[axis]); }
+  std::array<std::int64_t, 3> dims() const { return {size(0), size(1), size(2)}; }
+  std::int64_t voxelCount() const { return size(0) * size(1) * size(2); }
+  bool empty() const { return voxelCount() == 0; }
+  bool contains(const IndexBox& b) const {
+    for (int a = 0; a < 3; ++a)
+      if (b.lo[a] < lo[a] || b.hi[a] > hi[a]) return false;
+    return true;
+  }
+  /// The common part (empty when they do not overlap).
+  IndexBox intersected(const IndexBox& b) const {
+    IndexBox r;
+    for (int a = 0; a < 3; ++a) {
+      r.lo[a] = std::max(lo[a], b.lo[a]);
+      r.hi[a] = std::max(r.lo[a], std::min(hi[a], b.hi[a]));
+    }
+    return r;
+  }
+  bool operator==(const IndexBox&) const = default;
+};
+
 struct Grid {
   std::array<std::int64_t, 3> dims{0, 0, 0};
   Vec3 origin{0.0};
   Vec3 spacing{1.0};
 
   std::int64_t voxelCount() const { return dims[0] * dims[1] * dims[2]; }
+  /// All voxels: [0, dims).
+  IndexBox box() const { return {{0, 0, 0}, dims}; }
+  /// The grid of a region of this one: dims of the box, voxel (0, 0, 0) at
+  /// this grid's voxel box.lo (what `--region` writes).
+  Grid subGrid(const IndexBox& b) const {
+    Grid g = *this;
+    g.dims = b.dims();
+    g.origin = worldFromIndex(b.lo[0], b.lo[1], b.lo[2]);
+    return g;
+  }
 
   /// Linear index of voxel (i, j, k), i fastest.
   std::size_t linear(std::int64_t i, std::int64_t j, std::int64_t k) const {

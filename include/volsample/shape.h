@@ -28,6 +28,9 @@
 
 namespace vs {
 
+class ObjectWriter;  // object_writer.h
+struct WriterContext;
+
 /// The kinds of entity that have their own lookup table in the paper model.
 enum class EntityKind {
   SolidFace,    // a planar face of a solid: half-space table
@@ -114,6 +117,11 @@ class Shape {
 
   /// Point-membership test (point sampling): signedDistance(p) <= 0.
   bool contains(const Vec3& p) const { return signedDistance(p) <= 0.0; }
+
+  /// A faster way to voxelize this shape as a top-level object than the
+  /// generic brick writer (object_writer.h), e.g. a mesh's narrow band; null
+  /// (the default) when there is none for the context's model.
+  virtual std::unique_ptr<ObjectWriter> fastWriter(const WriterContext& context) const;
 };
 
 /// CRTP helper: implements the row queries of Shape by inlining Derived's

@@ -105,4 +105,11 @@ class Volume {
 /// states the requested size. `what` names the thing being allocated.
 void checkAllocation(std::uint64_t bytes, std::string_view what);
 
+/// Lowers the ceiling checkAllocation applies (bytes; 0 = only the machine's
+/// available memory). The fuzz targets set it so that a header asking for
+/// gigabytes is refused as it would be on a small machine; a service can use
+/// it to bound one request. Process-wide; set it before any work starts.
+void setMemoryLimit(std::uint64_t bytes);
+std::uint64_t memoryLimit();
+
 }  // namespace vs

@@ -3,13 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <limits>
-
-#include "volsample/error.h"
-#include "volsample/io/nifti.h"
-#include "volsample/io/nrrd.h"
 
 namespace vs {
 
@@ -51,11 +46,6 @@ std::string humanBytes(double b) {
     ++u;
   }
   return fmt::format("{:.1f} {}", b, units[u]);
-}
-
-bool endsWith(const std::string& s, std::string_view suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 }  // namespace
@@ -112,19 +102,6 @@ std::string describeVolume(const Volume& volume) {
       fmt::format_to(add, "  {} = {}\n", key, value);
   }
   return out;
-}
-
-Volume readVolume(const std::string& path) {
-  std::string lowerPath = path;
-  for (char& c : lowerPath) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (endsWith(lowerPath, ".nrrd")) return readNrrd(path);
-  if (endsWith(lowerPath, ".nii") || endsWith(lowerPath, ".nii.gz") ||
-      endsWith(lowerPath, ".hdr") || endsWith(lowerPath, ".hdr.gz"))
-    return readNifti(path).volume;
-  if (endsWith(lowerPath, ".nhdr"))
-    throw Error(
-        fmt::format("{}: detached NRRD headers (.nhdr) are not supported; use .nrrd", path));
-  throw Error(fmt::format("{}: unknown volume format (expected .nrrd, .nii or .nii.gz)", path));
 }
 
 }  // namespace vs

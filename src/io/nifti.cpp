@@ -7,7 +7,9 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -18,7 +20,10 @@
 #include <vector>
 
 #include "volsample/error.h"
+#include "volsample/io/atomic_file.h"
+#include "volsample/io/gzip_writer.h"
 #include "volsample/io/sample_type.h"
+#include "volsample/io/volume_formats.h"
 
 namespace vs {
 
@@ -288,9 +293,143 @@ std::string imageFileOf(const std::string& path) {
   fail(path, fmt::format("image file {}.img not found", stem));
 }
 
+// ---------------------------------------------------------------- volsample's extension
+
+// The first line of the NIFTI_ECODE_COMMENT extension volsample writes; the
+// affine line follows, then the metadata (nifti.h).
+constexpr std::string_view kOurMarker = "# volsample";
+constexpr std::string_view kAffineLine = "# world_from_index:";
+// Extensions larger than this are skipped unread: ours is a few KiB.
+constexpr std::uint64_t kMaxExtensionText = std::uint64_t(1) << 24;
+
+// Metadata values may hold any byte; '\' and line breaks are escaped (NRRD's rule).
+std::string escapeText(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '\\')
+      out += "\\\\";
+    else if (c == '\n')
+      out += "\\n";
+    else if (c == '\r')
+      out += "\\r";
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string unescapeText(std::string_view s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '\\' && i + 1 < s.size() &&
+        (s[i + 1] == 'n' || s[i + 1] == 'r' || s[i + 1] == '\\')) {
+      out += s[i + 1] == 'n' ? '\n' : s[i + 1] == 'r' ? '\r' : '\\';
+      ++i;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+// What volsample's extension holds.
+struct OurExtension {
+  std::optional<glm::dmat4> worldFromIndex;  // full precision; may be absent
+  std::map<std::string, std::string> metadata;
+};
+
+std::optional<OurExtension> parseOurExtension(std::string_view text) {
+  while (!text.empty() && text.back() == '\0') text.remove_suffix(1);  // padding
+  if (text.substr(0, kOurMarker.size()) != kOurMarker) return std::nullopt;
+  OurExtension ext;
+  while (!text.empty()) {
+    const std::size_t eol = text.find('\n');
+    const std::string_view line = text.substr(0, eol);
+    text.remove_prefix(eol == std::string_view::npos ? text.size() : eol + 1);
+    if (line.substr(0, kAffineLine.size()) == kAffineLine) {
+      // Twelve numbers, row by row: a bad line only loses the precision.
+      std::string_view rest = line.substr(kAffineLine.size());
+      glm::dmat4 m(1.0);
+      int got = 0;
+      for (; got < 12; ++got) {
+        while (!rest.empty() && rest.front() == ' ') rest.remove_prefix(1);
+        double v = 0;
+        const auto [end, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), v);
+        if (ec != std::errc() || !std::isfinite(v)) break;
+        m[got % 4][got / 4] = v;
+        rest.remove_prefix(std::size_t(end - rest.data()));
+      }
+      if (got == 12) ext.worldFromIndex = m;
+    } else if (!line.empty() && line.front() != '#') {
+      const std::size_t eq = line.find('=');
+      if (eq == std::string_view::npos || eq == 0) continue;  // not ours to judge
+      ext.metadata[unescapeText(line.substr(0, eq))] = unescapeText(line.substr(eq + 1));
+    }
+  }
+  return ext;
+}
+
+// Reads the extensions between the header and vox_offset (the 4-byte flag
+// first), keeping volsample's own; the rest are skipped. Stops at anything
+// malformed, as niftilib does: extensions never make a file unreadable.
+std::optional<OurExtension> readExtensions(Input& in, std::uint64_t bytes, bool swap) {
+  std::optional<OurExtension> ours;
+  std::uint8_t flag[4] = {};
+  if (bytes < 4) return ours;
+  if (in.read(flag, 4) != 4) fail(in.path(), "truncated header extensions");
+  bytes -= 4;
+  while (flag[0] != 0 && bytes >= 8) {
+    std::int32_t sizeCode[2];
+    if (in.read(sizeCode, 8) != 8) fail(in.path(), "truncated header extensions");
+    bytes -= 8;
+    if (swap) nifti_swap_4bytes(2, sizeCode);
+    const std::int64_t esize = sizeCode[0];
+    if (esize < 8 || std::uint64_t(esize - 8) > bytes) break;
+    const std::uint64_t textBytes = std::uint64_t(esize - 8);
+    if (sizeCode[1] == NIFTI_ECODE_COMMENT && textBytes <= kMaxExtensionText && !ours) {
+      std::string text(std::size_t(textBytes), '\0');
+      if (in.read(text.data(), text.size()) != text.size())
+        fail(in.path(), "truncated header extensions");
+      ours = parseOurExtension(text);
+    } else {
+      in.skip(textBytes, "header extensions");
+    }
+    bytes -= textBytes;
+  }
+  in.skip(bytes, "header extensions");
+  return ours;
+}
+
+// Same transform up to the float32 rounding of the header's fields.
+bool sameAffine(const glm::dmat4& precise, const glm::dmat4& header) {
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 3; ++r)
+      if (std::abs(precise[c][r] - header[c][r]) > 1e-5 * (1.0 + std::abs(header[c][r])))
+        return false;
+  return true;
+}
+
+// Reverses the sample order along each flagged axis, in place.
+void flipAxes(std::uint8_t* base, std::size_t es, const std::array<std::int64_t, 3>& n,
+              const std::array<bool, 3>& flip) {
+  const std::size_t d[3] = {std::size_t(n[0]), std::size_t(n[1]), std::size_t(n[2])};
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!flip[std::size_t(axis)] || d[axis] < 2) continue;
+    // The unit that moves as a whole along `axis`, and how many lines there are.
+    const std::size_t inner = es * (axis == 0 ? 1 : axis == 1 ? d[0] : d[0] * d[1]);
+    const std::size_t len = d[axis];
+    const std::size_t outer = d[0] * d[1] * d[2] * es / (inner * len);
+    for (std::size_t o = 0; o < outer; ++o) {
+      std::uint8_t* line = base + o * inner * len;
+      for (std::size_t a = 0, b = len - 1; a < b; ++a, --b)
+        std::swap_ranges(line + a * inner, line + (a + 1) * inner, line + b * inner);
+    }
+  }
+}
+
 }  // namespace
 
-NiftiVolume readNifti(const std::string& path) {
+NiftiVolume readNifti(const std::string& path, const NiftiReadOptions& options) {
   quietNiftilib();
   Input in(path);
 
@@ -318,11 +457,13 @@ NiftiVolume readNifti(const std::string& path) {
   std::int64_t extra = 1;
   for (int i = 1; i <= f.dim[0]; ++i) {
     if (f.dim[i] < 1) fail(path, fmt::format("invalid header: dim[{}] = {}", i, f.dim[i]));
+    // Checked before multiplying: NIfTI-2 dims are 64-bit (fuzzing finding N1).
+    if (f.dim[i] > (std::int64_t(1) << 40) || (i > 3 && extra > (std::int64_t(1) << 40) / f.dim[i]))
+      fail(path, fmt::format("invalid header: absurd dimensions (dim[{}] = {})", i, f.dim[i]));
     if (i <= 3)
       n[std::size_t(i - 1)] = f.dim[i];
     else
       extra *= f.dim[i];
-    if (extra > (std::int64_t(1) << 40)) fail(path, "invalid header: absurd dimensions");
   }
   if (extra != 1)
     fail(path, fmt::format("{}D image with {} volumes: only 3D images (or 4D with one volume) are "
@@ -338,6 +479,15 @@ NiftiVolume readNifti(const std::string& path) {
   const std::uint64_t dataBytes = std::uint64_t(count) * std::uint64_t(type->size);
   if (!std::isfinite(f.voxOffset) || f.voxOffset < 0 || f.voxOffset > double(std::int64_t(1) << 40))
     fail(path, fmt::format("invalid header: vox_offset = {}", f.voxOffset));
+
+  // --- volsample's extension (metadata, the affine in full precision)
+  std::optional<OurExtension> ours;
+  std::uint64_t offset = 0;
+  if (f.onefile) {
+    // The 4-byte extension flag follows the header; data starts after it.
+    offset = std::max<std::uint64_t>(std::uint64_t(f.voxOffset), headerBytes + 4);
+    ours = readExtensions(in, offset - headerBytes, swap);
+  }
 
   // --- the affine, as the standard ranks them
   NiftiVolume result;
@@ -359,6 +509,11 @@ NiftiVolume readNifti(const std::string& path) {
     for (int r = 0; r < 3; ++r)
       if (!std::isfinite(affine[c][r]))
         fail(path, fmt::format("invalid {}: non-finite entry", result.transformSource));
+  // A file volsample wrote carries the exact doubles; used only while they
+  // still agree with the header (another tool may have moved the image).
+  if (ours && ours->worldFromIndex && result.transformSource != "pixdim" &&
+      sameAffine(*ours->worldFromIndex, affine))
+    affine = *ours->worldFromIndex;
 
   Grid grid;
   grid.dims = n;
@@ -398,12 +553,7 @@ NiftiVolume readNifti(const std::string& path) {
   // --- where the samples are
   std::optional<Input> imageFile;
   Input* data = &in;
-  std::uint64_t offset = 0;
-  if (f.onefile) {
-    // The 4-byte extension flag follows the header; data starts after it.
-    offset = std::max<std::uint64_t>(std::uint64_t(f.voxOffset), headerBytes + 4);
-    in.skip(offset - headerBytes, "header extensions");
-  } else {
+  if (!f.onefile) {
     imageFile.emplace(imageFileOf(path));
     data = &*imageFile;
     offset = std::uint64_t(f.voxOffset);
@@ -413,54 +563,193 @@ NiftiVolume readNifti(const std::string& path) {
   if (data->plain() && data->fileSize() < offset + dataBytes)
     fail(data->path(), fmt::format("truncated data: expected {} bytes, got {}", dataBytes,
                                    data->fileSize() > offset ? data->fileSize() - offset : 0));
+  // Deflate expands at most 1032:1, so a gzip file's size bounds its data too.
+  if (const double most = 1032.0 * double(data->fileSize()) + 1024.0;
+      !data->plain() && double(offset) + double(dataBytes) > most)
+    fail(data->path(), fmt::format("the header asks for {} bytes of data, but {} bytes of gzip "
+                                   "data can hold at most {:.0f} (deflate expands at most 1032:1)",
+                                   dataBytes, data->fileSize(), most));
 
-  checkAllocation(std::uint64_t(count) * 4,
-                  fmt::format("{}: a {}x{}x{} float32 volume", path, n[0], n[1], n[2]));
+  // volsample's own density encoding keeps its dtype (NiftiReadOptions).
+  const bool keep = options.keepDensityDType && f.inter == 0 &&
+                    ((f.datatype == DT_UINT8 && float(f.slope) == float(1.0 / 255.0)) ||
+                     (f.datatype == DT_UINT16 && float(f.slope) == float(1.0 / 65535.0)));
+  const DType dtype = !keep                    ? DType::Float32
+                      : f.datatype == DT_UINT8 ? DType::UInt8
+                                               : DType::UInt16;
+  checkAllocation(
+      std::uint64_t(count) * dtypeSize(dtype),
+      fmt::format("{}: a {}x{}x{} {} volume", path, n[0], n[1], n[2], dtypeName(dtype)));
   std::map<std::string, std::string> metadata = std::move(result.volume.metadata());
-  result.volume = Volume(grid, DType::Float32);
+  result.volume = Volume(grid, dtype);
   result.volume.metadata() = std::move(metadata);
-  float* dst = result.volume.as<float>();
+  auto truncated = [&](std::uint64_t got) {
+    fail(data->path(),
+         fmt::format("{}: expected {} bytes, got {}",
+                     data->truncatedStream() ? "truncated gzip data" : "truncated data", dataBytes,
+                     got));
+  };
   const bool needSwap = swap && type->size > 1;
-  const bool scale = f.slope != 0 && std::isfinite(f.slope) && std::isfinite(f.inter);
-  const std::size_t perChunk = kChunkBytes / std::size_t(type->size);
-  std::vector<std::uint8_t> chunk(perChunk * std::size_t(type->size));
-  for (std::size_t done = 0; done < count;) {
-    const std::size_t k = std::min(perChunk, count - done);
-    const std::size_t want = k * std::size_t(type->size);
-    const std::size_t got = data->read(chunk.data(), want);
-    if (got < want)
-      fail(data->path(),
-           fmt::format("{}: expected {} bytes, got {}",
-                       data->truncatedStream() ? "truncated gzip data" : "truncated data",
-                       dataBytes, done * std::size_t(type->size) + got));
-    if (needSwap) nifti_swap_Nbytes(k, type->size, chunk.data());
-    samplesToFloat(chunk.data(), k, *type, dst + done);
-    if (scale)
-      for (std::size_t i = 0; i < k; ++i)
-        dst[done + i] = float(double(dst[done + i]) * f.slope + f.inter);
-    done += k;
+  if (keep) {
+    // Stored integers straight into the volume: no conversion, no copy.
+    for (std::uint64_t pos = 0; pos < dataBytes;) {
+      const std::size_t want = std::size_t(std::min<std::uint64_t>(dataBytes - pos, 1u << 30));
+      const std::size_t got = data->read(result.volume.data() + pos, want);
+      pos += got;
+      if (got < want) truncated(pos);
+    }
+    if (needSwap) nifti_swap_Nbytes(count, type->size, result.volume.data());
+  } else {
+    float* dst = result.volume.as<float>();
+    const bool scale = f.slope != 0 && std::isfinite(f.slope) && std::isfinite(f.inter);
+    const std::size_t perChunk = kChunkBytes / std::size_t(type->size);
+    std::vector<std::uint8_t> chunk(perChunk * std::size_t(type->size));
+    for (std::size_t done = 0; done < count;) {
+      const std::size_t k = std::min(perChunk, count - done);
+      const std::size_t want = k * std::size_t(type->size);
+      const std::size_t got = data->read(chunk.data(), want);
+      if (got < want) truncated(done * std::size_t(type->size) + got);
+      if (needSwap) nifti_swap_Nbytes(k, type->size, chunk.data());
+      samplesToFloat(chunk.data(), k, *type, dst + done);
+      if (scale)
+        for (std::size_t i = 0; i < k; ++i)
+          dst[done + i] = float(double(dst[done + i]) * f.slope + f.inter);
+      done += k;
+    }
   }
   if (!data->plain()) data->checkTrailer();
 
   // Flip in place along the axes found negative above.
-  const std::size_t nx = std::size_t(n[0]), ny = std::size_t(n[1]), nz = std::size_t(n[2]);
-  auto at = [&](std::size_t i, std::size_t j, std::size_t k) -> float& {
-    return dst[i + nx * (j + ny * k)];
-  };
-  if (flip[0])
-    for (std::size_t k = 0; k < nz; ++k)
-      for (std::size_t j = 0; j < ny; ++j) std::reverse(&at(0, j, k), &at(0, j, k) + nx);
-  if (flip[1])
-    for (std::size_t k = 0; k < nz; ++k)
-      for (std::size_t a = 0, b = ny - 1; a < b; ++a, --b)
-        std::swap_ranges(&at(0, a, k), &at(0, a, k) + nx, &at(0, b, k));
-  if (flip[2])
-    for (std::size_t a = 0, b = nz - 1; a < b; ++a, --b)
-      std::swap_ranges(&at(0, 0, a), &at(0, 0, a) + nx * ny, &at(0, 0, b));
+  flipAxes(result.volume.data(), dtypeSize(dtype), n, flip);
 
+  if (ours) {
+    // A file volsample wrote: its metadata, exactly (a rotated affine's note stays).
+    for (auto& [key, value] : ours->metadata) result.volume.metadata()[key] = std::move(value);
+    return result;
+  }
   result.volume.metadata()["nifti_transform"] = result.transformSource;
   if (!f.descrip.empty()) result.volume.metadata()["nifti_descrip"] = f.descrip;
   return result;
+}
+
+// ==================================================================== write
+
+void writeNifti(const Volume& volume, const std::string& path, const NiftiWriteOptions& options) {
+  const Grid& g = volume.grid();
+  for (int a = 0; a < 3; ++a)
+    if (g.dims[a] <= 0) fail(path, "cannot write an empty volume");
+  // NIfTI-1 counts voxels per axis in int16.
+  for (int a = 0; a < 3; ++a)
+    if (g.dims[a] > 32767)
+      fail(path, fmt::format("{} voxels along axis {}: NIfTI-1 allows at most 32767 (use .nrrd or "
+                             ".vdb)",
+                             g.dims[a], a));
+  if (!allFinite(g.origin) || !allFinite(g.spacing) || g.spacing.x <= 0 || g.spacing.y <= 0 ||
+      g.spacing.z <= 0)
+    fail(path, "grid origin and spacing must be finite, spacing > 0");
+  if (volume.byteSize() != std::size_t(g.voxelCount()) * dtypeSize(volume.dtype()))
+    fail(path, "volume data size does not match its grid");
+  for (int code : {options.sformCode, options.qformCode})
+    if (code < NIFTI_XFORM_UNKNOWN || code > NIFTI_XFORM_TEMPLATE_OTHER)
+      fail(path, fmt::format("invalid sform/qform code {} (must be 0..5)", code));
+
+  // --- the extension: metadata and the affine in full precision
+  const glm::dmat4 affine = worldFromIndexMatrix(g);
+  std::string text =
+      fmt::format("{} metadata: key=value lines, '\\' and line breaks escaped\n", kOurMarker);
+  text += kAffineLine;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) text += fmt::format(" {}", affine[c][r]);  // shortest round trip
+  text += '\n';
+  for (const auto& [key, value] : volume.metadata()) {
+    if (key.empty() || key.front() == '#' || key.find_first_of("=\r\n") != std::string::npos)
+      fail(path, fmt::format("invalid metadata key '{}' (must be non-empty, without '=' or line "
+                             "breaks, not starting with '#')",
+                             escapeText(key)));
+    text += fmt::format("{}={}\n", key, escapeText(value));
+  }
+  // esize counts its own 8 bytes and is a multiple of 16; the rest is padding.
+  const std::size_t esize = (8 + text.size() + 15) / 16 * 16;
+  text.resize(esize - 8, '\0');
+
+  // --- the header
+  nifti_1_header h;
+  std::memset(&h, 0, sizeof h);
+  h.sizeof_hdr = 348;
+  h.dim[0] = 3;
+  for (int a = 0; a < 3; ++a) h.dim[a + 1] = std::int16_t(g.dims[a]);
+  for (int a = 4; a < 8; ++a) h.dim[a] = 1;
+  switch (volume.dtype()) {
+    case DType::UInt8:
+      h.datatype = DT_UINT8;
+      h.scl_slope = float(1.0 / 255.0);
+      break;
+    case DType::UInt16:
+      h.datatype = DT_UINT16;
+      h.scl_slope = float(1.0 / 65535.0);
+      break;
+    case DType::Float32:
+      h.datatype = DT_FLOAT32;
+      h.scl_slope = 1.0f;  // explicit: some readers treat 0 as "unknown"
+      break;
+  }
+  h.bitpix = std::int16_t(8 * dtypeSize(volume.dtype()));
+  h.scl_inter = 0.0f;
+  h.cal_min = 0.0f;  // the display range of D
+  h.cal_max = 1.0f;
+  h.vox_offset = float(352 + esize);
+  h.xyzt_units = NIFTI_UNITS_UNKNOWN;
+  std::snprintf(h.descrip, sizeof h.descrip, "volsample density D in [0, 1]");
+  std::memcpy(h.magic, "n+1\0", 4);
+
+  // sform: the affine's rows; qform: the same transform as a quaternion,
+  // pixdim and an offset (niftilib's decomposition, exact for any rotation).
+  h.sform_code = std::int16_t(options.sformCode);
+  h.qform_code = std::int16_t(options.qformCode);
+  mat44 m;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m.m[r][c] = float(affine[c][r]);
+  for (int c = 0; c < 4; ++c) {
+    h.srow_x[c] = m.m[0][c];
+    h.srow_y[c] = m.m[1][c];
+    h.srow_z[c] = m.m[2][c];
+  }
+  float qfac = 1.0f;
+  nifti_mat44_to_quatern(m, &h.quatern_b, &h.quatern_c, &h.quatern_d, &h.qoffset_x, &h.qoffset_y,
+                         &h.qoffset_z, &h.pixdim[1], &h.pixdim[2], &h.pixdim[3], &qfac);
+  h.pixdim[0] = qfac;
+
+  // --- header, extension flag and extension, then the samples
+  std::vector<std::uint8_t> prefix(352 + esize);
+  std::memcpy(prefix.data(), &h, sizeof h);
+  prefix[348] = 1;  // extension flag: extensions follow
+  const std::int32_t sizeCode[2] = {std::int32_t(esize), NIFTI_ECODE_COMMENT};
+  std::memcpy(prefix.data() + 352, sizeCode, 8);
+  std::memcpy(prefix.data() + 360, text.data(), text.size());
+
+  AtomicFile file(path);
+  const std::string_view name(path);
+  const bool gzip = name.size() >= 3 && name[name.size() - 3] == '.' &&
+                    std::tolower(static_cast<unsigned char>(name[name.size() - 2])) == 'g' &&
+                    std::tolower(static_cast<unsigned char>(name[name.size() - 1])) == 'z';
+  if (gzip) {
+    // One stream: the prefix, then the samples (native byte order, which the
+    // header's own byte order announces).
+    const std::size_t head = prefix.size(), total = head + volume.byteSize();
+    auto bytes = [&](std::size_t pos, std::size_t n, std::vector<std::uint8_t>& scratch) {
+      if (pos >= head) return static_cast<const std::uint8_t*>(volume.data() + (pos - head));
+      scratch.resize(n);
+      const std::size_t fromHead = std::min(n, head - pos);
+      std::memcpy(scratch.data(), prefix.data() + pos, fromHead);
+      std::memcpy(scratch.data() + fromHead, volume.data(), n - fromHead);
+      return static_cast<const std::uint8_t*>(scratch.data());
+    };
+    writeGzip(file, total, bytes);
+  } else {
+    file.write(prefix.data(), prefix.size());
+    file.write(volume.data(), volume.byteSize());
+  }
+  file.commit();
 }
 
 }  // namespace vs

@@ -1,7 +1,6 @@
 #include "volsample/io/nrrd.h"
 
 #include <fmt/format.h>
-#include <oneapi/tbb/parallel_for.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -11,7 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string_view>
@@ -19,6 +18,7 @@
 
 #include "volsample/error.h"
 #include "volsample/io/atomic_file.h"
+#include "volsample/io/gzip_writer.h"
 #include "volsample/io/sample_type.h"
 
 namespace vs {
@@ -138,84 +138,6 @@ void swapBytes(std::uint8_t* p, std::size_t count, int size) {
 }
 
 // ---------------------------------------------------------------- writing
-
-// Parallel gzip, the pigz scheme, written by hand because zlib compresses on
-// one thread only (and gzip took half of a mesh voxelization's time). The
-// stream is cut into fixed blocks; each is deflated on its own (raw deflate,
-// primed with the 32 KiB before it as dictionary, ended by a sync flush that
-// byte-aligns it, the last by Z_FINISH) and the blocks are concatenated after
-// one gzip header, followed by the combined CRC-32 and the length: one
-// ordinary gzip member. Fixed blocks make the bytes the same for any number
-// of threads. `bytes(pos, n, scratch)` returns stream bytes [pos, pos + n),
-// in place or copied into scratch.
-using StreamBytes =
-    std::function<const std::uint8_t*(std::size_t, std::size_t, std::vector<std::uint8_t>&)>;
-void writeGzip(AtomicFile& out, std::size_t size, const StreamBytes& bytes) {
-  constexpr std::size_t kBlock = std::size_t(1) << 20, kDict = std::size_t(1) << 15;
-  constexpr std::size_t kBatch = 8;  // blocks in flight: bounds the extra memory
-  const std::size_t blocks = std::max<std::size_t>(1, (size + kBlock - 1) / kBlock);
-  // mtime 0, no name, xfl 0, OS 3 (Unix): what zlib writes at level 6.
-  const std::uint8_t header[10] = {0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3};
-  out.write(header, sizeof header);
-  struct Done {
-    std::vector<std::uint8_t> bytes;
-    uLong crc = 0;
-    std::size_t length = 0;
-    bool failed = false;
-  };
-  uLong crc = crc32(0L, Z_NULL, 0);
-  for (std::size_t first = 0; first < blocks; first += kBatch) {
-    const std::size_t count = std::min(kBatch, blocks - first);
-    std::vector<Done> done(count);
-    tbb::parallel_for(std::size_t(0), count, [&](std::size_t t) {
-      const std::size_t b = first + t;
-      const std::size_t pos = b * kBlock, n = std::min(kBlock, size - std::min(size, pos));
-      const std::size_t dict = std::min(kDict, pos);
-      std::vector<std::uint8_t> scratch;
-      const std::uint8_t* in = bytes(pos - dict, dict + n, scratch);
-      Done& d = done[t];
-      d.length = n;
-      d.crc = crc32(0L, in + dict, static_cast<uInt>(n));
-      z_stream zs{};
-      if (deflateInit2(&zs, 6, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
-        d.failed = true;
-        return;
-      }
-      if (dict > 0) deflateSetDictionary(&zs, in, static_cast<uInt>(dict));
-      zs.next_in = const_cast<Bytef*>(in + dict);
-      zs.avail_in = static_cast<uInt>(n);
-      const bool last = b + 1 == blocks;
-      // Output grows in steps: voxel data compresses well, so no worst-case buffer.
-      constexpr std::size_t kStep = std::size_t(1) << 16;
-      for (;;) {
-        const std::size_t used = d.bytes.size();
-        d.bytes.resize(used + kStep);
-        zs.next_out = d.bytes.data() + used;
-        zs.avail_out = static_cast<uInt>(kStep);
-        const int rc = deflate(&zs, last ? Z_FINISH : Z_SYNC_FLUSH);
-        d.bytes.resize(d.bytes.size() - zs.avail_out);
-        if (rc == Z_STREAM_ERROR) {
-          d.failed = true;
-          break;
-        }
-        if (last ? rc == Z_STREAM_END : (zs.avail_in == 0 && zs.avail_out != 0)) break;
-      }
-      deflateEnd(&zs);
-    });
-    for (const Done& d : done) {
-      if (d.failed) throw Error(fmt::format("{}: zlib compression failed", out.path()));
-      out.write(d.bytes.data(), d.bytes.size());
-      crc = crc32_combine(crc, d.crc, static_cast<z_off_t>(d.length));
-    }
-  }
-  std::uint8_t trailer[8];
-  const std::uint32_t isize = static_cast<std::uint32_t>(size);  // mod 2^32, as gzip says
-  for (int i = 0; i < 4; ++i) {
-    trailer[i] = static_cast<std::uint8_t>(crc >> (8 * i));
-    trailer[4 + i] = static_cast<std::uint8_t>(isize >> (8 * i));
-  }
-  out.write(trailer, sizeof trailer);
-}
 
 // NRRD escapes backslash and newline in key/value pairs.
 std::string escapeKeyValue(std::string_view s) {
@@ -575,22 +497,22 @@ void flipAxis(Volume& v, int axis) {
 
 // ==================================================================== write
 
-void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encoding) {
-  const Grid& g = volume.grid();
+namespace {
+
+// The attached header of a volume on grid g, checked first.
+std::string nrrdHeader(const Grid& g, DType dtype, const std::map<std::string, std::string>& md,
+                       NrrdEncoding encoding, const std::string& path) {
   for (int a = 0; a < 3; ++a)
     if (g.dims[a] <= 0) throw Error(fmt::format("{}: cannot write an empty volume", path));
   if (!allFinite(g.origin) || !allFinite(g.spacing) || g.spacing.x <= 0 || g.spacing.y <= 0 ||
       g.spacing.z <= 0)
     throw Error(fmt::format("{}: grid origin and spacing must be finite, spacing > 0", path));
-  if (volume.byteSize() != std::size_t(g.voxelCount()) * dtypeSize(volume.dtype()))
-    throw Error(fmt::format("{}: volume data size does not match its grid", path));
-
   std::string header =
       "NRRD0004\n"
       "# Complete NRRD file format specification at:\n"
       "# http://teem.sourceforge.net/nrrd/format.html\n";
   auto out = std::back_inserter(header);
-  fmt::format_to(out, "type: {}\n", nrrdTypeName(volume.dtype()));
+  fmt::format_to(out, "type: {}\n", nrrdTypeName(dtype));
   fmt::format_to(out, "dimension: 3\nspace dimension: 3\n");
   fmt::format_to(out, "sizes: {} {} {}\n", g.dims[0], g.dims[1], g.dims[2]);
   // Voxel centres at origin + spacing * index: exactly NRRD's cell-independent
@@ -601,7 +523,7 @@ void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encod
   fmt::format_to(out, "endian: little\n");
   fmt::format_to(out, "encoding: {}\n", encoding == NrrdEncoding::Gzip ? "gzip" : "raw");
   fmt::format_to(out, "space origin: ({},{},{})\n", g.origin.x, g.origin.y, g.origin.z);
-  for (const auto& [key, value] : volume.metadata()) {  // std::map: sorted
+  for (const auto& [key, value] : md) {  // std::map: sorted
     if (key.empty() || key.find(":=") != std::string::npos ||
         key.find_first_of("\r\n") != std::string::npos)
       throw Error(
@@ -611,6 +533,72 @@ void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encod
     fmt::format_to(out, "{}:={}\n", escapeKeyValue(key), escapeKeyValue(value));
   }
   header += '\n';
+  return header;
+}
+
+// The streaming NRRD sink: the header first, then each slab as it completes,
+// through one reused buffer (no page-in of a dense grid) and the streaming
+// parallel gzip writer, whose bytes equal writeGzip's: the file is the one
+// writeNrrd writes for the same volume.
+class NrrdStreamSink final : public VoxelSink {
+ public:
+  NrrdStreamSink(std::string path, NrrdEncoding encoding)
+      : path_(std::move(path)), encoding_(encoding) {}
+
+  void begin(const Grid& grid, const IndexBox& region, DType dtype,
+             const std::map<std::string, std::string>& metadata) override {
+    const Grid sub = grid.subGrid(region);
+    const std::string header = nrrdHeader(sub, dtype, metadata, encoding_, path_);
+    dtype_ = dtype;
+    // About 16 MiB a slab: big enough for parallel work, small enough to stay
+    // in the reused buffer's warm pages.
+    const double plane = double(sub.dims[0]) * double(sub.dims[1]) * double(dtypeSize(dtype));
+    depth_ = std::clamp<std::int64_t>(std::int64_t(16.0 * (1 << 20) / plane), 1, 64);
+    file_ = std::make_unique<AtomicFile>(path_);
+    file_->write(header.data(), header.size());
+    if (encoding_ == NrrdEncoding::Gzip) gzip_ = std::make_unique<GzipWriter>(*file_);
+  }
+  std::int64_t slabDepth() const override { return depth_; }
+  SlabView acquire(const IndexBox& box) override {
+    slab_.assign(std::size_t(box.voxelCount()) * dtypeSize(dtype_), 0);
+    return {box, dtype_, slab_.data()};
+  }
+  void commit(const SlabView& slab) override {
+    const std::size_t n = std::size_t(slab.box.voxelCount()) * dtypeSize(dtype_);
+    const std::size_t es = dtypeSize(dtype_);
+    if (std::endian::native == std::endian::big && es > 1) swapBytes(slab.data, n / es, int(es));
+    if (gzip_)
+      gzip_->append(slab.data, n);
+    else
+      file_->write(slab.data, n);
+  }
+  void finish() override {
+    if (gzip_) gzip_->finish();
+    file_->commit();
+    slab_ = {};
+  }
+
+ private:
+  std::string path_;
+  NrrdEncoding encoding_;
+  DType dtype_ = DType::UInt8;
+  std::int64_t depth_ = 1;
+  std::unique_ptr<AtomicFile> file_;
+  std::unique_ptr<GzipWriter> gzip_;
+  std::vector<std::uint8_t> slab_;
+};
+
+}  // namespace
+
+std::unique_ptr<VoxelSink> nrrdSink(const std::string& path, NrrdEncoding encoding) {
+  return std::make_unique<NrrdStreamSink>(path, encoding);
+}
+
+void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encoding) {
+  const Grid& g = volume.grid();
+  const std::string header = nrrdHeader(g, volume.dtype(), volume.metadata(), encoding, path);
+  if (volume.byteSize() != std::size_t(g.voxelCount()) * dtypeSize(volume.dtype()))
+    throw Error(fmt::format("{}: volume data size does not match its grid", path));
 
   AtomicFile file(path);
   file.write(header.data(), header.size());
@@ -754,19 +742,39 @@ Volume readNrrd(const std::string& path) {
   for (long long i = 0; i < h.lineSkip; ++i)
     if (!readLine(f, line, ctx)) ctx.fail("'line skip' goes past the end of the file");
   const std::string& encoding = *h.encoding;
+  // Compare what the header asks for with what the file holds before
+  // allocating: a short file, or a header claiming terabytes, must not cost a
+  // huge buffer.
+  const long here = std::ftell(f);
+  std::fseek(f, 0, SEEK_END);
+  const long fileEnd = std::ftell(f);
+  std::fseek(f, here, SEEK_SET);
+  const std::uint64_t remaining = std::uint64_t(std::max<long>(0, fileEnd - here));
   if (encoding == "raw") {
-    const long here = std::ftell(f);
-    std::fseek(f, 0, SEEK_END);
-    const long end = std::ftell(f);
-    long start = here + long(h.byteSkip);
-    if (h.byteSkip == -1) start = end - long(fileBytes);
-    // Compare before allocating: a short file must not cost a huge buffer.
-    if (start < here || end - start < 0 || std::uint64_t(end - start) < fileBytes)
+    std::uint64_t skip = std::uint64_t(std::max<long long>(0, h.byteSkip));
+    if (h.byteSkip == -1) skip = remaining >= fileBytes ? remaining - fileBytes : 0;
+    if (skip > remaining || remaining - skip < fileBytes)
       ctx.fail(fmt::format("truncated data: expected {} bytes, got {}", fileBytes,
-                           std::max<long>(0, end - std::max(start, here))));
-    std::fseek(f, start, SEEK_SET);
+                           skip > remaining ? 0 : remaining - skip));
+    std::fseek(f, here + long(skip), SEEK_SET);
   } else if (h.byteSkip == -1) {
     ctx.fail("'byte skip: -1' is only valid with raw encoding");
+  } else if (encoding == "gzip") {
+    // Deflate expands at most 1032:1 (zlib's technical details), so the file
+    // size bounds the data it can hold.
+    const double most = 1032.0 * double(remaining) + 1024.0;
+    if (double(fileBytes) + double(h.byteSkip) > most)
+      ctx.fail(
+          fmt::format("the header asks for {:.0f} bytes of data, but {} bytes of gzip data can "
+                      "hold at most {:.0f} (deflate expands at most 1032:1)",
+                      double(fileBytes) + double(h.byteSkip), remaining, most));
+  } else if (encoding == "ascii") {
+    // Every value needs a digit and a separator (but the last).
+    if (double(count) > 0.5 * (double(remaining) + 1.0))
+      ctx.fail(
+          fmt::format("truncated data: the header asks for {} values, but {} bytes of ascii "
+                      "data hold at most {}",
+                      count, remaining, (remaining + 1) / 2));
   }
 
   checkAllocation(std::uint64_t(count) * dtypeSize(dtype),

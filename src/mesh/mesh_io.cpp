@@ -13,6 +13,7 @@
 
 #include "volsample/error.h"
 #include "volsample/mesh/mesh.h"
+#include "volsample/volume.h"
 
 namespace vs {
 
@@ -78,7 +79,18 @@ void readOff(const std::string& text, const std::string& name, std::vector<Vec3>
       nums[1] != std::floor(nums[1]) || nums[0] > 4e9 || nums[1] > 4e9)
     throw Error(fmt::format("{}: line {}: bad vertex/face counts", name, lineNo));
   const auto nv = static_cast<std::size_t>(nums[0]), nf = static_cast<std::size_t>(nums[1]);
-  verts.reserve(nv);
+  // Every vertex line needs at least 6 bytes ("0 0 0\n") and every face 8
+  // ("3 0 1 2\n"): a header promising far more than the file can hold is
+  // refused before anything is reserved for it (a small shortfall is reported
+  // as truncation below, at the line where the data runs out).
+  const double need = 6.0 * double(nv) + 8.0 * double(nf) - 1.0;
+  const double left = double(text.size() - std::min(pos, text.size()));
+  if (need > left && need > double(1 << 20))
+    throw Error(
+        fmt::format("{}: line {}: the header promises {} vertices and {} faces, which need "
+                    "at least {:.0f} bytes, but only {} bytes follow",
+                    name, lineNo, nv, nf, need, text.size() - std::min(pos, text.size())));
+  verts.reserve(std::min(nv, text.size() / 6 + 1));
   for (std::size_t i = 0; i < nv; ++i) {
     if (!nextLine())
       throw Error(
@@ -88,7 +100,7 @@ void readOff(const std::string& text, const std::string& name, std::vector<Vec3>
       throw Error(fmt::format("{}: line {}: vertex {} needs 3 coordinates", name, lineNo, i));
     verts.emplace_back(nums[0], nums[1], nums[2]);
   }
-  tris.reserve(nf);
+  tris.reserve(std::min(nf, text.size() / 8 + 1));
   for (std::size_t f = 0; f < nf; ++f) {
     if (!nextLine())
       throw Error(
@@ -109,6 +121,79 @@ void readOff(const std::string& text, const std::string& name, std::vector<Vec3>
     }
     for (std::size_t j = 1; j + 1 < n; ++j) tris.push_back({idx[0], idx[j], idx[j + 1]});
   }
+}
+
+// A PLY header is checked here before assimp sees the file: assimp 5.2 loops
+// forever on some malformed headers and trusts element counts (a header
+// promising 10^9 vertices costs the allocation before the data runs out).
+// Every header line must be one PLY defines, and the counts must fit in the
+// bytes that follow: at least 2 per ASCII value ("0 "), the type's size per
+// binary one, and a list's count alone.
+void checkPlyHeader(std::ifstream& in, std::uintmax_t fileSize, const std::string& name) {
+  static const std::unordered_map<std::string, int> kSizes = {
+      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+  auto bad = [&](int lineNo, const std::string& what) -> void {
+    throw Error(fmt::format("{}: line {}: {}", name, lineNo, what));
+  };
+  in.seekg(0);
+  std::string line;
+  bool ascii = false, ended = false;
+  double need = 0.0;  // bytes the elements need at least
+  double count = -1;  // of the current element
+  double perItem = 0.0;
+  std::size_t headerBytes = 0;
+  for (int lineNo = 1; !ended && std::getline(in, line); ++lineNo) {
+    headerBytes += line.size() + 1;
+    if (headerBytes > (1u << 16)) bad(lineNo, "the PLY header is longer than 64 KiB");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string x; words >> x;) w.push_back(x);
+    if (lineNo == 1) {
+      if (w.size() != 1 || w[0] != "ply") bad(1, "not a PLY file (the first line is not 'ply')");
+      continue;
+    }
+    if (w.empty()) bad(lineNo, "empty line in the PLY header");
+    const std::string& key = w[0];
+    if (key == "comment" || key == "obj_info") continue;
+    if (key == "format") {
+      if (w.size() != 3 || w[2] != "1.0" ||
+          (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
+        bad(lineNo, fmt::format("unknown PLY format '{}'", line));
+      ascii = w[1] == "ascii";
+    } else if (key == "element") {
+      char* end = nullptr;
+      const double n = w.size() == 3 ? std::strtod(w[2].c_str(), &end) : -1.0;
+      if (w.size() != 3 || !end || *end || !(n >= 0) || n != std::floor(n) || n > 4294967295.0)
+        bad(lineNo, fmt::format("bad element line '{}'", line));
+      need += count * perItem * (count > 0);
+      count = n, perItem = 0.0;
+    } else if (key == "property") {
+      if (count < 0) bad(lineNo, "a property before any element");
+      const bool list = w.size() == 5 && w[1] == "list";
+      if (!(w.size() == 3 || list) || !kSizes.count(w[list ? 2 : 1]) ||
+          (list && !kSizes.count(w[3])))
+        bad(lineNo, fmt::format("bad property line '{}'", line));
+      perItem += ascii ? 2.0 : double(kSizes.at(w[list ? 2 : 1]));
+    } else if (key == "end_header") {
+      if (w.size() != 1) bad(lineNo, "junk after end_header");
+      ended = true;
+    } else {
+      bad(lineNo, fmt::format("not a PLY header line: '{}'", line.substr(0, 40)));
+    }
+  }
+  if (!ended) throw Error(fmt::format("{}: truncated PLY header (no end_header)", name));
+  need += count * perItem * (count > 0);
+  if (ascii) need -= 1.0;  // the last value needs no separator
+  const double left = double(fileSize) - double(headerBytes);
+  if (need > left)
+    throw Error(
+        fmt::format("{}: the PLY header promises elements that need at least {:.0f} bytes, "
+                    "but only {:.0f} bytes follow it",
+                    name, need, std::max(0.0, left)));
+  in.clear();
 }
 
 // Appends the meshes of `node` and its children, in world space of the file.
@@ -142,6 +227,12 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
 
 TriangleMesh cleanMesh(std::vector<Vec3> vertices, const std::vector<Tri>& triangles,
                        const std::string& source, MeshReport* report) {
+  // The working set of joining, cleaning and the MeshShape built from the
+  // result (BVH, adjacency) is about 96 bytes per vertex and 160 per triangle:
+  // refuse an absurd mesh before the work starts.
+  checkAllocation(96 * std::uint64_t(vertices.size()) + 160 * std::uint64_t(triangles.size()),
+                  fmt::format("{}: a mesh of {} vertices and {} triangles", source, vertices.size(),
+                              triangles.size()));
   MeshReport rep;
   rep.inputVertices = vertices.size();
   rep.inputTriangles = triangles.size();
@@ -225,6 +316,8 @@ TriangleMesh loadMesh(const std::filesystem::path& path, MeshReport* report) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw Error(fmt::format("{}: is a directory, not a mesh file", name));
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw Error(fmt::format("{}: not a regular file", name));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(fmt::format("{}: cannot open mesh file", name));
   std::vector<Vec3> verts;
@@ -240,7 +333,9 @@ TriangleMesh loadMesh(const std::filesystem::path& path, MeshReport* report) {
     readOff(text, name, verts, tris);
   } else {
     in.seekg(0, std::ios::end);
-    if (in.tellg() <= 0) throw Error(fmt::format("{}: empty file", name));
+    const std::streamoff size = in.tellg();
+    if (size <= 0) throw Error(fmt::format("{}: empty file", name));
+    if (ext == ".ply") checkPlyHeader(in, std::uintmax_t(size), name);
     Assimp::Importer importer;
     // No post-processing: triangulation and joining are done here (assimp's
     // joining compares normals and texture coordinates too, which would keep

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <limits>
 #if defined(__SSE2__)
@@ -16,7 +17,8 @@ namespace vs {
 
 namespace {
 
-constexpr int kGroup = 8;  // z slices per task
+constexpr int kGroup = 8;   // z slices per bin of triangles
+constexpr int kChunk = 64;  // voxels per bit of Buffers::touched
 
 // floor / ceil to an index, clamped first so that vertices far outside the
 // grid convert without overflow.
@@ -27,11 +29,17 @@ std::int64_t ceilIndex(double v) {
   return static_cast<std::int64_t>(std::ceil(std::clamp(v, -1e15, 1e15)));
 }
 
+// Per-thread slice buffers over the writer's reach in x and y (kept across
+// slabs: they are reset where they were touched, never reallocated).
 struct Buffers {
-  std::vector<float> d2;    // per voxel of the slice: smallest squared distance (voxel units)
-  std::vector<int> tri;     // and its triangle
-  std::vector<int> lo, hi;  // per row: the x range touched
-  std::vector<int> bandX;   // per row: band voxels and their sides
+  std::vector<float> d2;  // per voxel of the slice: smallest squared distance (voxel units)
+  std::vector<int> tri;   // and its triangle
+  // Per row: which chunks of kChunk voxels a triangle touched (bit c of word
+  // c / 64 of the row's `words`), so a row is scanned where the band is, not
+  // across the interior between its two sides.
+  std::vector<std::uint64_t> touched;
+  std::size_t words = 0;
+  std::vector<int> bandX;  // per row: band voxels and their sides
   std::vector<unsigned char> bandIn;
 };
 
@@ -39,9 +47,10 @@ struct Pass {
   const MeshShape* mesh;
   Model model;
   Grid g;
-  double u;    // voxel unit (world)
-  float rb;    // band radius, voxel units
-  Vec3 scale;  // voxel spacing in voxel units
+  IndexBox reach;  // the voxels this mesh can change (region ∩ dilated bounds)
+  double u;        // voxel unit (world)
+  float rb;        // band radius, voxel units
+  Vec3 scale;      // voxel spacing in voxel units
   const DensityTable* H = nullptr;
   const std::vector<DensityTable>* entity = nullptr;  // paper model (ObjectDensity's)
   Aabb box;                                           // the mesh's bounds (world)
@@ -54,7 +63,8 @@ struct Pass {
 void scatter(const Pass& P, const glm::vec3& A, const glm::vec3& B, const glm::vec3& C, int t,
              int k, Buffers& buf) {
   using F = float;
-  const std::int64_t nx = P.g.dims[0], ny = P.g.dims[1];
+  const std::int64_t X0 = P.reach.lo[0], X1 = P.reach.hi[0], Y0 = P.reach.lo[1], Y1 = P.reach.hi[1],
+                     W = X1 - X0;
   const F rb = P.rb, sx = F(P.scale.x), sy = F(P.scale.y);
   const F z = F(k) * F(P.scale.z);
   const F a[3] = {F(A.x), F(A.y), F(A.z)}, b[3] = {F(B.x), F(B.y), F(B.z)},
@@ -80,8 +90,8 @@ void scatter(const Pass& P, const glm::vec3& A, const glm::vec3& B, const glm::v
   }
   const F ylo = std::min({a[1], b[1], c[1]}) - rb, yhi = std::max({a[1], b[1], c[1]}) + rb;
   const F xlo0 = std::min({a[0], b[0], c[0]}) - rb, xhi0 = std::max({a[0], b[0], c[0]}) + rb;
-  const std::int64_t j0 = std::max<std::int64_t>(0, ceilIndex(ylo / sy));
-  const std::int64_t j1 = std::min<std::int64_t>(ny - 1, floorIndex(yhi / sy));
+  const std::int64_t j0 = std::max<std::int64_t>(Y0, ceilIndex(ylo / sy));
+  const std::int64_t j1 = std::min<std::int64_t>(Y1 - 1, floorIndex(yhi / sy));
   float* const d2 = buf.d2.data();
   int* const tri = buf.tri.data();
   // The triangle seen along x (projected onto the yz plane): a row is within
@@ -123,12 +133,14 @@ void scatter(const Pass& P, const glm::vec3& A, const glm::vec3& B, const glm::v
     } else if (std::abs(s0) >= rb) {
       continue;
     }
-    const std::int64_t i0 = std::max<std::int64_t>(0, ceilIndex(xlo / sx));
-    std::int64_t i1 = std::min<std::int64_t>(nx - 1, floorIndex(xhi / sx));
+    const std::int64_t i0 = std::max<std::int64_t>(X0, ceilIndex(xlo / sx));
+    std::int64_t i1 = std::min<std::int64_t>(X1 - 1, floorIndex(xhi / sx));
     if (i0 > i1) continue;
     // Whole groups of four where the row allows: a voxel beyond the trimmed
-    // range just gets this triangle's true distance as a candidate.
-    i1 = std::min<std::int64_t>(nx - 1, i0 + ((i1 - i0) / 4) * 4 + 3);
+    // range just gets this triangle's true distance as a candidate (never a
+    // band voxel's minimum, so the band does not depend on where the range
+    // was clipped).
+    i1 = std::min<std::int64_t>(X1 - 1, i0 + ((i1 - i0) / 4) * 4 + 3);
     F in0[3], g0[3], h0[3];
     for (int q = 0; q < 3; ++q) {
       const F wy = y - s[q][1], wz = z - s[q][2];
@@ -136,8 +148,9 @@ void scatter(const Pass& P, const glm::vec3& A, const glm::vec3& B, const glm::v
       g0[q] = e[q][1] * wy + e[q][2] * wz - e[q][0] * s[q][0];
       h0[q] = wy * wy + wz * wz;
     }
-    float* const rowD = d2 + j * nx;
-    int* const rowT = tri + j * nx;
+    // rowD[i - X0] is voxel (i, j) of the slice.
+    float* const rowD = d2 + (j - Y0) * W;
+    int* const rowT = tri + (j - Y0) * W;
     // Named scalars (not arrays) so that the loop below is one straight-line
     // body the compiler vectorizes (4 voxels per SSE instruction).
     const F n0 = n[0], ma = m[0][0], mb = m[1][0], mc = m[2][0];
@@ -168,7 +181,7 @@ void scatter(const Pass& P, const glm::vec3& A, const glm::vec3& B, const glm::v
       F best = da < db ? da : db;
       best = best < dc ? best : dc;
       const F dd = in >= 0.0f ? sd * sd : best;
-      if (dd < rowD[i]) rowD[i] = dd, rowT[i] = t;
+      if (dd < rowD[i - X0]) rowD[i - X0] = dd, rowT[i - X0] = t;
     };
     int i = int(i0);
 #if defined(__SSE2__)
@@ -202,28 +215,33 @@ void scatter(const Pass& P, const glm::vec3& A, const glm::vec3& B, const glm::v
         const __m128 inside = _mm_cmpge_ps(in, zero);
         const __m128 dd =
             _mm_or_ps(_mm_and_ps(inside, _mm_mul_ps(sd, sd)), _mm_andnot_ps(inside, best));
-        const __m128 old = _mm_loadu_ps(rowD + i);
+        const __m128 old = _mm_loadu_ps(rowD + (i - X0));
         const __m128 closer = _mm_cmplt_ps(dd, old);
-        _mm_storeu_ps(rowD + i, _mm_or_ps(_mm_and_ps(closer, dd), _mm_andnot_ps(closer, old)));
-        const __m128i oldT = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rowT + i));
+        _mm_storeu_ps(rowD + (i - X0),
+                      _mm_or_ps(_mm_and_ps(closer, dd), _mm_andnot_ps(closer, old)));
+        const __m128i oldT = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rowT + (i - X0)));
         const __m128i mask = _mm_castps_si128(closer);
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(rowT + i),
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(rowT + (i - X0)),
                          _mm_or_si128(_mm_and_si128(mask, vt), _mm_andnot_si128(mask, oldT)));
       }
     }
 #endif
     for (; i <= int(i1); ++i) voxel(i);
-    buf.lo[j] = std::min<int>(buf.lo[j], int(i0));
-    buf.hi[j] = std::max<int>(buf.hi[j], int(i1 + 1));
+    std::uint64_t* const rowBits = buf.touched.data() + std::size_t(j - Y0) * buf.words;
+    for (std::int64_t ch = (i0 - X0) / kChunk; ch <= (i1 - X0) / kChunk; ++ch)
+      rowBits[ch / 64] |= std::uint64_t(1) << (ch % 64);
   }
 }
 
-// Steps 3 and 4 for row j of slice k.
+// Steps 3 and 4 for row j of slice k, over the reach's x range. line[i - lx]
+// is the output voxel (i, j, k). `prevSide` is the side (1 inside) of voxel
+// (X0, j - 1, k) when that row was just done (else -1); the function returns
+// the side of voxel (X0, j, k) for the next row.
 template <class T>
-void finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* line,
-               std::uint64_t& band, std::uint64_t& interior) {
+int finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* line, std::int64_t lx,
+              int prevSide, std::uint64_t& band, std::uint64_t& interior) {
   const MeshShape& mesh = *P.mesh;
-  const std::int64_t nx = P.g.dims[0];
+  const std::int64_t X0 = P.reach.lo[0], X1 = P.reach.hi[0], W = X1 - X0;
   const bool solid = mesh.solid();
   const float rb2 = P.rb * P.rb;
   const float inv = static_cast<float>(1.0 / P.u);
@@ -233,19 +251,21 @@ void finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* l
   const auto& Tr = mesh.triangles();
   buf.bandX.clear();
   buf.bandIn.clear();
-  const int lo = buf.lo[j], hi = buf.hi[j];
-  float* const rowD = buf.d2.data() + j * nx;
-  const int* const rowT = buf.tri.data() + j * nx;
+  const std::int64_t row = j - P.reach.lo[1];
+  float* const rowD = buf.d2.data() + row * W;  // rowD[i - X0]: voxel i
+  const int* const rowT = buf.tri.data() + row * W;
   const Vec3 p0 = P.g.worldFromIndex(0, j, k);
   auto world = [&](std::int64_t i) {  // worldFromIndex(i, j, k)
     return Vec3(P.g.origin.x + P.g.spacing.x * double(i), p0.y, p0.z);
   };
-  for (int i = lo; i < hi; ++i) {
-    if (!(rowD[i] < rb2)) continue;
+  // The touched chunks in increasing x (so band voxels come in order), each
+  // reset for the next slice once read.
+  std::uint64_t* const rowBits = buf.touched.data() + std::size_t(row) * buf.words;
+  auto bandVoxel = [&](std::int64_t i) {
     const Vec3 p = world(i);
-    const auto& t = Tr[rowT[i]];
+    const auto& t = Tr[rowT[i - X0]];
     TriangleBvh::Hit h;
-    h.triangle = rowT[i];
+    h.triangle = rowT[i - X0];
     h.point = closestPointOnTriangle(p, V[t[0]], V[t[1]], V[t[2]], h.feature);
     h.dist2 = glm::dot(p - h.point, p - h.point);
     const double d = std::sqrt(h.dist2);
@@ -271,40 +291,49 @@ void finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* l
         break;
       }
       case Model::Exact:
-        break;  // not taken (voxelizeMeshInto)
+        break;  // not taken (MeshShape::fastWriter)
     }
-    line[i] = std::max(line[i], quantizeAs<T>(v));
-    buf.bandX.push_back(i);
+    T& out = line[i - lx];
+    out = std::max(out, quantizeAs<T>(v));
+    buf.bandX.push_back(int(i));
     buf.bandIn.push_back(in);
+  };
+  for (std::size_t w = 0; w < buf.words; ++w) {
+    for (std::uint64_t bits = rowBits[w]; bits != 0; bits &= bits - 1) {
+      const std::int64_t c = std::int64_t(w * 64) + std::countr_zero(bits);
+      const std::int64_t a = X0 + c * kChunk, b = std::min(X1, a + kChunk);
+      for (std::int64_t i = a; i < b; ++i)
+        if (rowD[i - X0] < rb2) bandVoxel(i);
+      std::fill(rowD + (a - X0), rowD + (b - X0), std::numeric_limits<float>::infinity());
+    }
+    rowBits[w] = 0;
   }
   band += buf.bandX.size();
-  // Reset the slice buffer for the next slice.
-  if (hi > lo) std::fill(rowD + lo, rowD + hi, std::numeric_limits<float>::infinity());
-  buf.lo[j] = std::numeric_limits<int>::max();
-  buf.hi[j] = std::numeric_limits<int>::min();
-  if (!solid) return;
+  if (!solid) return 0;
 
   // 4. Interior fill between band voxels. A non-band voxel is farther than the
-  // band radius (> one voxel) from the surface, so its side is that of its
-  // neighbours along the row; the ends of a row take the side of the point
-  // there (outside when outside the mesh's bounds).
+  // band radius (> one voxel spacing) from the surface, so no surface passes
+  // between it and a neighbour (along the row, or in the next row): it has
+  // the side of its neighbours. An end of the reach takes the side of the
+  // band voxel next to it, or outside when it lies outside the mesh's bounds;
+  // this depends on the voxels alone, not on where the region clips the row,
+  // so a region is the block of the whole grid's result.
   auto outsideBox = [&](const Vec3& p) {
     return p.x < P.box.lo.x || p.x > P.box.hi.x || p.y < P.box.lo.y || p.y > P.box.hi.y ||
            p.z < P.box.lo.z || p.z > P.box.hi.z;
   };
-  auto endSide = [&](std::int64_t a, std::int64_t b, std::int64_t endVoxel) -> int {
-    if (outsideBox(world(endVoxel))) return 0;
-    return mesh.winding(world((a + b) / 2)) >= 0.5;
+  auto endSide = [&](std::int64_t endVoxel, int neighbourSide) -> int {
+    return outsideBox(world(endVoxel)) ? 0 : neighbourSide;
   };
   auto fill = [&](std::int64_t a, std::int64_t b) {
-    std::fill(line + a, line + b, fullDensityAs<T>());
+    std::fill(line + (a - lx), line + (b - lx), fullDensityAs<T>());
     interior += static_cast<std::uint64_t>(b - a);
   };
   // Where the sides disagree (a row through a hole): the winding number per voxel.
   auto perVoxel = [&](std::int64_t a, std::int64_t b) {
     for (std::int64_t i = a; i < b; ++i)
       if (mesh.winding(world(i)) >= 0.5) {
-        line[i] = fullDensityAs<T>();
+        line[i - lx] = fullDensityAs<T>();
         ++interior;
       }
   };
@@ -318,124 +347,183 @@ void finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* l
   };
   const std::size_t nb = buf.bandX.size();
   if (nb == 0) {
-    if (endSide(0, nx, 0) == 1) fill(0, nx);
-    return;
+    // No surface crosses the row: one side for all of it, that of an end
+    // outside the bounds, else of the row before, else a winding number.
+    int side;
+    if (outsideBox(world(X0)) || outsideBox(world(X1 - 1)))
+      side = 0;
+    else if (prevSide >= 0)
+      side = prevSide;
+    else
+      side = mesh.winding(world((X0 + X1) / 2)) >= 0.5;
+    if (side == 1) fill(X0, X1);
+    return side;
   }
   const std::int64_t first = buf.bandX.front(), last = buf.bandX.back();
-  if (first > 0) run(0, first, endSide(0, first, 0), buf.bandIn.front());
+  const int leftSide = endSide(X0, buf.bandIn.front());
+  run(X0, first, leftSide, buf.bandIn.front());
   for (std::size_t m = 0; m + 1 < nb; ++m)
     run(buf.bandX[m] + 1, buf.bandX[m + 1], buf.bandIn[m], buf.bandIn[m + 1]);
-  if (last + 1 < nx) run(last + 1, nx, buf.bandIn.back(), endSide(last + 1, nx, nx - 1));
+  run(last + 1, X1, buf.bandIn.back(), endSide(X1 - 1, buf.bandIn.back()));
+  if (first == X0) return buf.bandIn.front();
+  if (leftSide == buf.bandIn.front()) return leftSide;
+  return mesh.winding(world(X0)) >= 0.5;
 }
 
-template <class T>
-VoxelizeStats write(Volume& vol, const Pass& P, const std::function<void(double)>& progress) {
-  const Grid& g = P.g;
-  const std::int64_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
-  const MeshShape& mesh = *P.mesh;
-  const auto& V = mesh.vertices();
-  const auto& Tr = mesh.triangles();
-  // Vertices in voxel units relative to the grid origin (the scatter's frame).
-  std::vector<glm::vec3> L(V.size());
-  for (std::size_t i = 0; i < V.size(); ++i) L[i] = glm::vec3((V[i] - g.origin) / P.u);
-  auto kRange = [&](const MeshShape::Tri& t, std::int64_t& k0, std::int64_t& k1) {
-    const double zlo = double(std::min({L[t[0]].z, L[t[1]].z, L[t[2]].z})) - P.rb;
-    const double zhi = double(std::max({L[t[0]].z, L[t[1]].z, L[t[2]].z})) + P.rb;
-    k0 = std::max<std::int64_t>(0, ceilIndex(zlo / P.scale.z));
-    k1 = std::min<std::int64_t>(nz - 1, floorIndex(zhi / P.scale.z));
-  };
-  // 1. Bins of triangles per group of slices (in triangle order), and each
-  // triangle's slice range.
-  const std::int64_t groups = (nz + kGroup - 1) / kGroup;
-  std::vector<std::uint32_t> start(groups + 1, 0);
-  std::vector<std::array<std::int32_t, 2>> slices(Tr.size());
-  for (std::size_t ti = 0; ti < Tr.size(); ++ti) {
-    std::int64_t k0, k1;
-    kRange(Tr[ti], k0, k1);
-    slices[ti] = {std::int32_t(std::min<std::int64_t>(k0, nz)),
-                  std::int32_t(std::max<std::int64_t>(k1, -1))};
-    for (std::int64_t q = k0 / kGroup; k0 <= k1 && q <= k1 / kGroup; ++q) ++start[q + 1];
+// The narrow-band writer of one top-level mesh: steps 1-4 of the header.
+class MeshBandWriter final : public ObjectWriter {
+ public:
+  MeshBandWriter(const WriterContext& c, const MeshShape& mesh) {
+    const ObjectDensity& density = *c.density;
+    P_.mesh = &mesh;
+    P_.model = c.model;
+    P_.g = *c.grid;
+    P_.u = P_.g.voxelUnit();
+    P_.scale = P_.g.spacing / P_.u;
+    const double maxSpacing = std::max({P_.scale.x, P_.scale.y, P_.scale.z});
+    // The band: where the model's density is not 0 or 1, and at least a little
+    // more than one voxel spacing, which the interior fill relies on.
+    const double support = density.supportRadius() / P_.u;
+    const double shell = mesh.solid() ? 0.0 : 0.5 * mesh.thickness() / P_.u;
+    P_.rb = static_cast<float>(std::max(support + shell, 1.01 * maxSpacing + shell));
+    P_.H = &c.tables->halfSpace();
+    P_.box = mesh.bounds();
+    P_.entity = &density.entityTables();  // paper model; empty otherwise
+    P_.reach = reachOf(P_.g, c.region, P_.box, double(P_.rb) * P_.u);
+    if (!P_.reach.empty()) bin();
   }
-  for (std::int64_t q = 0; q < groups; ++q) start[q + 1] += start[q];
-  std::vector<std::uint32_t> bins(start[groups]);
-  {
-    std::vector<std::uint32_t> at(start.begin(), start.end() - 1);
+
+  IndexBox reach() const override { return P_.reach; }
+
+  VoxelizeStats write(const SlabView& slab, const std::function<void(double)>& progress) override {
+    switch (slab.dtype) {
+      case DType::UInt8:
+        return writeSlab<std::uint8_t>(slab, progress);
+      case DType::UInt16:
+        return writeSlab<std::uint16_t>(slab, progress);
+      case DType::Float32:
+        return writeSlab<float>(slab, progress);
+    }
+    return {};
+  }
+
+ private:
+  // Step 1: vertices in voxel units relative to the grid origin (the
+  // scatter's frame), and the triangles that reach the writer's box binned
+  // by group of slices (in triangle order), each with its slice range.
+  void bin() {
+    const MeshShape& mesh = *P_.mesh;
+    const auto& V = mesh.vertices();
+    const auto& Tr = mesh.triangles();
+    const Grid& g = P_.g;
+    const IndexBox& R = P_.reach;
+    L_.resize(V.size());
+    for (std::size_t i = 0; i < V.size(); ++i) L_[i] = glm::vec3((V[i] - g.origin) / P_.u);
+    auto range = [&](const MeshShape::Tri& t, int a, std::int64_t& i0, std::int64_t& i1) {
+      const double lo = double(std::min({L_[t[0]][a], L_[t[1]][a], L_[t[2]][a]})) - P_.rb;
+      const double hi = double(std::max({L_[t[0]][a], L_[t[1]][a], L_[t[2]][a]})) + P_.rb;
+      i0 = std::max<std::int64_t>(R.lo[a], ceilIndex(lo / P_.scale[a]));
+      i1 = std::min<std::int64_t>(R.hi[a] - 1, floorIndex(hi / P_.scale[a]));
+    };
+    groupBase_ = R.lo[2] / kGroup;
+    const std::int64_t groups = (R.hi[2] - 1) / kGroup - groupBase_ + 1;
+    start_.assign(groups + 1, 0);
+    slices_.assign(Tr.size(), {0, -1});
+    for (std::size_t ti = 0; ti < Tr.size(); ++ti) {
+      std::int64_t i0, i1, j0, j1, k0, k1;
+      range(Tr[ti], 0, i0, i1);
+      range(Tr[ti], 1, j0, j1);
+      range(Tr[ti], 2, k0, k1);
+      if (i0 > i1 || j0 > j1 || k0 > k1) continue;  // does not reach the box
+      slices_[ti] = {std::int32_t(k0), std::int32_t(k1)};
+      for (std::int64_t q = k0 / kGroup; q <= k1 / kGroup; ++q) ++start_[q - groupBase_ + 1];
+    }
+    for (std::int64_t q = 0; q < groups; ++q) start_[q + 1] += start_[q];
+    bins_.resize(start_[groups]);
+    std::vector<std::uint32_t> at(start_.begin(), start_.end() - 1);
     for (std::uint32_t ti = 0; ti < Tr.size(); ++ti) {
-      const std::int64_t k0 = slices[ti][0], k1 = slices[ti][1];
-      for (std::int64_t q = k0 / kGroup; k0 <= k1 && q <= k1 / kGroup; ++q) bins[at[q]++] = ti;
+      const std::int64_t k0 = slices_[ti][0], k1 = slices_[ti][1];
+      for (std::int64_t q = k0 / kGroup; k0 <= k1 && q <= k1 / kGroup; ++q)
+        bins_[at[q - groupBase_]++] = ti;
     }
   }
 
-  tbb::enumerable_thread_specific<Buffers> local([&] {
-    Buffers b;
-    b.d2.assign(static_cast<std::size_t>(nx * ny), std::numeric_limits<float>::infinity());
-    b.tri.assign(static_cast<std::size_t>(nx * ny), 0);
-    b.lo.assign(static_cast<std::size_t>(ny), std::numeric_limits<int>::max());
-    b.hi.assign(static_cast<std::size_t>(ny), std::numeric_limits<int>::min());
-    return b;
-  });
-  std::atomic<std::uint64_t> band{0}, interior{0};
-  std::atomic<std::int64_t> done{0};
-  T* const data = vol.as<T>();
-  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, groups, 1), [&](const auto& r) {
-    Buffers& buf = local.local();
-    std::uint64_t nBand = 0, nInterior = 0;
-    for (std::int64_t q = r.begin(); q != r.end(); ++q) {
-      for (std::int64_t k = q * kGroup; k < std::min(nz, (q + 1) * kGroup); ++k) {
-        for (std::uint32_t at = start[q]; at < start[q + 1]; ++at) {
-          const auto& t = Tr[bins[at]];
-          if (k < slices[bins[at]][0] || k > slices[bins[at]][1]) continue;
-          scatter(P, L[t[0]], L[t[1]], L[t[2]], int(bins[at]), int(k), buf);
-        }
-        for (std::int64_t j = 0; j < ny; ++j)
-          finishRow<T>(P, j, k, buf, data + g.linear(0, j, k), nBand, nInterior);
-      }
-      if (progress) {
-        const std::int64_t d = ++done;
-        if (100 * d / groups != 100 * (d - 1) / groups) progress(double(d) / double(groups));
-      }
-    }
-    band += nBand;
-    interior += nInterior;
-  });
-  VoxelizeStats stats;
-  stats.bandVoxels = band;
-  stats.interiorVoxels = interior;
-  return stats;
-}
+  template <class T>
+  VoxelizeStats writeSlab(const SlabView& slab, const std::function<void(double)>& progress) {
+    const IndexBox box = P_.reach.intersected(slab.box);
+    VoxelizeStats stats;
+    if (box.empty()) return stats;
+    const IndexBox& R = P_.reach;
+    const std::size_t W = std::size_t(R.size(0)), H = std::size_t(R.size(1));
+    const auto& Tr = P_.mesh->triangles();
+    std::atomic<std::uint64_t> band{0}, interior{0};
+    std::atomic<std::int64_t> done{0};
+    const std::int64_t slices = box.size(2);
+    T* const data = slab.as<T>();
+    // Slices are independent: each task scatters and finishes whole slices.
+    tbb::parallel_for(
+        tbb::blocked_range<std::int64_t>(box.lo[2], box.hi[2], 1), [&](const auto& r) {
+          Buffers& buf = local_.local();
+          if (buf.d2.size() != W * H) {
+            buf.d2.assign(W * H, std::numeric_limits<float>::infinity());
+            buf.tri.assign(W * H, 0);
+            buf.words = std::size_t((W + kChunk * 64 - 1) / (kChunk * 64));
+            buf.touched.assign(H * buf.words, 0);
+          }
+          std::uint64_t nBand = 0, nInterior = 0;
+          for (std::int64_t k = r.begin(); k != r.end(); ++k) {
+            // 2. Scatter the slice's triangles.
+            const std::int64_t q = k / kGroup - groupBase_;
+            for (std::uint32_t at = start_[q]; at < start_[q + 1]; ++at) {
+              const std::uint32_t ti = bins_[at];
+              if (k < slices_[ti][0] || k > slices_[ti][1]) continue;
+              const auto& t = Tr[ti];
+              scatter(P_, L_[t[0]], L_[t[1]], L_[t[2]], int(ti), int(k), buf);
+            }
+            // 3, 4. The band voxels and the interior, row by row (a slab spans
+            // the region's x and y range, so it holds every row of the reach);
+            // each row's side at the reach's start chains to the next.
+            int side = -1;
+            for (std::int64_t j = R.lo[1]; j < R.hi[1]; ++j) {
+              T* const line = data + slab.offset(slab.box.lo[0], j, k);
+              side = finishRow<T>(P_, j, k, buf, line, slab.box.lo[0], side, nBand, nInterior);
+            }
+            if (progress) {
+              const std::int64_t d = ++done;
+              if (100 * d / slices != 100 * (d - 1) / slices) progress(double(d) / double(slices));
+            }
+          }
+          band += nBand;
+          interior += nInterior;
+        });
+    stats.bandVoxels = band;
+    stats.interiorVoxels = interior;
+    return stats;
+  }
+
+  Pass P_;
+  std::vector<glm::vec3> L_;
+  std::int64_t groupBase_ = 0;
+  std::vector<std::uint32_t> start_, bins_;
+  std::vector<std::array<std::int32_t, 2>> slices_;
+  tbb::enumerable_thread_specific<Buffers> local_;
+};
 
 }  // namespace
+
+std::unique_ptr<ObjectWriter> MeshShape::fastWriter(const WriterContext& context) const {
+  if (context.model == Model::Exact) return nullptr;  // the generic path integrates Eq. 1
+  return std::make_unique<MeshBandWriter>(context, *this);
+}
 
 bool voxelizeMeshInto(Volume& volume, const MeshShape& mesh, Model model,
                       const ObjectDensity& density, const Eq1Tables& tables,
                       const std::function<void(double)>& progress, VoxelizeStats& stats) {
   if (model == Model::Exact) return false;
-  Pass P;
-  P.mesh = &mesh;
-  P.model = model;
-  P.g = volume.grid();
-  P.u = P.g.voxelUnit();
-  P.scale = P.g.spacing / P.u;
-  const double maxSpacing = std::max({P.scale.x, P.scale.y, P.scale.z});
-  // The band: where the model's density is not 0 or 1, and at least a little
-  // more than one voxel, which the interior fill relies on.
-  const double support = density.supportRadius() / P.u;
-  const double shell = mesh.solid() ? 0.0 : 0.5 * mesh.thickness() / P.u;
-  P.rb = static_cast<float>(std::max(support + shell, 1.01 * maxSpacing + shell));
-  P.H = &tables.halfSpace();
-  P.box = mesh.bounds();
-  P.entity = &density.entityTables();  // paper model; empty otherwise
-  switch (volume.dtype()) {
-    case DType::UInt8:
-      stats = write<std::uint8_t>(volume, P, progress);
-      break;
-    case DType::UInt16:
-      stats = write<std::uint16_t>(volume, P, progress);
-      break;
-    case DType::Float32:
-      stats = write<float>(volume, P, progress);
-      break;
-  }
+  const Grid& g = volume.grid();
+  const WriterContext context{&g, g.box(), model, &density, &tables};
+  MeshBandWriter writer(context, mesh);
+  stats = writer.write(SlabView{g.box(), volume.dtype(), volume.data()}, progress);
   return true;
 }
 

@@ -8,6 +8,17 @@
 
 namespace vs {
 
+DiscreteTracerOptions DiscreteTracerOptions::from(const RenderSettings& s) {
+  DiscreteTracerOptions o;
+  o.step = s.step;
+  o.bisectionLevels = s.bisectionLevels;
+  o.normals = s.normals;
+  o.cubicHits = s.cubicHits;
+  o.skipEmpty = s.skipEmpty;
+  o.brickSize = s.brickSize;
+  return o;
+}
+
 namespace {
 
 // A secondary ray has left its own surface once the density rose again by this

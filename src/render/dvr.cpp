@@ -141,13 +141,9 @@ struct DvrRenderer::Impl {
       std::vector<const Shape*> shapes;
       for (int i : geomIndex_) shapes.push_back(scene.objects[std::size_t(i)].shape.get());
       geom_ = std::make_unique<VolumeSampler>(geomVolume_);
-      DiscreteTracerOptions o;
-      o.step = s_.step;
-      o.bisectionLevels = s_.bisectionLevels;
-      o.normals = s_.normals;
-      o.skipEmpty = s_.skipEmpty;
-      o.brickSize = s_.brickSize;
-      tracer_ = std::make_unique<DiscreteTracer>(*geom_, shapes, thresholds, o);
+      // Every tracer setting, "hits" included (it used to be dropped here).
+      tracer_ = std::make_unique<DiscreteTracer>(*geom_, shapes, thresholds,
+                                                 DiscreteTracerOptions::from(s_));
     }
   }
 

@@ -28,6 +28,7 @@ const RenderMode* findRenderMode(std::string_view name) {
 RenderOutput render(const RenderInputs& inputs) {
   const RenderMode* mode = findRenderMode(inputs.settings.mode);
   if (!mode) throw Error(fmt::format("render.mode: unknown mode '{}'", inputs.settings.mode));
+  checkRenderWork(inputs.settings);
   const int threads = inputs.settings.threads > 0
                           ? inputs.settings.threads
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -154,14 +155,8 @@ RenderOutput renderSurface(const RenderInputs& in) {
   if (s.tracer == TracerKind::Discrete) {
     if (!in.volume) throw Error("render: the discrete tracer needs a volume");
     sampler = std::make_unique<VolumeSampler>(*in.volume);
-    DiscreteTracerOptions o;
-    o.step = s.step;
-    o.bisectionLevels = s.bisectionLevels;
-    o.normals = s.normals;
-    o.cubicHits = s.cubicHits;
-    o.skipEmpty = s.skipEmpty;
-    o.brickSize = s.brickSize;
-    auto d = std::make_unique<DiscreteTracer>(*sampler, shapes, in.thresholds, o);
+    auto d = std::make_unique<DiscreteTracer>(*sampler, shapes, in.thresholds,
+                                              DiscreteTracerOptions::from(s));
     discrete = d.get();
     tracer = std::move(d);
     tables = Eq1Tables::forFilter(Filter(in.filter));

@@ -59,6 +59,16 @@ auto located(const JsonAt& n, F&& parse) {
 
 }  // namespace
 
+void checkRenderWork(const RenderSettings& s, const std::string& where) {
+  const double perPixel = s.tracer == TracerKind::Analytic ? double(s.spp) : 1.0;
+  const double rays = double(s.width) * double(s.height) * perPixel;
+  if (rays > kMaxPrimaryRays)
+    throw Error(
+        fmt::format("{}: {} x {} pixels x {} samples is {:.3g} primary rays, over the "
+                    "limit of {:.3g}",
+                    where, s.width, s.height, perPixel, rays, kMaxPrimaryRays));
+}
+
 RenderSettings parseRenderSettings(const nlohmann::json& j, const std::string& path) {
   RenderSettings s;
   if (j.is_null()) return s;
@@ -158,6 +168,7 @@ RenderSettings parseRenderSettings(const nlohmann::json& j, const std::string& p
   if (n.has("skip_empty")) s.skipEmpty = n.at("skip_empty").boolean();
   if (n.has("brick_size")) s.brickSize = int(n.at("brick_size").integer(2, 64));
   if (n.has("ambient_light")) s.ambientLight = n.at("ambient_light").color();
+  checkRenderWork(s, path);
   return s;
 }
 

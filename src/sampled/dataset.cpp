@@ -8,7 +8,7 @@
 
 #include "volsample/error.h"
 #include "volsample/io/nifti.h"
-#include "volsample/io/nrrd.h"
+#include "volsample/io/volume_formats.h"
 #include "volsample/sampled/molecule.h"
 
 namespace vs {
@@ -41,39 +41,38 @@ std::vector<float> rawValues(const Volume& v) {
   return out;
 }
 
-glm::dmat4 affineOf(const Grid& g) {
-  glm::dmat4 m(1.0);
-  for (int a = 0; a < 3; ++a) {
-    m[a][a] = g.spacing[a];
-    m[3][a] = g.origin[a];
-  }
-  return m;
-}
-
 }  // namespace
 
 Dataset loadDataset(const std::string& path) {
   Dataset d;
   d.path = path;
-  if (endsWith(path, ".nii") || endsWith(path, ".nii.gz") || endsWith(path, ".hdr")) {
+  if (endsWith(path, ".nii") || endsWith(path, ".nii.gz") || endsWith(path, ".hdr") ||
+      endsWith(path, ".hdr.gz")) {
+    // Its own path: a rotated affine lives only in worldFromIndex.
     NiftiVolume nv = readNifti(path);
     d.dims = nv.volume.grid().dims;
     d.values = rawValues(nv.volume);
     d.worldFromIndex = nv.worldFromIndex;
     d.transformSource = nv.transformSource;
-  } else if (endsWith(path, ".nrrd") || endsWith(path, ".xyz")) {
+  } else {
     // An .xyz file of atoms is simulated on load (molecule.h, default options):
     // the same field `volsample molecule` writes, so Figure 7 needs no pre-step.
-    const Volume v = endsWith(path, ".xyz") ? moleculeDensity(readXyz(path)) : readNrrd(path);
+    // Everything else is a volume file of the registry (.nrrd, .vdb, ...).
+    const bool atoms = endsWith(path, ".xyz");
+    const VolumeFormat* format = atoms ? nullptr : findVolumeFormat(path);
+    if (!atoms && !format) {
+      std::string known;
+      for (const VolumeFormat& f : volumeFormats())
+        for (const std::string& e : f.extensions) known += e + ", ";
+      throw Error(fmt::format("{}: unknown volume format (expected {}or .xyz atoms)", path, known));
+    }
+    const Volume v = atoms ? moleculeDensity(readXyz(path)) : format->read(path);
     d.dims = v.grid().dims;
     d.values = rawValues(v);
-    d.worldFromIndex = affineOf(v.grid());
-    d.transformSource = "nrrd";
+    d.worldFromIndex = worldFromIndexMatrix(v.grid());
+    d.transformSource = atoms ? "xyz" : format->extensions.front().substr(1);  // "nrrd", "vdb"
     if (v.dtype() == DType::UInt8) d.storedRange = {{0.0, 255.0}};
     if (v.dtype() == DType::UInt16) d.storedRange = {{0.0, 65535.0}};
-  } else {
-    throw Error(fmt::format(
-        "{}: unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd or .xyz atoms)", path));
   }
   // A NaN would poison every interpolated value near it and every window.
   for (std::size_t n = 0; n < d.values.size(); ++n) {

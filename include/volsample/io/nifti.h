@@ -1,4 +1,24 @@
-// NIfTI-1 and NIfTI-2 input (.nii, .nii.gz; also .hdr/.img pairs).
+// NIfTI-1 output (.nii, .nii.gz); NIfTI-1 and NIfTI-2 input (.nii, .nii.gz,
+// .hdr/.img pairs). spec/INTERFACE.md "Files".
+//
+// Written (writeNifti): a 348-byte NIfTI-1 header, the 4-byte extension flag,
+// one NIFTI_ECODE_COMMENT extension holding volsample's metadata, then the
+// samples at vox_offset (352 + the extension's size, a multiple of 16):
+//   - samples as stored (uint8, uint16, float32), native byte order, with
+//     scl_slope = 1/255, 1/65535 or 1 and scl_inter = 0, so every reader's
+//     scaled data (nibabel's get_fdata()) is the density D; cal_min/cal_max
+//     = 0/1;
+//   - sform and qform both the grid's affine, world = affine · [i, j, k, 1]
+//     (the qform through niftilib's nifti_mat44_to_quatern, which keeps any
+//     rotation; an axis-aligned grid is diagonal spacing plus the origin), so
+//     nibabel.load(f).affine is that matrix; codes from NiftiWriteOptions,
+//     default NIFTI_XFORM_ALIGNED_ANAT (2) for both: volsample's world is a
+//     scene's, not a scanner's; xyzt_units unknown (world units are the scene's);
+//   - the extension's text: a "# volsample" first line, the affine in full
+//     double precision on a "# world_from_index:" line (the header's fields are
+//     float32), then one key=value line per metadata entry ('\' and line
+//     breaks escaped as in NRRD). readNifti gives that metadata back exactly.
+// .nii.gz is the same stream through the parallel gzip writer (gzip_writer.h).
 #pragma once
 
 #include <glm/mat4x4.hpp>
@@ -9,12 +29,15 @@
 namespace vs {
 
 struct NiftiVolume {
-  /// The samples as float32 (scl_slope/scl_inter applied when slope != 0).
+  /// The samples as float32 (scl_slope/scl_inter applied when slope != 0),
+  /// unless NiftiReadOptions::keepDensityDType finds volsample's own encoding.
   /// When the affine is axis-aligned, grid() places every voxel where the file
   /// says (axes with a negative step are flipped so spacing stays positive);
   /// when it is rotated, grid() has origin 0 and the affine's column lengths as
-  /// spacing, and only worldFromIndex places the data. metadata() holds
-  /// "nifti_transform" (= transformSource) and "nifti_descrip" when present.
+  /// spacing, and only worldFromIndex places the data. metadata(): a file
+  /// volsample wrote gives back exactly the metadata it was written with;
+  /// other files get "nifti_transform" (= transformSource) and "nifti_descrip"
+  /// when present.
   Volume volume;
   /// Maps an index (i, j, k, 1) of `volume` (after any flips) to world
   /// coordinates; equals the file's affine when no axis was flipped.
@@ -24,9 +47,30 @@ struct NiftiVolume {
   std::string transformSource;
 };
 
+struct NiftiReadOptions {
+  /// Keep uint8 / uint16 samples as stored when scl_slope is exactly 1/255 /
+  /// 1/65535 (float32) and scl_inter is 0, which is volsample's density
+  /// encoding: the Volume then has the file's dtype and bytes, so a written
+  /// volume reads back equal. Off: every file becomes float32 (scaled values).
+  bool keepDensityDType = false;
+};
+
 /// Reads a 3D image (or 4D with one volume). The file is checked before
 /// niftilib sees it (header size, magic, dimensions, data size), so a damaged
 /// or truncated file throws vs::Error naming it instead of crashing.
-NiftiVolume readNifti(const std::string& path);
+NiftiVolume readNifti(const std::string& path, const NiftiReadOptions& options = {});
+
+struct NiftiWriteOptions {
+  /// sform_code and qform_code (NIFTI_XFORM_*: 0 unknown, 1 scanner, 2 aligned,
+  /// 3 Talairach, 4 MNI-152, 5 template); each in 0..5.
+  int sformCode = 2, qformCode = 2;
+};
+
+/// Writes NIfTI-1 as above, gzip-compressed when the path ends in ".gz"
+/// (case-insensitive), atomically (io/atomic_file.h). Throws vs::Error naming
+/// the file for an empty volume, a bad grid, codes out of range, or metadata
+/// keys that are empty or hold '=' or line breaks.
+void writeNifti(const Volume& volume, const std::string& path,
+                const NiftiWriteOptions& options = {});
 
 }  // namespace vs

@@ -8,9 +8,11 @@
 // their dtype; every other sample type becomes float32 holding the raw values.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "volsample/volume.h"
+#include "volsample/voxel_sink.h"
 
 namespace vs {
 
@@ -23,6 +25,13 @@ enum class NrrdEncoding { Raw, Gzip };
 /// breaks escaped as NRRD says.
 void writeNrrd(const Volume& volume, const std::string& path,
                NrrdEncoding encoding = NrrdEncoding::Gzip);
+
+/// The voxelizer's streaming NRRD output: the header when voxelizing starts,
+/// then each z-slab (a few MiB, through one reused buffer) compressed and
+/// written as it completes, so the dense grid is never allocated. The file
+/// equals writeNrrd's for the same volume, byte for byte.
+std::unique_ptr<VoxelSink> nrrdSink(const std::string& path,
+                                    NrrdEncoding encoding = NrrdEncoding::Gzip);
 
 /// Reads an attached-header NRRD: encodings raw, gzip/gz and ascii/text;
 /// little or big endian; `space directions` (axis-aligned; a negative one flips

@@ -4,8 +4,10 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
 
 #include "volsample/filter.h"
+#include "volsample/mesh/mesh.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/scene.h"
 
@@ -24,6 +26,12 @@ struct MeshSceneOptions {
 /// side, voxel centres at the margin's start. Throws vs::Error naming the
 /// file or the option on bad input.
 Scene meshScene(const std::filesystem::path& file, const MeshSceneOptions& options);
+
+/// The same for a mesh already in memory (Python's voxelize_mesh((vertices,
+/// faces))): `mesh` must be clean (cleanMesh), `name` names it in messages and
+/// is the object's name, `report` (optional) gives the cleaning's warnings.
+Scene meshScene(TriangleMesh mesh, const std::string& name, const MeshSceneOptions& options,
+                const MeshReport* report = nullptr);
 
 /// True when `path` looks like a mesh file rather than a scene (not .json).
 bool isMeshPath(const std::filesystem::path& path);

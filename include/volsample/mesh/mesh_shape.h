@@ -82,6 +82,9 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   /// sign at the segment's middle (so an origin on the surface works).
   void rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
                     IntervalList& out) const override;
+  /// The narrow-band writer (mesh_voxelizer.h) under the distance, paper and
+  /// point models; null under exact (the generic writer integrates Eq. 1).
+  std::unique_ptr<ObjectWriter> fastWriter(const WriterContext& context) const override;
 
   // For the narrow-band voxelizer (mesh_voxelizer.cpp) and tests.
   using Tri = TriangleBvh::Tri;

@@ -2,9 +2,10 @@
 // generic voxelizer asks the shape for a distance per voxel (a BVH search and,
 // near open edges, a winding number each), which is slow for meshes. Here,
 // as in OpenVDB's mesh-to-volume, each triangle scatters its distance over its
-// dilated voxel box instead, one z slice at a time:
-//   1. triangles are binned by the slices their box (dilated by the band
-//      radius) covers;
+// dilated voxel box instead, one z slice at a time. MeshShape::fastWriter()
+// offers it to the voxelizer as an ObjectWriter (object_writer.h):
+//   1. once: the triangles that reach the output region are binned by the
+//      groups of slices their box (dilated by the band radius) covers;
 //   2. per slice, every triangle updates the smallest squared distance and the
 //      closest triangle of the voxels in its box (single precision, a
 //      branch-free loop along x that the compiler vectorizes; ties keep the
@@ -16,10 +17,13 @@
 //   4. the voxels between band voxels along a row are filled from the sides
 //      of the band voxels around them, with no distance work; only where the
 //      two ends disagree (a row through a hole) does each voxel get a winding
-//      number query.
+//      number query. A row the surface does not cross takes the side of the
+//      row before it.
 // Slices are independent tasks that each write their own voxels, so the
-// output is identical for any thread count. Memory beyond the volume: one
-// slice of distances and triangle indices per thread and the slice bins.
+// output is identical for any thread count, and every step works on global
+// voxel indices clipped to the region, so a region (or a slab) is the block
+// of the whole grid's result. Memory beyond the output: one slice of the
+// region's distances and triangle indices per thread, and the bins.
 #pragma once
 
 #include <functional>
@@ -31,8 +35,8 @@
 
 namespace vs {
 
-/// Writes `mesh` into `volume` (union by maximum) under `model`, as the
-/// generic voxelizer would. Supports the distance, paper and point models;
+/// Writes `mesh` into `volume` (union by maximum) under `model` through the
+/// narrow-band writer (benchmarks and tests; the voxelizer uses fastWriter). Supports the distance, paper and point models;
 /// returns false, writing nothing, for the exact model.
 bool voxelizeMeshInto(Volume& volume, const MeshShape& mesh, Model model,
                       const ObjectDensity& density, const Eq1Tables& tables,

@@ -25,6 +25,7 @@
 
 #include <vector>
 
+#include "volsample/render/render_settings.h"
 #include "volsample/render/sampler.h"
 #include "volsample/render/skip_grid.h"
 #include "volsample/render/tracer.h"
@@ -42,6 +43,10 @@ struct DiscreteTracerOptions {
   bool cubicHits = false;
   bool skipEmpty = true;
   int brickSize = 8;
+
+  /// The options the render settings ask for: every mode that traces with the
+  /// discrete tracer (surface, dvr) builds them here, so none drops a setting.
+  static DiscreteTracerOptions from(const RenderSettings& s);
 };
 
 class DiscreteTracer : public Tracer {

@@ -34,7 +34,7 @@ struct RenderSettings {
   int maxDepth = 2;                 // reflection bounces
   bool shadows = true;
   bool softShadows = true;
-  Antialias antialias = Antialias::Closeness;
+  Antialias antialias = Antialias::Coverage;  // the best measured (docs/RENDER.md)
   Shading shading = Shading::Phong;
   GradientMethod normals = GradientMethod::BSpline;
   bool cubicHits = false;  // "hits": "tricubic" (else "trilinear", the paper's)
@@ -50,6 +50,14 @@ struct RenderSettings {
 /// Parses the "render" object (null = defaults) for the modes known to
 /// renderModes(). Errors name the key path: "render.step: must be positive".
 RenderSettings parseRenderSettings(const nlohmann::json& j, const std::string& path = "render");
+
+/// The most primary rays one render may ask for (width x height x samples per
+/// pixel): about 4.3e9, an hour or more of tracing on a workstation.
+constexpr double kMaxPrimaryRays = 4294967296.0;
+
+/// Throws vs::Error (naming `where`) when the settings ask for more than
+/// kMaxPrimaryRays primary rays, before any work starts.
+void checkRenderWork(const RenderSettings& s, const std::string& where = "render");
 
 std::string_view antialiasName(Antialias a);
 Antialias parseAntialias(std::string_view name);  // throws vs::Error

@@ -21,11 +21,11 @@ struct Dataset {
   /// Raw values as stored (NIfTI: after scl_slope / scl_inter), i fastest.
   std::vector<float> values;
   /// Index (i, j, k, 1) -> world, as the file says: NIfTI's sform, else qform,
-  /// else pixdim (the standard's order); NRRD's space origin and directions.
+  /// else pixdim (the standard's order); the grid of any other volume format.
   glm::dmat4 worldFromIndex{1.0};
-  /// "sform", "qform", "pixdim" or "nrrd".
+  /// "sform", "qform", "pixdim" (NIfTI), "nrrd", "vdb" or "xyz" (simulated atoms).
   std::string transformSource;
-  /// The value range of the stored integer type for NRRD uint8 / uint16 data
+  /// The value range of the stored integer type for uint8 / uint16 data
   /// (volsample's own density volumes): the automatic window maps it to [0, 1].
   std::optional<std::pair<double, double>> storedRange;
 };

@@ -1,0 +1,348 @@
+// volsample._core: the Python binding of libvolsample (docs/PYTHON.md).
+//
+// Contract (spec/INTERFACE.md "Python"). voxelize(), voxelize_mesh(), load(),
+// save() and render() take Python values, convert them with the GIL held
+// (py_args.h), then run the library off the GIL on a worker thread
+// (long_call.h), exactly as `volsample voxelize` / `render` do: the same
+// parsing, the same option overrides, the same voxels, the same one-line
+// errors. Volumes come back without a copy (py_volume.h). Every vs::Error is
+// raised as volsample.Error, a subclass of ValueError.
+#include <fmt/format.h>
+#include <oneapi/tbb/global_control.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <chrono>
+#include <filesystem>
+#include <optional>
+
+#include "long_call.h"
+#include "py_args.h"
+#include "py_volume.h"
+#include "volsample/error.h"
+#include "volsample/io/volume_formats.h"
+#include "volsample/mesh/mesh_scene.h"
+#include "volsample/scene.h"
+#include "volsample/voxelizer.h"
+
+namespace vs_python {
+
+void bindRender(py::module_& m);
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// `threads` bounds the whole call (mesh analysis, writers), as --threads does.
+struct ThreadLimit {
+  std::optional<tbb::global_control> control;
+  explicit ThreadLimit(int threads) {
+    if (threads > 0)
+      control.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  }
+};
+
+void collectWarnings(const std::vector<vs::Object>& objects, std::vector<std::string>& out) {
+  for (const vs::Object& o : objects) {
+    out.insert(out.end(), o.warnings.begin(), o.warnings.end());
+    collectWarnings(o.children, out);
+  }
+}
+
+// The options that override the scene's (cli/main.cpp runVoxelize).
+struct Overrides {
+  std::optional<vs::Model> model;
+  std::optional<vs::DType> dtype;
+  std::optional<vs::Kernel> kernel;
+  std::optional<double> radius, sigma;
+  int threads = 0;
+  std::optional<vs::IndexBox> region;
+
+  Overrides(const py::object& modelArg, const py::object& dtypeArg, const py::object& filterArg,
+            const py::object& radiusArg, const py::object& sigmaArg, const py::object& threadsArg_,
+            const py::object& regionArg_) {
+    if (auto s = optString(modelArg, "model")) model = vs::parseModel(*s);
+    if (auto s = optString(dtypeArg, "dtype")) dtype = vs::parseDType(*s);
+    if (auto s = optString(filterArg, "filter")) kernel = vs::parseKernel(*s);
+    radius = optNumber(radiusArg, "radius");
+    sigma = optNumber(sigmaArg, "sigma");
+    threads = threadsArg(threadsArg_);
+    region = regionArg(regionArg_);
+  }
+
+  void applyToFilter(vs::FilterSpec& f) const {
+    if (kernel) f.kernel = *kernel;
+    if (radius) f.radius = *radius;
+    if (sigma) f.sigma = *sigma;
+  }
+
+  vs::VoxelizeOptions options(const vs::Scene& scene, const ReportFn& report) const {
+    vs::VoxelizeOptions o;
+    o.model = model.value_or(scene.model);
+    o.dtype = dtype.value_or(scene.dtype);
+    o.filter = scene.filter;
+    applyToFilter(o.filter);
+    o.threads = threads;
+    o.region = region;
+    o.progress = report;
+    return o;
+  }
+};
+
+struct Voxelized {
+  vs::Volume volume;
+  VolumeStats stats;
+};
+
+// Voxelizes a prepared scene; errors of the voxelizer name the input, as the CLI's do.
+Voxelized voxelizeScene(const vs::Scene& scene, const std::string& name, const Overrides& ov,
+                        const ReportFn& report, double setupSeconds) {
+  if (ov.region) vs::checkRegion(scene.grid, *ov.region, "region");
+  const vs::VoxelizeOptions options = ov.options(scene, report);
+  const auto t0 = Clock::now();
+  vs::VoxelizeResult r;
+  try {
+    r = vs::voxelize(scene.grid, scene.objects, options);
+  } catch (const vs::Error& e) {
+    throw vs::Error(fmt::format("{}: {}", name, e.what()));
+  }
+  Voxelized out{std::move(r.volume), {}};
+  out.stats.present = true;
+  out.stats.voxelizeSeconds = secondsSince(t0);
+  out.stats.setupSeconds = setupSeconds;
+  out.stats.bandVoxels = r.stats.bandVoxels;
+  out.stats.interiorVoxels = r.stats.interiorVoxels;
+  out.stats.skippedBricks = r.stats.skippedBricks;
+  collectWarnings(scene.objects, out.stats.warnings);
+  return out;
+}
+
+VolumeHandle finish(Voxelized&& v) {
+  warn(v.stats.warnings);
+  return makeHandle(std::move(v.volume), std::move(v.stats));
+}
+
+VolumeHandle voxelize(const py::object& sceneArg, const py::object& model, const py::object& dtype,
+                      const py::object& filter, const py::object& radius, const py::object& sigma,
+                      const py::object& threads, const py::object& region,
+                      const py::object& progress) {
+  const SceneSource src = sceneSource(sceneArg);
+  const Overrides ov(model, dtype, filter, radius, sigma, threads, region);
+  return finish(runLong(progress, [&](const ReportFn& report) {
+    const ThreadLimit limit(ov.threads);
+    const auto t0 = Clock::now();
+    const vs::Scene scene = src.load();
+    return voxelizeScene(scene, src.name, ov, report, secondsSince(t0));
+  }));
+}
+
+vs::MeshSolid solidArg(const py::object& solid) {
+  if (solid.is_none()) return vs::MeshSolid::Auto;
+  if (py::isinstance<py::bool_>(solid))
+    return solid.cast<bool>() ? vs::MeshSolid::Solid : vs::MeshSolid::Shell;
+  const auto s = optString(solid, "solid");
+  if (s == "auto") return vs::MeshSolid::Auto;
+  if (s == "true" || s == "solid") return vs::MeshSolid::Solid;
+  if (s == "false" || s == "shell") return vs::MeshSolid::Shell;
+  throw vs::Error(fmt::format("solid must be True, False or \"auto\" (got {})",
+                              py::repr(solid).cast<std::string>()));
+}
+
+VolumeHandle voxelizeMesh(const py::object& meshArg, const py::object& res,
+                          const py::object& spacing, const py::object& model,
+                          const py::object& dtype, const py::object& filter,
+                          const py::object& radius, const py::object& sigma,
+                          const py::object& solid, const py::object& thickness,
+                          const py::object& threads, const py::object& region,
+                          const py::object& progress) {
+  const Overrides ov(model, dtype, filter, radius, sigma, threads, region);
+  vs::MeshSceneOptions mo;
+  mo.res = optInt(res, "res");
+  mo.spacing = optNumber(spacing, "spacing");
+  ov.applyToFilter(mo.filter);
+  mo.solid = solidArg(solid);
+  mo.thickness = optNumber(thickness, "thickness");
+
+  if (isPathLike(meshArg)) {
+    const std::filesystem::path path = pathArg(meshArg, "mesh");
+    return finish(runLong(progress, [&](const ReportFn& report) {
+      const ThreadLimit limit(ov.threads);
+      const auto t0 = Clock::now();
+      const vs::Scene scene = vs::meshScene(path, mo);
+      return voxelizeScene(scene, path.string(), ov, report, secondsSince(t0));
+    }));
+  }
+  RawMesh raw = meshArrays(meshArg);
+  return finish(runLong(progress, [&](const ReportFn& report) {
+    const ThreadLimit limit(ov.threads);
+    const auto t0 = Clock::now();
+    vs::MeshReport meshReport;
+    vs::TriangleMesh mesh =
+        vs::cleanMesh(std::move(raw.vertices), raw.triangles, "mesh", &meshReport);
+    const vs::Scene scene = vs::meshScene(std::move(mesh), "mesh", mo, &meshReport);
+    return voxelizeScene(scene, "mesh", ov, report, secondsSince(t0));
+  }));
+}
+
+VolumeHandle load(const py::object& pathArg_) {
+  const std::filesystem::path path = pathArg(pathArg_, "path");
+  return makeHandle(
+      runLong(py::none(), [&](const ReportFn&) { return vs::readVolume(path.string()); }));
+}
+
+void save(const VolumeHandle& volume, const py::object& pathArg_, const py::object& encoding) {
+  const std::filesystem::path path = pathArg(pathArg_, "path");
+  vs::VolumeWriteOptions options;
+  const std::string enc = optString(encoding, "encoding").value_or("gzip");
+  if (enc == "raw")
+    options.nrrdEncoding = vs::NrrdEncoding::Raw;
+  else if (enc != "gzip")
+    throw vs::Error(fmt::format("encoding must be \"gzip\" or \"raw\" (got \"{}\")", enc));
+  const std::shared_ptr<vs::Volume> keep = volume.volume;
+  runLong(py::none(), [&](const ReportFn&) {
+    vs::writeVolume(*keep, path.string(), options);
+    return true;
+  });
+}
+
+}  // namespace
+
+}  // namespace vs_python
+
+PYBIND11_MODULE(_core, m) {
+  using namespace vs_python;
+  m.doc() = R"doc(volsample's C++ core (pybind11 over libvolsample); import volsample instead.)doc";
+
+  static py::exception<vs::Error> error(m, "Error", PyExc_ValueError);
+  error.doc() = R"doc(Bad input to volsample: a bad scene, mesh, file, option or region.
+
+A subclass of ValueError. str(e) is the one-line message the command line
+prints, naming the file (or "scene" / "mesh" for Python objects) and the key,
+e.g. "scene: objects[0].radius: must be positive (got -1)".)doc";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const vs::Error& e) {
+      PyErr_SetString(error.ptr(), e.what());
+    } catch (const std::filesystem::filesystem_error& e) {
+      PyErr_SetString(error.ptr(), e.what());
+    }
+  });
+
+  bindVolume(m);
+
+  m.def("voxelize", &voxelize, py::arg("scene"), py::kw_only(), py::arg("model") = py::none(),
+        py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
+        py::arg("radius") = py::none(), py::arg("sigma") = py::none(), py::arg("threads") = 0,
+        py::arg("region") = py::none(), py::arg("progress") = py::none(),
+        R"doc(Voxelize a scene into a Volume, as `volsample voxelize SCENE -o OUT` does.
+
+Args:
+    scene: a dict in the scene-file format (docs/SCENE.md: "grid", "filter",
+        "model", "dtype", "objects", ...; numpy numbers and arrays are
+        accepted as values; relative file paths resolve against the current
+        directory), a path to a scene .json file (relative paths resolve
+        against its folder), or JSON text.
+    model: "distance", "paper", "exact" or "point". Default: the scene's
+        "model", else "distance".
+    dtype: "uint8" (round(255 D)), "uint16" (round(65535 D)) or "float32" (D).
+        Default: the scene's "dtype", else "uint8".
+    filter: filter weight "bartlett" (1 - r/R), "box" or "gaussian". Default:
+        the scene's filter kernel, else "bartlett".
+    radius: filter support radius in voxels (of the smallest spacing).
+        Default: the scene's, else 3.
+    sigma: gaussian sigma in voxels. Default: radius / 2.
+    threads: worker threads, 0 = all cores (as --threads; the limit is
+        process-wide while the call runs).
+    region: ((i0, j0, k0), (i1, j1, k1)): only voxels i0 <= i < i1, j0 <= j < j1,
+        k0 <= k < k1 of the scene's grid (as --region). The volume has dims
+        (i1-i0, j1-j0, k1-k0), its voxel (0, 0, 0) is the grid's (i0, j0, k0),
+        and its values equal that block of the whole grid's result bit for bit.
+    progress: optional callable progress(fraction, label), called on this
+        thread with the GIL held, in order, fraction in [0, 1] non-decreasing
+        for each label (one label per object, e.g. "object 2/3 (sphere)").
+        An exception raised in it stops the voxelization and propagates.
+
+Returns:
+    Volume: the voxels (vol.data, no copy), vol.affine and vol.metadata (the
+    model, filter and per-object surface thresholds, as in the NRRD header).
+
+Raises:
+    volsample.Error: any bad input, with the command line's one-line message.
+
+The GIL is released while the library works; Ctrl-C interrupts it.)doc");
+
+  m.def("voxelize_mesh", &voxelizeMesh, py::arg("mesh"), py::kw_only(), py::arg("res") = py::none(),
+        py::arg("spacing") = py::none(), py::arg("model") = py::none(),
+        py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
+        py::arg("radius") = py::none(), py::arg("sigma") = py::none(), py::arg("solid") = "auto",
+        py::arg("thickness") = py::none(), py::arg("threads") = 0, py::arg("region") = py::none(),
+        py::arg("progress") = py::none(),
+        R"doc(Voxelize a triangle mesh on a grid fitted to it, as `volsample voxelize MESH --res N`.
+
+The grid covers the mesh's bounding box plus a margin of ceil(R) + 1 voxels
+(R the filter radius; shells add half their thickness), voxel centres
+starting at the margin.
+
+Args:
+    mesh: a mesh file path (OBJ, STL, PLY, OFF, glTF, ... everything assimp
+        reads), or (vertices, faces): a float (n, 3) array of positions and an
+        integer (m, 3) array of vertex indices (0-based). A meshio.Mesh (its
+        points and "triangle" cells) or an object with .vertices and .faces
+        (e.g. trimesh) works too. Arrays are copied once into the library.
+    res: voxels along the longest side of the mesh's bounding box.
+    spacing: or the voxel size in the mesh's units. Give exactly one.
+    model, dtype, filter, radius, sigma, threads, region, progress: as for
+        voxelize() (defaults "distance", "uint8", "bartlett", 3).
+    solid: True (a solid), False (a shell `thickness` thick) or "auto"
+        (closed meshes, and open ones whose winding numbers still enclose a
+        volume, are solids). Default "auto".
+    thickness: shell thickness in the mesh's units. Default: one voxel.
+
+Returns:
+    Volume. Non-fatal mesh problems (skipped degenerate or duplicate
+    triangles) are issued as UserWarning and listed in vol.stats["warnings"].
+
+Raises:
+    volsample.Error: an unreadable file, NaN or infinite vertices, indices out
+    of range, wrong array shapes, no triangles, bad options.)doc");
+
+  m.def(
+      "load", &load, py::arg("path"),
+      R"doc(Read a volume file: .nrrd, .nii, .nii.gz, .hdr, .vdb (any format `volsample info` reads).
+
+uint8 and uint16 files keep their stored dtype (NIfTI when scl_slope is
+1/255 or 1/65535); other sample types become float32 with their (scaled)
+values.
+
+Raises:
+    volsample.Error: unreadable or unknown files, naming the file.)doc");
+
+  m.def("save", &save, py::arg("volume"), py::arg("path"), py::kw_only(),
+        py::arg("encoding") = "gzip",
+        R"doc(Write a volume, in the format its extension names (.nrrd, .nii, .nii.gz, .vdb).
+
+The file is written under a temporary name and renamed when complete. NIfTI
+gets the affine as sform and qform and scl_slope = 1/255 (uint8) or 1/65535
+(uint16), so a reader's scaled data is D; .vdb gets a sparse FloatGrid
+"density" of D.
+
+Args:
+    volume: the Volume.
+    path: output path; its extension picks the format.
+    encoding: NRRD data encoding, "gzip" (default) or "raw".
+
+Raises:
+    volsample.Error: an unknown extension (listing those that work), or a
+    write error.)doc");
+
+  bindRender(m);
+
+  m.def("_live_volume_count", &liveVolumeCount,
+        "Volumes whose voxels Python still holds (Volume objects or numpy views); for tests.");
+  m.attr("__version__") = "0.1.0";
+}

@@ -1,0 +1,239 @@
+// volsample.render(): the ray tracer of `volsample render` (cli/render_command.cpp)
+// from Python, returning the image (and the AOVs) as numpy arrays.
+#include <fmt/format.h>
+#include <oneapi/tbb/global_control.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <cmath>
+
+#include "long_call.h"
+#include "py_args.h"
+#include "py_volume.h"
+#include "volsample/error.h"
+#include "volsample/render/render.h"
+#include "volsample/scene.h"
+#include "volsample/voxelizer.h"
+
+namespace vs_python {
+
+namespace {
+
+// The range checks the CLI's options have (CLI11 ranges, checkOption).
+template <class T>
+std::optional<T> inRange(std::optional<T> v, const char* name, double lo, double hi) {
+  if (v && !(double(*v) >= lo && double(*v) <= hi))
+    throw vs::Error(fmt::format("{}: must be in [{:g}, {:g}] (got {})", name, lo, hi, *v));
+  return v;
+}
+
+// As the CLI's render --volume: the volume must lie on the scene's grid.
+bool sameGrid(const vs::Grid& a, const vs::Grid& b) {
+  if (a.dims != b.dims) return false;
+  for (int i = 0; i < 3; ++i) {
+    const double tol = 1e-6 * std::max(1.0, std::abs(b.spacing[i]) * double(b.dims[i]));
+    if (std::abs(a.origin[i] - b.origin[i]) > tol) return false;
+    if (std::abs(a.spacing[i] - b.spacing[i]) > 1e-6 * b.spacing[i]) return false;
+  }
+  return true;
+}
+
+// The model and filter a volume was made with, from its volsample_* keys.
+void volumeProvenance(const vs::Volume& v, vs::Model& model, vs::FilterSpec& filter) {
+  const auto& md = v.metadata();
+  try {
+    if (auto it = md.find("volsample_model"); it != md.end()) model = vs::parseModel(it->second);
+    if (auto it = md.find("volsample_filter"); it != md.end())
+      filter.kernel = vs::parseKernel(it->second);
+    if (auto it = md.find("volsample_filter_radius"); it != md.end())
+      filter.radius = std::stod(it->second);
+    if (auto it = md.find("volsample_filter_sigma"); it != md.end())
+      filter.sigma = std::stod(it->second);
+  } catch (const vs::Error& e) {
+    throw vs::Error(fmt::format("volume: {}", e.what()));
+  } catch (const std::exception&) {
+    throw vs::Error("volume: unreadable volsample_filter_* key");
+  }
+}
+
+struct RenderArgs {
+  std::optional<int> width, height, spp, maxDepth, bisection;
+  std::optional<double> step, threshold, radius, sigma;
+  std::optional<std::string> tracer, antialias, shading, normals;
+  std::optional<vs::Model> model;
+  std::optional<vs::DType> dtype;
+  std::optional<vs::Kernel> kernel;
+  std::optional<bool> shadows, softShadows;
+  int threads = 0;
+  std::shared_ptr<vs::Volume> volume;
+};
+
+py::object render(const py::object& sceneArg, const py::object& width, const py::object& height,
+                  const py::object& volume, const py::object& model, const py::object& dtype,
+                  const py::object& filter, const py::object& radius, const py::object& sigma,
+                  const py::object& threads, const py::object& tracer, const py::object& antialias,
+                  const py::object& shading, const py::object& normals, const py::object& spp,
+                  const py::object& step, const py::object& threshold, const py::object& maxDepth,
+                  const py::object& bisection, const py::object& shadows,
+                  const py::object& softShadows, bool aovs) {
+  const SceneSource src = sceneSource(sceneArg);
+  RenderArgs a;
+  a.width = inRange(optInt(width, "width"), "width", 1, 16384);
+  a.height = inRange(optInt(height, "height"), "height", 1, 16384);
+  a.spp = inRange(optInt(spp, "spp"), "spp", 1, 4096);
+  a.maxDepth = inRange(optInt(maxDepth, "max_depth"), "max_depth", 0, 16);
+  a.bisection = inRange(optInt(bisection, "bisection_levels"), "bisection_levels", 0, 40);
+  a.step = inRange(optNumber(step, "step"), "step", 0.01, 4.0);
+  a.threshold = inRange(optNumber(threshold, "threshold"), "threshold", 1e-6, 1.0 - 1e-6);
+  a.radius = inRange(optNumber(radius, "radius"), "radius", 1e-6, 64.0);
+  a.sigma = inRange(optNumber(sigma, "sigma"), "sigma", 1e-6, 1e6);
+  a.tracer = optString(tracer, "tracer");
+  if (a.tracer && *a.tracer != "discrete" && *a.tracer != "analytic")
+    throw vs::Error(
+        fmt::format("tracer must be \"discrete\" or \"analytic\" (got \"{}\")", *a.tracer));
+  a.antialias = optString(antialias, "antialias");
+  if (a.antialias) vs::parseAntialias(*a.antialias);  // validates
+  a.shading = optString(shading, "shading");
+  if (a.shading && *a.shading != "phong" && *a.shading != "flat")
+    throw vs::Error(fmt::format("shading must be \"phong\" or \"flat\" (got \"{}\")", *a.shading));
+  a.normals = optString(normals, "normals");
+  if (a.normals) vs::parseGradientMethod(*a.normals);
+  if (auto s = optString(model, "model")) a.model = vs::parseModel(*s);
+  if (auto s = optString(dtype, "dtype")) a.dtype = vs::parseDType(*s);
+  if (auto s = optString(filter, "filter")) a.kernel = vs::parseKernel(*s);
+  if (!shadows.is_none()) a.shadows = py::bool_(shadows).cast<bool>();
+  if (!softShadows.is_none()) a.softShadows = py::bool_(softShadows).cast<bool>();
+  a.threads = threadsArg(threads);
+  if (!volume.is_none()) {
+    if (!py::isinstance<VolumeHandle>(volume)) throw vs::Error("volume must be a volsample.Volume");
+    a.volume = volume.cast<const VolumeHandle&>().volume;
+  }
+
+  vs::RenderOutput out = runLong(py::none(), [&](const ReportFn&) {
+    std::optional<tbb::global_control> limit;
+    if (a.threads > 0)
+      limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(a.threads));
+    const vs::Scene scene = src.load();
+    vs::RenderInputs in = vs::renderInputsFromScene(scene, src.name);
+    vs::RenderSettings& s = in.settings;
+    // Keyword options override the scene (as the CLI's options do).
+    if (a.width) s.width = *a.width;
+    if (a.height) s.height = *a.height;
+    if (a.tracer)
+      s.tracer = *a.tracer == "analytic" ? vs::TracerKind::Analytic : vs::TracerKind::Discrete;
+    if (a.antialias) s.antialias = vs::parseAntialias(*a.antialias);
+    if (a.shading) s.shading = *a.shading == "flat" ? vs::Shading::Flat : vs::Shading::Phong;
+    if (a.normals) s.normals = vs::parseGradientMethod(*a.normals);
+    if (a.step) s.step = *a.step;
+    if (a.threshold) s.threshold = *a.threshold;
+    if (a.bisection) s.bisectionLevels = *a.bisection;
+    if (a.maxDepth) s.maxDepth = *a.maxDepth;
+    if (a.spp) s.spp = *a.spp;
+    if (a.threads) s.threads = a.threads;
+    if (a.shadows) s.shadows = *a.shadows;
+    if (a.softShadows) s.softShadows = *a.softShadows;
+    vs::checkAllocation(std::uint64_t(s.width) * std::uint64_t(s.height) * 9 * sizeof(float),
+                        "the image and its AOVs");
+
+    // The volume: the one given (on the scene's grid), or voxelized now.
+    in.model = a.model.value_or(scene.model);
+    in.filter = scene.filter;
+    if (a.kernel) in.filter.kernel = *a.kernel;
+    if (a.radius) in.filter.radius = *a.radius;
+    if (a.sigma) in.filter.sigma = *a.sigma;
+    vs::Volume made;
+    const vs::Volume* traced = nullptr;
+    const vs::RenderMode* mode = vs::findRenderMode(s.mode);
+    const bool needVolume = mode->needsVolume && s.tracer == vs::TracerKind::Discrete;
+    if (needVolume && a.volume) {
+      if (!sameGrid(a.volume->grid(), scene.grid))
+        throw vs::Error(fmt::format("volume: its grid differs from the grid of {}", src.name));
+      volumeProvenance(*a.volume, in.model, in.filter);
+      try {
+        in.thresholds =
+            vs::objectThresholds(scene, in.model, in.filter, a.volume.get(), s.threshold);
+      } catch (const vs::Error& e) {
+        throw vs::Error(fmt::format("volume: {}", e.what()));
+      }
+      traced = a.volume.get();
+    } else if (needVolume) {
+      vs::VoxelizeOptions opt;
+      opt.model = in.model;
+      opt.dtype = a.dtype.value_or(scene.dtype);
+      opt.filter = in.filter;
+      opt.threads = s.threads;
+      try {
+        made = vs::voxelize(scene.grid, scene.objects, opt).volume;
+      } catch (const vs::Error& e) {
+        throw vs::Error(fmt::format("{}: {}", src.name, e.what()));
+      }
+      in.thresholds = vs::objectThresholds(scene, in.model, in.filter, &made, s.threshold);
+      traced = &made;
+    } else {
+      in.thresholds = std::vector<double>(scene.objects.size(), s.threshold.value_or(0.5));
+    }
+    in.volume = traced;
+    return vs::render(in);
+  });
+
+  const py::ssize_t h = out.height, w = out.width;
+  py::array image = arrayOwning(vs::toSrgb8(out.color), {h, w, 3});
+  if (!aovs) return image;
+  py::dict extra;
+  extra["position"] = arrayOwning(std::move(out.position), {h, w, 3});
+  extra["normal"] = arrayOwning(std::move(out.normal), {h, w, 3});
+  extra["color"] = arrayOwning(std::move(out.color), {h, w, 3});
+  return py::make_tuple(image, extra);
+}
+
+}  // namespace
+
+void bindRender(py::module_& m) {
+  m.def("render", &render, py::arg("scene"), py::arg("width") = py::none(),
+        py::arg("height") = py::none(), py::kw_only(), py::arg("volume") = py::none(),
+        py::arg("model") = py::none(), py::arg("dtype") = py::none(),
+        py::arg("filter") = py::none(), py::arg("radius") = py::none(),
+        py::arg("sigma") = py::none(), py::arg("threads") = 0, py::arg("tracer") = py::none(),
+        py::arg("antialias") = py::none(), py::arg("shading") = py::none(),
+        py::arg("normals") = py::none(), py::arg("spp") = py::none(), py::arg("step") = py::none(),
+        py::arg("threshold") = py::none(), py::arg("max_depth") = py::none(),
+        py::arg("bisection_levels") = py::none(), py::arg("shadows") = py::none(),
+        py::arg("soft_shadows") = py::none(), py::arg("aovs") = false,
+        R"doc(Ray trace a scene, as `volsample render SCENE -o IMAGE.png` does.
+
+The scene is voxelized (or `volume` is traced) and rendered by the paper's
+discrete ray tracer (Fig. 4) with the scene's "camera", "lights" and
+"render" blocks (docs/RENDER.md). Keyword options override the scene.
+
+Args:
+    scene: a dict in the scene-file format, a path to a scene .json, or JSON text.
+    width, height: image size in pixels (1..16384). Default: render.width /
+        render.height, else 512.
+    volume: a Volume to trace instead of voxelizing the scene; it must lie
+        on the scene's grid. Its volsample_* metadata gives the model, the
+        filter and the surface thresholds.
+    model, dtype, filter, radius, sigma: the voxelization (as voxelize()).
+    threads: worker threads, 0 = all cores.
+    tracer: "discrete" (through the volume) or "analytic" (exact intersections).
+    antialias: "off", "closeness" or "coverage".
+    shading: "phong" or "flat".
+    normals: "central", "catmull-rom" or "bspline".
+    spp: analytic tracer samples per pixel (1..4096).
+    step: ray step in voxels (0.01..4).
+    threshold: surface density for every object.
+    max_depth: reflection depth (0..16).
+    bisection_levels: binary search levels (0..40).
+    shadows: False for no shadow rays; soft_shadows: False for hard shadows.
+    aovs: also return the primary rays' AOVs.
+
+Returns:
+    (H, W, 3) uint8 sRGB image, row 0 at the top (as the PNG). With aovs=True,
+    (image, {"position", "normal", "color"}): float32 (H, W, 3) arrays, the
+    first hit's world position and unit normal (NaN where the ray missed)
+    and the pixel's linear RGB before the sRGB encoding.
+
+Raises:
+    volsample.Error: any bad input, with the command line's one-line message.)doc");
+}
+
+}  // namespace vs_python

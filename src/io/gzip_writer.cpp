@@ -1,0 +1,165 @@
+#include "volsample/io/gzip_writer.h"
+
+#include <fmt/format.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <zlib.h>
+
+#include <algorithm>
+
+#include "volsample/error.h"
+#include "volsample/io/atomic_file.h"
+
+namespace vs {
+
+namespace {
+
+constexpr std::size_t kBlock = std::size_t(1) << 20, kDict = std::size_t(1) << 15;
+constexpr std::size_t kBatch = 8;  // blocks in flight: bounds the extra memory
+// mtime 0, no name, xfl 0, OS 3 (Unix): what zlib writes at level 6.
+constexpr std::uint8_t kHeader[10] = {0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3};
+
+struct Deflated {
+  std::vector<std::uint8_t> bytes;
+  uLong crc = 0;
+  std::size_t length = 0;
+  bool failed = false;
+};
+
+// One block: raw deflate of in[dict, dict + n), primed with in[0, dict) as
+// dictionary, ended by a sync flush that byte-aligns it (the last block by
+// Z_FINISH).
+void deflateBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool last, Deflated& d) {
+  d.length = n;
+  d.crc = crc32(0L, in + dict, static_cast<uInt>(n));
+  z_stream zs{};
+  if (deflateInit2(&zs, 6, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+    d.failed = true;
+    return;
+  }
+  if (dict > 0) deflateSetDictionary(&zs, in, static_cast<uInt>(dict));
+  zs.next_in = const_cast<Bytef*>(in + dict);
+  zs.avail_in = static_cast<uInt>(n);
+  // Output grows in steps: voxel data compresses well, so no worst-case buffer.
+  constexpr std::size_t kStep = std::size_t(1) << 16;
+  for (;;) {
+    const std::size_t used = d.bytes.size();
+    d.bytes.resize(used + kStep);
+    zs.next_out = d.bytes.data() + used;
+    zs.avail_out = static_cast<uInt>(kStep);
+    const int rc = deflate(&zs, last ? Z_FINISH : Z_SYNC_FLUSH);
+    d.bytes.resize(d.bytes.size() - zs.avail_out);
+    if (rc == Z_STREAM_ERROR) {
+      d.failed = true;
+      break;
+    }
+    if (last ? rc == Z_STREAM_END : (zs.avail_in == 0 && zs.avail_out != 0)) break;
+  }
+  deflateEnd(&zs);
+}
+
+// Appends the deflated blocks in order and folds their CRCs into crc.
+void appendBlocks(AtomicFile& out, const std::vector<Deflated>& done, uLong& crc) {
+  for (const Deflated& d : done) {
+    if (d.failed) throw Error(fmt::format("{}: zlib compression failed", out.path()));
+    out.write(d.bytes.data(), d.bytes.size());
+    crc = crc32_combine(crc, d.crc, static_cast<z_off_t>(d.length));
+  }
+}
+
+void writeTrailer(AtomicFile& out, uLong crc, std::uint64_t size) {
+  std::uint8_t trailer[8];
+  const std::uint32_t isize = static_cast<std::uint32_t>(size);  // mod 2^32, as gzip says
+  for (int i = 0; i < 4; ++i) {
+    trailer[i] = static_cast<std::uint8_t>(crc >> (8 * i));
+    trailer[4 + i] = static_cast<std::uint8_t>(isize >> (8 * i));
+  }
+  out.write(trailer, sizeof trailer);
+}
+
+}  // namespace
+
+// Written by hand because zlib compresses on one thread only (and gzip took
+// half of a mesh voxelization's time). Each block is deflated on its own and
+// the blocks are concatenated after one gzip header, followed by the combined
+// CRC-32 and the length: one ordinary gzip member. Fixed blocks make the
+// bytes the same for any number of threads.
+void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes) {
+  const std::size_t blocks = std::max<std::size_t>(1, (size + kBlock - 1) / kBlock);
+  out.write(kHeader, sizeof kHeader);
+  uLong crc = crc32(0L, Z_NULL, 0);
+  for (std::size_t first = 0; first < blocks; first += kBatch) {
+    const std::size_t count = std::min(kBatch, blocks - first);
+    std::vector<Deflated> done(count);
+    tbb::parallel_for(std::size_t(0), count, [&](std::size_t t) {
+      const std::size_t b = first + t;
+      const std::size_t pos = b * kBlock, n = std::min(kBlock, size - std::min(size, pos));
+      const std::size_t dict = std::min(kDict, pos);
+      std::vector<std::uint8_t> scratch;
+      const std::uint8_t* in = bytes(pos - dict, dict + n, scratch);
+      deflateBlock(in, dict, n, b + 1 == blocks, done[t]);
+    });
+    appendBlocks(out, done, crc);
+  }
+  writeTrailer(out, crc, size);
+}
+
+GzipWriter::GzipWriter(AtomicFile& out) : out_(out), crc_(crc32(0L, Z_NULL, 0)) {
+  out_.write(kHeader, sizeof kHeader);
+}
+
+void GzipWriter::append(const std::uint8_t* data, std::size_t n) {
+  total_ += n;
+  // Deflate whole blocks once a batch is ready, always keeping the last block
+  // back (only finish() knows which block is the final one); large pieces go
+  // in batch by batch, so memory stays bounded.
+  const std::size_t full = (kBatch + 1) * kBlock;
+  while (n > 0) {
+    const std::size_t room = dict_ + full - pending_.size();
+    const std::size_t take = std::min(n, room);
+    pending_.insert(pending_.end(), data, data + take);
+    data += take;
+    n -= take;
+    if (pending_.size() >= dict_ + full) flush(false);
+  }
+}
+
+void GzipWriter::finish() {
+  flush(true);
+  writeTrailer(out_, crc_, total_);
+}
+
+void GzipWriter::flush(bool final) {
+  // pending_ = [dictionary (dict_ bytes) | stream bytes]; blocks start after it.
+  const std::size_t stream = pending_.size() - dict_;
+  std::size_t blocks = stream / kBlock;
+  if (final) {
+    blocks = std::max<std::size_t>(1, (stream + kBlock - 1) / kBlock);
+  } else {
+    if (blocks <= 1) return;
+    blocks -= 1;  // the last whole block may be the final one
+  }
+  for (std::size_t first = 0; first < blocks; first += kBatch) {
+    const std::size_t count = std::min(kBatch, blocks - first);
+    std::vector<Deflated> done(count);
+    tbb::parallel_for(std::size_t(0), count, [&](std::size_t t) {
+      const std::size_t b = first + t;
+      const std::size_t pos = dict_ + b * kBlock;  // in pending_
+      const std::size_t n = std::min(kBlock, pending_.size() - std::min(pending_.size(), pos));
+      // The dictionary: the 32 KiB before the block in the stream.
+      const std::size_t dict = std::min(kDict, pos);
+      deflateBlock(pending_.data() + pos - dict, dict, n, final && b + 1 == blocks, done[t]);
+    });
+    appendBlocks(out_, done, crc_);
+  }
+  if (final) {
+    pending_.clear();
+    return;
+  }
+  // Keep the undeflated tail and the 32 KiB before it.
+  const std::size_t used = dict_ + blocks * kBlock;
+  const std::size_t keep = std::min(kDict, used);
+  pending_.erase(pending_.begin(), pending_.begin() + std::ptrdiff_t(used - keep));
+  dict_ = keep;
+}
+
+}  // namespace vs

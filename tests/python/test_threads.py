@@ -1,0 +1,132 @@
+"""The GIL is released during long calls; progress; threads=."""
+
+import os
+import resource
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import volsample as vs
+
+
+def scene(n=96, objects=2):
+    objs = [{"type": "sphere", "center": [n / 2, n / 2, n / 2], "radius": n / 3},
+            {"type": "torus", "center": [n / 2, n / 2, n / 2], "axis": [1, 0, 0],
+             "major": n / 3, "minor": n / 10}]
+    return {"grid": {"dims": [n, n, n]}, "model": "paper", "dtype": "float32",
+            "objects": objs[:objects]}
+
+
+def test_other_python_threads_run_during_a_call():
+    ticks = []
+    stop = threading.Event()
+
+    def ticker():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.002)
+
+    t = threading.Thread(target=ticker)
+    t.start()
+    time.sleep(0.02)
+    t0 = time.perf_counter()
+    vs.voxelize(scene())
+    t1 = time.perf_counter()
+    stop.set()
+    t.join()
+    inside = [x for x in ticks if t0 <= x <= t1]
+    assert t1 - t0 > 0.1, "the call is too short to show anything"
+    # With the GIL held the ticker would stall for the whole call.
+    gaps = np.diff([t0, *inside, t1])
+    assert gaps.max() < 0.5 * (t1 - t0), (gaps.max(), t1 - t0)
+
+
+def many_spheres(n=160, k=4):
+    objs = [{"type": "sphere", "center": [n * (i + 0.5) / k, n * (j + 0.5) / k, n / 2],
+             "radius": n / (2.5 * k)} for i in range(k) for j in range(k)]
+    return {"grid": {"dims": [n, n, n]}, "dtype": "float32", "objects": objs}
+
+
+def test_two_threads_voxelize_at_the_same_time():
+    # Each call's own time in C++ (setup + voxelizer, wall-clock inside the
+    # library). Were the GIL held, the two would run one after the other and
+    # the total wall time would be at least their sum; overlapping, it is less,
+    # even when other processes slow both down.
+    seconds = {}
+
+    def work(name):
+        v = vs.voxelize(many_spheres(), threads=1)
+        seconds[name] = v.stats["setup_seconds"] + v.stats["voxelize_seconds"]
+
+    work("warm-up")
+    threads = [threading.Thread(target=work, args=(n,)) for n in "ab"]
+    t0 = time.perf_counter()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    wall = time.perf_counter() - t0
+    assert seconds["a"] > 0.05 and seconds["b"] > 0.05, seconds
+    assert wall < 0.9 * (seconds["a"] + seconds["b"]), (seconds, wall)
+
+
+def test_progress_fractions_increase_per_label():
+    calls = []
+    v = vs.voxelize(scene(64), progress=lambda f, label: calls.append((f, label)))
+    assert v.shape == (64, 64, 64)
+    labels = list(dict.fromkeys(label for _, label in calls))
+    assert labels == ["object 1/2 (sphere)", "object 2/2 (torus)"]
+    for label in labels:
+        fs = [f for f, l in calls if l == label]
+        assert all(0.0 <= f <= 1.0 for f in fs)
+        assert fs == sorted(fs) and len(set(fs)) == len(fs)
+        assert fs[-1] == 1.0
+    assert len(calls) > 4
+    # The callback runs on the calling thread.
+    ids = set()
+    vs.voxelize(scene(48), progress=lambda f, l: ids.add(threading.get_ident()))
+    assert ids == {threading.get_ident()}
+
+
+def test_exception_in_progress_aborts_cleanly():
+    calls = []
+
+    def stop(f, label):
+        calls.append(f)
+        raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        vs.voxelize(scene(128), progress=stop)
+    assert len(calls) == 1  # no call after the exception
+    # The module still works afterwards.
+    assert vs.voxelize(scene(32)).data.max() > 0
+
+
+def test_keyboard_interrupt_stops_a_call():
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals reach the main thread only")
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            for _ in range(50):  # long enough that the signal arrives inside a call
+                vs.voxelize(scene(128), progress=lambda f, l: None)
+    finally:
+        timer.cancel()
+
+
+def test_threads_bound_the_work_and_keep_the_bytes():
+    s = scene(80, objects=1)
+    ref = vs.voxelize(s)
+    before = resource.getrusage(resource.RUSAGE_SELF)
+    t0 = time.perf_counter()
+    one = vs.voxelize(s, threads=1)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_SELF)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    assert one.data.tobytes() == ref.data.tobytes()
+    assert cpu < 1.3 * wall + 0.05, (cpu, wall)  # one worker thread at a time
+    assert vs.voxelize(s, threads=2).data.tobytes() == ref.data.tobytes()

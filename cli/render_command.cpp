@@ -32,41 +32,6 @@ struct RenderArgs {
   bool noShadows = false, hardShadows = false, noSkip = false, stats = false;
 };
 
-bool sameGrid(const vs::Grid& a, const vs::Grid& b) {
-  if (a.dims != b.dims) return false;
-  for (int i = 0; i < 3; ++i) {
-    const double tol = 1e-6 * std::max(1.0, std::abs(b.spacing[i]) * double(b.dims[i]));
-    if (std::abs(a.origin[i] - b.origin[i]) > tol) return false;
-    if (std::abs(a.spacing[i] - b.spacing[i]) > 1e-6 * b.spacing[i]) return false;
-  }
-  return true;
-}
-
-std::string describeGrid(const vs::Grid& g) {
-  return fmt::format("dims {}x{}x{}, origin ({:g}, {:g}, {:g}), spacing ({:g}, {:g}, {:g})",
-                     g.dims[0], g.dims[1], g.dims[2], g.origin.x, g.origin.y, g.origin.z,
-                     g.spacing.x, g.spacing.y, g.spacing.z);
-}
-
-// Reads the model and filter a volume was made with from its NRRD keys.
-void volumeProvenance(const vs::Volume& v, const std::string& path, vs::Model& model,
-                      vs::FilterSpec& filter) {
-  const auto& md = v.metadata();
-  try {
-    if (auto it = md.find("volsample_model"); it != md.end()) model = vs::parseModel(it->second);
-    if (auto it = md.find("volsample_filter"); it != md.end())
-      filter.kernel = vs::parseKernel(it->second);
-    if (auto it = md.find("volsample_filter_radius"); it != md.end())
-      filter.radius = std::stod(it->second);
-    if (auto it = md.find("volsample_filter_sigma"); it != md.end())
-      filter.sigma = std::stod(it->second);
-  } catch (const vs::Error& e) {
-    throw vs::Error(fmt::format("{}: {}", path, e.what()));
-  } catch (const std::exception&) {
-    throw vs::Error(fmt::format("{}: unreadable volsample_filter_* key", path));
-  }
-}
-
 // CLI11's range checks let NaN through (every comparison is false): check here.
 void checkOption(const std::optional<double>& v, const char* name, double lo, double hi) {
   if (v && !(*v >= lo && *v <= hi))
@@ -115,15 +80,7 @@ int runRender(const RenderArgs& a) {
   const bool needVolume = mode->needsVolume && s.tracer == vs::TracerKind::Discrete;
   if (needVolume && !a.volume.empty()) {
     volume = vs::readVolume(a.volume);
-    if (!sameGrid(volume.grid(), scene.grid))
-      throw vs::Error(fmt::format("{}: grid ({}) differs from the grid of {} ({})", a.volume,
-                                  describeGrid(volume.grid()), a.scene, describeGrid(scene.grid)));
-    volumeProvenance(volume, a.volume, in.model, in.filter);
-    try {
-      in.thresholds = vs::objectThresholds(scene, in.model, in.filter, &volume, s.threshold);
-    } catch (const vs::Error& e) {
-      throw vs::Error(fmt::format("{}: {}", a.volume, e.what()));
-    }
+    vs::useVolume(in, volume, a.volume, a.scene, s.threshold);
   } else if (needVolume) {
     vs::VoxelizeOptions opt;
     opt.model = in.model;

@@ -27,35 +27,6 @@ std::optional<T> inRange(std::optional<T> v, const char* name, double lo, double
   return v;
 }
 
-// As the CLI's render --volume: the volume must lie on the scene's grid.
-bool sameGrid(const vs::Grid& a, const vs::Grid& b) {
-  if (a.dims != b.dims) return false;
-  for (int i = 0; i < 3; ++i) {
-    const double tol = 1e-6 * std::max(1.0, std::abs(b.spacing[i]) * double(b.dims[i]));
-    if (std::abs(a.origin[i] - b.origin[i]) > tol) return false;
-    if (std::abs(a.spacing[i] - b.spacing[i]) > 1e-6 * b.spacing[i]) return false;
-  }
-  return true;
-}
-
-// The model and filter a volume was made with, from its volsample_* keys.
-void volumeProvenance(const vs::Volume& v, vs::Model& model, vs::FilterSpec& filter) {
-  const auto& md = v.metadata();
-  try {
-    if (auto it = md.find("volsample_model"); it != md.end()) model = vs::parseModel(it->second);
-    if (auto it = md.find("volsample_filter"); it != md.end())
-      filter.kernel = vs::parseKernel(it->second);
-    if (auto it = md.find("volsample_filter_radius"); it != md.end())
-      filter.radius = std::stod(it->second);
-    if (auto it = md.find("volsample_filter_sigma"); it != md.end())
-      filter.sigma = std::stod(it->second);
-  } catch (const vs::Error& e) {
-    throw vs::Error(fmt::format("volume: {}", e.what()));
-  } catch (const std::exception&) {
-    throw vs::Error("volume: unreadable volsample_filter_* key");
-  }
-}
-
 struct RenderArgs {
   std::optional<int> width, height, spp, maxDepth, bisection;
   std::optional<double> step, threshold, radius, sigma;
@@ -146,15 +117,7 @@ py::object render(const py::object& sceneArg, const py::object& width, const py:
     const vs::RenderMode* mode = vs::findRenderMode(s.mode);
     const bool needVolume = mode->needsVolume && s.tracer == vs::TracerKind::Discrete;
     if (needVolume && a.volume) {
-      if (!sameGrid(a.volume->grid(), scene.grid))
-        throw vs::Error(fmt::format("volume: its grid differs from the grid of {}", src.name));
-      volumeProvenance(*a.volume, in.model, in.filter);
-      try {
-        in.thresholds =
-            vs::objectThresholds(scene, in.model, in.filter, a.volume.get(), s.threshold);
-      } catch (const vs::Error& e) {
-        throw vs::Error(fmt::format("volume: {}", e.what()));
-      }
+      vs::useVolume(in, *a.volume, "volume", src.name, s.threshold);
       traced = a.volume.get();
     } else if (needVolume) {
       vs::VoxelizeOptions opt;

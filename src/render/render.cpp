@@ -40,6 +40,51 @@ RenderOutput render(const RenderInputs& inputs) {
   return out;
 }
 
+namespace {
+
+// Within a millionth of the extent: files round their origin and spacing.
+bool sameGrid(const Grid& a, const Grid& b) {
+  if (a.dims != b.dims) return false;
+  for (int i = 0; i < 3; ++i) {
+    const double tol = 1e-6 * std::max(1.0, std::abs(b.spacing[i]) * double(b.dims[i]));
+    if (std::abs(a.origin[i] - b.origin[i]) > tol) return false;
+    if (std::abs(a.spacing[i] - b.spacing[i]) > 1e-6 * b.spacing[i]) return false;
+  }
+  return true;
+}
+
+std::string describeGrid(const Grid& g) {
+  return fmt::format("dims {}x{}x{}, origin ({:g}, {:g}, {:g}), spacing ({:g}, {:g}, {:g})",
+                     g.dims[0], g.dims[1], g.dims[2], g.origin.x, g.origin.y, g.origin.z,
+                     g.spacing.x, g.spacing.y, g.spacing.z);
+}
+
+}  // namespace
+
+void useVolume(RenderInputs& in, const Volume& volume, const std::string& volumeName,
+               const std::string& sceneName, std::optional<double> threshold) {
+  const Scene& scene = *in.scene;
+  if (!sameGrid(volume.grid(), scene.grid))
+    throw Error(fmt::format("{}: its grid differs from the grid of {} ({} against {})", volumeName,
+                            sceneName, describeGrid(volume.grid()), describeGrid(scene.grid)));
+  // The model and filter it was made with, from its volsample_* keys.
+  const auto& md = volume.metadata();
+  try {
+    if (auto it = md.find("volsample_model"); it != md.end()) in.model = parseModel(it->second);
+    if (auto it = md.find("volsample_filter"); it != md.end())
+      in.filter.kernel = parseKernel(it->second);
+    if (auto it = md.find("volsample_filter_radius"); it != md.end())
+      in.filter.radius = std::stod(it->second);
+    if (auto it = md.find("volsample_filter_sigma"); it != md.end())
+      in.filter.sigma = std::stod(it->second);
+    in.thresholds = objectThresholds(scene, in.model, in.filter, &volume, threshold);
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", volumeName, e.what()));
+  } catch (const std::exception&) {
+    throw Error(fmt::format("{}: unreadable volsample_filter_* key", volumeName));
+  }
+}
+
 std::vector<double> objectThresholds(const Scene& scene, Model model, const FilterSpec& filter,
                                      const Volume* volume, std::optional<double> override) {
   const std::size_t n = scene.objects.size();

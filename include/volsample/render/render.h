@@ -99,6 +99,13 @@ RenderOutput renderSurface(const RenderInputs& inputs);
 std::vector<double> objectThresholds(const Scene& scene, Model model, const FilterSpec& filter,
                                      const Volume* volume, std::optional<double> override);
 
+/// Renders from a volume made earlier (`render --volume`, Python's volume=):
+/// checks that it lies on the scene's grid, takes the model and filter it was
+/// made with from its volsample_* keys, and each object's threshold from it
+/// (or `threshold`). Errors name `volumeName` (and `sceneName` for the grid).
+void useVolume(RenderInputs& inputs, const Volume& volume, const std::string& volumeName,
+               const std::string& sceneName, std::optional<double> threshold);
+
 /// Linear RGB in [0, 1] → 8-bit sRGB PNG pixels (row 0 at the top).
 std::vector<std::uint8_t> toSrgb8(const std::vector<float>& linearRgb);
 

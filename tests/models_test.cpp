@@ -547,8 +547,11 @@ TEST(ModelAgreement, AllModelsAgreeFarFromSurfaces) {
     for (Model m : kModels) probes.push_back(std::make_unique<Probe>(o, m));
     const Aabb b = o.shape->bounds().dilated(5.0);
     int inside = 0, outside = 0;
-    for (int n = 0; n < 1500; ++n) {
-      const Vec3 p = b.lo + (b.hi - b.lo) * Vec3(u(rng), u(rng), u(rng));
+    for (int n = 0; n < 3000; ++n) {
+      // One draw per statement: the order of a call's arguments is unspecified
+      // (GCC and clang differ), and the points must not depend on the compiler.
+      const double ux = u(rng), uy = u(rng), uz = u(rng);
+      const Vec3 p = b.lo + (b.hi - b.lo) * Vec3(ux, uy, uz);
       const double sd = o.shape->signedDistance(p);
       if (std::abs(sd) <= 3.0 + 1e-6) continue;
       const double want = sd < 0 ? 1.0 : 0.0;

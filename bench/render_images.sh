@@ -13,9 +13,11 @@ mkdir -p "$img"
 for fig in figure5-sphere-disk-cone figure6-soft-shadows; do
   n=${fig%%-*}
   # The paper's method: closeness-ratio antialiasing, central-difference normals.
-  "$v" render "$root/examples/$fig.json" -o "$img/$n-volume.png" $size --normals central
+  "$v" render "$root/examples/$fig.json" -o "$img/$n-volume.png" $size --antialias closeness \
+    --normals central
   # The point-sampled baseline, traced the same way.
-  "$v" render "$root/examples/$fig-point.json" -o "$img/$n-point.png" $size --normals central
+  "$v" render "$root/examples/$fig-point.json" -o "$img/$n-point.png" $size --antialias closeness \
+    --normals central
   # Better than the paper: profile coverage and B-spline gradient normals.
   "$v" render "$root/examples/$fig.json" -o "$img/$n-coverage.png" $size \
     --antialias coverage --normals bspline

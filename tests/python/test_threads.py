@@ -29,12 +29,17 @@ def test_other_python_threads_run_during_a_call():
             ticks.append(time.perf_counter())
             time.sleep(0.002)
 
+    vs.voxelize(scene(32))  # the process-wide tables, outside the timed call
     t = threading.Thread(target=ticker)
     t.start()
     time.sleep(0.02)
-    t0 = time.perf_counter()
-    vs.voxelize(scene())
-    t1 = time.perf_counter()
+    # A call long enough to see, whatever the machine's speed: grow the grid.
+    for n in (128, 192, 256, 384, 512):
+        t0 = time.perf_counter()
+        vs.voxelize(scene(n))
+        t1 = time.perf_counter()
+        if t1 - t0 > 0.2:
+            break
     stop.set()
     t.join()
     inside = [x for x in ticks if t0 <= x <= t1]
@@ -56,12 +61,17 @@ def test_two_threads_voxelize_at_the_same_time():
     # the total wall time would be at least their sum; overlapping, it is less,
     # even when other processes slow both down.
     seconds = {}
+    size = {"n": 160}
 
     def work(name):
-        v = vs.voxelize(many_spheres(), threads=1)
+        v = vs.voxelize(many_spheres(size["n"]), threads=1)
         seconds[name] = v.stats["setup_seconds"] + v.stats["voxelize_seconds"]
 
+    # Calls long enough to overlap measurably, whatever the machine's speed.
     work("warm-up")
+    while seconds["warm-up"] < 0.2 and size["n"] < 640:
+        size["n"] *= 2
+        work("warm-up")
     threads = [threading.Thread(target=work, args=(n,)) for n in "ab"]
     t0 = time.perf_counter()
     for t in threads:
@@ -108,14 +118,19 @@ def test_exception_in_progress_aborts_cleanly():
 def test_keyboard_interrupt_stops_a_call():
     if threading.current_thread() is not threading.main_thread():
         pytest.skip("signals reach the main thread only")
+    vs.voxelize(scene(32))  # the process-wide tables, before the timer starts
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
+    start = time.perf_counter()
     try:
         with pytest.raises(KeyboardInterrupt):
-            for _ in range(50):  # long enough that the signal arrives inside a call
-                vs.voxelize(scene(128), progress=lambda f, l: None)
+            # Calls of a few tenths of a second each, until the signal arrives
+            # (at most 20 s, so a lost signal fails instead of hanging).
+            while time.perf_counter() - start < 20:
+                vs.voxelize(scene(256), progress=lambda f, l: None)
     finally:
         timer.cancel()
+    assert time.perf_counter() - start < 5, "the interrupt did not stop the call"
 
 
 def test_threads_bound_the_work_and_keep_the_bytes():

@@ -17,7 +17,7 @@ $vs info out/primitives.nrrd
 # The paper's Figure 5, ray traced through its volume sampled voxels.
 $vs render examples/figure5-sphere-disk-cone.json -o out/figure5.png --stats
 # The same with the paper's own antialiasing (closeness ratio), for comparison.
-$vs render examples/figure5-sphere-disk-cone-closeness.json -o out/figure5-closeness.png --quiet
+$vs render examples/figure5-sphere-disk-cone-closeness.json -o out/figure5-closeness.png
 echo
 echo "wrote out/primitives.nrrd (volume sampled, distance model) and out/primitives-point.nrrd (point sampled)"
 echo "look at out/primitives-slice.png beside out/primitives-point-slice.png, and at out/figure5.png"

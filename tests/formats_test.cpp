@@ -28,17 +28,7 @@ using vs::test::readFile;
 using vs::test::TempDir;
 using vs::test::writeFile;
 
-// Expects fn to throw vs::Error, on one line, containing every part.
-void expectError(const std::function<void()>& fn, const std::vector<std::string>& parts) {
-  try {
-    fn();
-    ADD_FAILURE() << "expected vs::Error containing '" << parts.front() << "'";
-  } catch (const vs::Error& e) {
-    const std::string msg = e.what();
-    for (const std::string& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg;
-    EXPECT_EQ(msg.find('\n'), std::string::npos) << "multi-line message: " << msg;
-  }
-}
+using vs::test::expectError;
 
 // Spacing and origin that float32 cannot hold exactly: a round trip through
 // the NIfTI header's float fields alone would move them.

@@ -53,19 +53,8 @@ std::string errorOf(const std::function<void()>& fn) {
       EXPECT_NE(msg_.find(part_), std::string::npos) << part_ << " in: " << msg_; \
   } while (0)
 
-std::string gzip(const std::string& data) {
-  z_stream zs{};
-  EXPECT_EQ(deflateInit2(&zs, 9, Z_DEFLATED, 15 + 16, 9, Z_DEFAULT_STRATEGY), Z_OK);
-  std::string out(deflateBound(&zs, uLong(data.size())) + 64, '\0');
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
-  zs.avail_in = uInt(data.size());
-  zs.next_out = reinterpret_cast<Bytef*>(out.data());
-  zs.avail_out = uInt(out.size());
-  EXPECT_EQ(deflate(&zs, Z_FINISH), Z_STREAM_END);
-  out.resize(zs.total_out);
-  deflateEnd(&zs);
-  return out;
-}
+// Maximum compression: the inputs that claim the most for their size.
+std::string gzip(const std::string& data) { return vs::test::gzipBytes(data, 9, 9); }
 
 const char* kSphere = R"({"type": "sphere", "center": [8, 8, 8], "radius": 4})";
 

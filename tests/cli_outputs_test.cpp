@@ -37,17 +37,7 @@ std::size_t lines(const std::string& s) {
   return std::size_t(std::count(s.begin(), s.end(), '\n'));
 }
 
-// The bytes of voxels [lo, hi) of `whole`.
-std::vector<std::uint8_t> block(const Volume& whole, const IndexBox& b) {
-  const std::size_t es = dtypeSize(whole.dtype());
-  std::vector<std::uint8_t> out;
-  for (std::int64_t k = b.lo[2]; k < b.hi[2]; ++k)
-    for (std::int64_t j = b.lo[1]; j < b.hi[1]; ++j) {
-      const std::uint8_t* p = whole.data() + whole.grid().linear(b.lo[0], j, k) * es;
-      out.insert(out.end(), p, p + std::size_t(b.size(0)) * es);
-    }
-  return out;
-}
+using test::blockBytes;
 
 std::vector<std::uint8_t> bytes(const Volume& v) {
   return std::vector<std::uint8_t>(v.data(), v.data() + v.byteSize());
@@ -96,7 +86,7 @@ TEST(CliOutputs, RegionIsTheBlockOfTheWholeVolumeInEveryFormat) {
     ASSERT_EQ(r.rc, 0) << r.err;
     const Volume part = readVolume(d.file(out));
     EXPECT_EQ(part.grid().dims, b.dims()) << ext;
-    EXPECT_TRUE(bytes(part) == block(whole, b)) << ext;
+    EXPECT_TRUE(bytes(part) == blockBytes(whole, b)) << ext;
     const Vec3 want = whole.grid().worldFromIndex(7, 3, 11);
     for (int a = 0; a < 3; ++a) EXPECT_NEAR(part.grid().origin[a], want[a], 1e-9) << ext;
   }

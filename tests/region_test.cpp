@@ -13,9 +13,9 @@
 
 #include "test_meshes.h"
 #include "test_support.h"
-#include "volsample/io/nrrd.h"
 #include "volsample/eq1_tables.h"
 #include "volsample/error.h"
+#include "volsample/io/nrrd.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/shapes/all.h"
 #include "volsample/voxel_sink.h"
@@ -80,17 +80,7 @@ VoxelizeOptions options(Model m, DType t) {
   return o;
 }
 
-// Bytes of `block` (global indices) of `whole`, i fastest.
-std::vector<std::uint8_t> blockOf(const Volume& whole, const IndexBox& block) {
-  const std::size_t es = dtypeSize(whole.dtype());
-  std::vector<std::uint8_t> out;
-  for (std::int64_t k = block.lo[2]; k < block.hi[2]; ++k)
-    for (std::int64_t j = block.lo[1]; j < block.hi[1]; ++j) {
-      const std::uint8_t* p = whole.data() + whole.grid().linear(block.lo[0], j, k) * es;
-      out.insert(out.end(), p, p + std::size_t(block.size(0)) * es);
-    }
-  return out;
-}
+using test::blockBytes;
 
 std::size_t differing(const Volume& region, const std::vector<std::uint8_t>& want) {
   EXPECT_EQ(region.byteSize(), want.size());
@@ -118,7 +108,7 @@ TEST(Region, EqualsTheBlockOfTheWholeGridForEveryModelAndDtype) {
         o.region = b;
         const VoxelizeResult part = voxelize(g, objs, o);
         EXPECT_EQ(part.volume.grid().dims, b.dims());
-        EXPECT_EQ(differing(part.volume, blockOf(whole.volume, b)), 0u)
+        EXPECT_EQ(differing(part.volume, blockBytes(whole.volume, b)), 0u)
             << "region " << b.lo[0] << " " << b.lo[1] << " " << b.lo[2] << " .. " << b.hi[0] << " "
             << b.hi[1] << " " << b.hi[2];
       }
@@ -232,7 +222,7 @@ TEST(Sink, ThinSlabsGiveTheDenseVolumeExactly) {
       AssemblingSink sink(depth);
       const VoxelizeSummary s = voxelizeToSink(g, objs, options(m, DType::UInt16), sink);
       EXPECT_EQ(sink.slabs_, int((g.dims[2] + depth - 1) / depth));
-      EXPECT_EQ(differing(sink.out_, blockOf(dense.volume, g.box())), 0u);
+      EXPECT_EQ(differing(sink.out_, blockBytes(dense.volume, g.box())), 0u);
       EXPECT_EQ(sink.out_.metadata(), dense.volume.metadata());
       EXPECT_EQ(s.stats.bandVoxels, dense.stats.bandVoxels);
     }
@@ -247,7 +237,7 @@ TEST(Sink, SlabsOfARegionGiveTheRegion) {
   const VoxelizeResult dense = voxelize(g, objs, o);
   AssemblingSink sink(8);
   voxelizeToSink(g, objs, o, sink);
-  EXPECT_EQ(differing(sink.out_, blockOf(dense.volume, dense.volume.grid().box())), 0u);
+  EXPECT_EQ(differing(sink.out_, blockBytes(dense.volume, dense.volume.grid().box())), 0u);
 }
 
 TEST(Sink, SliceTapSeesTheMiddleSliceOfTheOutput) {
@@ -269,7 +259,7 @@ TEST(Sink, SliceTapSeesTheMiddleSliceOfTheOutput) {
   IndexBox mid = g.box();
   mid.lo[2] = g.dims[2] / 2;
   mid.hi[2] = mid.lo[2] + 1;
-  EXPECT_EQ(seen, blockOf(dense.volume, mid));
+  EXPECT_EQ(seen, blockBytes(dense.volume, mid));
 }
 
 // The streaming NRRD sink writes, slab by slab through the streaming gzip

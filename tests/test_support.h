@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "volsample/error.h"
+#include "volsample/volume.h"
 
 namespace vs::test {
 
@@ -96,6 +97,18 @@ inline void expectError(const std::function<void()>& fn, const std::vector<std::
     for (const std::string& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg;
     EXPECT_EQ(msg.find('\n'), std::string::npos) << "multi-line message: " << msg;
   }
+}
+
+/// The stored bytes of voxels `block` (indices of `whole`'s grid) of `whole`, i fastest.
+inline std::vector<std::uint8_t> blockBytes(const Volume& whole, const IndexBox& block) {
+  const std::size_t es = dtypeSize(whole.dtype());
+  std::vector<std::uint8_t> out;
+  for (std::int64_t k = block.lo[2]; k < block.hi[2]; ++k)
+    for (std::int64_t j = block.lo[1]; j < block.hi[1]; ++j) {
+      const std::uint8_t* p = whole.data() + whole.grid().linear(block.lo[0], j, k) * es;
+      out.insert(out.end(), p, p + std::size_t(block.size(0)) * es);
+    }
+  return out;
 }
 
 /// Every entry under dir (recursively, hidden ones too), relative to it.

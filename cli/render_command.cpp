@@ -44,59 +44,35 @@ int runRender(const RenderArgs& a) {
   checkOption(a.radius, "--radius", 1e-6, 64.0);
   checkOption(a.sigma, "--sigma", 1e-6, 1e6);
   const vs::Scene scene = vs::loadScene(a.scene);
-  // The renderer's JSON blocks: errors name the scene file and the key path.
-  vs::RenderInputs in = vs::renderInputsFromScene(scene, a.scene);
-  vs::RenderSettings& s = in.settings;
   // Command-line options override the scene file (spec).
-  if (a.width) s.width = *a.width;
-  if (a.height) s.height = *a.height;
-  if (a.tracer)
-    s.tracer = *a.tracer == "analytic" ? vs::TracerKind::Analytic : vs::TracerKind::Discrete;
-  if (a.antialias) s.antialias = vs::parseAntialias(*a.antialias);
-  if (a.shading) s.shading = *a.shading == "flat" ? vs::Shading::Flat : vs::Shading::Phong;
-  if (a.normals) s.normals = vs::parseGradientMethod(*a.normals);
-  if (a.hits) s.cubicHits = *a.hits == "tricubic";
-  if (a.step) s.step = *a.step;
-  if (a.threshold) s.threshold = *a.threshold;
-  if (a.bisection) s.bisectionLevels = *a.bisection;
-  if (a.maxDepth) s.maxDepth = *a.maxDepth;
-  if (a.spp) s.spp = *a.spp;
-  if (a.threads) s.threads = *a.threads;
-  if (a.noShadows) s.shadows = false;
-  if (a.hardShadows) s.softShadows = false;
-  if (a.noSkip) s.skipEmpty = false;
-  vs::checkRenderWork(s);
-  vs::checkAllocation(std::uint64_t(s.width) * std::uint64_t(s.height) * 9 * sizeof(float),
-                      "the image and its AOVs");
-
-  // The volume: read and checked against the scene's grid, or voxelized now.
-  in.model = a.model ? vs::parseModel(*a.model) : scene.model;
-  in.filter = scene.filter;
-  if (a.kernel) in.filter.kernel = vs::parseKernel(*a.kernel);
-  if (a.radius) in.filter.radius = *a.radius;
-  if (a.sigma) in.filter.sigma = *a.sigma;
-  vs::Volume volume;
-  const vs::RenderMode* mode = vs::findRenderMode(s.mode);
-  const bool needVolume = mode->needsVolume && s.tracer == vs::TracerKind::Discrete;
-  if (needVolume && !a.volume.empty()) {
-    volume = vs::readVolume(a.volume);
-    vs::useVolume(in, volume, a.volume, a.scene, s.threshold);
-  } else if (needVolume) {
-    vs::VoxelizeOptions opt;
-    opt.model = in.model;
-    opt.dtype = a.dtype ? vs::parseDType(*a.dtype) : scene.dtype;
-    opt.filter = in.filter;
-    opt.threads = s.threads;
-    try {
-      volume = vs::voxelize(scene.grid, scene.objects, opt).volume;
-    } catch (const vs::Error& e) {
-      throw vs::Error(fmt::format("{}: {}", a.scene, e.what()));
-    }
-    in.thresholds = vs::objectThresholds(scene, in.model, in.filter, &volume, s.threshold);
-  } else {
-    in.thresholds = std::vector<double>(scene.objects.size(), s.threshold.value_or(0.5));
-  }
-  if (needVolume) in.volume = &volume;
+  vs::RenderOverrides o;
+  o.width = a.width;
+  o.height = a.height;
+  o.tracer = a.tracer;
+  o.antialias = a.antialias;
+  o.shading = a.shading;
+  o.normals = a.normals;
+  o.hits = a.hits;
+  o.step = a.step;
+  o.threshold = a.threshold;
+  o.bisectionLevels = a.bisection;
+  o.maxDepth = a.maxDepth;
+  o.spp = a.spp;
+  o.threads = a.threads;
+  if (a.noShadows) o.shadows = false;
+  if (a.hardShadows) o.softShadows = false;
+  if (a.noSkip) o.skipEmpty = false;
+  if (a.model) o.model = vs::parseModel(*a.model);
+  if (a.dtype) o.dtype = vs::parseDType(*a.dtype);
+  if (a.kernel) o.kernel = vs::parseKernel(*a.kernel);
+  o.radius = a.radius;
+  o.sigma = a.sigma;
+  // The volume: --volume, read when the mode traces one, or voxelized now.
+  vs::Volume given, made;
+  std::function<const vs::Volume&()> read;
+  if (!a.volume.empty())
+    read = [&]() -> const vs::Volume& { return given = vs::readVolume(a.volume); };
+  const vs::RenderInputs in = vs::prepareRender(scene, a.scene, o, read, a.volume, made);
 
   const vs::RenderOutput out = vs::render(in);
 

@@ -28,13 +28,7 @@ std::optional<T> inRange(std::optional<T> v, const char* name, double lo, double
 }
 
 struct RenderArgs {
-  std::optional<int> width, height, spp, maxDepth, bisection;
-  std::optional<double> step, threshold, radius, sigma;
-  std::optional<std::string> tracer, antialias, shading, normals;
-  std::optional<vs::Model> model;
-  std::optional<vs::DType> dtype;
-  std::optional<vs::Kernel> kernel;
-  std::optional<bool> shadows, softShadows;
+  vs::RenderOverrides o;  // the keywords that override the scene
   int threads = 0;
   std::shared_ptr<vs::Volume> volume;
 };
@@ -49,31 +43,32 @@ py::object render(const py::object& sceneArg, const py::object& width, const py:
                   const py::object& softShadows, bool aovs) {
   const SceneSource src = sceneSource(sceneArg);
   RenderArgs a;
-  a.width = inRange(optInt(width, "width"), "width", 1, 16384);
-  a.height = inRange(optInt(height, "height"), "height", 1, 16384);
-  a.spp = inRange(optInt(spp, "spp"), "spp", 1, 4096);
-  a.maxDepth = inRange(optInt(maxDepth, "max_depth"), "max_depth", 0, 16);
-  a.bisection = inRange(optInt(bisection, "bisection_levels"), "bisection_levels", 0, 40);
-  a.step = inRange(optNumber(step, "step"), "step", 0.01, 4.0);
-  a.threshold = inRange(optNumber(threshold, "threshold"), "threshold", 1e-6, 1.0 - 1e-6);
-  a.radius = inRange(optNumber(radius, "radius"), "radius", 1e-6, 64.0);
-  a.sigma = inRange(optNumber(sigma, "sigma"), "sigma", 1e-6, 1e6);
-  a.tracer = optString(tracer, "tracer");
-  if (a.tracer && *a.tracer != "discrete" && *a.tracer != "analytic")
+  a.o.width = inRange(optInt(width, "width"), "width", 1, 16384);
+  a.o.height = inRange(optInt(height, "height"), "height", 1, 16384);
+  a.o.spp = inRange(optInt(spp, "spp"), "spp", 1, 4096);
+  a.o.maxDepth = inRange(optInt(maxDepth, "max_depth"), "max_depth", 0, 16);
+  a.o.bisectionLevels = inRange(optInt(bisection, "bisection_levels"), "bisection_levels", 0, 40);
+  a.o.step = inRange(optNumber(step, "step"), "step", 0.01, 4.0);
+  a.o.threshold = inRange(optNumber(threshold, "threshold"), "threshold", 1e-6, 1.0 - 1e-6);
+  a.o.radius = inRange(optNumber(radius, "radius"), "radius", 1e-6, 64.0);
+  a.o.sigma = inRange(optNumber(sigma, "sigma"), "sigma", 1e-6, 1e6);
+  a.o.tracer = optString(tracer, "tracer");
+  if (a.o.tracer && *a.o.tracer != "discrete" && *a.o.tracer != "analytic")
     throw vs::Error(
-        fmt::format("tracer must be \"discrete\" or \"analytic\" (got \"{}\")", *a.tracer));
-  a.antialias = optString(antialias, "antialias");
-  if (a.antialias) vs::parseAntialias(*a.antialias);  // validates
-  a.shading = optString(shading, "shading");
-  if (a.shading && *a.shading != "phong" && *a.shading != "flat")
-    throw vs::Error(fmt::format("shading must be \"phong\" or \"flat\" (got \"{}\")", *a.shading));
-  a.normals = optString(normals, "normals");
-  if (a.normals) vs::parseGradientMethod(*a.normals);
-  if (auto s = optString(model, "model")) a.model = vs::parseModel(*s);
-  if (auto s = optString(dtype, "dtype")) a.dtype = vs::parseDType(*s);
-  if (auto s = optString(filter, "filter")) a.kernel = vs::parseKernel(*s);
-  if (!shadows.is_none()) a.shadows = py::bool_(shadows).cast<bool>();
-  if (!softShadows.is_none()) a.softShadows = py::bool_(softShadows).cast<bool>();
+        fmt::format("tracer must be \"discrete\" or \"analytic\" (got \"{}\")", *a.o.tracer));
+  a.o.antialias = optString(antialias, "antialias");
+  if (a.o.antialias) vs::parseAntialias(*a.o.antialias);  // validates
+  a.o.shading = optString(shading, "shading");
+  if (a.o.shading && *a.o.shading != "phong" && *a.o.shading != "flat")
+    throw vs::Error(
+        fmt::format("shading must be \"phong\" or \"flat\" (got \"{}\")", *a.o.shading));
+  a.o.normals = optString(normals, "normals");
+  if (a.o.normals) vs::parseGradientMethod(*a.o.normals);
+  if (auto s = optString(model, "model")) a.o.model = vs::parseModel(*s);
+  if (auto s = optString(dtype, "dtype")) a.o.dtype = vs::parseDType(*s);
+  if (auto s = optString(filter, "filter")) a.o.kernel = vs::parseKernel(*s);
+  if (!shadows.is_none()) a.o.shadows = py::bool_(shadows).cast<bool>();
+  if (!softShadows.is_none()) a.o.softShadows = py::bool_(softShadows).cast<bool>();
   a.threads = threadsArg(threads);
   if (!volume.is_none()) {
     if (!py::isinstance<VolumeHandle>(volume)) throw vs::Error("volume must be a volsample.Volume");
@@ -85,57 +80,13 @@ py::object render(const py::object& sceneArg, const py::object& width, const py:
     if (a.threads > 0)
       limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(a.threads));
     const vs::Scene scene = src.load();
-    vs::RenderInputs in = vs::renderInputsFromScene(scene, src.name);
-    vs::RenderSettings& s = in.settings;
-    // Keyword options override the scene (as the CLI's options do).
-    if (a.width) s.width = *a.width;
-    if (a.height) s.height = *a.height;
-    if (a.tracer)
-      s.tracer = *a.tracer == "analytic" ? vs::TracerKind::Analytic : vs::TracerKind::Discrete;
-    if (a.antialias) s.antialias = vs::parseAntialias(*a.antialias);
-    if (a.shading) s.shading = *a.shading == "flat" ? vs::Shading::Flat : vs::Shading::Phong;
-    if (a.normals) s.normals = vs::parseGradientMethod(*a.normals);
-    if (a.step) s.step = *a.step;
-    if (a.threshold) s.threshold = *a.threshold;
-    if (a.bisection) s.bisectionLevels = *a.bisection;
-    if (a.maxDepth) s.maxDepth = *a.maxDepth;
-    if (a.spp) s.spp = *a.spp;
-    if (a.threads) s.threads = a.threads;
-    if (a.shadows) s.shadows = *a.shadows;
-    if (a.softShadows) s.softShadows = *a.softShadows;
-    vs::checkAllocation(std::uint64_t(s.width) * std::uint64_t(s.height) * 9 * sizeof(float),
-                        "the image and its AOVs");
-
+    vs::RenderOverrides o = a.o;  // keyword options override the scene, as the CLI's do
+    if (a.threads) o.threads = a.threads;
     // The volume: the one given (on the scene's grid), or voxelized now.
-    in.model = a.model.value_or(scene.model);
-    in.filter = scene.filter;
-    if (a.kernel) in.filter.kernel = *a.kernel;
-    if (a.radius) in.filter.radius = *a.radius;
-    if (a.sigma) in.filter.sigma = *a.sigma;
     vs::Volume made;
-    const vs::Volume* traced = nullptr;
-    const vs::RenderMode* mode = vs::findRenderMode(s.mode);
-    const bool needVolume = mode->needsVolume && s.tracer == vs::TracerKind::Discrete;
-    if (needVolume && a.volume) {
-      vs::useVolume(in, *a.volume, "volume", src.name, s.threshold);
-      traced = a.volume.get();
-    } else if (needVolume) {
-      vs::VoxelizeOptions opt;
-      opt.model = in.model;
-      opt.dtype = a.dtype.value_or(scene.dtype);
-      opt.filter = in.filter;
-      opt.threads = s.threads;
-      try {
-        made = vs::voxelize(scene.grid, scene.objects, opt).volume;
-      } catch (const vs::Error& e) {
-        throw vs::Error(fmt::format("{}: {}", src.name, e.what()));
-      }
-      in.thresholds = vs::objectThresholds(scene, in.model, in.filter, &made, s.threshold);
-      traced = &made;
-    } else {
-      in.thresholds = std::vector<double>(scene.objects.size(), s.threshold.value_or(0.5));
-    }
-    in.volume = traced;
+    std::function<const vs::Volume&()> given;
+    if (a.volume) given = [&]() -> const vs::Volume& { return *a.volume; };
+    const vs::RenderInputs in = vs::prepareRender(scene, src.name, o, given, "volume", made);
     return vs::render(in);
   });
 

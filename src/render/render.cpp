@@ -16,6 +16,7 @@
 #include "volsample/render/analytic_tracer.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/render/integrator.h"
+#include "volsample/voxelizer.h"
 
 namespace vs {
 
@@ -83,6 +84,63 @@ void useVolume(RenderInputs& in, const Volume& volume, const std::string& volume
   } catch (const std::exception&) {
     throw Error(fmt::format("{}: unreadable volsample_filter_* key", volumeName));
   }
+}
+
+RenderInputs prepareRender(const Scene& scene, const std::string& sceneName,
+                           const RenderOverrides& o, const std::function<const Volume&()>& given,
+                           const std::string& volumeName, Volume& storage) {
+  // The scene's blocks (errors name the scene and the key path), then the overrides.
+  RenderInputs in = renderInputsFromScene(scene, sceneName);
+  RenderSettings& s = in.settings;
+  if (o.width) s.width = *o.width;
+  if (o.height) s.height = *o.height;
+  if (o.tracer) s.tracer = *o.tracer == "analytic" ? TracerKind::Analytic : TracerKind::Discrete;
+  if (o.antialias) s.antialias = parseAntialias(*o.antialias);
+  if (o.shading) s.shading = *o.shading == "flat" ? Shading::Flat : Shading::Phong;
+  if (o.normals) s.normals = parseGradientMethod(*o.normals);
+  if (o.hits) s.cubicHits = *o.hits == "tricubic";
+  if (o.step) s.step = *o.step;
+  if (o.threshold) s.threshold = *o.threshold;
+  if (o.bisectionLevels) s.bisectionLevels = *o.bisectionLevels;
+  if (o.maxDepth) s.maxDepth = *o.maxDepth;
+  if (o.spp) s.spp = *o.spp;
+  if (o.threads) s.threads = *o.threads;
+  if (o.shadows) s.shadows = *o.shadows;
+  if (o.softShadows) s.softShadows = *o.softShadows;
+  if (o.skipEmpty) s.skipEmpty = *o.skipEmpty;
+  checkRenderWork(s);
+  checkAllocation(std::uint64_t(s.width) * std::uint64_t(s.height) * 9 * sizeof(float),
+                  "the image and its AOVs");
+
+  // The volume: the one given (on the scene's grid), or voxelized now.
+  in.model = o.model.value_or(scene.model);
+  in.filter = scene.filter;
+  if (o.kernel) in.filter.kernel = *o.kernel;
+  if (o.radius) in.filter.radius = *o.radius;
+  if (o.sigma) in.filter.sigma = *o.sigma;
+  const RenderMode* mode = findRenderMode(s.mode);
+  const bool needVolume = mode && mode->needsVolume && s.tracer == TracerKind::Discrete;
+  if (needVolume && given) {
+    const Volume& volume = given();
+    useVolume(in, volume, volumeName, sceneName, s.threshold);
+    in.volume = &volume;
+  } else if (needVolume) {
+    VoxelizeOptions opt;
+    opt.model = in.model;
+    opt.dtype = o.dtype.value_or(scene.dtype);
+    opt.filter = in.filter;
+    opt.threads = s.threads;
+    try {
+      storage = voxelize(scene.grid, scene.objects, opt).volume;
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: {}", sceneName, e.what()));
+    }
+    in.thresholds = objectThresholds(scene, in.model, in.filter, &storage, s.threshold);
+    in.volume = &storage;
+  } else {
+    in.thresholds = std::vector<double>(scene.objects.size(), s.threshold.value_or(0.5));
+  }
+  return in;
 }
 
 std::vector<double> objectThresholds(const Scene& scene, Model model, const FilterSpec& filter,

@@ -99,6 +99,30 @@ RenderOutput renderSurface(const RenderInputs& inputs);
 std::vector<double> objectThresholds(const Scene& scene, Model model, const FilterSpec& filter,
                                      const Volume* volume, std::optional<double> override);
 
+/// Options that override a scene's render block and its model, dtype and
+/// filter: the CLI's flags, Python's keywords. Unset ones keep the scene's.
+struct RenderOverrides {
+  std::optional<int> width, height, spp, maxDepth, bisectionLevels, threads;
+  std::optional<double> step, threshold;
+  std::optional<std::string> tracer, antialias, shading, normals, hits;  // as in the scene
+  std::optional<bool> shadows, softShadows, skipEmpty;
+  std::optional<Model> model;
+  std::optional<DType> dtype;
+  std::optional<Kernel> kernel;
+  std::optional<double> radius, sigma;
+};
+
+/// Everything needed to render `scene` (which must outlive the result): its
+/// blocks with the overrides applied, the work and image checked against the
+/// limits, and the volume the mode traces: the one `given` returns (called
+/// only when the mode traces a volume, after the scene's blocks are checked;
+/// checked by useVolume, errors name `volumeName`) or, when `given` is
+/// empty, one voxelized now into `storage`. Errors name `sceneName`.
+RenderInputs prepareRender(const Scene& scene, const std::string& sceneName,
+                           const RenderOverrides& overrides,
+                           const std::function<const Volume&()>& given,
+                           const std::string& volumeName, Volume& storage);
+
 /// Renders from a volume made earlier (`render --volume`, Python's volume=):
 /// checks that it lies on the scene's grid, takes the model and filter it was
 /// made with from its volsample_* keys, and each object's threshold from it

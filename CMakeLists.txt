@@ -47,6 +47,8 @@ find_package(assimp REQUIRED)
 # Boost.Iostreams' CMake files, which nothing here needs.
 find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h REQUIRED)
 find_library(OPENVDB_LIBRARY openvdb REQUIRED)
+# blosc: src/io/vdb_precheck.cpp validates each compressed chunk's header before OpenVDB reads it.
+find_library(BLOSC_LIBRARY blosc REQUIRED)
 find_package(Imath REQUIRED)  # OpenVDB's headers use Imath's half (a link dependency)
 
 set(VOLSAMPLE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
@@ -72,7 +74,7 @@ target_compile_options(volsample PRIVATE ${VOLSAMPLE_WARNINGS})
 target_compile_definitions(volsample PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(volsample PUBLIC glm::glm fmt::fmt TBB::tbb nlohmann_json::nlohmann_json
                                 PRIVATE Boost::headers ZLIB::ZLIB PNG::PNG volsample_niftiio
-                                        assimp::assimp ${OPENVDB_LIBRARY} Imath::Imath)
+                                        assimp::assimp ${OPENVDB_LIBRARY} ${BLOSC_LIBRARY} Imath::Imath)
 target_include_directories(volsample PRIVATE ${OPENVDB_INCLUDE_DIR})
 
 # The command-line tool on top of the library.
@@ -88,7 +90,10 @@ if(VOLSAMPLE_BUILD_TESTS)
   file(GLOB VOLSAMPLE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
   add_executable(volsample_tests ${VOLSAMPLE_TEST_SOURCES})
   target_compile_options(volsample_tests PRIVATE ${VOLSAMPLE_WARNINGS})
-  target_link_libraries(volsample_tests PRIVATE volsample GTest::gtest GTest::gtest_main ZLIB::ZLIB)
+  target_link_libraries(volsample_tests PRIVATE volsample GTest::gtest GTest::gtest_main ZLIB::ZLIB
+                                                ${OPENVDB_LIBRARY} Imath::Imath)
+  # tests/vdb_precheck_test.cpp writes files with OpenVDB itself.
+  target_include_directories(volsample_tests PRIVATE ${OPENVDB_INCLUDE_DIR})
   target_compile_definitions(volsample_tests PRIVATE
     VOLSAMPLE_CLI="$<TARGET_FILE:volsample_cli>"
     VOLSAMPLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

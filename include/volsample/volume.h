@@ -27,13 +27,14 @@ std::size_t dtypeSize(DType t);
 
 /// Quantize a density in [0, 1] to the stored integer (spec value mapping).
 // In double, where 255 d and 65535 d are exact for any float d, so ties round
-// the way round() says.
+// the way round() says. NaN (from a file's float values) stores as 0: `!(d > 0)`
+// catches it, where converting it would be undefined behaviour.
 inline std::uint8_t quantizeU8(float d) {
-  const double x = d < 0.f ? 0.0 : (d > 1.f ? 1.0 : double(d));
+  const double x = !(d > 0.f) ? 0.0 : (d > 1.f ? 1.0 : double(d));
   return static_cast<std::uint8_t>(x * 255.0 + 0.5);
 }
 inline std::uint16_t quantizeU16(float d) {
-  const double x = d < 0.f ? 0.0 : (d > 1.f ? 1.0 : double(d));
+  const double x = !(d > 0.f) ? 0.0 : (d > 1.f ? 1.0 : double(d));
   return static_cast<std::uint16_t>(x * 65535.0 + 0.5);
 }
 

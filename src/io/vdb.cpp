@@ -1,4 +1,4 @@
-// OpenVDB input and output (io/vdb.h). The one file that includes OpenVDB.
+// OpenVDB input and output (io/vdb.h). With vdb_precheck.cpp, the only files that include OpenVDB.
 //
 // Writing, dense (writeVdb) or slab by slab (VdbFileSink), goes through one
 // Builder, so both give the same tree:
@@ -33,6 +33,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vdb_precheck.h"
 #include "volsample/error.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/volume_formats.h"
@@ -464,32 +465,41 @@ void fillDense(const FloatTree& tree, const Coord& start, Volume& volume) {
 
 }  // namespace
 
-Volume readVdb(const std::string& path) {
+namespace {
+
+Volume readVdbGrid(const std::string& path) {
   initOpenVdb();
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0)
     fail(path, fmt::format("cannot open: {}", std::strerror(errno)));
   if (!S_ISREG(info.st_mode)) fail(path, "not a regular file");
 
-  // The grid: "density", else the first FloatGrid. Read through our own
-  // stream that throws on any short read: io::File does not notice a file cut
-  // inside its last leaves and hands back the missing voxels as zeros.
+  // The grid: "density", else the first FloatGrid. OpenVDB reads it only after the file has
+  // passed volsample's own walk of its structure (io/vdb_precheck.h): OpenVDB's reader trusts
+  // the sizes in the file (docs/RELIABILITY.md, V1-V3), and that walk also notices a file cut
+  // short, which io::File would not (it hands back the missing voxels as zeros).
+  const VdbPrecheck check = precheckVdbFile(path);
+  if (!check.foundFloatGrid)
+    fail(path, fmt::format("no FloatGrid in the file (grids: {})",
+                           check.listing.empty() ? "none" : check.listing));
   FloatGrid::Ptr grid;
   try {
-    std::ifstream is(path, std::ios::binary);
-    if (!is) fail(path, fmt::format("cannot open: {}", std::strerror(errno)));
-    is.exceptions(std::ios::failbit | std::ios::badbit);
-    openvdb::io::Stream stream(is, /*delayLoad=*/false);
-    std::string listing;
-    for (const openvdb::GridBase::Ptr& g : *stream.getGrids()) {
-      listing += fmt::format("{}{} ({})", listing.empty() ? "" : ", ", g->getName(), g->type());
-      if (!g->isType<FloatGrid>()) continue;
-      if (!grid || g->getName() == kGridName) grid = openvdb::gridPtrCast<FloatGrid>(g);
-      if (grid->getName() == kGridName) break;
+    if (check.hasGridOffsets) {
+      // io::File seeks to the one grid, so the others are never read.
+      openvdb::io::File file(path);
+      file.open(/*delayLoad=*/false);
+      grid = openvdb::gridPtrCast<FloatGrid>(file.readGrid(check.gridName));
+      file.close();
+    } else {
+      // Written by io::Stream (no offsets): every grid is read, and every grid was checked.
+      std::ifstream is(path, std::ios::binary);
+      if (!is) fail(path, fmt::format("cannot open: {}", std::strerror(errno)));
+      is.exceptions(std::ios::failbit | std::ios::badbit);
+      openvdb::io::Stream stream(is, /*delayLoad=*/false);
+      const openvdb::GridPtrVecPtr grids = stream.getGrids();
+      if (grids && check.gridIndex < grids->size())
+        grid = openvdb::gridPtrCast<FloatGrid>((*grids)[check.gridIndex]);
     }
-    if (!grid)
-      fail(path,
-           fmt::format("no FloatGrid in the file (grids: {})", listing.empty() ? "none" : listing));
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
@@ -580,6 +590,19 @@ Volume readVdb(const std::string& path) {
   }
   volume.metadata() = std::move(metadata);
   return volume;
+}
+
+}  // namespace
+
+Volume readVdb(const std::string& path) {
+  try {
+    return readVdbGrid(path);
+  } catch (const Error&) {
+    throw;
+  } catch (const openvdb::Exception& e) {
+    // The grid OpenVDB read can still be unusable: a singular transform, say (fuzzing, V5).
+    fail(path, fmt::format("unusable OpenVDB grid ({})", e.what()));
+  }
 }
 
 }  // namespace vs

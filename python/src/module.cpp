@@ -28,6 +28,7 @@
 namespace vs_python {
 
 void bindRender(py::module_& m);
+void bindScene(py::module_& m);
 
 namespace {
 
@@ -341,6 +342,7 @@ Raises:
     write error.)doc");
 
   bindRender(m);
+  bindScene(m);
 
   m.def("_live_volume_count", &liveVolumeCount,
         "Volumes whose voxels Python still holds (Volume objects or numpy views); for tests.");

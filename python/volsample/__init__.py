@@ -10,11 +10,71 @@ Geometry in, band-limited volumes out, as numpy arrays::
     vol.affine        # world = vol.affine @ [i, j, k, 1]
     vs.save(vol, "sphere.nii.gz")
 
-Functions: voxelize, voxelize_mesh, load, save, render; class Volume;
-exception Error (a ValueError). docs/PYTHON.md has the whole reference, and
-help(volsample.voxelize) etc. explain every argument.
+Functions: voxelize, voxelize_mesh, load, save, render; classes Volume, Scene;
+exception Error (a ValueError). volsample.distributed runs voxelizations on
+Dask (tiled into Zarr, or batches of mesh files). docs/PYTHON.md has the whole
+reference, and help(volsample.voxelize) etc. explain every argument.
 """
 
-from ._core import Error, Volume, __version__, load, render, save, voxelize, voxelize_mesh
+import os as _os
 
-__all__ = ["Error", "Volume", "load", "render", "save", "voxelize", "voxelize_mesh", "__version__"]
+from . import _core
+from ._core import Error, Scene, Volume, __version__, render, voxelize, voxelize_mesh
+from . import zarr_io as _zarr_io
+
+__all__ = ["Error", "Scene", "Volume", "load", "render", "save", "voxelize", "voxelize_mesh",
+           "__version__"]
+
+
+def load(path, *, region=None):
+    """Read a volume: .nrrd, .nii, .nii.gz, .hdr, .vdb (any format `volsample info` reads) or a
+    Zarr array (a ``.zarr`` directory or URL, as volsample.distributed writes it).
+
+    uint8 and uint16 files keep their stored dtype (NIfTI when scl_slope is 1/255 or 1/65535);
+    other sample types become float32 with their (scaled) values. A Zarr array's affine and
+    metadata come from its ``affine`` and ``volsample`` attributes.
+
+    Args:
+        path: the file or Zarr array.
+        region: optional ((i0, j0, k0), (i1, j1, k1)): only that block, as a Volume whose voxel
+            (0, 0, 0) is the file's (i0, j0, k0) (its affine shifted, as voxelize(region=)).
+            From Zarr only the chunks that meet the block are read, so a slice of a volume larger
+            than memory is cheap; other formats are read whole, then cut.
+
+    Raises:
+        volsample.Error: unreadable or unknown files, naming the file; a region outside the volume.
+    """
+    if _zarr_io.is_zarr_path(path):
+        return _zarr_io.load(path, region)
+    vol = _core.load(path)
+    if region is None:
+        return vol
+    lo, hi = _zarr_io.check_region(vol.shape, region)
+    metadata = vol.metadata
+    metadata["volsample_region"] = " ".join(str(v) for v in (*lo, *hi))
+    block = vol.data[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
+    return Volume.from_array(block, _zarr_io.shifted_affine(vol.affine, lo), metadata=metadata)
+
+
+def save(volume, path, *, encoding="gzip", chunks=None):
+    """Write a volume, in the format its extension names (.nrrd, .nii, .nii.gz, .vdb, .zarr).
+
+    The file is written under a temporary name and renamed when complete. NIfTI gets the affine
+    as sform and qform and scl_slope = 1/255 (uint8) or 1/65535 (uint16), so a reader's scaled
+    data is D; .vdb gets a sparse FloatGrid "density" of D; .zarr a Zarr array (a directory) with
+    the attributes ``affine`` and ``volsample`` (the metadata), chunks that are all 0 not stored.
+
+    Args:
+        volume: the Volume.
+        path: output path; its extension picks the format.
+        encoding: NRRD data encoding, "gzip" (default) or "raw".
+        chunks: Zarr chunk shape (default (128, 128, 128), cut to the volume).
+
+    Raises:
+        volsample.Error: an unknown extension (listing those that work), or a write error.
+    """
+    if isinstance(path, (str, bytes, _os.PathLike)) and _os.fsdecode(path).rstrip("/").endswith(
+        ".zarr"
+    ):
+        return _zarr_io.save(volume, path, chunks=chunks)
+    return _core.save(volume, path, encoding=encoding)

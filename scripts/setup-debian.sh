@@ -14,6 +14,8 @@ packages=(
   # The Python package (python/, docs/PYTHON.md) and its tests and examples.
   pybind11-dev python3-dev python3-numpy python3-pytest python3-setuptools python3-pip
   python3-venv python3-meshio python3-matplotlib python3-pil
+  # volsample.distributed (docs/DISTRIBUTED.md): Dask and Zarr.
+  python3-distributed python3-zarr
   # Test only: tests/formats_test.cpp reads our .nii.gz and .vdb files with
   # the formats' own Python readers (skipped when they are absent).
   python3-nibabel python3-openvdb

@@ -44,7 +44,10 @@ auto located(const JsonAt& n, F&& make) {
 // any work, with the number they would need.
 constexpr int kMaxJsonDepth = 200;                     // nesting of arrays and objects
 constexpr int kMaxCsgDepth = 64;                       // csg nodes inside csg nodes
-constexpr double kMaxGridVoxels = double(1ull << 40);  // ~1.1e12, e.g. 10240^3
+// ~3.5e13, e.g. 32768^3: tiled runs (volsample.distributed) and sparse .vdb
+// output never allocate the whole grid; a dense volume is checked against the
+// machine's memory when it is allocated.
+constexpr double kMaxGridVoxels = double(1ull << 45);
 
 struct ParseContext {
   double defaultThickness;             // one voxel (smallest spacing)

@@ -69,11 +69,14 @@ TEST(ReliabilityLimits, HugeSceneGridIsRefusedWithItsVoxelCount) {
   EXPECT_ERROR_HAS(
       vs::parseScene(sceneWith(R"({"dims": [65536, 65536, 65536]})", kSphere), "s.json"),
       "s.json: grid.dims", "2.81e+14 voxels (at least 256.0 TiB of memory)",
-      "over the limit of 1.1e+12");
+      "over the limit of 3.52e+13");
   // Each axis alone was already bounded; a sane big grid still parses.
   EXPECT_ERROR_HAS(vs::parseScene(sceneWith(R"({"dims": [70000, 1, 1]})", kSphere), "s.json"),
                    "grid.dims[0]", "absurdly large");
   EXPECT_NO_THROW(vs::parseScene(sceneWith(R"({"dims": [4096, 4096, 4096]})", kSphere), "s.json"));
+  // A tiled (distributed) lattice's grid, never allocated whole.
+  EXPECT_NO_THROW(
+      vs::parseScene(sceneWith(R"({"dims": [16384, 16384, 16384]})", kSphere), "s.json"));
 }
 
 TEST(ReliabilityLimits, DeepCsgAndDeepJsonAreRefused) {

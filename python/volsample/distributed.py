@@ -181,9 +181,11 @@ _slots = {}
 
 def _worker_nthreads():
     try:
-        return max(1, int(_dask().get_worker().nthreads))
-    except ValueError:  # not in a worker (a test calling a task function directly)
+        worker = _dask().get_worker()
+    except ValueError:  # not in a worker (a task function called directly)
         return os.cpu_count() or 1
+    state = getattr(worker, "state", None)  # Worker.state.nthreads since distributed 2022.11
+    return max(1, int(state.nthreads if state is not None else worker.nthreads))
 
 
 def _voxelizer_slot(threads):

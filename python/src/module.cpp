@@ -29,6 +29,7 @@ namespace vs_python {
 
 void bindRender(py::module_& m);
 void bindScene(py::module_& m);
+void bindThreadLimit(py::module_& m);
 
 namespace {
 
@@ -343,6 +344,7 @@ Raises:
 
   bindRender(m);
   bindScene(m);
+  bindThreadLimit(m);
 
   m.def("_live_volume_count", &liveVolumeCount,
         "Volumes whose voxels Python still holds (Volume objects or numpy views); for tests.");

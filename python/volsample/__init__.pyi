@@ -86,9 +86,74 @@ def voxelize_mesh(
     progress: Optional[_Progress] = None,
 ) -> Volume: ...
 
-def load(path: _Path) -> Volume: ...
+def load(path: _Path, *, region: Optional[_Region] = None) -> Volume: ...
 
-def save(volume: Volume, path: _Path, *, encoding: Literal["gzip", "raw"] = "gzip") -> None: ...
+def save(
+    volume: Volume,
+    path: _Path,
+    *,
+    encoding: Literal["gzip", "raw"] = "gzip",
+    chunks: Optional[Tuple[int, int, int]] = None,
+) -> None: ...
+
+class Scene:
+    """A scene parsed once, voxelized block by block (volsample.distributed ships it)."""
+
+    def __init__(self, scene: _Scene) -> None: ...
+    @staticmethod
+    def from_mesh(
+        mesh: _Path,
+        *,
+        res: Optional[int] = None,
+        spacing: Optional[float] = None,
+        filter: Optional[_Kernel] = None,
+        radius: Optional[float] = None,
+        sigma: Optional[float] = None,
+        solid: Union[bool, Literal["auto", "true", "false"]] = "auto",
+        thickness: Optional[float] = None,
+    ) -> Scene: ...
+    @property
+    def shape(self) -> Tuple[int, int, int]: ...
+    @property
+    def affine(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def dtype(self) -> np.dtype[Any]: ...
+    @property
+    def model(self) -> str: ...
+    @property
+    def object_count(self) -> int: ...
+    @property
+    def name(self) -> str: ...
+    def reach(
+        self,
+        *,
+        model: Optional[_Model] = None,
+        filter: Optional[_Kernel] = None,
+        radius: Optional[float] = None,
+        sigma: Optional[float] = None,
+    ) -> npt.NDArray[np.int64]:
+        """(n, 2, 3): each top-level object's block [lo, hi) of the grid."""
+    def voxelize(
+        self,
+        *,
+        region: Optional[_Region] = None,
+        objects: Optional[Sequence[int]] = None,
+        model: Optional[_Model] = None,
+        dtype: Optional[_DType] = None,
+        filter: Optional[_Kernel] = None,
+        radius: Optional[float] = None,
+        sigma: Optional[float] = None,
+        threads: int = 0,
+    ) -> Volume: ...
+    def metadata(
+        self,
+        *,
+        model: Optional[_Model] = None,
+        dtype: Optional[_DType] = None,
+        filter: Optional[_Kernel] = None,
+        radius: Optional[float] = None,
+        sigma: Optional[float] = None,
+    ) -> dict[str, str]: ...
 
 @overload
 def render(

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import zarr_io
-from ._core import Error, Scene, voxelize_mesh
+from ._core import Error, Scene, ThreadLimit, voxelize_mesh
 
 __all__ = ["BatchError", "Plan", "plan", "voxelize_files", "voxelize_to_zarr"]
 
@@ -419,8 +419,8 @@ def _write_block(shared, lo, hi, objects, target, chunks, options, threads):
 
 def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=None, dtype=None,
                      filter=None, radius=None, sigma=None, threads=None,
-                     task_bytes=DEFAULT_TASK_BYTES, compressor="default", storage_options=None,
-                     progress=None, timeout=None, stats=None):
+                     task_bytes=DEFAULT_TASK_BYTES, compressor="default", dimension_separator="/",
+                     storage_options=None, progress=None, timeout=None, stats=None):
     """Voxelize a scene into a Zarr array on a Dask cluster, tile by tile.
 
     Equal byte for byte to ``vs.voxelize(scene, model=, dtype=, ...).data``; chunks that hold only
@@ -443,6 +443,9 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
         task_bytes: output bytes per task (default 64 MiB): chunks are grouped into tasks of at
             most this size, and smaller while the grid would make fewer than 4 tasks per worker.
         compressor: a numcodecs compressor, None for raw chunks, "default" for Zarr's (Blosc lz4).
+        dimension_separator: "/" (default) stores chunk (i, j, k) as i/j/k, so no folder holds
+            more than one axis's chunk count (a 16384³ grid of 128³ chunks is 2 million chunks);
+            "." stores them flat as i.j.k, as Zarr does by default.
         storage_options: fsspec options for a URL store (credentials, endpoint).
         progress: show dask.distributed.progress; None: when interactive (a terminal, a notebook).
         timeout: seconds to wait for the tasks (default: no limit); then the rest are cancelled
@@ -463,6 +466,8 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
     chunks = _chunks_arg(chunks, sc.shape)
     threads = _threads_arg(threads)
     options = _options(model, dtype, filter, radius, sigma)
+    if dimension_separator not in ("/", "."):
+        raise Error(f'dimension_separator must be "/" or "." (got {dimension_separator!r})')
     final, target = _check_store(store)
     metadata = sc.metadata(**options)  # also checks the options before the cluster is touched
     client = _client(client)
@@ -481,7 +486,7 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
     futures = []
     try:
         target.open(mode="w", shape=sc.shape, chunks=chunks, dtype=out_dtype, fill_value=0,
-                    order="F", compressor=compressor)
+                    order="F", compressor=compressor, dimension_separator=dimension_separator)
         if p.tasks:
             shared = client.scatter(_SharedScene(sc), broadcast=True, hash=False)
             token = uuid.uuid4().hex[:8]
@@ -544,9 +549,9 @@ def _voxelize_file(path, out, mesh_options, threads, skip_existing):
         return {"ok": True, "skipped": True, "seconds": 0.0}
     try:
         slot, per_call = _voxelizer_slot(threads)
-        with slot:
+        with slot, ThreadLimit(per_call):  # the writer's parallel gzip too
             vol = voxelize_mesh(path, threads=per_call, **mesh_options)
-        save(vol, out)
+            save(vol, out)
         return {"ok": True, "skipped": False, "seconds": time.perf_counter() - t0,
                 "voxels": int(np.prod(vol.shape))}
     except Error as e:

@@ -7,6 +7,9 @@ that are all 0 are not stored), and two attributes:
 * ``affine``: the 4x4 world-from-index matrix as nested lists (world = affine @ [i, j, k, 1]);
 * ``volsample``: the metadata dict of str -> str (model, filter, per-object thresholds).
 
+Chunks are stored nested (``dimension_separator`` "/": chunk (i, j, k) is the file i/j/k), which
+Zarr readers since zarr-python 2.8 follow from ``.zarray``.
+
 A directory is written under a temporary name beside its final one and renamed into place when
 complete, so a failed write leaves no half-written array under the final name.
 """
@@ -143,7 +146,7 @@ def save(volume, path, chunks=None, compressor="default"):
     try:
         arr = zarr.open_array(
             tmp, mode="w", shape=shape, chunks=chunks, dtype=volume.dtype, fill_value=0,
-            order="F", compressor=compressor, write_empty_chunks=False,
+            order="F", compressor=compressor, write_empty_chunks=False, dimension_separator="/",
         )
         arr[...] = volume.data
         arr.attrs.put({"affine": volume.affine.tolist(), "volsample": volume.metadata})

@@ -43,7 +43,13 @@ def assert_equal_bytes(arr, vol):
 
 
 def chunk_keys(path):
-    return {n for n in os.listdir(path) if not n.startswith(".")}
+    """The stored chunks as "i.j.k" (volsample nests them: i/j/k)."""
+    keys = set()
+    for root, _, files in os.walk(path):
+        for f in files:
+            if not f.startswith("."):
+                keys.add(".".join(pathlib.Path(os.path.relpath(os.path.join(root, f), path)).parts))
+    return keys
 
 
 def sparse_scene():

@@ -387,19 +387,19 @@ def _check_store(store):
 
 
 def _write_block(shared, lo, hi, objects, target, chunks, options, threads):
-    """A task: voxelize one block from its objects, write its non-empty chunks."""
-    t0 = time.perf_counter()
+    """A task: voxelize one block from its objects, write its non-empty chunks. Returns its
+    counts and times (wall seconds, and the worker process's CPU seconds meanwhile)."""
+    t0, c0 = time.perf_counter(), time.process_time()
     scene = shared.get()
     t1 = time.perf_counter()
     slot, per_call = _voxelizer_slot(threads)
     with slot:
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
         vol = scene.voxelize(region=(lo, hi), objects=objects, threads=per_call, **options)
-    t3 = time.perf_counter()
+        t3, c3 = time.perf_counter(), time.process_time()
     data = vol.data
     arr = target.open()  # fails if the array was removed (the call failed meanwhile)
-    written = empty = 0
-    stored = 0
+    written = empty = stored = 0
     for k in range(lo[2], hi[2], chunks[2]):
         for j in range(lo[1], hi[1], chunks[1]):
             for i in range(lo[0], hi[0], chunks[0]):
@@ -411,10 +411,12 @@ def _write_block(shared, lo, hi, objects, target, chunks, options, threads):
                 arr[i : i + c.shape[0], j : j + c.shape[1], k : k + c.shape[2]] = c
                 written += 1
                 stored += c.nbytes
-    t4 = time.perf_counter()
+    t4, c4 = time.perf_counter(), time.process_time()
     return {"chunks_written": written, "chunks_empty": empty, "voxels": int(data.size),
             "bytes": stored, "parse_seconds": t1 - t0, "wait_seconds": t2 - t1,
-            "voxelize_seconds": t3 - t2, "write_seconds": t4 - t3}
+            "voxelize_seconds": t3 - t2, "write_seconds": t4 - t3,
+            "voxelize_cpu_seconds": c3 - c2, "write_cpu_seconds": c4 - c3,
+            "task_cpu_seconds": c4 - c0}
 
 
 def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=None, dtype=None,
@@ -451,7 +453,7 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
         timeout: seconds to wait for the tasks (default: no limit); then the rest are cancelled
             and volsample.Error is raised.
         stats: optional dict, filled with the run's figures (tasks, chunks written and empty,
-            seconds spent voxelizing and writing, bytes shipped).
+            task seconds voxelizing and writing, wall and CPU, summed over tasks; bytes shipped).
 
     Returns:
         zarr.Array (read-only) of shape (nx, ny, nz): arr[i, j, k] is voxel (i, j, k);
@@ -523,6 +525,8 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
             bytes_written_raw=total("bytes"), scene_bytes=p.scene_bytes,
             task_bytes_shipped=p.task_bytes_shipped, workers=len(nthreads),
             voxelize_seconds=total("voxelize_seconds"), write_seconds=total("write_seconds"),
+            voxelize_cpu_seconds=total("voxelize_cpu_seconds"),
+            write_cpu_seconds=total("write_cpu_seconds"), task_cpu_seconds=total("task_cpu_seconds"),
             parse_seconds=total("parse_seconds"), wait_seconds=total("wait_seconds"),
             wall_seconds=time.perf_counter() - start,
         )

@@ -106,15 +106,17 @@ def bench_tiles(args, tmp, clusters):
     print(f"# tiles: lattice {args.n}^3, {len(scene['objects'])} struts, chunks {chunks}, "
           f"{args.repeat} rounds")
     t_vox, t_write, dist = [], [], {w: [] for w in clusters}
-    cpu_single, cpu_dist = [], {w: [] for w in clusters}
+    cpu_single, cpu_dist, cpu_single_write = [], {w: [] for w in clusters}, []
     stats_of, stored = {}, 0
     for r in range(args.repeat):
         c0 = cpu_seconds()
         t, ref = timed(lambda: vs.voxelize(scene, threads=1))
         t_vox.append(t)
+        c1 = cpu_seconds()
         t, _ = timed(lambda: write_zarr_single(ref, os.path.join(tmp, "single.zarr"), chunks))
         t_write.append(t)
         cpu_single.append(cpu_seconds() - c0)
+        cpu_single_write.append(cpu_seconds() - c1)
         for w, client in clusters.items():
             stats = {}
             path = os.path.join(tmp, f"dist{w}.zarr")
@@ -128,7 +130,8 @@ def bench_tiles(args, tmp, clusters):
                 stats_of[w] = stats
             stored = du_tree(path)
         del ref
-        print(f"round {r + 1}: single {t_vox[-1]:.2f} + {t_write[-1]:.2f} s; "
+        print(f"round {r + 1}: single {t_vox[-1]:.2f} + {t_write[-1]:.2f} s (CPU "
+              f"{cpu_single[-1] - cpu_single_write[-1]:.2f} + {cpu_single_write[-1]:.2f}); "
               + "; ".join(f"{w} worker(s) {dist[w][-1]:.2f} s" for w in clusters))
     w = max(clusters)
     single = best(t_vox) + best(t_write)
@@ -156,6 +159,9 @@ def bench_tiles(args, tmp, clusters):
         "cpu_efficiency_1": best(cpu_single) / best(cpu_dist[1]),
         "cpu_efficiency_w": best(cpu_single) / best(cpu_dist[w]),
         "task_cpu_1_s": stats_of[1]["task_cpu_seconds"], "task_cpu_w_s": sw["task_cpu_seconds"],
+        "cpu_single_write_s": best(cpu_single_write),
+        "task_voxelize_cpu_1_s": stats_of[1]["voxelize_cpu_seconds"],
+        "task_write_cpu_1_s": stats_of[1]["write_cpu_seconds"],
     }
     print(f"single process (1 thread, voxelize + Zarr write): {single:.2f} s; 1 worker {t1:.2f} s; "
           f"{w} workers {tw:.2f} s")

@@ -323,9 +323,14 @@ def plan(scene, chunks=DEFAULT_CHUNKS, *, model=None, dtype=None, filter=None, r
                  task_bytes, slots)
 
 
-def _plan(sc, chunks, options, task_bytes, slots):
+def _task_bytes_arg(task_bytes):
     if isinstance(task_bytes, bool) or not isinstance(task_bytes, (int, np.integer)) or task_bytes <= 0:
         raise Error(f"task_bytes must be a positive integer (got {task_bytes!r})")
+    return int(task_bytes)
+
+
+def _plan(sc, chunks, options, task_bytes, slots):
+    task_bytes = _task_bytes_arg(task_bytes)
     itemsize = np.dtype(options.get("dtype", sc.dtype)).itemsize
     group = _group_shape(sc.shape, chunks, itemsize, int(task_bytes), 4 * max(1, slots))
     reach_options = {k: v for k, v in options.items() if k != "dtype"}
@@ -359,7 +364,7 @@ class _Target:
         return zarr.open_array(self.store, mode=mode, **kwargs)
 
 
-def _check_store(store):
+def _check_store(store, storage_options=None):
     """(final path or None, target): a local path is written beside itself and renamed."""
     import zarr.storage as zs
 
@@ -369,7 +374,7 @@ def _check_store(store):
             raise Error(f"store {path}: an in-memory store is private to each worker process; "
                         "give a path or URL that every worker reaches")
         if "://" in path and not path.startswith("file://"):
-            return None, _Target(path)  # an object store through fsspec: written in place
+            return None, _Target(path, storage_options)  # an object store: written in place
         path = path[len("file://"):] if path.startswith("file://") else path
         path = os.path.abspath(path)
         parent = os.path.dirname(path)
@@ -386,9 +391,14 @@ def _check_store(store):
     )
 
 
-def _write_block(shared, lo, hi, objects, target, chunks, options, threads):
+def _stored_chunks(arr):
+    """Chunks stored in the array (zarr 2.13's nchunks_initialized misses nested chunk keys)."""
+    return sum(1 for k in arr.store.keys() if not k.rsplit("/", 1)[-1].startswith("."))
+
+
+def _write_block(shared, lo, hi, objects, target, options, threads):
     """A task: voxelize one block from its objects, write its non-empty chunks. Returns its
-    counts and times (wall seconds, and the worker process's CPU seconds meanwhile)."""
+    times (wall seconds, and the worker process's CPU seconds meanwhile)."""
     t0, c0 = time.perf_counter(), time.process_time()
     scene = shared.get()
     t1 = time.perf_counter()
@@ -397,23 +407,12 @@ def _write_block(shared, lo, hi, objects, target, chunks, options, threads):
         t2, c2 = time.perf_counter(), time.process_time()
         vol = scene.voxelize(region=(lo, hi), objects=objects, threads=per_call, **options)
         t3, c3 = time.perf_counter(), time.process_time()
-    data = vol.data
-    arr = target.open()  # fails if the array was removed (the call failed meanwhile)
-    written = empty = stored = 0
-    for k in range(lo[2], hi[2], chunks[2]):
-        for j in range(lo[1], hi[1], chunks[1]):
-            for i in range(lo[0], hi[0], chunks[0]):
-                c = data[i - lo[0] : i - lo[0] + chunks[0], j - lo[1] : j - lo[1] + chunks[1],
-                         k - lo[2] : k - lo[2] + chunks[2]]
-                if not c.any():
-                    empty += 1  # left to the fill value
-                    continue
-                arr[i : i + c.shape[0], j : j + c.shape[1], k : k + c.shape[2]] = c
-                written += 1
-                stored += c.nbytes
+    # Zarr skips the chunks that are all 0 (write_empty_chunks=False): they stay fill value.
+    # Opening fails if the array was removed meanwhile (the call failed).
+    arr = target.open(write_empty_chunks=False)
+    arr[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]] = vol.data
     t4, c4 = time.perf_counter(), time.process_time()
-    return {"chunks_written": written, "chunks_empty": empty, "voxels": int(data.size),
-            "bytes": stored, "parse_seconds": t1 - t0, "wait_seconds": t2 - t1,
+    return {"voxels": int(np.prod(vol.shape)), "parse_seconds": t1 - t0, "wait_seconds": t2 - t1,
             "voxelize_seconds": t3 - t2, "write_seconds": t4 - t3,
             "voxelize_cpu_seconds": c3 - c2, "write_cpu_seconds": c4 - c3,
             "task_cpu_seconds": c4 - c0}
@@ -467,16 +466,23 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
     sc = _as_scene(scene)
     chunks = _chunks_arg(chunks, sc.shape)
     threads = _threads_arg(threads)
+    task_bytes = _task_bytes_arg(task_bytes)
     options = _options(model, dtype, filter, radius, sigma)
     if dimension_separator not in ("/", "."):
         raise Error(f'dimension_separator must be "/" or "." (got {dimension_separator!r})')
-    final, target = _check_store(store)
+    final, target = _check_store(store, storage_options)
     metadata = sc.metadata(**options)  # also checks the options before the cluster is touched
     client = _client(client)
 
     nthreads = client.nthreads()
-    if not nthreads:
-        raise Error("the Dask cluster has no workers")
+    if not nthreads:  # an adaptive cluster may still be starting its first worker
+        try:
+            client.wait_for_workers(1, timeout=timeout or 60)
+        except Exception:
+            pass
+        nthreads = client.nthreads()
+        if not nthreads:
+            raise Error(f"the Dask cluster at {client.scheduler.address} has no workers")
     slots = sum(max(1, n // min(threads or n, n)) for n in nthreads.values())
     p = _plan(sc, chunks, options, task_bytes, slots)
     out_dtype = np.dtype(options.get("dtype", sc.dtype))
@@ -493,7 +499,7 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
             shared = client.scatter(_SharedScene(sc), broadcast=True, hash=False)
             token = uuid.uuid4().hex[:8]
             futures = [
-                client.submit(_write_block, shared, lo, hi, objs, target, chunks, options, threads,
+                client.submit(_write_block, shared, lo, hi, objs, target, options, threads,
                               key=f"volsample-block-{token}-{n}", pure=False)
                 for n, (lo, hi, objs) in enumerate(p.tasks)
             ]
@@ -518,11 +524,12 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
 
     if stats is not None:
         total = lambda key: sum(r[key] for r in results)  # noqa: E731
+        written = _stored_chunks(target.open(mode="r"))
         stats.update(
             tasks=p.task_count, group=p.group, chunks=chunks, chunks_total=p.chunks_total,
-            chunks_in_tasks=p.chunks_in_tasks, chunks_written=total("chunks_written"),
-            chunks_empty=total("chunks_empty"), voxels_voxelized=total("voxels"),
-            bytes_written_raw=total("bytes"), scene_bytes=p.scene_bytes,
+            chunks_in_tasks=p.chunks_in_tasks, chunks_written=written,
+            chunks_empty=p.chunks_in_tasks - written, voxels_voxelized=total("voxels"),
+            scene_bytes=p.scene_bytes,
             task_bytes_shipped=p.task_bytes_shipped, workers=len(nthreads),
             voxelize_seconds=total("voxelize_seconds"), write_seconds=total("write_seconds"),
             voxelize_cpu_seconds=total("voxelize_cpu_seconds"),

@@ -244,6 +244,10 @@ def test_bad_arguments_are_named_before_any_work(client, tmp_path):
         vsd.voxelize_to_zarr(tmp_path / "missing.json", out, client=client)
     with pytest.raises(vs.Error, match="task_bytes"):
         vsd.voxelize_to_zarr(SCENE, out, client=client, task_bytes=0)
+    with pytest.raises(vs.Error, match="threads"):
+        vsd.voxelize_to_zarr(SCENE, out, client=client, threads=-2)
+    with pytest.raises(vs.Error, match="dimension_separator"):
+        vsd.voxelize_to_zarr(SCENE, out, client=client, dimension_separator="-")
     assert sorted(os.listdir(tmp_path)) == ["notes.txt"]
 
 

@@ -20,6 +20,7 @@ Run (takes a few minutes on 2 cores):
 """
 
 import argparse
+import ctypes
 import resource
 import json
 import os
@@ -293,6 +294,11 @@ def main():
     # Blosc on one thread in this process too (Dask's task threads never use Blosc's threads),
     # so "single process, 1 thread" is one core throughout.
     numcodecs.blosc.use_threads = False
+    # glibc's mmap/trim thresholds as volsample's Dask tasks set them in the workers
+    # (distributed._tune_malloc), so both sides reuse their chunk-sized buffers.
+    libc = ctypes.CDLL("libc.so.6")
+    libc.mallopt(-3, 64 << 20)   # M_MMAP_THRESHOLD
+    libc.mallopt(-1, 256 << 20)  # M_TRIM_THRESHOLD
     tmp = tempfile.mkdtemp(prefix="vs-dist-bench-")
     clusters, handles = {}, []
     try:

@@ -177,6 +177,35 @@ class _SharedScene:
 
 _slots_lock = threading.Lock()
 _slots = {}
+_malloc_tuned = False
+
+
+def _tune_malloc():
+    """Once per worker process: raise glibc's mmap and trim thresholds (mallopt).
+
+    Dask starts workers with MALLOC_TRIM_THRESHOLD_=65536 so that freed memory goes back to the
+    OS; setting it also pins glibc's mmap threshold at 128 KiB, so every chunk-sized buffer
+    (Blosc's, Zarr's chunk copies: 2 MiB for a 128³ uint8 chunk) is mapped and page-faulted
+    afresh. That made writing a block cost several times the CPU it costs in a plain process
+    (bench/distributed_bench.py). With the mmap threshold at 64 MiB those buffers are reused from
+    the heap; freed memory still goes back once more than 256 MiB is free at the heap's top.
+    """
+    global _malloc_tuned
+    with _slots_lock:
+        if _malloc_tuned:
+            return
+        _malloc_tuned = True
+        if "MALLOC_TRIM_THRESHOLD_" not in os.environ or not sys.platform.startswith("linux"):
+            return
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL("libc.so.6")
+            M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+            libc.mallopt(M_MMAP_THRESHOLD, 64 << 20)
+            libc.mallopt(M_TRIM_THRESHOLD, 256 << 20)
+        except (OSError, AttributeError):  # not glibc
+            pass
 
 
 def _worker_nthreads():
@@ -400,6 +429,7 @@ def _write_block(shared, lo, hi, objects, target, options, threads):
     """A task: voxelize one block from its objects, write its non-empty chunks. Returns its
     times (wall seconds, and the worker process's CPU seconds meanwhile)."""
     t0, c0 = time.perf_counter(), time.process_time()
+    _tune_malloc()
     scene = shared.get()
     t1 = time.perf_counter()
     slot, per_call = _voxelizer_slot(threads)
@@ -556,6 +586,7 @@ def _voxelize_file(path, out, mesh_options, threads, skip_existing):
     from . import save
 
     t0 = time.perf_counter()
+    _tune_malloc()
     if skip_existing and os.path.exists(out):
         return {"ok": True, "skipped": True, "seconds": 0.0}
     try:

@@ -349,3 +349,10 @@ def test_batch_arguments_are_checked_first(client, tmp_path, meshes):
     with pytest.raises(vs.Error, match="not a folder"):
         vsd.voxelize_files(good, tmp_path / "file", res=16, client=client)
     assert not (tmp_path / "o").exists()
+
+
+def test_progress_bar_when_asked(client, tmp_path, capsys):
+    vsd.voxelize_to_zarr(SCENE, tmp_path / "p.zarr", chunks=16, client=client, progress=True)
+    assert "100% Completed" in capsys.readouterr().out
+    vsd.voxelize_to_zarr(SCENE, tmp_path / "q.zarr", chunks=16, client=client, progress=False)
+    assert "Completed" not in capsys.readouterr().out

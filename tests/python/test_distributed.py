@@ -72,13 +72,16 @@ def mesh_scene(tmp_path):
     ("primitives", {}, (16, 13, 11)),
     ("primitives", {"model": "paper", "dtype": "uint16"}, (40, 7, 32)),
     ("primitives", {"model": "point", "dtype": "float32", "filter": "box", "radius": 2.0}, 9),
+    ("two", {"model": "exact", "dtype": "float32", "filter": "gaussian"}, (16, 13, 11)),
     ("sparse", {"dtype": "float32"}, (16, 16, 16)),
     ("mesh", {}, (13, 17, 8)),
     ("mesh", {"model": "paper", "dtype": "uint16"}, (23, 20, 30)),
 ])
 def test_zarr_equals_voxelize_byte_for_byte(client, tmp_path, case):
     name, options, chunks = case
-    scene = {"primitives": SCENE, "sparse": sparse_scene()}.get(name) or mesh_scene(tmp_path)
+    two = dict(SCENE, objects=SCENE["objects"][:2])  # exact: a sphere and a box stay fast
+    scenes = {"primitives": SCENE, "sparse": sparse_scene(), "two": two}
+    scene = scenes.get(name) or mesh_scene(tmp_path)
     out = tmp_path / "out.zarr"
     stats = {}
     arr = vsd.voxelize_to_zarr(scene, out, chunks=chunks, client=client, timeout=TIMEOUT,

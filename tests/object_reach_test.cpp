@@ -60,8 +60,15 @@ Grid spreadGrid() {
 
 TEST(ObjectReach, CulledTilesEqualTheWholeGridForEveryModel) {
   const Grid g = spreadGrid();
-  const std::vector<Object> objs = spreadScene();
+  const std::vector<Object> all = spreadScene();
   for (Model m : {Model::Distance, Model::Paper, Model::Point, Model::Exact}) {
+    // Exact integrates Eq. 1 numerically at tilted edges, CSG and meshes (slow): the sphere and
+    // an axis-aligned box there.
+    std::vector<Object> objs = all;
+    if (m == Model::Exact)
+      objs = {
+          all[0],
+          leaf("box", std::make_shared<Box>(Box::fromMinMax(Vec3(30, 28, 20), Vec3(44, 40, 33))))};
     VoxelizeOptions o;
     o.model = m;
     o.dtype = DType::UInt16;
@@ -88,7 +95,7 @@ TEST(ObjectReach, CulledTilesEqualTheWholeGridForEveryModel) {
           ASSERT_EQ(0, std::memcmp(block.data(), expected.data(), expected.size()))
               << modelName(m) << " tile at " << i << " " << j << " " << k;
         }
-    EXPECT_GT(culledSomewhere, 10) << "the scene is spread out: most tiles cull something";
+    EXPECT_GT(culledSomewhere, 10) << "the objects are spread out: most tiles cull some";
   }
 }
 

@@ -28,6 +28,8 @@
 namespace vs_python {
 
 void bindRender(py::module_& m);
+void bindScene(py::module_& m);
+void bindThreadLimit(py::module_& m);
 
 namespace {
 
@@ -341,6 +343,8 @@ Raises:
     write error.)doc");
 
   bindRender(m);
+  bindScene(m);
+  bindThreadLimit(m);
 
   m.def("_live_volume_count", &liveVolumeCount,
         "Volumes whose voxels Python still holds (Volume objects or numpy views); for tests.");

@@ -86,6 +86,7 @@ class TimedSink : public vs::VoxelSink {
 
 struct VoxelizeArgs {
   std::string input, output, preview;
+  std::string like, labels, fractions;  // --like REF, --labels OUT, --fractions OUT
   std::optional<std::string> dtype, model, kernel;
   std::optional<double> radius, sigma;
   int threads = 0;
@@ -113,6 +114,15 @@ int runVoxelize(const VoxelizeArgs& a) {
   if (a.threads > 0)
     threadLimit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(a.threads));
   const bool mesh = vs::isMeshPath(a.input);
+  // --like: the grid of a scan (or any volume file), from its header.
+  std::optional<vs::ReferenceGrid> like;
+  if (!a.like.empty()) {
+    try {
+      like = vs::readVolumeGrid(a.like);
+    } catch (const vs::Error& e) {
+      throw vs::Error(fmt::format("--like {}", e.what()));
+    }
+  }
   if (!mesh && (a.res || a.spacing || a.thickness || a.solid != "auto"))
     throw vs::Error(
         fmt::format("{}: --res, --spacing, --solid and --thickness apply to mesh files "
@@ -130,9 +140,15 @@ int runVoxelize(const VoxelizeArgs& a) {
                : a.solid == "false" ? vs::MeshSolid::Shell
                                     : vs::MeshSolid::Auto;
     mo.thickness = a.thickness;
+    if (like) mo.grid = like->grid;
     scene = vs::meshScene(a.input, mo);
   } else {
     scene = vs::loadScene(a.input);
+  }
+  if (like) {
+    scene.grid = like->grid;
+    scene.niftiSformCode = like->niftiSformCode;
+    scene.niftiQformCode = like->niftiQformCode;
   }
   if (!a.quiet) printWarnings(scene.objects);
   vs::VoxelizeOptions opt;
@@ -152,6 +168,18 @@ int runVoxelize(const VoxelizeArgs& a) {
   }
   vs::VolumeWriteOptions wopt;
   wopt.nrrdEncoding = a.encoding == "raw" ? vs::NrrdEncoding::Raw : vs::NrrdEncoding::Gzip;
+  // A grid taken from a NIfTI scan keeps its codes, so viewers overlay the two.
+  wopt.niftiSformCode = scene.niftiSformCode;
+  wopt.niftiQformCode = scene.niftiQformCode;
+  // Per-object outputs: their formats checked before any work, too.
+  vs::VolumeWriteOptions labelOpt = wopt, fractionOpt = wopt;
+  labelOpt.content = vs::VolumeContent::Labels;
+  fractionOpt.content = vs::VolumeContent::Fractions;
+  fractionOpt.frames = std::int64_t(std::max<std::size_t>(1, scene.objects.size()));
+  if (!a.labels.empty()) vs::outputFormat(a.labels, labelOpt.content);
+  if (!a.fractions.empty()) vs::outputFormat(a.fractions, fractionOpt.content);
+  opt.labels = !a.labels.empty();
+  opt.fractions = !a.fractions.empty();
   // The output's format by its extension, checked before any work; sparse
   // formats (.vdb) get a sink that never holds the dense grid.
   std::unique_ptr<vs::VoxelSink> sink = vs::outputSink(a.output, wopt);
@@ -190,6 +218,8 @@ int runVoxelize(const VoxelizeArgs& a) {
     if (previewWritten) std::remove(a.preview.c_str());
     throw;
   }
+  if (opt.labels) vs::writeVolume(result.labels, a.labels, labelOpt);
+  if (opt.fractions) vs::writeVolume(result.fractions, a.fractions, fractionOpt);
   const auto t1 = std::chrono::steady_clock::now();
   progress.finish();
   if (a.stats) {
@@ -310,6 +340,16 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"gzip", "raw"}));
   vox->add_option("--preview", va.preview,
                   "Also write the middle z slice of the output as a PNG here");
+  vox->add_option("--like", va.like,
+                  "Voxelize onto the grid of this volume file (dims, origin, spacing and axis "
+                  "directions of a NIfTI, NRRD or OpenVDB file, from its header); a NIfTI output "
+                  "keeps its sform/qform codes. Replaces the scene's grid and --res/--spacing");
+  vox->add_option("--labels", va.labels,
+                  "Also write a label volume here: 1 + the index of the object with the largest "
+                  "density where it is at least 0.5, else 0 (.nrrd, .nii, .nii.gz)");
+  vox->add_option("--fractions", va.fractions,
+                  "Also write each object's densities as a 4D volume (x, y, z, object) here "
+                  "(.nrrd, .nii, .nii.gz)");
   vox->add_flag("-q,--quiet", va.quiet, "No progress output on stderr");
   vox->add_flag("--stats", va.stats, "Print timing and voxel counts on stderr");
 

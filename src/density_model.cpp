@@ -369,7 +369,7 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
 
 ObjectDensity::ObjectDensity(const Object& object, Model model, std::shared_ptr<Eq1Tables> tables,
                              double voxelUnit)
-    : object_(object) {
+    : object_(object), model_(model), tables_(tables), unit_(voxelUnit) {
   if (!object.shape) throw Error("object has no shape");
   // A plate of thickness 0 has no volume: Eq. 1 and point sampling give 0
   // everywhere. Only the distance model gives it meaning (its density peaks at

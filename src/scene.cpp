@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "volsample/error.h"
+#include "volsample/io/volume_formats.h"
 #include "volsample/json_at.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/sampled/sampled_shape.h"
@@ -410,8 +411,27 @@ Object parseObject(const JsonAt& n, const ParseContext& ctx) {
   return obj;
 }
 
+// An oriented grid's axes: three unit, mutually perpendicular world vectors
+// (to 1e-6: what a text file of rounded numbers holds), made exactly
+// orthonormal like a file's (grid.h).
+Mat3 parseDirections(const JsonAt& n) {
+  if (n.arraySize() != 3) n.fail("must be 3 vectors (the i, j and k axes' world directions)");
+  glm::dmat4 m(1.0);
+  for (int a = 0; a < 3; ++a) {
+    const JsonAt d = n.at(a);
+    const Vec3 v = d.vec3();
+    if (!(std::abs(glm::length(v) - 1.0) < 1e-6))
+      d.fail(fmt::format("must be a unit vector (length {:g})", glm::length(v)));
+    m[a] = glm::dvec4(v, 0.0);
+  }
+  Grid g;
+  if (const std::string why = gridFromMatrix({1, 1, 1}, m, g, 1e-6); !why.empty())
+    n.fail(fmt::format("must be orthonormal: {}", why));
+  return g.directions;
+}
+
 Grid parseGrid(const JsonAt& n) {
-  n.requireObject({"dims", "origin", "spacing"});
+  n.requireObject({"dims", "origin", "spacing", "directions"});
   Grid g;
   const JsonAt dims = n.at("dims");
   if (dims.arraySize() != 3) dims.fail("must be an array of 3 integers");
@@ -429,6 +449,7 @@ Grid parseGrid(const JsonAt& n) {
         g.dims[0], g.dims[1], g.dims[2], voxels, voxels / double(1ull << 40), kMaxGridVoxels));
   if (n.has("origin")) g.origin = n.at("origin").vec3();
   if (n.has("spacing")) g.spacing = parseSpacing(n.at("spacing"));
+  if (n.has("directions")) g.directions = parseDirections(n.at("directions"));
   // The grid's far corner must be a finite world position (e.g. spacing 1e308 is not).
   for (int a = 0; a < 3; ++a) {
     const double far = g.origin[a] + g.spacing[a] * double(g.dims[a] - 1);
@@ -487,13 +508,22 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
       if (!vj || !vj->contains("type") || (*vj)["type"] != "volume")
         from.fail(fmt::format("no \"volume\" object named '{}'", name));
       const Object v = parseObject(JsonAt(*vj, vpath), ParseContext{1.0, baseDir, &datasets});
-      const auto g = v.sampled->axisAlignedGrid();
+      const auto g = v.sampled->lattice();
       if (!g)
         from.fail(fmt::format(
-            "volume '{}' is not placed axis-aligned (rotated or flipped), so its lattice is no "
-            "grid; give dims, origin and spacing instead",
+            "volume '{}' is placed by a sheared affine, so its lattice is no grid; give dims, "
+            "origin, spacing and directions instead",
             name));
       scene.grid = *g;
+    } else if (gridNode.raw().is_object() && gridNode.has("like")) {
+      // Any volume file's grid, without its data (spec: "grid": {"like": FILE}).
+      gridNode.requireObject({"like"});
+      const JsonAt like = gridNode.at("like");
+      const std::string file = (baseDir / like.string()).string();
+      const ReferenceGrid ref = located(like, [&] { return readVolumeGrid(file); });
+      scene.grid = ref.grid;
+      scene.niftiSformCode = ref.niftiSformCode;
+      scene.niftiQformCode = ref.niftiQformCode;
     } else {
       scene.grid = parseGrid(gridNode);
     }

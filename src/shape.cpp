@@ -1,6 +1,7 @@
 #include "volsample/shape.h"
 
 #include "volsample/object_writer.h"
+#include "volsample/shapes/transformed.h"
 
 namespace vs {
 
@@ -13,5 +14,12 @@ void Shape::nearestEntityRow(const Vec3& p0, const Vec3& step, int n, EntityHit*
 }
 
 std::unique_ptr<ObjectWriter> Shape::fastWriter(const WriterContext&) const { return nullptr; }
+
+ShapePtr Shape::movedNatively(const Mat3&, const Vec3&) const { return nullptr; }
+
+ShapePtr movedShape(const ShapePtr& shape, const Mat3& rotation, const Vec3& translation) {
+  if (ShapePtr s = shape->movedNatively(rotation, translation)) return s;
+  return std::make_shared<TransformedShape>(shape, rotation, translation);
+}
 
 }  // namespace vs

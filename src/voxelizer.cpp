@@ -241,14 +241,102 @@ class BrickWriter final : public ObjectWriter {
   IndexBox reach_;
 };
 
+// Labels and fractions (VoxelizeOptions): each object is written into a
+// float scratch slab, then merged into the output (by maximum, quantized as
+// the writers quantize, so its bytes do not change), its fractions and the
+// labels. Merging costs about what writing the object costs.
+struct ObjectScratch {
+  IndexBox region;          // the outputs' voxels
+  std::vector<float> best;  // labels: the largest density so far, per region voxel
+  IndexBox box;             // the current slab
+  std::vector<float> data;
+
+  void begin(const IndexBox& slab) {
+    box = slab;
+    data.resize(std::size_t(slab.voxelCount()));
+  }
+  // Zero over `reached` (the writer's voxels of the slab) and hand it out.
+  SlabView clear(const IndexBox& reached) {
+    const SlabView view{box, DType::Float32, reinterpret_cast<std::uint8_t*>(data.data())};
+    forRows(reached, [&](std::int64_t j, std::int64_t k) {
+      float* row = data.data() + view.offset(reached.lo[0], j, k);
+      std::fill(row, row + reached.size(0), 0.0f);
+    });
+    return view;
+  }
+  template <class F>
+  static void forRows(const IndexBox& b, F&& f) {
+    const std::int64_t ny = b.size(1), rows = ny * b.size(2);
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 16), [&](const auto& r) {
+      for (std::int64_t q = r.begin(); q != r.end(); ++q) f(b.lo[1] + q % ny, b.lo[2] + q / ny);
+    });
+  }
+  void merge(const IndexBox& reached, std::size_t object, const SlabView& out,
+             VoxelizeSummary& summary) {
+    switch (out.dtype) {
+      case DType::UInt8:
+        return mergeAs<std::uint8_t>(reached, object, out, summary);
+      case DType::UInt16:
+        return mergeAs<std::uint16_t>(reached, object, out, summary);
+      case DType::Float32:
+        return mergeAs<float>(reached, object, out, summary);
+    }
+  }
+  template <class T>
+  void mergeAs(const IndexBox& reached, std::size_t object, const SlabView& out,
+               VoxelizeSummary& summary) {
+    const SlabView view{box, DType::Float32, reinterpret_cast<std::uint8_t*>(data.data())};
+    const Grid& lg = summary.labels.grid();
+    const std::int64_t nz = region.size(2);
+    forRows(reached, [&](std::int64_t j, std::int64_t k) {
+      const std::int64_t n = reached.size(0), i0 = reached.lo[0];
+      const float* d = data.data() + view.offset(i0, j, k);
+      T* o = out.as<T>() + out.offset(i0, j, k);
+      for (std::int64_t i = 0; i < n; ++i) o[i] = std::max(o[i], quantizeAs<T>(d[i]));
+      // Region-relative indices of the row's first voxel.
+      const std::int64_t ri = i0 - region.lo[0], rj = j - region.lo[1], rk = k - region.lo[2];
+      if (summary.fractions.byteSize() > 0) {
+        const Grid& fg = summary.fractions.grid();
+        T* f = summary.fractions.as<T>() + fg.linear(ri, rj, rk + std::int64_t(object) * nz);
+        for (std::int64_t i = 0; i < n; ++i) f[i] = quantizeAs<T>(d[i]);
+      }
+      if (!best.empty()) {
+        float* b = best.data() + lg.linear(ri, rj, rk);
+        const auto label = [&](auto* l) {
+          for (std::int64_t i = 0; i < n; ++i)
+            if (d[i] >= 0.5f && d[i] > b[i]) {  // ties keep the lower index
+              b[i] = d[i];
+              l[i] = static_cast<std::remove_reference_t<decltype(*l)>>(object + 1);
+            }
+        };
+        if (summary.labels.dtype() == DType::UInt8)
+          label(summary.labels.as<std::uint8_t>() + lg.linear(ri, rj, rk));
+        else
+          label(summary.labels.as<std::uint16_t>() + lg.linear(ri, rj, rk));
+      }
+    });
+  }
+};
+
 }  // namespace
 
 IndexBox reachOf(const Grid& g, const IndexBox& region, const Aabb& bounds, double support) {
   const Aabb b = bounds.dilated(support);
+  Aabb index;  // the box in voxel indices
+  if (g.axisAligned()) {
+    for (int a = 0; a < 3; ++a) {
+      index.lo[a] = (b.lo[a] - g.origin[a]) / g.spacing[a];
+      index.hi[a] = (b.hi[a] - g.origin[a]) / g.spacing[a];
+    }
+  } else if (!b.empty()) {
+    // An oriented grid: the index box around the world box's eight corners.
+    for (int c = 0; c < 8; ++c)
+      index.expand(g.indexFromWorld(
+          Vec3(c & 1 ? b.hi.x : b.lo.x, c & 2 ? b.hi.y : b.lo.y, c & 4 ? b.hi.z : b.lo.z)));
+  }
   IndexBox r;
   for (int a = 0; a < 3; ++a) {
-    const double lo = (b.lo[a] - g.origin[a]) / g.spacing[a];
-    const double hi = (b.hi[a] - g.origin[a]) / g.spacing[a];
+    const double lo = index.lo[a], hi = index.hi[a];
     if (!(lo < 1e18 && hi > -1e18) || !(lo <= hi)) return {};  // empty or non-finite bounds
     // Clamped before the conversion, so far-away bounds do not overflow.
     r.lo[a] = static_cast<std::int64_t>(std::floor(std::max(lo, -1.0)));
@@ -276,6 +364,15 @@ VoxelizeStats voxelizeInto(Volume& volume, const ObjectDensity& density,
                            const std::function<void(double)>& progress) {
   const Grid& g = volume.grid();
   const SlabView all{g.box(), volume.dtype(), volume.data()};
+  if (!g.axisAligned()) {
+    // In the grid's own frame (see voxelizeToSink).
+    const Grid local = g.localFrame();
+    const Object moved = inGridFrame(density.object(), g);
+    const ObjectDensity movedDensity(density, moved);
+    const IndexBox r =
+        reachOf(local, g.box(), movedDensity.shape().bounds(), movedDensity.supportRadius());
+    return writeBricksAnyType(local, r, movedDensity, all, progress);
+  }
   const IndexBox r = reachOf(g, g.box(), density.shape().bounds(), density.supportRadius());
   return writeBricksAnyType(g, r, density, all, progress);
 }
@@ -296,9 +393,17 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                             static_cast<std::size_t>(threads));
 
-  // 1. Each object's density model and writer, once.
+  // 1. Each object's density model and writer, once. On an oriented grid a
+  // shape's fast writer (a mesh's narrow band) works in the grid's own frame
+  // itself; every other object is moved rigidly into that frame, where the
+  // grid is axis-aligned and the generic writer runs as it does on any
+  // axis-aligned grid (a rigid motion keeps every distance, so the densities
+  // are the same). An axis-aligned grid takes none of this.
+  const bool oriented = !grid.axisAligned();
+  const Grid local = grid.localFrame();
   VoxelizeSummary summary;
   std::vector<std::unique_ptr<ObjectDensity>> densities;
+  std::vector<std::unique_ptr<Object>> moved;
   std::vector<std::unique_ptr<ObjectWriter>> writers;
   for (std::size_t o = 0; o < objects.size(); ++o) {
     const Object& obj = objects[o];
@@ -307,8 +412,20 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
       WriterContext context{&grid, region, options.model, densities.back().get(), tables.get()};
       // A CSG node's combined shape is only a bound: its children's fast
       // paths do not apply to it, so it takes the generic writer.
-      writers.push_back(obj.isCsg ? std::make_unique<BrickWriter>(context)
-                                  : makeObjectWriter(context));
+      if (!oriented) {
+        writers.push_back(obj.isCsg ? std::make_unique<BrickWriter>(context)
+                                    : makeObjectWriter(context));
+      } else {
+        std::unique_ptr<ObjectWriter> w = obj.isCsg ? nullptr : obj.shape->fastWriter(context);
+        if (!w) {
+          moved.push_back(std::make_unique<Object>(inGridFrame(obj, grid)));
+          densities.push_back(std::make_unique<ObjectDensity>(*densities.back(), *moved.back()));
+          context.grid = &local;
+          context.density = densities.back().get();
+          w = std::make_unique<BrickWriter>(context);
+        }
+        writers.push_back(std::move(w));
+      }
     } catch (const Error& e) {
       throw Error(fmt::format("objects[{}] ({}): {}", o, obj.type, e.what()));
     }
@@ -335,6 +452,28 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
                                          region.lo[2], region.hi[0], region.hi[1], region.hi[2]);
   }
 
+  // Per-object outputs, and the scratch slab they are merged from.
+  const bool perObject = options.labels || options.fractions;
+  ObjectScratch scratch;
+  if (perObject) {
+    const Grid out = grid.subGrid(region);
+    if (options.labels) {
+      if (objects.size() > 65535)
+        throw Error(fmt::format("--labels: {} objects do not fit uint16 labels (at most 65535)",
+                                objects.size()));
+      summary.labels = Volume(out, objects.size() < 256 ? DType::UInt8 : DType::UInt16);
+      scratch.best.assign(std::size_t(out.voxelCount()), 0.0f);
+    }
+    if (options.fractions) {
+      Grid stack = out;
+      stack.dims[2] *= std::int64_t(std::max<std::size_t>(1, objects.size()));
+      summary.fractions = Volume(stack, options.dtype);
+      summary.fractions.metadata() = md;
+    }
+    summary.labels.metadata() = md;
+    scratch.region = region;
+  }
+
   // 2. The region in z-slabs; every object that reaches a slab writes into it.
   sink.begin(grid, region, options.dtype, md);
   const std::int64_t depth = sink.slabDepth() > 0 ? sink.slabDepth() : region.size(2);
@@ -344,6 +483,7 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
     box.lo[2] = region.lo[2] + s * depth;
     box.hi[2] = std::min(region.hi[2], box.lo[2] + depth);
     const SlabView slab = sink.acquire(box);
+    if (perObject) scratch.begin(box);
     for (std::size_t o = 0; o < writers.size(); ++o) {
       if (writers[o]->reach().intersected(box).empty()) continue;
       std::function<void(double)> progress;
@@ -355,7 +495,14 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
           progress = [&options, label](double f) { options.progress(f, label); };
         }
       }
-      summary.stats += writers[o]->write(slab, progress);
+      if (perObject) {
+        // Into the object's own scratch slab, then into the outputs.
+        const IndexBox reached = writers[o]->reach().intersected(box);
+        summary.stats += writers[o]->write(scratch.clear(reached), progress);
+        scratch.merge(reached, o, slab, summary);
+      } else {
+        summary.stats += writers[o]->write(slab, progress);
+      }
     }
     sink.commit(slab);
     if (options.progress && slabs > 1) options.progress(double(s + 1) / double(slabs), "slabs");
@@ -369,7 +516,8 @@ VoxelizeResult voxelize(const Grid& grid, const std::vector<Object>& objects,
                         const VoxelizeOptions& options) {
   DenseSink sink;
   VoxelizeSummary s = voxelizeToSink(grid, objects, options, sink);
-  return {sink.release(), std::move(s.objects), s.stats};
+  return {sink.release(), std::move(s.objects), s.stats, std::move(s.labels),
+          std::move(s.fractions)};
 }
 
 }  // namespace vs

@@ -43,6 +43,10 @@ class ObjectDensity {
  public:
   ObjectDensity(const Object& object, Model model, std::shared_ptr<Eq1Tables> tables,
                 double voxelUnit);
+  /// Another object's densities under the same model, tables and voxel unit
+  /// (the voxelizer's copy of an object moved into an oriented grid's frame).
+  ObjectDensity(const ObjectDensity& like, const Object& object)
+      : ObjectDensity(object, like.model_, like.tables_, like.unit_) {}
   ~ObjectDensity();
 
   /// out[i] = density at p0 + step * i, i < n (n <= kMaxRow).
@@ -71,6 +75,7 @@ class ObjectDensity {
   /// tree), indexed like shape().entityClasses(); empty otherwise.
   const std::vector<DensityTable>& entityTables() const;
   const Shape& shape() const { return *object_.shape; }
+  const Object& object() const { return object_; }
 
   static constexpr int kMaxRow = 64;
 
@@ -78,6 +83,9 @@ class ObjectDensity {
 
  private:
   const Object& object_;
+  Model model_;
+  std::shared_ptr<Eq1Tables> tables_;
+  double unit_;
   std::unique_ptr<Node> root_;
   double surface_ = 0.5;
   double support_ = 0.0;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "volsample/grid.h"
 #include "volsample/sampled/field.h"
 #include "volsample/shape.h"
 
@@ -36,5 +37,14 @@ inline bool containsSampledData(const Object& o) {
     if (containsSampledData(c)) return true;
   return false;
 }
+
+/// The object moved rigidly, p -> rotation * p + translation (shapes through
+/// movedShape, sampled data re-placed, CSG children alike; name, material and
+/// the rest kept).
+Object movedObject(const Object& object, const Mat3& rotation, const Vec3& translation);
+
+/// The object in `grid`'s own frame (Grid::localFrame), where the grid is
+/// axis-aligned with origin 0: local = directions^T (world - origin).
+Object inGridFrame(const Object& object, const Grid& grid);
 
 }  // namespace vs

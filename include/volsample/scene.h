@@ -28,6 +28,9 @@ struct Scene {
   std::vector<Object> objects;
   nlohmann::json camera, lights, render;  // for the renderer; null when absent
   std::filesystem::path file;             // where it was read from ("" for strings)
+  /// `"grid": {"like": FILE}` of a NIfTI file: its sform/qform codes, which a
+  /// NIfTI output keeps so that it lies on the scan in every viewer.
+  std::optional<int> niftiSformCode, niftiQformCode;
 };
 
 /// Reads and validates a scene file; relative paths inside resolve against its folder.

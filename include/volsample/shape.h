@@ -122,6 +122,15 @@ class Shape {
   /// generic brick writer (object_writer.h), e.g. a mesh's narrow band; null
   /// (the default) when there is none for the context's model.
   virtual std::unique_ptr<ObjectWriter> fastWriter(const WriterContext& context) const;
+
+  /// This solid moved rigidly, p -> rotation * p + translation (rotation
+  /// orthonormal; a reflection is allowed), as a shape of its own kind, when
+  /// it has one cheaper to evaluate than a TransformedShape around it
+  /// (spheres and boxes keep their inlined kernels); null otherwise. Callers
+  /// use movedShape(), which wraps the rest. The voxelizer moves objects into
+  /// an oriented grid's own frame this way (voxelizer.h).
+  virtual std::shared_ptr<const Shape> movedNatively(const Mat3& rotation,
+                                                     const Vec3& translation) const;
 };
 
 /// CRTP helper: implements the row queries of Shape by inlining Derived's
@@ -143,6 +152,9 @@ class ShapeImpl : public Shape {
 };
 
 using ShapePtr = std::shared_ptr<const Shape>;
+
+/// `shape` moved rigidly (Shape::movedNatively, else a TransformedShape).
+ShapePtr movedShape(const ShapePtr& shape, const Mat3& rotation, const Vec3& translation);
 
 /// Boolean set operations (CsgShape) and fractional density operations (CSG nodes).
 enum class CsgOp { Union, Intersection, Difference };

@@ -22,6 +22,12 @@
 //      inside runs, evaluates the model along each voxel row of the band runs
 //      (ObjectDensity::runAt: one inlined SIMD loop per run for spheres and
 //      boxes) and keeps the maximum.
+// An oriented grid (grid.h) is voxelized in its own frame: each object is
+// moved rigidly there (object.h: inGridFrame), where the grid is axis-aligned
+// with origin 0, and steps 1-3 run unchanged; a mesh's narrow band works in
+// that frame by itself. A rigid motion keeps distances, so only rounding
+// separates the densities from the world's, and an axis-aligned grid takes
+// the path above untouched.
 // Bricks are distributed over threads (oneTBB) by whole brick rows, and every
 // voxel is written by exactly one task per object, so the output is
 // bit-identical for any thread count. docs/BENCHMARKS.md has the speeds.
@@ -50,6 +56,14 @@ struct VoxelizeOptions {
   /// the whole grid's result, bit for bit, at a cost that follows the block.
   /// Must lie within grid.box() and be non-empty. Unset: the whole grid.
   std::optional<IndexBox> region;
+  /// Per-object outputs (`--labels`, `--fractions`), on the region's grid:
+  /// labels hold 1 + the index of the object with the largest density where
+  /// that density is at least 0.5, else 0 (uint8 below 256 objects, else
+  /// uint16); fractions each object's densities in `dtype`, object o in z
+  /// slices [o * nz, (o + 1) * nz) of one volume (a 4D image's layout). Each
+  /// object is written into a float scratch slab and merged from there, so the
+  /// main output is the same, byte for byte.
+  bool labels = false, fractions = false;
   /// Called with a fraction in [0, 1] and a label, from any thread, at most ~100 times.
   std::function<void(double, const std::string&)> progress;
 };
@@ -66,12 +80,15 @@ struct VoxelizeSummary {
   VoxelizeStats stats;
   /// The key/value metadata handed to the sink (model, filter, thresholds).
   std::map<std::string, std::string> metadata;
+  /// VoxelizeOptions::labels / fractions (empty volumes otherwise).
+  Volume labels, fractions;
 };
 
 struct VoxelizeResult {
   Volume volume;  // on grid.subGrid(region) when a region was given
   std::vector<ObjectInfo> objects;
   VoxelizeStats stats;
+  Volume labels, fractions;  // as VoxelizeSummary's
 };
 
 /// Voxelizes into a dense volume (a DenseSink).

@@ -59,6 +59,12 @@ std::string describeVolume(const Volume& volume) {
   fmt::format_to(add, "spacing:    {} x {} x {}\n", g.spacing.x, g.spacing.y, g.spacing.z);
   fmt::format_to(add, "origin:     ({}, {}, {})  (centre of voxel 0,0,0)\n", g.origin.x, g.origin.y,
                  g.origin.z);
+  if (!g.axisAligned()) {
+    const Mat3& d = g.directions;
+    fmt::format_to(add, "directions: i ({:.9g}, {:.9g}, {:.9g}), j ({:.9g}, {:.9g}, {:.9g}), k ({:.9g}, "
+                        "{:.9g}, {:.9g})\n",
+                   d[0].x, d[0].y, d[0].z, d[1].x, d[1].y, d[1].z, d[2].x, d[2].y, d[2].z);
+  }
   if (g.voxelCount() > 0) {
     const Vec3 last = g.worldFromIndex(g.dims[0] - 1, g.dims[1] - 1, g.dims[2] - 1);
     fmt::format_to(add, "extent:     ({}, {}, {}) to ({}, {}, {})  (voxel centres)\n", g.origin.x,

@@ -409,27 +409,14 @@ bool sameAffine(const glm::dmat4& precise, const glm::dmat4& header) {
   return true;
 }
 
-// Reverses the sample order along each flagged axis, in place.
-void flipAxes(std::uint8_t* base, std::size_t es, const std::array<std::int64_t, 3>& n,
-              const std::array<bool, 3>& flip) {
-  const std::size_t d[3] = {std::size_t(n[0]), std::size_t(n[1]), std::size_t(n[2])};
-  for (int axis = 0; axis < 3; ++axis) {
-    if (!flip[std::size_t(axis)] || d[axis] < 2) continue;
-    // The unit that moves as a whole along `axis`, and how many lines there are.
-    const std::size_t inner = es * (axis == 0 ? 1 : axis == 1 ? d[0] : d[0] * d[1]);
-    const std::size_t len = d[axis];
-    const std::size_t outer = d[0] * d[1] * d[2] * es / (inner * len);
-    for (std::size_t o = 0; o < outer; ++o) {
-      std::uint8_t* line = base + o * inner * len;
-      for (std::size_t a = 0, b = len - 1; a < b; ++a, --b)
-        std::swap_ranges(line + a * inner, line + (a + 1) * inner, line + b * inner);
-    }
-  }
-}
 
 }  // namespace
 
-NiftiVolume readNifti(const std::string& path, const NiftiReadOptions& options) {
+namespace {
+
+// readNifti, or with `header` only the header's grid (readNiftiGrid).
+NiftiVolume readNiftiFile(const std::string& path, const NiftiReadOptions& options,
+                          NiftiGrid* header) {
   quietNiftilib();
   Input in(path);
 
@@ -515,39 +502,38 @@ NiftiVolume readNifti(const std::string& path, const NiftiReadOptions& options) 
       sameAffine(*ours->worldFromIndex, affine))
     affine = *ours->worldFromIndex;
 
+  // The grid is the affine itself (origin, spacing, directions), flipped and
+  // rotated axes included, so voxel (i, j, k) is the file's voxel (i, j, k):
+  // a mask made on this grid indexes like the scan. Only a sheared affine has
+  // no such grid: then origin 0 and the column lengths as spacing, and only
+  // worldFromIndex places the data (a later stage resamples it).
   Grid grid;
   grid.dims = n;
-  std::array<bool, 3> flip{false, false, false};
-  bool axisAligned = true;
-  for (int a = 0; a < 3; ++a) {
-    const double len = glm::length(glm::dvec3(affine[a]));
-    if (len == 0)
+  for (int a = 0; a < 3; ++a)
+    if (glm::length(glm::dvec3(affine[a])) == 0)
       fail(path, fmt::format("degenerate {}: axis {} has zero length", result.transformSource, a));
-    for (int b = 0; b < 3; ++b)
-      if (b != a && std::abs(affine[a][b]) > 1e-6 * len) axisAligned = false;
-    grid.spacing[a] = len;
-  }
-  if (axisAligned) {
-    // Flip negative axes so spacing is positive; voxels keep their world spot.
-    for (int a = 0; a < 3; ++a) {
-      const double step = affine[a][a];
-      grid.origin[a] = affine[3][a];
-      if (step < 0) {
-        flip[std::size_t(a)] = true;
-        grid.origin[a] += step * double(n[std::size_t(a)] - 1);
-      }
-    }
-    result.worldFromIndex = glm::dmat4(1.0);
-    for (int a = 0; a < 3; ++a) {
-      result.worldFromIndex[a][a] = grid.spacing[a];
-      result.worldFromIndex[3][a] = grid.origin[a];
-    }
-  } else {
-    result.worldFromIndex = affine;  // a later stage resamples rotated data
+  result.worldFromIndex = affine;
+  if (!gridFromMatrix(n, affine, grid).empty()) {
+    for (int a = 0; a < 3; ++a) grid.spacing[a] = glm::length(glm::dvec3(affine[a]));
     const glm::dmat4& m = affine;
     result.volume.metadata()["nifti_world_from_index"] =
         fmt::format("{} {} {} {}; {} {} {} {}; {} {} {} {}", m[0][0], m[1][0], m[2][0], m[3][0],
                     m[0][1], m[1][1], m[2][1], m[3][1], m[0][2], m[1][2], m[2][2], m[3][2]);
+  } else {
+    // Exactly the grid's (orthonormalized) matrix, so every stage agrees.
+    result.worldFromIndex = grid.worldFromIndexMatrix();
+  }
+  result.sformCode = f.sformCode;
+  result.qformCode = f.qformCode;
+  if (header) {
+    if (f.dim[0] < 3 || n[2] == 1)
+      fail(path, fmt::format("a {}D image ({}x{}x{}): a grid needs three dimensions", f.dim[0],
+                             n[0], n[1], n[2]));
+    if (!result.volume.metadata().empty())  // a sheared affine (see above)
+      fail(path, fmt::format("sheared {}: its voxels lie on no grid of orthogonal axes",
+                             result.transformSource));
+    *header = {grid, result.transformSource, f.sformCode, f.qformCode};
+    return result;
   }
 
   // --- where the samples are
@@ -619,9 +605,6 @@ NiftiVolume readNifti(const std::string& path, const NiftiReadOptions& options) 
   }
   if (!data->plain()) data->checkTrailer();
 
-  // Flip in place along the axes found negative above.
-  flipAxes(result.volume.data(), dtypeSize(dtype), n, flip);
-
   if (ours) {
     // A file volsample wrote: its metadata, exactly (a rotated affine's note stays).
     for (auto& [key, value] : ours->metadata) result.volume.metadata()[key] = std::move(value);
@@ -632,10 +615,27 @@ NiftiVolume readNifti(const std::string& path, const NiftiReadOptions& options) 
   return result;
 }
 
+}  // namespace
+
+NiftiVolume readNifti(const std::string& path, const NiftiReadOptions& options) {
+  return readNiftiFile(path, options, nullptr);
+}
+
+NiftiGrid readNiftiGrid(const std::string& path) {
+  NiftiGrid g;
+  readNiftiFile(path, {}, &g);
+  return g;
+}
+
 // ==================================================================== write
 
 void writeNifti(const Volume& volume, const std::string& path, const NiftiWriteOptions& options) {
-  const Grid& g = volume.grid();
+  const std::int64_t frames = options.frames;
+  if (frames < 1 || volume.grid().dims[2] % frames != 0)
+    fail(path, fmt::format("{} frames do not divide the volume's {} slices", frames,
+                           volume.grid().dims[2]));
+  Grid g = volume.grid();
+  g.dims[2] /= frames;
   for (int a = 0; a < 3; ++a)
     if (g.dims[a] <= 0) fail(path, "cannot write an empty volume");
   // NIfTI-1 counts voxels per axis in int16.
@@ -647,14 +647,14 @@ void writeNifti(const Volume& volume, const std::string& path, const NiftiWriteO
   if (!allFinite(g.origin) || !allFinite(g.spacing) || g.spacing.x <= 0 || g.spacing.y <= 0 ||
       g.spacing.z <= 0)
     fail(path, "grid origin and spacing must be finite, spacing > 0");
-  if (volume.byteSize() != std::size_t(g.voxelCount()) * dtypeSize(volume.dtype()))
+  if (volume.byteSize() != std::size_t(g.voxelCount() * frames) * dtypeSize(volume.dtype()))
     fail(path, "volume data size does not match its grid");
   for (int code : {options.sformCode, options.qformCode})
     if (code < NIFTI_XFORM_UNKNOWN || code > NIFTI_XFORM_TEMPLATE_OTHER)
       fail(path, fmt::format("invalid sform/qform code {} (must be 0..5)", code));
 
   // --- the extension: metadata and the affine in full precision
-  const glm::dmat4 affine = worldFromIndexMatrix(g);
+  const glm::dmat4 affine = g.worldFromIndexMatrix();
   std::string text =
       fmt::format("{} metadata: key=value lines, '\\' and line breaks escaped\n", kOurMarker);
   text += kAffineLine;
@@ -676,9 +676,12 @@ void writeNifti(const Volume& volume, const std::string& path, const NiftiWriteO
   nifti_1_header h;
   std::memset(&h, 0, sizeof h);
   h.sizeof_hdr = 348;
-  h.dim[0] = 3;
+  h.dim[0] = frames > 1 ? 4 : 3;
   for (int a = 0; a < 3; ++a) h.dim[a + 1] = std::int16_t(g.dims[a]);
   for (int a = 4; a < 8; ++a) h.dim[a] = 1;
+  if (frames > 32767)
+    fail(path, fmt::format("{} frames: NIfTI-1 allows at most 32767", frames));
+  h.dim[4] = std::int16_t(frames);
   switch (volume.dtype()) {
     case DType::UInt8:
       h.datatype = DT_UINT8;
@@ -700,6 +703,20 @@ void writeNifti(const Volume& volume, const std::string& path, const NiftiWriteO
   h.vox_offset = float(352 + esize);
   h.xyzt_units = NIFTI_UNITS_UNKNOWN;
   std::snprintf(h.descrip, sizeof h.descrip, "volsample density D in [0, 1]");
+  if (options.labels) {
+    // The stored integers are the labels: no density scaling.
+    if (volume.dtype() == DType::Float32) fail(path, "labels must be uint8 or uint16");
+    h.scl_slope = 1.0f;
+    h.intent_code = NIFTI_INTENT_LABEL;
+    double top = 0;
+    const std::size_t n = std::size_t(volume.grid().voxelCount());
+    for (std::size_t i = 0; i < n; ++i)
+      top = std::max(top, volume.dtype() == DType::UInt8 ? double(volume.as<std::uint8_t>()[i])
+                                                         : double(volume.as<std::uint16_t>()[i]));
+    h.cal_max = float(top);
+    std::snprintf(h.descrip, sizeof h.descrip, "volsample labels: 1 + object index, 0 none");
+  }
+  h.pixdim[4] = 1.0f;
   std::memcpy(h.magic, "n+1\0", 4);
 
   // sform: the affine's rows; qform: the same transform as a quaternion,

@@ -475,23 +475,6 @@ class GzipSource final : public Source {
   bool truncated_ = false;
 };
 
-// Reverses the order of voxels along one axis in place.
-void flipAxis(Volume& v, int axis) {
-  const auto& d = v.grid().dims;
-  const std::size_t es = dtypeSize(v.dtype());
-  std::uint8_t* base = v.data();
-  // Unit of contiguous bytes that moves as a whole, and how many per line.
-  const std::size_t inner = es * (axis == 0   ? 1
-                                  : axis == 1 ? std::size_t(d[0])
-                                              : std::size_t(d[0] * d[1]));
-  const std::size_t n = std::size_t(d[axis]);
-  const std::size_t outer = std::size_t(v.grid().voxelCount()) * es / (inner * n);
-  for (std::size_t o = 0; o < outer; ++o) {
-    std::uint8_t* line = base + o * inner * n;
-    for (std::size_t a = 0, b = n - 1; a < b; ++a, --b)
-      std::swap_ranges(line + a * inner, line + (a + 1) * inner, line + b * inner);
-  }
-}
 
 }  // namespace
 
@@ -501,7 +484,7 @@ namespace {
 
 // The attached header of a volume on grid g, checked first.
 std::string nrrdHeader(const Grid& g, DType dtype, const std::map<std::string, std::string>& md,
-                       NrrdEncoding encoding, const std::string& path) {
+                       NrrdEncoding encoding, const std::string& path, std::int64_t frames = 1) {
   for (int a = 0; a < 3; ++a)
     if (g.dims[a] <= 0) throw Error(fmt::format("{}: cannot write an empty volume", path));
   if (!allFinite(g.origin) || !allFinite(g.spacing) || g.spacing.x <= 0 || g.spacing.y <= 0 ||
@@ -513,13 +496,23 @@ std::string nrrdHeader(const Grid& g, DType dtype, const std::map<std::string, s
       "# http://teem.sourceforge.net/nrrd/format.html\n";
   auto out = std::back_inserter(header);
   fmt::format_to(out, "type: {}\n", nrrdTypeName(dtype));
-  fmt::format_to(out, "dimension: 3\nspace dimension: 3\n");
-  fmt::format_to(out, "sizes: {} {} {}\n", g.dims[0], g.dims[1], g.dims[2]);
+  // A 4th, non-spatial axis holds `frames` volumes (`--fractions`).
+  const std::string list = frames > 1 ? " none" : "";
+  fmt::format_to(out, "dimension: {}\nspace dimension: 3\n", frames > 1 ? 4 : 3);
+  fmt::format_to(out, "sizes: {} {} {}{}\n", g.dims[0], g.dims[1], g.dims[2],
+                 frames > 1 ? fmt::format(" {}", frames) : "");
   // Voxel centres at origin + spacing * index: exactly NRRD's cell-independent
   // "space origin" (centre of the first sample) and "space directions".
-  fmt::format_to(out, "space directions: ({},0,0) (0,{},0) (0,0,{})\n", g.spacing.x, g.spacing.y,
-                 g.spacing.z);
-  fmt::format_to(out, "kinds: domain domain domain\n");
+  if (g.axisAligned()) {
+    fmt::format_to(out, "space directions: ({},0,0) (0,{},0) (0,0,{}){}\n", g.spacing.x,
+                   g.spacing.y, g.spacing.z, list);
+  } else {
+    // Each axis' step: its unit direction times its spacing (grid.h).
+    const glm::dmat4 m = g.worldFromIndexMatrix();
+    fmt::format_to(out, "space directions: ({},{},{}) ({},{},{}) ({},{},{}){}\n", m[0][0],
+                   m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2], list);
+  }
+  fmt::format_to(out, "kinds: domain domain domain{}\n", frames > 1 ? " list" : "");
   fmt::format_to(out, "endian: little\n");
   fmt::format_to(out, "encoding: {}\n", encoding == NrrdEncoding::Gzip ? "gzip" : "raw");
   fmt::format_to(out, "space origin: ({},{},{})\n", g.origin.x, g.origin.y, g.origin.z);
@@ -594,10 +587,16 @@ std::unique_ptr<VoxelSink> nrrdSink(const std::string& path, NrrdEncoding encodi
   return std::make_unique<NrrdStreamSink>(path, encoding);
 }
 
-void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encoding) {
-  const Grid& g = volume.grid();
-  const std::string header = nrrdHeader(g, volume.dtype(), volume.metadata(), encoding, path);
-  if (volume.byteSize() != std::size_t(g.voxelCount()) * dtypeSize(volume.dtype()))
+void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encoding,
+               std::int64_t frames) {
+  if (frames < 1 || volume.grid().dims[2] % frames != 0)
+    throw Error(fmt::format("{}: {} frames do not divide the volume's {} slices", path, frames,
+                            volume.grid().dims[2]));
+  Grid g = volume.grid();
+  g.dims[2] /= frames;
+  const std::string header =
+      nrrdHeader(g, volume.dtype(), volume.metadata(), encoding, path, frames);
+  if (volume.byteSize() != std::size_t(g.voxelCount() * frames) * dtypeSize(volume.dtype()))
     throw Error(fmt::format("{}: volume data size does not match its grid", path));
 
   AtomicFile file(path);
@@ -629,7 +628,10 @@ void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encod
 
 // ===================================================================== read
 
-Volume readNrrd(const std::string& path) {
+namespace {
+
+// readNrrd, or with `headerOnly` just the header's grid (readNrrdGrid).
+Volume readNrrdFile(const std::string& path, Grid* headerOnly) {
   const Context ctx{path};
   FilePtr file(std::fopen(path.c_str(), "rb"));
   if (!file) ctx.fail(fmt::format("cannot open: {}", std::strerror(errno)));
@@ -682,29 +684,24 @@ Volume readNrrd(const std::string& path) {
 
   Grid grid;
   for (int a = 0; a < 3; ++a) grid.dims[a] = h.sizes[a];
-  std::array<bool, 3> flip{false, false, false};
-  Vec3 step(1.0);  // signed per-axis step in world units
+  // Axis a's world step: its space direction (any orthogonal set: rotated
+  // and flipped axes keep their directions, voxels their file order), else
+  // its spacing along world axis a.
+  Mat3 axes(1.0);
   if (h.directions) {
     if (h.directions->size() != 3)
       ctx.fail(fmt::format("'space directions' has {} vectors, expected 3", h.directions->size()));
     for (int a = 0; a < 3; ++a) {
-      const Vec3 d = (*h.directions)[a];
-      const double len = glm::length(d);
-      if (len == 0) ctx.fail(fmt::format("'space directions': axis {} has zero length", a));
-      for (int b = 0; b < 3; ++b)
-        if (b != a && std::abs(d[b]) > 1e-6 * len)
-          ctx.fail(fmt::format(
-              "'space directions' ({},{},{}) for axis {} is not axis-aligned; rotated grids are "
-              "not supported yet",
-              d.x, d.y, d.z, a));
-      step[a] = d[a];
+      axes[a] = (*h.directions)[a];
+      if (glm::length(axes[a]) == 0)
+        ctx.fail(fmt::format("'space directions': axis {} has zero length", a));
     }
   } else if (h.spacings) {
     if (h.spacings->size() != 3)
       ctx.fail(fmt::format("'spacings' has {} entries, expected 3", h.spacings->size()));
     for (int a = 0; a < 3; ++a) {
-      step[a] = (*h.spacings)[a];
-      if (step[a] == 0) ctx.fail("'spacings' must be non-zero");
+      axes[a][a] = (*h.spacings)[a];
+      if (axes[a][a] == 0) ctx.fail("'spacings' must be non-zero");
     }
   }
   Vec3 origin(0.0);
@@ -716,19 +713,28 @@ Volume readNrrd(const std::string& path) {
     for (int a = 0; a < 3; ++a) {
       // A cell-centred axis starts half a sample before its first centre.
       const bool cell = std::size_t(a) < h.centers.size() && h.centers[a] == "cell";
-      origin[a] = (*h.axisMins)[a] + (cell ? 0.5 * step[a] : 0.0);
+      origin[a] = (*h.axisMins)[a] + (cell ? 0.5 * axes[a][a] : 0.0);
     }
   }
-  for (int a = 0; a < 3; ++a) {
-    if (step[a] < 0) {
-      // Keep every voxel's world position: the last sample becomes the first.
-      flip[a] = true;
-      origin[a] += step[a] * double(grid.dims[a] - 1);
-      step[a] = -step[a];
-    }
+  bool diagonalPositive = true;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r)
+      if (r == c ? !(axes[c][r] > 0) : axes[c][r] != 0) diagonalPositive = false;
+  if (diagonalPositive) {
+    // The steps themselves (no normalization, so a written grid reads back exactly).
+    grid.origin = origin;
+    grid.spacing = Vec3(axes[0][0], axes[1][1], axes[2][2]);
+  } else {
+    glm::dmat4 m(1.0);
+    for (int a = 0; a < 3; ++a) m[a] = glm::dvec4(axes[a], 0.0);
+    m[3] = glm::dvec4(origin, 1.0);
+    if (const std::string why = gridFromMatrix(grid.dims, m, grid); !why.empty())
+      ctx.fail(fmt::format("'space directions': {}", why));
   }
-  grid.origin = origin;
-  grid.spacing = step;
+  if (headerOnly) {
+    *headerOnly = grid;
+    return {};
+  }
 
   const double countD = double(grid.dims[0]) * double(grid.dims[1]) * double(grid.dims[2]);
   if (countD * 8 > 9e18)
@@ -866,9 +872,17 @@ Volume readNrrd(const std::string& path) {
     src->finish();
   }
 
-  for (int a = 0; a < 3; ++a)
-    if (flip[a]) flipAxis(volume, a);
   return volume;
+}
+
+}  // namespace
+
+Volume readNrrd(const std::string& path) { return readNrrdFile(path, nullptr); }
+
+Grid readNrrdGrid(const std::string& path) {
+  Grid g;
+  readNrrdFile(path, &g);
+  return g;
 }
 
 }  // namespace vs

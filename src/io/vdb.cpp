@@ -84,7 +84,7 @@ void checkMetadataKey(const std::string& path, const std::string& key) {
 // world = affine · [i, j, k, 1] as OpenVDB's transform: a (uniform)
 // ScaleTranslate map when the grid is axis-aligned, an affine map otherwise.
 openvdb::math::Transform::Ptr transformOf(const Grid& grid) {
-  const glm::dmat4 m = worldFromIndexMatrix(grid);
+  const glm::dmat4 m = grid.worldFromIndexMatrix();
   bool diagonal = true;
   for (int c = 0; c < 3; ++c)
     for (int r = 0; r < 3; ++r)
@@ -462,6 +462,48 @@ void fillDense(const FloatTree& tree, const Coord& start, Volume& volume) {
   }
 }
 
+// The volume's grid: voxel (0, 0, 0) at index coordinate `start` of a linear
+// transform with orthogonal axes (rotated or mirrored grids keep their
+// directions).
+Grid gridOf(const std::string& path, const openvdb::math::Transform& tr,
+            const std::array<std::int64_t, 3>& dims, const Coord& start) {
+  if (!tr.isLinear()) fail(path, "non-linear (frustum) transform: not supported");
+  const openvdb::Mat4d M = tr.baseMap()->getAffineMap()->getMat4();
+  bool diagonal = true;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      if ((r == c && !(M(r, c) > 0)) ||
+          (r != c && std::abs(M(r, c)) > 1e-9 * std::max(std::abs(M(r, r)), std::abs(M(c, c)))))
+        diagonal = false;
+  Grid g;
+  g.dims = dims;
+  if (diagonal) {
+    // A ScaleTranslate map's own fields where it has them: voxelSize() and the
+    // affine matrix go through inverses that round (0.3 -> 0.30000000000000004).
+    openvdb::Vec3d scale(M(0, 0), M(1, 1), M(2, 2)), translate(M(3, 0), M(3, 1), M(3, 2));
+    if (const auto st = tr.constMap<openvdb::math::ScaleTranslateMap>()) {
+      scale = st->getScale();
+      translate = st->getTranslation();
+    } else if (const auto ust = tr.constMap<openvdb::math::UniformScaleTranslateMap>()) {
+      scale = ust->getScale();
+      translate = ust->getTranslation();
+    }
+    for (int a = 0; a < 3; ++a) {
+      g.spacing[a] = scale[a];
+      g.origin[a] = translate[a] + scale[a] * double(start[a]);
+    }
+  } else {
+    // Row vectors in OpenVDB (world = [i j k 1] · M): glm's m[c][r] is M(c, r).
+    glm::dmat4 m(1.0);
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 3; ++r) m[c][r] = M(c, r);
+    m[3] = m * glm::dvec4(start.x(), start.y(), start.z(), 1.0);  // voxel (0, 0, 0) is `start`
+    if (const std::string why = gridFromMatrix(dims, m, g); !why.empty())
+      fail(path, fmt::format("transform not supported: {}", why));
+  }
+  return g;
+}
+
 }  // namespace
 
 Volume readVdb(const std::string& path) {
@@ -496,18 +538,6 @@ Volume readVdb(const std::string& path) {
     fail(path, fmt::format("corrupt or truncated OpenVDB file ({})", e.what()));
   }
   if (!grid) fail(path, "corrupt OpenVDB file (the grid could not be read)");
-
-  // The transform, as a Grid: linear, axis-aligned, positive voxel sizes.
-  const openvdb::math::Transform& tr = grid->transform();
-  if (!tr.isLinear()) fail(path, "non-linear (frustum) transform: not supported");
-  const openvdb::Mat4d M = tr.baseMap()->getAffineMap()->getMat4();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c)
-      if ((r == c && !(M(r, c) > 0)) ||
-          (r != c && std::abs(M(r, c)) > 1e-9 * std::max(std::abs(M(r, r)), std::abs(M(c, c)))))
-        fail(path,
-             "rotated or mirrored transform: not supported (volume grids are axis-aligned "
-             "with positive spacing)");
 
   // Dims and dtype: volsample's own metadata, else the active bounding box.
   DType dtype = DType::Float32;
@@ -550,22 +580,7 @@ Volume readVdb(const std::string& path) {
       std::uint64_t(dims[0] * dims[1] * dims[2]) * dtypeSize(dtype),
       fmt::format("{}: a {}x{}x{} {} volume", path, dims[0], dims[1], dims[2], dtypeName(dtype)));
 
-  Grid g;
-  g.dims = dims;
-  // A ScaleTranslate map's own fields where it has them: voxelSize() and the
-  // affine matrix go through inverses that round (0.3 -> 0.30000000000000004).
-  openvdb::Vec3d scale(M(0, 0), M(1, 1), M(2, 2)), translate(M(3, 0), M(3, 1), M(3, 2));
-  if (const auto st = tr.constMap<openvdb::math::ScaleTranslateMap>()) {
-    scale = st->getScale();
-    translate = st->getTranslation();
-  } else if (const auto ust = tr.constMap<openvdb::math::UniformScaleTranslateMap>()) {
-    scale = ust->getScale();
-    translate = ust->getTranslation();
-  }
-  for (int a = 0; a < 3; ++a) {
-    g.spacing[a] = scale[a];
-    g.origin[a] = translate[a] + scale[a] * double(start[a]);
-  }
+  const Grid g = gridOf(path, grid->transform(), dims, start);
   Volume volume(g, dtype);
   switch (dtype) {
     case DType::UInt8:
@@ -580,6 +595,46 @@ Volume readVdb(const std::string& path) {
   }
   volume.metadata() = std::move(metadata);
   return volume;
+}
+
+Grid readVdbGrid(const std::string& path) {
+  initOpenVdb();
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0)
+    fail(path, fmt::format("cannot open: {}", std::strerror(errno)));
+  // The grids' metadata and transforms only: no tree is read.
+  openvdb::GridPtrVecPtr grids;
+  try {
+    openvdb::io::File file(path);
+    file.open(/*delayLoad=*/false);
+    grids = file.readAllGridMetadata();
+    file.close();
+  } catch (const std::exception& e) {
+    fail(path, fmt::format("corrupt or truncated OpenVDB file ({})", e.what()));
+  }
+  openvdb::GridBase::Ptr grid;
+  for (const openvdb::GridBase::Ptr& g : *grids) {
+    if (!g->isType<FloatGrid>()) continue;
+    if (!grid || g->getName() == kGridName) grid = g;
+    if (grid->getName() == kGridName) break;
+  }
+  if (!grid) fail(path, "no FloatGrid in the file");
+  // Dims: volsample's own metadata, else the file's record of the active box.
+  std::optional<std::array<std::int64_t, 3>> dims;
+  if (const auto m = grid->getMetadata<openvdb::StringMetadata>(std::string(kDimsKey))) {
+    dims = parseDims(m->value());
+    if (!dims) fail(path, fmt::format("{} '{}' is not three positive sizes", kDimsKey, m->value()));
+    return gridOf(path, grid->transform(), *dims, Coord(0, 0, 0));
+  }
+  const auto lo = grid->getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MIN);
+  const auto hi = grid->getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MAX);
+  if (!lo || !hi || hi->value().x() < lo->value().x())
+    fail(path, fmt::format("grid '{}' records no bounding box (and no {})", grid->getName(),
+                           kDimsKey));
+  const Coord start(lo->value());
+  std::array<std::int64_t, 3> n{};
+  for (int a = 0; a < 3; ++a) n[a] = std::int64_t(hi->value()[a]) - lo->value()[a] + 1;
+  return gridOf(path, grid->transform(), n, start);
 }
 
 }  // namespace vs

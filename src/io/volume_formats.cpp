@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 
 #include "volsample/error.h"
 #include "volsample/io/nifti.h"
@@ -48,6 +51,8 @@ NiftiWriteOptions niftiOptions(const VolumeWriteOptions& o) {
   NiftiWriteOptions n;
   if (o.niftiSformCode) n.sformCode = *o.niftiSformCode;
   if (o.niftiQformCode) n.qformCode = *o.niftiQformCode;
+  n.labels = o.content == VolumeContent::Labels;
+  n.frames = o.frames;
   return n;
 }
 
@@ -69,16 +74,12 @@ class WriteOnFinishSink : public DenseSink {
   VolumeWriteOptions options_;
 };
 
-}  // namespace
-
-glm::dmat4 worldFromIndexMatrix(const Grid& grid) {
-  glm::dmat4 m(1.0);
-  for (int a = 0; a < 3; ++a) {
-    m[a][a] = grid.spacing[a];
-    m[3][a] = grid.origin[a];
-  }
-  return m;
+ReferenceGrid niftiGrid(const std::string& path) {
+  const NiftiGrid n = readNiftiGrid(path);
+  return {n.grid, n.sformCode, n.qformCode};
 }
+
+}  // namespace
 
 const std::vector<VolumeFormat>& volumeFormats() {
   static const std::vector<VolumeFormat> formats = [] {
@@ -86,8 +87,9 @@ const std::vector<VolumeFormat>& volumeFormats() {
     f.push_back({"NRRD",
                  {".nrrd"},
                  readNrrd,
+                 [](const std::string& path) { return ReferenceGrid{readNrrdGrid(path)}; },
                  [](const Volume& v, const std::string& path, const VolumeWriteOptions& o) {
-                   writeNrrd(v, path, o.nrrdEncoding);
+                   writeNrrd(v, path, o.nrrdEncoding, o.frames);
                  },
                  [](const std::string& path, const VolumeWriteOptions& o) {
                    return nrrdSink(path, o.nrrdEncoding);  // streamed slab by slab
@@ -95,21 +97,25 @@ const std::vector<VolumeFormat>& volumeFormats() {
     f.push_back({"NIfTI-1",
                  {".nii", ".nii.gz"},
                  readNiftiVolume,
+                 niftiGrid,
                  [](const Volume& v, const std::string& path, const VolumeWriteOptions& o) {
                    writeNifti(v, path, niftiOptions(o));
                  },
                  nullptr});
     f.push_back(
-        {"NIfTI-1 header/image pair", {".hdr", ".hdr.gz"}, readNiftiVolume, nullptr, nullptr});
+        {"NIfTI-1 header/image pair", {".hdr", ".hdr.gz"}, readNiftiVolume, niftiGrid, nullptr, nullptr});
     f.push_back({"OpenVDB",
                  {".vdb"},
                  readVdb,
-                 [](const Volume& v, const std::string& path, const VolumeWriteOptions&) {
+                 [](const std::string& path) { return ReferenceGrid{readVdbGrid(path)}; },
+                 [](const Volume& v, const std::string& path, const VolumeWriteOptions& o) {
+                   outputFormat(path, o.content);  // densities only
                    writeVdb(v, path);
                  },
                  [](const std::string& path, const VolumeWriteOptions&) {
                    return std::unique_ptr<VoxelSink>(std::make_unique<VdbFileSink>(path));
-                 }});
+                 },
+                 /*densityOnly=*/true});
     return f;
   }();
   return formats;
@@ -136,6 +142,20 @@ const VolumeFormat& outputFormat(const std::string& path) {
                           listOf(extensionsOf(true))));
 }
 
+const VolumeFormat& outputFormat(const std::string& path, VolumeContent content) {
+  const VolumeFormat& f = outputFormat(path);
+  if (f.densityOnly && content != VolumeContent::Density) {
+    std::vector<std::string> can;
+    for (const VolumeFormat& g : volumeFormats())
+      if (g.write && !g.densityOnly)
+        for (const std::string& e : g.extensions) can.push_back(e);
+    throw Error(fmt::format("{}: {} holds one 3D grid of densities, not {} (use {})", path, f.name,
+                            content == VolumeContent::Labels ? "labels" : "per-object fractions",
+                            listOf(can)));
+  }
+  return f;
+}
+
 Volume readVolume(const std::string& path) {
   if (const VolumeFormat* f = findVolumeFormat(path)) return f->read(path);
   if (endsWith(lower(path), ".nhdr"))
@@ -143,6 +163,23 @@ Volume readVolume(const std::string& path) {
         fmt::format("{}: detached NRRD headers (.nhdr) are not supported; use .nrrd", path));
   throw Error(
       fmt::format("{}: unknown volume format (expected {})", path, listOf(extensionsOf(false))));
+}
+
+ReferenceGrid readVolumeGrid(const std::string& path) {
+  const VolumeFormat* f = findVolumeFormat(path);
+  if (!f) readVolume(path);  // throws the unknown-format message
+  // A missing file is named as such, not as a damaged header.
+  if (std::FILE* probe = std::fopen(path.c_str(), "rb"))
+    std::fclose(probe);
+  else
+    throw Error(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  ReferenceGrid r = f->grid ? f->grid(path) : ReferenceGrid{f->read(path).grid()};
+  for (int a = 0; a < 3; ++a)
+    if (r.grid.dims[a] < 2)
+      throw Error(fmt::format("{}: a {}x{}x{} image is not 3D: a grid needs at least 2 voxels along "
+                              "each axis",
+                              path, r.grid.dims[0], r.grid.dims[1], r.grid.dims[2]));
+  return r;
 }
 
 void writeVolume(const Volume& volume, const std::string& path, const VolumeWriteOptions& options) {

@@ -23,7 +23,9 @@ bool isMeshPath(const std::filesystem::path& path) {
 
 // Checks the options and returns the filter (which validates the radius).
 static Filter checkedFilter(const std::string& name, const MeshSceneOptions& o) {
-  if (o.res.has_value() == o.spacing.has_value())
+  if (o.grid && (o.res || o.spacing))
+    throw Error(fmt::format("{}: --like gives the grid; --res and --spacing do not apply", name));
+  if (!o.grid && o.res.has_value() == o.spacing.has_value())
     throw Error(fmt::format("{}: a mesh needs exactly one of --res N or --spacing S", name));
   if (o.res && (*o.res < 1 || *o.res > kMaxDim - 64))
     throw Error(fmt::format("--res must be between 1 and {} (got {})", kMaxDim - 64, *o.res));
@@ -77,12 +79,15 @@ static Scene fitScene(TriangleMesh mesh, const MeshReport& report, const std::st
   const Aabb b = mesh.bounds();
   const Vec3 ext = b.hi - b.lo;
   const double longest = std::max(ext.x, std::max(ext.y, ext.z));
-  const double h = o.spacing ? *o.spacing : longest / *o.res;
+  const double h = o.grid ? o.grid->voxelUnit() : o.spacing ? *o.spacing : longest / *o.res;
   if (!(h > 0.0)) throw Error(fmt::format("{}: the mesh has no extent", name));
   const double thickness = o.thickness ? *o.thickness : h;
 
   Scene scene;
   scene.filter = o.filter;
+  if (o.grid) {
+    scene.grid = *o.grid;
+  } else {
   const double shell = o.solid == MeshSolid::Shell ? 0.5 * thickness : 0.0;
   // Shells from Auto are only known after the analysis; half a thickness of
   // margin more is cheap, so Auto reserves it too.
@@ -97,6 +102,7 @@ static Scene fitScene(TriangleMesh mesh, const MeshReport& report, const std::st
   }
   scene.grid.spacing = Vec3(h);
   scene.grid.origin = b.lo - double(margin) * h;
+  }
 
   Object obj;
   obj.type = "mesh";

@@ -255,7 +255,9 @@ int finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* li
   float* const rowD = buf.d2.data() + row * W;  // rowD[i - X0]: voxel i
   const int* const rowT = buf.tri.data() + row * W;
   const Vec3 p0 = P.g.worldFromIndex(0, j, k);
+  const bool oriented = !P.g.axisAligned();
   auto world = [&](std::int64_t i) {  // worldFromIndex(i, j, k)
+    if (oriented) return P.g.worldFromIndex(i, j, k);
     return Vec3(P.g.origin.x + P.g.spacing.x * double(i), p0.y, p0.z);
   };
   // The touched chunks in increasing x (so band voxels come in order), each
@@ -408,8 +410,9 @@ class MeshBandWriter final : public ObjectWriter {
   }
 
  private:
-  // Step 1: vertices in voxel units relative to the grid origin (the
-  // scatter's frame), and the triangles that reach the writer's box binned
+  // Step 1: vertices in voxel units relative to the grid origin, along the
+  // grid's axes (the scatter's frame: voxel (i, j, k) at scale * (i, j, k)),
+  // and the triangles that reach the writer's box binned
   // by group of slices (in triangle order), each with its slice range.
   void bin() {
     const MeshShape& mesh = *P_.mesh;
@@ -418,7 +421,10 @@ class MeshBandWriter final : public ObjectWriter {
     const Grid& g = P_.g;
     const IndexBox& R = P_.reach;
     L_.resize(V.size());
-    for (std::size_t i = 0; i < V.size(); ++i) L_[i] = glm::vec3((V[i] - g.origin) / P_.u);
+    const Mat3 localFromWorld = glm::transpose(g.directions);
+    for (std::size_t i = 0; i < V.size(); ++i)
+      L_[i] = glm::vec3(g.axisAligned() ? (V[i] - g.origin) / P_.u
+                                        : localFromWorld * (V[i] - g.origin) / P_.u);
     auto range = [&](const MeshShape::Tri& t, int a, std::int64_t& i0, std::int64_t& i1) {
       const double lo = double(std::min({L_[t[0]][a], L_[t[1]][a], L_[t[2]][a]})) - P_.rb;
       const double hi = double(std::max({L_[t[0]][a], L_[t[1]][a], L_[t[2]][a]})) + P_.rb;

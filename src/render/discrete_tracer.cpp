@@ -48,7 +48,7 @@ void parabolaPeak(double t0, double d0, double t1, double d1, double t2, double 
 struct IndexRay {
   Vec3 o, d;
   IndexRay(const Grid& g, const Ray& ray)
-      : o(g.indexFromWorld(ray.origin)), d(ray.dir / g.spacing) {}
+      : o(g.indexFromWorld(ray.origin)), d(g.indexFromWorldVector(ray.dir)) {}
   Vec3 at(double t) const { return o + d * t; }
 };
 

@@ -265,6 +265,21 @@ struct DvrRenderer::Impl {
 
   bool clipToGrid(const Ray& ray, double& t0, double& t1) const {
     const Aabb box = scan_->domainIndex();
+    if (!grid().axisAligned()) {
+      // An oriented grid's box is a box in index space (the parameter t is the same).
+      const Vec3 o = grid().indexFromWorld(ray.origin), d = grid().indexFromWorldVector(ray.dir);
+      for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0.0) {
+          if (o[a] < box.lo[a] || o[a] > box.hi[a]) return false;
+          continue;
+        }
+        double ta = (box.lo[a] - o[a]) / d[a], tb = (box.hi[a] - o[a]) / d[a];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+      }
+      return t0 < t1;
+    }
     const Vec3 lo = grid().worldFromIndex(box.lo), hi = grid().worldFromIndex(box.hi);
     for (int a = 0; a < 3; ++a) {
       if (ray.dir[a] == 0.0) {

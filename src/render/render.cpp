@@ -50,14 +50,22 @@ bool sameGrid(const Grid& a, const Grid& b) {
     const double tol = 1e-6 * std::max(1.0, std::abs(b.spacing[i]) * double(b.dims[i]));
     if (std::abs(a.origin[i] - b.origin[i]) > tol) return false;
     if (std::abs(a.spacing[i] - b.spacing[i]) > 1e-6 * b.spacing[i]) return false;
+    if (glm::length(a.directions[i] - b.directions[i]) > 1e-6) return false;
   }
   return true;
 }
 
 std::string describeGrid(const Grid& g) {
-  return fmt::format("dims {}x{}x{}, origin ({:g}, {:g}, {:g}), spacing ({:g}, {:g}, {:g})",
+  const Mat3& d = g.directions;
+  const std::string directions =
+      g.axisAligned() ? ""
+                      : fmt::format(", directions ({:g}, {:g}, {:g}) ({:g}, {:g}, {:g}) ({:g}, "
+                                    "{:g}, {:g})",
+                                    d[0].x, d[0].y, d[0].z, d[1].x, d[1].y, d[1].z, d[2].x,
+                                    d[2].y, d[2].z);
+  return fmt::format("dims {}x{}x{}, origin ({:g}, {:g}, {:g}), spacing ({:g}, {:g}, {:g}){}",
                      g.dims[0], g.dims[1], g.dims[2], g.origin.x, g.origin.y, g.origin.z,
-                     g.spacing.x, g.spacing.y, g.spacing.z);
+                     g.spacing.x, g.spacing.y, g.spacing.z, directions);
 }
 
 }  // namespace

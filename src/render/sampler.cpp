@@ -81,7 +81,8 @@ Vec3 VolumeSampler::gradientCentral(const Vec3& world) const {
     e[a] = 1.0;
     g[a] = (atIndex(c + e) - atIndex(c - e)) / (2.0 * grid_.spacing[a]);
   }
-  return g;
+  // Along the grid's axes so far: an oriented grid turns them into the world's.
+  return grid_.axisAligned() ? g : grid_.directions * g;
 }
 
 namespace {
@@ -131,7 +132,7 @@ Vec3 VolumeSampler::gradientCubic(const Vec3& world, bool bspline) const {
         g.y += v * w[0][i] * dw[1][j] * w[2][k];
         g.z += v * w[0][i] * w[1][j] * dw[2][k];
       }
-  return g / grid_.spacing;
+  return grid_.worldGradientFromIndex(g);
 }
 
 double VolumeSampler::cubicAtIndex(const Vec3& c, bool bspline) const {

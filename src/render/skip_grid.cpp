@@ -43,7 +43,7 @@ bool SkipGrid::clip(const Ray& ray, double& t0, double& t1) const {
   const Grid& g = sampler_->grid();
   const Aabb box = sampler_->domainIndex();
   const Vec3 o = g.indexFromWorld(ray.origin);
-  const Vec3 d = ray.dir / g.spacing;
+  const Vec3 d = g.indexFromWorldVector(ray.dir);
   for (int a = 0; a < 3; ++a) {
     if (d[a] == 0.0) {
       if (o[a] < box.lo[a] || o[a] > box.hi[a]) return false;

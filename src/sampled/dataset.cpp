@@ -69,7 +69,7 @@ Dataset loadDataset(const std::string& path) {
     const Volume v = atoms ? moleculeDensity(readXyz(path)) : format->read(path);
     d.dims = v.grid().dims;
     d.values = rawValues(v);
-    d.worldFromIndex = worldFromIndexMatrix(v.grid());
+    d.worldFromIndex = v.grid().worldFromIndexMatrix();
     d.transformSource = atoms ? "xyz" : format->extensions.front().substr(1);  // "nrrd", "vdb"
     if (v.dtype() == DType::UInt8) d.storedRange = {{0.0, 255.0}};
     if (v.dtype() == DType::UInt16) d.storedRange = {{0.0, 65535.0}};

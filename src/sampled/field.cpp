@@ -205,18 +205,9 @@ void SampledField::row(const Vec3& p0, const Vec3& step, int n, float* out) cons
   for (int i = 0; i < n; ++i) out[i] = atIndex(i0 + di * double(i));
 }
 
-std::optional<Grid> SampledField::axisAlignedGrid() const {
+std::optional<Grid> SampledField::lattice() const {
   Grid g;
-  g.dims = dims_;
-  const glm::dmat3 m(worldFromIndex_);
-  for (int c = 0; c < 3; ++c) {
-    const double len = glm::length(m[c]);
-    for (int r = 0; r < 3; ++r)
-      if (r != c && std::abs(m[c][r]) > 1e-9 * len) return std::nullopt;
-    if (!(m[c][c] > 0.0)) return std::nullopt;
-    g.spacing[c] = m[c][c];
-    g.origin[c] = worldFromIndex_[3][c];
-  }
+  if (!gridFromMatrix(dims_, worldFromIndex_, g, 1e-6).empty()) return std::nullopt;
   return g;
 }
 

@@ -88,4 +88,8 @@ void Box::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax, Interva
   if (t1 > t0) out.push_back({t0, t1});
 }
 
+ShapePtr Box::movedNatively(const Mat3& rotation, const Vec3& translation) const {
+  return std::make_shared<Box>(rotation * center_ + translation, half_, rotation * rot_);
+}
+
 }  // namespace vs

@@ -177,4 +177,10 @@ void CsgShape::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
   out.swap(acc);
 }
 
+ShapePtr CsgShape::movedNatively(const Mat3& rotation, const Vec3& translation) const {
+  std::vector<ShapePtr> moved;
+  for (const ShapePtr& c : children_) moved.push_back(movedShape(c, rotation, translation));
+  return std::make_shared<CsgShape>(op_, std::move(moved));
+}
+
 }  // namespace vs

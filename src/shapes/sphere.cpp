@@ -30,4 +30,8 @@ void Sphere::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
     detail::appendClipped(out, t0, t1, tmax);
 }
 
+ShapePtr Sphere::movedNatively(const Mat3& rotation, const Vec3& translation) const {
+  return std::make_shared<Sphere>(rotation * center_ + translation, radius_);
+}
+
 }  // namespace vs

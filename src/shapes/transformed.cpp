@@ -101,4 +101,10 @@ void TransformedShape::rayIntervals(const Vec3& origin, const Vec3& dir, double 
   }
 }
 
+ShapePtr TransformedShape::movedNatively(const Mat3& rotation, const Vec3& translation) const {
+  // q -> rotation * (R (s q) + t) + translation: one transform, not two.
+  return std::make_shared<TransformedShape>(child_, rotation * rotation_,
+                                            rotation * translation_ + translation, scale_);
+}
+
 }  // namespace vs

@@ -31,21 +31,34 @@ namespace vs {
 struct NiftiVolume {
   /// The samples as float32 (scl_slope/scl_inter applied when slope != 0),
   /// unless NiftiReadOptions::keepDensityDType finds volsample's own encoding.
-  /// When the affine is axis-aligned, grid() places every voxel where the file
-  /// says (axes with a negative step are flipped so spacing stays positive);
-  /// when it is rotated, grid() has origin 0 and the affine's column lengths as
-  /// spacing, and only worldFromIndex places the data. metadata(): a file
+  /// grid() is the file's affine (grid.h): origin, spacing and directions,
+  /// rotated and flipped axes included, voxels in the file's order. Only a
+  /// sheared affine has no grid: then grid() has origin 0 and the column
+  /// lengths as spacing, and only worldFromIndex places the data. metadata(): a file
   /// volsample wrote gives back exactly the metadata it was written with;
   /// other files get "nifti_transform" (= transformSource) and "nifti_descrip"
   /// when present.
   Volume volume;
-  /// Maps an index (i, j, k, 1) of `volume` (after any flips) to world
-  /// coordinates; equals the file's affine when no axis was flipped.
+  /// Maps an index (i, j, k, 1) of `volume` to world coordinates: the file's
+  /// affine (the grid's matrix, when it has a grid).
   glm::dmat4 worldFromIndex{1.0};
   /// Which affine the NIfTI standard picks: "sform" (sform_code > 0), else
   /// "qform" (qform_code > 0), else "pixdim" (scaling only).
   std::string transformSource;
+  /// The header's sform_code and qform_code (NIFTI_XFORM_*).
+  int sformCode = 0, qformCode = 0;
 };
+
+/// The header of a NIfTI file as a grid, without its samples (`--like`):
+/// what readNifti's volume().grid() would be, and the codes. Throws vs::Error
+/// naming the file for a damaged header, a sheared affine, or an image that is
+/// not 3D (a 2D image, or a 4D one with more than one volume).
+struct NiftiGrid {
+  Grid grid;
+  std::string transformSource;
+  int sformCode = 0, qformCode = 0;
+};
+NiftiGrid readNiftiGrid(const std::string& path);
 
 struct NiftiReadOptions {
   /// Keep uint8 / uint16 samples as stored when scl_slope is exactly 1/255 /
@@ -64,6 +77,13 @@ struct NiftiWriteOptions {
   /// sform_code and qform_code (NIFTI_XFORM_*: 0 unknown, 1 scanner, 2 aligned,
   /// 3 Talairach, 4 MNI-152, 5 template); each in 0..5.
   int sformCode = 2, qformCode = 2;
+  /// Volumes along a 4th axis (`--fractions`): the volume's grid then holds
+  /// them one after another along z (dims nx, ny, nz * frames), written as a
+  /// 4D image of nx x ny x nz x frames on the grid of the first nz slices.
+  std::int64_t frames = 1;
+  /// Integer labels (`--labels`): scl_slope 1 (the stored values themselves),
+  /// intent NIFTI_INTENT_LABEL, cal_max the largest label.
+  bool labels = false;
 };
 
 /// Writes NIfTI-1 as above, gzip-compressed when the path ends in ".gz"

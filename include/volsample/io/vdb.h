@@ -51,6 +51,10 @@ void writeVdb(const Volume& volume, const std::string& path);
 /// one with no FloatGrid, an empty grid without dims, or a volume too large for
 /// memory (checkAllocation: the message says how much it would need).
 Volume readVdb(const std::string& path);
+/// The grid readVdb's volume would have, from the grids' metadata and
+/// transform alone (`--like`): volsample_dims, else the file's recorded
+/// active bounding box. Throws vs::Error naming the file.
+Grid readVdbGrid(const std::string& path);
 
 /// The sparse output path: the voxelizer writes 8-deep z-slabs (one leaf
 /// layer) into one reused zero-filled buffer; commit() turns each 8^3 block

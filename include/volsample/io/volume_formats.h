@@ -27,10 +27,28 @@
 
 namespace vs {
 
+/// What a volume file holds, for formats that can say it.
+enum class VolumeContent {
+  Density,    // D in [0, 1] (the default)
+  Labels,     // integer labels (`--labels`): NIfTI without density scaling
+  Fractions,  // `frames` densities along a 4th axis (`--fractions`)
+};
+
 struct VolumeWriteOptions {
   NrrdEncoding nrrdEncoding = NrrdEncoding::Gzip;
   /// NIfTI output: the sform and qform codes (NIFTI_XFORM_*); unset = the
   /// format's default. A grid taken from a scan passes the scan's codes.
+  std::optional<int> niftiSformCode, niftiQformCode;
+  VolumeContent content = VolumeContent::Density;
+  /// Fractions: how many volumes the Volume holds along z (writeNrrd).
+  std::int64_t frames = 1;
+};
+
+/// The grid of a volume file without its samples (`--like`, `"grid":
+/// {"like": FILE}`), and what a NIfTI output needs to lie on it in viewers.
+struct ReferenceGrid {
+  Grid grid;
+  /// NIfTI references: the header's sform_code and qform_code.
   std::optional<int> niftiSformCode, niftiQformCode;
 };
 
@@ -38,18 +56,17 @@ struct VolumeFormat {
   std::string name;                     // "NRRD", "NIfTI-1", "OpenVDB"
   std::vector<std::string> extensions;  // lower case, with the dot: ".nii.gz"
   std::function<Volume(const std::string& path)> read;
+  /// The header's grid only (null: the data are read to find it).
+  std::function<ReferenceGrid(const std::string& path)> grid;
   /// Null for read-only formats.
   std::function<void(const Volume&, const std::string& path, const VolumeWriteOptions&)> write;
   /// A sink that writes the file while the voxelizer runs, without the dense
   /// grid. Null: the output is voxelized densely, then written.
   std::function<std::unique_ptr<VoxelSink>(const std::string& path, const VolumeWriteOptions&)>
       sink;
+  /// Holds densities only: no labels, no fractions (OpenVDB's one FloatGrid).
+  bool densityOnly = false;
 };
-
-/// The grid's affine as a matrix, world = m · [i, j, k, 1] (column-major glm:
-/// m[3] is the origin): what NIfTI's sform/qform and OpenVDB's transform store.
-/// Axis-aligned today (diagonal spacing); the formats write the general matrix.
-glm::dmat4 worldFromIndexMatrix(const Grid& grid);
 
 /// All known formats.
 const std::vector<VolumeFormat>& volumeFormats();
@@ -62,9 +79,17 @@ const VolumeFormat* findVolumeFormat(const std::string& path);
 /// and listing the extensions that work, e.g. "out.xyz: unknown output format
 /// (expected .nrrd, .nii, .nii.gz or .vdb)".
 const VolumeFormat& outputFormat(const std::string& path);
+/// The same for an output of `content`; also throws when the format cannot
+/// hold it (labels or fractions as .vdb), naming the formats that can.
+const VolumeFormat& outputFormat(const std::string& path, VolumeContent content);
 
 /// Reads any known format. Throws vs::Error naming the file.
 Volume readVolume(const std::string& path);
+
+/// The grid of any volume file that readVolume reads, from its header where
+/// the format allows (NRRD, NIfTI, OpenVDB). Throws vs::Error naming the file
+/// when it is missing or unreadable, or its image is not 3D.
+ReferenceGrid readVolumeGrid(const std::string& path);
 
 /// Writes by extension, atomically (io/atomic_file.h): on failure nothing is
 /// left at `path` and an old file there is untouched.

@@ -19,6 +19,9 @@ struct MeshSceneOptions {
   FilterSpec filter;              // its radius sets the margin
   MeshSolid solid = MeshSolid::Auto;
   std::optional<double> thickness;  // shells; default one voxel
+  /// A given grid instead of a fitted one (`--like FILE`): then neither res
+  /// nor spacing, and the default thickness is its voxel unit.
+  std::optional<Grid> grid;
 };
 
 /// Loads the mesh and fits the grid: the bounds plus a margin of ceil(R) + 1

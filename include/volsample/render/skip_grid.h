@@ -64,7 +64,7 @@ bool SkipGrid::traverse(const Ray& ray, double t0, double t1, Visit&& visit) con
   const Grid& g = sampler_->grid();
   // Brick coordinates: index space shifted by the domain's -1 corner, in bricks.
   const Vec3 o = (g.indexFromWorld(ray.origin) + Vec3(1.0)) / double(B_);
-  const Vec3 d = ray.dir / g.spacing / double(B_);
+  const Vec3 d = g.indexFromWorldVector(ray.dir) / double(B_);
   const Vec3 p = o + d * t0;
   std::int64_t cell[3];
   std::int64_t stepDir[3];

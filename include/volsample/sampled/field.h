@@ -68,9 +68,9 @@ class SampledField {
   /// interpolation kernel's reach, mapped by the affine).
   const Aabb& bounds() const { return bounds_; }
 
-  /// The Grid whose voxel centres are exactly the samples, when the placement
-  /// is axis-aligned with positive steps (to 1e-9 relative); nullopt otherwise.
-  std::optional<Grid> axisAlignedGrid() const;
+  /// The Grid whose voxel centres are exactly the samples (an oblique or
+  /// flipped placement gives an oriented grid); nullopt for a sheared one.
+  std::optional<Grid> lattice() const;
 
  private:
   std::array<std::int64_t, 3> dims_;

@@ -66,6 +66,7 @@ class Box final : public ShapeImpl<Box> {
   /// Inside / Outside; Plane when the ball crosses exactly one face plane and is
   /// inside the other five half-spaces; Slab when it crosses both planes of one
   /// axis and is inside the other four; else Complex.
+  ShapePtr movedNatively(const Mat3& rotation, const Vec3& translation) const override;
   LocalShape localShape(const Vec3& p, double r) const override;
   void rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
                     IntervalList& out) const override;

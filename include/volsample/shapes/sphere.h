@@ -31,6 +31,7 @@ class Sphere final : public ShapeImpl<Sphere> {
   Aabb bounds() const override;
   std::vector<EntityClass> entityClasses() const override;
   /// Inside / Outside / Sphere{a = |p - c|, b = radius}.
+  ShapePtr movedNatively(const Mat3& rotation, const Vec3& translation) const override;
   LocalShape localShape(const Vec3& p, double r) const override;
   void rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
                     IntervalList& out) const override;

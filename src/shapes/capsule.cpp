@@ -224,4 +224,9 @@ void Polyline::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
   normalizeIntervals(out);
 }
 
+ShapePtr Capsule::movedNatively(const Mat3& rotation, const Vec3& translation) const {
+  const auto p = [&](const Vec3& q) { return rotation * q + translation; };
+  return std::make_shared<Capsule>(p(a_), p(b()), radius_);
+}
+
 }  // namespace vs

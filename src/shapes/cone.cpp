@@ -98,4 +98,9 @@ void Cone::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax, Interv
   }
 }
 
+ShapePtr Cone::movedNatively(const Mat3& rotation, const Vec3& translation) const {
+  const auto p = [&](const Vec3& q) { return rotation * q + translation; };
+  return std::make_shared<Cone>(p(base_), p(base_ + height_ * axis_), radius_);
+}
+
 }  // namespace vs

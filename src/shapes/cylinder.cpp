@@ -51,4 +51,9 @@ void Cylinder::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
     detail::appendClipped(out, t0, t1, tmax);
 }
 
+ShapePtr Cylinder::movedNatively(const Mat3& rotation, const Vec3& translation) const {
+  const auto p = [&](const Vec3& q) { return rotation * q + translation; };
+  return std::make_shared<Cylinder>(p(base_), p(base_ + height_ * axis_), radius_);
+}
+
 }  // namespace vs

@@ -40,4 +40,9 @@ void Disk::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax, Interv
     detail::appendClipped(out, t0, t1, tmax);
 }
 
+ShapePtr Disk::movedNatively(const Mat3& rotation, const Vec3& translation) const {
+  const auto p = [&](const Vec3& q) { return rotation * q + translation; };
+  return std::make_shared<Disk>(p(center_), rotation * normal_, radius_, thickness_);
+}
+
 }  // namespace vs

@@ -132,4 +132,9 @@ void Torus::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
   std::erase_if(out, [](const Interval& iv) { return !(iv.t1 > iv.t0); });
 }
 
+ShapePtr Torus::movedNatively(const Mat3& rotation, const Vec3& translation) const {
+  const auto p = [&](const Vec3& q) { return rotation * q + translation; };
+  return std::make_shared<Torus>(p(center_), rotation * axis_, major_, minor_);
+}
+
 }  // namespace vs

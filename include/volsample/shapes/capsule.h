@@ -38,6 +38,7 @@ class Capsule final : public ShapeImpl<Capsule> {
   std::vector<EntityClass> entityClasses() const override;
   /// Inside / Outside; Tube{rho, radius} when the ball's axial extent lies within
   /// [0, L]; Sphere{|p - end|, radius} when it lies beyond an end plane; else Complex.
+  ShapePtr movedNatively(const Mat3& rotation, const Vec3& translation) const override;
   LocalShape localShape(const Vec3& p, double r) const override;
   void rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
                     IntervalList& out) const override;

@@ -49,6 +49,7 @@ class Cone final : public ShapeImpl<Cone> {
   std::vector<EntityClass> entityClasses() const override;
   /// Inside / Outside; Plane{-s} when the ball lies inside the infinite lateral
   /// cone with margin r (so only the base plane cuts it); else Complex.
+  ShapePtr movedNatively(const Mat3& rotation, const Vec3& translation) const override;
   LocalShape localShape(const Vec3& p, double r) const override;
   void rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
                     IntervalList& out) const override;

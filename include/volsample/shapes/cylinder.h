@@ -46,6 +46,7 @@ class Cylinder final : public ShapeImpl<Cylinder> {
   /// Inside / Outside; Tube{rho, radius} when the ball's axial extent is within
   /// the caps; Plane (one cap) or Slab{|s - H/2| - H/2, H} (both caps) when the
   /// ball is inside the infinite cylinder; else Complex.
+  ShapePtr movedNatively(const Mat3& rotation, const Vec3& translation) const override;
   LocalShape localShape(const Vec3& p, double r) const override;
   void rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
                     IntervalList& out) const override;

@@ -50,6 +50,7 @@ class Disk final : public ShapeImpl<Disk> {
   std::vector<EntityClass> entityClasses() const override;
   /// Outside / Inside; Slab{|z| - t/2, t} when the ball's projection stays on the
   /// disk (rho + r <= radius); else Complex.
+  ShapePtr movedNatively(const Mat3& rotation, const Vec3& translation) const override;
   LocalShape localShape(const Vec3& p, double r) const override;
   void rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
                     IntervalList& out) const override;

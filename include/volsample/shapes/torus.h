@@ -30,6 +30,7 @@ class Torus final : public ShapeImpl<Torus> {
   Aabb bounds() const override;
   std::vector<EntityClass> entityClasses() const override;
   /// Inside / Outside / Complex.
+  ShapePtr movedNatively(const Mat3& rotation, const Vec3& translation) const override;
   LocalShape localShape(const Vec3& p, double r) const override;
   /// Roots of the ray's quartic, isolated through the roots of its derivatives
   /// and refined by safeguarded Newton, so none is missed and each is accurate

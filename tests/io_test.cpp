@@ -167,8 +167,10 @@ TEST(NrrdTest, ReadsShortBigEndianNegativeDirection) {
   writeFile(path, text);
   const vs::Volume v = vs::readNrrd(path);
   EXPECT_EQ(v.dtype(), vs::DType::Float32);
+  // The file's grid: i runs along -x, the samples keep the file's order.
   EXPECT_EQ(v.grid().spacing, vs::Vec3(2, 1, 0.5));
-  EXPECT_EQ(v.grid().origin, vs::Vec3(6, 20, 30));
+  EXPECT_EQ(v.grid().origin, vs::Vec3(10, 20, 30));
+  EXPECT_EQ(v.grid().directions[0], vs::Vec3(-1, 0, 0));
   EXPECT_EQ(v.metadata().at("who"), "me");
   for (int k = 0; k < 2; ++k)
     for (int j = 0; j < 2; ++j)
@@ -252,7 +254,7 @@ TEST(NrrdTest, BadInputsThrowNamingTheFile) {
         {"NaN"});
   check("rot.nrrd",
         replace("encoding: raw\n", "encoding: raw\nspace directions: (1,1,0) (0,1,0) (0,0,1)\n"),
-        {"axis-aligned"});
+        {"not perpendicular"});
   check("noendian.nrrd", replace("uchar", "short"), {"endian"});
   check("raw.nrrd", good.substr(0, good.size() - 3), {"truncated data", "expected 8 bytes, got 5"});
   check("detached.nrrd", replace("encoding: raw\n", "encoding: raw\ndata file: x.raw\n"),
@@ -484,8 +486,11 @@ TEST(NiftiTest, SformOnlyWithFlippedAxis) {
   writeNifti(dir.file("s.nii"), h, int16Data());
   const vs::NiftiVolume nv = vs::readNifti(dir.file("s.nii"));
   EXPECT_EQ(nv.transformSource, "sform");
+  // The file's own grid: i runs along -x, voxels keep the file's order.
   EXPECT_EQ(nv.volume.grid().spacing, vs::Vec3(2, 3, 4));
-  EXPECT_EQ(nv.volume.grid().origin, vs::Vec3(44, -6, 1));
+  EXPECT_EQ(nv.volume.grid().origin, vs::Vec3(50, -6, 1));
+  EXPECT_EQ(nv.volume.grid().directions[0], vs::Vec3(-1, 0, 0));
+  EXPECT_EQ(nv.volume.density(1, 2, 1), niftiValue(1, 2, 1));
   for (int i = 0; i < kNx; ++i) expectVoxelAt(nv, i, 2, 1, vs::Vec3(50 - 2 * i, 0, 5));
 }
 
@@ -514,7 +519,8 @@ TEST(NiftiTest, QfacFlipsZ) {
   writeNifti(dir.file("f.nii.gz"), h, int16Data());
   const vs::NiftiVolume nv = vs::readNifti(dir.file("f.nii.gz"));
   EXPECT_EQ(nv.volume.grid().spacing, vs::Vec3(2, 3, 4));
-  EXPECT_EQ(nv.volume.grid().origin, vs::Vec3(0, 0, 6));
+  EXPECT_EQ(nv.volume.grid().origin, vs::Vec3(0, 0, 10));
+  EXPECT_EQ(nv.volume.grid().directions[2], vs::Vec3(0, 0, -1));
   expectVoxelAt(nv, 2, 1, 0, vs::Vec3(4, 3, 10));
   expectVoxelAt(nv, 2, 1, 1, vs::Vec3(4, 3, 6));
 }
@@ -553,7 +559,10 @@ TEST(NiftiTest, RotatedQformKeepsAffine) {
   EXPECT_NEAR(w.y, 2, 1e-5);
   EXPECT_NEAR(w.z, 4, 1e-5);
   EXPECT_EQ(nv.volume.density(1, 1, 1), niftiValue(1, 1, 1));
-  EXPECT_TRUE(nv.volume.metadata().count("nifti_world_from_index"));
+  // The grid is the rotated affine itself.
+  EXPECT_NEAR(glm::length(nv.volume.grid().directions[0] - vs::Vec3(0, 1, 0)), 0, 1e-6);
+  EXPECT_NEAR(glm::length(nv.volume.grid().worldFromIndex(1, 1, 1) - vs::Vec3(w)), 0, 1e-5);
+  EXPECT_FALSE(nv.volume.metadata().count("nifti_world_from_index"));
 }
 
 TEST(NiftiTest, Nifti2Sform) {

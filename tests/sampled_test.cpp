@@ -149,13 +149,12 @@ TEST(SampledPlacement, RotatedQformAndSceneTransform) {
   writeNifti(d.file("r.nii"), h, int16Data());
   const auto r = loadField(d, "r.nii");
   expectVoxelAt(*r, 2, 1, 1, Vec3(1 - 3, 2 + 4, 3 + 4));
-  // Oblique data cannot give the grid.
-  expectError(
-      [&] {
-        sceneIn(d, R"({"grid": {"from": "r"}, "objects": [{"type": "volume", "name": "r",
-                   "file": "r.nii"}]})");
-      },
-      {"scene.json", "grid.from", "not placed axis-aligned"});
+  // Oblique data give an oriented grid: the scan's own lattice.
+  const vs::Scene oblique = sceneIn(d, R"({"grid": {"from": "r"}, "objects": [{"type": "volume",
+                   "name": "r", "file": "r.nii"}]})");
+  EXPECT_NEAR(glm::length(oblique.grid.worldFromIndex(2, 1, 1) - vs::Vec3(1 - 3, 2 + 4, 3 + 4)), 0,
+              1e-5);
+  EXPECT_FALSE(oblique.grid.axisAligned());
 
   // The scene's transform moves the data: translate, then a rotation about a pivot.
   nifti_1_header p = header();  // pixdim only: voxel (i, j, k) at (2i, 3j, 4k)

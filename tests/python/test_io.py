@@ -104,9 +104,9 @@ def test_from_array(tmp_path):
     ((np.zeros((4, 4)),), "expected a 3D array"),
     ((np.zeros((2, 2, 2), complex),), "unsupported dtype"),
     ((np.zeros((2, 2, 2)), np.eye(3)), "affine must be 4x4"),
-    ((np.zeros((2, 2, 2)), [[0, 1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),
-     "axis-aligned"),
-    ((np.zeros((2, 2, 2)), np.diag([1, -1, 1, 1])), "spacing must be positive"),
+    ((np.zeros((2, 2, 2)), [[1, 0.5, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),
+     "not perpendicular"),
+    ((np.zeros((2, 2, 2)), np.diag([1, 0, 1, 1])), "zero length"),
     ((np.zeros((2, 2, 2)), np.diag([1, 1, 1, 2])), "last row"),
 ])
 def test_from_array_errors(args, message):

@@ -61,6 +61,7 @@ struct Overrides {
   std::optional<double> radius, sigma;
   int threads = 0;
   std::optional<vs::IndexBox> region;
+  bool labels = false, fractions = false;
 
   Overrides(const py::object& modelArg, const py::object& dtypeArg, const py::object& filterArg,
             const py::object& radiusArg, const py::object& sigmaArg, const py::object& threadsArg_,
@@ -89,6 +90,8 @@ struct Overrides {
     o.threads = threads;
     o.region = region;
     o.progress = report;
+    o.labels = labels;
+    o.fractions = fractions;
     return o;
   }
 };
@@ -96,6 +99,8 @@ struct Overrides {
 struct Voxelized {
   vs::Volume volume;
   VolumeStats stats;
+  vs::Volume labels, fractions;
+  std::int64_t objects = 0;
 };
 
 // Voxelizes a prepared scene; errors of the voxelizer name the input, as the CLI's do.
@@ -110,7 +115,8 @@ Voxelized voxelizeScene(const vs::Scene& scene, const std::string& name, const O
   } catch (const vs::Error& e) {
     throw vs::Error(fmt::format("{}: {}", name, e.what()));
   }
-  Voxelized out{std::move(r.volume), {}};
+  Voxelized out{std::move(r.volume), {}, std::move(r.labels), std::move(r.fractions),
+                std::int64_t(scene.objects.size())};
   out.stats.present = true;
   out.stats.voxelizeSeconds = secondsSince(t0);
   out.stats.setupSeconds = setupSeconds;
@@ -123,15 +129,21 @@ Voxelized voxelizeScene(const vs::Scene& scene, const std::string& name, const O
 
 VolumeHandle finish(Voxelized&& v) {
   warn(v.stats.warnings);
-  return makeHandle(std::move(v.volume), std::move(v.stats));
+  VolumeHandle h = makeHandle(std::move(v.volume), std::move(v.stats));
+  if (v.labels.byteSize()) h.labels = makeHandle(std::move(v.labels)).volume;
+  if (v.fractions.byteSize()) h.fractions = makeHandle(std::move(v.fractions)).volume;
+  h.objects = v.objects;
+  return h;
 }
 
 VolumeHandle voxelize(const py::object& sceneArg, const py::object& model, const py::object& dtype,
                       const py::object& filter, const py::object& radius, const py::object& sigma,
                       const py::object& threads, const py::object& region,
-                      const py::object& progress) {
+                      const py::object& progress, bool labels, bool fractions) {
   const SceneSource src = sceneSource(sceneArg);
-  const Overrides ov(model, dtype, filter, radius, sigma, threads, region);
+  Overrides ov(model, dtype, filter, radius, sigma, threads, region);
+  ov.labels = labels;
+  ov.fractions = fractions;
   return finish(runLong(progress, [&](const ReportFn& report) {
     const ThreadLimit limit(ov.threads);
     const auto t0 = Clock::now();
@@ -239,6 +251,7 @@ e.g. "scene: objects[0].radius: must be positive (got -1)".)doc";
         py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
         py::arg("radius") = py::none(), py::arg("sigma") = py::none(), py::arg("threads") = 0,
         py::arg("region") = py::none(), py::arg("progress") = py::none(),
+        py::arg("labels") = false, py::arg("fractions") = false,
         R"doc(Voxelize a scene into a Volume, as `volsample voxelize SCENE -o OUT` does.
 
 Args:
@@ -266,6 +279,10 @@ Args:
         thread with the GIL held, in order, fraction in [0, 1] non-decreasing
         for each label (one label per object, e.g. "object 2/3 (sphere)").
         An exception raised in it stops the voxelization and propagates.
+    labels: also make vol.labels (as --labels): 1 + the index of the object
+        with the largest density where it is at least 0.5, else 0.
+    fractions: also make vol.fractions (as --fractions): shape (nx, ny, nz,
+        objects), each object's densities alone.
 
 Returns:
     Volume: the voxels (vol.data, no copy), vol.affine and vol.metadata (the

@@ -48,8 +48,9 @@ vs::Vec3 vec3(const py::object& value, const char* what, double fallback) {
   return vs::Vec3(p[0], p[1], p[2]);
 }
 
-// The grid of an axis-aligned affine (Grid has no axis directions).
-vs::Grid gridFromAffine(const py::object& affine) {
+// The grid of an affine with orthogonal axes (rotated and flipped grids
+// keep their directions, grid.h).
+vs::Grid gridFromAffine(const py::object& affine, const std::array<std::int64_t, 3>& dims) {
   const py::array a =
       numpy().attr("ascontiguousarray")(affine, "dtype"_a = "float64").cast<py::array>();
   if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4)
@@ -61,20 +62,12 @@ vs::Grid gridFromAffine(const py::object& affine) {
       if (!std::isfinite(at(r, c))) throw vs::Error("from_array: affine has a non-finite entry");
   if (at(3, 0) != 0.0 || at(3, 1) != 0.0 || at(3, 2) != 0.0 || at(3, 3) != 1.0)
     throw vs::Error("from_array: affine's last row must be [0, 0, 0, 1]");
+  glm::dmat4 w(1.0);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) w[c][r] = at(r, c);
   vs::Grid g;
-  for (int r = 0; r < 3; ++r) {
-    const double s = at(r, r);
-    for (int c = 0; c < 3; ++c)
-      if (c != r && std::abs(at(r, c)) > 1e-12 * std::abs(s))
-        throw vs::Error(
-            "from_array: only axis-aligned affines are supported (diagonal 3x3 part with "
-            "positive spacing)");
-    if (!(s > 0.0))
-      throw vs::Error(
-          fmt::format("from_array: affine spacing must be positive (got {:g} on {})", s, "xyz"[r]));
-    g.spacing[r] = s;
-    g.origin[r] = at(r, 3);
-  }
+  if (const std::string why = vs::gridFromMatrix(dims, w, g); !why.empty())
+    throw vs::Error(fmt::format("from_array: affine: {}", why));
   return g;
 }
 
@@ -144,16 +137,9 @@ py::array density(const vs::Volume& volume) {
 py::array affine(const vs::Grid& grid) {
   py::array_t<double> a({4, 4});
   auto m = a.mutable_unchecked<2>();
-  const vs::Vec3 o = grid.worldFromIndex(vs::Vec3(0.0));
-  for (int c = 0; c < 3; ++c) {
-    vs::Vec3 e(0.0);
-    e[c] = 1.0;
-    const vs::Vec3 axis = grid.worldFromIndex(e) - o;
-    for (int r = 0; r < 3; ++r) m(r, c) = axis[r];
-    m(3, c) = 0.0;
-  }
-  for (int r = 0; r < 3; ++r) m(r, 3) = o[r];
-  m(3, 3) = 1.0;
+  const glm::dmat4 w = grid.worldFromIndexMatrix();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m(r, c) = w[c][r];
   return a;
 }
 
@@ -174,7 +160,7 @@ VolumeHandle volumeFromArray(const py::object& array, const py::object& affineAr
   if (!affineArg.is_none()) {
     if (!origin.is_none() || !spacing.is_none())
       throw vs::Error("from_array: give affine, or origin and spacing, not both");
-    grid = gridFromAffine(affineArg);
+    grid = gridFromAffine(affineArg, {a.shape(0), a.shape(1), a.shape(2)});
   } else {
     grid.origin = vec3(origin, "origin", 0.0);
     grid.spacing = vec3(spacing, "spacing", 1.0);
@@ -231,6 +217,28 @@ float32 = D; volumes loaded from files of other types are float32 with the
 raw values). Writeable: changes are changes to the volume (save() writes
 them). The array keeps the voxels alive after the Volume object is gone;
 np.asarray(vol.data) never copies.)doc")
+      .def_property_readonly(
+          "labels",
+          [](const VolumeHandle& h) -> py::object {
+            if (!h.labels) return py::none();
+            return dataView(h.labels);
+          },
+          R"doc(voxelize(..., labels=True): the label volume as a numpy array (no copy),
+shape (nx, ny, nz), uint8 (uint16 from 256 objects): 1 + the index of the
+top-level object with the largest density where that density is at least 0.5,
+else 0. None otherwise.)doc")
+      .def_property_readonly(
+          "fractions",
+          [](const VolumeHandle& h) -> py::object {
+            if (!h.fractions) return py::none();
+            const auto& d = h.volume->grid().dims;
+            // Object o's voxels are z slices [o nz, (o + 1) nz): a Fortran-order 4D view.
+            return dataView(h.fractions)
+                .attr("reshape")(py::make_tuple(d[0], d[1], d[2], h.objects), "order"_a = "F");
+          },
+          R"doc(voxelize(..., fractions=True): each top-level object's densities as a
+numpy array (no copy) of shape (nx, ny, nz, objects) in the stored dtype,
+fractions[..., o] being object o alone. None otherwise.)doc")
       .def(
           "density", [](const VolumeHandle& h) { return density(*h.volume); },
           R"doc(The densities D as a new float32 array (a copy), same shape as data.

@@ -35,6 +35,10 @@ struct VolumeStats {
 struct VolumeHandle {
   std::shared_ptr<vs::Volume> volume;
   VolumeStats stats;
+  /// voxelize(labels=True / fractions=True): the label volume, and the
+  /// per-object densities stacked along z (vs::VoxelizeOptions); null otherwise.
+  std::shared_ptr<vs::Volume> labels, fractions;
+  std::int64_t objects = 0;
 };
 
 /// Takes ownership of `volume` (moved, not copied) and counts it as live.

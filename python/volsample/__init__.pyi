@@ -30,6 +30,12 @@ class Volume:
     def affine(self) -> npt.NDArray[np.float64]:
         """(4, 4): world = affine @ [i, j, k, 1]."""
     @property
+    def labels(self) -> Optional[np.ndarray]:
+        """voxelize(labels=True): (nx, ny, nz) uint8/uint16, 1 + object index where its density >= 0.5, else 0."""
+    @property
+    def fractions(self) -> Optional[np.ndarray]:
+        """voxelize(fractions=True): (nx, ny, nz, objects), each object's densities."""
+    @property
     def metadata(self) -> dict[str, str]: ...
     @metadata.setter
     def metadata(self, value: Mapping[str, Any]) -> None: ...
@@ -67,6 +73,8 @@ def voxelize(
     threads: int = 0,
     region: Optional[_Region] = None,
     progress: Optional[_Progress] = None,
+    labels: bool = False,
+    fractions: bool = False,
 ) -> Volume: ...
 
 def voxelize_mesh(

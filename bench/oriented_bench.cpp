@@ -47,9 +47,8 @@ ShapePtr torusMesh() {
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nv; ++j) {
       const double u = 2 * kPi * i / nu, v = 2 * kPi * j / nv;
-      m.vertices.push_back(
-          Vec3((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
-               r * std::sin(v)));
+      m.vertices.push_back(Vec3((R + r * std::cos(v)) * std::cos(u),
+                                (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)));
     }
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nv; ++j) {
@@ -69,13 +68,13 @@ std::vector<Object> objectsOf(const std::string& kind) {
     o.shape = torusMesh();
     return {o};
   }
-  const char* json =
-      kind == "sphere" ? R"({"type": "sphere", "center": [1, 2, 3], "radius": 40})"
-      // Turned in the world, so that it is aligned with neither grid (an
-      // aligned box's faces fall on brick boundaries: fewer band bricks).
-      : kind == "box"  ? R"({"type": "box", "center": [1, 2, 3], "size": [60, 66, 70],
+  const char* json = kind == "sphere" ? R"({"type": "sphere", "center": [1, 2, 3], "radius": 40})"
+                     // Turned in the world, so that it is aligned with neither grid (an
+                     // aligned box's faces fall on brick boundaries: fewer band bricks).
+                     : kind == "box"
+                         ? R"({"type": "box", "center": [1, 2, 3], "size": [60, 66, 70],
                              "rotate": [20, 30, 15]})"
-                       : R"({"type": "cylinder", "base": [0, 0, -40], "top": [5, 5, 40],
+                         : R"({"type": "cylinder", "base": [0, 0, -40], "top": [5, 5, 40],
                              "radius": 30})";
   return parseScene(fmt::format(R"({{"grid": {{"dims": [4, 4, 4]}}, "objects": [{}]}})", json),
                     "bench")
@@ -96,8 +95,8 @@ void BM_Oriented(benchmark::State& state, std::string kind, bool oblique, bool p
     benchmark::DoNotOptimize(r.volume.data());
   }
   state.counters["band"] = double(r.stats.bandVoxels);
-  state.counters["voxels/s"] = benchmark::Counter(double(g.voxelCount()),
-                                                  benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["voxels/s"] =
+      benchmark::Counter(double(g.voxelCount()), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 const bool kRegistered = [] {

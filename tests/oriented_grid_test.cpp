@@ -4,12 +4,12 @@
 // axis-aligned grid gives today's bytes; every writer keeps the affine; a
 // grid taken from a NIfTI, NRRD or OpenVDB file is that file's grid; labels
 // agree with the fractions.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nifti/nifti1.h>
 
 #include <cmath>
 #include <cstring>
-#include <fmt/format.h>
 #include <string>
 #include <vector>
 
@@ -20,6 +20,7 @@
 #include "volsample/io/nifti.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/mesh/mesh_shape.h"
+#include "volsample/render/render.h"
 #include "volsample/scene.h"
 #include "volsample/shapes/all.h"
 #include "volsample/voxelizer.h"
@@ -53,6 +54,12 @@ Object leaf(const std::string& type, ShapePtr shape) {
   return o;
 }
 
+void expectAffine(const Grid& g, const glm::dmat4& want) {
+  const glm::dmat4 got = g.worldFromIndexMatrix();
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 3; ++r) EXPECT_NEAR(got[c][r], want[c][r], 1e-6) << c << "," << r;
+}
+
 // FNV-1a of a volume's bytes.
 std::uint64_t fnv(const Volume& v) {
   std::uint64_t h = 0xcbf29ce484222325ull;
@@ -70,7 +77,8 @@ void expectDistanceProfile(const Volume& v, const Shape& exact, double tol) {
   for (std::int64_t k = 0; k < g.dims[2]; ++k)
     for (std::int64_t j = 0; j < g.dims[1]; ++j)
       for (std::int64_t i = 0; i < g.dims[0]; ++i) {
-        const double want = tables->halfSpace()(exact.signedDistance(g.worldFromIndex(i, j, k)) / u);
+        const double want =
+            tables->halfSpace()(exact.signedDistance(g.worldFromIndex(i, j, k)) / u);
         const double got = v.density(i, j, k);
         worst = std::max(worst, std::abs(got - want));
         partial += got > 0 && got < 1;
@@ -88,9 +96,9 @@ TEST(OrientedGrid, SphereAndBoxAreTheDistanceProfileOfTheExactDistance) {
     VoxelizeOptions opt;
     opt.dtype = DType::Float32;
     for (const Shape* s : {static_cast<const Shape*>(&sphere), static_cast<const Shape*>(&box)}) {
-      std::vector<Object> objs{
-          leaf("shape", s == &sphere ? ShapePtr(std::make_shared<Sphere>(sphere))
-                                     : ShapePtr(std::make_shared<Box>(box)))};
+      std::vector<Object> objs{leaf("shape", s == &sphere
+                                                 ? ShapePtr(std::make_shared<Sphere>(sphere))
+                                                 : ShapePtr(std::make_shared<Box>(box)))};
       const VoxelizeResult r = voxelize(g, objs, opt);
       SCOPED_TRACE(mirror ? "mirrored" : "rotated");
       expectDistanceProfile(r.volume, *s, 2e-5);
@@ -112,8 +120,7 @@ TEST(OrientedGrid, MeshBandIsTheDistanceProfile) {
   }
   const Box exact = Box::fromMinMax(lo, hi);
   for (bool mirror : {false, true}) {
-    std::vector<Object> objs{
-        leaf("mesh", std::make_shared<MeshShape>(m, MeshSolid::Solid, 0.0))};
+    std::vector<Object> objs{leaf("mesh", std::make_shared<MeshShape>(m, MeshSolid::Solid, 0.0))};
     VoxelizeOptions opt;
     opt.dtype = DType::Float32;
     const VoxelizeResult r = voxelize(obliqueGrid(mirror), objs, opt);
@@ -138,6 +145,67 @@ TEST(OrientedGrid, AxisAlignedGridIsTodaysOutput) {
   opt.dtype = DType::UInt8;
   opt.model = Model::Paper;
   EXPECT_EQ(fnv(voxelize(s.grid, s.objects, opt).volume), 0x1c7f97e5dc0f03c8ull);
+}
+
+TEST(OrientedGrid, RegionIsTheBlockOfTheWholeGrid) {
+  const Grid g = obliqueGrid(true);
+  std::vector<Object> objs{leaf("sphere", std::make_shared<Sphere>(Vec3(0.5, 0, 0), 4.0))};
+  VoxelizeOptions opt;
+  const Volume whole = voxelize(g, objs, opt).volume;
+  opt.region = IndexBox{{3, 5, 2}, {30, 21, 19}};
+  const Volume block = voxelize(g, objs, opt).volume;
+  EXPECT_EQ(test::blockBytes(whole, *opt.region),
+            std::vector<std::uint8_t>(block.data(), block.data() + block.byteSize()));
+  EXPECT_EQ(block.grid().directions, g.directions);
+  EXPECT_NEAR(glm::length(block.grid().origin - g.worldFromIndex(3, 5, 2)), 0, 1e-12);
+}
+
+// The discrete ray tracer walks an oriented grid in its index space: a sphere
+// looks the same through an oblique grid as through an axis-aligned one.
+TEST(OrientedGrid, RenderedSphereIsTheSameOnAnObliqueGrid) {
+  const std::string objects = R"("objects": [{"type": "sphere", "center": [0, 0, 0], "radius": 6}],
+      "camera": {"type": "orthographic", "eye": [0, -40, 0], "look_at": [0, 0, 0],
+                 "up": [0, 0, 1], "width": 18},
+      "lights": [{"type": "directional", "direction": [1, 2, -1]}],
+      "render": {"width": 48, "height": 48, "max_depth": 0}})";
+  const Scene aligned = parseScene(R"({"grid": {"dims": [32, 32, 32], "origin": [-9.3, -9.3, -9.3],
+      "spacing": 0.6}, )" + objects,
+                                   "aligned.json");
+  // Turned about z and centred on the sphere: origin = -9.3 (a + b + c).
+  const Scene oblique =
+      parseScene(R"({"grid": {"dims": [32, 32, 32], "origin": [-1.86, -13.02, -9.3],
+      "spacing": 0.6, "directions": [[0.8, 0.6, 0], [-0.6, 0.8, 0], [0, 0, 1]]}, )" +
+                     objects,
+                 "oblique.json");
+  Volume va, vb;
+  const RenderOutput a = render(prepareRender(aligned, "aligned.json", {}, {}, "", va));
+  const RenderOutput b = render(prepareRender(oblique, "oblique.json", {}, {}, "", vb));
+  ASSERT_EQ(a.color.size(), b.color.size());
+  double diff = 0, lit = 0;
+  for (std::size_t i = 0; i < a.color.size(); ++i) {
+    diff += std::abs(a.color[i] - b.color[i]);
+    lit += a.color[i];
+  }
+  EXPECT_GT(lit, 0);
+  EXPECT_LT(diff / lit, 0.03);
+}
+
+// "grid": {"from": NAME} on an oblique scan: its own lattice, so the scan is
+// copied, not resampled, with primitives voxelized onto the same voxels.
+TEST(OrientedGrid, ObliqueScanGivesItsOwnGrid) {
+  TempDir d;
+  Volume scan(obliqueGrid(true), DType::Float32);
+  for (std::size_t n = 0; n < std::size_t(scan.grid().voxelCount()); ++n)
+    scan.as<float>()[n] = float((n * 7919) % 1000) / 1000.0f;
+  writeVolume(scan, d.file("scan.nrrd"));
+  test::writeFile(d.file("s.json"), R"({"grid": {"from": "scan"}, "dtype": "float32",
+      "objects": [{"type": "volume", "name": "scan", "file": "scan.nrrd", "window": [0, 1]}]})");
+  const Scene s = loadScene(d.file("s.json"));
+  expectAffine(s.grid, scan.grid().worldFromIndexMatrix());
+  VoxelizeOptions opt;
+  opt.dtype = DType::Float32;
+  const Volume out = voxelize(s.grid, s.objects, opt).volume;
+  EXPECT_EQ(fnv(out), fnv(scan));
 }
 
 TEST(OrientedGrid, EveryWriterKeepsTheAffine) {
@@ -169,8 +237,7 @@ std::string niftiReference(TempDir& d, const std::string& name, int sformCode, i
   h.sform_code = short(sformCode);
   h.qform_code = short(qformCode);
   // sform: i along -x when flipped; qform: 30 degrees about z, offset (1, 2, 3).
-  const float sx[4] = {flipX ? -2.0f : 2.0f, 0, 0, 10}, sy[4] = {0, 3, 0, -6},
-              sz[4] = {0, 0, 4, 1};
+  const float sx[4] = {flipX ? -2.0f : 2.0f, 0, 0, 10}, sy[4] = {0, 3, 0, -6}, sz[4] = {0, 0, 4, 1};
   std::memcpy(h.srow_x, sx, sizeof sx);
   std::memcpy(h.srow_y, sy, sizeof sy);
   std::memcpy(h.srow_z, sz, sizeof sz);
@@ -183,12 +250,6 @@ std::string niftiReference(TempDir& d, const std::string& name, int sformCode, i
   const std::string path = d.file(name);
   test::writeFile(path, bytes);
   return path;
-}
-
-void expectAffine(const Grid& g, const glm::dmat4& want) {
-  const glm::dmat4 got = g.worldFromIndexMatrix();
-  for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 3; ++r) EXPECT_NEAR(got[c][r], want[c][r], 1e-6) << c << "," << r;
 }
 
 TEST(Like, NiftiSformQformBothAndFlipped) {
@@ -231,8 +292,8 @@ TEST(Like, SceneAndCliKeepTheReferenceGridAndCodes) {
   test::writeFile(d.file("t.json"), R"({"grid": {"dims": [4, 4, 4]},
       "objects": [{"type": "sphere", "center": [5, 8, 8], "radius": 4}]})");
   for (const char* scene : {"s.json", "t.json"}) {
-    const auto run = test::runCli(d, fmt::format("voxelize {} --like {} -o {} -q",
-                                                 d.file(scene), ref, d.file("o.nii.gz")));
+    const auto run = test::runCli(
+        d, fmt::format("voxelize {} --like {} -o {} -q", d.file(scene), ref, d.file("o.nii.gz")));
     ASSERT_EQ(run.rc, 0) << run.err;
     const NiftiVolume out = readNifti(d.file("o.nii.gz"));
     EXPECT_EQ(out.sformCode, 0);
@@ -257,6 +318,26 @@ TEST(Like, NrrdAndVdbReferences) {
   }
 }
 
+TEST(Like, MeshShortcutTakesTheReferenceGrid) {
+  TempDir d;
+  Volume ref(obliqueGrid(), DType::UInt8);
+  writeVolume(ref, d.file("ref.nrrd"));
+  test::writeFile(d.file("cube.off"),
+                  "OFF\n8 12 0\n-3 -3 -3\n3 -3 -3\n-3 3 -3\n3 3 -3\n-3 -3 3\n3 -3 3\n-3 3 3\n"
+                  "3 3 3\n3 0 2 3\n3 0 3 1\n3 4 5 7\n3 4 7 6\n3 0 1 5\n3 0 5 4\n3 2 6 7\n"
+                  "3 2 7 3\n3 0 4 6\n3 0 6 2\n3 1 3 7\n3 1 7 5\n");
+  auto run = test::runCli(d, fmt::format("voxelize {} --like {} -o {} -q --dtype float32",
+                                         d.file("cube.off"), d.file("ref.nrrd"), d.file("o.nrrd")));
+  ASSERT_EQ(run.rc, 0) << run.err;
+  const Volume out = readVolume(d.file("o.nrrd"));
+  expectAffine(out.grid(), ref.grid().worldFromIndexMatrix());
+  expectDistanceProfile(out, Box(Vec3(0.0), Vec3(3.0)), 2e-5);
+  run = test::runCli(d, fmt::format("voxelize {} --like {} --res 20 -o {}", d.file("cube.off"),
+                                    d.file("ref.nrrd"), d.file("o2.nrrd")));
+  EXPECT_NE(run.rc, 0);
+  EXPECT_NE(run.err.find("--like gives the grid"), std::string::npos) << run.err;
+}
+
 TEST(Like, MissingTwoDAndFourDReferencesAreErrors) {
   TempDir d;
   test::expectError([&] { readVolumeGrid(d.file("none.nii")); }, {"none.nii", "cannot open"});
@@ -275,10 +356,10 @@ TEST(Like, MissingTwoDAndFourDReferencesAreErrors) {
 
 TEST(Labels, AgreeWithTheFractionsAndKeepTheMainOutput) {
   const Grid g = obliqueGrid();
-  std::vector<Object> objs{leaf("sphere", std::make_shared<Sphere>(Vec3(-1, 0, 0), 3.0)),
-                           leaf("sphere", std::make_shared<Sphere>(Vec3(1.5, 0, 0), 3.0)),
-                           leaf("box", std::make_shared<Box>(Box::fromMinMax(
-                                           Vec3(-2, -5, -1), Vec3(2, -3, 1))))};
+  std::vector<Object> objs{
+      leaf("sphere", std::make_shared<Sphere>(Vec3(-1, 0, 0), 3.0)),
+      leaf("sphere", std::make_shared<Sphere>(Vec3(1.5, 0, 0), 3.0)),
+      leaf("box", std::make_shared<Box>(Box::fromMinMax(Vec3(-2, -5, -1), Vec3(2, -3, 1))))};
   VoxelizeOptions opt;
   opt.dtype = DType::Float32;
   const VoxelizeResult plain = voxelize(g, objs, opt);
@@ -313,9 +394,9 @@ TEST(Labels, CliWritesThemAndRefusesVdb) {
       [[0.6, 0.8, 0], [-0.8, 0.6, 0], [0, 0, 1]]},
       "objects": [{"type": "sphere", "center": [4, 10, 8], "radius": 4},
                   {"type": "sphere", "center": [-4, 12, 10], "radius": 3}]})");
-  auto run = test::runCli(d, fmt::format("voxelize {} -o {} --labels {} --fractions {} -q",
-                                         d.file("s.json"), d.file("o.nii.gz"),
-                                         d.file("l.nii.gz"), d.file("f.nrrd")));
+  auto run = test::runCli(
+      d, fmt::format("voxelize {} -o {} --labels {} --fractions {} -q", d.file("s.json"),
+                     d.file("o.nii.gz"), d.file("l.nii.gz"), d.file("f.nrrd")));
   ASSERT_EQ(run.rc, 0) << run.err;
   const NiftiVolume labels = readNifti(d.file("l.nii.gz"), {.keepDensityDType = false});
   double top = 0;

@@ -132,7 +132,6 @@ struct Grid {
 /// entry, a zero column, columns not orthogonal to `tolerance` relative to
 /// their lengths: a sheared affine) and leaves `grid` unchanged.
 std::string gridFromMatrix(const std::array<std::int64_t, 3>& dims,
-                           const glm::dmat4& worldFromIndex, Grid& grid,
-                           double tolerance = 1e-4);
+                           const glm::dmat4& worldFromIndex, Grid& grid, double tolerance = 1e-4);
 
 }  // namespace vs

@@ -115,7 +115,10 @@ Voxelized voxelizeScene(const vs::Scene& scene, const std::string& name, const O
   } catch (const vs::Error& e) {
     throw vs::Error(fmt::format("{}: {}", name, e.what()));
   }
-  Voxelized out{std::move(r.volume), {}, std::move(r.labels), std::move(r.fractions),
+  Voxelized out{std::move(r.volume),
+                {},
+                std::move(r.labels),
+                std::move(r.fractions),
                 std::int64_t(scene.objects.size())};
   out.stats.present = true;
   out.stats.voxelizeSeconds = secondsSince(t0);
@@ -250,8 +253,8 @@ e.g. "scene: objects[0].radius: must be positive (got -1)".)doc";
   m.def("voxelize", &voxelize, py::arg("scene"), py::kw_only(), py::arg("model") = py::none(),
         py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
         py::arg("radius") = py::none(), py::arg("sigma") = py::none(), py::arg("threads") = 0,
-        py::arg("region") = py::none(), py::arg("progress") = py::none(),
-        py::arg("labels") = false, py::arg("fractions") = false,
+        py::arg("region") = py::none(), py::arg("progress") = py::none(), py::arg("labels") = false,
+        py::arg("fractions") = false,
         R"doc(Voxelize a scene into a Volume, as `volsample voxelize SCENE -o OUT` does.
 
 Args:

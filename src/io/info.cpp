@@ -61,8 +61,9 @@ std::string describeVolume(const Volume& volume) {
                  g.origin.z);
   if (!g.axisAligned()) {
     const Mat3& d = g.directions;
-    fmt::format_to(add, "directions: i ({:.9g}, {:.9g}, {:.9g}), j ({:.9g}, {:.9g}, {:.9g}), k ({:.9g}, "
-                        "{:.9g}, {:.9g})\n",
+    fmt::format_to(add,
+                   "directions: i ({:.9g}, {:.9g}, {:.9g}), j ({:.9g}, {:.9g}, {:.9g}), k ({:.9g}, "
+                   "{:.9g}, {:.9g})\n",
                    d[0].x, d[0].y, d[0].z, d[1].x, d[1].y, d[1].z, d[2].x, d[2].y, d[2].z);
   }
   if (g.voxelCount() > 0) {

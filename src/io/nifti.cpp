@@ -409,7 +409,6 @@ bool sameAffine(const glm::dmat4& precise, const glm::dmat4& header) {
   return true;
 }
 
-
 }  // namespace
 
 namespace {
@@ -679,8 +678,7 @@ void writeNifti(const Volume& volume, const std::string& path, const NiftiWriteO
   h.dim[0] = frames > 1 ? 4 : 3;
   for (int a = 0; a < 3; ++a) h.dim[a + 1] = std::int16_t(g.dims[a]);
   for (int a = 4; a < 8; ++a) h.dim[a] = 1;
-  if (frames > 32767)
-    fail(path, fmt::format("{} frames: NIfTI-1 allows at most 32767", frames));
+  if (frames > 32767) fail(path, fmt::format("{} frames: NIfTI-1 allows at most 32767", frames));
   h.dim[4] = std::int16_t(frames);
   switch (volume.dtype()) {
     case DType::UInt8:

@@ -475,7 +475,6 @@ class GzipSource final : public Source {
   bool truncated_ = false;
 };
 
-
 }  // namespace
 
 // ==================================================================== write
@@ -509,8 +508,8 @@ std::string nrrdHeader(const Grid& g, DType dtype, const std::map<std::string, s
   } else {
     // Each axis' step: its unit direction times its spacing (grid.h).
     const glm::dmat4 m = g.worldFromIndexMatrix();
-    fmt::format_to(out, "space directions: ({},{},{}) ({},{},{}) ({},{},{}){}\n", m[0][0],
-                   m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2], list);
+    fmt::format_to(out, "space directions: ({},{},{}) ({},{},{}) ({},{},{}){}\n", m[0][0], m[0][1],
+                   m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2], list);
   }
   fmt::format_to(out, "kinds: domain domain domain{}\n", frames > 1 ? " list" : "");
   fmt::format_to(out, "endian: little\n");

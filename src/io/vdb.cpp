@@ -629,8 +629,8 @@ Grid readVdbGrid(const std::string& path) {
   const auto lo = grid->getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MIN);
   const auto hi = grid->getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MAX);
   if (!lo || !hi || hi->value().x() < lo->value().x())
-    fail(path, fmt::format("grid '{}' records no bounding box (and no {})", grid->getName(),
-                           kDimsKey));
+    fail(path,
+         fmt::format("grid '{}' records no bounding box (and no {})", grid->getName(), kDimsKey));
   const Coord start(lo->value());
   std::array<std::int64_t, 3> n{};
   for (int a = 0; a < 3; ++a) n[a] = std::int64_t(hi->value()[a]) - lo->value()[a] + 1;

@@ -102,8 +102,12 @@ const std::vector<VolumeFormat>& volumeFormats() {
                    writeNifti(v, path, niftiOptions(o));
                  },
                  nullptr});
-    f.push_back(
-        {"NIfTI-1 header/image pair", {".hdr", ".hdr.gz"}, readNiftiVolume, niftiGrid, nullptr, nullptr});
+    f.push_back({"NIfTI-1 header/image pair",
+                 {".hdr", ".hdr.gz"},
+                 readNiftiVolume,
+                 niftiGrid,
+                 nullptr,
+                 nullptr});
     f.push_back({"OpenVDB",
                  {".vdb"},
                  readVdb,
@@ -176,9 +180,10 @@ ReferenceGrid readVolumeGrid(const std::string& path) {
   ReferenceGrid r = f->grid ? f->grid(path) : ReferenceGrid{f->read(path).grid()};
   for (int a = 0; a < 3; ++a)
     if (r.grid.dims[a] < 2)
-      throw Error(fmt::format("{}: a {}x{}x{} image is not 3D: a grid needs at least 2 voxels along "
-                              "each axis",
-                              path, r.grid.dims[0], r.grid.dims[1], r.grid.dims[2]));
+      throw Error(
+          fmt::format("{}: a {}x{}x{} image is not 3D: a grid needs at least 2 voxels along "
+                      "each axis",
+                      path, r.grid.dims[0], r.grid.dims[1], r.grid.dims[2]));
   return r;
 }
 

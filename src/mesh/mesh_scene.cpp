@@ -88,20 +88,20 @@ static Scene fitScene(TriangleMesh mesh, const MeshReport& report, const std::st
   if (o.grid) {
     scene.grid = *o.grid;
   } else {
-  const double shell = o.solid == MeshSolid::Shell ? 0.5 * thickness : 0.0;
-  // Shells from Auto are only known after the analysis; half a thickness of
-  // margin more is cheap, so Auto reserves it too.
-  const double extra = o.solid == MeshSolid::Auto ? 0.5 * thickness : shell;
-  const auto margin = static_cast<std::int64_t>(std::ceil(filter.radius() + extra / h)) + 1;
-  for (int a = 0; a < 3; ++a) {
-    const double n = std::ceil(ext[a] / h - 1e-9) + 1.0 + 2.0 * double(margin);
-    if (!(n <= double(kMaxDim)))
-      throw Error(fmt::format("{}: voxel size {:g} gives {:.0f} voxels along {} (at most {})", name,
-                              h, n, "xyz"[a], kMaxDim));
-    scene.grid.dims[a] = static_cast<std::int64_t>(n);
-  }
-  scene.grid.spacing = Vec3(h);
-  scene.grid.origin = b.lo - double(margin) * h;
+    const double shell = o.solid == MeshSolid::Shell ? 0.5 * thickness : 0.0;
+    // Shells from Auto are only known after the analysis; half a thickness of
+    // margin more is cheap, so Auto reserves it too.
+    const double extra = o.solid == MeshSolid::Auto ? 0.5 * thickness : shell;
+    const auto margin = static_cast<std::int64_t>(std::ceil(filter.radius() + extra / h)) + 1;
+    for (int a = 0; a < 3; ++a) {
+      const double n = std::ceil(ext[a] / h - 1e-9) + 1.0 + 2.0 * double(margin);
+      if (!(n <= double(kMaxDim)))
+        throw Error(fmt::format("{}: voxel size {:g} gives {:.0f} voxels along {} (at most {})",
+                                name, h, n, "xyz"[a], kMaxDim));
+      scene.grid.dims[a] = static_cast<std::int64_t>(n);
+    }
+    scene.grid.spacing = Vec3(h);
+    scene.grid.origin = b.lo - double(margin) * h;
   }
 
   Object obj;

@@ -59,10 +59,10 @@ std::string describeGrid(const Grid& g) {
   const Mat3& d = g.directions;
   const std::string directions =
       g.axisAligned() ? ""
-                      : fmt::format(", directions ({:g}, {:g}, {:g}) ({:g}, {:g}, {:g}) ({:g}, "
-                                    "{:g}, {:g})",
-                                    d[0].x, d[0].y, d[0].z, d[1].x, d[1].y, d[1].z, d[2].x,
-                                    d[2].y, d[2].z);
+                      : fmt::format(
+                            ", directions ({:g}, {:g}, {:g}) ({:g}, {:g}, {:g}) ({:g}, "
+                            "{:g}, {:g})",
+                            d[0].x, d[0].y, d[0].z, d[1].x, d[1].y, d[1].z, d[2].x, d[2].y, d[2].z);
   return fmt::format("dims {}x{}x{}, origin ({:g}, {:g}, {:g}), spacing ({:g}, {:g}, {:g}){}",
                      g.dims[0], g.dims[1], g.dims[2], g.origin.x, g.origin.y, g.origin.z,
                      g.spacing.x, g.spacing.y, g.spacing.z, directions);

@@ -7,6 +7,7 @@ namespace vs {
 VolumeSampler::VolumeSampler(const Volume& volume)
     : volume_(&volume),
       grid_(volume.grid()),
+      aligned_(grid_.axisAligned()),
       nx_(grid_.dims[0]),
       ny_(grid_.dims[1]),
       nz_(grid_.dims[2]) {

@@ -42,13 +42,13 @@ class VolumeSampler {
   /// Trilinear density at a fractional voxel index (Fig. 4's Trilinear_Interpolate).
   double atIndex(const Vec3& ijk) const;
   /// Trilinear density at a world position.
-  double at(const Vec3& world) const { return atIndex(grid_.indexFromWorld(world)); }
+  double at(const Vec3& world) const { return atIndex(indexOf(world)); }
 
   /// Tricubic density (Catmull-Rom, interpolating; or the B-spline
   /// approximant) over 4x4x4 voxels at a fractional voxel index.
   double cubicAtIndex(const Vec3& ijk, bool bspline = false) const;
   double cubicAt(const Vec3& world, bool bspline = false) const {
-    return cubicAtIndex(grid_.indexFromWorld(world), bspline);
+    return cubicAtIndex(indexOf(world), bspline);
   }
 
   /// Gradient dD/dworld at a world position by the chosen estimator.
@@ -62,9 +62,14 @@ class VolumeSampler {
  private:
   template <class T>
   double trilinear(const T* data, const Vec3& ijk) const;
+  // grid_.indexFromWorld with its axis test made once (this is per sample).
+  Vec3 indexOf(const Vec3& world) const {
+    return aligned_ ? (world - grid_.origin) / grid_.spacing : grid_.indexFromWorld(world);
+  }
 
   const Volume* volume_;
   Grid grid_;
+  bool aligned_;
   std::int64_t nx_, ny_, nz_;
   double scale_;  // stored value -> density
 };

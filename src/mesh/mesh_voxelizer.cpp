@@ -424,8 +424,8 @@ class MeshBandWriter final : public ObjectWriter {
     const Mat3 localFromWorld = glm::transpose(g.directions);
     const bool aligned = g.axisAligned();
     for (std::size_t i = 0; i < V.size(); ++i)
-      L_[i] = glm::vec3(aligned ? (V[i] - g.origin) / P_.u
-                                : localFromWorld * (V[i] - g.origin) / P_.u);
+      L_[i] =
+          glm::vec3(aligned ? (V[i] - g.origin) / P_.u : localFromWorld * (V[i] - g.origin) / P_.u);
     auto range = [&](const MeshShape::Tri& t, int a, std::int64_t& i0, std::int64_t& i1) {
       const double lo = double(std::min({L_[t[0]][a], L_[t[1]][a], L_[t[2]][a]})) - P_.rb;
       const double hi = double(std::max({L_[t[0]][a], L_[t[1]][a], L_[t[2]][a]})) + P_.rb;

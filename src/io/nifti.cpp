@@ -714,7 +714,7 @@ void writeNifti(const Volume& volume, const std::string& path, const NiftiWriteO
     h.cal_max = float(top);
     std::snprintf(h.descrip, sizeof h.descrip, "volsample labels: 1 + object index, 0 none");
   }
-  h.pixdim[4] = 1.0f;
+  if (frames > 1) h.pixdim[4] = 1.0f;  // one step per object along the 4th axis
   std::memcpy(h.magic, "n+1\0", 4);
 
   // sform: the affine's rows; qform: the same transform as a quaternion,

@@ -11,6 +11,7 @@
 #include "volsample/error.h"
 #include "volsample/json_at.h"
 #include "volsample/mesh/mesh_shape.h"
+#include "volsample/object_arrays.h"
 #include "volsample/sampled/sampled_shape.h"
 #include "volsample/sampled/volume_object.h"
 #include "volsample/shapes/all.h"
@@ -195,7 +196,7 @@ ShapePtr parsePrimitive(const JsonAt& n, const std::string& type, const ParseCon
   }
   n.at("type").fail(fmt::format(
       "unknown object type '{}' (expected sphere, box, cylinder, cone, torus, disk, polygon, "
-      "segment, polyline, mesh, volume or csg)",
+      "segment, polyline, mesh, volume, csg, or the arrays spheres, capsules and lattice)",
       type));
 }
 
@@ -355,6 +356,10 @@ Object parseObject(const JsonAt& n, const ParseContext& ctx) {
       if (m.has(k)) m.at(k).nonNegative();
     obj.material = m.raw();
   }
+  if (isObjectArrayType(obj.type))
+    n.at("type").fail(fmt::format(
+        "'{}' stands for many objects and may only appear in the top-level objects list",
+        obj.type));
   if (obj.type == "csg") {
     n.requireObject(withCommon({"op", "children", "algebra"}));
     const std::string op = n.at("op").string();
@@ -520,7 +525,17 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
     const ParseContext ctx{scene.grid.voxelUnit(), baseDir, &datasets};
     const JsonAt objs = root.at("objects");
     const std::size_t count = objs.arraySize();
-    for (std::size_t i = 0; i < count; ++i) scene.objects.push_back(parseObject(objs.at(i), ctx));
+    // Array types (spheres, capsules, lattice: object_arrays.h) stand for many objects.
+    const ObjectArrayContext arrays{baseDir, [&](const JsonAt& c) { return parseObject(c, ctx); }};
+    for (std::size_t i = 0; i < count; ++i) {
+      const JsonAt o = objs.at(i);
+      const json& raw = o.raw();
+      if (raw.is_object() && raw.contains("type") && raw["type"].is_string() &&
+          isObjectArrayType(raw["type"].get<std::string>()))
+        expandObjectArray(o, arrays, scene.objects);
+      else
+        scene.objects.push_back(parseObject(o, ctx));
+    }
     for (const char* k : {"camera", "render"}) {
       if (root.has(k)) {
         const JsonAt c = root.at(k);

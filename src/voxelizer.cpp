@@ -12,6 +12,8 @@
 #include <thread>
 
 #include "volsample/error.h"
+#include "volsample/object_index.h"
+#include "volsample/shapes/csg.h"
 
 namespace vs {
 
@@ -50,8 +52,27 @@ struct BrickPass {
   // the same for every row. Voxels are placed brick by brick (brick start +
   // i * spacing), the arithmetic of the density models' row(), so results do
   // not depend on how long the runs handed to runAt() are.
-  std::vector<double> voxelX, brickX;
+  const double* voxelX = nullptr;
+  const double* brickX = nullptr;
+  // The exact model's many-object pass (writeTiled): per voxel of `countBox`,
+  // how many objects gave it a fractional density; null otherwise.
+  std::uint8_t* counts = nullptr;
+  IndexBox countBox;
 };
+
+// World x of the voxels of bricks b0 .. b0 + nb (global brick indices) and of
+// the brick centres (see BrickPass).
+void brickPositions(const Grid& g, std::int64_t b0, std::int64_t nb, std::vector<double>& voxelX,
+                    std::vector<double>& brickX) {
+  voxelX.resize(static_cast<std::size_t>(nb * kBx));
+  brickX.resize(static_cast<std::size_t>(nb));
+  for (std::int64_t b = 0; b < nb; ++b) {
+    const std::int64_t i0 = (b0 + b) * kBx;
+    const double x0 = g.worldFromIndex(i0, 0, 0).x;
+    for (int i = 0; i < kBx; ++i) voxelX[b * kBx + i] = x0 + g.spacing.x * double(i);
+    brickX[b] = g.worldFromIndex(Vec3(i0 + 0.5 * (kBx - 1), 0, 0)).x;
+  }
+}
 
 // Per-task scratch space and counters.
 struct Worker {
@@ -61,6 +82,11 @@ struct Worker {
   float buf[kChunk];
   std::uint64_t band = 0, interior = 0, skipped = 0;
 };
+
+std::size_t countOffset(const IndexBox& b, std::int64_t i, std::int64_t j, std::int64_t k) {
+  return static_cast<std::size_t>((i - b.lo[0]) +
+                                  b.size(0) * ((j - b.lo[1]) + b.size(1) * (k - b.lo[2])));
+}
 
 // Classification and writing for one brick row. The pass's values are copied
 // into locals first: a store through T* (a character type for uint8) may
@@ -79,14 +105,14 @@ void writeBrickRow(const BrickPass<T>& pass, std::int64_t row, Worker& w) {
   const std::int64_t k0 = std::max(pass.r.lo[2], bz * kBz),
                      k1 = std::min((bz + 1) * kBz, pass.r.hi[2]);
   const double cull = pass.cull, dx = g.spacing.x;
-  const double* voxelX = pass.voxelX.data();
+  const double* voxelX = pass.voxelX;
 
   // Classify the bricks by the distance at their centres (-1 outside,
   // 1 inside, 0 band) and merge them into runs, so that each voxel row below
   // is a handful of fills and runAt() calls.
   const Vec3 centre = g.worldFromIndex(
       Vec3(double(x0), double(by * kBy) + 0.5 * (kBy - 1), double(bz * kBz) + 0.5 * (kBz - 1)));
-  density.distancesAt(pass.brickX.data(), centre.y, centre.z, static_cast<int>(nbx), w.dist.data());
+  density.distancesAt(pass.brickX, centre.y, centre.z, static_cast<int>(nbx), w.dist.data());
   signed char* const cls = w.cls.data();
   for (std::int64_t b = 0; b < nbx; ++b) {
     const double d = w.dist[b];
@@ -130,6 +156,12 @@ void writeBrickRow(const BrickPass<T>& pass, std::int64_t row, Worker& w) {
             const float* const in = w.buf + (first - c0);
             const int m = static_cast<int>(c0 + n - first);
             for (int i = 0; i < m; ++i) out[i] = std::max(out[i], quantizeAs<T>(in[i]));
+            if (pass.counts) {
+              // Exact model: count the objects whose filter ball sees part of them.
+              std::uint8_t* const c = pass.counts + countOffset(pass.countBox, first, j, k);
+              for (int i = 0; i < m; ++i)
+                if (in[i] > 0.0f && in[i] < 1.0f && c[i] < 255) ++c[i];
+            }
           }
           band += static_cast<std::uint64_t>(run.i1 - run.i0);
         }
@@ -167,7 +199,7 @@ VoxelizeStats writeBricks(const Grid& g, const IndexBox& r, const ObjectDensity&
                           const SlabView& slab, const std::function<void(double)>& progress) {
   VoxelizeStats stats;
   if (r.empty()) return stats;
-  BrickPass<T> pass{&slab, &density, &g, r, 0, 0, 0, 0, 0, 0.0, {}, {}};
+  BrickPass<T> pass{&slab, &density, &g, r, 0, 0, 0, 0, 0, 0.0};
   pass.bx0 = floorDiv(r.lo[0], kBx);
   pass.by0 = floorDiv(r.lo[1], kBy);
   pass.bz0 = floorDiv(r.lo[2], kBz);
@@ -179,14 +211,10 @@ VoxelizeStats writeBricks(const Grid& g, const IndexBox& r, const ObjectDensity&
   // density: the filter support plus the brick's half diagonal.
   const double halfDiag = 0.5 * glm::length(Vec3(kBx, kBy, kBz) * g.spacing);
   pass.cull = density.supportRadius() + halfDiag;
-  pass.voxelX.resize(static_cast<std::size_t>(pass.nbx * kBx));
-  pass.brickX.resize(static_cast<std::size_t>(pass.nbx));
-  for (std::int64_t b = 0; b < pass.nbx; ++b) {
-    const std::int64_t i0 = (pass.bx0 + b) * kBx;
-    const double x0 = g.worldFromIndex(i0, 0, 0).x;
-    for (int i = 0; i < kBx; ++i) pass.voxelX[b * kBx + i] = x0 + g.spacing.x * double(i);
-    pass.brickX[b] = g.worldFromIndex(Vec3(i0 + 0.5 * (kBx - 1), 0, 0)).x;
-  }
+  std::vector<double> voxelX, brickX;
+  brickPositions(g, pass.bx0, pass.nbx, voxelX, brickX);
+  pass.voxelX = voxelX.data();
+  pass.brickX = brickX.data();
 
   std::atomic<std::uint64_t> band{0}, interior{0}, skipped{0};
   ProgressCounter counter(progress, rows);
@@ -219,6 +247,129 @@ VoxelizeStats writeBricksAnyType(const Grid& g, const IndexBox& r, const ObjectD
       return writeBricks<std::uint16_t>(g, r, density, slab, progress);
     case DType::Float32:
       return writeBricks<float>(g, r, density, slab, progress);
+  }
+  return {};
+}
+
+// Many objects in one pass over the region (object_index.h): its tiles in
+// parallel, and in each tile the objects that reach it, in object order, by
+// the one task that owns the tile. Each object is classified and evaluated
+// brick by brick exactly as its own pass (writeBricks) would, so the result
+// equals writing the objects one at a time (max is order-free), whatever the
+// thread count; the per-object set-up is a few pointers per tile.
+struct TiledObjects {
+  std::vector<const ObjectDensity*> densities;
+  std::vector<IndexBox> reach;
+  std::vector<char> unionable;  // exact model: may join a set union (not sampled data)
+  ObjectBins bins;
+  // Exact model: Eq. 1 of the set union of objects, by their indices (sorted)
+  // at world point p.
+  std::function<double(const std::vector<std::uint32_t>&, const Vec3&)> unionDensity;
+};
+
+// Tiles: 8 x 4 x 4 bricks, so a tile is a few thousand voxels of work.
+constexpr std::array<std::int64_t, 3> kTile{8 * kBx, 4 * kBy, 4 * kBz};
+
+template <class T>
+VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjects& objs,
+                         const SlabView& slab, const std::function<void(double)>& progress) {
+  VoxelizeStats stats;
+  const auto [t0, t1] = objs.bins.tilesInZ(slab.box.lo[2], slab.box.hi[2]);
+  if (t0 >= t1) return stats;
+  // Voxel and brick-centre x of the whole region's bricks, shared by all passes.
+  const std::int64_t gbx0 = floorDiv(region.lo[0], kBx);
+  const std::int64_t gnbx = floorDiv(region.hi[0] - 1, kBx) - gbx0 + 1;
+  std::vector<double> voxelX, brickX;
+  brickPositions(g, gbx0, gnbx, voxelX, brickX);
+  const double halfDiag = 0.5 * glm::length(Vec3(kBx, kBy, kBz) * g.spacing);
+  const bool exactUnion = static_cast<bool>(objs.unionDensity);
+
+  std::atomic<std::uint64_t> band{0}, interior{0}, skipped{0};
+  ProgressCounter counter(progress, t1 - t0);
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(t0, t1, 1), [&](const auto& range) {
+    Worker w;
+    const std::size_t maxBricks = static_cast<std::size_t>(kTile[0] / kBx + 1);
+    w.dist.resize(maxBricks);
+    w.cls.resize(maxBricks);
+    w.runs.reserve(maxBricks);
+    std::vector<std::uint8_t> counts;
+    std::vector<std::uint32_t> ids;
+    for (std::int64_t t = range.begin(); t != range.end(); ++t) {
+      const IndexBox tile = objs.bins.tileBox(t).intersected(slab.box);
+      if (tile.empty() || objs.bins.begin(t) == objs.bins.end(t)) {
+        counter.step();
+        continue;
+      }
+      if (exactUnion) counts.assign(static_cast<std::size_t>(tile.voxelCount()), 0);
+      // 1. Every object reaching the tile, as its own pass would write it.
+      for (const std::uint32_t* it = objs.bins.begin(t); it != objs.bins.end(t); ++it) {
+        const IndexBox r = objs.reach[*it].intersected(tile);
+        if (r.empty()) continue;
+        const ObjectDensity& density = *objs.densities[*it];
+        BrickPass<T> pass{&slab, &density, &g, r, 0, 0, 0, 0, 0, 0.0};
+        pass.bx0 = floorDiv(r.lo[0], kBx);
+        pass.by0 = floorDiv(r.lo[1], kBy);
+        pass.bz0 = floorDiv(r.lo[2], kBz);
+        pass.nbx = floorDiv(r.hi[0] - 1, kBx) - pass.bx0 + 1;
+        pass.nby = floorDiv(r.hi[1] - 1, kBy) - pass.by0 + 1;
+        const std::int64_t nbz = floorDiv(r.hi[2] - 1, kBz) - pass.bz0 + 1;
+        pass.cull = density.supportRadius() + halfDiag;
+        pass.voxelX = voxelX.data() + (pass.bx0 - gbx0) * kBx;
+        pass.brickX = brickX.data() + (pass.bx0 - gbx0);
+        if (exactUnion && objs.unionable[*it]) {
+          pass.counts = counts.data();
+          pass.countBox = tile;
+        }
+        for (std::int64_t row = 0; row < pass.nby * nbz; ++row) writeBrickRow(pass, row, w);
+      }
+      // 2. Exact model: where the filter ball of a voxel sees two or more
+      // objects, Eq. 1 of their set union (not the maximum of their
+      // densities), as a csg union node would integrate it.
+      if (exactUnion) {
+        T* const data = slab.as<T>();
+        for (std::int64_t k = tile.lo[2]; k < tile.hi[2]; ++k)
+          for (std::int64_t j = tile.lo[1]; j < tile.hi[1]; ++j)
+            for (std::int64_t i = tile.lo[0]; i < tile.hi[0]; ++i) {
+              if (counts[countOffset(tile, i, j, k)] < 2) continue;
+              T& out = data[slab.offset(i, j, k)];
+              if (out == fullDensityAs<T>()) continue;
+              const Vec3 p(voxelX[static_cast<std::size_t>(i - gbx0 * kBx)],
+                           g.origin.y + g.spacing.y * double(j), g.origin.z + g.spacing.z * double(k));
+              ids.clear();
+              for (const std::uint32_t* it = objs.bins.begin(t); it != objs.bins.end(t); ++it) {
+                const IndexBox& r = objs.reach[*it];
+                if (!objs.unionable[*it] || i < r.lo[0] || i >= r.hi[0] || j < r.lo[1] ||
+                    j >= r.hi[1] || k < r.lo[2] || k >= r.hi[2])
+                  continue;
+                const ObjectDensity& d = *objs.densities[*it];
+                if (d.shape().signedDistance(p) < d.supportRadius()) ids.push_back(*it);
+              }
+              if (ids.size() < 2) continue;
+              const double d = objs.unionDensity(ids, p);
+              out = std::max(out, quantizeAs<T>(static_cast<float>(d)));
+            }
+      }
+      counter.step();
+    }
+    band += w.band;
+    interior += w.interior;
+    skipped += w.skipped;
+  });
+  stats.bandVoxels = band;
+  stats.interiorVoxels = interior;
+  stats.skippedBricks = skipped;
+  return stats;
+}
+
+VoxelizeStats writeTiledAnyType(const Grid& g, const IndexBox& region, const TiledObjects& objs,
+                                const SlabView& slab, const std::function<void(double)>& progress) {
+  switch (slab.dtype) {
+    case DType::UInt8:
+      return writeTiled<std::uint8_t>(g, region, objs, slab, progress);
+    case DType::UInt16:
+      return writeTiled<std::uint16_t>(g, region, objs, slab, progress);
+    case DType::Float32:
+      return writeTiled<float>(g, region, objs, slab, progress);
   }
   return {};
 }
@@ -324,7 +475,10 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
   if (filter.kernel() == Kernel::Gaussian)
     md["volsample_filter_sigma"] = fmt::format("{:g}", filter.sigma());
   md["volsample_objects"] = fmt::format("{}", objects.size());
-  for (std::size_t o = 0; o < summary.objects.size(); ++o) {
+  // Per-object keys for scenes of up to kMaxObjectKeys objects; a header does
+  // not list 10^6 atoms (the renderer then takes the thresholds from the scene).
+  constexpr std::size_t kMaxObjectKeys = 1024;
+  for (std::size_t o = 0; o < summary.objects.size() && objects.size() <= kMaxObjectKeys; ++o) {
     const ObjectInfo& info = summary.objects[o];
     md[fmt::format("volsample_object{}_type", o)] = info.type;
     if (!info.name.empty()) md[fmt::format("volsample_object{}_name", o)] = info.name;
@@ -333,6 +487,38 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
   if (options.region) {
     md["volsample_region"] = fmt::format("{} {} {} {} {} {}", region.lo[0], region.lo[1],
                                          region.lo[2], region.hi[0], region.hi[1], region.hi[2]);
+  }
+
+  // The objects on the generic writer go through the object index, all in one
+  // pass per slab (writeTiled); those with their own writer (meshes) follow,
+  // one by one. The exact model integrates Eq. 1 of the set union where the
+  // filter sees several of the indexed objects.
+  TiledObjects tiled;
+  std::vector<std::size_t> tiledObject;  // tiled index -> object index
+  std::vector<std::size_t> own;          // objects with their own writer
+  for (std::size_t o = 0; o < writers.size(); ++o) {
+    if (dynamic_cast<BrickWriter*>(writers[o].get())) {
+      tiled.densities.push_back(densities[o].get());
+      tiled.reach.push_back(writers[o]->reach());
+      tiled.unionable.push_back(!containsSampledData(objects[o]));
+      tiledObject.push_back(o);
+    } else {
+      own.push_back(o);
+    }
+  }
+  tiled.bins = ObjectBins(region, kTile, tiled.reach);
+  if (options.model == Model::Exact && tiled.densities.size() > 1) {
+    // A csg union node over the objects, integrated as a set (MODELS.md §4.2).
+    tiled.unionDensity = [&](const std::vector<std::uint32_t>& ids, const Vec3& p) {
+      Object set;
+      set.type = "csg";
+      set.isCsg = true;
+      set.op = CsgOp::Union;
+      std::vector<ShapePtr> shapes;
+      for (std::uint32_t id : ids) shapes.push_back(objects[tiledObject[id]].shape);
+      set.shape = std::make_shared<CsgShape>(CsgOp::Union, std::move(shapes));
+      return ObjectDensity(set, Model::Exact, tables, u).at(p);
+    };
   }
 
   // 2. The region in z-slabs; every object that reaches a slab writes into it.
@@ -344,7 +530,15 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
     box.lo[2] = region.lo[2] + s * depth;
     box.hi[2] = std::min(region.hi[2], box.lo[2] + depth);
     const SlabView slab = sink.acquire(box);
-    for (std::size_t o = 0; o < writers.size(); ++o) {
+    if (!tiled.densities.empty()) {
+      std::function<void(double)> progress;
+      if (options.progress && slabs == 1) {
+        const std::string label = fmt::format("{} objects", tiled.densities.size());
+        progress = [&options, label](double f) { options.progress(f, label); };
+      }
+      summary.stats += writeTiledAnyType(grid, region, tiled, slab, progress);
+    }
+    for (std::size_t o : own) {
       if (writers[o]->reach().intersected(box).empty()) continue;
       std::function<void(double)> progress;
       if (options.progress) {

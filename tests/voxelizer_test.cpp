@@ -467,7 +467,11 @@ TEST(VoxelizerUnion, OverlappingObjectsGiveVoxelwiseMaximum) {
         if (stored(va, i) > 0 && stored(vb, i) > 0) ++overlap;
       }
       EXPECT_GT(overlap, 100u);
-      EXPECT_EQ(bad, 0u);
+      // The exact model integrates Eq. 1 of the set union where the filter
+      // sees both (many_objects_test.cpp); the others keep the maximum.
+      if (m != Model::Exact) {
+        EXPECT_EQ(bad, 0u);
+      }
       EXPECT_TRUE(sameBytes(ab, ba)) << "scene order must not matter";
       if (m == Model::Exact) continue;  // the box's edges integrate numerically
       const Volume vc = vox(g, {c}, m, t).volume;

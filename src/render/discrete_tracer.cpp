@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "volsample/error.h"
+#include "volsample/shapes/csg.h"
 
 namespace vs {
 
@@ -52,6 +53,20 @@ struct IndexRay {
   Vec3 at(double t) const { return o + d * t; }
 };
 
+// A box that bounds the shape's signed distance from below outside it (the
+// BVH's pruning test): the bounds of an exact distance; a CSG node's distance
+// is only a bound, min (union) or max with its first child's (intersection,
+// difference), so it takes the union's boxes or its first child's.
+Aabb distanceBox(const Shape& s) {
+  if (const auto* csg = dynamic_cast<const CsgShape*>(&s)) {
+    if (csg->op() != CsgOp::Union) return distanceBox(*csg->children()[0]);
+    Aabb b;
+    for (const ShapePtr& c : csg->children()) b.expand(distanceBox(*c));
+    return b;
+  }
+  return s.bounds();
+}
+
 }  // namespace
 
 DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const Shape*> shapes,
@@ -67,17 +82,17 @@ DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const S
   if (!(options.step > 0.0)) throw Error("discrete tracer: step must be positive");
   minThreshold_ =
       thresholds_.empty() ? 0.5 : *std::min_element(thresholds_.begin(), thresholds_.end());
+  if (shapes_.size() > 1) {
+    std::vector<Aabb> boxes;
+    boxes.reserve(shapes_.size());
+    for (const Shape* s : shapes_) boxes.push_back(distanceBox(*s));
+    objects_ = ObjectBvh(boxes);
+  }
 }
 
 int DiscreteTracer::owner(const Vec3& p) const {
   if (shapes_.size() <= 1) return 0;
-  int best = 0;
-  double bestD = shapes_[0]->signedDistance(p);
-  for (std::size_t i = 1; i < shapes_.size(); ++i) {
-    const double d = shapes_[i]->signedDistance(p);
-    if (d < bestD) bestD = d, best = int(i);
-  }
-  return best;
+  return objects_.nearest(p, [&](int o) { return shapes_[o]->signedDistance(p); });
 }
 
 Vec3 DiscreteTracer::normal(const Vec3& p, int) const {

@@ -12,7 +12,8 @@
 // 0.5). The volume holds the union (max) of the objects, so a sample does not
 // say which object made it; where a sample reaches the lowest threshold, the
 // owner is the object with the smallest exact signed distance there (shapes'
-// signedDistance; no label volume, zero extra memory), and its threshold
+// signedDistance; no label volume), found through a BVH over the objects
+// (object_index.h: O(log N) per query, 32 bytes per node), and its threshold
 // decides. Normals: gradient estimator of sampler.h at the hit point.
 //
 // Near misses (antialiasing): the strongest local maximum of the density along
@@ -25,6 +26,7 @@
 
 #include <vector>
 
+#include "volsample/object_index.h"
 #include "volsample/render/render_settings.h"
 #include "volsample/render/sampler.h"
 #include "volsample/render/skip_grid.h"
@@ -62,7 +64,8 @@ class DiscreteTracer : public Tracer {
                        TraceCounters& counters) const override;
   bool fuzzy() const override { return true; }
 
-  /// The object whose surface is nearest p (smallest signed distance).
+  /// The object whose surface is nearest p (smallest signed distance; ties:
+  /// the lowest index), through the object BVH.
   int owner(const Vec3& p) const;
   double threshold(int object) const { return thresholds_[object]; }
   const VolumeSampler& sampler() const { return *sampler_; }
@@ -82,6 +85,7 @@ class DiscreteTracer : public Tracer {
   DiscreteTracerOptions options_;
   double stepWorld_;
   SkipGrid skip_;
+  ObjectBvh objects_;
 };
 
 }  // namespace vs

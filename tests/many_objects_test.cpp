@@ -1,0 +1,294 @@
+// Scenes of many objects (object_index.h): the object bins list exactly the
+// objects that reach each tile, the BVH finds the same owner as a search over
+// all objects, and voxelizing many objects in one indexed pass equals writing
+// them one at a time (the generic writer, voxelizeInto) voxel for voxel, for
+// every model and dtype, with objects overlapping, on the grid's edge and
+// outside it; under the exact model overlaps are Eq. 1 of the set union.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "volsample/eq1_tables.h"
+#include "volsample/object_index.h"
+#include "volsample/render/discrete_tracer.h"
+#include "volsample/scene.h"
+#include "volsample/shapes/all.h"
+#include "volsample/voxelizer.h"
+
+namespace vs {
+namespace {
+
+Object leaf(const std::string& type, ShapePtr shape) {
+  Object o;
+  o.type = type;
+  o.shape = std::move(shape);
+  return o;
+}
+
+// Random spheres, capsules and boxes around and across a grid of n^3 voxels:
+// many overlap, some cross the grid's faces, a few lie wholly outside it.
+std::vector<Object> randomObjects(int count, double n, std::uint32_t seed, int kinds = 3) {
+  std::mt19937 rng(seed);
+  // A few radii: the paper and exact models build one sphere and tube table per
+  // radius (Fig. 2), seconds for dozens.
+  std::uniform_real_distribution<double> pos(-4.0, n + 4.0), u(0.0, 1.0);
+  std::uniform_int_distribution<int> pick(0, 2);
+  const auto rad = [&](std::mt19937& r) { return std::array<double, 3>{1.2, 2.0, 3.5}[pick(r)]; };
+  std::vector<Object> out;
+  for (int i = 0; i < count; ++i) {
+    const Vec3 c(pos(rng), pos(rng), pos(rng));
+    const int kind = i % kinds;
+    if (kind == 0) {
+      out.push_back(leaf("sphere", std::make_shared<Sphere>(c, rad(rng))));
+    } else if (kind == 1) {
+      const Vec3 d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+      out.push_back(leaf("segment", std::make_shared<Capsule>(c, c + 8.0 * d, 0.5 * rad(rng))));
+    } else {
+      const Vec3 h(rad(rng), rad(rng), rad(rng));
+      out.push_back(leaf("box", std::make_shared<Box>(Box::fromMinMax(c - h, c + h))));
+    }
+  }
+  // Wholly outside the grid's reach, and far outside it.
+  out.push_back(leaf("sphere", std::make_shared<Sphere>(Vec3(-20.0, 5.0, 5.0), 2.0)));
+  out.push_back(leaf("sphere", std::make_shared<Sphere>(Vec3(1e6, 1e6, 1e6), 2.0)));
+  return out;
+}
+
+Grid grid(std::int64_t nx, std::int64_t ny, std::int64_t nz) {
+  Grid g;
+  g.dims = {nx, ny, nz};
+  g.origin = Vec3(0.3, -0.2, 0.15);
+  return g;
+}
+
+// Eq1Tables::forFilter caches weak pointers: keep the default filter's tables
+// (the paper model's entity tables take seconds to build) alive for every test.
+std::shared_ptr<Eq1Tables> defaultTables() {
+  static const auto tables = Eq1Tables::forFilter(Filter(FilterSpec{}));
+  return tables;
+}
+
+VoxelizeResult vox(const Grid& g, const std::vector<Object>& objects, Model model, DType dtype,
+                   int threads = 0) {
+  defaultTables();
+  VoxelizeOptions opt;
+  opt.model = model;
+  opt.dtype = dtype;
+  opt.threads = threads;
+  return voxelize(g, objects, opt);
+}
+
+// The objects written one after another by the generic single-object writer.
+Volume oneAtATime(const Grid& g, const std::vector<Object>& objects, Model model, DType dtype) {
+  Volume v(g, dtype);
+  const auto tables = defaultTables();
+  for (const Object& o : objects) voxelizeInto(v, ObjectDensity(o, model, tables, g.voxelUnit()));
+  return v;
+}
+
+bool sameBytes(const Volume& a, const Volume& b) {
+  return a.byteSize() == b.byteSize() && std::memcmp(a.data(), b.data(), a.byteSize()) == 0;
+}
+
+std::size_t differing(const Volume& a, const Volume& b) {
+  const std::size_t bytes = dtypeSize(a.dtype()), n = a.byteSize() / bytes;
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::memcmp(a.data() + i * bytes, b.data() + i * bytes, bytes) != 0) ++bad;
+  return bad;
+}
+
+TEST(ObjectBins, EveryTileListsExactlyTheObjectsThatReachIt) {
+  const IndexBox region{{3, -2, 0}, {70, 41, 37}};
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> lo(-10, 75), len(0, 30);
+  std::vector<IndexBox> reach;
+  for (int i = 0; i < 300; ++i) {
+    IndexBox b;
+    for (int a = 0; a < 3; ++a) b.lo[a] = lo(rng), b.hi[a] = b.lo[a] + len(rng);
+    reach.push_back(b);
+  }
+  const ObjectBins bins(region, {16, 8, 4}, reach);
+  std::size_t covered = 0;
+  for (std::int64_t t = 0; t < bins.tileCount(); ++t) {
+    const IndexBox tile = bins.tileBox(t);
+    ASSERT_FALSE(tile.empty());
+    covered += static_cast<std::size_t>(tile.voxelCount());
+    std::vector<std::uint32_t> want;
+    for (std::uint32_t o = 0; o < reach.size(); ++o)
+      if (!reach[o].intersected(tile).empty()) want.push_back(o);
+    EXPECT_EQ(std::vector<std::uint32_t>(bins.begin(t), bins.end(t)), want) << "tile " << t;
+  }
+  EXPECT_EQ(covered, static_cast<std::size_t>(region.voxelCount()));
+  const auto [z0, z1] = bins.tilesInZ(9, 13);  // tile layers 2 and 3 (z in [8, 16))
+  for (std::int64_t t = 0; t < bins.tileCount(); ++t) {
+    const IndexBox b = bins.tileBox(t);
+    EXPECT_EQ(t >= z0 && t < z1, b.lo[2] < 13 && b.hi[2] > 9) << t;
+  }
+}
+
+TEST(ObjectBvh, NearestEqualsTheSearchOverAllObjects) {
+  std::vector<Object> objs = randomObjects(400, 40.0, 11);
+  // CSG nodes, whose distances are only bounds.
+  const auto sphere = [](Vec3 c, double r) { return std::make_shared<Sphere>(c, r); };
+  objs.push_back(leaf("csg", std::make_shared<CsgShape>(
+                                 CsgOp::Intersection,
+                                 std::vector<ShapePtr>{sphere(Vec3(20.0), 6.0),
+                                                       sphere(Vec3(24.0, 20.0, 20.0), 6.0)})));
+  objs.push_back(leaf("csg", std::make_shared<CsgShape>(
+                                 CsgOp::Difference,
+                                 std::vector<ShapePtr>{sphere(Vec3(10.0), 5.0),
+                                                       sphere(Vec3(12.0, 10.0, 10.0), 4.0)})));
+  std::vector<const Shape*> shapes;
+  std::vector<Aabb> boxes;
+  for (const Object& o : objs) shapes.push_back(o.shape.get()), boxes.push_back(o.shape->bounds());
+  // Duplicates: ties go to the lowest index.
+  shapes.push_back(shapes[5]);
+  shapes.push_back(shapes[0]);
+  std::vector<double> thresholds(shapes.size(), 0.5);
+
+  Grid g;
+  g.dims = {8, 8, 8};
+  const Volume v(g, DType::UInt8);
+  const VolumeSampler sampler(v);
+  const DiscreteTracer tracer(sampler, shapes, thresholds, DiscreteTracerOptions{});
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> pos(-10.0, 50.0);
+  int inside = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const Vec3 p(pos(rng), pos(rng), pos(rng));
+    int best = 0;
+    double bestD = shapes[0]->signedDistance(p);
+    for (std::size_t o = 1; o < shapes.size(); ++o) {
+      const double d = shapes[o]->signedDistance(p);
+      if (d < bestD) bestD = d, best = int(o);
+    }
+    inside += bestD < 0.0;
+    ASSERT_EQ(tracer.owner(p), best) << p.x << " " << p.y << " " << p.z;
+  }
+  EXPECT_GT(inside, 50);
+  // Points on the objects' surfaces and centres, where many boxes meet.
+  for (std::size_t o = 0; o < objs.size(); ++o) {
+    const Aabb b = objs[o].shape->bounds();
+    for (const Vec3& p : {0.5 * (b.lo + b.hi), b.lo, b.hi}) {
+      int best = 0;
+      double bestD = shapes[0]->signedDistance(p);
+      for (std::size_t q = 1; q < shapes.size(); ++q) {
+        const double d = shapes[q]->signedDistance(p);
+        if (d < bestD) bestD = d, best = int(q);
+      }
+      ASSERT_EQ(tracer.owner(p), best);
+    }
+  }
+  (void)boxes;
+}
+
+// Every model but exact keeps the maximum where objects overlap; the exact
+// model does too where the filter sees only one object.
+TEST(ManyObjects, EqualOneObjectAtATimeForEveryModelAndDType) {
+  const Grid g = grid(37, 30, 28);
+  // Boxes would make the paper model build its edge and corner tables
+  // (seconds), so it gets spheres and capsules.
+  const std::vector<Object> all = randomObjects(60, 32.0, 5), round = randomObjects(60, 32.0, 5, 2);
+  for (Model m : {Model::Distance, Model::Paper, Model::Point}) {
+    const std::vector<Object>& objs = m == Model::Paper ? round : all;
+    for (DType t : {DType::UInt8, DType::UInt16, DType::Float32}) {
+      SCOPED_TRACE(std::string(modelName(m)) + " " + std::string(dtypeName(t)));
+      const Volume many = vox(g, objs, m, t).volume;
+      const Volume ref = oneAtATime(g, objs, m, t);
+      EXPECT_EQ(differing(many, ref), 0u);
+    }
+  }
+  // Exact: spheres and capsules far enough apart that no filter ball meets two.
+  std::vector<Object> apart;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const Vec3 c(-1.0 + 11.0 * i, 2.0 + 11.0 * j, 8.0 + 3.0 * ((i + j) % 2));
+      if (i + j != 2)
+        apart.push_back(leaf("sphere", std::make_shared<Sphere>(c, i == 1 ? 1.2 : 2.0)));
+      else
+        apart.push_back(leaf("segment", std::make_shared<Capsule>(c, c + Vec3(1.5, 0.5, 0.7), 1.0)));
+    }
+  const Grid ge = grid(24, 24, 18);
+  for (DType t : {DType::UInt8, DType::UInt16, DType::Float32}) {
+    SCOPED_TRACE(std::string("exact ") + std::string(dtypeName(t)));
+    EXPECT_EQ(differing(vox(ge, apart, Model::Exact, t).volume,
+                        oneAtATime(ge, apart, Model::Exact, t)),
+              0u);
+  }
+}
+
+TEST(ManyObjects, ExactModelIntegratesTheSetUnionWhereObjectsOverlap) {
+  const Grid g = grid(26, 20, 20);
+  const Object a = leaf("sphere", std::make_shared<Sphere>(Vec3(9.2, 10.1, 9.7), 4.5));
+  const Object b = leaf("sphere", std::make_shared<Sphere>(Vec3(15.3, 9.4, 10.6), 3.8));
+  Object u;
+  u.type = "csg";
+  u.isCsg = true;
+  u.op = CsgOp::Union;
+  u.shape = std::make_shared<CsgShape>(CsgOp::Union, std::vector<ShapePtr>{a.shape, b.shape});
+  u.children = {a, b};
+  const auto tables = defaultTables();
+  const ObjectDensity da(a, Model::Exact, tables, 1.0), db(b, Model::Exact, tables, 1.0);
+  const Volume many = vox(g, {a, b}, Model::Exact, DType::Float32).volume;
+  const Volume csg = vox(g, {u}, Model::Exact, DType::Float32).volume;
+  const Volume va = vox(g, {a}, Model::Exact, DType::Float32).volume;
+  const Volume vb = vox(g, {b}, Model::Exact, DType::Float32).volume;
+  const float *m = many.as<float>(), *c = csg.as<float>(), *pa = va.as<float>(),
+              *pb = vb.as<float>();
+  std::size_t both = 0, bad = 0, above = 0;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(g.voxelCount()); ++i) {
+    const bool fa = pa[i] > 0.0f && pa[i] < 1.0f, fb = pb[i] > 0.0f && pb[i] < 1.0f;
+    if (fa && fb) {
+      ++both;
+      // Eq. 1 of the union, as the csg union node integrates it, and never
+      // below either object's own (tabulated) density: the integration's
+      // error (~1e-4) may fall short of a table where the other object is faint.
+      if (m[i] != std::max({c[i], pa[i], pb[i]}) && bad++ < 5)
+        ADD_FAILURE() << "both " << i << ": " << m[i] << " vs csg " << c[i] << " a " << pa[i]
+                      << " b " << pb[i];
+      if (m[i] > std::max(pa[i], pb[i]) + 1e-4f) ++above;
+    } else if (m[i] != std::max(pa[i], pb[i]) && bad++ < 5) {
+      ADD_FAILURE() << "one " << i << ": " << m[i] << " vs " << pa[i] << " " << pb[i] << " csg "
+                    << c[i];
+    }
+  }
+  EXPECT_GT(both, 200u);
+  EXPECT_GT(above, 50u) << "the union holds more than either object where both are seen";
+  EXPECT_EQ(bad, 0u);
+  (void)da, (void)db;
+}
+
+TEST(ManyObjects, OneAndTwoThreadsAndRegionsAreBitIdentical) {
+  const Grid g = grid(41, 35, 33);
+  for (Model m : {Model::Distance, Model::Paper}) {
+    const std::vector<Object> objs = randomObjects(120, 36.0, 9, m == Model::Paper ? 2 : 3);
+    const Volume one = vox(g, objs, m, DType::UInt8, 1).volume;
+    const Volume two = vox(g, objs, m, DType::UInt8, 2).volume;
+    EXPECT_TRUE(sameBytes(one, two)) << modelName(m);
+    // A region is the block of the whole.
+    VoxelizeOptions opt;
+    opt.model = m;
+    opt.region = IndexBox{{5, 3, 7}, {30, 33, 20}};
+    const Volume r = voxelize(g, objs, opt).volume;
+    std::size_t bad = 0;
+    for (std::int64_t k = 7; k < 20; ++k)
+      for (std::int64_t j = 3; j < 33; ++j)
+        for (std::int64_t i = 5; i < 30; ++i)
+          bad += r.as<std::uint8_t>()[r.grid().linear(i - 5, j - 3, k - 7)] !=
+                 one.as<std::uint8_t>()[g.linear(i, j, k)];
+    EXPECT_EQ(bad, 0u) << modelName(m);
+  }
+  // Exact, with overlaps integrated as unions.
+  const Grid ge = grid(18, 16, 16);
+  const std::vector<Object> few = randomObjects(8, 14.0, 4, 1);  // spheres
+  EXPECT_TRUE(sameBytes(vox(ge, few, Model::Exact, DType::Float32, 1).volume,
+                        vox(ge, few, Model::Exact, DType::Float32, 2).volume));
+}
+
+}  // namespace
+}  // namespace vs

@@ -7,6 +7,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <functional>
+#include <map>
+#include <string>
 
 #include "volsample/eq1_integrator.h"
 #include "volsample/error.h"
@@ -107,6 +110,42 @@ class Lookup {
   std::vector<float> v_;
 };
 
+// The tables a leaf reads, shared by every leaf with the same ones: a scene
+// of 10^5 spheres of a few radii has a few sets, not 10^5 copies (each table
+// and its Lookup is 16 KB, and checking a Lookup takes ~0.1 ms).
+struct TableSet {
+  std::vector<DensityTable> entityTables;  // paper model, normalized
+  std::vector<Lookup> lookups;             // branch-free copies (entityTables or half-space)
+  bool lookupsSame = true;                 // every Lookup equals its table (Lookup::sameAs)
+};
+
+// The shared set for one Eq1Tables and one key, built by `make` the first
+// time (weak pointers: a set lives as long as a leaf uses it; the tables'
+// owner is checked too, so a freed Eq1Tables at a reused address is no match).
+std::shared_ptr<const TableSet> sharedTableSet(const std::shared_ptr<Eq1Tables>& tables,
+                                               const std::string& key,
+                                               const std::function<TableSet()>& make) {
+  struct Entry {
+    std::weak_ptr<Eq1Tables> owner;
+    std::weak_ptr<const TableSet> set;
+  };
+  static std::mutex mutex;
+  static std::map<std::pair<const Eq1Tables*, std::string>, Entry> cache;
+  const auto k = std::make_pair(tables.get(), key);
+  {
+    std::lock_guard lock(mutex);
+    if (auto it = cache.find(k); it != cache.end()) {
+      if (it->second.owner.lock() == tables)
+        if (auto set = it->second.set.lock()) return set;
+    }
+  }
+  auto set = std::make_shared<const TableSet>(make());
+  std::lock_guard lock(mutex);
+  if (cache.size() > 4096) std::erase_if(cache, [](const auto& e) { return e.second.set.expired(); });
+  cache[k] = Entry{tables, set};
+  return set;
+}
+
 #if defined(__SSE2__)
 // Two doubles in one SSE2 register, for the shapes' sdfLanes() templates.
 // Each operation is the IEEE operation of the scalar code, lane by lane
@@ -178,13 +217,16 @@ struct ObjectDensity::Node {
   std::shared_ptr<Eq1Tables> tables;
   double u = 1.0;  // voxel unit (world length)
   double Rw = 3.0;
-  std::vector<DensityTable> entityTables;  // paper model, normalized
+  std::shared_ptr<const TableSet> set;  // the leaf's tables (paper: normalized entity tables)
+  const std::vector<DensityTable>& entityTables() const {
+    static const std::vector<DensityTable> none;
+    return set ? set->entityTables : none;
+  }
   // Leaves whose shape has an inlined kernel for runAt() (see inlineRun), with
   // branch-free copies of their tables: entityTables (paper) or the half-space
   // table (distance).
   enum class Inlined { None, Sphere, Box };
   Inlined inlined = Inlined::None;
-  std::vector<Lookup> lookups;
 
   // Exact model: tables chosen per voxel by what the filter ball sees. They
   // are looked up for every voxel from every thread, so finding one takes no
@@ -306,7 +348,7 @@ struct ObjectDensity::Node {
         shape->nearestEntityRow(p0, step, n, hits);
         const double inv = 1.0 / u;
         for (int i = 0; i < n; ++i)
-          out[i] = entityTables[hits[i].classIndex](hits[i].distance * inv);
+          out[i] = set->entityTables[hits[i].classIndex](hits[i].distance * inv);
         return;
       }
       case Model::Exact:
@@ -340,7 +382,7 @@ struct ObjectDensity::Node {
       case Model::Distance: {
         double sd[kMaxRow];
         sdfBlock(s, x, y, z, n, sd);
-        const Lookup& H = lookups.front();
+        const Lookup& H = set->lookups.front();
         const float inv = static_cast<float>(1.0 / u);
         for (int i = 0; i < n; ++i) out[i] = H(static_cast<float>(sd[i]) * inv);
         return;
@@ -350,7 +392,7 @@ struct ObjectDensity::Node {
         int cls[kMaxRow];
         double dist[kMaxRow];
         entityBlock(s, x, y, z, n, cls, dist);
-        const Lookup* t = lookups.data();
+        const Lookup* t = set->lookups.data();
         const double inv = 1.0 / u;
         for (int i = 0; i < n; ++i) out[i] = t[cls[i]](dist[i] * inv);
         return;
@@ -426,22 +468,40 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
     }
     if (node->children.empty()) throw Error("csg node has no children");
   } else if (model == Model::Paper && !node->sampled) {
-    for (const EntityClass& cls : o.shape->entityClasses())
-      node->entityTables.push_back(normalizedTo(*tables->entity(toVoxelUnits(cls, u)), tau));
+    // Normalized entity tables and their Lookups, shared by leaves with the
+    // same entity classes and threshold.
+    std::vector<EntityClass> classes;
+    std::string key = fmt::format("paper {:a}", tau);
+    for (const EntityClass& cls : o.shape->entityClasses()) {
+      classes.push_back(toVoxelUnits(cls, u));
+      key += fmt::format(" {} {:a} {:a}", int(classes.back().kind), classes.back().param,
+                         classes.back().param2);
+    }
+    node->set = sharedTableSet(tables, key, [&] {
+      TableSet t;
+      for (const EntityClass& c : classes)
+        t.entityTables.push_back(normalizedTo(*tables->entity(c), tau));
+      for (const DensityTable& d : t.entityTables) {
+        t.lookups.emplace_back(d);
+        t.lookupsSame = t.lookupsSame && t.lookups.back().sameAs(d);
+      }
+      return t;
+    });
+  } else if (model == Model::Distance && !node->isCsg && !node->sampled) {
+    node->set = sharedTableSet(tables, "half-space", [&] {
+      TableSet t;
+      t.lookups.emplace_back(tables->halfSpace());
+      t.lookupsSame = t.lookups.back().sameAs(tables->halfSpace());
+      return t;
+    });
   }
   // The exact model asks localShape() per voxel, so inlining the sdf gains nothing there.
   using Inlined = ObjectDensity::Node::Inlined;
   if (!node->isCsg && model != Model::Exact && !node->sampled) {
     if (dynamic_cast<const Sphere*>(node->shape)) node->inlined = Inlined::Sphere;
     if (dynamic_cast<const Box*>(node->shape)) node->inlined = Inlined::Box;
-    std::vector<const DensityTable*> used;
-    if (model == Model::Distance) used.push_back(&tables->halfSpace());
-    if (model == Model::Paper)
-      for (const DensityTable& t : node->entityTables) used.push_back(&t);
-    for (const DensityTable* t : used) {
-      node->lookups.emplace_back(*t);
-      if (!node->lookups.back().sameAs(*t)) node->inlined = Inlined::None;
-    }
+    if (model != Model::Point && !(node->set && node->set->lookupsSame))
+      node->inlined = Inlined::None;
   }
   return node;
 }
@@ -489,7 +549,9 @@ void ObjectDensity::distancesAt(const double* x, double y, double z, int n, doub
   for (int i = 0; i < n; ++i) out[i] = s.signedDistance(Vec3(x[i], y, z));
 }
 
-const std::vector<DensityTable>& ObjectDensity::entityTables() const { return root_->entityTables; }
+const std::vector<DensityTable>& ObjectDensity::entityTables() const {
+  return root_->entityTables();
+}
 
 double ObjectDensity::at(const Vec3& p) const {
   float v = 0.0f;

@@ -105,13 +105,14 @@ ManyCase bccLattice() {
   return c;
 }
 
-double secondsOf(const Scene& s, VoxelSink& sink) {
+double secondsOf(const Scene& s, VoxelSink& sink, VoxelizeStats* stats = nullptr) {
   VoxelizeOptions o;
   o.model = Model::Distance;
   o.dtype = DType::UInt8;
   const auto t0 = std::chrono::steady_clock::now();
   const VoxelizeSummary sum = voxelizeToSink(s.grid, s.objects, o, sink);
   benchmark::DoNotOptimize(sum.stats.bandVoxels);
+  if (stats) *stats = sum.stats;
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -123,7 +124,8 @@ void BM_Many(benchmark::State& state, const ManyCase& c) {
   secondsOf(empty, sink);
   double emptySec = 1e9;
   for (int i = 0; i < 5; ++i) emptySec = std::min(emptySec, secondsOf(empty, sink));
-  secondsOf(c.scene, sink);  // warm-up
+  VoxelizeStats stats;
+  secondsOf(c.scene, sink, &stats);  // warm-up
   double total = 0.0, best = 1e9;
   for (auto _ : state) {
     const double t = secondsOf(c.scene, sink);
@@ -133,6 +135,7 @@ void BM_Many(benchmark::State& state, const ManyCase& c) {
   const double mean = total / double(state.iterations());
   state.counters["objects"] = double(c.scene.objects.size());
   state.counters["obj_band"] = c.objectBand;
+  state.counters["evaluated"] = double(stats.bandVoxels);  // voxels the model evaluated
   state.counters["empty_ms"] = 1e3 * emptySec;
   state.counters["obj_band/s"] = c.objectBand / std::max(1e-9, mean - emptySec);
   state.counters["ns/obj_band"] = 1e9 * std::max(1e-9, mean - emptySec) / c.objectBand;

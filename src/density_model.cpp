@@ -8,12 +8,14 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 
 #include "volsample/eq1_integrator.h"
 #include "volsample/error.h"
 #include "volsample/shapes/box.h"
+#include "volsample/shapes/capsule.h"
 #include "volsample/shapes/sphere.h"
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -551,6 +553,70 @@ void ObjectDensity::distancesAt(const double* x, double y, double z, int n, doub
 
 const std::vector<DensityTable>& ObjectDensity::entityTables() const {
   return root_->entityTables();
+}
+
+bool ObjectDensity::rowReach(double y, double z, double& x0, double& x1) const {
+  const Node& r = *root_;
+  if (r.isCsg || r.sampled || !r.shape) return false;
+  // The line (t, y, z) against the solid dilated by the support: a sphere
+  // or capsule of radius rho. Padding: the densities at the ends are 0, and
+  // these bounds need not be tight, only never short.
+  const double pad = 1e-7 * (1.0 + support_);
+  if (const auto* s = dynamic_cast<const Sphere*>(r.shape)) {
+    const double rho = s->radius() + support_ + pad;
+    const Vec3& c = s->center();
+    const double q = rho * rho - ((y - c.y) * (y - c.y) + (z - c.z) * (z - c.z));
+    if (q < 0.0) {
+      x0 = 1.0, x1 = 0.0;
+      return true;
+    }
+    const double h = std::sqrt(q) + pad;
+    x0 = c.x - h, x1 = c.x + h;
+    return true;
+  }
+  if (const auto* c = dynamic_cast<const Capsule*>(r.shape)) {
+    const double rho = c->radius() + support_ + pad;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    const auto hull = [&](double a, double b) { lo = std::min(lo, a), hi = std::max(hi, b); };
+    // The end balls.
+    for (const Vec3& e : {c->a(), c->b()}) {
+      const double q = rho * rho - ((y - e.y) * (y - e.y) + (z - e.z) * (z - e.z));
+      if (q >= 0.0) hull(e.x - std::sqrt(q), e.x + std::sqrt(q));
+    }
+    // The cylinder between the end planes: with w(t) = (t, y, z) - a and the
+    // unit axis u, |w|^2 - (w.u)^2 <= rho^2 and 0 <= w.u <= L.
+    const Vec3 u = c->axis(), w0(-c->a().x, y - c->a().y, z - c->a().z);
+    const double wu = glm::dot(w0, u), L = c->length();
+    double s0 = -std::numeric_limits<double>::infinity(), s1 = -s0;  // the end planes' slab
+    if (std::abs(u.x) > 1e-12) {
+      s0 = -wu / u.x, s1 = (L - wu) / u.x;
+      if (s0 > s1) std::swap(s0, s1);
+    } else if (wu < 0.0 || wu > L) {
+      s0 = 1.0, s1 = 0.0;
+    }
+    const double A = 1.0 - u.x * u.x, B = 2.0 * (w0.x - wu * u.x),
+                 C = glm::dot(w0, w0) - wu * wu - rho * rho;
+    if (s0 <= s1) {
+      if (A > 1e-12) {
+        const double disc = B * B - 4.0 * A * C;
+        if (disc >= 0.0) {
+          const double sq = std::sqrt(disc);
+          const double t0 = std::max(s0, (-B - sq) / (2.0 * A)), t1 = std::min(s1, (-B + sq) / (2.0 * A));
+          if (t0 <= t1) hull(t0, t1);
+        }
+      } else if (C <= 0.0) {
+        hull(s0, s1);  // along the axis, inside the cylinder's radius
+      }
+    }
+    if (!(lo <= hi)) {
+      x0 = 1.0, x1 = 0.0;
+      return true;
+    }
+    const double padX = pad * (1.0 + std::abs(lo) + std::abs(hi));
+    x0 = lo - padX, x1 = hi + padX;
+    return true;
+  }
+  return false;
 }
 
 double ObjectDensity::at(const Vec3& p) const {

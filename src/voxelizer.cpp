@@ -138,6 +138,19 @@ void writeBrickRow(const BrickPass<T>& pass, std::int64_t row, Worker& w) {
       T* const line = data + slab.offset(sx, j, k);
       const double y = g.origin.y + g.spacing.y * double(j);  // worldFromIndex(., j, k)
       const double z = g.origin.z + g.spacing.z * double(k);
+      // Small spheres and capsules: only the part of the row within the
+      // support is evaluated (the rest is 0), a voxel of slack on each side.
+      std::int64_t reach0 = lo0, reach1 = hi0;
+      if (double rx0, rx1; density.rowReach(y, z, rx0, rx1)) {
+        if (!(rx0 <= rx1)) {
+          reach1 = reach0;
+        } else {
+          const double f0 = std::floor((rx0 - g.origin.x) / dx) - 1.0;
+          const double f1 = std::ceil((rx1 - g.origin.x) / dx) + 2.0;
+          reach0 = static_cast<std::int64_t>(std::clamp(f0, double(lo0), double(hi0)));
+          reach1 = static_cast<std::int64_t>(std::clamp(f1, double(lo0), double(hi0)));
+        }
+      }
       for (const BrickRun& run : runs) {
         if (run.cls == 1) {
           // Deep inside: fill the whole run at memory speed.
@@ -145,13 +158,16 @@ void writeBrickRow(const BrickPass<T>& pass, std::int64_t row, Worker& w) {
           interior += static_cast<std::uint64_t>(run.i1 - run.i0);
         } else if (run.cls == 0) {
           // Band: evaluate the model along the run, a chunk at a time; chunks
-          // start on a brick boundary (a run clipped by the region may start
-          // inside a brick: its first voxels are evaluated, not written).
-          const std::int64_t start = x0 + floorDiv(run.i0 - x0, kBx) * kBx;
-          for (std::int64_t c0 = start; c0 < run.i1; c0 += kChunk) {
-            const int n = static_cast<int>(std::min<std::int64_t>(kChunk, run.i1 - c0));
+          // start on a brick boundary (a run clipped by the region or the row's
+          // reach may start inside a brick: its first voxels are evaluated,
+          // not written).
+          const std::int64_t r0 = std::max(run.i0, reach0), r1 = std::min(run.i1, reach1);
+          if (r0 >= r1) continue;
+          const std::int64_t start = x0 + floorDiv(r0 - x0, kBx) * kBx;
+          for (std::int64_t c0 = start; c0 < r1; c0 += kChunk) {
+            const int n = static_cast<int>(std::min<std::int64_t>(kChunk, r1 - c0));
             density.runAt(voxelX + (c0 - x0), y, z, dx, kBx, n, w.buf);
-            const std::int64_t first = std::max(c0, run.i0);
+            const std::int64_t first = std::max(c0, r0);
             T* const out = line + (first - sx);
             const float* const in = w.buf + (first - c0);
             const int m = static_cast<int>(c0 + n - first);
@@ -163,7 +179,7 @@ void writeBrickRow(const BrickPass<T>& pass, std::int64_t row, Worker& w) {
                 if (in[i] > 0.0f && in[i] < 1.0f && c[i] < 255) ++c[i];
             }
           }
-          band += static_cast<std::uint64_t>(run.i1 - run.i0);
+          band += static_cast<std::uint64_t>(r1 - r0);
         }
       }
     }

@@ -59,6 +59,12 @@ class ObjectDensity {
   /// out[i] = shape().signedDistance((x[i], y, z)), i < n: the voxelizer's brick
   /// culling, inlined for spheres and boxes.
   void distancesAt(const double* x, double y, double z, int n, double* out) const;
+  /// The x range of the voxel row (., y, z) where densities can be non-zero
+  /// (within supportRadius() of a sphere or capsule, padded for rounding),
+  /// so the voxelizer evaluates only that part of a band run: true with
+  /// [x0, x1] (x0 > x1: none of the row), or false when the shape has no such
+  /// bound (anything but a sphere or capsule leaf).
+  bool rowReach(double y, double z, double& x0, double& x1) const;
   /// Density at one point.
   double at(const Vec3& p) const;
 

@@ -16,6 +16,8 @@
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -105,14 +107,26 @@ ManyCase bccLattice() {
   return c;
 }
 
-double secondsOf(const Scene& s, VoxelSink& sink, VoxelizeStats* stats = nullptr) {
+// CPU seconds of the whole process (all threads): on a shared machine, where
+// wall time waits for other jobs, CPU time / 2 estimates the 2-core wall time.
+double cpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+double secondsOf(const Scene& s, VoxelSink& sink, VoxelizeStats* stats = nullptr,
+                 double* cpu = nullptr) {
   VoxelizeOptions o;
   o.model = Model::Distance;
   o.dtype = DType::UInt8;
+  const double c0 = cpuSeconds();
   const auto t0 = std::chrono::steady_clock::now();
   const VoxelizeSummary sum = voxelizeToSink(s.grid, s.objects, o, sink);
   benchmark::DoNotOptimize(sum.stats.bandVoxels);
   if (stats) *stats = sum.stats;
+  if (cpu) *cpu = cpuSeconds() - c0;
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -122,17 +136,25 @@ void BM_Many(benchmark::State& state, const ManyCase& c) {
   empty.objects.clear();
   // The peer: the empty scene on the same grid, best of 5 (untimed here).
   secondsOf(empty, sink);
-  double emptySec = 1e9;
-  for (int i = 0; i < 5; ++i) emptySec = std::min(emptySec, secondsOf(empty, sink));
+  double emptySec = 1e9, emptyCpu = 1e9;
+  for (int i = 0; i < 5; ++i) {
+    double cpu = 0.0;
+    emptySec = std::min(emptySec, secondsOf(empty, sink, nullptr, &cpu));
+    emptyCpu = std::min(emptyCpu, cpu);
+  }
   VoxelizeStats stats;
   secondsOf(c.scene, sink, &stats);  // warm-up
-  double total = 0.0, best = 1e9;
+  double total = 0.0, totalCpu = 0.0;
   for (auto _ : state) {
-    const double t = secondsOf(c.scene, sink);
-    total += t;
-    best = std::min(best, t);
+    double cpu = 0.0;
+    total += secondsOf(c.scene, sink, nullptr, &cpu);
+    totalCpu += cpu;
   }
   const double mean = total / double(state.iterations());
+  const double meanCpu = totalCpu / double(state.iterations());
+  // The same figure from CPU time on 2 cores (see cpuSeconds).
+  state.counters["obj_band/s_cpu2"] = c.objectBand / std::max(1e-9, 0.5 * (meanCpu - emptyCpu));
+  state.counters["cpu_ms"] = 1e3 * meanCpu;
   state.counters["objects"] = double(c.scene.objects.size());
   state.counters["obj_band"] = c.objectBand;
   state.counters["evaluated"] = double(stats.bandVoxels);  // voxels the model evaluated

@@ -229,6 +229,9 @@ struct ObjectDensity::Node {
   // table (distance).
   enum class Inlined { None, Sphere, Box };
   Inlined inlined = Inlined::None;
+  // Leaves whose rows have an analytic reach (ObjectDensity::rowReach).
+  enum class Reach { None, Sphere, Capsule };
+  Reach reach = Reach::None;
 
   // Exact model: tables chosen per voxel by what the filter ball sees. They
   // are looked up for every voxel from every thread, so finding one takes no
@@ -497,6 +500,11 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
       return t;
     });
   }
+  if (!node->isCsg && !node->sampled && node->shape) {
+    using Reach = ObjectDensity::Node::Reach;
+    if (dynamic_cast<const Sphere*>(node->shape)) node->reach = Reach::Sphere;
+    if (dynamic_cast<const Capsule*>(node->shape)) node->reach = Reach::Capsule;
+  }
   // The exact model asks localShape() per voxel, so inlining the sdf gains nothing there.
   using Inlined = ObjectDensity::Node::Inlined;
   if (!node->isCsg && model != Model::Exact && !node->sampled) {
@@ -557,12 +565,13 @@ const std::vector<DensityTable>& ObjectDensity::entityTables() const {
 
 bool ObjectDensity::rowReach(double y, double z, double& x0, double& x1) const {
   const Node& r = *root_;
-  if (r.isCsg || r.sampled || !r.shape) return false;
+  if (r.reach == Node::Reach::None) return false;
   // The line (t, y, z) against the solid dilated by the support: a sphere
   // or capsule of radius rho. Padding: the densities at the ends are 0, and
   // these bounds need not be tight, only never short.
   const double pad = 1e-7 * (1.0 + support_);
-  if (const auto* s = dynamic_cast<const Sphere*>(r.shape)) {
+  if (r.reach == Node::Reach::Sphere) {
+    const auto* s = static_cast<const Sphere*>(r.shape);
     const double rho = s->radius() + support_ + pad;
     const Vec3& c = s->center();
     const double q = rho * rho - ((y - c.y) * (y - c.y) + (z - c.z) * (z - c.z));
@@ -574,7 +583,8 @@ bool ObjectDensity::rowReach(double y, double z, double& x0, double& x1) const {
     x0 = c.x - h, x1 = c.x + h;
     return true;
   }
-  if (const auto* c = dynamic_cast<const Capsule*>(r.shape)) {
+  {
+    const auto* c = static_cast<const Capsule*>(r.shape);
     const double rho = c->radius() + support_ + pad;
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     const auto hull = [&](double a, double b) { lo = std::min(lo, a), hi = std::max(hi, b); };
@@ -616,7 +626,6 @@ bool ObjectDensity::rowReach(double y, double z, double& x0, double& x1) const {
     x0 = lo - padX, x1 = hi + padX;
     return true;
   }
-  return false;
 }
 
 double ObjectDensity::at(const Vec3& p) const {

@@ -129,6 +129,8 @@ void writeBrickRow(const BrickPass<T>& pass, std::int64_t row, Worker& w) {
   }
 
   // Fill the inside runs, evaluate the band runs.
+  const bool hasBand =
+      std::any_of(runs.begin(), runs.end(), [](const BrickRun& r) { return r.cls == 0; });
   T* const data = slab.as<T>();
   const std::int64_t sx = slab.box.lo[0];
   std::uint64_t band = 0, interior = 0;
@@ -141,7 +143,7 @@ void writeBrickRow(const BrickPass<T>& pass, std::int64_t row, Worker& w) {
       // Small spheres and capsules: only the part of the row within the
       // support is evaluated (the rest is 0), a voxel of slack on each side.
       std::int64_t reach0 = lo0, reach1 = hi0;
-      if (double rx0, rx1; density.rowReach(y, z, rx0, rx1)) {
+      if (double rx0, rx1; hasBand && density.rowReach(y, z, rx0, rx1)) {
         if (!(rx0 <= rx1)) {
           reach1 = reach0;
         } else {

@@ -551,7 +551,13 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
     if (!tiled.densities.empty()) {
       std::function<void(double)> progress;
       if (options.progress && slabs == 1) {
-        const std::string label = fmt::format("{} objects", tiled.densities.size());
+        // One label for the indexed pass; a lone object keeps its own.
+        const Object& first = objects[tiledObject.front()];
+        const std::string label =
+            tiled.densities.size() == 1
+                ? fmt::format("object {}/{} ({})", tiledObject.front() + 1, objects.size(),
+                              first.name.empty() ? first.type : first.name)
+                : fmt::format("{} objects", tiled.densities.size());
         progress = [&options, label](double f) { options.progress(f, label); };
       }
       summary.stats += writeTiledAnyType(grid, region, tiled, slab, progress);

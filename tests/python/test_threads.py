@@ -88,7 +88,8 @@ def test_progress_fractions_increase_per_label():
     v = vs.voxelize(scene(64), progress=lambda f, label: calls.append((f, label)))
     assert v.shape == (64, 64, 64)
     labels = list(dict.fromkeys(label for _, label in calls))
-    assert labels == ["object 1/2 (sphere)", "object 2/2 (torus)"]
+    # The primitives go through the object index in one pass, under one label.
+    assert labels == ["2 objects"]
     for label in labels:
         fs = [f for f, l in calls if l == label]
         assert all(0.0 <= f <= 1.0 for f in fs)

@@ -15,7 +15,6 @@
 // render_bench.cpp (render/figure/256/skip): compare their rays/s.
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
-
 #include <sys/resource.h>
 
 #include <chrono>
@@ -62,7 +61,9 @@ class ReusedSink final : public VoxelSink {
 };
 
 // The shell within R of a sphere's surface (all of it when r < R).
-double sphereBand(double r) { return 4.0 / 3.0 * kPi * (std::pow(r + kR, 3) - std::pow(std::max(0.0, r - kR), 3)); }
+double sphereBand(double r) {
+  return 4.0 / 3.0 * kPi * (std::pow(r + kR, 3) - std::pow(std::max(0.0, r - kR), 3));
+}
 double capsuleBand(double r, double len) {
   return sphereBand(r) + kPi * len * (std::pow(r + kR, 2) - std::pow(std::max(0.0, r - kR), 2));
 }
@@ -73,8 +74,8 @@ struct ManyCase {
 };
 
 std::string gridJson(int n) {
-  return fmt::format(R"("grid": {{ "dims": [{0}, {0}, {0}] }}, "model": "distance", "dtype": "uint8")",
-                     n);
+  return fmt::format(
+      R"("grid": {{ "dims": [{0}, {0}, {0}] }}, "model": "distance", "dtype": "uint8")", n);
 }
 
 ManyCase spheres(int count, double radius, int dims, std::uint32_t seed) {
@@ -101,7 +102,8 @@ ManyCase bccLattice() {
   // 20^3 cells: 8 half-diagonals (length 6 sqrt 3) per cell, and the cube
   // edges (length 12) of a 21^3-node grid.
   const double diagonals = 8.0 * 8000, edges = 3.0 * 20 * 21 * 21;
-  c.objectBand = diagonals * capsuleBand(1.0, 6.0 * std::sqrt(3.0)) + edges * capsuleBand(1.0, 12.0);
+  c.objectBand =
+      diagonals * capsuleBand(1.0, 6.0 * std::sqrt(3.0)) + edges * capsuleBand(1.0, 12.0);
   if (c.scene.objects.size() != std::size_t(diagonals + edges))
     throw Error(fmt::format("bcc lattice: {} struts", c.scene.objects.size()));
   return c;
@@ -177,9 +179,13 @@ const Prepared& spheresForRender() {
   p = std::make_unique<Prepared>();
   ManyCase c = spheres(2000, 8.0, 256, 1);
   p->scene = std::move(c.scene);
-  p->scene.camera = {{"type", "pinhole"},  {"eye", {620, -380, 470}},
-                     {"look_at", {128, 128, 128}}, {"up", {0, 0, 1}}, {"fov_deg", 38}};
-  p->scene.lights = nlohmann::json::array({{{"type", "directional"}, {"direction", {-0.4, 0.6, -1}}}});
+  p->scene.camera = {{"type", "pinhole"},
+                     {"eye", {620, -380, 470}},
+                     {"look_at", {128, 128, 128}},
+                     {"up", {0, 0, 1}},
+                     {"fov_deg", 38}};
+  p->scene.lights =
+      nlohmann::json::array({{{"type", "directional"}, {"direction", {-0.4, 0.6, -1}}}});
   p->scene.render = {{"width", 512}, {"height", 512}, {"max_depth", 1}};
   VoxelizeOptions o;
   p->volume = voxelize(p->scene.grid, p->scene.objects, o).volume;
@@ -187,7 +193,8 @@ const Prepared& spheresForRender() {
   p->in.volume = &p->volume;
   p->in.model = p->scene.model;
   p->in.filter = p->scene.filter;
-  p->in.thresholds = objectThresholds(p->scene, p->in.model, p->in.filter, &p->volume, std::nullopt);
+  p->in.thresholds =
+      objectThresholds(p->scene, p->in.model, p->in.filter, &p->volume, std::nullopt);
   return *p;
 }
 
@@ -219,11 +226,14 @@ void registerAll() {
         ->Iterations(iterations);
   };
   for (int n : {200, 2000, 20000})
-    add(fmt::format("many/spheres/{}", n), [n] { return spheres(n, 8.0, 256, 1); }, 5);
-  add("many/bcc", [] { return bccLattice(); }, 3);
+    add(
+        fmt::format("many/spheres/{}", n), [n] { return spheres(n, 8.0, 256, 1); }, 5);
+  add(
+      "many/bcc", [] { return bccLattice(); }, 3);
   for (int n : {1000, 10000, 100000, 1000000}) {
     const int dims = static_cast<int>(std::lround(100.0 * std::cbrt(n / 1000.0)));
-    add(fmt::format("many/scaling/{}", n), [n, dims] { return spheres(n, 2.0, dims, 2); },
+    add(
+        fmt::format("many/scaling/{}", n), [n, dims] { return spheres(n, 2.0, dims, 2); },
         n >= 1000000 ? 1 : 3);
   }
   benchmark::RegisterBenchmark("render/spheres2000/256/skip", BM_RenderSpheres)

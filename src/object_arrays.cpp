@@ -39,7 +39,8 @@ std::string readWhole(const std::filesystem::path& file) {
 // One number of a text row; false when the field is not a finite number.
 bool parseNumber(std::string_view f, double& v) {
   while (!f.empty() && (f.front() == ' ' || f.front() == '\t')) f.remove_prefix(1);
-  while (!f.empty() && (f.back() == ' ' || f.back() == '\t' || f.back() == '\r')) f.remove_suffix(1);
+  while (!f.empty() && (f.back() == ' ' || f.back() == '\t' || f.back() == '\r'))
+    f.remove_suffix(1);
   if (!f.empty() && f.front() == '+') f.remove_prefix(1);
   const auto r = std::from_chars(f.data(), f.data() + f.size(), v);
   return r.ec == std::errc() && r.ptr == f.data() + f.size() && std::isfinite(v);
@@ -84,8 +85,8 @@ std::vector<std::vector<double>> readCsv(const std::filesystem::path& file, int 
     std::size_t start = 0;
     while (true) {
       const std::size_t comma = line.find(',', start);
-      const std::string_view field =
-          line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+      const std::string_view field = line.substr(
+          start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
       double v = 0.0;
       if (!parseNumber(field, v)) numeric = false;
       row.push_back(v);
@@ -99,10 +100,10 @@ std::vector<std::vector<double>> readCsv(const std::filesystem::path& file, int 
     first = false;
     const int n = static_cast<int>(row.size());
     if (!numeric || !(n == columns || (lastOptional && n == columns - 1)))
-      throw Error(fmt::format("{}:{}: expected {} numbers ({}), got '{}'", file.string(),
-                              lines.number(), lastOptional ? fmt::format("{} or {}", columns - 1, columns)
-                                                           : fmt::format("{}", columns),
-                              what, std::string(line)));
+      throw Error(fmt::format(
+          "{}:{}: expected {} numbers ({}), got '{}'", file.string(), lines.number(),
+          lastOptional ? fmt::format("{} or {}", columns - 1, columns) : fmt::format("{}", columns),
+          what, std::string(line)));
     rows.push_back(row);
   }
   return rows;
@@ -143,11 +144,11 @@ std::vector<std::vector<double>> readNpy(const std::filesystem::path& file,
   else if (descr.find("'<f4'") != std::string::npos)
     size = 4;
   else
-    throw Error(fmt::format("{}: .npy dtype must be little-endian float32 or float64 ('<f4', "
-                            "'<f8'), got {}",
-                            name, descr.substr(0, descr.find(','))));
-  if (value("fortran_order").find("False") != 0 &&
-      value("fortran_order").find(" False") != 0)
+    throw Error(
+        fmt::format("{}: .npy dtype must be little-endian float32 or float64 ('<f4', "
+                    "'<f8'), got {}",
+                    name, descr.substr(0, descr.find(','))));
+  if (value("fortran_order").find("False") != 0 && value("fortran_order").find(" False") != 0)
     throw Error(fmt::format("{}: .npy array must be in C order (fortran_order False)", name));
   const std::string shape = value("shape");
   long long n = -1, c = -1;
@@ -164,7 +165,8 @@ std::vector<std::vector<double>> readNpy(const std::filesystem::path& file,
   std::vector<std::vector<double>> rows(static_cast<std::size_t>(n), std::vector<double>(c));
   for (long long r = 0; r < n; ++r)
     for (long long k = 0; k < c; ++k) {
-      const char* p = data.data() + body + (std::size_t(r) * std::size_t(c) + std::size_t(k)) * size;
+      const char* p =
+          data.data() + body + (std::size_t(r) * std::size_t(c) + std::size_t(k)) * size;
       double v;
       if (size == 8) {
         std::memcpy(&v, p, 8);
@@ -205,9 +207,10 @@ void addAtom(SphereList& out, const std::string& file, std::size_t row, std::str
              const Vec3& p, double radius) {
   const double r = radius > 0.0 ? radius : vanDerWaalsRadius(element);
   if (!(r > 0.0))
-    throw Error(fmt::format("{}:{}: unknown element '{}' (no van der Waals radius; give "
-                            "\"radius\")",
-                            file, row, element));
+    throw Error(
+        fmt::format("{}:{}: unknown element '{}' (no van der Waals radius; give "
+                    "\"radius\")",
+                    file, row, element));
   out.centers.push_back(p);
   out.radii.push_back(r);
   out.elements.push_back(std::move(element));
@@ -258,8 +261,8 @@ SphereList readPdbSpheres(const std::filesystem::path& file, double radius) {
     Vec3 x;
     if (line.size() < 54 || !parseNumber(line.substr(30, 8), x.x) ||
         !parseNumber(line.substr(38, 8), x.y) || !parseNumber(line.substr(46, 8), x.z))
-      throw Error(fmt::format("{}:{}: an ATOM/HETATM record needs x, y, z in columns 31-54",
-                              name, lines.number()));
+      throw Error(fmt::format("{}:{}: an ATOM/HETATM record needs x, y, z in columns 31-54", name,
+                              lines.number()));
     std::string element(line.size() >= 78 ? trim(line.substr(76, 2)) : std::string_view());
     if (element.empty() && line.size() >= 16) {
       const std::string_view atom = trim(line.substr(12, 4));
@@ -283,8 +286,7 @@ std::vector<Vec3> pointArray(const JsonAt& n) {
   const json& a = n.raw();
   for (std::size_t i = 0; i < count; ++i) {
     const json& e = a[i];
-    if (e.is_array() && e.size() == 3 && e[0].is_number() && e[1].is_number() &&
-        e[2].is_number()) {
+    if (e.is_array() && e.size() == 3 && e[0].is_number() && e[1].is_number() && e[2].is_number()) {
       out[i] = Vec3(e[0].get<double>(), e[1].get<double>(), e[2].get<double>());
       if (allFinite(out[i])) continue;
     }
@@ -295,8 +297,7 @@ std::vector<Vec3> pointArray(const JsonAt& n) {
 
 std::vector<double> radiusArray(const JsonAt& n, std::size_t count, const std::string& other) {
   const std::size_t have = n.arraySize();
-  if (have != count)
-    n.fail(fmt::format("has {} entries but {} has {}", have, other, count));
+  if (have != count) n.fail(fmt::format("has {} entries but {} has {}", have, other, count));
   std::vector<double> out(count);
   const json& a = n.raw();
   for (std::size_t i = 0; i < count; ++i) {
@@ -344,9 +345,10 @@ SphereList readSphereFile(const std::filesystem::path& file, double radius) {
     rows = readNpy(file, radius > 0.0 ? std::vector<int>{3, 4} : std::vector<int>{4},
                    "x, y, z, radius");
   else
-    throw Error(fmt::format("{}: unknown sphere file extension '{}' (expected .xyz, .pdb, .csv "
-                            "or .npy)",
-                            file.string(), ext));
+    throw Error(
+        fmt::format("{}: unknown sphere file extension '{}' (expected .xyz, .pdb, .csv "
+                    "or .npy)",
+                    file.string(), ext));
   SphereList out;
   out.centers.reserve(rows.size());
   out.radii.reserve(rows.size());
@@ -355,8 +357,8 @@ SphereList readSphereFile(const std::filesystem::path& file, double radius) {
     out.centers.emplace_back(r[0], r[1], r[2]);
     const double rad = radius > 0.0 ? radius : r[3];
     if (!(rad > 0.0))
-      throw Error(fmt::format("{}: row {}: radius must be positive (got {:g})", file.string(),
-                              i + 1, rad));
+      throw Error(
+          fmt::format("{}: row {}: radius must be positive (got {:g})", file.string(), i + 1, rad));
     out.radii.push_back(rad);
   }
   if (rows.empty()) throw Error(fmt::format("{}: no spheres", file.string()));
@@ -381,8 +383,8 @@ CapsuleList readCapsuleFile(const std::filesystem::path& file, double radius) {
     out.b.emplace_back(r[3], r[4], r[5]);
     const double rad = radius > 0.0 ? radius : r[6];
     if (!(rad > 0.0))
-      throw Error(fmt::format("{}: row {}: radius must be positive (got {:g})", file.string(),
-                              i + 1, rad));
+      throw Error(
+          fmt::format("{}: row {}: radius must be positive (got {:g})", file.string(), i + 1, rad));
     out.radii.push_back(rad);
   }
   if (rows.empty()) throw Error(fmt::format("{}: no capsules", file.string()));
@@ -505,8 +507,8 @@ void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vect
   };
 
   if (type == "spheres") {
-    n.requireObject({"type", "name", "material", "centers", "radii", "radius", "file",
-                     "radius_scale"});
+    n.requireObject(
+        {"type", "name", "material", "centers", "radii", "radius", "file", "radius_scale"});
     const double scale = n.has("radius_scale") ? n.at("radius_scale").positive() : 1.0;
     const double fixed = n.has("radius") ? n.at("radius").positive() : 0.0;
     SphereList s;
@@ -561,8 +563,8 @@ void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vect
     return;
   }
   // The lattice.
-  n.requireObject({"type", "name", "material", "cell", "cell_size", "radius", "origin", "cells",
-                   "clip"});
+  n.requireObject(
+      {"type", "name", "material", "cell", "cell_size", "radius", "origin", "cells", "clip"});
   const JsonAt cellNode = n.at("cell");
   const std::string cell = cellNode.string();
   Vec3 size;
@@ -587,7 +589,8 @@ void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vect
     for (int a = 0; a < 3; ++a) {
       const double c = std::ceil((b.hi[a] - origin[a]) / size[a]);
       if (!(c >= 1.0 && c <= 1e5))
-        n.at("clip").fail(fmt::format("its bounds need {:g} cells along axis {} (1 to 100000)", c, a));
+        n.at("clip").fail(
+            fmt::format("its bounds need {:g} cells along axis {} (1 to 100000)", c, a));
       cells[a] = static_cast<std::int64_t>(c);
     }
   } else {
@@ -597,7 +600,8 @@ void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vect
     if (n.has("origin")) origin = n.at("origin").vec3();
   }
   if (double(cells[0]) * double(cells[1]) * double(cells[2]) > 1e8)
-    n.fail(fmt::format("{} x {} x {} cells is over the limit of 1e8", cells[0], cells[1], cells[2]));
+    n.fail(
+        fmt::format("{} x {} x {} cells is over the limit of 1e8", cells[0], cells[1], cells[2]));
   const std::size_t before = out.size();
   std::vector<std::pair<Vec3, Vec3>> struts;
   located(cellNode, [&] { struts = latticeStruts(cell, origin, size, cells); });
@@ -608,8 +612,7 @@ void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vect
       continue;
     out.push_back(makeObject("segment", std::make_shared<Capsule>(a, b, radius), name, material));
   }
-  if (clipped && out.size() == before)
-    n.at("clip").fail("no strut lies inside the clip object");
+  if (clipped && out.size() == before) n.at("clip").fail("no strut lies inside the clip object");
 }
 
 }  // namespace vs

@@ -75,7 +75,8 @@ IndexBox ObjectBins::tileBox(std::int64_t t) const {
 std::pair<std::int64_t, std::int64_t> ObjectBins::tilesInZ(std::int64_t k0, std::int64_t k1) const {
   if (n_[2] == 0 || k1 <= k0) return {0, 0};
   const std::int64_t z0 = std::clamp<std::int64_t>(floorDiv(k0, tile_[2]) - t0_[2], 0, n_[2]);
-  const std::int64_t z1 = std::clamp<std::int64_t>(floorDiv(k1 - 1, tile_[2]) - t0_[2] + 1, 0, n_[2]);
+  const std::int64_t z1 =
+      std::clamp<std::int64_t>(floorDiv(k1 - 1, tile_[2]) - t0_[2] + 1, 0, n_[2]);
   const std::int64_t layer = n_[0] * n_[1];
   return {z0 * layer, z1 * layer};
 }

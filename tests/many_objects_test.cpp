@@ -135,14 +135,14 @@ TEST(ObjectBvh, NearestEqualsTheSearchOverAllObjects) {
   std::vector<Object> objs = randomObjects(400, 40.0, 11);
   // CSG nodes, whose distances are only bounds.
   const auto sphere = [](Vec3 c, double r) { return std::make_shared<Sphere>(c, r); };
-  objs.push_back(leaf("csg", std::make_shared<CsgShape>(
-                                 CsgOp::Intersection,
-                                 std::vector<ShapePtr>{sphere(Vec3(20.0), 6.0),
-                                                       sphere(Vec3(24.0, 20.0, 20.0), 6.0)})));
-  objs.push_back(leaf("csg", std::make_shared<CsgShape>(
-                                 CsgOp::Difference,
-                                 std::vector<ShapePtr>{sphere(Vec3(10.0), 5.0),
-                                                       sphere(Vec3(12.0, 10.0, 10.0), 4.0)})));
+  objs.push_back(leaf(
+      "csg", std::make_shared<CsgShape>(
+                 CsgOp::Intersection, std::vector<ShapePtr>{sphere(Vec3(20.0), 6.0),
+                                                            sphere(Vec3(24.0, 20.0, 20.0), 6.0)})));
+  objs.push_back(leaf(
+      "csg", std::make_shared<CsgShape>(
+                 CsgOp::Difference, std::vector<ShapePtr>{sphere(Vec3(10.0), 5.0),
+                                                          sphere(Vec3(12.0, 10.0, 10.0), 4.0)})));
   std::vector<const Shape*> shapes;
   std::vector<Aabb> boxes;
   for (const Object& o : objs) shapes.push_back(o.shape.get()), boxes.push_back(o.shape->bounds());
@@ -211,14 +211,15 @@ TEST(ManyObjects, EqualOneObjectAtATimeForEveryModelAndDType) {
       if (i + j != 2)
         apart.push_back(leaf("sphere", std::make_shared<Sphere>(c, i == 1 ? 1.2 : 2.0)));
       else
-        apart.push_back(leaf("segment", std::make_shared<Capsule>(c, c + Vec3(1.5, 0.5, 0.7), 1.0)));
+        apart.push_back(
+            leaf("segment", std::make_shared<Capsule>(c, c + Vec3(1.5, 0.5, 0.7), 1.0)));
     }
   const Grid ge = grid(24, 24, 18);
   for (DType t : {DType::UInt8, DType::UInt16, DType::Float32}) {
     SCOPED_TRACE(std::string("exact ") + std::string(dtypeName(t)));
-    EXPECT_EQ(differing(vox(ge, apart, Model::Exact, t).volume,
-                        oneAtATime(ge, apart, Model::Exact, t)),
-              0u);
+    EXPECT_EQ(
+        differing(vox(ge, apart, Model::Exact, t).volume, oneAtATime(ge, apart, Model::Exact, t)),
+        0u);
   }
 }
 
@@ -242,7 +243,7 @@ TEST(ManyObjects, ExactModelIntegratesTheSetUnionWhereObjectsOverlap) {
               *pb = vb.as<float>();
   std::size_t both = 0, bad = 0, above = 0;
   for (std::size_t i = 0; i < static_cast<std::size_t>(g.voxelCount()); ++i) {
-    const bool fa = pa[i] > 0.0f && pa[i] < 1.0f, fb = pb[i] > 0.0f && pb[i] < 1.0f;
+    const bool fa = pa[i] > 0.0f && pa[i]<1.0f, fb = pb[i]> 0.0f && pb[i] < 1.0f;
     if (fa && fb) {
       ++both;
       // Eq. 1 of the union, as the csg union node integrates it, and never

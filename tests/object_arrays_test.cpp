@@ -4,7 +4,6 @@
 #include "volsample/object_arrays.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cstring>
@@ -80,8 +79,9 @@ TEST(ObjectArrays, ErrorsNameTheKeyAndTheElement) {
             "s.json: objects[0].centers[1]: must be an array of 3 numbers, got [4,5]");
   EXPECT_EQ(errorOf(R"({ "type": "spheres", "centers": [[1, 2, 3]], "radii": [1, 2] })"),
             "s.json: objects[0].radii: has 2 entries but centers has 1");
-  EXPECT_EQ(errorOf(R"({ "type": "spheres", "centers": [[1, 2, 3], [1, 2, 3]], "radii": [1, -2] })"),
-            "s.json: objects[0].radii[1]: must be positive (got -2)");
+  EXPECT_EQ(
+      errorOf(R"({ "type": "spheres", "centers": [[1, 2, 3], [1, 2, 3]], "radii": [1, -2] })"),
+      "s.json: objects[0].radii[1]: must be positive (got -2)");
   EXPECT_NE(errorOf(R"({ "type": "spheres", "centers": [[1, 2, 3]] })").find("needs radii"),
             std::string::npos);
   EXPECT_NE(errorOf(R"({ "type": "spheres", "centers": [], "radius": 1, "rotate": [1, 2, 3] })")
@@ -189,9 +189,11 @@ TEST(ObjectArrays, LatticeCellsShareTheirStruts) {
   for (const auto& [a, b] : latticeStruts("octet", Vec3(1.0), Vec3(2.0), {2, 1, 1}))
     EXPECT_NEAR(glm::length(b - a), std::sqrt(2.0), 1e-12);
 
-  const Scene s = parse(R"({ "type": "lattice", "cell": "bcc", "cell_size": [4, 4, 6], "radius": 0.5,
+  const Scene s =
+      parse(R"({ "type": "lattice", "cell": "bcc", "cell_size": [4, 4, 6], "radius": 0.5,
                             "cells": [2, 1, 1], "origin": [4, 4, 4] })");
-  EXPECT_EQ(s.objects.size(), 20u + 16u);  // the edges of 3 x 2 x 2 nodes, 8 half-diagonals per cell
+  EXPECT_EQ(s.objects.size(),
+            20u + 16u);  // the edges of 3 x 2 x 2 nodes, 8 half-diagonals per cell
   const auto& first = dynamic_cast<const Capsule&>(*s.objects[0].shape);
   EXPECT_EQ(first.a(), Vec3(4, 4, 4));
   EXPECT_EQ(first.radius(), 0.5);

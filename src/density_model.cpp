@@ -143,7 +143,8 @@ std::shared_ptr<const TableSet> sharedTableSet(const std::shared_ptr<Eq1Tables>&
   }
   auto set = std::make_shared<const TableSet>(make());
   std::lock_guard lock(mutex);
-  if (cache.size() > 4096) std::erase_if(cache, [](const auto& e) { return e.second.set.expired(); });
+  if (cache.size() > 4096)
+    std::erase_if(cache, [](const auto& e) { return e.second.set.expired(); });
   cache[k] = Entry{tables, set};
   return set;
 }
@@ -611,7 +612,8 @@ bool ObjectDensity::rowReach(double y, double z, double& x0, double& x1) const {
         const double disc = B * B - 4.0 * A * C;
         if (disc >= 0.0) {
           const double sq = std::sqrt(disc);
-          const double t0 = std::max(s0, (-B - sq) / (2.0 * A)), t1 = std::min(s1, (-B + sq) / (2.0 * A));
+          const double t0 = std::max(s0, (-B - sq) / (2.0 * A)),
+                       t1 = std::min(s1, (-B + sq) / (2.0 * A));
           if (t0 <= t1) hull(t0, t1);
         }
       } else if (C <= 0.0) {

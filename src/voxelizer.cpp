@@ -352,7 +352,8 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
               T& out = data[slab.offset(i, j, k)];
               if (out == fullDensityAs<T>()) continue;
               const Vec3 p(voxelX[static_cast<std::size_t>(i - gbx0 * kBx)],
-                           g.origin.y + g.spacing.y * double(j), g.origin.z + g.spacing.z * double(k));
+                           g.origin.y + g.spacing.y * double(j),
+                           g.origin.z + g.spacing.z * double(k));
               ids.clear();
               for (const std::uint32_t* it = objs.bins.begin(t); it != objs.bins.end(t); ++it) {
                 const IndexBox& r = objs.reach[*it];

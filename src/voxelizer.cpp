@@ -525,7 +525,8 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
       own.push_back(o);
     }
   }
-  tiled.bins = ObjectBins(region, kTile, tiled.reach);
+  // (Only with objects to index: a mesh alone on a huge sparse grid needs no tiles.)
+  if (!tiled.densities.empty()) tiled.bins = ObjectBins(region, kTile, tiled.reach);
   if (options.model == Model::Exact && tiled.densities.size() > 1) {
     // A csg union node over the objects, integrated as a set (MODELS.md §4.2).
     tiled.unionDensity = [&](const std::vector<std::uint32_t>& ids, const Vec3& p) {

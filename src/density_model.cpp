@@ -207,6 +207,16 @@ void entityBlock(const Box& b, const double* x, double y, double z, int n, int* 
   for (; i < n; ++i) put(i, b.entity(Vec3(x[i], y, z)));
 }
 
+// Capsules are inlined only where no entity is needed (buildNode); this is
+// inlineBlock's paper case for them, the shape's own entity().
+void entityBlock(const Capsule& c, const double* x, double y, double z, int n, int* cls,
+                 double* dist) {
+  for (int i = 0; i < n; ++i) {
+    const EntityHit h = c.entity(Vec3(x[i], y, z));
+    cls[i] = h.classIndex, dist[i] = h.distance;
+  }
+}
+
 }  // namespace
 
 struct ObjectDensity::Node {
@@ -228,7 +238,7 @@ struct ObjectDensity::Node {
   // Leaves whose shape has an inlined kernel for runAt() (see inlineRun), with
   // branch-free copies of their tables: entityTables (paper) or the half-space
   // table (distance).
-  enum class Inlined { None, Sphere, Box };
+  enum class Inlined { None, Sphere, Box, Capsule };
   Inlined inlined = Inlined::None;
   // Leaves whose rows have an analytic reach (ObjectDensity::rowReach).
   enum class Reach { None, Sphere, Capsule };
@@ -511,6 +521,10 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
   if (!node->isCsg && model != Model::Exact && !node->sampled) {
     if (dynamic_cast<const Sphere*>(node->shape)) node->inlined = Inlined::Sphere;
     if (dynamic_cast<const Box*>(node->shape)) node->inlined = Inlined::Box;
+    // Capsules (struts): the distance and point models (the paper model's
+    // tube/sphere entity choice has no lane kernel).
+    if (dynamic_cast<const Capsule*>(node->shape) && model != Model::Paper)
+      node->inlined = Inlined::Capsule;
     if (model != Model::Point && !(node->set && node->set->lookupsSame))
       node->inlined = Inlined::None;
   }
@@ -533,6 +547,8 @@ void ObjectDensity::runAt(const double* x, double y, double z, double dx, int se
       return r.inlineRun(static_cast<const Sphere&>(*r.shape), x, y, z, n, out);
     case Node::Inlined::Box:
       return r.inlineRun(static_cast<const Box&>(*r.shape), x, y, z, n, out);
+    case Node::Inlined::Capsule:
+      return r.inlineRun(static_cast<const Capsule&>(*r.shape), x, y, z, n, out);
     case Node::Inlined::None:
       break;
   }
@@ -553,6 +569,8 @@ void ObjectDensity::distancesAt(const double* x, double y, double z, int n, doub
       return blocks(static_cast<const Sphere&>(*r.shape));
     case Node::Inlined::Box:
       return blocks(static_cast<const Box&>(*r.shape));
+    case Node::Inlined::Capsule:
+      return blocks(static_cast<const Capsule&>(*r.shape));
     case Node::Inlined::None:
       break;
   }

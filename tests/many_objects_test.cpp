@@ -102,6 +102,38 @@ std::size_t differing(const Volume& a, const Volume& b) {
   return bad;
 }
 
+// The voxelizer's inlined kernels (runAt: spheres, boxes, capsules) give
+// row()'s values bit for bit, and rowReach() never cuts off a non-zero voxel.
+TEST(ObjectDensityRuns, InlinedRunsEqualRowAndRowReachKeepsEveryNonZeroVoxel) {
+  const std::vector<Object> objs = randomObjects(30, 20.0, 21);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> pos(-6.0, 26.0);
+  const double dx = 0.7;
+  for (Model m : {Model::Distance, Model::Point, Model::Paper}) {
+    for (const Object& o : objs) {
+      const ObjectDensity d(o, m, defaultTables(), 0.7);
+      for (int trial = 0; trial < 20; ++trial) {
+        const double x0 = pos(rng), y = pos(rng), z = pos(rng);
+        constexpr int kSeg = 8, kN = 48;
+        double x[kN];
+        for (int s = 0; s < kN; s += kSeg)
+          for (int i = 0; i < kSeg; ++i) x[s + i] = (x0 + dx * s) + dx * double(i);
+        float run[kN], row[kN];
+        d.runAt(x, y, z, dx, kSeg, kN, run);
+        for (int s = 0; s < kN; s += kSeg) d.row(Vec3(x[s], y, z), Vec3(dx, 0, 0), kSeg, row + s);
+        ASSERT_EQ(std::memcmp(run, row, sizeof run), 0) << o.type << " " << modelName(m);
+        double r0, r1;
+        if (!d.rowReach(y, z, r0, r1)) continue;
+        for (int i = 0; i < kN; ++i) {
+          if (run[i] != 0.0f) {
+            ASSERT_TRUE(x[i] >= r0 && x[i] <= r1) << o.type << " " << i;
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST(ObjectBins, EveryTileListsExactlyTheObjectsThatReachIt) {
   const IndexBox region{{3, -2, 0}, {70, 41, 37}};
   std::mt19937 rng(7);

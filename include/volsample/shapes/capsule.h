@@ -20,10 +20,19 @@ class Capsule final : public ShapeImpl<Capsule> {
   double length() const { return length_; }
   double radius() const { return radius_; }
 
-  double sdf(const Vec3& p) const {
-    Vec3 w = p - a_;
-    double s = std::clamp(glm::dot(w, axis_), 0.0, length_);
-    return glm::length(w - s * axis_) - radius_;
+  double sdf(const Vec3& p) const { return sdfLanes(p.x, p.y, p.z); }
+  /// sdf() for D = double or a SIMD pack of doubles (the voxelizer's kernels,
+  /// density_model.cpp), in glm's order of operations (dot: (x + y) + z) and
+  /// std::clamp's (max then min, equal for every non-NaN input), so every lane
+  /// equals sdf() bit for bit.
+  template <class D>
+  D sdfLanes(const D& x, const D& y, const D& z) const {
+    using std::max, std::min, std::sqrt;
+    const D wx = x - D(a_.x), wy = y - D(a_.y), wz = z - D(a_.z);
+    const D ax(axis_.x), ay(axis_.y), az(axis_.z);
+    const D s = min(max(wx * ax + wy * ay + wz * az, D(0.0)), D(length_));
+    const D vx = wx - s * ax, vy = wy - s * ay, vz = wz - s * az;
+    return sqrt(vx * vx + vy * vy + vz * vz) - D(radius_);
   }
   /// Classes: 0 {Tube, radius} where the axial parameter is within [0, L],
   /// 1 {Sphere, radius} beyond the ends; the distance is the signed distance.

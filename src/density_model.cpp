@@ -243,6 +243,7 @@ struct ObjectDensity::Node {
   // Leaves whose rows have an analytic reach (ObjectDensity::rowReach).
   enum class Reach { None, Sphere, Capsule };
   Reach reach = Reach::None;
+  double reachInvUx = 0.0, reachInv2A = 0.0;  // capsules: 1 / axis.x, 1 / (2 (1 - axis.x^2))
 
   // Exact model: tables chosen per voxel by what the filter ball sees. They
   // are looked up for every voxel from every thread, so finding one takes no
@@ -514,7 +515,12 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
   if (!node->isCsg && !node->sampled && node->shape) {
     using Reach = ObjectDensity::Node::Reach;
     if (dynamic_cast<const Sphere*>(node->shape)) node->reach = Reach::Sphere;
-    if (dynamic_cast<const Capsule*>(node->shape)) node->reach = Reach::Capsule;
+    if (const auto* c = dynamic_cast<const Capsule*>(node->shape)) {
+      node->reach = Reach::Capsule;
+      const double ux = c->axis().x, A = 1.0 - ux * ux;
+      node->reachInvUx = std::abs(ux) > 1e-12 ? 1.0 / ux : 0.0;
+      node->reachInv2A = A > 1e-12 ? 0.5 / A : 0.0;
+    }
   }
   // The exact model asks localShape() per voxel, so inlining the sdf gains nothing there.
   using Inlined = ObjectDensity::Node::Inlined;
@@ -617,8 +623,9 @@ bool ObjectDensity::rowReach(double y, double z, double& x0, double& x1) const {
     const Vec3 u = c->axis(), w0(-c->a().x, y - c->a().y, z - c->a().z);
     const double wu = glm::dot(w0, u), L = c->length();
     double s0 = -std::numeric_limits<double>::infinity(), s1 = -s0;  // the end planes' slab
+    // (Reciprocals from buildNode: the bounds are padded, not exact.)
     if (std::abs(u.x) > 1e-12) {
-      s0 = -wu / u.x, s1 = (L - wu) / u.x;
+      s0 = -wu * r.reachInvUx, s1 = (L - wu) * r.reachInvUx;
       if (s0 > s1) std::swap(s0, s1);
     } else if (wu < 0.0 || wu > L) {
       s0 = 1.0, s1 = 0.0;
@@ -630,8 +637,8 @@ bool ObjectDensity::rowReach(double y, double z, double& x0, double& x1) const {
         const double disc = B * B - 4.0 * A * C;
         if (disc >= 0.0) {
           const double sq = std::sqrt(disc);
-          const double t0 = std::max(s0, (-B - sq) / (2.0 * A)),
-                       t1 = std::min(s1, (-B + sq) / (2.0 * A));
+          const double t0 = std::max(s0, (-B - sq) * r.reachInv2A),
+                       t1 = std::min(s1, (-B + sq) * r.reachInv2A);
           if (t0 <= t1) hull(t0, t1);
         }
       } else if (C <= 0.0) {

@@ -7,10 +7,15 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <functional>
+#include <limits>
+#include <map>
+#include <string>
 
 #include "volsample/eq1_integrator.h"
 #include "volsample/error.h"
 #include "volsample/shapes/box.h"
+#include "volsample/shapes/capsule.h"
 #include "volsample/shapes/sphere.h"
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -107,6 +112,43 @@ class Lookup {
   std::vector<float> v_;
 };
 
+// The tables a leaf reads, shared by every leaf with the same ones: a scene
+// of 10^5 spheres of a few radii has a few sets, not 10^5 copies (each table
+// and its Lookup is 16 KB, and checking a Lookup takes ~0.1 ms).
+struct TableSet {
+  std::vector<DensityTable> entityTables;  // paper model, normalized
+  std::vector<Lookup> lookups;             // branch-free copies (entityTables or half-space)
+  bool lookupsSame = true;                 // every Lookup equals its table (Lookup::sameAs)
+};
+
+// The shared set for one Eq1Tables and one key, built by `make` the first
+// time (weak pointers: a set lives as long as a leaf uses it; the tables'
+// owner is checked too, so a freed Eq1Tables at a reused address is no match).
+std::shared_ptr<const TableSet> sharedTableSet(const std::shared_ptr<Eq1Tables>& tables,
+                                               const std::string& key,
+                                               const std::function<TableSet()>& make) {
+  struct Entry {
+    std::weak_ptr<Eq1Tables> owner;
+    std::weak_ptr<const TableSet> set;
+  };
+  static std::mutex mutex;
+  static std::map<std::pair<const Eq1Tables*, std::string>, Entry> cache;
+  const auto k = std::make_pair(tables.get(), key);
+  {
+    std::lock_guard lock(mutex);
+    if (auto it = cache.find(k); it != cache.end()) {
+      if (it->second.owner.lock() == tables)
+        if (auto set = it->second.set.lock()) return set;
+    }
+  }
+  auto set = std::make_shared<const TableSet>(make());
+  std::lock_guard lock(mutex);
+  if (cache.size() > 4096)
+    std::erase_if(cache, [](const auto& e) { return e.second.set.expired(); });
+  cache[k] = Entry{tables, set};
+  return set;
+}
+
 #if defined(__SSE2__)
 // Two doubles in one SSE2 register, for the shapes' sdfLanes() templates.
 // Each operation is the IEEE operation of the scalar code, lane by lane
@@ -165,6 +207,16 @@ void entityBlock(const Box& b, const double* x, double y, double z, int n, int* 
   for (; i < n; ++i) put(i, b.entity(Vec3(x[i], y, z)));
 }
 
+// Capsules are inlined only where no entity is needed (buildNode); this is
+// inlineBlock's paper case for them, the shape's own entity().
+void entityBlock(const Capsule& c, const double* x, double y, double z, int n, int* cls,
+                 double* dist) {
+  for (int i = 0; i < n; ++i) {
+    const EntityHit h = c.entity(Vec3(x[i], y, z));
+    cls[i] = h.classIndex, dist[i] = h.distance;
+  }
+}
+
 }  // namespace
 
 struct ObjectDensity::Node {
@@ -178,13 +230,20 @@ struct ObjectDensity::Node {
   std::shared_ptr<Eq1Tables> tables;
   double u = 1.0;  // voxel unit (world length)
   double Rw = 3.0;
-  std::vector<DensityTable> entityTables;  // paper model, normalized
+  std::shared_ptr<const TableSet> set;  // the leaf's tables (paper: normalized entity tables)
+  const std::vector<DensityTable>& entityTables() const {
+    static const std::vector<DensityTable> none;
+    return set ? set->entityTables : none;
+  }
   // Leaves whose shape has an inlined kernel for runAt() (see inlineRun), with
   // branch-free copies of their tables: entityTables (paper) or the half-space
   // table (distance).
-  enum class Inlined { None, Sphere, Box };
+  enum class Inlined { None, Sphere, Box, Capsule };
   Inlined inlined = Inlined::None;
-  std::vector<Lookup> lookups;
+  // Leaves whose rows have an analytic reach (ObjectDensity::rowReach).
+  enum class Reach { None, Sphere, Capsule };
+  Reach reach = Reach::None;
+  double reachInvUx = 0.0, reachInv2A = 0.0;  // capsules: 1 / axis.x, 1 / (2 (1 - axis.x^2))
 
   // Exact model: tables chosen per voxel by what the filter ball sees. They
   // are looked up for every voxel from every thread, so finding one takes no
@@ -306,7 +365,7 @@ struct ObjectDensity::Node {
         shape->nearestEntityRow(p0, step, n, hits);
         const double inv = 1.0 / u;
         for (int i = 0; i < n; ++i)
-          out[i] = entityTables[hits[i].classIndex](hits[i].distance * inv);
+          out[i] = set->entityTables[hits[i].classIndex](hits[i].distance * inv);
         return;
       }
       case Model::Exact:
@@ -340,7 +399,7 @@ struct ObjectDensity::Node {
       case Model::Distance: {
         double sd[kMaxRow];
         sdfBlock(s, x, y, z, n, sd);
-        const Lookup& H = lookups.front();
+        const Lookup& H = set->lookups.front();
         const float inv = static_cast<float>(1.0 / u);
         for (int i = 0; i < n; ++i) out[i] = H(static_cast<float>(sd[i]) * inv);
         return;
@@ -350,7 +409,7 @@ struct ObjectDensity::Node {
         int cls[kMaxRow];
         double dist[kMaxRow];
         entityBlock(s, x, y, z, n, cls, dist);
-        const Lookup* t = lookups.data();
+        const Lookup* t = set->lookups.data();
         const double inv = 1.0 / u;
         for (int i = 0; i < n; ++i) out[i] = t[cls[i]](dist[i] * inv);
         return;
@@ -426,22 +485,54 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
     }
     if (node->children.empty()) throw Error("csg node has no children");
   } else if (model == Model::Paper && !node->sampled) {
-    for (const EntityClass& cls : o.shape->entityClasses())
-      node->entityTables.push_back(normalizedTo(*tables->entity(toVoxelUnits(cls, u)), tau));
+    // Normalized entity tables and their Lookups, shared by leaves with the
+    // same entity classes and threshold.
+    std::vector<EntityClass> classes;
+    std::string key = fmt::format("paper {:a}", tau);
+    for (const EntityClass& cls : o.shape->entityClasses()) {
+      classes.push_back(toVoxelUnits(cls, u));
+      key += fmt::format(" {} {:a} {:a}", int(classes.back().kind), classes.back().param,
+                         classes.back().param2);
+    }
+    node->set = sharedTableSet(tables, key, [&] {
+      TableSet t;
+      for (const EntityClass& c : classes)
+        t.entityTables.push_back(normalizedTo(*tables->entity(c), tau));
+      for (const DensityTable& d : t.entityTables) {
+        t.lookups.emplace_back(d);
+        t.lookupsSame = t.lookupsSame && t.lookups.back().sameAs(d);
+      }
+      return t;
+    });
+  } else if (model == Model::Distance && !node->isCsg && !node->sampled) {
+    node->set = sharedTableSet(tables, "half-space", [&] {
+      TableSet t;
+      t.lookups.emplace_back(tables->halfSpace());
+      t.lookupsSame = t.lookups.back().sameAs(tables->halfSpace());
+      return t;
+    });
+  }
+  if (!node->isCsg && !node->sampled && node->shape) {
+    using Reach = ObjectDensity::Node::Reach;
+    if (dynamic_cast<const Sphere*>(node->shape)) node->reach = Reach::Sphere;
+    if (const auto* c = dynamic_cast<const Capsule*>(node->shape)) {
+      node->reach = Reach::Capsule;
+      const double ux = c->axis().x, A = 1.0 - ux * ux;
+      node->reachInvUx = std::abs(ux) > 1e-12 ? 1.0 / ux : 0.0;
+      node->reachInv2A = A > 1e-12 ? 0.5 / A : 0.0;
+    }
   }
   // The exact model asks localShape() per voxel, so inlining the sdf gains nothing there.
   using Inlined = ObjectDensity::Node::Inlined;
   if (!node->isCsg && model != Model::Exact && !node->sampled) {
     if (dynamic_cast<const Sphere*>(node->shape)) node->inlined = Inlined::Sphere;
     if (dynamic_cast<const Box*>(node->shape)) node->inlined = Inlined::Box;
-    std::vector<const DensityTable*> used;
-    if (model == Model::Distance) used.push_back(&tables->halfSpace());
-    if (model == Model::Paper)
-      for (const DensityTable& t : node->entityTables) used.push_back(&t);
-    for (const DensityTable* t : used) {
-      node->lookups.emplace_back(*t);
-      if (!node->lookups.back().sameAs(*t)) node->inlined = Inlined::None;
-    }
+    // Capsules (struts): the distance and point models (the paper model's
+    // tube/sphere entity choice has no lane kernel).
+    if (dynamic_cast<const Capsule*>(node->shape) && model != Model::Paper)
+      node->inlined = Inlined::Capsule;
+    if (model != Model::Point && !(node->set && node->set->lookupsSame))
+      node->inlined = Inlined::None;
   }
   return node;
 }
@@ -462,6 +553,8 @@ void ObjectDensity::runAt(const double* x, double y, double z, double dx, int se
       return r.inlineRun(static_cast<const Sphere&>(*r.shape), x, y, z, n, out);
     case Node::Inlined::Box:
       return r.inlineRun(static_cast<const Box&>(*r.shape), x, y, z, n, out);
+    case Node::Inlined::Capsule:
+      return r.inlineRun(static_cast<const Capsule&>(*r.shape), x, y, z, n, out);
     case Node::Inlined::None:
       break;
   }
@@ -482,6 +575,8 @@ void ObjectDensity::distancesAt(const double* x, double y, double z, int n, doub
       return blocks(static_cast<const Sphere&>(*r.shape));
     case Node::Inlined::Box:
       return blocks(static_cast<const Box&>(*r.shape));
+    case Node::Inlined::Capsule:
+      return blocks(static_cast<const Capsule&>(*r.shape));
     case Node::Inlined::None:
       break;
   }
@@ -489,7 +584,76 @@ void ObjectDensity::distancesAt(const double* x, double y, double z, int n, doub
   for (int i = 0; i < n; ++i) out[i] = s.signedDistance(Vec3(x[i], y, z));
 }
 
-const std::vector<DensityTable>& ObjectDensity::entityTables() const { return root_->entityTables; }
+const std::vector<DensityTable>& ObjectDensity::entityTables() const {
+  return root_->entityTables();
+}
+
+bool ObjectDensity::rowReach(double y, double z, double& x0, double& x1) const {
+  const Node& r = *root_;
+  if (r.reach == Node::Reach::None) return false;
+  // The line (t, y, z) against the solid dilated by the support: a sphere
+  // or capsule of radius rho. Padding: the densities at the ends are 0, and
+  // these bounds need not be tight, only never short.
+  const double pad = 1e-7 * (1.0 + support_);
+  if (r.reach == Node::Reach::Sphere) {
+    const auto* s = static_cast<const Sphere*>(r.shape);
+    const double rho = s->radius() + support_ + pad;
+    const Vec3& c = s->center();
+    const double q = rho * rho - ((y - c.y) * (y - c.y) + (z - c.z) * (z - c.z));
+    if (q < 0.0) {
+      x0 = 1.0, x1 = 0.0;
+      return true;
+    }
+    const double h = std::sqrt(q) + pad;
+    x0 = c.x - h, x1 = c.x + h;
+    return true;
+  }
+  {
+    const auto* c = static_cast<const Capsule*>(r.shape);
+    const double rho = c->radius() + support_ + pad;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    const auto hull = [&](double a, double b) { lo = std::min(lo, a), hi = std::max(hi, b); };
+    // The end balls.
+    for (const Vec3& e : {c->a(), c->b()}) {
+      const double q = rho * rho - ((y - e.y) * (y - e.y) + (z - e.z) * (z - e.z));
+      if (q >= 0.0) hull(e.x - std::sqrt(q), e.x + std::sqrt(q));
+    }
+    // The cylinder between the end planes: with w(t) = (t, y, z) - a and the
+    // unit axis u, |w|^2 - (w.u)^2 <= rho^2 and 0 <= w.u <= L.
+    const Vec3 u = c->axis(), w0(-c->a().x, y - c->a().y, z - c->a().z);
+    const double wu = glm::dot(w0, u), L = c->length();
+    double s0 = -std::numeric_limits<double>::infinity(), s1 = -s0;  // the end planes' slab
+    // (Reciprocals from buildNode: the bounds are padded, not exact.)
+    if (std::abs(u.x) > 1e-12) {
+      s0 = -wu * r.reachInvUx, s1 = (L - wu) * r.reachInvUx;
+      if (s0 > s1) std::swap(s0, s1);
+    } else if (wu < 0.0 || wu > L) {
+      s0 = 1.0, s1 = 0.0;
+    }
+    const double A = 1.0 - u.x * u.x, B = 2.0 * (w0.x - wu * u.x),
+                 C = glm::dot(w0, w0) - wu * wu - rho * rho;
+    if (s0 <= s1) {
+      if (A > 1e-12) {
+        const double disc = B * B - 4.0 * A * C;
+        if (disc >= 0.0) {
+          const double sq = std::sqrt(disc);
+          const double t0 = std::max(s0, (-B - sq) * r.reachInv2A),
+                       t1 = std::min(s1, (-B + sq) * r.reachInv2A);
+          if (t0 <= t1) hull(t0, t1);
+        }
+      } else if (C <= 0.0) {
+        hull(s0, s1);  // along the axis, inside the cylinder's radius
+      }
+    }
+    if (!(lo <= hi)) {
+      x0 = 1.0, x1 = 0.0;
+      return true;
+    }
+    const double padX = pad * (1.0 + std::abs(lo) + std::abs(hi));
+    x0 = lo - padX, x1 = hi + padX;
+    return true;
+  }
+}
 
 double ObjectDensity::at(const Vec3& p) const {
   float v = 0.0f;

@@ -388,6 +388,35 @@ TEST(Labels, AgreeWithTheFractionsAndKeepTheMainOutput) {
   for (int o = 0; o < 4; ++o) EXPECT_GT(labelled[o], 10) << o;
 }
 
+// Under exact, overlapping objects are Eq. 1 of their set union (the indexed pass), not the
+// maximum: asking for labels and fractions must not change that output, and each fraction is
+// still the object's own density.
+TEST(Labels, ExactUnionOutputIsKeptAndFractionsAreEachObjectsOwn) {
+  Grid g;
+  g.dims = {24, 20, 18};
+  g.origin = Vec3(-6, -5, -4.5);
+  g.spacing = Vec3(0.5);
+  std::vector<Object> objs{leaf("sphere", std::make_shared<Sphere>(Vec3(-1, 0, 0), 2.5)),
+                           leaf("sphere", std::make_shared<Sphere>(Vec3(1, 0, 0), 2.5))};
+  VoxelizeOptions opt;
+  opt.model = Model::Exact;
+  opt.dtype = DType::Float32;
+  const VoxelizeResult plain = voxelize(g, objs, opt);
+  opt.labels = opt.fractions = true;
+  const VoxelizeResult r = voxelize(g, objs, opt);
+  EXPECT_EQ(fnv(r.volume), fnv(plain.volume));
+  opt.labels = opt.fractions = false;
+  for (std::size_t o = 0; o < objs.size(); ++o) {
+    const VoxelizeResult alone = voxelize(g, {objs[o]}, opt);
+    for (std::int64_t k = 0; k < g.dims[2]; ++k)
+      for (std::int64_t j = 0; j < g.dims[1]; ++j)
+        for (std::int64_t i = 0; i < g.dims[0]; ++i)
+          ASSERT_EQ(r.fractions.density(i, j, k + std::int64_t(o) * g.dims[2]),
+                    alone.volume.density(i, j, k))
+              << o << ": " << i << " " << j << " " << k;
+  }
+}
+
 TEST(Labels, CliWritesThemAndRefusesVdb) {
   TempDir d;
   test::writeFile(d.file("s.json"), R"({"grid": {"dims": [20, 20, 20], "directions":

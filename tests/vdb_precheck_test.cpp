@@ -200,3 +200,12 @@ TEST(ReliabilityFindings, ASingularVdbTransformIsAnError) {
                                    "fuzz/corpus/vdb/regress-v5-singular-transform.vdb"));
   EXPECT_ERROR_HAS(vs::readVolume(d.file("v5.vdb")), "v5.vdb: ");
 }
+
+// V6: a root tile's active flag of 93 was loaded into a bool by OpenVDB (undefined behaviour).
+TEST(ReliabilityFindings, AVdbTileFlagThatIsNotABoolIsRefused) {
+  TempDir d;
+  writeFile(d / "v6.vdb",
+            readFile(fs::path(VOLSAMPLE_SOURCE_DIR) / "fuzz/corpus/vdb/regress-v6-tile-bool.vdb"));
+  EXPECT_ERROR_HAS(vs::readVolume(d.file("v6.vdb")), "v6.vdb: corrupt or truncated OpenVDB file",
+                   "active flag is 93");
+}

@@ -303,7 +303,10 @@ void checkFloatTree(Bytes& b, std::uint32_t compression, bool half, std::string_
   for (std::uint32_t t = 0; t < numTiles; ++t) {
     std::array<std::int32_t, 3> key;
     for (auto& c : key) c = b.read<std::int32_t>("root tile");
-    b.skip(sizeof(float) + 1, "root tile");
+    b.skip(sizeof(float), "root tile");
+    // OpenVDB reads the active flag straight into a bool: any byte but 0 or 1 is undefined.
+    if (const auto active = b.read<std::uint8_t>("root tile"); active > 1)
+      b.fail(fmt::format("{}: a root tile's active flag is {}, not 0 or 1", owner, active));
     keys.push_back(key);
   }
   std::vector<RootChild> children;

@@ -29,7 +29,9 @@ FloatGrid::Ptr sampleGrid() {
   openvdb::initialize();
   FloatGrid::Ptr grid = FloatGrid::create(0.0f);
   grid->setName("density");
-  auto acc = grid->getAccessor();
+  // Unregistered accessors: destroying a tree with registered ones walks oneTBB 2021.8's
+  // concurrent_hash_map, whose iterator UBSan reports (a misaligned downcast in oneTBB's header).
+  auto acc = grid->getUnsafeAccessor();
   for (int i = 0; i < 40; ++i)
     for (int j = 0; j < 24; j += 3)
       for (int k = 0; k < 20; k += 2) acc.setValueOn(Coord(i, j, k), 0.01f * float(i + j + k));
@@ -59,7 +61,7 @@ FloatGrid::Ptr readWithOpenVdb(const std::string& path) {
 }
 
 void expectSameVoxels(const vs::Volume& v, const FloatGrid& grid) {
-  const auto acc = grid.getConstAccessor();
+  const auto acc = grid.getConstUnsafeAccessor();
   const openvdb::CoordBBox bb = grid.evalActiveVoxelBoundingBox();
   for (int a = 0; a < 3; ++a) ASSERT_EQ(v.grid().dims[a], bb.dim()[a]);
   std::size_t nonzero = 0;

@@ -56,40 +56,18 @@ void collectWarnings(const std::vector<vs::Object>& objects, std::vector<std::st
 }
 
 // The options that override the scene's (cli/main.cpp runVoxelize).
-struct Overrides {
-  std::optional<vs::Model> model;
-  std::optional<vs::DType> dtype;
-  std::optional<vs::Kernel> kernel;
-  std::optional<double> radius, sigma;
-  int threads = 0;
+struct Overrides : VoxelizeArgs {
   std::optional<vs::IndexBox> region;
   bool labels = false, fractions = false;
 
   Overrides(const py::object& modelArg, const py::object& dtypeArg, const py::object& filterArg,
             const py::object& radiusArg, const py::object& sigmaArg, const py::object& threadsArg_,
-            const py::object& regionArg_) {
-    if (auto s = optString(modelArg, "model")) model = vs::parseModel(*s);
-    if (auto s = optString(dtypeArg, "dtype")) dtype = vs::parseDType(*s);
-    if (auto s = optString(filterArg, "filter")) kernel = vs::parseKernel(*s);
-    radius = optNumber(radiusArg, "radius");
-    sigma = optNumber(sigmaArg, "sigma");
-    threads = threadsArg(threadsArg_);
-    region = regionArg(regionArg_);
-  }
-
-  void applyToFilter(vs::FilterSpec& f) const {
-    if (kernel) f.kernel = *kernel;
-    if (radius) f.radius = *radius;
-    if (sigma) f.sigma = *sigma;
-  }
+            const py::object& regionArg_)
+      : VoxelizeArgs(modelArg, dtypeArg, filterArg, radiusArg, sigmaArg, threadsArg_),
+        region(regionArg(regionArg_)) {}
 
   vs::VoxelizeOptions options(const vs::Scene& scene, const ReportFn& report) const {
-    vs::VoxelizeOptions o;
-    o.model = model.value_or(scene.model);
-    o.dtype = dtype.value_or(scene.dtype);
-    o.filter = scene.filter;
-    applyToFilter(o.filter);
-    o.threads = threads;
+    vs::VoxelizeOptions o = VoxelizeArgs::options(scene);
     o.region = region;
     o.progress = report;
     o.labels = labels;
@@ -155,18 +133,6 @@ VolumeHandle voxelize(const py::object& sceneArg, const py::object& model, const
     const vs::Scene scene = src.load();
     return voxelizeScene(scene, src.name, ov, report, secondsSince(t0));
   }));
-}
-
-vs::MeshSolid solidArg(const py::object& solid) {
-  if (solid.is_none()) return vs::MeshSolid::Auto;
-  if (py::isinstance<py::bool_>(solid))
-    return solid.cast<bool>() ? vs::MeshSolid::Solid : vs::MeshSolid::Shell;
-  const auto s = optString(solid, "solid");
-  if (s == "auto") return vs::MeshSolid::Auto;
-  if (s == "true" || s == "solid") return vs::MeshSolid::Solid;
-  if (s == "false" || s == "shell") return vs::MeshSolid::Shell;
-  throw vs::Error(fmt::format("solid must be True, False or \"auto\" (got {})",
-                              py::repr(solid).cast<std::string>()));
 }
 
 VolumeHandle voxelizeMesh(const py::object& meshArg, const py::object& res,

@@ -111,6 +111,45 @@ std::optional<std::string> optString(const py::object& value, const char* what) 
   return value.cast<std::string>();
 }
 
+vs::MeshSolid solidArg(const py::object& solid) {
+  if (solid.is_none()) return vs::MeshSolid::Auto;
+  if (py::isinstance<py::bool_>(solid))
+    return solid.cast<bool>() ? vs::MeshSolid::Solid : vs::MeshSolid::Shell;
+  const auto s = optString(solid, "solid");
+  if (s == "auto") return vs::MeshSolid::Auto;
+  if (s == "true" || s == "solid") return vs::MeshSolid::Solid;
+  if (s == "false" || s == "shell") return vs::MeshSolid::Shell;
+  throw vs::Error(fmt::format("solid must be True, False or \"auto\" (got {})",
+                              py::repr(solid).cast<std::string>()));
+}
+
+VoxelizeArgs::VoxelizeArgs(const py::object& modelArg, const py::object& dtypeArg,
+                           const py::object& filterArg, const py::object& radiusArg,
+                           const py::object& sigmaArg, const py::object& threadsArg_) {
+  if (auto s = optString(modelArg, "model")) model = vs::parseModel(*s);
+  if (auto s = optString(dtypeArg, "dtype")) dtype = vs::parseDType(*s);
+  if (auto s = optString(filterArg, "filter")) kernel = vs::parseKernel(*s);
+  radius = optNumber(radiusArg, "radius");
+  sigma = optNumber(sigmaArg, "sigma");
+  threads = threadsArg(threadsArg_);
+}
+
+void VoxelizeArgs::applyToFilter(vs::FilterSpec& f) const {
+  if (kernel) f.kernel = *kernel;
+  if (radius) f.radius = *radius;
+  if (sigma) f.sigma = *sigma;
+}
+
+vs::VoxelizeOptions VoxelizeArgs::options(const vs::Scene& scene) const {
+  vs::VoxelizeOptions o;
+  o.model = model.value_or(scene.model);
+  o.dtype = dtype.value_or(scene.dtype);
+  o.filter = scene.filter;
+  applyToFilter(o.filter);
+  o.threads = threads;
+  return o;
+}
+
 std::optional<double> optNumber(const py::object& value, const char* what) {
   if (value.is_none()) return std::nullopt;
   if (py::isinstance<py::bool_>(value) || py::isinstance<py::str>(value) ||

@@ -12,7 +12,9 @@
 
 #include "volsample/grid.h"
 #include "volsample/mesh/mesh.h"
+#include "volsample/mesh/mesh_shape.h"
 #include "volsample/scene.h"
+#include "volsample/voxelizer.h"
 
 namespace vs_python {
 
@@ -41,6 +43,25 @@ std::optional<std::string> optString(const py::object& value, const char* what);
 std::optional<double> optNumber(const py::object& value, const char* what);
 std::optional<int> optInt(const py::object& value, const char* what);
 int threadsArg(const py::object& value);  // None = 0 (all cores); must be >= 0
+
+/// solid=None/"auto", True/"solid" or False/"shell" (a mesh's inside/outside).
+vs::MeshSolid solidArg(const py::object& solid);
+
+/// The keywords that override a scene's voxelization settings (model, dtype,
+/// filter, radius, sigma, threads), as the CLI's options do (cli/main.cpp).
+struct VoxelizeArgs {
+  std::optional<vs::Model> model;
+  std::optional<vs::DType> dtype;
+  std::optional<vs::Kernel> kernel;
+  std::optional<double> radius, sigma;
+  int threads = 0;
+
+  VoxelizeArgs(const py::object& model, const py::object& dtype, const py::object& filter,
+               const py::object& radius, const py::object& sigma, const py::object& threads);
+  void applyToFilter(vs::FilterSpec& f) const;
+  /// The scene's options with these keywords applied.
+  vs::VoxelizeOptions options(const vs::Scene& scene) const;
+};
 
 /// region=((i0, j0, k0), (i1, j1, k1)) or (i0, j0, k0, i1, j1, k1): integers.
 std::optional<vs::IndexBox> regionArg(const py::object& region);

@@ -107,18 +107,6 @@ SceneHandle fromScene(const py::object& sceneArg) {
   return build(std::move(r), true);
 }
 
-vs::MeshSolid solidArg(const py::object& solid) {
-  if (solid.is_none()) return vs::MeshSolid::Auto;
-  if (py::isinstance<py::bool_>(solid))
-    return solid.cast<bool>() ? vs::MeshSolid::Solid : vs::MeshSolid::Shell;
-  const auto s = optString(solid, "solid");
-  if (s == "auto") return vs::MeshSolid::Auto;
-  if (s == "true" || s == "solid") return vs::MeshSolid::Solid;
-  if (s == "false" || s == "shell") return vs::MeshSolid::Shell;
-  throw vs::Error(fmt::format("solid must be True, False or \"auto\" (got {})",
-                              py::repr(solid).cast<std::string>()));
-}
-
 SceneHandle fromMesh(const py::object& path, const py::object& res, const py::object& spacing,
                      const py::object& filter, const py::object& radius, const py::object& sigma,
                      const py::object& solid, const py::object& thickness) {
@@ -137,37 +125,6 @@ SceneHandle fromMesh(const py::object& path, const py::object& res, const py::ob
 }
 
 // The keyword options that override the scene's, as voxelize() has them.
-struct BlockOptions {
-  std::optional<vs::Model> model;
-  std::optional<vs::DType> dtype;
-  std::optional<vs::Kernel> kernel;
-  std::optional<double> radius, sigma;
-  int threads = 0;
-
-  BlockOptions(const py::object& modelArg, const py::object& dtypeArg, const py::object& filterArg,
-               const py::object& radiusArg, const py::object& sigmaArg,
-               const py::object& threadsArg_) {
-    if (auto s = optString(modelArg, "model")) model = vs::parseModel(*s);
-    if (auto s = optString(dtypeArg, "dtype")) dtype = vs::parseDType(*s);
-    if (auto s = optString(filterArg, "filter")) kernel = vs::parseKernel(*s);
-    radius = optNumber(radiusArg, "radius");
-    sigma = optNumber(sigmaArg, "sigma");
-    threads = threadsArg(threadsArg_);
-  }
-
-  vs::VoxelizeOptions options(const vs::Scene& scene) const {
-    vs::VoxelizeOptions o;
-    o.model = model.value_or(scene.model);
-    o.dtype = dtype.value_or(scene.dtype);
-    o.filter = scene.filter;
-    if (kernel) o.filter.kernel = *kernel;
-    if (radius) o.filter.radius = *radius;
-    if (sigma) o.filter.sigma = *sigma;
-    o.threads = threads;
-    return o;
-  }
-};
-
 // Errors of the library name the scene, as voxelize()'s do.
 template <class Work>
 auto named(const SceneHandle& h, Work&& work) {
@@ -181,7 +138,7 @@ auto named(const SceneHandle& h, Work&& work) {
 py::array reach(const SceneHandle& h, const py::object& model, const py::object& filter,
                 const py::object& radius, const py::object& sigma) {
   const vs::VoxelizeOptions o =
-      BlockOptions(model, py::none(), filter, radius, sigma, py::none()).options(*h.scene);
+      VoxelizeArgs(model, py::none(), filter, radius, sigma, py::none()).options(*h.scene);
   std::vector<vs::IndexBox> boxes = runLong(py::none(), [&](const ReportFn&) {
     return named(h, [&] { return vs::objectReaches(h.scene->grid, h.scene->objects, o); });
   });
@@ -222,7 +179,7 @@ VolumeHandle voxelizeBlock(const SceneHandle& h, const py::object& region,
                            const py::object& radius, const py::object& sigma,
                            const py::object& threads) {
   const vs::Scene& scene = *h.scene;
-  vs::VoxelizeOptions o = BlockOptions(model, dtype, filter, radius, sigma, threads).options(scene);
+  vs::VoxelizeOptions o = VoxelizeArgs(model, dtype, filter, radius, sigma, threads).options(scene);
   o.region = regionArg(region);
   if (o.region) vs::checkRegion(scene.grid, *o.region, "region");
   const std::vector<std::size_t> picked = objectsArg(objects, scene.objects.size());
@@ -238,7 +195,7 @@ VolumeHandle voxelizeBlock(const SceneHandle& h, const py::object& region,
 py::dict metadata(const SceneHandle& h, const py::object& model, const py::object& dtype,
                   const py::object& filter, const py::object& radius, const py::object& sigma) {
   vs::VoxelizeOptions o =
-      BlockOptions(model, dtype, filter, radius, sigma, py::none()).options(*h.scene);
+      VoxelizeArgs(model, dtype, filter, radius, sigma, py::none()).options(*h.scene);
   // The header is made before any voxel: one voxel's worth of work gives it.
   o.region = vs::IndexBox{{0, 0, 0}, {1, 1, 1}};
   const auto md = runLong(py::none(), [&](const ReportFn&) {

@@ -11,19 +11,9 @@ AnalyticTracer::AnalyticTracer(std::vector<const Shape*> shapes, double voxelUni
 
 namespace {
 
-// Slab test of a ray against a box: the t range inside it.
+// The t range of a ray inside a box.
 bool clipBox(const Aabb& b, const Ray& ray, double& t0, double& t1) {
-  for (int a = 0; a < 3; ++a) {
-    if (ray.dir[a] == 0.0) {
-      if (ray.origin[a] < b.lo[a] || ray.origin[a] > b.hi[a]) return false;
-      continue;
-    }
-    double ta = (b.lo[a] - ray.origin[a]) / ray.dir[a], tb = (b.hi[a] - ray.origin[a]) / ray.dir[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  return t0 <= t1;
+  return clipToBox(ray.origin, ray.dir, b, t0, t1) && t0 <= t1;
 }
 
 }  // namespace

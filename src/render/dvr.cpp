@@ -267,31 +267,12 @@ struct DvrRenderer::Impl {
     const Aabb box = scan_->domainIndex();
     if (!grid().axisAligned()) {
       // An oriented grid's box is a box in index space (the parameter t is the same).
-      const Vec3 o = grid().indexFromWorld(ray.origin), d = grid().indexFromWorldVector(ray.dir);
-      for (int a = 0; a < 3; ++a) {
-        if (d[a] == 0.0) {
-          if (o[a] < box.lo[a] || o[a] > box.hi[a]) return false;
-          continue;
-        }
-        double ta = (box.lo[a] - o[a]) / d[a], tb = (box.hi[a] - o[a]) / d[a];
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta);
-        t1 = std::min(t1, tb);
-      }
-      return t0 < t1;
+      return clipToBox(grid().indexFromWorld(ray.origin), grid().indexFromWorldVector(ray.dir), box,
+                       t0, t1) &&
+             t0 < t1;
     }
-    const Vec3 lo = grid().worldFromIndex(box.lo), hi = grid().worldFromIndex(box.hi);
-    for (int a = 0; a < 3; ++a) {
-      if (ray.dir[a] == 0.0) {
-        if (ray.origin[a] < lo[a] || ray.origin[a] > hi[a]) return false;
-        continue;
-      }
-      double ta = (lo[a] - ray.origin[a]) / ray.dir[a], tb = (hi[a] - ray.origin[a]) / ray.dir[a];
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta);
-      t1 = std::min(t1, tb);
-    }
-    return t0 < t1;
+    const Aabb world{grid().worldFromIndex(box.lo), grid().worldFromIndex(box.hi)};
+    return clipToBox(ray.origin, ray.dir, world, t0, t1) && t0 < t1;
   }
 
   // Gradient shading of a scan sample (Levoy 1988): Phong with the outward

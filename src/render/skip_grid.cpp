@@ -42,19 +42,8 @@ bool SkipGrid::clip(const Ray& ray, double& t0, double& t1) const {
   // Slab test against the domain in index space (the ray parameter is world t).
   const Grid& g = sampler_->grid();
   const Aabb box = sampler_->domainIndex();
-  const Vec3 o = g.indexFromWorld(ray.origin);
-  const Vec3 d = g.indexFromWorldVector(ray.dir);
-  for (int a = 0; a < 3; ++a) {
-    if (d[a] == 0.0) {
-      if (o[a] < box.lo[a] || o[a] > box.hi[a]) return false;
-      continue;
-    }
-    double ta = (box.lo[a] - o[a]) / d[a], tb = (box.hi[a] - o[a]) / d[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  return t0 < t1;
+  return clipToBox(g.indexFromWorld(ray.origin), g.indexFromWorldVector(ray.dir), box, t0, t1) &&
+         t0 < t1;
 }
 
 }  // namespace vs

@@ -28,17 +28,7 @@ void SampledShape::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax
   out.clear();
   const Aabb& b = field_->bounds();
   double t0 = 0.0, t1 = tmax;
-  for (int a = 0; a < 3; ++a) {
-    if (dir[a] == 0.0) {
-      if (origin[a] < b.lo[a] || origin[a] > b.hi[a]) return;
-      continue;
-    }
-    double ta = (b.lo[a] - origin[a]) / dir[a], tb = (b.hi[a] - origin[a]) / dir[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  if (t0 <= t1) out.push_back({t0, t1});
+  if (clipToBox(origin, dir, b, t0, t1) && t0 <= t1) out.push_back({t0, t1});
 }
 
 }  // namespace vs

@@ -57,7 +57,7 @@ struct BrickPass {
   // The exact model's many-object pass (writeTiled): per voxel of `countBox`,
   // how many objects gave it a fractional density; null otherwise.
   std::uint8_t* counts = nullptr;
-  IndexBox countBox;
+  IndexBox countBox{};
 };
 
 // World x of the voxels of bricks b0 .. b0 + nb (global brick indices) and of
@@ -81,6 +81,24 @@ struct Worker {
   std::vector<BrickRun> runs;
   float buf[kChunk];
   std::uint64_t band = 0, interior = 0, skipped = 0;
+};
+
+// The workers' counts of one pass, summed as each worker ends.
+struct PassTotals {
+  std::atomic<std::uint64_t> band{0}, interior{0}, skipped{0};
+
+  void add(const Worker& w) {
+    band += w.band;
+    interior += w.interior;
+    skipped += w.skipped;
+  }
+  VoxelizeStats stats() const {
+    VoxelizeStats out;
+    out.bandVoxels = band;
+    out.interiorVoxels = interior;
+    out.skippedBricks = skipped;
+    return out;
+  }
 };
 
 std::size_t countOffset(const IndexBox& b, std::int64_t i, std::int64_t j, std::int64_t k) {
@@ -215,8 +233,7 @@ class ProgressCounter {
 template <class T>
 VoxelizeStats writeBricks(const Grid& g, const IndexBox& r, const ObjectDensity& density,
                           const SlabView& slab, const std::function<void(double)>& progress) {
-  VoxelizeStats stats;
-  if (r.empty()) return stats;
+  if (r.empty()) return {};
   BrickPass<T> pass{&slab, &density, &g, r, 0, 0, 0, 0, 0, 0.0};
   pass.bx0 = floorDiv(r.lo[0], kBx);
   pass.by0 = floorDiv(r.lo[1], kBy);
@@ -234,7 +251,7 @@ VoxelizeStats writeBricks(const Grid& g, const IndexBox& r, const ObjectDensity&
   pass.voxelX = voxelX.data();
   pass.brickX = brickX.data();
 
-  std::atomic<std::uint64_t> band{0}, interior{0}, skipped{0};
+  PassTotals totals;
   ProgressCounter counter(progress, rows);
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 1), [&](const auto& range) {
     Worker w;
@@ -245,14 +262,9 @@ VoxelizeStats writeBricks(const Grid& g, const IndexBox& r, const ObjectDensity&
       writeBrickRow(pass, row, w);
       counter.step();
     }
-    band += w.band;
-    interior += w.interior;
-    skipped += w.skipped;
+    totals.add(w);
   });
-  stats.bandVoxels = band;
-  stats.interiorVoxels = interior;
-  stats.skippedBricks = skipped;
-  return stats;
+  return totals.stats();
 }
 
 VoxelizeStats writeBricksAnyType(const Grid& g, const IndexBox& r, const ObjectDensity& density,
@@ -291,9 +303,8 @@ constexpr std::array<std::int64_t, 3> kTile{8 * kBx, 4 * kBy, 4 * kBz};
 template <class T>
 VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjects& objs,
                          const SlabView& slab, const std::function<void(double)>& progress) {
-  VoxelizeStats stats;
   const auto [t0, t1] = objs.bins.tilesInZ(slab.box.lo[2], slab.box.hi[2]);
-  if (t0 >= t1) return stats;
+  if (t0 >= t1) return {};
   // Voxel and brick-centre x of the whole region's bricks, shared by all passes.
   const std::int64_t gbx0 = floorDiv(region.lo[0], kBx);
   const std::int64_t gnbx = floorDiv(region.hi[0] - 1, kBx) - gbx0 + 1;
@@ -302,7 +313,7 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
   const double halfDiag = 0.5 * glm::length(Vec3(kBx, kBy, kBz) * g.spacing);
   const bool exactUnion = static_cast<bool>(objs.unionDensity);
 
-  std::atomic<std::uint64_t> band{0}, interior{0}, skipped{0};
+  PassTotals totals;
   ProgressCounter counter(progress, t1 - t0);
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(t0, t1, 1), [&](const auto& range) {
     Worker w;
@@ -370,14 +381,9 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
       }
       counter.step();
     }
-    band += w.band;
-    interior += w.interior;
-    skipped += w.skipped;
+    totals.add(w);
   });
-  stats.bandVoxels = band;
-  stats.interiorVoxels = interior;
-  stats.skippedBricks = skipped;
-  return stats;
+  return totals.stats();
 }
 
 VoxelizeStats writeTiledAnyType(const Grid& g, const IndexBox& region, const TiledObjects& objs,

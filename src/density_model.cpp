@@ -14,6 +14,7 @@
 
 #include "volsample/eq1_integrator.h"
 #include "volsample/error.h"
+#include "volsample/row_spans.h"
 #include "volsample/shapes/box.h"
 #include "volsample/shapes/capsule.h"
 #include "volsample/shapes/sphere.h"
@@ -93,6 +94,10 @@ class Lookup {
     const float t = static_cast<float>(u - i);
     return v_[i] + t * (v_[i + 1] - v_[i]);
   }
+
+  /// The value at and below the table's start (the lookup clamps there).
+  float first() const { return v_.front(); }
+  double x0() const { return x0_; }
 
   /// Bitwise equal to `t` at every sample, between samples and beyond both ends.
   bool sameAs(const DensityTable& t) const {
@@ -183,6 +188,17 @@ void sdfBlock(const S& s, const double* x, double y, double z, int n, double* ou
   for (; i < n; ++i) out[i] = s.sdfLanes(x[i], y, z);
 }
 
+// sdfBlock at points of their own y and z: (x[i], y[i], z[i]).
+template <class S>
+void sdfPoints(const S& s, const double* x, const double* y, const double* z, int n, double* out) {
+  int i = 0;
+#if defined(__SSE2__)
+  for (; i + 2 <= n; i += 2)
+    s.sdfLanes(D2::load(x + i), D2::load(y + i), D2::load(z + i)).store(out + i);
+#endif
+  for (; i < n; ++i) out[i] = s.sdfLanes(x[i], y[i], z[i]);
+}
+
 // Nearest entities (paper model), likewise: EntityHit {cls[i], dist[i]}.
 void entityBlock(const Sphere& s, const double* x, double y, double z, int n, int* cls,
                  double* dist) {
@@ -240,10 +256,9 @@ struct ObjectDensity::Node {
   // table (distance).
   enum class Inlined { None, Sphere, Box, Capsule };
   Inlined inlined = Inlined::None;
-  // Leaves whose rows have an analytic reach (ObjectDensity::rowReach).
-  enum class Reach { None, Sphere, Capsule };
-  Reach reach = Reach::None;
-  double reachInvUx = 0.0, reachInv2A = 0.0;  // capsules: 1 / axis.x, 1 / (2 (1 - axis.x^2))
+  // Spheres and capsules: their rows' reach (ObjectDensity::rowReach, rowSpans).
+  bool round = false;
+  RowSpans spans;
 
   // Exact model: tables chosen per voxel by what the filter ball sees. They
   // are looked up for every voxel from every thread, so finding one takes no
@@ -384,6 +399,38 @@ struct ObjectDensity::Node {
       inlineBlock(s, x + b, y, z, std::min(kMaxRow, n - b), out + b);
   }
 
+  // inlineBlock's values at points of their own y and z, for the round leaves
+  // (Sphere: its one entity under the paper model; Capsule: distance, point).
+  template <class S>
+  void inlinePoints(const S& s, const double* x, const double* y, const double* z, int n,
+                    float* out) const {
+    for (int b = 0; b < n; b += kMaxRow) {
+      const int m = std::min(kMaxRow, n - b);
+      double sd[kMaxRow];
+      sdfPoints(s, x + b, y + b, z + b, m, sd);
+      float* const o = out + b;
+      switch (model) {
+        case Model::Point:
+          for (int i = 0; i < m; ++i) o[i] = static_cast<float>(sd[i]) <= 0.0f ? 1.0f : 0.0f;
+          break;
+        case Model::Distance: {
+          const Lookup& H = set->lookups.front();
+          const float inv = static_cast<float>(1.0 / u);
+          for (int i = 0; i < m; ++i) o[i] = H(static_cast<float>(sd[i]) * inv);
+          break;
+        }
+        case Model::Paper: {
+          const Lookup& t = set->lookups.front();  // entityBlock(Sphere): class 0
+          const double inv = 1.0 / u;
+          for (int i = 0; i < m; ++i) o[i] = t(sd[i] * inv);
+          break;
+        }
+        case Model::Exact:
+          break;  // never inlined (buildNode)
+      }
+    }
+  }
+
   // Geometry (in SIMD lanes) and table lookups run as separate loops: fused,
   // one voxel's dependency chain (sqrt, float/double conversions, the lookup)
   // is longer than the out-of-order window can overlap.
@@ -513,14 +560,17 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
     });
   }
   if (!node->isCsg && !node->sampled && node->shape) {
-    using Reach = ObjectDensity::Node::Reach;
-    if (dynamic_cast<const Sphere*>(node->shape)) node->reach = Reach::Sphere;
-    if (const auto* c = dynamic_cast<const Capsule*>(node->shape)) {
-      node->reach = Reach::Capsule;
-      const double ux = c->axis().x, A = 1.0 - ux * ux;
-      node->reachInvUx = std::abs(ux) > 1e-12 ? 1.0 / ux : 0.0;
-      node->reachInv2A = A > 1e-12 ? 0.5 / A : 0.0;
+    // The support's reach, padded: the densities at its ends are 0.
+    const double support = model == Model::Point ? 0.0 : node->Rw;
+    node->spans.pad = 1e-7 * (1.0 + support);
+    if (const auto* s = dynamic_cast<const Sphere*>(node->shape)) {
+      node->round = true;
+      node->spans.solid = RoundSolid::sphere(s->center(), s->radius());
+    } else if (const auto* c = dynamic_cast<const Capsule*>(node->shape)) {
+      node->round = true;
+      node->spans.solid = RoundSolid::segment(c->a(), c->b(), c->axis(), c->length(), c->radius());
     }
+    node->spans.support = node->spans.solid.radius + support + node->spans.pad;
   }
   // The exact model asks localShape() per voxel, so inlining the sdf gains nothing there.
   using Inlined = ObjectDensity::Node::Inlined;
@@ -533,6 +583,19 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
       node->inlined = Inlined::Capsule;
     if (model != Model::Point && !(node->set && node->set->lookupsSame))
       node->inlined = Inlined::None;
+  }
+  // Deep inside an inlined round leaf every density is exactly 1 (the fill of
+  // ObjectDensity::rowSpans): point sampling inside the surface, the tables
+  // below their first sample where that sample is 1. The margin covers the
+  // float rounding of sd / u before the lookup.
+  if (node->round && node->inlined != Inlined::None) {
+    double depth = -1.0;
+    if (model == Model::Point) {
+      depth = 0.0;
+    } else if (const Lookup& t = node->set->lookups.front(); t.first() == 1.0f && t.x0() <= 0.0) {
+      depth = -t.x0() * u * (1.0 + 1e-6);
+    }
+    if (depth >= 0.0) node->spans.fill = node->spans.solid.radius - depth - node->spans.pad;
   }
   return node;
 }
@@ -564,6 +627,16 @@ void ObjectDensity::runAt(const double* x, double y, double z, double dx, int se
     r.row(Vec3(x[s], y, z), step, std::min(segment, n - s), out + s);
 }
 
+void ObjectDensity::pointsAt(const double* x, const double* y, const double* z, int n,
+                             float* out) const {
+  const Node& r = *root_;
+  if (r.inlined == Node::Inlined::Sphere)
+    return r.inlinePoints(static_cast<const Sphere&>(*r.shape), x, y, z, n, out);
+  if (r.inlined == Node::Inlined::Capsule)
+    return r.inlinePoints(static_cast<const Capsule&>(*r.shape), x, y, z, n, out);
+  for (int i = 0; i < n; ++i) out[i] = static_cast<float>(at(Vec3(x[i], y[i], z[i])));
+}
+
 void ObjectDensity::distancesAt(const double* x, double y, double z, int n, double* out) const {
   const Node& r = *root_;
   const auto blocks = [&](const auto& s) {
@@ -590,69 +663,14 @@ const std::vector<DensityTable>& ObjectDensity::entityTables() const {
 
 bool ObjectDensity::rowReach(double y, double z, double& x0, double& x1) const {
   const Node& r = *root_;
-  if (r.reach == Node::Reach::None) return false;
-  // The line (t, y, z) against the solid dilated by the support: a sphere
-  // or capsule of radius rho. Padding: the densities at the ends are 0, and
-  // these bounds need not be tight, only never short.
-  const double pad = 1e-7 * (1.0 + support_);
-  if (r.reach == Node::Reach::Sphere) {
-    const auto* s = static_cast<const Sphere*>(r.shape);
-    const double rho = s->radius() + support_ + pad;
-    const Vec3& c = s->center();
-    const double q = rho * rho - ((y - c.y) * (y - c.y) + (z - c.z) * (z - c.z));
-    if (q < 0.0) {
-      x0 = 1.0, x1 = 0.0;
-      return true;
-    }
-    const double h = std::sqrt(q) + pad;
-    x0 = c.x - h, x1 = c.x + h;
-    return true;
-  }
-  {
-    const auto* c = static_cast<const Capsule*>(r.shape);
-    const double rho = c->radius() + support_ + pad;
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    const auto hull = [&](double a, double b) { lo = std::min(lo, a), hi = std::max(hi, b); };
-    // The end balls.
-    for (const Vec3& e : {c->a(), c->b()}) {
-      const double q = rho * rho - ((y - e.y) * (y - e.y) + (z - e.z) * (z - e.z));
-      if (q >= 0.0) hull(e.x - std::sqrt(q), e.x + std::sqrt(q));
-    }
-    // The cylinder between the end planes: with w(t) = (t, y, z) - a and the
-    // unit axis u, |w|^2 - (w.u)^2 <= rho^2 and 0 <= w.u <= L.
-    const Vec3 u = c->axis(), w0(-c->a().x, y - c->a().y, z - c->a().z);
-    const double wu = glm::dot(w0, u), L = c->length();
-    double s0 = -std::numeric_limits<double>::infinity(), s1 = -s0;  // the end planes' slab
-    // (Reciprocals from buildNode: the bounds are padded, not exact.)
-    if (std::abs(u.x) > 1e-12) {
-      s0 = -wu * r.reachInvUx, s1 = (L - wu) * r.reachInvUx;
-      if (s0 > s1) std::swap(s0, s1);
-    } else if (wu < 0.0 || wu > L) {
-      s0 = 1.0, s1 = 0.0;
-    }
-    const double A = 1.0 - u.x * u.x, B = 2.0 * (w0.x - wu * u.x),
-                 C = glm::dot(w0, w0) - wu * wu - rho * rho;
-    if (s0 <= s1) {
-      if (A > 1e-12) {
-        const double disc = B * B - 4.0 * A * C;
-        if (disc >= 0.0) {
-          const double sq = std::sqrt(disc);
-          const double t0 = std::max(s0, (-B - sq) * r.reachInv2A),
-                       t1 = std::min(s1, (-B + sq) * r.reachInv2A);
-          if (t0 <= t1) hull(t0, t1);
-        }
-      } else if (C <= 0.0) {
-        hull(s0, s1);  // along the axis, inside the cylinder's radius
-      }
-    }
-    if (!(lo <= hi)) {
-      x0 = 1.0, x1 = 0.0;
-      return true;
-    }
-    const double padX = pad * (1.0 + std::abs(lo) + std::abs(hi));
-    x0 = lo - padX, x1 = hi + padX;
-    return true;
-  }
+  if (!r.round) return false;
+  if (!RowSpans::Plane(r.spans, z).support(y, x0, x1)) x0 = 1.0, x1 = 0.0;
+  return true;
+}
+
+const RowSpans* ObjectDensity::rowSpans() const {
+  const Node& r = *root_;
+  return r.round && r.inlined != Node::Inlined::None ? &r.spans : nullptr;
 }
 
 double ObjectDensity::at(const Vec3& p) const {

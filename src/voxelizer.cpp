@@ -74,8 +74,22 @@ void brickPositions(const Grid& g, std::int64_t b0, std::int64_t nb, std::vector
   }
 }
 
+// Voxels gathered from many short rows, evaluated in one run
+// (ObjectDensity::pointsAt) and stored by maximum at their slab offsets.
+struct PointBatch {
+  // Rows at least this long are evaluated where they are (the batch's copies
+  // cost more than the loop exits they save).
+  static constexpr std::int64_t kLongRow = 6;
+  static constexpr int kSize = 256;
+  double x[kSize], y[kSize], z[kSize];
+  std::int64_t at[kSize];
+  float value[kSize];
+  int n = 0;
+};
+
 // Per-task scratch space and counters.
 struct Worker {
+  PointBatch points;
   std::vector<double> dist;
   std::vector<signed char> cls;
   std::vector<BrickRun> runs;
@@ -290,12 +304,114 @@ VoxelizeStats writeBricksAnyType(const Grid& g, const IndexBox& r, const ObjectD
 struct TiledObjects {
   std::vector<const ObjectDensity*> densities;
   std::vector<IndexBox> reach;
-  std::vector<char> unionable;  // exact model: may join a set union (not sampled data)
+  std::vector<char> unionable;            // exact model: may join a set union (not sampled data)
+  std::vector<const RowSpans*> rowSpans;  // written by writeRowSpans where not null
   ObjectBins bins;
   // Exact model: Eq. 1 of the set union of objects, by their indices (sorted)
   // at world point p.
   std::function<double(const std::vector<std::uint32_t>&, const Vec3&)> unionDensity;
 };
+
+// The voxels of [lo, hi) whose grid position o + i d lies in [x0, x1]. The
+// kernels place voxels brick by brick (voxelX), a few ulps from o + i d; the
+// spans' pads are 1e-7 of the coordinates' magnitude, so a voxel that
+// rounding could misplace lies beyond the exact support (density 0) or well
+// inside the exact fill (density 1), and either answer gives its value.
+// (std::ceil and std::floor are library calls on baseline x86-64, which has
+// no rounding instruction: the values are clamped first, then truncated and
+// corrected.)
+inline void voxelsWithin(double x0, double x1, double ox, double invDx, std::int64_t lo,
+                         std::int64_t hi, std::int64_t& i0, std::int64_t& i1) {
+  const double e0 = std::clamp((x0 - ox) * invDx, double(lo) - 1.0, double(hi) + 1.0);
+  const double e1 = std::clamp((x1 - ox) * invDx, double(lo) - 1.0, double(hi) + 1.0);
+  std::int64_t c = static_cast<std::int64_t>(e0);  // toward zero
+  c += double(c) < e0;                             // ceil(e0)
+  std::int64_t f = static_cast<std::int64_t>(e1);
+  f -= double(f) > e1;  // floor(e1)
+  i0 = std::clamp(c, lo, hi);
+  i1 = std::clamp(f + 1, i0, hi);
+}
+
+// One object of the many-object pass whose rows have analytic spans (spheres
+// and capsules with inlined kernels, ObjectDensity::rowSpans): each voxel row
+// of `r` that meets the support evaluates the voxels within it and fills
+// those deep inside, with no brick classification, which costs more than a
+// small object's voxels. The values are runAt()'s, so the bytes equal the
+// brick writer's.
+template <class T>
+void writeRowSpans(const SlabView& slab, const ObjectDensity& density, const RowSpans& spans,
+                   const Grid& g, const IndexBox& r, const double* voxelX, std::int64_t base,
+                   Worker& w) {
+  T* const data = slab.as<T>();
+  const std::int64_t sx = slab.box.lo[0], lo0 = r.lo[0], hi0 = r.hi[0];
+  const double ox = g.origin.x, dx = g.spacing.x, invDx = 1.0 / dx;
+  const double oy = g.origin.y, dy = g.spacing.y, invDy = 1.0 / dy;
+  std::uint64_t band = 0, interior = 0;
+  // A row of a few voxels costs more in loop entries and exits than in
+  // voxels, so short rows are gathered into batches and evaluated together.
+  PointBatch& pb = w.points;
+  const auto flush = [&] {
+    density.pointsAt(pb.x, pb.y, pb.z, pb.n, pb.value);
+    for (int q = 0; q < pb.n; ++q)
+      data[pb.at[q]] = std::max(data[pb.at[q]], quantizeAs<T>(pb.value[q]));
+    pb.n = 0;
+  };
+  const auto evaluate = [&](std::int64_t lineOffset, double y, double z, std::int64_t i0,
+                            std::int64_t i1) {
+    band += static_cast<std::uint64_t>(std::max<std::int64_t>(0, i1 - i0));
+    if (i1 - i0 >= PointBatch::kLongRow) {
+      // Long enough to be its own run.
+      T* const line = data + lineOffset;
+      for (std::int64_t c0 = i0; c0 < i1; c0 += kChunk) {
+        const int n = static_cast<int>(std::min<std::int64_t>(kChunk, i1 - c0));
+        density.runAt(voxelX + (c0 - base), y, z, dx, kBx, n, w.buf);
+        T* const out = line + (c0 - sx);
+        for (int i = 0; i < n; ++i) out[i] = std::max(out[i], quantizeAs<T>(w.buf[i]));
+      }
+      return;
+    }
+    while (i0 < i1) {
+      if (pb.n == PointBatch::kSize) flush();
+      const int m = static_cast<int>(std::min<std::int64_t>(PointBatch::kSize - pb.n, i1 - i0));
+      std::copy_n(voxelX + (i0 - base), m, pb.x + pb.n);
+      std::fill_n(pb.y + pb.n, m, y);
+      std::fill_n(pb.z + pb.n, m, z);
+      for (int q = 0; q < m; ++q) pb.at[pb.n + q] = lineOffset + (i0 - sx) + q;
+      pb.n += m;
+      i0 += m;
+    }
+  };
+  for (std::int64_t k = r.lo[2]; k < r.hi[2]; ++k) {
+    const double z = g.origin.z + g.spacing.z * double(k);  // as writeBrickRow places it
+    const RowSpans::Plane plane(spans, z);
+    double y0, y1;
+    if (!plane.rows(y0, y1)) continue;
+    // The plane's rows that can meet it (each is then tested exactly).
+    std::int64_t j0, j1;
+    voxelsWithin(y0, y1, oy, invDy, r.lo[1], r.hi[1], j0, j1);
+    for (std::int64_t j = j0; j < j1; ++j) {
+      const double y = oy + dy * double(j);
+      double x0, x1, f0, f1;
+      if (!plane.row(y, x0, x1, f0, f1)) continue;
+      std::int64_t i0, i1, fi0, fi1;
+      voxelsWithin(x0, x1, ox, invDx, lo0, hi0, i0, i1);
+      if (i0 >= i1) continue;
+      const std::int64_t line = slab.offset(sx, j, k);
+      if (f0 <= f1) {
+        voxelsWithin(f0, f1, ox, invDx, i0, i1, fi0, fi1);
+      } else {
+        fi0 = fi1 = i1;
+      }
+      evaluate(line, y, z, i0, fi0);
+      std::fill(data + line + (fi0 - sx), data + line + (fi1 - sx), fullDensityAs<T>());
+      interior += static_cast<std::uint64_t>(fi1 - fi0);
+      evaluate(line, y, z, fi1, i1);
+    }
+  }
+  if (pb.n > 0) flush();
+  w.band += band;
+  w.interior += interior;
+}
 
 // Tiles: 8 x 4 x 4 bricks, so a tile is a few thousand voxels of work.
 constexpr std::array<std::int64_t, 3> kTile{8 * kBx, 4 * kBy, 4 * kBz};
@@ -335,6 +451,10 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
         const IndexBox r = objs.reach[*it].intersected(tile);
         if (r.empty()) continue;
         const ObjectDensity& density = *objs.densities[*it];
+        if (const RowSpans* spans = objs.rowSpans[*it]) {
+          writeRowSpans<T>(slab, density, *spans, g, r, voxelX.data(), gbx0 * kBx, w);
+          continue;
+        }
         BrickPass<T> pass{&slab, &density, &g, r, 0, 0, 0, 0, 0, 0.0};
         pass.bx0 = floorDiv(r.lo[0], kBx);
         pass.by0 = floorDiv(r.lo[1], kBy);
@@ -682,6 +802,7 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
       tiled.densities.push_back(writerDensity[o]);
       tiled.reach.push_back(writers[o]->reach());
       tiled.unionable.push_back(!containsSampledData(objects[o]));
+      tiled.rowSpans.push_back(writerDensity[o]->rowSpans());
       tiledObject.push_back(o);
       indexed[o] = 1;
     }

@@ -129,6 +129,24 @@ TEST(ObjectDensityRuns, InlinedRunsEqualRowAndRowReachKeepsEveryNonZeroVoxel) {
             ASSERT_TRUE(x[i] >= r0 && x[i] <= r1) << o.type << " " << i;
           }
         }
+        // The many-object pass's spans: the same reach, rows within their
+        // plane's range, and exactly 1 where they fill.
+        const RowSpans* spans = d.rowSpans();
+        if (!spans) continue;
+        const RowSpans::Plane plane(*spans, z);
+        double s0, s1, f0, f1, py0, py1;
+        if (!plane.row(y, s0, s1, f0, f1)) {
+          for (int i = 0; i < kN; ++i) ASSERT_EQ(run[i], 0.0f) << o.type << " " << i;
+          continue;
+        }
+        ASSERT_TRUE(plane.rows(py0, py1) && y >= py0 && y <= py1) << o.type;
+        EXPECT_EQ(s0, r0);
+        EXPECT_EQ(s1, r1);
+        for (int i = 0; i < kN; ++i) {
+          if (x[i] >= f0 && x[i] <= f1) {
+            ASSERT_EQ(run[i], 1.0f) << o.type << " " << i;
+          }
+        }
       }
     }
   }
@@ -252,6 +270,35 @@ TEST(ManyObjects, EqualOneObjectAtATimeForEveryModelAndDType) {
     EXPECT_EQ(
         differing(vox(ge, apart, Model::Exact, t).volume, oneAtATime(ge, apart, Model::Exact, t)),
         0u);
+  }
+}
+
+// Objects larger than the filter: the indexed pass fills their deep insides
+// row by row (ObjectDensity::rowSpans) where the single-object writer fills
+// bricks, on an anisotropic grid off the integer lattice; the bytes agree.
+TEST(ManyObjects, DeepInsidesFilledByRowEqualTheBrickWriter) {
+  Grid g = grid(48, 40, 44);
+  g.spacing = Vec3(0.9, 1.1, 0.8);
+  g.origin = Vec3(-1.37, 0.61, -0.23);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> pos(-3.0, 40.0), u(-1.0, 1.0);
+  std::vector<Object> objs;
+  for (int i = 0; i < 24; ++i) {
+    const Vec3 c(pos(rng), pos(rng), pos(rng));
+    if (i % 2 == 0) {
+      objs.push_back(leaf("sphere", std::make_shared<Sphere>(c, i % 4 == 0 ? 7.3 : 5.1)));
+    } else {
+      const Vec3 d(u(rng), u(rng), u(rng));
+      objs.push_back(leaf("segment", std::make_shared<Capsule>(c, c + 9.0 * d, 4.6)));
+    }
+  }
+  for (Model m : {Model::Distance, Model::Point, Model::Paper}) {
+    for (DType t : {DType::UInt8, DType::UInt16, DType::Float32}) {
+      SCOPED_TRACE(std::string(modelName(m)) + " " + std::string(dtypeName(t)));
+      const VoxelizeResult many = vox(g, objs, m, t);
+      EXPECT_EQ(differing(many.volume, oneAtATime(g, objs, m, t)), 0u);
+      EXPECT_GT(many.stats.interiorVoxels, 1000u);
+    }
   }
 }
 

@@ -79,6 +79,20 @@ TEST(ReliabilityLimits, HugeSceneGridIsRefusedWithItsVoxelCount) {
       vs::parseScene(sceneWith(R"({"dims": [16384, 16384, 16384]})", kSphere), "s.json"));
 }
 
+// Fuzz finding S1: a dimension written as a float beyond int64's range was cast
+// to int64 (undefined behaviour) before it was checked.
+TEST(ReliabilityLimits, IntegerBeyondInt64IsRefusedByName) {
+  for (const char* dims :
+       {"[1.66667e+39, 8, 8]", "[-1e300, 8, 8]", "[18446744073709551615, 8, 8]", "[9.3e18, 8, 8]"})
+    EXPECT_ERROR_HAS(
+        vs::parseScene(sceneWith(std::string(R"({"dims": )") + dims + "}", kSphere), "s.json"),
+        "s.json: grid.dims[0]", "out of range for an integer");
+  // A whole number written as a float is still an integer.
+  EXPECT_NO_THROW(vs::parseScene(sceneWith(R"({"dims": [16.0, 8, 8e0]})", kSphere), "s.json"));
+  EXPECT_ERROR_HAS(vs::parseScene(sceneWith(R"({"dims": [16.5, 8, 8]})", kSphere), "s.json"),
+                   "grid.dims[0]", "must be an integer");
+}
+
 TEST(ReliabilityLimits, DeepCsgAndDeepJsonAreRefused) {
   // 70 nested csg unions around a sphere.
   std::string obj = kSphere;

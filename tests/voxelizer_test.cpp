@@ -660,32 +660,42 @@ TEST(VoxelizerStats, BigSphereEvaluatesOnlyAThinBand) {
   const double radius = 28.0, R = 3.0;
   const Object s = sphereObj(c, radius);
   const VoxelizeResult r = vox(g, {s}, Model::Distance, DType::UInt8);
-  // A band brick (8x4x4) has its centre within R + halfDiag of the surface, so
-  // every voxel evaluated is within R + 2 halfDiag; every voxel deeper than
-  // that lies in an interior brick.
-  const double halfDiag = 0.5 * std::sqrt(8.0 * 8 + 4 * 4 + 4 * 4);
+  // A sphere's rows are cut to its support analytically (ObjectDensity::
+  // rowSpans): the voxels evaluated are those within R of the surface (up to
+  // the bounds' padding), those deeper inside are filled.
+  constexpr double kPad = 1e-3;
   std::uint64_t nearSurface = 0, deep = 0, withinR = 0;
   for (std::int64_t k = 0; k < 64; ++k)
     for (std::int64_t j = 0; j < 64; ++j)
       for (std::int64_t i = 0; i < 64; ++i) {
         const double d = glm::length(g.worldFromIndex(i, j, k) - c) - radius;
-        nearSurface += std::abs(d) <= R + 2 * halfDiag + 1e-9;
-        deep += d < -(R + 2 * halfDiag) - 1e-9;
-        withinR += std::abs(d) <= R;
+        nearSurface += std::abs(d) <= R + kPad;
+        deep += d < -R - kPad;
+        withinR += std::abs(d) <= R - kPad;
       }
   const std::uint64_t total = 64ull * 64 * 64;
   EXPECT_LE(r.stats.bandVoxels, nearSurface);
   EXPECT_GE(r.stats.bandVoxels, withinR);  // every fractional voxel is evaluated
   EXPECT_GE(r.stats.interiorVoxels, deep);
-  EXPECT_GT(r.stats.skippedBricks, 0u);
   EXPECT_LE(r.stats.bandVoxels + r.stats.interiorVoxels, total);
   EXPECT_LT(r.stats.bandVoxels, total * 6 / 10) << "band " << r.stats.bandVoxels;
   EXPECT_GT(r.stats.interiorVoxels, total / 10);
 
-  // A small sphere in the same grid touches only a few bricks.
-  const VoxelizeResult small = vox(g, {sphereObj(Vec3(20.5, 40.2, 33.3), 4.0)}, Model::Distance);
+  // A small sphere in the same grid: its band, and the few voxels deeper than
+  // R (radius 4: within 1 of its centre).
+  const Vec3 sc(20.5, 40.2, 33.3);
+  const VoxelizeResult small = vox(g, {sphereObj(sc, 4.0)}, Model::Distance);
+  std::uint64_t core = 0;
+  for (std::int64_t k = 0; k < 64; ++k)
+    for (std::int64_t j = 0; j < 64; ++j)
+      for (std::int64_t i = 0; i < 64; ++i)
+        core += glm::length(g.worldFromIndex(i, j, k) - sc) < 1.0 - kPad;
   EXPECT_LT(small.stats.bandVoxels, total / 50);
-  EXPECT_EQ(small.stats.interiorVoxels, 0u);
+  EXPECT_EQ(small.stats.interiorVoxels, core);
+  // A box has no row spans: its bricks are classified, the deep ones filled.
+  const VoxelizeResult box = vox(g, {boxObj(Vec3(2, 3, 4), Vec3(40, 38, 36))}, Model::Distance);
+  EXPECT_GT(box.stats.interiorVoxels, 20ull * 18 * 16);
+  EXPECT_LT(box.stats.bandVoxels, total / 3);
 }
 
 // --- Metadata -------------------------------------------------------------------

@@ -24,6 +24,7 @@
 #include "volsample/density_table.h"
 #include "volsample/eq1_tables.h"
 #include "volsample/object.h"
+#include "volsample/row_spans.h"
 
 namespace vs {
 
@@ -60,6 +61,10 @@ class ObjectDensity {
   /// virtual call per voxel or per segment); anything else goes through row()
   /// segment by segment. Both give row()'s values bit for bit.
   void runAt(const double* x, double y, double z, double dx, int segment, int n, float* out) const;
+  /// out[i] = density at (x[i], y[i], z[i]), i < n: for the leaves with
+  /// rowSpans(), runAt()'s values bit for bit at any points (the many-object
+  /// pass gathers the short rows of thin objects into long runs); at() for others.
+  void pointsAt(const double* x, const double* y, const double* z, int n, float* out) const;
   /// out[i] = shape().signedDistance((x[i], y, z)), i < n: the voxelizer's brick
   /// culling, inlined for spheres and boxes.
   void distancesAt(const double* x, double y, double z, int n, double* out) const;
@@ -69,6 +74,10 @@ class ObjectDensity {
   /// [x0, x1] (x0 > x1: none of the row), or false when the shape has no such
   /// bound (anything but a sphere or capsule leaf).
   bool rowReach(double y, double z, double& x0, double& x1) const;
+  /// A sphere or capsule leaf whose runAt() is inlined: its rows' support
+  /// (as rowReach) and the ranges where every density is exactly 1, for the
+  /// many-object pass, which needs no brick classification; null otherwise.
+  const RowSpans* rowSpans() const;
   /// Density at one point.
   double at(const Vec3& p) const;
 

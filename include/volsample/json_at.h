@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -69,9 +70,21 @@ class JsonAt {
     return v;
   }
   std::int64_t integer() const {
-    if (!j_.is_number_integer() && !(j_.is_number() && std::floor(number()) == number()))
-      fail(fmt::format("must be an integer, got {}", j_.dump()));
-    return j_.get<std::int64_t>();
+    if (j_.is_number_unsigned()) {
+      // Above INT64_MAX an unsigned JSON integer has no int64 value.
+      const std::uint64_t u = j_.get<std::uint64_t>();
+      if (u > std::uint64_t(std::numeric_limits<std::int64_t>::max()))
+        fail(fmt::format("is out of range for an integer (got {})", j_.dump()));
+      return std::int64_t(u);
+    }
+    if (j_.is_number_integer()) return j_.get<std::int64_t>();
+    const double v = number();
+    if (std::floor(v) != v) fail(fmt::format("must be an integer, got {}", j_.dump()));
+    // Casting a double outside int64's range is undefined behaviour (a fuzz finding):
+    // refuse it by name first. 2^63 is exact in a double; INT64_MAX is not.
+    if (!(v >= -0x1p63 && v < 0x1p63))
+      fail(fmt::format("is out of range for an integer (got {})", j_.dump()));
+    return static_cast<std::int64_t>(v);
   }
   long long integer(long long lo, long long hi) const {
     const double v = number();

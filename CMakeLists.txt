@@ -71,6 +71,11 @@ add_library(volsample STATIC ${VOLSAMPLE_SOURCES})
 target_include_directories(volsample PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(volsample PRIVATE ${VOLSAMPLE_WARNINGS})
+# Nothing here reads errno after a math call; without this, every std::sqrt in
+# the voxelizer's kernels is a test and a branch to the library (for errno on
+# negative input), and loops with one cannot be vectorized. Results are the
+# same bit for bit: the instruction is the correctly rounded square root.
+target_compile_options(volsample PRIVATE -fno-math-errno)
 target_compile_definitions(volsample PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(volsample PUBLIC glm::glm fmt::fmt TBB::tbb nlohmann_json::nlohmann_json
                                 PRIVATE Boost::headers ZLIB::ZLIB PNG::PNG volsample_niftiio

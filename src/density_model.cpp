@@ -176,10 +176,36 @@ inline D2 max(D2 a, D2 b) { return {_mm_max_pd(b.v, a.v)}; }
 inline D2 min(D2 a, D2 b) { return {_mm_min_pd(b.v, a.v)}; }
 #endif
 
+#if defined(__GNUC__) && defined(__x86_64__)
+// Four doubles per instruction where the CPU has AVX2 (checked once, at run
+// time: the build targets baseline x86-64). The compiler vectorizes these
+// scalar loops with the IEEE operations of the scalar code lane by lane, and
+// the avx2 target does not enable FMA, so the values are the SSE2 path's on
+// every machine.
+#define VS_AVX2_KERNELS 1
+bool hasAvx2() {
+  static const bool yes = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
+  return yes;
+}
+template <class S>
+[[gnu::target("avx2")]] void sdfBlockAvx2(const S& s, const double* x, double y, double z, int n,
+                                          double* out) {
+  for (int i = 0; i < n; ++i) out[i] = s.sdfLanes(x[i], y, z);
+}
+template <class S>
+[[gnu::target("avx2")]] void sdfPointsAvx2(const S& s, const double* x, const double* y,
+                                           const double* z, int n, double* out) {
+  for (int i = 0; i < n; ++i) out[i] = s.sdfLanes(x[i], y[i], z[i]);
+}
+#endif
+
 // Signed distances of the voxels (x[i], y, z), i < n, two per instruction
-// where SSE2 is available; the same values as s.sdf().
+// where SSE2 is available (four with AVX2); the same values as s.sdf().
 template <class S>
 void sdfBlock(const S& s, const double* x, double y, double z, int n, double* out) {
+#if defined(VS_AVX2_KERNELS)
+  if (hasAvx2()) return sdfBlockAvx2(s, x, y, z, n, out);
+#endif
   int i = 0;
 #if defined(__SSE2__)
   const D2 yy(y), zz(z);
@@ -191,6 +217,9 @@ void sdfBlock(const S& s, const double* x, double y, double z, int n, double* ou
 // sdfBlock at points of their own y and z: (x[i], y[i], z[i]).
 template <class S>
 void sdfPoints(const S& s, const double* x, const double* y, const double* z, int n, double* out) {
+#if defined(VS_AVX2_KERNELS)
+  if (hasAvx2()) return sdfPointsAvx2(s, x, y, z, n, out);
+#endif
   int i = 0;
 #if defined(__SSE2__)
   for (; i + 2 <= n; i += 2)
@@ -263,37 +292,42 @@ struct ObjectDensity::Node {
   // Exact model: tables chosen per voxel by what the filter ball sees. They
   // are looked up for every voxel from every thread, so finding one takes no
   // lock: entries are only appended, under the mutex, and published by the
-  // release store of exactCount (a shape asks for a handful of tables; any
-  // beyond the slots go to a list searched under the lock).
+  // release store of `count` (a shape asks for a handful of tables; any
+  // beyond the slots go to a list searched under the lock). Allocated for
+  // exact-model leaves only: it is 0.6 KiB, and other models have 10^6 leaves.
   struct ExactEntry {
     LocalShape::Kind kind;
     double b;
     Eq1Tables::TablePtr table;
   };
-  static constexpr int kExactSlots = 16;
-  mutable std::array<ExactEntry, kExactSlots> exactSlots;
-  mutable std::atomic<int> exactCount{0};
-  mutable std::mutex mutex;
-  mutable std::vector<ExactEntry> exactOverflow;
+  struct ExactCache {
+    static constexpr int kSlots = 16;
+    std::array<ExactEntry, kSlots> slots;
+    std::atomic<int> count{0};
+    std::mutex mutex;
+    std::vector<ExactEntry> overflow;
+  };
+  std::unique_ptr<ExactCache> exact;
 
   const DensityTable& exactTable(LocalShape::Kind kind, double b) const {
-    const int published = exactCount.load(std::memory_order_acquire);
+    ExactCache& c = *exact;
+    const int published = c.count.load(std::memory_order_acquire);
     for (int i = 0; i < published; ++i)
-      if (exactSlots[i].kind == kind && exactSlots[i].b == b) return *exactSlots[i].table;
-    std::lock_guard lock(mutex);
-    const int count = exactCount.load(std::memory_order_relaxed);
+      if (c.slots[i].kind == kind && c.slots[i].b == b) return *c.slots[i].table;
+    std::lock_guard lock(c.mutex);
+    const int count = c.count.load(std::memory_order_relaxed);
     for (int i = published; i < count; ++i)
-      if (exactSlots[i].kind == kind && exactSlots[i].b == b) return *exactSlots[i].table;
-    for (const ExactEntry& e : exactOverflow)
+      if (c.slots[i].kind == kind && c.slots[i].b == b) return *c.slots[i].table;
+    for (const ExactEntry& e : c.overflow)
       if (e.kind == kind && e.b == b) return *e.table;
     Eq1Tables::TablePtr t = kind == LocalShape::Kind::Slab     ? tables->slab(b / u)
                             : kind == LocalShape::Kind::Sphere ? tables->sphere(b / u)
                                                                : tables->tube(b / u);
-    if (count < kExactSlots) {
-      exactSlots[count] = {kind, b, t};
-      exactCount.store(count + 1, std::memory_order_release);
+    if (count < ExactCache::kSlots) {
+      c.slots[count] = {kind, b, t};
+      c.count.store(count + 1, std::memory_order_release);
     } else {
-      exactOverflow.push_back({kind, b, t});
+      c.overflow.push_back({kind, b, t});
     }
     return *t;
   }
@@ -523,6 +557,7 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
   node->op = o.op;
   node->product = o.productMatte;
   node->sampled = o.sampled.get();
+  if (model == Model::Exact) node->exact = std::make_unique<ObjectDensity::Node::ExactCache>();
   if (node->isCsg) {
     for (std::size_t c = 0; c < o.children.size(); ++c) {
       // A subtracted child enters as 1 - D, so its surface must sit at 1 - tau.

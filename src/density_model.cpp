@@ -95,6 +95,33 @@ class Lookup {
     return v_[i] + t * (v_[i + 1] - v_[i]);
   }
 
+  /// out[i] = (*this)(static_cast<float>(sd[i]) * inv), i < n: the distance
+  /// model's lookups, two per instruction where SSE2 is available, each lane
+  /// the scalar expression's operations (maxpd / minpd are the two ?: clamps,
+  /// NaN included), so the values are the same.
+  void scaledRun(const double* sd, float inv, int n, float* out) const {
+    int i = 0;
+#if defined(__SSE2__)
+    const __m128 invv = _mm_set1_ps(inv);
+    const __m128d x0 = _mm_set1_pd(x0_), invDx = _mm_set1_pd(invDx_), last = _mm_set1_pd(last_),
+                  zero = _mm_setzero_pd();
+    const float* v = v_.data();
+    for (; i + 2 <= n; i += 2) {
+      const __m128 f = _mm_mul_ps(_mm_cvtpd_ps(_mm_loadu_pd(sd + i)), invv);
+      __m128d u = _mm_mul_pd(_mm_sub_pd(_mm_cvtps_pd(f), x0), invDx);
+      u = _mm_min_pd(_mm_max_pd(u, zero), last);
+      const __m128i k = _mm_cvttpd_epi32(u);
+      const __m128 t = _mm_cvtpd_ps(_mm_sub_pd(u, _mm_cvtepi32_pd(k)));
+      const int k0 = _mm_cvtsi128_si32(k), k1 = _mm_cvtsi128_si32(_mm_srli_si128(k, 4));
+      const __m128 a = _mm_setr_ps(v[k0], v[k1], 0.0f, 0.0f);
+      const __m128 b = _mm_setr_ps(v[k0 + 1], v[k1 + 1], 0.0f, 0.0f);
+      const __m128 r = _mm_add_ps(a, _mm_mul_ps(t, _mm_sub_ps(b, a)));
+      _mm_storel_pi(reinterpret_cast<__m64*>(out + i), r);
+    }
+#endif
+    for (; i < n; ++i) out[i] = (*this)(static_cast<float>(sd[i]) * inv);
+  }
+
   /// The value at and below the table's start (the lookup clamps there).
   float first() const { return v_.front(); }
   double x0() const { return x0_; }
@@ -448,9 +475,7 @@ struct ObjectDensity::Node {
           for (int i = 0; i < m; ++i) o[i] = static_cast<float>(sd[i]) <= 0.0f ? 1.0f : 0.0f;
           break;
         case Model::Distance: {
-          const Lookup& H = set->lookups.front();
-          const float inv = static_cast<float>(1.0 / u);
-          for (int i = 0; i < m; ++i) o[i] = H(static_cast<float>(sd[i]) * inv);
+          set->lookups.front().scaledRun(sd, static_cast<float>(1.0 / u), m, o);
           break;
         }
         case Model::Paper: {
@@ -480,9 +505,7 @@ struct ObjectDensity::Node {
       case Model::Distance: {
         double sd[kMaxRow];
         sdfBlock(s, x, y, z, n, sd);
-        const Lookup& H = set->lookups.front();
-        const float inv = static_cast<float>(1.0 / u);
-        for (int i = 0; i < n; ++i) out[i] = H(static_cast<float>(sd[i]) * inv);
+        set->lookups.front().scaledRun(sd, static_cast<float>(1.0 / u), n, out);
         return;
       }
       case Model::Paper: {

@@ -79,7 +79,7 @@ void brickPositions(const Grid& g, std::int64_t b0, std::int64_t nb, std::vector
 struct PointBatch {
   // Rows at least this long are evaluated where they are (the batch's copies
   // cost more than the loop exits they save).
-  static constexpr std::int64_t kLongRow = 6;
+  static constexpr std::int64_t kLongRow = 10;
   static constexpr int kSize = 256;
   double x[kSize], y[kSize], z[kSize];
   std::int64_t at[kSize];

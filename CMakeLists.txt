@@ -128,6 +128,8 @@ if(VOLSAMPLE_BUILD_BENCH)
     add_executable(volsample_bench ${VOLSAMPLE_BENCH_SOURCES})
     target_compile_options(volsample_bench PRIVATE ${VOLSAMPLE_WARNINGS})
     target_link_libraries(volsample_bench PRIVATE volsample benchmark::benchmark benchmark::benchmark_main)
+    # The example scenes, wherever the bench runs from (__FILE__ may be relative under ccache).
+    target_compile_definitions(volsample_bench PRIVATE VOLSAMPLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
   # The OpenVDB peer of the mesh benchmark (bench/mesh_vs_openvdb.sh); OpenVDB
   # itself is found above (the library writes .vdb).

@@ -21,6 +21,7 @@
 #include <sstream>
 #include <string>
 
+#include "volsample/error.h"
 #include "volsample/render/render.h"
 #include "volsample/scene.h"
 #include "volsample/voxelizer.h"
@@ -36,8 +37,9 @@ struct Prepared {
 };
 
 std::string exampleText(const std::string& name) {
-  const auto path = std::filesystem::path(__FILE__).parent_path().parent_path() / "examples" / name;
+  const auto path = std::filesystem::path(VOLSAMPLE_SOURCE_DIR) / "examples" / name;
   std::ifstream f(path);
+  if (!f) throw Error("cannot read " + path.string());
   std::stringstream ss;
   ss << f.rdbuf();
   return ss.str();

@@ -21,6 +21,7 @@
 #include <string>
 
 #include "test_support.h"
+#include "volsample/eq1_tables.h"
 #include "volsample/error.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/io/pfm.h"
@@ -439,6 +440,24 @@ TEST(Coverage, SquareCoverageOfAnEdge) {
   EXPECT_NEAR(squareCoverage(s, 1, 1), leg * leg, 1e-12);
   for (double x = -1.0; x <= 1.0; x += 0.05)
     EXPECT_NEAR(squareCoverage(x, 0.3, 0.8) + squareCoverage(-x, 0.3, 0.8), 1.0, 1e-12);
+}
+
+// The coverage antialiasing's inverse of the half-space profile: H(distance(D)) = D
+// across the band, and the ends of the support for densities at 0 and 1.
+TEST(Coverage, ProfileInverseInvertsTheHalfSpaceProfile) {
+  const auto tables = Eq1Tables::forFilter(Filter(FilterSpec{}));
+  const DensityTable& H = tables->halfSpace();
+  const ProfileInverse inverse(H);
+  EXPECT_EQ(inverse.distance(1.0), H.x0());
+  EXPECT_EQ(inverse.distance(0.0), H.x1());
+  EXPECT_NEAR(inverse.distance(0.5), 0.0, 1e-6);
+  double last = H.x0();
+  for (double d = 0.999; d > 0.001; d -= 0.0137) {
+    const double s = inverse.distance(d);
+    EXPECT_NEAR(H(s), d, 1e-6) << d;
+    EXPECT_GT(s, last) << "decreasing density, increasing distance";
+    last = s;
+  }
 }
 
 // --- Whole renders -----------------------------------------------------------------------

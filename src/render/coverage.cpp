@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace vs {
 
@@ -22,18 +23,21 @@ double squareCoverage(double s, double nx, double ny) {
 ProfileInverse::ProfileInverse(const DensityTable& profile) : H_(&profile) {}
 
 double ProfileInverse::distance(double density) const {
-  // H decreases from 1 (x0, inside) to 0 (x1, outside): bisection on [x0, x1].
-  double lo = H_->x0(), hi = H_->x1();
+  // H decreases from 1 (x0, inside) to 0 (x1, outside) and is linear between
+  // its samples: find the sample interval that holds D (the last sample above
+  // it), then invert the line there. (A bisection on H itself took 48
+  // lookups, a tenth of a render of many small objects.)
+  const double lo = H_->x0(), hi = H_->x1();
   if (density >= (*H_)(lo)) return lo;
   if (density <= (*H_)(hi)) return hi;
-  for (int i = 0; i < 48; ++i) {
-    const double m = 0.5 * (lo + hi);
-    if ((*H_)(m) > density)
-      lo = m;
-    else
-      hi = m;
-  }
-  return 0.5 * (lo + hi);
+  const std::vector<float>& v = H_->values();
+  const auto above =
+      std::partition_point(v.begin(), v.end(), [&](float s) { return double(s) > density; });
+  const std::size_t k = static_cast<std::size_t>(above - v.begin());  // v[k - 1] > D >= v[k]
+  if (k == 0 || k >= v.size()) return k == 0 ? lo : hi;
+  const double dx = (hi - lo) / double(v.size() - 1);
+  const double a = v[k - 1], b = v[k];
+  return lo + dx * (double(k - 1) + (a - density) / (a - b));
 }
 
 }  // namespace vs

@@ -82,6 +82,8 @@ DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const S
   if (!(options.step > 0.0)) throw Error("discrete tracer: step must be positive");
   minThreshold_ =
       thresholds_.empty() ? 0.5 : *std::min_element(thresholds_.begin(), thresholds_.end());
+  uniformThreshold_ = std::all_of(thresholds_.begin(), thresholds_.end(),
+                                  [&](double t) { return t == minThreshold_; });
   if (shapes_.size() > 1) {
     std::vector<Aabb> boxes;
     boxes.reserve(shapes_.size());
@@ -169,11 +171,14 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
           }
           // Fig. 4: the threshold is crossed between the previous and this sample.
           if (D >= tauMin && havePrev) {
-            const int o = owner(ray.at(t));
-            const double tau = thresholds_[o];
+            // One threshold for all (a scene of one model and one kind of
+            // object): the owner is needed only at the crossing.
+            const int o = uniformThreshold_ ? -1 : owner(ray.at(t));
+            const double tau = uniformThreshold_ ? tauMin : thresholds_[o];
             if (D >= tau && prevD < tau) {
               found = true;
-              hitA = prevT, dA = prevD, hitB = t, dB = D, hitObject = o;
+              hitA = prevT, dA = prevD, hitB = t, dB = D;
+              hitObject = o >= 0 ? o : owner(ray.at(t));
               return false;
             }
           }
@@ -181,10 +186,11 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
           if (nearMisses && d2s >= 0.0 && d1s > d2s && d1s > D) {
             double tp, dp;
             parabolaPeak(t2s, d2s, t1s, d1s, t, D, &tp, &dp);
-            const int o = owner(ray.at(tp));
-            const double ratio = std::min(1.0, dp / thresholds_[o]);
+            const int o = uniformThreshold_ ? -1 : owner(ray.at(tp));
+            const double ratio = std::min(1.0, dp / (o >= 0 ? thresholds_[o] : tauMin));
             if (ratio > r.nearRatio) {
-              r.nearRatio = ratio, r.nearDensity = dp, r.nearT = tp, r.nearObject = o;
+              r.nearRatio = ratio, r.nearDensity = dp, r.nearT = tp;
+              r.nearObject = o >= 0 ? o : owner(ray.at(tp));
             }
           }
           t2s = t1s, d2s = d1s, t1s = t, d1s = D;
@@ -253,7 +259,7 @@ double DiscreteTracer::transmittance(const Ray& ray, double tmax, bool soft,
           const double rise = D - runMin;
           if (rise <= kEscapeRise) return true;
           if (D >= tauMin || (soft && rise > maxRatio * tauMin)) {
-            const double tau = thresholds_[owner(ray.at(t))];
+            const double tau = uniformThreshold_ ? tauMin : thresholds_[owner(ray.at(t))];
             if (D >= tau) {
               blocked = true;
               return false;

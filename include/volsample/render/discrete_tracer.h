@@ -82,6 +82,7 @@ class DiscreteTracer : public Tracer {
   std::vector<const Shape*> shapes_;
   std::vector<double> thresholds_;
   double minThreshold_ = 0.5;
+  bool uniformThreshold_ = true;  // every object's threshold is minThreshold_
   DiscreteTracerOptions options_;
   double stepWorld_;
   SkipGrid skip_;

@@ -12,7 +12,9 @@
 //                       (10^3 in 100^3 ... 10^6 in 1000^3): time per object-band voxel
 // Renderer: 2000 spheres of radius 8 in 256^3 at 512^2 with shadows and one
 // reflection bounce (render/spheres2000/256/skip), beside Figure 5 on 256^3 in
-// render_bench.cpp (render/figure/256/skip): compare their rays/s.
+// render_bench.cpp (render/figure5/256/skip): compare their rays/s; and the
+// same through the analytic tracer (render/spheres2000/256/analytic, beside
+// render/figure5/256/analytic), which finds each ray's objects through the BVH.
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -198,8 +200,9 @@ const Prepared& spheresForRender() {
   return *p;
 }
 
-void BM_RenderSpheres(benchmark::State& state) {
-  const RenderInputs& in = spheresForRender().in;
+void BM_RenderSpheres(benchmark::State& state, bool analytic) {
+  RenderInputs in = spheresForRender().in;
+  if (analytic) in.settings.tracer = TracerKind::Analytic;
   RenderStats last;
   for (auto _ : state) {
     const RenderOutput out = render(in);
@@ -236,10 +239,13 @@ void registerAll() {
         fmt::format("many/scaling/{}", n), [n, dims] { return spheres(n, 2.0, dims, 2); },
         n >= 1000000 ? 1 : 3);
   }
-  benchmark::RegisterBenchmark("render/spheres2000/256/skip", BM_RenderSpheres)
-      ->Unit(benchmark::kMillisecond)
-      ->UseRealTime()
-      ->Iterations(2);
+  for (const bool analytic : {false, true})
+    benchmark::RegisterBenchmark(
+        analytic ? "render/spheres2000/256/analytic" : "render/spheres2000/256/skip",
+        [analytic](benchmark::State& st) { BM_RenderSpheres(st, analytic); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->Iterations(analytic ? 5 : 2);
 }
 
 const int kRegistered = (registerAll(), 0);

@@ -156,4 +156,21 @@ double ObjectBvh::lowerBound(const Node& n, const Vec3& p) {
   return lb - 1e-9 * (1.0 + std::abs(lb));
 }
 
+double ObjectBvh::entry(const Node& n, const Vec3& o, const Vec3& invDir, double tmin,
+                        double tmax) {
+  if (!(n.lo[0] <= n.hi[0])) return std::numeric_limits<double>::infinity();
+  double t0 = tmin, t1 = tmax;
+  for (int a = 0; a < 3; ++a) {
+    // (lo - o) * inv: an axis the ray does not move along gives +-inf, or NaN
+    // on a slab face (0 * inf), which the comparisons below ignore.
+    double ta = (double(n.lo[a]) - o[a]) * invDir[a], tb = (double(n.hi[a]) - o[a]) * invDir[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = ta > t0 ? ta : t0;
+    t1 = tb < t1 ? tb : t1;
+  }
+  // A margin for the rounding of the slabs (boxes are already rounded outwards).
+  const double margin = 1e-9 * (1.0 + std::abs(t0) + std::abs(t1));
+  return t0 <= t1 + margin ? t0 - margin : std::numeric_limits<double>::infinity();
+}
+
 }  // namespace vs

@@ -9,11 +9,13 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
 #include "volsample/eq1_tables.h"
 #include "volsample/object_index.h"
+#include "volsample/render/analytic_tracer.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/scene.h"
 #include "volsample/shapes/all.h"
@@ -235,6 +237,62 @@ TEST(ObjectBvh, NearestEqualsTheSearchOverAllObjects) {
     }
   }
   (void)boxes;
+}
+
+// The analytic tracer through the BVH's ray traversal finds the hit a loop
+// over all objects finds (nearest entry beyond tmin, ties to the lowest index),
+// from outside, from inside objects and from surfaces.
+TEST(ObjectBvh, AnalyticTracerHitsEqualTheSearchOverAllObjects) {
+  std::vector<Object> objs = randomObjects(300, 40.0, 13);
+  const auto sphere = [](Vec3 c, double r) { return std::make_shared<Sphere>(c, r); };
+  objs.push_back(leaf(
+      "csg", std::make_shared<CsgShape>(
+                 CsgOp::Difference, std::vector<ShapePtr>{sphere(Vec3(10.0), 5.0),
+                                                          sphere(Vec3(12.0, 10.0, 10.0), 4.0)})));
+  // A tie, away from the others.
+  objs.push_back(leaf("sphere", sphere(Vec3(30.0, 70.0, 70.0), 2.0)));
+  objs.push_back(leaf("sphere", sphere(Vec3(30.0, 70.0, 70.0), 2.0)));
+  std::vector<const Shape*> shapes;
+  for (const Object& o : objs) shapes.push_back(o.shape.get());
+  const AnalyticTracer tracer(shapes, 1.0);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> pos(-10.0, 50.0), u(-1.0, 1.0);
+  int hits = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Ray ray;
+    ray.origin =
+        trial % 3 == 0 ? Vec3(pos(rng), pos(rng), pos(rng)) : Vec3(-30.0, pos(rng), pos(rng));
+    Vec3 d(trial % 3 == 0 ? u(rng) : 1.0, 0.4 * u(rng), 0.4 * u(rng));
+    if (trial % 97 == 0) d = Vec3(1.0, 0.0, 0.0);  // axis-parallel: zero slabs
+    ray.dir = glm::normalize(d);
+    if (trial == 5) ray.origin = Vec3(-30.0, 70.0, 70.0), ray.dir = Vec3(1.0, 0.0, 0.0);
+    const bool fromSurface = trial % 5 == 1;
+    const double tmin = trial % 7 == 0 ? 3.0 : 0.0;
+    TraceCounters c;
+    const TraceResult r = tracer.trace(ray, tmin, 200.0, fromSurface, false, c);
+    // The loop the tracer replaced.
+    const double eps = fromSurface ? 1e-6 : 0.0;
+    double bestT = std::numeric_limits<double>::infinity();
+    int best = -1;
+    IntervalList iv;
+    for (std::size_t i = 0; i < shapes.size(); ++i) {
+      shapes[i]->rayIntervals(ray.origin, ray.dir, 200.0, iv);
+      for (const Interval& in : iv)
+        if (in.t0 > tmin + eps && in.t0 < bestT) {
+          bestT = in.t0, best = int(i);
+          break;
+        }
+    }
+    ASSERT_EQ(r.hit, best >= 0) << trial;
+    if (best < 0) continue;
+    ++hits;
+    ASSERT_EQ(r.object, best) << trial;
+    ASSERT_NEAR(r.t, bestT, 1e-9) << trial;
+    if (trial == 5) {
+      EXPECT_EQ(r.object, int(objs.size()) - 2) << "the tie goes to the lower index";
+    }
+  }
+  EXPECT_GT(hits, 1000);
 }
 
 // Every model but exact keeps the maximum where objects overlap; the exact

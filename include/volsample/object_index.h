@@ -24,6 +24,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "volsample/grid.h"
@@ -73,6 +74,16 @@ class ObjectBvh {
   template <class F>
   int nearest(const Vec3& p, F&& distance) const;
 
+  /// The first hit along the ray origin + t dir, t in (tmin, tmax): visits the
+  /// leaves whose boxes the ray enters before the best hit so far, nearer
+  /// first, and calls `hit(o)` for their objects, which returns the object's
+  /// first hit t (+inf for none; boxes are the objects' bounds). Returns the
+  /// object with the smallest t (ties: the lowest index), -1 for none, and
+  /// its t in `tHit`: the answer of a search over all objects.
+  template <class F>
+  int firstHit(const Vec3& origin, const Vec3& dir, double tmin, double tmax, F&& hit,
+               double& tHit) const;
+
   std::size_t size() const { return order_.size(); }
   std::size_t memoryBytes() const {
     return nodes_.capacity() * sizeof(Node) + order_.capacity() * sizeof(std::uint32_t);
@@ -87,6 +98,9 @@ class ObjectBvh {
   std::uint32_t build(std::uint32_t first, std::uint32_t count, const std::vector<Aabb>& boxes,
                       std::vector<Vec3>& centres);
   static double lowerBound(const Node& n, const Vec3& p);
+  // The ray's entry t into the node's box (slabs, inverse direction), or +inf
+  // when it misses [tmin, tmax].
+  static double entry(const Node& n, const Vec3& o, const Vec3& invDir, double tmin, double tmax);
   std::vector<Node> nodes_;
   std::vector<std::uint32_t> order_;
 };
@@ -127,6 +141,50 @@ int ObjectBvh::nearest(const Vec3& p, F&& distance) const {
     }
   }
   return best;
+}
+
+template <class F>
+int ObjectBvh::firstHit(const Vec3& origin, const Vec3& dir, double tmin, double tmax, F&& hit,
+                        double& tHit) const {
+  tHit = std::numeric_limits<double>::infinity();
+  if (nodes_.empty()) return -1;
+  const Vec3 invDir(1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z);
+  int best = -1;
+  std::uint32_t stack[64];
+  double enter[64];
+  int top = 0;
+  const double e0 = entry(nodes_[0], origin, invDir, tmin, tmax);
+  if (!(e0 < std::numeric_limits<double>::infinity())) return -1;
+  stack[top] = 0, enter[top++] = e0;
+  while (top > 0) {
+    --top;
+    // A box entered after the best hit holds no nearer one (a tie may be a
+    // lower index: entered at the same t, it is still visited).
+    if (enter[top] > tHit) continue;
+    const Node& n = nodes_[stack[top]];
+    if (n.count > 0) {
+      for (std::uint32_t i = n.first; i < n.first + n.count; ++i) {
+        const int o = static_cast<int>(order_[i]);
+        const double t = hit(o);
+        if (t < tHit || (t == tHit && best >= 0 && o < best)) best = o, tHit = t;
+      }
+      continue;
+    }
+    const std::uint32_t a = stack[top] + 1, b = n.first;
+    const double ea = entry(nodes_[a], origin, invDir, tmin, tmax),
+                 eb = entry(nodes_[b], origin, invDir, tmin, tmax);
+    const auto push = [&](std::uint32_t node, double e) {
+      if (e < std::numeric_limits<double>::infinity()) stack[top] = node, enter[top++] = e;
+    };
+    if (ea <= eb) {
+      push(b, eb);
+      push(a, ea);
+    } else {
+      push(a, ea);
+      push(b, eb);
+    }
+  }
+  return tHit < std::numeric_limits<double>::infinity() ? best : -1;
 }
 
 }  // namespace vs

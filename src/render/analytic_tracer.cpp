@@ -1,12 +1,19 @@
 #include "volsample/render/analytic_tracer.h"
 
 #include <cmath>
+#include <limits>
 
 namespace vs {
 
 AnalyticTracer::AnalyticTracer(std::vector<const Shape*> shapes, double voxelUnit)
     : shapes_(std::move(shapes)), unit_(voxelUnit) {
-  for (const Shape* s : shapes_) bounds_.expand(s->bounds());
+  std::vector<Aabb> boxes;
+  boxes.reserve(shapes_.size());
+  for (const Shape* s : shapes_) {
+    boxes.push_back(s->bounds());
+    bounds_.expand(boxes.back());
+  }
+  objects_ = ObjectBvh(boxes);
 }
 
 namespace {
@@ -25,17 +32,22 @@ TraceResult AnalyticTracer::trace(const Ray& ray, double tmin, double tmax, bool
   const double eps = fromSurface ? 1e-6 * unit_ : 0.0;
   double c0 = 0.0, c1 = tmax;
   if (bounds_.empty() || !clipBox(bounds_.dilated(unit_), ray, c0, c1)) return r;
+  // The objects whose bounds the ray enters before the nearest hit so far
+  // (object_index.h): each one's first entry beyond tmin, the nearest wins
+  // (ties: the lowest index), as a search over all objects would find.
+  const double limit = std::min(tmax, c1 + unit_);
   IntervalList iv;
-  for (std::size_t i = 0; i < shapes_.size(); ++i) {
-    shapes_[i]->rayIntervals(ray.origin, ray.dir, std::min(tmax, c1 + unit_), iv);
-    for (const Interval& in : iv) {
-      if (in.t0 > tmin + eps && in.t0 < r.t) {
-        r.hit = true, r.t = in.t0, r.object = int(i);
-        break;
-      }
-    }
-  }
-  if (r.hit) r.position = ray.at(r.t);
+  double t = 0.0;
+  const int o = objects_.firstHit(
+      ray.origin, ray.dir, tmin, limit,
+      [&](int i) {
+        shapes_[i]->rayIntervals(ray.origin, ray.dir, limit, iv);
+        for (const Interval& in : iv)
+          if (in.t0 > tmin + eps) return in.t0;
+        return std::numeric_limits<double>::infinity();
+      },
+      t);
+  if (o >= 0) r.hit = true, r.t = t, r.object = o, r.position = ray.at(t);
   return r;
 }
 

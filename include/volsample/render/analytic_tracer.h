@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "volsample/object_index.h"
 #include "volsample/render/tracer.h"
 #include "volsample/shape.h"
 
@@ -27,6 +28,7 @@ class AnalyticTracer : public Tracer {
   std::vector<const Shape*> shapes_;
   double unit_;
   Aabb bounds_;
+  ObjectBvh objects_;  // the shapes' bounds: a ray meets O(log N) of them
 };
 
 }  // namespace vs

@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <type_traits>
 
 #include "volsample/eq1_integrator.h"
 #include "volsample/error.h"
@@ -479,9 +480,18 @@ struct ObjectDensity::Node {
           break;
         }
         case Model::Paper: {
-          const Lookup& t = set->lookups.front();  // entityBlock(Sphere): class 0
           const double inv = 1.0 / u;
-          for (int i = 0; i < m; ++i) o[i] = t(sd[i] * inv);
+          if constexpr (std::is_same_v<S, Capsule>) {
+            // The tube or an end ball, as entityBlock(Capsule) chooses.
+            const Lookup* t = set->lookups.data();
+            for (int i = 0; i < m; ++i) {
+              const EntityHit h = s.entity(Vec3(x[b + i], y[b + i], z[b + i]));
+              o[i] = t[h.classIndex](h.distance * inv);
+            }
+          } else {
+            const Lookup& t = set->lookups.front();  // entityBlock(Sphere): class 0
+            for (int i = 0; i < m; ++i) o[i] = t(sd[i] * inv);
+          }
           break;
         }
         case Model::Exact:
@@ -635,10 +645,10 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
   if (!node->isCsg && model != Model::Exact && !node->sampled) {
     if (dynamic_cast<const Sphere*>(node->shape)) node->inlined = Inlined::Sphere;
     if (dynamic_cast<const Box*>(node->shape)) node->inlined = Inlined::Box;
-    // Capsules (struts): the distance and point models (the paper model's
-    // tube/sphere entity choice has no lane kernel).
-    if (dynamic_cast<const Capsule*>(node->shape) && model != Model::Paper)
-      node->inlined = Inlined::Capsule;
+    // Capsules (struts): lanes for the distance and point models; under the
+    // paper model the tube / end-ball choice is the shape's own entity(), per
+    // voxel (entityBlock), which still saves row()'s virtual calls.
+    if (dynamic_cast<const Capsule*>(node->shape)) node->inlined = Inlined::Capsule;
     if (model != Model::Point && !(node->set && node->set->lookupsSame))
       node->inlined = Inlined::None;
   }
@@ -650,8 +660,15 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
     double depth = -1.0;
     if (model == Model::Point) {
       depth = 0.0;
-    } else if (const Lookup& t = node->set->lookups.front(); t.first() == 1.0f && t.x0() <= 0.0) {
-      depth = -t.x0() * u * (1.0 + 1e-6);
+    } else {
+      // Every entity table (paper: a capsule's tube and end balls) must be 1 there.
+      for (const Lookup& t : node->set->lookups) {
+        if (!(t.first() == 1.0f && t.x0() <= 0.0)) {
+          depth = -1.0;
+          break;
+        }
+        depth = std::max(depth, -t.x0() * u * (1.0 + 1e-6));
+      }
     }
     if (depth >= 0.0) node->spans.fill = node->spans.solid.radius - depth - node->spans.pad;
   }

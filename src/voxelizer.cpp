@@ -322,6 +322,10 @@ struct TiledObjects {
 // corrected.)
 inline void voxelsWithin(double x0, double x1, double ox, double invDx, std::int64_t lo,
                          std::int64_t hi, std::int64_t& i0, std::int64_t& i1) {
+  if (!(x0 <= x1)) {  // none, NaN included (its conversion would be undefined)
+    i0 = i1 = lo;
+    return;
+  }
   const double e0 = std::clamp((x0 - ox) * invDx, double(lo) - 1.0, double(hi) + 1.0);
   const double e1 = std::clamp((x1 - ox) * invDx, double(lo) - 1.0, double(hi) + 1.0);
   std::int64_t c = static_cast<std::int64_t>(e0);  // toward zero

@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "render_timing.h"
 #include "volsample/error.h"
 #include "volsample/render/render.h"
 #include "volsample/scene.h"
@@ -203,17 +204,7 @@ const Prepared& spheresForRender() {
 void BM_RenderSpheres(benchmark::State& state, bool analytic) {
   RenderInputs in = spheresForRender().in;
   if (analytic) in.settings.tracer = TracerKind::Analytic;
-  RenderStats last;
-  for (auto _ : state) {
-    const RenderOutput out = render(in);
-    benchmark::DoNotOptimize(out.color.data());
-    last = out.stats;
-  }
-  using C = benchmark::Counter;
-  const double rays = double(last.primaryRays + last.shadowRays + last.reflectionRays);
-  state.counters["rays/s"] = C(rays * double(state.iterations()), C::kIsRate);
-  state.counters["samples/s"] = C(double(last.samples) * double(state.iterations()), C::kIsRate);
-  state.counters["rays"] = rays;
+  bench::timeRenders(state, in);
 }
 
 void registerAll() {

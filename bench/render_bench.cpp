@@ -21,6 +21,7 @@
 #include <sstream>
 #include <string>
 
+#include "render_timing.h"
 #include "volsample/error.h"
 #include "volsample/render/render.h"
 #include "volsample/scene.h"
@@ -78,17 +79,7 @@ void BM_Render(benchmark::State& state, const std::string& name, int dims, Varia
   if (v == kPlain) in.settings.skipEmpty = false;
   if (v == kAnalytic) in.settings.tracer = TracerKind::Analytic;
   if (v == kCoverage) in.settings.antialias = Antialias::Coverage;
-  RenderStats last;
-  for (auto _ : state) {
-    const RenderOutput out = render(in);
-    benchmark::DoNotOptimize(out.color.data());
-    last = out.stats;
-  }
-  using C = benchmark::Counter;
-  const double rays = double(last.primaryRays + last.shadowRays + last.reflectionRays);
-  state.counters["rays/s"] = C(rays * double(state.iterations()), C::kIsRate);
-  state.counters["samples/s"] = C(double(last.samples) * double(state.iterations()), C::kIsRate);
-  state.counters["rays"] = double(rays);
+  bench::timeRenders(state, in);
 }
 
 void registerAll() {

@@ -320,6 +320,28 @@ Object makeObject(const std::string& type, ShapePtr shape, const std::string& na
   return o;
 }
 
+// Row i's radius in a sphere or capsule file: `fixed` when given, else the
+// row's column `column`, which must be positive.
+double rowRadius(const std::filesystem::path& file, std::size_t i, double fixed,
+                 const std::vector<double>& row, std::size_t column) {
+  const double rad = fixed > 0.0 ? fixed : row[column];
+  if (!(rad > 0.0))
+    throw Error(
+        fmt::format("{}: row {}: radius must be positive (got {:g})", file.string(), i + 1, rad));
+  return rad;
+}
+
+// An inline array's radii: "radii" (one per `other` entry) or "radius" for all.
+std::vector<double> inlineRadii(const JsonAt& n, std::size_t count, const std::string& other,
+                                double fixed, const std::string& each) {
+  if (n.has("radii")) {
+    if (n.has("radius")) n.fail("give either radius or radii, not both");
+    return radiusArray(n.at("radii"), count, other);
+  }
+  if (!(fixed > 0.0)) n.fail(fmt::format("needs radii (one per {}) or radius", each));
+  return std::vector<double>(count, fixed);
+}
+
 }  // namespace
 
 bool isObjectArrayType(const std::string& type) {
@@ -355,11 +377,7 @@ SphereList readSphereFile(const std::filesystem::path& file, double radius) {
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& r = rows[i];
     out.centers.emplace_back(r[0], r[1], r[2]);
-    const double rad = radius > 0.0 ? radius : r[3];
-    if (!(rad > 0.0))
-      throw Error(
-          fmt::format("{}: row {}: radius must be positive (got {:g})", file.string(), i + 1, rad));
-    out.radii.push_back(rad);
+    out.radii.push_back(rowRadius(file, i, radius, r, 3));
   }
   if (rows.empty()) throw Error(fmt::format("{}: no spheres", file.string()));
   return out;
@@ -381,11 +399,7 @@ CapsuleList readCapsuleFile(const std::filesystem::path& file, double radius) {
     const auto& r = rows[i];
     out.a.emplace_back(r[0], r[1], r[2]);
     out.b.emplace_back(r[3], r[4], r[5]);
-    const double rad = radius > 0.0 ? radius : r[6];
-    if (!(rad > 0.0))
-      throw Error(
-          fmt::format("{}: row {}: radius must be positive (got {:g})", file.string(), i + 1, rad));
-    out.radii.push_back(rad);
+    out.radii.push_back(rowRadius(file, i, radius, r, 6));
   }
   if (rows.empty()) throw Error(fmt::format("{}: no capsules", file.string()));
   return out;
@@ -483,16 +497,7 @@ std::vector<std::pair<Vec3, Vec3>> latticeStruts(const std::string& cell, const 
 void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vector<Object>& out) {
   const std::string type = n.at("type").string();
   const std::string name = n.has("name") ? n.at("name").string() : std::string();
-  json material;
-  if (n.has("material")) {
-    // Checked as on any object (scene.cpp), shared by all the objects.
-    const JsonAt m = n.at("material");
-    m.requireObject({"color", "ambient", "diffuse", "specular", "shininess", "reflectivity"});
-    if (m.has("color")) m.at("color").vec3();
-    for (const char* k : {"ambient", "diffuse", "specular", "shininess", "reflectivity"})
-      if (m.has(k)) m.at(k).nonNegative();
-    material = m.raw();
-  }
+  const json material = n.has("material") ? ctx.parseMaterial(n.at("material")) : json();
   const auto filePath = [&](const JsonAt& f) {
     std::filesystem::path p = f.string();
     if (p.is_relative()) p = ctx.baseDir / p;
@@ -518,14 +523,7 @@ void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vect
       located(f, [&] { s = readSphereFile(filePath(f), fixed); });
     } else {
       s.centers = pointArray(n.at("centers"));
-      if (n.has("radii")) {
-        if (n.has("radius")) n.fail("give either radius or radii, not both");
-        s.radii = radiusArray(n.at("radii"), s.centers.size(), "centers");
-      } else if (fixed > 0.0) {
-        s.radii.assign(s.centers.size(), fixed);
-      } else {
-        n.fail("needs radii (one per center) or radius");
-      }
+      s.radii = inlineRadii(n, s.centers.size(), "centers", fixed, "center");
     }
     out.reserve(out.size() + s.centers.size());
     for (std::size_t i = 0; i < s.centers.size(); ++i)
@@ -547,14 +545,7 @@ void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vect
       c.b = pointArray(n.at("b"));
       if (c.b.size() != c.a.size())
         n.at("b").fail(fmt::format("has {} entries but a has {}", c.b.size(), c.a.size()));
-      if (n.has("radii")) {
-        if (n.has("radius")) n.fail("give either radius or radii, not both");
-        c.radii = radiusArray(n.at("radii"), c.a.size(), "a");
-      } else if (fixed > 0.0) {
-        c.radii.assign(c.a.size(), fixed);
-      } else {
-        n.fail("needs radii (one per capsule) or radius");
-      }
+      c.radii = inlineRadii(n, c.a.size(), "a", fixed, "capsule");
     }
     out.reserve(out.size() + c.a.size());
     for (std::size_t i = 0; i < c.a.size(); ++i)

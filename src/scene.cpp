@@ -44,8 +44,8 @@ auto located(const JsonAt& n, F&& make) {
 
 // Resource limits (docs/RELIABILITY.md): inputs past them are refused before
 // any work, with the number they would need.
-constexpr int kMaxJsonDepth = 200;                     // nesting of arrays and objects
-constexpr int kMaxCsgDepth = 64;                       // csg nodes inside csg nodes
+constexpr int kMaxJsonDepth = 200;  // nesting of arrays and objects
+constexpr int kMaxCsgDepth = 64;    // csg nodes inside csg nodes
 // ~3.5e13, e.g. 32768^3: tiled runs (volsample.distributed) and sparse .vdb
 // output never allocate the whole grid; a dense volume is checked against the
 // machine's memory when it is allocated.
@@ -347,19 +347,21 @@ void parseMesh(const JsonAt& n, const ParseContext& ctx, Object& obj) {
   obj.shape = shape;
 }
 
+// An object's "material", checked (the renderer reads it later).
+json parseMaterial(const JsonAt& m) {
+  m.requireObject({"color", "ambient", "diffuse", "specular", "shininess", "reflectivity"});
+  if (m.has("color")) m.at("color").vec3();
+  for (const char* k : {"ambient", "diffuse", "specular", "shininess", "reflectivity"})
+    if (m.has(k)) m.at(k).nonNegative();
+  return m.raw();
+}
+
 Object parseObject(const JsonAt& n, const ParseContext& ctx) {
   if (!n.raw().is_object()) n.fail(fmt::format("must be an object, got {}", n.raw().type_name()));
   Object obj;
   obj.type = n.at("type").string();
   if (n.has("name")) obj.name = n.at("name").string();
-  if (n.has("material")) {
-    const JsonAt m = n.at("material");
-    m.requireObject({"color", "ambient", "diffuse", "specular", "shininess", "reflectivity"});
-    if (m.has("color")) m.at("color").vec3();
-    for (const char* k : {"ambient", "diffuse", "specular", "shininess", "reflectivity"})
-      if (m.has(k)) m.at(k).nonNegative();
-    obj.material = m.raw();
-  }
+  if (n.has("material")) obj.material = parseMaterial(n.at("material"));
   if (isObjectArrayType(obj.type))
     n.at("type").fail(fmt::format(
         "'{}' stands for many objects and may only appear in the top-level objects list",
@@ -559,7 +561,8 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
     const JsonAt objs = root.at("objects");
     const std::size_t count = objs.arraySize();
     // Array types (spheres, capsules, lattice: object_arrays.h) stand for many objects.
-    const ObjectArrayContext arrays{baseDir, [&](const JsonAt& c) { return parseObject(c, ctx); }};
+    const ObjectArrayContext arrays{baseDir, [&](const JsonAt& c) { return parseObject(c, ctx); },
+                                    parseMaterial};
     for (std::size_t i = 0; i < count; ++i) {
       const JsonAt o = objs.at(i);
       const json& raw = o.raw();

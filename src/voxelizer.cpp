@@ -58,6 +58,23 @@ struct BrickPass {
   // how many objects gave it a fractional density; null otherwise.
   std::uint8_t* counts = nullptr;
   IndexBox countBox{};
+
+  // The bricks over `box` (voxelX and brickX left for the caller), and how
+  // many brick rows it has (nby * nbz).
+  static BrickPass over(const SlabView& slab, const ObjectDensity& density, const Grid& g,
+                        const IndexBox& box, std::int64_t& rows) {
+    BrickPass p{&slab, &density, &g, box, 0, 0, 0, 0, 0, 0.0};
+    p.bx0 = floorDiv(box.lo[0], kBx);
+    p.by0 = floorDiv(box.lo[1], kBy);
+    p.bz0 = floorDiv(box.lo[2], kBz);
+    p.nbx = floorDiv(box.hi[0] - 1, kBx) - p.bx0 + 1;
+    p.nby = floorDiv(box.hi[1] - 1, kBy) - p.by0 + 1;
+    rows = p.nby * (floorDiv(box.hi[2] - 1, kBz) - p.bz0 + 1);
+    // A brick whose centre is farther than this from the surface has constant
+    // density: the filter support plus the brick's half diagonal.
+    p.cull = density.supportRadius() + 0.5 * glm::length(Vec3(kBx, kBy, kBz) * g.spacing);
+    return p;
+  }
 };
 
 // World x of the voxels of bricks b0 .. b0 + nb (global brick indices) and of
@@ -118,6 +135,13 @@ struct PassTotals {
 std::size_t countOffset(const IndexBox& b, std::int64_t i, std::int64_t j, std::int64_t k) {
   return static_cast<std::size_t>((i - b.lo[0]) +
                                   b.size(0) * ((j - b.lo[1]) + b.size(1) * (k - b.lo[2])));
+}
+
+// out[i] = max(out[i], the stored value of density in[i]), i < n: how every
+// writer adds an object to what the slab holds.
+template <class T>
+void maxInto(T* out, const float* in, int n) {
+  for (int i = 0; i < n; ++i) out[i] = std::max(out[i], quantizeAs<T>(in[i]));
 }
 
 // Classification and writing for one brick row. The pass's values are copied
@@ -205,7 +229,7 @@ void writeBrickRow(const BrickPass<T>& pass, std::int64_t row, Worker& w) {
             T* const out = line + (first - sx);
             const float* const in = w.buf + (first - c0);
             const int m = static_cast<int>(c0 + n - first);
-            for (int i = 0; i < m; ++i) out[i] = std::max(out[i], quantizeAs<T>(in[i]));
+            maxInto(out, in, m);
             if (pass.counts) {
               // Exact model: count the objects whose filter ball sees part of them.
               std::uint8_t* const c = pass.counts + countOffset(pass.countBox, first, j, k);
@@ -248,18 +272,8 @@ template <class T>
 VoxelizeStats writeBricks(const Grid& g, const IndexBox& r, const ObjectDensity& density,
                           const SlabView& slab, const std::function<void(double)>& progress) {
   if (r.empty()) return {};
-  BrickPass<T> pass{&slab, &density, &g, r, 0, 0, 0, 0, 0, 0.0};
-  pass.bx0 = floorDiv(r.lo[0], kBx);
-  pass.by0 = floorDiv(r.lo[1], kBy);
-  pass.bz0 = floorDiv(r.lo[2], kBz);
-  pass.nbx = floorDiv(r.hi[0] - 1, kBx) - pass.bx0 + 1;
-  pass.nby = floorDiv(r.hi[1] - 1, kBy) - pass.by0 + 1;
-  const std::int64_t nbz = floorDiv(r.hi[2] - 1, kBz) - pass.bz0 + 1;
-  const std::int64_t rows = pass.nby * nbz;
-  // A brick whose centre is farther than this from the surface has constant
-  // density: the filter support plus the brick's half diagonal.
-  const double halfDiag = 0.5 * glm::length(Vec3(kBx, kBy, kBz) * g.spacing);
-  pass.cull = density.supportRadius() + halfDiag;
+  std::int64_t rows = 0;
+  BrickPass<T> pass = BrickPass<T>::over(slab, density, g, r, rows);
   std::vector<double> voxelX, brickX;
   brickPositions(g, pass.bx0, pass.nbx, voxelX, brickX);
   pass.voxelX = voxelX.data();
@@ -284,15 +298,8 @@ VoxelizeStats writeBricks(const Grid& g, const IndexBox& r, const ObjectDensity&
 VoxelizeStats writeBricksAnyType(const Grid& g, const IndexBox& r, const ObjectDensity& density,
                                  const SlabView& slab,
                                  const std::function<void(double)>& progress) {
-  switch (slab.dtype) {
-    case DType::UInt8:
-      return writeBricks<std::uint8_t>(g, r, density, slab, progress);
-    case DType::UInt16:
-      return writeBricks<std::uint16_t>(g, r, density, slab, progress);
-    case DType::Float32:
-      return writeBricks<float>(g, r, density, slab, progress);
-  }
-  return {};
+  return withSampleType(
+      slab.dtype, [&](auto t) { return writeBricks<decltype(t)>(g, r, density, slab, progress); });
 }
 
 // Many objects in one pass over the region (object_index.h): its tiles in
@@ -304,8 +311,7 @@ VoxelizeStats writeBricksAnyType(const Grid& g, const IndexBox& r, const ObjectD
 struct TiledObjects {
   std::vector<const ObjectDensity*> densities;
   std::vector<IndexBox> reach;
-  std::vector<char> unionable;            // exact model: may join a set union (not sampled data)
-  std::vector<const RowSpans*> rowSpans;  // written by writeRowSpans where not null
+  std::vector<char> unionable;  // exact model: may join a set union (not sampled data)
   ObjectBins bins;
   // Exact model: Eq. 1 of the set union of objects, by their indices (sorted)
   // at world point p.
@@ -370,7 +376,7 @@ void writeRowSpans(const SlabView& slab, const ObjectDensity& density, const Row
         const int n = static_cast<int>(std::min<std::int64_t>(kChunk, i1 - c0));
         density.runAt(voxelX + (c0 - base), y, z, dx, kBx, n, w.buf);
         T* const out = line + (c0 - sx);
-        for (int i = 0; i < n; ++i) out[i] = std::max(out[i], quantizeAs<T>(w.buf[i]));
+        maxInto(out, w.buf, n);
       }
       return;
     }
@@ -430,7 +436,6 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
   const std::int64_t gnbx = floorDiv(region.hi[0] - 1, kBx) - gbx0 + 1;
   std::vector<double> voxelX, brickX;
   brickPositions(g, gbx0, gnbx, voxelX, brickX);
-  const double halfDiag = 0.5 * glm::length(Vec3(kBx, kBy, kBz) * g.spacing);
   const bool exactUnion = static_cast<bool>(objs.unionDensity);
 
   PassTotals totals;
@@ -455,25 +460,19 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
         const IndexBox r = objs.reach[*it].intersected(tile);
         if (r.empty()) continue;
         const ObjectDensity& density = *objs.densities[*it];
-        if (const RowSpans* spans = objs.rowSpans[*it]) {
+        if (const RowSpans* spans = density.rowSpans()) {
           writeRowSpans<T>(slab, density, *spans, g, r, voxelX.data(), gbx0 * kBx, w);
           continue;
         }
-        BrickPass<T> pass{&slab, &density, &g, r, 0, 0, 0, 0, 0, 0.0};
-        pass.bx0 = floorDiv(r.lo[0], kBx);
-        pass.by0 = floorDiv(r.lo[1], kBy);
-        pass.bz0 = floorDiv(r.lo[2], kBz);
-        pass.nbx = floorDiv(r.hi[0] - 1, kBx) - pass.bx0 + 1;
-        pass.nby = floorDiv(r.hi[1] - 1, kBy) - pass.by0 + 1;
-        const std::int64_t nbz = floorDiv(r.hi[2] - 1, kBz) - pass.bz0 + 1;
-        pass.cull = density.supportRadius() + halfDiag;
+        std::int64_t rows = 0;
+        BrickPass<T> pass = BrickPass<T>::over(slab, density, g, r, rows);
         pass.voxelX = voxelX.data() + (pass.bx0 - gbx0) * kBx;
         pass.brickX = brickX.data() + (pass.bx0 - gbx0);
         if (exactUnion && objs.unionable[*it]) {
           pass.counts = counts.data();
           pass.countBox = tile;
         }
-        for (std::int64_t row = 0; row < pass.nby * nbz; ++row) writeBrickRow(pass, row, w);
+        for (std::int64_t row = 0; row < rows; ++row) writeBrickRow(pass, row, w);
       }
       // 2. Exact model: where the filter ball of a voxel sees two or more
       // objects, Eq. 1 of their set union (not the maximum of their
@@ -512,15 +511,8 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
 
 VoxelizeStats writeTiledAnyType(const Grid& g, const IndexBox& region, const TiledObjects& objs,
                                 const SlabView& slab, const std::function<void(double)>& progress) {
-  switch (slab.dtype) {
-    case DType::UInt8:
-      return writeTiled<std::uint8_t>(g, region, objs, slab, progress);
-    case DType::UInt16:
-      return writeTiled<std::uint16_t>(g, region, objs, slab, progress);
-    case DType::Float32:
-      return writeTiled<float>(g, region, objs, slab, progress);
-  }
-  return {};
+  return withSampleType(
+      slab.dtype, [&](auto t) { return writeTiled<decltype(t)>(g, region, objs, slab, progress); });
 }
 
 // The generic writer: bricks classified by distance, rows through the model.
@@ -573,14 +565,9 @@ struct ObjectScratch {
   }
   void merge(const IndexBox& reached, std::size_t object, const SlabView& out,
              VoxelizeSummary& summary, bool intoOutput) {
-    switch (out.dtype) {
-      case DType::UInt8:
-        return mergeAs<std::uint8_t>(reached, object, out, summary, intoOutput);
-      case DType::UInt16:
-        return mergeAs<std::uint16_t>(reached, object, out, summary, intoOutput);
-      case DType::Float32:
-        return mergeAs<float>(reached, object, out, summary, intoOutput);
-    }
+    withSampleType(out.dtype, [&](auto t) {
+      mergeAs<decltype(t)>(reached, object, out, summary, intoOutput);
+    });
   }
   template <class T>
   void mergeAs(const IndexBox& reached, std::size_t object, const SlabView& out,
@@ -806,7 +793,6 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
       tiled.densities.push_back(writerDensity[o]);
       tiled.reach.push_back(writers[o]->reach());
       tiled.unionable.push_back(!containsSampledData(objects[o]));
-      tiled.rowSpans.push_back(writerDensity[o]->rowSpans());
       tiledObject.push_back(o);
       indexed[o] = 1;
     }

@@ -13,6 +13,7 @@
 #include <random>
 #include <vector>
 
+#include "test_support.h"
 #include "volsample/eq1_tables.h"
 #include "volsample/object_index.h"
 #include "volsample/render/analytic_tracer.h"
@@ -24,12 +25,7 @@
 namespace vs {
 namespace {
 
-Object leaf(const std::string& type, ShapePtr shape) {
-  Object o;
-  o.type = type;
-  o.shape = std::move(shape);
-  return o;
-}
+using test::leaf;
 
 // Random spheres, capsules and boxes around and across a grid of n^3 voxels:
 // many overlap, some cross the grid's faces, a few lie wholly outside it.
@@ -58,6 +54,13 @@ std::vector<Object> randomObjects(int count, double n, std::uint32_t seed, int k
   out.push_back(leaf("sphere", std::make_shared<Sphere>(Vec3(-20.0, 5.0, 5.0), 2.0)));
   out.push_back(leaf("sphere", std::make_shared<Sphere>(Vec3(1e6, 1e6, 1e6), 2.0)));
   return out;
+}
+
+// A csg node of two spheres (its distance is only a bound).
+Object twoSpheres(CsgOp op, const Vec3& ca, double ra, const Vec3& cb, double rb) {
+  return leaf("csg", std::make_shared<CsgShape>(
+                         op, std::vector<ShapePtr>{std::make_shared<Sphere>(ca, ra),
+                                                   std::make_shared<Sphere>(cb, rb)}));
 }
 
 Grid grid(std::int64_t nx, std::int64_t ny, std::int64_t nz) {
@@ -186,15 +189,8 @@ TEST(ObjectBins, EveryTileListsExactlyTheObjectsThatReachIt) {
 TEST(ObjectBvh, NearestEqualsTheSearchOverAllObjects) {
   std::vector<Object> objs = randomObjects(400, 40.0, 11);
   // CSG nodes, whose distances are only bounds.
-  const auto sphere = [](Vec3 c, double r) { return std::make_shared<Sphere>(c, r); };
-  objs.push_back(leaf(
-      "csg", std::make_shared<CsgShape>(
-                 CsgOp::Intersection, std::vector<ShapePtr>{sphere(Vec3(20.0), 6.0),
-                                                            sphere(Vec3(24.0, 20.0, 20.0), 6.0)})));
-  objs.push_back(leaf(
-      "csg", std::make_shared<CsgShape>(
-                 CsgOp::Difference, std::vector<ShapePtr>{sphere(Vec3(10.0), 5.0),
-                                                          sphere(Vec3(12.0, 10.0, 10.0), 4.0)})));
+  objs.push_back(twoSpheres(CsgOp::Intersection, Vec3(20.0), 6.0, Vec3(24.0, 20.0, 20.0), 6.0));
+  objs.push_back(twoSpheres(CsgOp::Difference, Vec3(10.0), 5.0, Vec3(12.0, 10.0, 10.0), 4.0));
   std::vector<const Shape*> shapes;
   std::vector<Aabb> boxes;
   for (const Object& o : objs) shapes.push_back(o.shape.get()), boxes.push_back(o.shape->bounds());
@@ -245,10 +241,7 @@ TEST(ObjectBvh, NearestEqualsTheSearchOverAllObjects) {
 TEST(ObjectBvh, AnalyticTracerHitsEqualTheSearchOverAllObjects) {
   std::vector<Object> objs = randomObjects(300, 40.0, 13);
   const auto sphere = [](Vec3 c, double r) { return std::make_shared<Sphere>(c, r); };
-  objs.push_back(leaf(
-      "csg", std::make_shared<CsgShape>(
-                 CsgOp::Difference, std::vector<ShapePtr>{sphere(Vec3(10.0), 5.0),
-                                                          sphere(Vec3(12.0, 10.0, 10.0), 4.0)})));
+  objs.push_back(twoSpheres(CsgOp::Difference, Vec3(10.0), 5.0, Vec3(12.0, 10.0, 10.0), 4.0));
   // A tie, away from the others.
   objs.push_back(leaf("sphere", sphere(Vec3(30.0, 70.0, 70.0), 2.0)));
   objs.push_back(leaf("sphere", sphere(Vec3(30.0, 70.0, 70.0), 2.0)));

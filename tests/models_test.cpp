@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "test_support.h"
 #include "volsample/density_model.h"
 #include "volsample/eq1_integrator.h"
 #include "volsample/eq1_tables.h"
@@ -34,12 +35,7 @@ std::shared_ptr<Eq1Tables> tablesFor(const FilterSpec& spec = {}) {
   return t;
 }
 
-Object leaf(const std::string& type, ShapePtr shape) {
-  Object o;
-  o.type = type;
-  o.shape = std::move(shape);
-  return o;
-}
+using test::leaf;
 
 // An object with its density under one model (the density refers to the object).
 struct Probe {

@@ -22,12 +22,7 @@
 namespace vs {
 namespace {
 
-Object leaf(const std::string& type, ShapePtr shape) {
-  Object o;
-  o.type = type;
-  o.shape = std::move(shape);
-  return o;
-}
+using test::leaf;
 
 // Objects spread over the grid, so most tiles meet only some of them.
 std::vector<Object> spreadScene() {

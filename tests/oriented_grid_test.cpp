@@ -47,12 +47,7 @@ Grid obliqueGrid(bool mirror = false) {
   return g;
 }
 
-Object leaf(const std::string& type, ShapePtr shape) {
-  Object o;
-  o.type = type;
-  o.shape = std::move(shape);
-  return o;
-}
+using test::leaf;
 
 void expectAffine(const Grid& g, const glm::dmat4& want) {
   const glm::dmat4 got = g.worldFromIndexMatrix();

@@ -27,12 +27,7 @@ namespace {
 constexpr Model kModels[] = {Model::Paper, Model::Distance, Model::Exact, Model::Point};
 constexpr DType kDTypes[] = {DType::UInt8, DType::UInt16, DType::Float32};
 
-Object leaf(const std::string& type, ShapePtr shape) {
-  Object o;
-  o.type = type;
-  o.shape = std::move(shape);
-  return o;
-}
+using test::leaf;
 
 // A few objects that overlap, cross the grid's edges and sit off the voxel
 // lattice, so every writer path (inside fills, band runs clipped mid-brick,

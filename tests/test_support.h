@@ -18,11 +18,20 @@
 #include <vector>
 
 #include "volsample/error.h"
+#include "volsample/object.h"
 #include "volsample/volume.h"
 
 namespace vs::test {
 
 namespace fs = std::filesystem;
+
+/// A top-level scene object of one shape (what the scene parser makes of a primitive).
+inline Object leaf(const std::string& type, ShapePtr shape) {
+  Object o;
+  o.type = type;
+  o.shape = std::move(shape);
+  return o;
+}
 
 /// A fresh directory under the system's temporary directory, removed with
 /// everything in it. Files go in work() (= path()); logs() is a sibling that

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "test_support.h"
 #include "volsample/eq1_tables.h"
 #include "volsample/error.h"
 #include "volsample/scene.h"
@@ -29,12 +30,7 @@ constexpr DType kDTypes[] = {DType::UInt8, DType::UInt16, DType::Float32};
 
 std::string name(Model m) { return std::string(modelName(m)); }
 
-Object leaf(const std::string& type, ShapePtr shape) {
-  Object o;
-  o.type = type;
-  o.shape = std::move(shape);
-  return o;
-}
+using test::leaf;
 
 Object sphereObj(const Vec3& c, double r) { return leaf("sphere", std::make_shared<Sphere>(c, r)); }
 

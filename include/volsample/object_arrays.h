@@ -34,6 +34,8 @@ struct ObjectArrayContext {
   std::filesystem::path baseDir;  // relative files resolve against it
   /// Parses one ordinary scene object (a lattice's "clip").
   std::function<Object(const JsonAt&)> parseObject;
+  /// Checks a "material" as on any scene object; shared by all the objects.
+  std::function<nlohmann::json(const JsonAt&)> parseMaterial;
 };
 
 /// Appends the objects `n` stands for to `out`. Throws vs::Error naming the

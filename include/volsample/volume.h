@@ -59,6 +59,21 @@ constexpr T fullDensityAs() {
   }
 }
 
+/// f(T{}) with T the sample type of `t` (uint8_t, uint16_t or float): the one
+/// switch for code templated on the sample type.
+template <class F>
+decltype(auto) withSampleType(DType t, F&& f) {
+  switch (t) {
+    case DType::UInt8:
+      return f(std::uint8_t{});
+    case DType::UInt16:
+      return f(std::uint16_t{});
+    case DType::Float32:
+      break;
+  }
+  return f(float{});
+}
+
 class Volume {
  public:
   Volume() = default;

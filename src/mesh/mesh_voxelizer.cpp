@@ -398,15 +398,8 @@ class MeshBandWriter final : public ObjectWriter {
   IndexBox reach() const override { return P_.reach; }
 
   VoxelizeStats write(const SlabView& slab, const std::function<void(double)>& progress) override {
-    switch (slab.dtype) {
-      case DType::UInt8:
-        return writeSlab<std::uint8_t>(slab, progress);
-      case DType::UInt16:
-        return writeSlab<std::uint16_t>(slab, progress);
-      case DType::Float32:
-        return writeSlab<float>(slab, progress);
-    }
-    return {};
+    return withSampleType(slab.dtype,
+                          [&](auto t) { return writeSlab<decltype(t)>(slab, progress); });
   }
 
  private:

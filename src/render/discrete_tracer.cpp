@@ -171,14 +171,12 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
           }
           // Fig. 4: the threshold is crossed between the previous and this sample.
           if (D >= tauMin && havePrev) {
-            // One threshold for all (a scene of one model and one kind of
-            // object): the owner is needed only at the crossing.
-            const int o = uniformThreshold_ ? -1 : owner(ray.at(t));
-            const double tau = uniformThreshold_ ? tauMin : thresholds_[o];
+            // The owner is searched for only at the crossing when all
+            // thresholds are equal (thresholdAt).
+            const double tau = thresholdAt(ray.at(t));
             if (D >= tau && prevD < tau) {
               found = true;
-              hitA = prevT, dA = prevD, hitB = t, dB = D;
-              hitObject = o >= 0 ? o : owner(ray.at(t));
+              hitA = prevT, dA = prevD, hitB = t, dB = D, hitObject = owner(ray.at(t));
               return false;
             }
           }
@@ -186,11 +184,10 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
           if (nearMisses && d2s >= 0.0 && d1s > d2s && d1s > D) {
             double tp, dp;
             parabolaPeak(t2s, d2s, t1s, d1s, t, D, &tp, &dp);
-            const int o = uniformThreshold_ ? -1 : owner(ray.at(tp));
-            const double ratio = std::min(1.0, dp / (o >= 0 ? thresholds_[o] : tauMin));
+            const double ratio = std::min(1.0, dp / thresholdAt(ray.at(tp)));
             if (ratio > r.nearRatio) {
               r.nearRatio = ratio, r.nearDensity = dp, r.nearT = tp;
-              r.nearObject = o >= 0 ? o : owner(ray.at(tp));
+              r.nearObject = owner(ray.at(tp));
             }
           }
           t2s = t1s, d2s = d1s, t1s = t, d1s = D;
@@ -259,7 +256,7 @@ double DiscreteTracer::transmittance(const Ray& ray, double tmax, bool soft,
           const double rise = D - runMin;
           if (rise <= kEscapeRise) return true;
           if (D >= tauMin || (soft && rise > maxRatio * tauMin)) {
-            const double tau = uniformThreshold_ ? tauMin : thresholds_[owner(ray.at(t))];
+            const double tau = thresholdAt(ray.at(t));
             if (D >= tau) {
               blocked = true;
               return false;
@@ -278,7 +275,7 @@ void DiscreteTracer::interiorPeak(const Ray& ray, double tHit, double* peakDensi
   const double u = sampler_->grid().voxelUnit();
   const double tEnd = tHit + 64.0 * u;
   const IndexRay ir(sampler_->grid(), ray);
-  const double tau = thresholds_[owner(ray.at(tHit))];
+  const double tau = thresholdAt(ray.at(tHit));
   double peak = sampler_->atIndex(ir.at(tHit));
   bool rising = true;
   *tExit = std::numeric_limits<double>::infinity();

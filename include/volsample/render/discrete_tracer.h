@@ -68,6 +68,10 @@ class DiscreteTracer : public Tracer {
   /// the lowest index), through the object BVH.
   int owner(const Vec3& p) const;
   double threshold(int object) const { return thresholds_[object]; }
+  /// The threshold of the object that owns p (no search when all are equal).
+  double thresholdAt(const Vec3& p) const {
+    return uniformThreshold_ ? minThreshold_ : thresholds_[owner(p)];
+  }
   const VolumeSampler& sampler() const { return *sampler_; }
 
   /// After a hit at tHit on `object`: the density maximum along the ray just

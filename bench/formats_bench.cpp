@@ -15,8 +15,8 @@
 
 #include "volsample/io/vdb.h"
 #include "volsample/io/volume_formats.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace {
 

@@ -29,10 +29,10 @@
 #include <vector>
 
 #include "render_timing.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/render/render.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace {
 

@@ -13,11 +13,11 @@
 #include <memory>
 
 #include "../tests/test_meshes.h"
-#include "volsample/eq1_tables.h"
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/mesh/mesh_voxelizer.h"
 #include "volsample/shapes/csg.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace {
 

@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "volsample/mesh/mesh_shape.h"
-#include "volsample/scene.h"
+#include "volsample/scene/scene.h"
 #include "volsample/shapes/transformed.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace {
 

@@ -22,10 +22,10 @@
 #include <string>
 
 #include "render_timing.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/render/render.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace {
 

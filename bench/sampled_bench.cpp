@@ -20,8 +20,8 @@
 #include "volsample/render/light.h"
 #include "volsample/render/material.h"
 #include "volsample/sampled/dataset.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace {
 

@@ -25,10 +25,10 @@
 #include <string>
 #include <vector>
 
-#include "volsample/density_model.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/models/density_model.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace {
 

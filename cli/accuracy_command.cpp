@@ -10,11 +10,11 @@
 #include <optional>
 
 #include "commands.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/render/accuracy.h"
 #include "volsample/render/render_settings.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs_cli {
 

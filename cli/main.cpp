@@ -14,15 +14,15 @@
 #include <optional>
 
 #include "commands.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
 #include "volsample/io/info.h"
 #include "volsample/io/png.h"
 #include "volsample/io/slice.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/mesh/mesh_scene.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace {
 

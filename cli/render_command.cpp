@@ -11,13 +11,13 @@
 #include <optional>
 
 #include "commands.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/pfm.h"
 #include "volsample/io/png.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/render/render.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs_cli {
 

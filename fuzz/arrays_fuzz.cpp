@@ -1,7 +1,7 @@
 // The array files of many-object scenes (object_arrays.h): spheres from .pdb, .csv and .npy,
 // capsules from .csv and .npy. The first byte picks the reader; the rest is the file.
 #include "fuzz_support.h"
-#include "volsample/object_arrays.h"
+#include "volsample/scene/object_arrays.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;

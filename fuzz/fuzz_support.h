@@ -19,8 +19,8 @@
 #include <fstream>
 #include <string>
 
-#include "volsample/error.h"
-#include "volsample/volume.h"
+#include "volsample/core/error.h"
+#include "volsample/core/volume.h"
 
 namespace vs::fuzz {
 

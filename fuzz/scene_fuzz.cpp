@@ -8,7 +8,7 @@
 #include "fuzz_support.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/render/render.h"
-#include "volsample/scene.h"
+#include "volsample/scene/scene.h"
 
 namespace {
 

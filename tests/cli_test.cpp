@@ -19,8 +19,8 @@
 #include "test_support.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/io/png.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 namespace {

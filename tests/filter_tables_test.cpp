@@ -5,11 +5,11 @@
 #include <cmath>
 #include <random>
 
-#include "volsample/eq1_integrator.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
-#include "volsample/filter.h"
-#include "volsample/quadrature.h"
+#include "volsample/filters/eq1_integrator.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
+#include "volsample/filters/filter.h"
+#include "volsample/filters/quadrature.h"
 
 namespace vs {
 namespace {

@@ -13,14 +13,14 @@
 #include <vector>
 
 #include "test_support.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/nifti.h"
 #include "volsample/io/vdb.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/sampled/dataset.h"
-#include "volsample/scene.h"
-#include "volsample/volume.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/core/volume.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace {
 

@@ -20,7 +20,7 @@
 
 #include "nifti_files.h"
 #include "test_support.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/info.h"
 #include "volsample/io/nifti.h"
@@ -28,7 +28,7 @@
 #include "volsample/io/png.h"
 #include "volsample/io/slice.h"
 #include "volsample/io/volume_formats.h"
-#include "volsample/volume.h"
+#include "volsample/core/volume.h"
 
 namespace fs = std::filesystem;
 

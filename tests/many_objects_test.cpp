@@ -14,13 +14,13 @@
 #include <vector>
 
 #include "test_support.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/object_index.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/voxelize/object_index.h"
 #include "volsample/render/analytic_tracer.h"
 #include "volsample/render/discrete_tracer.h"
-#include "volsample/scene.h"
+#include "volsample/scene/scene.h"
 #include "volsample/shapes/all.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 namespace {

@@ -13,10 +13,10 @@
 #include <vector>
 
 #include "test_support.h"
-#include "volsample/density_model.h"
-#include "volsample/eq1_integrator.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
+#include "volsample/models/density_model.h"
+#include "volsample/filters/eq1_integrator.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
 #include "volsample/shapes/all.h"
 
 namespace vs {

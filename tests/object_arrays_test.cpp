@@ -1,7 +1,7 @@
 // Scene arrays (object_arrays.h): spheres and capsules inline and from .xyz,
 // .pdb, .csv and .npy files, lattices and their cells, and errors that name
 // the key, the element or the file's row.
-#include "volsample/object_arrays.h"
+#include "volsample/scene/object_arrays.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -11,8 +11,8 @@
 #include <fstream>
 #include <string>
 
-#include "volsample/error.h"
-#include "volsample/scene.h"
+#include "volsample/core/error.h"
+#include "volsample/scene/scene.h"
 #include "volsample/shapes/all.h"
 
 namespace vs {

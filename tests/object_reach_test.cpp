@@ -4,7 +4,7 @@
 // for bit that tile of the whole grid, every voxel outside an object's reach
 // is 0 when that object is voxelized alone, and objects far from a tile are
 // culled from it.
-#include "volsample/object_reach.h"
+#include "volsample/voxelize/object_reach.h"
 
 #include <gtest/gtest.h>
 
@@ -14,10 +14,10 @@
 
 #include "test_meshes.h"
 #include "test_support.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/shapes/all.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 namespace {

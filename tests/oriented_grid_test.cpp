@@ -15,15 +15,15 @@
 
 #include "nifti_files.h"
 #include "test_support.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
 #include "volsample/io/nifti.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/render/render.h"
-#include "volsample/scene.h"
+#include "volsample/scene/scene.h"
 #include "volsample/shapes/all.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 namespace {

@@ -13,13 +13,13 @@
 
 #include "test_meshes.h"
 #include "test_support.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/shapes/all.h"
-#include "volsample/voxel_sink.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxel_sink.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 namespace {

@@ -18,15 +18,15 @@
 
 #include "nifti_files.h"
 #include "test_support.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/nifti.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/mesh/mesh.h"
 #include "volsample/render/render.h"
 #include "volsample/render/render_settings.h"
-#include "volsample/scene.h"
-#include "volsample/volume.h"
+#include "volsample/scene/scene.h"
+#include "volsample/core/volume.h"
 
 namespace {
 

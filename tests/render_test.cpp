@@ -21,8 +21,8 @@
 #include <string>
 
 #include "test_support.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/io/pfm.h"
 #include "volsample/io/png.h"
@@ -32,9 +32,9 @@
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/render/sampler.h"
 #include "volsample/render/skip_grid.h"
-#include "volsample/scene.h"
+#include "volsample/scene/scene.h"
 #include "volsample/shapes/all.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 namespace {

@@ -20,7 +20,7 @@
 
 #include "nifti_files.h"
 #include "test_support.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/render/dvr.h"
 #include "volsample/render/light.h"
@@ -30,9 +30,9 @@
 #include "volsample/sampled/molecule.h"
 #include "volsample/sampled/sampled_shape.h"
 #include "volsample/sampled/window.h"
-#include "volsample/scene.h"
+#include "volsample/scene/scene.h"
 #include "volsample/shapes/transformed.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace {
 

@@ -1,11 +1,11 @@
 // Scene parsing: transforms mean what docs/SCENE.md says.
-#include "volsample/scene.h"
+#include "volsample/scene/scene.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/shapes/all.h"
 
 namespace vs {

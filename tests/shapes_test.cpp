@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/shapes/all.h"
 
 namespace vs {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "volsample/math.h"
+#include "volsample/core/math.h"
 #include "volsample/mesh/mesh.h"
 
 namespace vs::test {

@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "volsample/error.h"
-#include "volsample/object.h"
-#include "volsample/volume.h"
+#include "volsample/core/error.h"
+#include "volsample/models/object.h"
+#include "volsample/core/volume.h"
 
 namespace vs::test {
 

@@ -3,7 +3,7 @@
 // independence, union by maximum, CSG identities on densities, the value
 // mapping, where each voxel is evaluated, statistics, metadata and interior
 // filling.
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 #include <gtest/gtest.h>
 
@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "test_support.h"
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
-#include "volsample/scene.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
+#include "volsample/scene/scene.h"
 #include "volsample/shapes/all.h"
 
 namespace vs {
@@ -314,7 +314,7 @@ TEST(VoxelizerPrimitives, DtypeMappingIsRoundOfScaledDensity) {
 }
 
 TEST(VoxelizerPrimitives, QuantizationRoundsNearTiesCorrectly) {
-  // BUG (include/volsample/volume.h, quantizeU8 / quantizeU16): `d * 255.f +
+  // BUG (include/volsample/core/volume.h, quantizeU8 / quantizeU16): `d * 255.f +
   // 0.5f` is evaluated in float, so values just below a half-integer round up.
   EXPECT_EQ(quantizeU8(0.809803903f), 206);     // 255 D = 206.4999953; got 207
   EXPECT_EQ(quantizeU8(0.93921566f), 239);      // 255 D = 239.4999933; got 240

@@ -34,7 +34,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs_python {
 

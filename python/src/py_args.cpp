@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/mesh/mesh_scene.h"
 
 namespace vs_python {

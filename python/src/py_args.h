@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "volsample/grid.h"
+#include "volsample/core/grid.h"
 #include "volsample/mesh/mesh.h"
 #include "volsample/mesh/mesh_shape.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs_python {
 

@@ -10,10 +10,10 @@
 #include "long_call.h"
 #include "py_args.h"
 #include "py_volume.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/render/render.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs_python {
 

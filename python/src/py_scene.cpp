@@ -33,11 +33,11 @@
 #include "long_call.h"
 #include "py_args.h"
 #include "py_volume.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/mesh/mesh_scene.h"
-#include "volsample/object_reach.h"
-#include "volsample/scene.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/object_reach.h"
+#include "volsample/scene/scene.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs_python {
 

@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "py_args.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs_python {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs_python {
 

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "volsample/volume.h"
+#include "volsample/core/volume.h"
 
 namespace vs_python {
 

@@ -14,7 +14,7 @@
 #include <ctime>
 #include <filesystem>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs {
 

@@ -6,7 +6,7 @@
 
 #include <algorithm>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/atomic_file.h"
 
 namespace vs {

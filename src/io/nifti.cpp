@@ -19,7 +19,7 @@
 #include <string_view>
 #include <vector>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/gzip_writer.h"
 #include "volsample/io/sample_type.h"

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/atomic_file.h"
 
 namespace vs {

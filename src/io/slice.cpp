@@ -6,7 +6,7 @@
 #include <array>
 #include <cmath>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs {
 

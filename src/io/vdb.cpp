@@ -34,7 +34,7 @@
 #include <vector>
 
 #include "vdb_precheck.h"
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/volume_formats.h"
 

@@ -36,7 +36,7 @@
 #include <string_view>
 #include <vector>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs {
 

@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/nifti.h"
 #include "volsample/io/vdb.h"
 

@@ -11,9 +11,9 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/mesh/mesh.h"
-#include "volsample/volume.h"
+#include "volsample/core/volume.h"
 
 namespace vs {
 

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
 
 namespace vs {
 

@@ -10,7 +10,7 @@
 #include <map>
 #include <numeric>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs {
 

@@ -8,7 +8,7 @@
 #include "volsample/render/camera.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/shapes/sphere.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 

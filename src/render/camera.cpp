@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include "volsample/error.h"
-#include "volsample/json_at.h"
+#include "volsample/core/error.h"
+#include "volsample/core/json_at.h"
 
 namespace vs {
 

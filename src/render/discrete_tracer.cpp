@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/shapes/csg.h"
 
 namespace vs {

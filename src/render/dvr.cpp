@@ -7,13 +7,13 @@
 #include <limits>
 #include <memory>
 
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
-#include "volsample/json_at.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
+#include "volsample/core/json_at.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/render/sampler.h"
 #include "volsample/render/skip_grid.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 

@@ -2,7 +2,7 @@
 
 #include <limits>
 
-#include "volsample/json_at.h"
+#include "volsample/core/json_at.h"
 
 namespace vs {
 

@@ -1,6 +1,6 @@
 #include "volsample/render/material.h"
 
-#include "volsample/json_at.h"
+#include "volsample/core/json_at.h"
 
 namespace vs {
 

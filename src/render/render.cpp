@@ -11,12 +11,12 @@
 #include <limits>
 #include <thread>
 
-#include "volsample/eq1_tables.h"
-#include "volsample/error.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
 #include "volsample/render/analytic_tracer.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/render/integrator.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 

@@ -2,7 +2,7 @@
 
 #include <set>
 
-#include "volsample/json_at.h"
+#include "volsample/core/json_at.h"
 #include "volsample/render/render.h"
 
 namespace vs {

@@ -2,7 +2,7 @@
 
 #include <oneapi/tbb/parallel_for.h>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs {
 

@@ -6,7 +6,7 @@
 #include <cctype>
 #include <cmath>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/io/nifti.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/sampled/molecule.h"

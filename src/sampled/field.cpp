@@ -6,7 +6,7 @@
 #include <cmath>
 #include <glm/gtc/matrix_inverse.hpp>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs {
 

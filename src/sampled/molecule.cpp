@@ -11,7 +11,7 @@
 #include <sstream>
 #include <thread>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs {
 

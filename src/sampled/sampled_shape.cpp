@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 
 namespace vs {
 

@@ -4,7 +4,7 @@
 
 #include <limits>
 
-#include "volsample/error.h"
+#include "volsample/core/error.h"
 #include "volsample/shapes/intervals.h"
 
 namespace vs {

@@ -1,8 +1,8 @@
 // A consumer of the installed package: parses a one-sphere scene, voxelizes it
 // and checks the result, through the public headers only.
-#include <volsample/error.h>
-#include <volsample/scene.h>
-#include <volsample/voxelizer.h>
+#include <volsample/core/error.h>
+#include <volsample/scene/scene.h>
+#include <volsample/voxelize/voxelizer.h>
 
 #include <cstdio>
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "volsample/volume.h"
+#include "volsample/core/volume.h"
 
 namespace vs {
 

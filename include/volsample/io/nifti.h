@@ -24,7 +24,7 @@
 #include <glm/mat4x4.hpp>
 #include <string>
 
-#include "volsample/volume.h"
+#include "volsample/core/volume.h"
 
 namespace vs {
 

@@ -12,8 +12,8 @@
 #include <memory>
 #include <string>
 
-#include "volsample/volume.h"
-#include "volsample/voxel_sink.h"
+#include "volsample/core/volume.h"
+#include "volsample/voxelize/voxel_sink.h"
 
 namespace vs {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "volsample/io/png.h"
-#include "volsample/volume.h"
+#include "volsample/core/volume.h"
 
 namespace vs {
 

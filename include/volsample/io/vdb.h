@@ -27,8 +27,8 @@
 #include <string>
 #include <vector>
 
-#include "volsample/volume.h"
-#include "volsample/voxel_sink.h"
+#include "volsample/core/volume.h"
+#include "volsample/voxelize/voxel_sink.h"
 
 namespace vs {
 

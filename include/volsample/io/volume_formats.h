@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "volsample/io/nrrd.h"
-#include "volsample/volume.h"
-#include "volsample/voxel_sink.h"
+#include "volsample/core/volume.h"
+#include "volsample/voxelize/voxel_sink.h"
 
 namespace vs {
 

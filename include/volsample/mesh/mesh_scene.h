@@ -6,10 +6,10 @@
 #include <optional>
 #include <string>
 
-#include "volsample/filter.h"
+#include "volsample/filters/filter.h"
 #include "volsample/mesh/mesh.h"
 #include "volsample/mesh/mesh_shape.h"
-#include "volsample/scene.h"
+#include "volsample/scene/scene.h"
 
 namespace vs {
 

@@ -28,7 +28,7 @@
 
 #include "volsample/mesh/mesh.h"
 #include "volsample/mesh/triangle_bvh.h"
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

@@ -28,10 +28,10 @@
 
 #include <functional>
 
-#include "volsample/density_model.h"
-#include "volsample/eq1_tables.h"
+#include "volsample/models/density_model.h"
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/mesh/mesh_shape.h"
-#include "volsample/voxelizer.h"
+#include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 

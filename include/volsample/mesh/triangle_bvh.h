@@ -19,7 +19,7 @@
 #include <limits>
 #include <vector>
 
-#include "volsample/math.h"
+#include "volsample/core/math.h"
 
 namespace vs {
 

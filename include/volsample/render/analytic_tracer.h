@@ -6,9 +6,9 @@
 
 #include <vector>
 
-#include "volsample/object_index.h"
+#include "volsample/voxelize/object_index.h"
 #include "volsample/render/tracer.h"
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

@@ -15,7 +15,7 @@
 #include <optional>
 #include <string>
 
-#include "volsample/math.h"
+#include "volsample/core/math.h"
 
 namespace vs {
 

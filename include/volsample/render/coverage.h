@@ -12,7 +12,7 @@
 // approximation for its non-planar entity tables.
 #pragma once
 
-#include "volsample/density_table.h"
+#include "volsample/filters/density_table.h"
 
 namespace vs {
 

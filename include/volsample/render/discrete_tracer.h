@@ -26,12 +26,12 @@
 
 #include <vector>
 
-#include "volsample/object_index.h"
+#include "volsample/voxelize/object_index.h"
 #include "volsample/render/render_settings.h"
 #include "volsample/render/sampler.h"
 #include "volsample/render/skip_grid.h"
 #include "volsample/render/tracer.h"
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

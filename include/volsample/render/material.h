@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "volsample/math.h"
+#include "volsample/core/math.h"
 
 namespace vs {
 

@@ -11,7 +11,7 @@
 #include <optional>
 #include <string>
 
-#include "volsample/math.h"
+#include "volsample/core/math.h"
 #include "volsample/render/sampler.h"
 
 namespace vs {

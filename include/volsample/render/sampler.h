@@ -20,8 +20,8 @@
 
 #include <cstdint>
 
-#include "volsample/grid.h"
-#include "volsample/volume.h"
+#include "volsample/core/grid.h"
+#include "volsample/core/volume.h"
 
 namespace vs {
 

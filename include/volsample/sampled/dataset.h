@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "volsample/math.h"
+#include "volsample/core/math.h"
 
 namespace vs {
 

@@ -21,8 +21,8 @@
 #include <string_view>
 #include <vector>
 
-#include "volsample/grid.h"
-#include "volsample/math.h"
+#include "volsample/core/grid.h"
+#include "volsample/core/math.h"
 
 namespace vs {
 

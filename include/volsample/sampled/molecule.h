@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "volsample/math.h"
-#include "volsample/volume.h"
+#include "volsample/core/math.h"
+#include "volsample/core/volume.h"
 
 namespace vs {
 

@@ -16,7 +16,7 @@
 #pragma once
 
 #include "volsample/sampled/field.h"
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

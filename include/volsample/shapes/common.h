@@ -7,9 +7,9 @@
 #include <cmath>
 #include <string_view>
 
-#include "volsample/error.h"
-#include "volsample/math.h"
-#include "volsample/shape.h"
+#include "volsample/core/error.h"
+#include "volsample/core/math.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs::detail {
 

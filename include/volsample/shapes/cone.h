@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

@@ -1,7 +1,7 @@
 // Capped solid cylinder: two flat caps, a tubular side and two rim edges.
 #pragma once
 
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 #include "volsample/shapes/common.h"
 
 namespace vs {

@@ -3,7 +3,7 @@
 // is true only on the disk itself) but sdf is the distance to the flat disk.
 #pragma once
 
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 #include "volsample/shapes/common.h"
 
 namespace vs {

@@ -2,7 +2,7 @@
 // used by CSG and by primitives made of several convex pieces.
 #pragma once
 
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

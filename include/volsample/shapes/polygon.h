@@ -6,7 +6,7 @@
 #include <limits>
 #include <vector>
 
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 #include "volsample/shapes/common.h"
 
 namespace vs {

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "volsample/shape.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

@@ -1,0 +1,61 @@
+// The reconstruction filter of Eq. 1: a spherical support of radius R (voxel
+// units) with a radial weight h(r), normalized so that a voxel deep inside a
+// solid gets density exactly 1, i.e. the integral of h over the ball is 1.
+//
+//   bartlett  h(r) ∝ 1 - r/R          (the paper's choice, the default)
+//   box       h(r) ∝ 1
+//   gaussian  h(r) ∝ exp(-r²/(2σ²))   truncated at R, σ = R/2 unless given
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace vs {
+
+enum class Kernel { Bartlett, Box, Gaussian };
+
+/// One entry of the filter registry: what the CLI, Python and the docs say
+/// about a kernel.
+struct KernelInfo {
+  Kernel kernel;
+  std::string_view name;  // as in --filter and the scene's "kernel"
+  std::string_view help;  // one line
+  bool takesSigma;        // whether "sigma" applies
+};
+
+/// Every kernel, in registry order.
+std::span<const KernelInfo> kernelInfos();
+
+std::string_view kernelName(Kernel k);
+Kernel parseKernel(std::string_view name);  // throws vs::Error
+
+struct FilterSpec {
+  Kernel kernel = Kernel::Bartlett;
+  double radius = 3.0;  // voxel units
+  double sigma = 0.0;   // voxel units, gaussian only; <= 0 means radius / 2
+};
+
+class Filter {
+ public:
+  /// Validates the spec (radius in (0, 64], finite sigma in (0, ∞)); throws vs::Error.
+  explicit Filter(const FilterSpec& spec);
+
+  const FilterSpec& spec() const { return spec_; }
+  Kernel kernel() const { return spec_.kernel; }
+  double radius() const { return spec_.radius; }
+  double sigma() const { return sigma_; }
+
+  /// The normalized weight h(r) (zero for r > R): ∫_ball h dV = 1.
+  double weight(double r) const;
+
+  /// A short stable key that identifies the filter, for table caches.
+  std::string key() const;
+
+ private:
+  FilterSpec spec_;
+  double sigma_ = 0.0;
+  double norm_ = 1.0;  // the constant c in h(r) = c * shape(r)
+};
+
+}  // namespace vs

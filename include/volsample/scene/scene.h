@@ -1,0 +1,44 @@
+// Scene files (JSON, spec/INTERFACE.md): grid, filter, model, dtype, objects,
+// and the renderer's camera/lights/render blocks (kept as JSON for it).
+//
+// Parsing is strict: unknown keys, wrong types, non-finite numbers, bad sizes
+// and degenerate geometry are errors whose message names the file and the
+// key's path, e.g. "scene.json: objects[2].radius: must be positive (got -1)".
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "volsample/models/density_model.h"
+#include "volsample/filters/filter.h"
+#include "volsample/core/grid.h"
+#include "volsample/models/object.h"
+#include "volsample/core/volume.h"
+
+namespace vs {
+
+struct Scene {
+  Grid grid;
+  FilterSpec filter;
+  Model model = Model::Distance;  // the documented default
+  DType dtype = DType::UInt8;
+  std::vector<Object> objects;
+  nlohmann::json camera, lights, render;  // for the renderer; null when absent
+  std::filesystem::path file;             // where it was read from ("" for strings)
+  /// `"grid": {"like": FILE}` of a NIfTI file: its sform/qform codes, which a
+  /// NIfTI output keeps so that it lies on the scan in every viewer.
+  std::optional<int> niftiSformCode, niftiQformCode;
+};
+
+/// Reads and validates a scene file; relative paths inside resolve against its folder.
+Scene loadScene(const std::filesystem::path& path);
+
+/// Parses scene JSON text; `sourceName` prefixes error messages and relative
+/// file paths ("volume" objects) resolve against `baseDir`.
+Scene parseScene(const std::string& text, const std::string& sourceName,
+                 const std::filesystem::path& baseDir = {});
+
+}  // namespace vs

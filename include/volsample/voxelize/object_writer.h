@@ -1,0 +1,74 @@
+// How one object's densities get into the output: prepared once, written slab
+// by slab (voxel_sink.h).
+//
+// Contract. An ObjectWriter is made for one top-level object, one grid, one
+// output region and one model. reach() is the part of the region the object
+// can change (its bounds dilated by the filter support); write() adds the
+// object to a slab of the output (union by maximum, quantized to the slab's
+// dtype) over reach() ∩ slab.box and touches nothing else. A voxel's value
+// depends only on the object and the voxel's global index, never on the
+// region or the slab, so a region is bit-identical to that block of the whole
+// grid. write() is called from one thread and runs parallel inside; its
+// result is the same for any thread count.
+//
+// The generic writer (voxelizer.cpp) classifies bricks by distance and asks
+// the density model along voxel rows. A shape with a faster way offers it
+// through Shape::fastWriter() (a mesh's narrow band, mesh_voxelizer.h); the
+// voxelizer itself knows no concrete shape.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+
+#include "volsample/core/grid.h"
+#include "volsample/voxelize/voxel_sink.h"
+
+namespace vs {
+
+class ObjectDensity;
+class Eq1Tables;
+enum class Model;
+
+struct VoxelizeStats {
+  std::uint64_t bandVoxels = 0;      // voxels evaluated by the model
+  std::uint64_t interiorVoxels = 0;  // voxels filled as deep inside
+  std::uint64_t skippedBricks = 0;
+
+  VoxelizeStats& operator+=(const VoxelizeStats& o) {
+    bandVoxels += o.bandVoxels;
+    interiorVoxels += o.interiorVoxels;
+    skippedBricks += o.skippedBricks;
+    return *this;
+  }
+};
+
+/// What a writer is made for. Everything is borrowed and outlives the writer.
+struct WriterContext {
+  const Grid* grid = nullptr;
+  IndexBox region;  // the output's voxels (within grid->box())
+  Model model;
+  const ObjectDensity* density = nullptr;
+  const Eq1Tables* tables = nullptr;
+};
+
+class ObjectWriter {
+ public:
+  virtual ~ObjectWriter() = default;
+  /// The voxels of the region this object can change (maybe empty).
+  virtual IndexBox reach() const = 0;
+  /// Adds the object to reach() ∩ slab.box. `progress` gets the fraction of
+  /// this call done, from any thread, at most ~100 times.
+  virtual VoxelizeStats write(const SlabView& slab,
+                              const std::function<void(double)>& progress) = 0;
+};
+
+/// The shape's fast writer when it has one (Shape::fastWriter), else the
+/// generic brick writer.
+std::unique_ptr<ObjectWriter> makeObjectWriter(const WriterContext& context);
+
+/// The voxels of `region` within `support` (world units) of `bounds`: what a
+/// writer may touch. Empty for empty or non-finite bounds.
+IndexBox reachOf(const Grid& grid, const IndexBox& region, const Aabb& bounds, double support);
+
+}  // namespace vs

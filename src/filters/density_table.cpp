@@ -1,0 +1,70 @@
+#include "volsample/filters/density_table.h"
+
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace vs {
+
+DensityTable::DensityTable(std::string name, double x0, double x1, int n, const SampleFn& f,
+                           int midpointChecks)
+    : name_(std::move(name)), x0_(x0), x1_(x1) {
+  n = std::max(n, 2);
+  const double dx = (x1 - x0) / (n - 1);
+  invDx_ = 1.0 / dx;
+  last_ = n - 1;
+  values_.resize(n);
+  std::vector<double> exact(n), errors(n);
+  // Samples are independent, so they are computed in parallel; the result does
+  // not depend on the thread count.
+  tbb::parallel_for(0, n, [&](int i) { exact[i] = f(x0 + dx * i, &errors[i]); });
+  for (int i = 0; i < n; ++i) {
+    values_[i] = static_cast<float>(exact[i]);
+    quadratureError_ = std::max(quadratureError_, errors[i]);
+    floatError_ = std::max(floatError_, std::abs(double(values_[i]) - exact[i]));
+  }
+  // Interpolation error, measured where it is largest for a smooth profile: midpoints.
+  const int checks = std::min(midpointChecks, n - 1);
+  for (int c = 0; c < checks; ++c) {
+    const int i = static_cast<int>((static_cast<long long>(c) * (n - 1)) / checks);
+    const double xm = x0 + dx * (i + 0.5);
+    double err = 0.0;
+    const double direct = f(xm, &err);
+    const double lin = 0.5 * (exact[i] + exact[i + 1]);
+    interpolationError_ = std::max(interpolationError_, std::abs(direct - lin));
+  }
+}
+
+DensityTable DensityTable::mapped(const std::function<double(double)>& g, std::string name) const {
+  DensityTable t = *this;
+  t.name_ = std::move(name);
+  for (float& v : t.values_) v = static_cast<float>(g(v));
+  return t;
+}
+
+DensityTable2D::DensityTable2D(std::string name, double x0, double x1, int n, const SampleFn& f)
+    : name_(std::move(name)), x0_(x0), n_(std::max(n, 2)) {
+  const double dx = (x1 - x0) / (n_ - 1);
+  invDx_ = 1.0 / dx;
+  values_.resize(static_cast<std::size_t>(n_) * n_);
+  std::vector<double> errors(values_.size());
+  tbb::parallel_for(0, n_, [&](int j) {
+    for (int i = 0; i < n_; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * n_ + i;
+      values_[k] = static_cast<float>(f(x0 + dx * i, x0 + dx * j, &errors[k]));
+    }
+  });
+  for (double e : errors) quadratureError_ = std::max(quadratureError_, e);
+  // Interpolation error at cell centres along the diagonal and one off-diagonal line.
+  for (int c = 0; c + 1 < n_; c += std::max(1, n_ / 32)) {
+    for (int row : {c, (c + n_ / 3) % (n_ - 1)}) {
+      const double x = x0 + dx * (c + 0.5), y = x0 + dx * (row + 0.5);
+      double e = 0.0;
+      interpolationError_ = std::max(interpolationError_, std::abs(f(x, y, &e) - (*this)(x, y)));
+    }
+  }
+}
+
+}  // namespace vs

@@ -1,0 +1,601 @@
+#include "volsample/scene/scene.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "volsample/core/error.h"
+#include "volsample/io/volume_formats.h"
+#include "volsample/core/json_at.h"
+#include "volsample/mesh/mesh_shape.h"
+#include "volsample/scene/object_arrays.h"
+#include "volsample/sampled/sampled_shape.h"
+#include "volsample/sampled/volume_object.h"
+#include "volsample/shapes/all.h"
+
+namespace vs {
+
+namespace {
+
+using nlohmann::json;
+
+// Every object accepts these besides its own keys.
+const std::set<std::string> kCommonKeys = {"type",   "name",      "material", "scale",
+                                           "rotate", "translate", "pivot"};
+
+std::set<std::string> withCommon(std::set<std::string> keys) {
+  keys.insert(kCommonKeys.begin(), kCommonKeys.end());
+  return keys;
+}
+
+// Shape constructors and name parsers throw vs::Error without a location; add it.
+template <class F>
+auto located(const JsonAt& n, F&& make) {
+  try {
+    return make();
+  } catch (const Error& e) {
+    n.fail(e.what());
+  }
+}
+
+// Resource limits (docs/RELIABILITY.md): inputs past them are refused before
+// any work, with the number they would need.
+constexpr int kMaxJsonDepth = 200;  // nesting of arrays and objects
+constexpr int kMaxCsgDepth = 64;    // csg nodes inside csg nodes
+// ~3.5e13, e.g. 32768^3: tiled runs (volsample.distributed) and sparse .vdb
+// output never allocate the whole grid; a dense volume is checked against the
+// machine's memory when it is allocated.
+constexpr double kMaxGridVoxels = double(1ull << 45);
+
+struct ParseContext {
+  double defaultThickness;             // one voxel (smallest spacing)
+  std::filesystem::path baseDir = {};  // relative file paths resolve against it
+  DatasetCache* datasets = nullptr;    // "volume" objects' data, read once per file
+  int csgDepth = 0;                    // csg nodes above this object
+};
+
+// Where scale and rotation act when no "pivot" is given.
+enum class DefaultPivot {
+  BoundsCentre,  // primitives and volumes: a rotated box turns about its own centre
+  Origin,        // meshes: about the file's own origin, as in every modelling tool
+};
+
+ShapePtr applyTransform(const JsonAt& n, ShapePtr shape,
+                        DefaultPivot defaultPivot = DefaultPivot::BoundsCentre) {
+  if (!n.has("scale") && !n.has("rotate") && !n.has("translate")) {
+    if (n.has("pivot")) n.at("pivot").fail("'pivot' needs 'scale' or 'rotate'");
+    return shape;
+  }
+  // world = pivot + R * (s * (p - pivot)) + translate (DefaultPivot above).
+  const Aabb b = shape->bounds();
+  const Vec3 pivot = n.has("pivot")                         ? n.at("pivot").vec3()
+                     : defaultPivot == DefaultPivot::Origin ? Vec3(0.0)
+                                                            : 0.5 * (b.lo + b.hi);
+  const double s = n.has("scale") ? n.at("scale").positive() : 1.0;
+  Mat3 R(1.0);
+  if (n.has("rotate")) {
+    const JsonAt r = n.at("rotate");
+    if (r.raw().is_array()) {
+      R = rotationFromEulerDeg(r.vec3());
+    } else {
+      r.requireObject({"axis", "angle_deg"});
+      const Vec3 axis = r.at("axis").vec3();
+      if (glm::length(axis) < 1e-12) r.at("axis").fail("must not be the zero vector");
+      R = rotationFromAxisAngle(axis, r.at("angle_deg").number());
+    }
+  }
+  const Vec3 t = n.has("translate") ? n.at("translate").vec3() : Vec3(0.0);
+  const Vec3 translation = pivot + t - R * (s * pivot);
+  // A box stays a box under a rigid motion and uniform scale: fold the
+  // transform into its own centre, extents and axes, which keeps the
+  // voxelizer's inlined box kernels (an oriented box is a Box, not a wrapper).
+  if (const auto* box = dynamic_cast<const Box*>(shape.get())) {
+    const Vec3 centre = R * (s * box->center()) + translation;
+    const Vec3 half = s * box->halfExtents();
+    const Mat3 axes = R * box->rotation();
+    return located(n, [&] {
+      return std::static_pointer_cast<const Shape>(std::make_shared<Box>(centre, half, axes));
+    });
+  }
+  return located(n, [&] {
+    return std::static_pointer_cast<const Shape>(
+        std::make_shared<TransformedShape>(shape, R, translation, s));
+  });
+}
+
+double thicknessOf(const JsonAt& n, const ParseContext& ctx) {
+  return n.has("thickness") ? n.at("thickness").nonNegative() : ctx.defaultThickness;
+}
+
+// A file path; a relative one resolves against the scene's directory.
+std::filesystem::path filePath(const JsonAt& f, const ParseContext& ctx) {
+  std::filesystem::path file = f.string();
+  if (file.is_relative()) file = ctx.baseDir / file;
+  return file;
+}
+
+// "spacing": one positive number or three.
+Vec3 parseSpacing(const JsonAt& s) {
+  if (!s.raw().is_array()) return Vec3(s.positive());
+  const Vec3 spacing = s.vec3();
+  for (int a = 0; a < 3; ++a)
+    if (!(spacing[a] > 0)) s.at(a).fail(fmt::format("must be positive (got {:g})", spacing[a]));
+  return spacing;
+}
+
+Object parseObject(const JsonAt& n, const ParseContext& ctx);
+
+ShapePtr parsePrimitive(const JsonAt& n, const std::string& type, const ParseContext& ctx) {
+  auto make = [&](auto factory) {
+    return located(n, [&] { return std::static_pointer_cast<const Shape>(factory()); });
+  };
+  if (type == "sphere") {
+    n.requireObject(withCommon({"center", "radius"}));
+    const Vec3 c = n.at("center").vec3();
+    const double r = n.at("radius").positive();
+    return make([&] { return std::make_shared<Sphere>(c, r); });
+  }
+  if (type == "box") {
+    n.requireObject(withCommon({"min", "max", "center", "size"}));
+    if (n.has("min") || n.has("max")) {
+      if (n.has("center") || n.has("size")) n.fail("give either min/max or center/size, not both");
+      const Vec3 lo = n.at("min").vec3(), hi = n.at("max").vec3();
+      for (int a = 0; a < 3; ++a)
+        if (!(hi[a] > lo[a]))
+          n.at("max").fail(fmt::format("must exceed min on every axis (axis {}: {:g} <= {:g})", a,
+                                       hi[a], lo[a]));
+      return make(
+          [&] { return std::make_shared<Box>(0.5 * (lo + hi), 0.5 * (hi - lo), Mat3(1.0)); });
+    }
+    const Vec3 c = n.at("center").vec3(), size = n.at("size").vec3();
+    for (int a = 0; a < 3; ++a)
+      if (!(size[a] > 0)) n.at("size").fail(fmt::format("must be positive (got {:g})", size[a]));
+    return make([&] { return std::make_shared<Box>(c, 0.5 * size, Mat3(1.0)); });
+  }
+  if (type == "cylinder") {
+    n.requireObject(withCommon({"base", "top", "radius"}));
+    const Vec3 b = n.at("base").vec3(), t = n.at("top").vec3();
+    const double r = n.at("radius").positive();
+    return make([&] { return std::make_shared<Cylinder>(b, t, r); });
+  }
+  if (type == "cone") {
+    n.requireObject(withCommon({"base", "apex", "radius"}));
+    const Vec3 b = n.at("base").vec3(), a = n.at("apex").vec3();
+    const double r = n.at("radius").positive();
+    return make([&] { return std::make_shared<Cone>(b, a, r); });
+  }
+  if (type == "torus") {
+    n.requireObject(withCommon({"center", "axis", "major", "minor"}));
+    const Vec3 c = n.at("center").vec3(), ax = n.at("axis").vec3();
+    const double R = n.at("major").positive(), r = n.at("minor").positive();
+    return make([&] { return std::make_shared<Torus>(c, ax, R, r); });
+  }
+  if (type == "disk") {
+    n.requireObject(withCommon({"center", "normal", "radius", "thickness"}));
+    const Vec3 c = n.at("center").vec3(), nn = n.at("normal").vec3();
+    const double r = n.at("radius").positive(), t = thicknessOf(n, ctx);
+    return make([&] { return std::make_shared<Disk>(c, nn, r, t); });
+  }
+  if (type == "polygon") {
+    n.requireObject(withCommon({"vertices", "thickness"}));
+    const auto v = n.at("vertices").vec3List(3);
+    const double t = thicknessOf(n, ctx);
+    return make([&] { return std::make_shared<Polygon>(v, t); });
+  }
+  if (type == "segment") {
+    n.requireObject(withCommon({"a", "b", "radius"}));
+    const Vec3 a = n.at("a").vec3(), b = n.at("b").vec3();
+    const double r = n.at("radius").positive();
+    return make([&] { return std::make_shared<Capsule>(a, b, r); });
+  }
+  if (type == "polyline") {
+    n.requireObject(withCommon({"points", "radius"}));
+    const auto pts = n.at("points").vec3List(2);
+    const double r = n.at("radius").positive();
+    return make([&] { return std::make_shared<Polyline>(pts, r); });
+  }
+  n.at("type").fail(fmt::format(
+      "unknown object type '{}' (expected sphere, box, cylinder, cone, torus, disk, polygon, "
+      "segment, polyline, mesh, volume, csg, or the arrays spheres, capsules and lattice)",
+      type));
+}
+
+// "window": "auto" | [lo, hi] | {"level", "width"} | {"percentiles": [p0, p1], "ignore_zero"}.
+WindowSpec parseWindow(const JsonAt& w) {
+  WindowSpec spec;
+  if (w.raw().is_string()) {
+    if (w.string() != "auto") w.fail("must be \"auto\", [lo, hi] or an object");
+    return spec;
+  }
+  if (w.raw().is_array()) {
+    if (w.arraySize() != 2) w.fail("must be [lo, hi]");
+    spec.kind = WindowSpec::Kind::Range;
+    spec.a = w.at(0).number(), spec.b = w.at(1).number();
+    if (!(spec.b > spec.a))
+      w.fail(fmt::format("hi must exceed lo (got [{:g}, {:g}])", spec.a, spec.b));
+    return spec;
+  }
+  w.requireObject({"level", "width", "percentiles", "ignore_zero"});
+  if (w.has("percentiles")) {
+    if (w.has("level") || w.has("width"))
+      w.fail("give either level/width or percentiles, not both");
+    const JsonAt p = w.at("percentiles");
+    if (p.arraySize() != 2) p.fail("must be [p0, p1]");
+    spec.kind = WindowSpec::Kind::Percentiles;
+    spec.a = p.at(0).number(), spec.b = p.at(1).number();
+    if (!(spec.a >= 0 && spec.b <= 100 && spec.a < spec.b))
+      p.fail(fmt::format("need 0 <= p0 < p1 <= 100 (got [{:g}, {:g}])", spec.a, spec.b));
+    if (w.has("ignore_zero")) {
+      const JsonAt z = w.at("ignore_zero");
+      if (!z.raw().is_boolean())
+        z.fail(fmt::format("must be true or false, got {}", z.raw().type_name()));
+      spec.ignoreZero = z.raw().get<bool>();
+    }
+    return spec;
+  }
+  if (w.has("ignore_zero")) w.at("ignore_zero").fail("only applies to percentiles");
+  spec.kind = WindowSpec::Kind::LevelWidth;
+  spec.a = w.at("level").number();
+  spec.b = w.at("width").positive();
+  return spec;
+}
+
+// A "volume" object (docs/SAMPLED.md): the dataset, windowed and placed; the
+// common transform keys move it like any object.
+void parseVolume(const JsonAt& n, const ParseContext& ctx, Object& obj) {
+  n.requireObject(withCommon({"file", "window", "interpolation", "origin", "spacing"}));
+  const JsonAt f = n.at("file");
+  const std::filesystem::path file = filePath(f, ctx);
+  VolumeSpec spec;
+  if (n.has("origin")) spec.origin = n.at("origin").vec3();
+  if (n.has("spacing")) spec.spacing = parseSpacing(n.at("spacing"));
+  if (n.has("interpolation")) {
+    const JsonAt i = n.at("interpolation");
+    located(i, [&] { return spec.interpolation = parseInterpolation(i.string()); });
+  }
+  if (n.has("window")) spec.window = parseWindow(n.at("window"));
+  const std::shared_ptr<const Dataset> data =
+      located(f, [&] { return ctx.datasets->get(file.string()); });
+  SampledFieldPtr field =
+      located(n.has("window") ? n.at("window") : n, [&] { return makeVolumeField(*data, spec); });
+  ShapePtr shape = std::make_shared<SampledShape>(field);
+  const ShapePtr moved = applyTransform(n, shape);
+  if (const auto* t = dynamic_cast<const TransformedShape*>(moved.get())) {
+    // Fold the transform into the placement: world = T * worldFromIndex.
+    glm::dmat4 T(1.0);
+    const Vec3 o = t->toWorld(Vec3(0.0));
+    for (int a = 0; a < 3; ++a) {
+      Vec3 e(0.0);
+      e[a] = 1.0;
+      T[a] = glm::dvec4(t->toWorld(e) - o, 0.0);
+    }
+    T[3] = glm::dvec4(o, 1.0);
+    field = located(n, [&] {
+      return std::make_shared<const SampledField>(field->placed(T * field->worldFromIndex()));
+    });
+    shape = std::make_shared<SampledShape>(field);
+  }
+  obj.sampled = field;
+  obj.shape = shape;
+}
+
+// The object named `name` anywhere in the objects (or csg children), and its key path.
+const json* findNamed(const json& objects, const std::string& name, const std::string& path,
+                      std::string& found) {
+  if (!objects.is_array()) return nullptr;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const json& o = objects[i];
+    if (!o.is_object()) continue;
+    const std::string here = fmt::format("{}[{}]", path, i);
+    if (o.contains("name") && o["name"].is_string() && o["name"] == name) {
+      found = here;
+      return &o;
+    }
+    if (o.contains("children"))
+      if (const json* c = findNamed(o["children"], name, here + ".children", found)) return c;
+  }
+  return nullptr;
+}
+
+// A "mesh" object (docs/MESHES.md). The scene transform is baked into the
+// vertices, so distances stay exact and the voxelizer's narrow-band mesh path
+// sees the mesh itself; a stand-in with the mesh's bounds lets applyTransform
+// work it out. The transform acts about the file's own origin (the contract):
+// world = translate + R(rotate) * (scale * v), unless a "pivot" is given.
+void parseMesh(const JsonAt& n, const ParseContext& ctx, Object& obj) {
+  n.requireObject(withCommon({"file", "solid", "thickness"}));
+  const JsonAt f = n.at("file");
+  const std::filesystem::path file = filePath(f, ctx);
+  MeshSolid mode = MeshSolid::Auto;
+  if (n.has("solid")) {
+    const JsonAt s = n.at("solid");
+    if (s.raw().is_boolean())
+      mode = s.raw().get<bool>() ? MeshSolid::Solid : MeshSolid::Shell;
+    else if (!(s.raw().is_string() && s.raw().get<std::string>() == "auto"))
+      s.fail(fmt::format("must be true, false or \"auto\" (got {})", s.raw().dump()));
+  }
+  const double thickness = thicknessOf(n, ctx);
+  MeshReport report;
+  TriangleMesh mesh = located(f, [&] { return loadMesh(file, &report); });
+  obj.warnings = meshWarnings(file.string(), report);
+  struct StandIn final : Shape {
+    Aabb box;
+    Aabb bounds() const override { return box; }
+    double signedDistance(const Vec3&) const override { return 0.0; }
+    std::vector<EntityClass> entityClasses() const override { return {}; }
+    EntityHit nearestEntity(const Vec3&) const override { return {}; }
+    LocalShape localShape(const Vec3&, double) const override { return {}; }
+    void rayIntervals(const Vec3&, const Vec3&, double, IntervalList& out) const override {
+      out.clear();
+    }
+  };
+  auto standIn = std::make_shared<StandIn>();
+  standIn->box = mesh.bounds();
+  const ShapePtr moved = applyTransform(n, standIn, DefaultPivot::Origin);
+  if (const auto* t = dynamic_cast<const TransformedShape*>(moved.get()))
+    mesh.transform([t](const Vec3& q) { return t->toWorld(q); });
+  auto shape =
+      located(n, [&] { return std::make_shared<MeshShape>(std::move(mesh), mode, thickness); });
+  const MeshAnalysis& a = shape->analysis();
+  if (a.flipped > 0 || a.internal > 0)
+    obj.warnings.push_back(fmt::format("{}: reoriented {} and dropped {} internal triangles",
+                                       file.string(), a.flipped, a.internal));
+  obj.shape = shape;
+}
+
+// An object's "material", checked (the renderer reads it later).
+json parseMaterial(const JsonAt& m) {
+  m.requireObject({"color", "ambient", "diffuse", "specular", "shininess", "reflectivity"});
+  if (m.has("color")) m.at("color").vec3();
+  for (const char* k : {"ambient", "diffuse", "specular", "shininess", "reflectivity"})
+    if (m.has(k)) m.at(k).nonNegative();
+  return m.raw();
+}
+
+Object parseObject(const JsonAt& n, const ParseContext& ctx) {
+  if (!n.raw().is_object()) n.fail(fmt::format("must be an object, got {}", n.raw().type_name()));
+  Object obj;
+  obj.type = n.at("type").string();
+  if (n.has("name")) obj.name = n.at("name").string();
+  if (n.has("material")) obj.material = parseMaterial(n.at("material"));
+  if (isObjectArrayType(obj.type))
+    n.at("type").fail(fmt::format(
+        "'{}' stands for many objects and may only appear in the top-level objects list",
+        obj.type));
+  if (obj.type == "csg") {
+    n.requireObject(withCommon({"op", "children", "algebra"}));
+    const std::string op = n.at("op").string();
+    if (n.has("algebra")) {
+      // How the densities combine (docs/SAMPLED.md): min/max or product.
+      const JsonAt al = n.at("algebra");
+      const std::string name = al.string();
+      if (name != "minmax" && name != "product")
+        al.fail(fmt::format("unknown algebra '{}' (expected minmax or product)", name));
+      obj.productMatte = name == "product";
+    }
+    if (op == "union")
+      obj.op = CsgOp::Union;
+    else if (op == "intersection")
+      obj.op = CsgOp::Intersection;
+    else if (op == "difference")
+      obj.op = CsgOp::Difference;
+    else
+      n.at("op").fail(
+          fmt::format("unknown op '{}' (expected union, intersection or difference)", op));
+    const JsonAt kids = n.at("children");
+    const std::size_t count = kids.arraySize();
+    if (count < 1 || (obj.op != CsgOp::Union && count < 2))
+      kids.fail(fmt::format("'{}' needs at least {} children (got {})", op,
+                            obj.op == CsgOp::Union ? 1 : 2, count));
+    if (ctx.csgDepth >= kMaxCsgDepth)
+      n.fail(fmt::format("csg nodes are nested more than {} deep", kMaxCsgDepth));
+    ParseContext inner = ctx;
+    ++inner.csgDepth;
+    std::vector<ShapePtr> shapes;
+    for (std::size_t i = 0; i < count; ++i) {
+      obj.children.push_back(parseObject(kids.at(i), inner));
+      shapes.push_back(obj.children.back().shape);
+    }
+    obj.isCsg = true;
+    const CsgOp csgOp = obj.op;
+    obj.shape = located(n, [&] {
+      return std::static_pointer_cast<const Shape>(std::make_shared<CsgShape>(csgOp, shapes));
+    });
+    if (n.has("scale") || n.has("rotate") || n.has("translate"))
+      n.fail("a csg node cannot be transformed; transform its children");
+    return obj;
+  }
+  if (obj.type == "volume") {
+    parseVolume(n, ctx, obj);
+    return obj;
+  }
+  if (obj.type == "mesh") {
+    parseMesh(n, ctx, obj);
+    return obj;
+  }
+  obj.shape = applyTransform(n, parsePrimitive(n, obj.type, ctx));
+  return obj;
+}
+
+// An oriented grid's axes: three unit, mutually perpendicular world vectors
+// (to 1e-6: what a text file of rounded numbers holds), made exactly
+// orthonormal like a file's (grid.h).
+Mat3 parseDirections(const JsonAt& n) {
+  if (n.arraySize() != 3) n.fail("must be 3 vectors (the i, j and k axes' world directions)");
+  glm::dmat4 m(1.0);
+  for (int a = 0; a < 3; ++a) {
+    const JsonAt d = n.at(a);
+    const Vec3 v = d.vec3();
+    if (!(std::abs(glm::length(v) - 1.0) < 1e-6))
+      d.fail(fmt::format("must be a unit vector (length {:g})", glm::length(v)));
+    m[a] = glm::dvec4(v, 0.0);
+  }
+  Grid g;
+  if (const std::string why = gridFromMatrix({1, 1, 1}, m, g, 1e-6); !why.empty())
+    n.fail(fmt::format("must be orthonormal: {}", why));
+  return g.directions;
+}
+
+Grid parseGrid(const JsonAt& n) {
+  n.requireObject({"dims", "origin", "spacing", "directions"});
+  Grid g;
+  const JsonAt dims = n.at("dims");
+  if (dims.arraySize() != 3) dims.fail("must be an array of 3 integers");
+  for (int a = 0; a < 3; ++a) {
+    const JsonAt d = dims.at(a);
+    const std::int64_t v = d.integer();
+    if (v <= 0) d.fail(fmt::format("must be positive (got {})", v));
+    if (v > 1 << 16) d.fail(fmt::format("is absurdly large ({} > 65536 voxels)", v));
+    g.dims[a] = v;
+  }
+  if (const double voxels = double(g.dims[0]) * double(g.dims[1]) * double(g.dims[2]);
+      voxels > kMaxGridVoxels)
+    dims.fail(fmt::format(
+        "[{}, {}, {}] is {:.3g} voxels (at least {:.1f} TiB of memory), over the limit of {:.3g}",
+        g.dims[0], g.dims[1], g.dims[2], voxels, voxels / double(1ull << 40), kMaxGridVoxels));
+  if (n.has("origin")) g.origin = n.at("origin").vec3();
+  if (n.has("spacing")) g.spacing = parseSpacing(n.at("spacing"));
+  if (n.has("directions")) g.directions = parseDirections(n.at("directions"));
+  // The grid's far corner must be a finite world position (e.g. spacing 1e308 is not).
+  for (int a = 0; a < 3; ++a) {
+    const double far = g.origin[a] + g.spacing[a] * double(g.dims[a] - 1);
+    if (!(std::abs(far) < 1e300) || !(g.spacing[a] > 1e-300))
+      n.fail(fmt::format("origin + spacing * dims is not a usable world position on axis {}", a));
+  }
+  return g;
+}
+
+}  // namespace
+
+Scene parseScene(const std::string& text, const std::string& sourceName,
+                 const std::filesystem::path& baseDir) {
+  json j;
+  try {
+    // The parser itself is iterative, but copying and printing a json value
+    // recurse: refuse absurd nesting while parsing.
+    j = json::parse(text, [&](int depth, json::parse_event_t, json&) {
+      if (depth > kMaxJsonDepth)
+        throw Error(fmt::format("{}: invalid JSON: nested more than {} levels deep", sourceName,
+                                kMaxJsonDepth));
+      return true;
+    });
+  } catch (const json::exception& e) {
+    // parse_error carries "line L, column C"; out_of_range (e.g. 1e999) only the token.
+    std::string msg = e.what();
+    if (auto p = msg.find("] "); p != std::string::npos) msg = msg.substr(p + 2);
+    // out_of_range names only the token; find it in the text for a line and column.
+    if (auto q = msg.find("parsing '"); q != std::string::npos && e.id == 406) {
+      const std::string token = msg.substr(q + 9, msg.find('\'', q + 9) - (q + 9));
+      if (auto at = text.find(token); at != std::string::npos) {
+        const auto line = 1 + std::count(text.begin(), text.begin() + long(at), '\n');
+        const auto lineStart = text.rfind('\n', at);
+        const auto column = at - (lineStart == std::string::npos ? 0 : lineStart + 1) + 1;
+        msg = fmt::format("line {}, column {}: {}", line, column, msg);
+      }
+    }
+    throw Error(fmt::format("{}: invalid JSON: {}", sourceName, msg));
+  }
+  try {
+    Scene scene;
+    const JsonAt root(j, "");
+    root.requireObject({"grid", "filter", "model", "dtype", "objects", "camera", "lights", "render",
+                        "description"});
+    DatasetCache datasets;
+    const JsonAt gridNode = root.at("grid");
+    if (gridNode.raw().is_object() && gridNode.has("from")) {
+      // The dataset's own grid (docs/SAMPLED.md): primitives are voxelized
+      // straight onto the scan's lattice, which is then not resampled at all.
+      gridNode.requireObject({"from"});
+      const JsonAt from = gridNode.at("from");
+      const std::string name = from.string();
+      std::string vpath;
+      const json* vj =
+          root.has("objects") ? findNamed(j["objects"], name, "objects", vpath) : nullptr;
+      if (!vj || !vj->contains("type") || (*vj)["type"] != "volume")
+        from.fail(fmt::format("no \"volume\" object named '{}'", name));
+      const Object v = parseObject(JsonAt(*vj, vpath), ParseContext{1.0, baseDir, &datasets});
+      const auto g = v.sampled->lattice();
+      if (!g)
+        from.fail(fmt::format(
+            "volume '{}' is placed by a sheared affine, so its lattice is no grid; give dims, "
+            "origin, spacing and directions instead",
+            name));
+      scene.grid = *g;
+    } else if (gridNode.raw().is_object() && gridNode.has("like")) {
+      // Any volume file's grid, without its data (spec: "grid": {"like": FILE}).
+      gridNode.requireObject({"like"});
+      const JsonAt like = gridNode.at("like");
+      const std::string file = (baseDir / like.string()).string();
+      const ReferenceGrid ref = located(like, [&] { return readVolumeGrid(file); });
+      scene.grid = ref.grid;
+      scene.niftiSformCode = ref.niftiSformCode;
+      scene.niftiQformCode = ref.niftiQformCode;
+    } else {
+      scene.grid = parseGrid(gridNode);
+    }
+    if (root.has("filter")) {
+      const JsonAt f = root.at("filter");
+      f.requireObject({"kernel", "radius", "sigma"});
+      if (f.has("kernel")) {
+        const JsonAt k = f.at("kernel");
+        scene.filter.kernel = located(k, [&] { return parseKernel(k.string()); });
+      }
+      if (f.has("radius")) scene.filter.radius = f.at("radius").positive();
+      if (f.has("sigma")) scene.filter.sigma = f.at("sigma").positive();
+      located(f, [&] { Filter check(scene.filter); });
+    }
+    if (root.has("model")) {
+      const JsonAt m = root.at("model");
+      scene.model = located(m, [&] { return parseModel(m.string()); });
+    }
+    if (root.has("dtype")) {
+      const JsonAt d = root.at("dtype");
+      scene.dtype = located(d, [&] { return parseDType(d.string()); });
+    }
+    if (root.has("description")) root.at("description").string();
+    const ParseContext ctx{scene.grid.voxelUnit(), baseDir, &datasets};
+    const JsonAt objs = root.at("objects");
+    const std::size_t count = objs.arraySize();
+    // Array types (spheres, capsules, lattice: object_arrays.h) stand for many objects.
+    const ObjectArrayContext arrays{baseDir, [&](const JsonAt& c) { return parseObject(c, ctx); },
+                                    parseMaterial};
+    for (std::size_t i = 0; i < count; ++i) {
+      const JsonAt o = objs.at(i);
+      const json& raw = o.raw();
+      if (raw.is_object() && raw.contains("type") && raw["type"].is_string() &&
+          isObjectArrayType(raw["type"].get<std::string>()))
+        expandObjectArray(o, arrays, scene.objects);
+      else
+        scene.objects.push_back(parseObject(o, ctx));
+    }
+    for (const char* k : {"camera", "render"}) {
+      if (root.has(k)) {
+        const JsonAt c = root.at(k);
+        if (!c.raw().is_object()) c.fail("must be an object");
+      }
+    }
+    if (root.has("lights")) root.at("lights").arraySize();
+    scene.camera = j.value("camera", json());
+    scene.lights = j.value("lights", json());
+    scene.render = j.value("render", json());
+    return scene;
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", sourceName, e.what()));
+  }
+}
+
+Scene loadScene(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open scene file", path.string()));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  Scene s = parseScene(ss.str(), path.string(), path.parent_path());
+  s.file = path;
+  return s;
+}
+
+}  // namespace vs

@@ -1,0 +1,45 @@
+#include "volsample/voxelize/object_reach.h"
+
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "volsample/models/density_model.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/core/error.h"
+#include "volsample/filters/filter.h"
+
+namespace vs {
+
+std::vector<IndexBox> objectReaches(const Grid& grid, const std::vector<Object>& objects,
+                                    const VoxelizeOptions& options) {
+  const IndexBox region = options.region ? *options.region : grid.box();
+  checkRegion(grid, region, options.region ? "region" : "the grid");
+  const Filter filter(options.filter);
+  const auto tables = Eq1Tables::forFilter(filter);
+  const double u = grid.voxelUnit();
+
+  std::vector<IndexBox> reaches;
+  reaches.reserve(objects.size());
+  for (std::size_t o = 0; o < objects.size(); ++o) {
+    const Object& obj = objects[o];
+    try {
+      // The writer voxelizeToSink makes for this object (voxelizer.cpp, step 1):
+      // a CSG node takes the generic brick writer, whose reach is its combined
+      // shape's bounds dilated by the filter support; any other object the
+      // shape's own writer (a mesh's narrow band) or the generic one.
+      const ObjectDensity density(obj, options.model, tables, u);
+      if (obj.isCsg) {
+        reaches.push_back(reachOf(grid, region, density.shape().bounds(), density.supportRadius()));
+      } else {
+        const WriterContext context{&grid, region, options.model, &density, tables.get()};
+        reaches.push_back(makeObjectWriter(context)->reach());
+      }
+    } catch (const Error& e) {
+      throw Error(fmt::format("objects[{}] ({}): {}", o, obj.type, e.what()));
+    }
+  }
+  return reaches;
+}
+
+}  // namespace vs

@@ -105,6 +105,16 @@ if(VOLSAMPLE_BUILD_TESTS)
   add_dependencies(volsample_tests volsample_cli)
   include(GoogleTest)
   gtest_discover_tests(volsample_tests DISCOVERY_TIMEOUT 60)
+  # The folder layering of docs/ARCHITECTURE.md, and no reference outside the repository
+  # (scripts/check-layering.py). find_program, not find_package(Python3): python/ picks its own.
+  find_program(VOLSAMPLE_PYTHON3 NAMES python3)
+  if(VOLSAMPLE_PYTHON3)
+    add_test(NAME Layering.Check
+             COMMAND ${VOLSAMPLE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-layering.py
+                     --root ${CMAKE_CURRENT_SOURCE_DIR} --quiet)
+  else()
+    message(WARNING "volsample: Layering.Check not added: no python3")
+  endif()
 endif()
 
 # The Python module (python/, docs/PYTHON.md) and the C++ package that

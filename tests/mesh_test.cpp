@@ -517,7 +517,7 @@ TEST(MeshScene, MeshObjectsLoadTransformAndReportProblems) {
   ASSERT_EQ(s.objects.size(), 1u);
   ASSERT_EQ(s.objects[0].warnings.size(), 1u);
   EXPECT_NE(s.objects[0].warnings[0].find("skipped 1 degenerate triangle"), std::string::npos);
-  // Scale 3 about the file's origin, then translate: [0, 6] + t (INTERFACE.md).
+  // Scale 3 about the file's origin, then translate: [0, 6] + t (docs/INTERFACE.md "Scene file").
   const Aabb b = s.objects[0].shape->bounds();
   EXPECT_NEAR(b.lo.x, 5.0, 1e-12);
   EXPECT_NEAR(b.hi.y, 12.0, 1e-12);

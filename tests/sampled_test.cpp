@@ -1,7 +1,7 @@
 // Sampled data with voxelized geometry (docs/SAMPLED.md; paper Sec. 3,
 // Figs. 7, 8): volume objects from NIfTI and NRRD, placement, resampling,
 // windowing, matte-volume CSG, the dataset's own grid, the molecule generator
-// and bad input. Every file is made here; nothing needs shared/data.
+// and bad input. Every file is made here; nothing needs data from outside the repository.
 #include <gtest/gtest.h>
 #include <nifti/nifti1.h>
 #include <sys/wait.h>

@@ -1,6 +1,6 @@
 // volsample._core: the Python binding of libvolsample (docs/PYTHON.md).
 //
-// Contract (spec/INTERFACE.md "Python"). voxelize(), voxelize_mesh(), load(),
+// Contract (docs/INTERFACE.md "Python"). voxelize(), voxelize_mesh(), load(),
 // save() and render() take Python values, convert them with the GIL held
 // (py_args.h), then run the library off the GIL on a worker thread
 // (long_call.h), exactly as `volsample voxelize` / `render` do: the same

@@ -1,6 +1,6 @@
 // The voxel grid: where voxel (i, j, k) sits in the world.
 //
-// Convention (spec/INTERFACE.md): voxel (i, j, k) has its *centre* at
+// Convention (docs/INTERFACE.md "Conventions"): voxel (i, j, k) has its *centre* at
 // origin + i*sx*a + j*sy*b + k*sz*c, where a, b, c (the columns of
 // `directions`) are the unit world directions of the i, j and k axes
 // (orthonormal; the identity for an axis-aligned grid, where this is

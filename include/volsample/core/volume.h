@@ -1,6 +1,6 @@
 // Dense volume storage: a Grid plus densities stored as uint8, uint16 or float32.
 //
-// Value mapping (spec/INTERFACE.md): density D in [0, 1] is stored as
+// Value mapping (docs/INTERFACE.md "Conventions"): density D in [0, 1] is stored as
 // round(255 D) for uint8, round(65535 D) for uint16 and D itself for float32.
 // Volumes read from files (NRRD, NIfTI) may hold other sample types and
 // arbitrary ranges; they are converted to float32 on load and keep their raw

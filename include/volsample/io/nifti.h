@@ -1,5 +1,5 @@
 // NIfTI-1 output (.nii, .nii.gz); NIfTI-1 and NIfTI-2 input (.nii, .nii.gz,
-// .hdr/.img pairs). spec/INTERFACE.md "Files".
+// .hdr/.img pairs). docs/INTERFACE.md "Files".
 //
 // Written (writeNifti): a 348-byte NIfTI-1 header, the 4-byte extension flag,
 // one NIFTI_ECODE_COMMENT extension holding volsample's metadata, then the

@@ -1,4 +1,4 @@
-// NRRD volumes (attached header, NRRD0004), spec/INTERFACE.md "Files".
+// NRRD volumes (attached header, NRRD0004), docs/INTERFACE.md "Files".
 //
 // Written: `space directions` (sx,0,0) (0,sy,0) (0,0,sz) and `space origin`
 // (ox,oy,oz), so voxel (i, j, k) has its centre at origin + spacing * (i, j, k)

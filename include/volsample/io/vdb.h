@@ -1,4 +1,4 @@
-// OpenVDB volumes (.vdb), spec/INTERFACE.md "Files". The only interface to
+// OpenVDB volumes (.vdb), docs/INTERFACE.md "Files". The only interface to
 // OpenVDB: its headers stay inside src/io/vdb.cpp (they compile slowly).
 //
 // What a .vdb volsample writes holds:

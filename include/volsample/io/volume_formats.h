@@ -1,4 +1,4 @@
-// Volume file formats, by extension, in one place (spec/INTERFACE.md "Files").
+// Volume file formats, by extension, in one place (docs/INTERFACE.md "Files").
 //
 // Every command that reads or writes a volume goes through this registry:
 // `voxelize -o`, `molecule -o`, `info`, `slice`, `render --volume`, `volume`

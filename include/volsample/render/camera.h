@@ -1,4 +1,4 @@
-// The spec's camera (spec/INTERFACE.md "Camera frame"): scene "camera" JSON → rays.
+// The spec's camera (docs/INTERFACE.md "Camera frame"): scene "camera" JSON → rays.
 //
 //   forward = normalize(look_at - eye), right = normalize(cross(forward, up)),
 //   true_up = cross(right, forward).

@@ -1,5 +1,5 @@
 // The scene's "render" block and the render command's options, parsed into one
-// struct (spec/INTERFACE.md "render"; every key is listed in docs/SCENE.md).
+// struct (docs/INTERFACE.md "Rendering keys"; every key is listed in docs/SCENE.md).
 //
 // Keys common to every mode are parsed here. `mode` picks the renderer
 // (render.h: renderModes()); keys that only one mode knows are listed in that

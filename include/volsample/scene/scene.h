@@ -1,4 +1,4 @@
-// Scene files (JSON, spec/INTERFACE.md): grid, filter, model, dtype, objects,
+// Scene files (JSON, docs/INTERFACE.md "Scene file"): grid, filter, model, dtype, objects,
 // and the renderer's camera/lights/render blocks (kept as JSON for it).
 //
 // Parsing is strict: unknown keys, wrong types, non-finite numbers, bad sizes

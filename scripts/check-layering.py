@@ -1,0 +1,228 @@
+#!/usr/bin/env python3
+"""The library's layering (docs/ARCHITECTURE.md, "Layering"), checked.
+
+Reads every `#include "volsample/..."` (and every relative `#include "..."`) in
+include/volsample/** and src/** and fails when a folder includes a folder that the
+table below does not allow. It also fails when a file of the project's own tree
+(include/ src/ cli/ python/ tests/ docs/) refers to a path outside the repository
+(`../shared`) or to the old contract `spec/INTERFACE.md`: the contract is
+docs/INTERFACE.md.
+
+Usage: scripts/check-layering.py [--root DIR] [--quiet]
+Exit status 0 when everything holds, 1 with one line per violation
+(`file:line: rule: what`) otherwise, 2 on a usage error.
+"""
+
+# ---------------------------------------------------------------------------
+# The rule table: lowest layer first. Each folder may include itself and what is
+# named after its colon: a folder, or one header of a folder ("voxelize/voxel_sink.h":
+# that header only); "*" means every folder listed above it. A folder may only
+# name folders listed above it, so the table is a layering by construction (the
+# script checks that too). Edit here; docs/ARCHITECTURE.md shows the same table.
+# shapes comes before filters: the Eq. 1 integrator and tables take a Shape and
+# its entity classes (filters/eq1_integrator.h, filters/eq1_tables.h).
+LAYERS = """
+core     :
+shapes   : core
+filters  : core shapes
+models   : core filters shapes
+voxelize : core filters shapes models
+mesh     : core filters shapes models voxelize
+io       : core voxelize/voxel_sink.h
+sampled  : core filters shapes models io
+scene    : *
+render   : *
+"""
+
+# Known violations that are being removed (file, included header, why). Each is
+# reported as a note, not a failure; one that no longer occurs is reported as
+# stale so it can be deleted. Keep this list empty once the redesign is merged.
+KNOWN_VIOLATIONS = """
+src/shapes/shape.cpp            volsample/voxelize/object_writer.h   issue 18: Shape::fastWriter leaves shapes/ (helper A)
+include/volsample/models/object.h  volsample/sampled/field.h         issue 18: Object's sampled leaf behind a models/ interface (helper E)
+src/models/object.cpp           volsample/sampled/sampled_shape.h    issue 18: Object's sampled leaf behind a models/ interface (helper E)
+include/volsample/mesh/mesh_scene.h volsample/scene/scene.h          issue 18: the voxelize-MESH scene builder belongs in scene/ (lead)
+"""
+
+# Trees in which no file may refer outside the repository or to the old spec.
+REFERENCE_TREES = ["include", "src", "cli", "python", "tests", "docs"]
+FORBIDDEN_REFERENCES = {
+    "../shared": "a path outside the repository (data belongs to bench/ and examples/)",
+    "spec/INTERFACE.md": "the old contract outside the repository; cite docs/INTERFACE.md",
+}
+# ---------------------------------------------------------------------------
+
+import argparse
+import os
+import re
+import sys
+
+INCLUDE_RE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
+SOURCE_SUFFIXES = (".h", ".hpp", ".hh", ".cpp", ".cc", ".cxx", ".inl", ".ipp")
+SKIP_DIRS = {".git", "__pycache__", ".pytest_cache", "node_modules"}
+SKIP_SUFFIXES = (".so", ".pyc", ".pyd", ".o", ".a", ".png", ".nrrd", ".gz", ".vdb", ".npy")
+
+
+def parse_layers(text):
+    """The table as {folder: (folders it may include, single headers it may include)}."""
+    allowed = {}
+    for number, raw in enumerate(text.strip().splitlines(), 1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        if ":" not in line:
+            raise SystemExit(f"LAYERS line {number}: expected 'folder : folders', got {raw!r}")
+        name, below = (part.strip() for part in line.split(":", 1))
+        if name in allowed:
+            raise SystemExit(f"LAYERS line {number}: {name} is listed twice")
+        names = below.split()
+        if names == ["*"]:
+            names = list(allowed)
+        folders, headers = {name}, set()
+        for other in names:
+            folder = other.split("/", 1)[0]
+            if folder not in allowed:
+                raise SystemExit(f"LAYERS line {number}: {name} may include {other}, "
+                                 f"which is not listed above it (the table must be a layering)")
+            (headers if "/" in other else folders).add(other)
+        allowed[name] = (folders, headers)
+    return allowed
+
+
+def parse_known(text):
+    """KNOWN_VIOLATIONS as {(file, included header): why}."""
+    known = {}
+    for raw in text.strip().splitlines():
+        parts = raw.split(None, 2)
+        if len(parts) >= 2:
+            known[(parts[0], parts[1])] = parts[2] if len(parts) > 2 else ""
+    return known
+
+
+def describe(allowed_entry, layer):
+    folders, headers = allowed_entry
+    may = sorted(folders - {layer}) + sorted(headers)
+    return ", ".join(may) if may else "nothing but itself"
+
+
+def layer_of(relative_path):
+    """The folder of a file under include/volsample/ or src/ ('' for a loose file)."""
+    parts = relative_path.split("/")
+    if parts[0] == "include" and len(parts) > 2 and parts[1] == "volsample":
+        parts = parts[2:]
+    elif parts[0] == "src":
+        parts = parts[1:]
+    else:
+        return None
+    return parts[0] if len(parts) > 1 else ""
+
+
+def walk(root, top):
+    base = os.path.join(root, top)
+    for directory, dirs, files in os.walk(base):
+        dirs[:] = sorted(d for d in dirs if d not in SKIP_DIRS and not d.startswith("build"))
+        for name in sorted(files):
+            path = os.path.join(directory, name)
+            yield os.path.relpath(path, root).replace(os.sep, "/")
+
+
+def check_includes(root, allowed, known):
+    problems, notes, seen = [], [], set()
+    files = 0
+    for top in ("include/volsample", "src"):
+        for rel in walk(root, top):
+            if not rel.endswith(SOURCE_SUFFIXES):
+                continue
+            files += 1
+            layer = layer_of(rel)
+            if layer == "":
+                problems.append(f"{rel}:1: layering: a loose file; every file lives in one of "
+                                f"the folders {', '.join(allowed)}")
+                continue
+            if layer not in allowed:
+                problems.append(f"{rel}:1: layering: folder '{layer}' is not in the table "
+                                f"(scripts/check-layering.py LAYERS, docs/ARCHITECTURE.md)")
+                continue
+            with open(os.path.join(root, rel), encoding="utf-8", errors="replace") as f:
+                for number, line in enumerate(f, 1):
+                    match = INCLUDE_RE.match(line)
+                    if not match:
+                        continue
+                    target = match.group(1)
+                    if target.startswith("volsample/"):
+                        target_rel = "include/" + target
+                    else:  # relative to the including file, e.g. an internal header in src/io/
+                        target_rel = os.path.normpath(
+                            os.path.join(os.path.dirname(rel), target)).replace(os.sep, "/")
+                    target_layer = layer_of(target_rel)
+                    folders, headers = allowed[layer]
+                    if target_layer is None or target_layer == "":
+                        problems.append(f"{rel}:{number}: layering: {layer} includes \"{target}\", "
+                                        f"which is in no folder of the table")
+                        continue
+                    short = target_rel.split("/", 2)[2] if target_rel.startswith(
+                        "include/volsample/") else target_rel.split("/", 1)[1]
+                    if target_layer in folders or short in headers:
+                        continue
+                    message = (f"{rel}:{number}: layering: {layer} may not include {target_layer} "
+                               f"(#include \"{target}\"; {layer} may include "
+                               f"{describe(allowed[layer], layer)})")
+                    key = (rel, target)
+                    if key in known:
+                        seen.add(key)
+                        notes.append(f"{message} [known: {known[key]}]")
+                    else:
+                        problems.append(message)
+    for key in sorted(set(known) - seen):
+        notes.append(f"{key[0]}: stale KNOWN_VIOLATIONS entry (no longer includes {key[1]}): "
+                     f"delete it from scripts/check-layering.py")
+    return problems, notes, files
+
+
+def check_references(root):
+    problems = []
+    files = 0
+    for top in REFERENCE_TREES:
+        if not os.path.isdir(os.path.join(root, top)):
+            continue
+        for rel in walk(root, top):
+            if rel.endswith(SKIP_SUFFIXES):
+                continue
+            files += 1
+            with open(os.path.join(root, rel), "rb") as f:
+                data = f.read()
+            if b"\0" in data[:4096]:
+                continue  # binary
+            for number, line in enumerate(data.decode("utf-8", "replace").splitlines(), 1):
+                for needle, why in FORBIDDEN_REFERENCES.items():
+                    if needle in line:
+                        problems.append(f"{rel}:{number}: reference: '{needle}': {why}")
+    return problems, files
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    here = os.path.dirname(os.path.abspath(__file__))
+    parser.add_argument("--root", default=os.path.dirname(here),
+                        help="repository root (default: the folder above scripts/)")
+    parser.add_argument("--quiet", action="store_true", help="print only violations")
+    args = parser.parse_args()
+    allowed = parse_layers(LAYERS)
+    include_problems, notes, sources = check_includes(args.root, allowed,
+                                                      parse_known(KNOWN_VIOLATIONS))
+    if not args.quiet:
+        for note in notes:
+            print(f"note: {note}")
+    reference_problems, scanned = check_references(args.root)
+    problems = include_problems + reference_problems
+    for problem in problems:
+        print(problem)
+    if not args.quiet or problems:
+        print(f"check-layering: {sources} library sources, {scanned} files scanned for "
+              f"references: {len(include_problems)} layering and {len(reference_problems)} "
+              f"reference violation(s), {len(notes)} note(s)", file=sys.stderr if problems else sys.stdout)
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -3,7 +3,9 @@
 
 Reads every `#include "volsample/..."` (and every relative `#include "..."`) in
 include/volsample/** and src/** and fails when a folder includes a folder that the
-table below does not allow. It also fails when a file of the project's own tree
+table below does not allow; the front ends (cli/, python/src/) may include the
+public headers and their own folder only, and a few third-party headers stay in
+one folder (PRIVATE_HEADERS). It also fails when a file of the project's own tree
 (include/ src/ cli/ python/ tests/ docs/) refers to a path outside the repository
 (`../shared`) or to the old contract `spec/INTERFACE.md`: the contract is
 docs/INTERFACE.md.
@@ -44,6 +46,20 @@ src/models/object.cpp           volsample/sampled/sampled_shape.h    issue 18: O
 include/volsample/mesh/mesh_scene.h volsample/scene/scene.h          issue 18: the voxelize-MESH scene builder belongs in scene/ (lead)
 """
 
+# Third-party headers that stay inside one part of the library (they compile
+# slowly or are optional): `prefix : where it may be included` (path prefixes).
+PRIVATE_HEADERS = """
+openvdb/   : src/io/
+assimp/    : src/mesh/
+nifti      : src/io/
+png.h      : src/io/
+zlib.h     : src/io/
+"""
+
+# The front ends sit above every folder: they include the public headers
+# (include/volsample/**) and their own folder's headers, never src/ internals.
+FRONT_ENDS = ["cli", "python/src"]
+
 # Trees in which no file may refer outside the repository or to the old spec.
 REFERENCE_TREES = ["include", "src", "cli", "python", "tests", "docs"]
 FORBIDDEN_REFERENCES = {
@@ -58,6 +74,7 @@ import re
 import sys
 
 INCLUDE_RE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
+SYSTEM_INCLUDE_RE = re.compile(r'^\s*#\s*include\s*<([^>]+)>')
 SOURCE_SUFFIXES = (".h", ".hpp", ".hh", ".cpp", ".cc", ".cxx", ".inl", ".ipp")
 SKIP_DIRS = {".git", "__pycache__", ".pytest_cache", "node_modules"}
 SKIP_SUFFIXES = (".so", ".pyc", ".pyd", ".o", ".a", ".png", ".nrrd", ".gz", ".vdb", ".npy")
@@ -179,6 +196,47 @@ def check_includes(root, allowed, known):
     return problems, notes, files
 
 
+def check_private_headers(root):
+    rules = [tuple(part.strip() for part in line.split(":", 1))
+             for line in PRIVATE_HEADERS.strip().splitlines() if ":" in line]
+    problems = []
+    for top in ("include/volsample", "src"):
+        for rel in walk(root, top):
+            if not rel.endswith(SOURCE_SUFFIXES):
+                continue
+            with open(os.path.join(root, rel), encoding="utf-8", errors="replace") as f:
+                for number, line in enumerate(f, 1):
+                    match = SYSTEM_INCLUDE_RE.match(line)
+                    if not match:
+                        continue
+                    for prefix, where in rules:
+                        if match.group(1).startswith(prefix) and not rel.startswith(where):
+                            problems.append(f"{rel}:{number}: layering: <{match.group(1)}> is "
+                                            f"included only under {where}")
+    return problems
+
+
+def check_front_ends(root):
+    problems = []
+    for top in FRONT_ENDS:
+        if not os.path.isdir(os.path.join(root, top)):
+            continue
+        for rel in walk(root, top):
+            if not rel.endswith(SOURCE_SUFFIXES):
+                continue
+            with open(os.path.join(root, rel), encoding="utf-8", errors="replace") as f:
+                for number, line in enumerate(f, 1):
+                    match = INCLUDE_RE.match(line)
+                    if not match or match.group(1).startswith("volsample/"):
+                        continue
+                    target = os.path.normpath(os.path.join(os.path.dirname(rel), match.group(1)))
+                    if os.path.dirname(target.replace(os.sep, "/")) != os.path.dirname(rel):
+                        problems.append(f"{rel}:{number}: layering: a front end includes "
+                                        f"\"{match.group(1)}\" outside its folder; use the "
+                                        f"public headers (\"volsample/...\")")
+    return problems
+
+
 def check_references(root):
     problems = []
     files = 0
@@ -210,6 +268,7 @@ def main():
     allowed = parse_layers(LAYERS)
     include_problems, notes, sources = check_includes(args.root, allowed,
                                                       parse_known(KNOWN_VIOLATIONS))
+    include_problems += check_private_headers(args.root) + check_front_ends(args.root)
     if not args.quiet:
         for note in notes:
             print(f"note: {note}")

@@ -5,7 +5,8 @@ Reads every `#include "volsample/..."` (and every relative `#include "..."`) in
 include/volsample/** and src/** and fails when a folder includes a folder that the
 table below does not allow; the front ends (cli/, python/src/) may include the
 public headers and their own folder only, and a few third-party headers stay in
-one folder (PRIVATE_HEADERS). It also fails when a file of the project's own tree
+one folder (PRIVATE_HEADERS); docs/ARCHITECTURE.md's table must say the same as
+LAYERS. It also fails when a file of the project's own tree
 (include/ src/ cli/ python/ tests/ docs/) refers to a path outside the repository
 (`../shared`) or to the old contract `spec/INTERFACE.md`: the contract is
 docs/INTERFACE.md.
@@ -40,10 +41,10 @@ render   : *
 # reported as a note, not a failure; one that no longer occurs is reported as
 # stale so it can be deleted. Keep this list empty once the redesign is merged.
 KNOWN_VIOLATIONS = """
-src/shapes/shape.cpp            volsample/voxelize/object_writer.h   issue 18: Shape::fastWriter leaves shapes/ (helper A)
-include/volsample/models/object.h  volsample/sampled/field.h         issue 18: Object's sampled leaf behind a models/ interface (helper E)
-src/models/object.cpp           volsample/sampled/sampled_shape.h    issue 18: Object's sampled leaf behind a models/ interface (helper E)
-include/volsample/mesh/mesh_scene.h volsample/scene/scene.h          issue 18: the voxelize-MESH scene builder belongs in scene/ (lead)
+src/shapes/shape.cpp                 volsample/voxelize/object_writer.h  issue 18: Shape::fastWriter leaves shapes/ (helper A)
+include/volsample/models/object.h    volsample/sampled/field.h           issue 18: Object's sampled leaf behind an interface of models/ (helper E)
+src/models/object.cpp                volsample/sampled/sampled_shape.h   issue 18: Object's sampled leaf behind an interface of models/ (helper E)
+include/volsample/mesh/mesh_scene.h  volsample/scene/scene.h             issue 18: the voxelize-MESH scene builder belongs in scene/ (lead)
 """
 
 # Third-party headers that stay inside one part of the library (they compile
@@ -59,6 +60,10 @@ zlib.h     : src/io/
 # The front ends sit above every folder: they include the public headers
 # (include/volsample/**) and their own folder's headers, never src/ internals.
 FRONT_ENDS = ["cli", "python/src"]
+
+# The page that shows the table (its "## Layering" section, rows "| `folder` | `a` `b` |",
+# "nothing" or "everything above"): it must say what LAYERS says.
+ARCHITECTURE_DOC = "docs/ARCHITECTURE.md"
 
 # Trees in which no file may refer outside the repository or to the old spec.
 REFERENCE_TREES = ["include", "src", "cli", "python", "tests", "docs"]
@@ -237,6 +242,52 @@ def check_front_ends(root):
     return problems
 
 
+def check_doc_table(root, allowed):
+    """ARCHITECTURE_DOC's layering table against LAYERS."""
+    path = os.path.join(root, ARCHITECTURE_DOC)
+    if not os.path.exists(path):
+        return [f"{ARCHITECTURE_DOC}:1: layering: missing (it states the layering)"]
+    rows, in_section, first_line = {}, False, None
+    with open(path, encoding="utf-8") as f:
+        for number, line in enumerate(f, 1):
+            if line.startswith("## "):
+                in_section = line.strip() == "## Layering"
+                continue
+            match = re.match(r"^\|\s*`([a-z_]+)`\s*\|([^|]*)\|", line) if in_section else None
+            if match:
+                first_line = first_line or number
+                rows[match.group(1)] = (number, match.group(2).strip())
+    if not rows:
+        return [f"{ARCHITECTURE_DOC}:1: layering: no table under '## Layering'"]
+    problems = []
+    order = list(allowed)
+    for name in order:
+        if name not in rows:
+            problems.append(f"{ARCHITECTURE_DOC}:{first_line}: layering: the table lacks {name}")
+            continue
+        number, text = rows[name]
+        below = order[:order.index(name)]
+        if text == "everything above":
+            said = set(below)
+        elif text == "nothing":
+            said = set()
+        else:
+            said = set(re.findall(r"`([^`]+)`", text))
+        folders, headers = allowed[name]
+        if said != (folders - {name}) | headers:
+            problems.append(f"{ARCHITECTURE_DOC}:{number}: layering: the table says {name} may "
+                            f"include {text!r}, the script's LAYERS says "
+                            f"{describe(allowed[name], name)}")
+    for name in rows:
+        if name not in allowed:
+            problems.append(f"{ARCHITECTURE_DOC}:{rows[name][0]}: layering: {name} is not in "
+                            f"the script's LAYERS")
+    if [n for n in rows if n in allowed] != [n for n in order if n in rows]:
+        problems.append(f"{ARCHITECTURE_DOC}:{first_line}: layering: the table's order differs "
+                        f"from LAYERS ({', '.join(order)})")
+    return problems
+
+
 def check_references(root):
     problems = []
     files = 0
@@ -269,6 +320,7 @@ def main():
     include_problems, notes, sources = check_includes(args.root, allowed,
                                                       parse_known(KNOWN_VIOLATIONS))
     include_problems += check_private_headers(args.root) + check_front_ends(args.root)
+    include_problems += check_doc_table(args.root, allowed)
     if not args.quiet:
         for note in notes:
             print(f"note: {note}")

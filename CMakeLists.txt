@@ -111,7 +111,7 @@ if(VOLSAMPLE_BUILD_TESTS)
   if(VOLSAMPLE_PYTHON3)
     add_test(NAME Layering.Check
              COMMAND ${VOLSAMPLE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-layering.py
-                     --root ${CMAKE_CURRENT_SOURCE_DIR} --quiet)
+                     --root ${CMAKE_CURRENT_SOURCE_DIR} --self-test --quiet)
   else()
     message(WARNING "volsample: Layering.Check not added: no python3")
   endif()

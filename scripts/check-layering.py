@@ -11,7 +11,7 @@ LAYERS. It also fails when a file of the project's own tree
 (`../shared`) or to the old contract `spec/INTERFACE.md`: the contract is
 docs/INTERFACE.md.
 
-Usage: scripts/check-layering.py [--root DIR] [--quiet]
+Usage: scripts/check-layering.py [--root DIR] [--quiet] [--self-test]
 Exit status 0 when everything holds, 1 with one line per violation
 (`file:line: rule: what`) otherwise, 2 on a usage error.
 """
@@ -37,14 +37,14 @@ scene    : *
 render   : *
 """
 
-# Known violations that are being removed (file, included header, why). Each is
+# Known violations that issue 18 is removing (file, included header, who or why). Each is
 # reported as a note, not a failure; one that no longer occurs is reported as
 # stale so it can be deleted. Keep this list empty once the redesign is merged.
 KNOWN_VIOLATIONS = """
-src/shapes/shape.cpp                 volsample/voxelize/object_writer.h  issue 18: Shape::fastWriter leaves shapes/ (helper A)
-include/volsample/models/object.h    volsample/sampled/field.h           issue 18: Object's sampled leaf behind an interface of models/ (helper E)
-src/models/object.cpp                volsample/sampled/sampled_shape.h   issue 18: Object's sampled leaf behind an interface of models/ (helper E)
-include/volsample/mesh/mesh_scene.h  volsample/scene/scene.h             issue 18: the voxelize-MESH scene builder belongs in scene/ (lead)
+src/shapes/shape.cpp                 volsample/voxelize/object_writer.h  fastWriter moves (A)
+include/volsample/models/object.h    volsample/sampled/field.h           Object's sampled leaf (E)
+src/models/object.cpp                volsample/sampled/sampled_shape.h   Object's sampled leaf (E)
+include/volsample/mesh/mesh_scene.h  volsample/scene/scene.h             mesh_scene into scene/
 """
 
 # Third-party headers that stay inside one part of the library (they compile
@@ -309,29 +309,122 @@ def check_references(root):
     return problems, files
 
 
+def run_checks(root, known_text=KNOWN_VIOLATIONS):
+    """Every check on the tree at root: (layering problems, reference problems, notes, counts)."""
+    allowed = parse_layers(LAYERS)
+    include_problems, notes, sources = check_includes(root, allowed, parse_known(known_text))
+    include_problems += check_private_headers(root) + check_front_ends(root)
+    include_problems += check_doc_table(root, allowed)
+    reference_problems, scanned = check_references(root)
+    return include_problems, reference_problems, notes, (sources, scanned)
+
+
+def doc_table():
+    """The layering table as docs/ARCHITECTURE.md writes it, from LAYERS."""
+    allowed = parse_layers(LAYERS)
+    lines = ["## Layering", "", "| folder | may include |", "|---|---|"]
+    for name, (folders, headers) in allowed.items():
+        below = list(allowed)[:list(allowed).index(name)]
+        may = sorted(folders - {name}) + sorted(headers)
+        text = ("nothing" if not may else "everything above" if set(may) == set(below)
+                and len(below) > 1 else " ".join(f"`{m}`" for m in may))
+        lines.append(f"| `{name}` | {text} |")
+    return "\n".join(lines) + "\n"
+
+
+def self_test():
+    """The checks on a small made-up tree: each planted violation must be found, and
+    nothing else. Returns the number of failures (printed)."""
+    import tempfile
+    planted = {  # file: (text, the part of the expected message)
+        "include/volsample/core/a.h": ('#include "volsample/scene/s.h"\n',
+                                       "core may not include scene"),
+        "src/io/b.cpp": ('#include "volsample/voxelize/voxel_sink.h"\n'
+                         '#include "volsample/voxelize/voxelizer.h"\n',
+                         "io may not include voxelize"),
+        "src/loose.cpp": ("", "a loose file"),
+        "src/newthing/c.cpp": ("", "folder 'newthing' is not in the table"),
+        "src/core/d.cpp": ("#include <openvdb/openvdb.h>\n",
+                           "<openvdb/openvdb.h> is included only"),
+        "cli/e.cpp": ('#include "../src/io/x.h"\n', "a front end includes"),
+        "docs/f.md": ("see ../shared/data\n", "'../shared'"),
+        "tests/g.cpp": ("// spec/INTERFACE.md\n", "'spec/INTERFACE.md'"),
+        "src/models/h.cpp": ('#include "volsample/sampled/field.h"\n', None),  # known: a note
+    }
+    clean = {
+        "include/volsample/models/m.h": ('#include "volsample/filters/f.h"\n'
+                                         '#include "volsample/core/c.h"\n'),
+        "src/render/r.cpp": '#include "volsample/scene/s.h"\n#include "internal.h"\n',
+        "src/io/v.cpp": "#include <openvdb/openvdb.h>\n",
+        "python/src/p.cpp": '#include "volsample/core/grid.h"\n#include "py_args.h"\n',
+        "docs/INTERFACE.md": "Cite docs/INTERFACE.md.\n",
+        "docs/ARCHITECTURE.md": doc_table(),
+    }
+    failures = 0
+    with tempfile.TemporaryDirectory() as root:
+        def write(files):
+            for rel, text in files.items():
+                os.makedirs(os.path.dirname(os.path.join(root, rel)), exist_ok=True)
+                with open(os.path.join(root, rel), "w", encoding="utf-8") as f:
+                    f.write(text)
+        write(clean)
+        found = run_checks(root, known_text="")
+        if found[0] or found[1]:
+            failures += 1
+            print("self-test: a clean tree gave:", *(found[0] + found[1]), sep="\n  ")
+        write({rel: text for rel, (text, _) in planted.items()})
+        known = "src/models/h.cpp volsample/sampled/field.h planted\nsrc/x.cpp volsample/y.h gone\n"
+        layering, references, notes, _ = run_checks(root, known_text=known)
+        problems = layering + references
+        for rel, (_, expected) in planted.items():
+            hits = [p for p in problems if p.startswith(rel + ":") and expected and expected in p]
+            if expected and not hits:
+                failures += 1
+                print(f"self-test: {rel}: expected a problem with {expected!r}")
+        unexpected = [p for p in problems
+                      if not any(p.startswith(rel + ":") and exp and exp in p
+                                 for rel, (_, exp) in planted.items())]
+        for p in unexpected:
+            failures += 1
+            print(f"self-test: unexpected problem: {p}")
+        if not any("src/models/h.cpp" in n and "[known: planted]" in n for n in notes):
+            failures += 1
+            print("self-test: the known violation is not reported as a note")
+        if not any("stale" in n and "src/x.cpp" in n for n in notes):
+            failures += 1
+            print("self-test: the stale KNOWN_VIOLATIONS entry is not reported")
+        with open(os.path.join(root, "docs/ARCHITECTURE.md"), "w", encoding="utf-8") as f:
+            f.write(doc_table().replace("| `io` |", "| `io` | `scene` |", 1))
+        if not any("ARCHITECTURE.md" in p and "table says io" in p for p in run_checks(root)[0]):
+            failures += 1
+            print("self-test: a doc table that differs from LAYERS is not reported")
+    print(f"check-layering self-test: {'passed' if not failures else f'{failures} failure(s)'}")
+    return failures
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     here = os.path.dirname(os.path.abspath(__file__))
     parser.add_argument("--root", default=os.path.dirname(here),
                         help="repository root (default: the folder above scripts/)")
     parser.add_argument("--quiet", action="store_true", help="print only violations")
+    parser.add_argument("--self-test", action="store_true",
+                        help="first check the checks on a made-up tree with planted violations")
     args = parser.parse_args()
-    allowed = parse_layers(LAYERS)
-    include_problems, notes, sources = check_includes(args.root, allowed,
-                                                      parse_known(KNOWN_VIOLATIONS))
-    include_problems += check_private_headers(args.root) + check_front_ends(args.root)
-    include_problems += check_doc_table(args.root, allowed)
+    if args.self_test and self_test():
+        return 1
+    include_problems, reference_problems, notes, (sources, scanned) = run_checks(args.root)
     if not args.quiet:
         for note in notes:
             print(f"note: {note}")
-    reference_problems, scanned = check_references(args.root)
     problems = include_problems + reference_problems
     for problem in problems:
         print(problem)
     if not args.quiet or problems:
         print(f"check-layering: {sources} library sources, {scanned} files scanned for "
               f"references: {len(include_problems)} layering and {len(reference_problems)} "
-              f"reference violation(s), {len(notes)} note(s)", file=sys.stderr if problems else sys.stdout)
+              f"reference violation(s), {len(notes)} note(s)",
+              file=sys.stderr if problems else sys.stdout)
     return 1 if problems else 0
 
 

@@ -23,7 +23,9 @@ Exit status 0 when everything holds, 1 with one line per violation
 # name folders listed above it, so the table is a layering by construction (the
 # script checks that too). Edit here; docs/ARCHITECTURE.md shows the same table.
 # shapes comes before filters: the Eq. 1 integrator and tables take a Shape and
-# its entity classes (filters/eq1_integrator.h, filters/eq1_tables.h).
+# its entity classes (filters/eq1_integrator.h, filters/eq1_tables.h). io needs
+# of the pipeline only the sink interface it implements and the provenance keys
+# it stores (voxelize/provenance.h, issue 18's home of the volsample_* metadata).
 LAYERS = """
 core     :
 shapes   : core
@@ -31,7 +33,7 @@ filters  : core shapes
 models   : core filters shapes
 voxelize : core filters shapes models
 mesh     : core filters shapes models voxelize
-io       : core voxelize/voxel_sink.h
+io       : core voxelize/voxel_sink.h voxelize/provenance.h
 sampled  : core filters shapes models io
 scene    : *
 render   : *

@@ -14,8 +14,8 @@
 #include <optional>
 
 #include "commands.h"
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/io/info.h"
 #include "volsample/io/png.h"
 #include "volsample/io/slice.h"
@@ -147,8 +147,7 @@ int runVoxelize(const VoxelizeArgs& a) {
   }
   if (like) {
     scene.grid = like->grid;
-    scene.niftiSformCode = like->niftiSformCode;
-    scene.niftiQformCode = like->niftiQformCode;
+    scene.outputOptions = like->writeOptions;
   }
   if (!a.quiet) printWarnings(scene.objects);
   vs::VoxelizeOptions opt;
@@ -167,10 +166,9 @@ int runVoxelize(const VoxelizeArgs& a) {
     opt.region = r;
   }
   vs::VolumeWriteOptions wopt;
-  wopt.nrrdEncoding = a.encoding == "raw" ? vs::NrrdEncoding::Raw : vs::NrrdEncoding::Gzip;
   // A grid taken from a NIfTI scan keeps its codes, so viewers overlay the two.
-  wopt.niftiSformCode = scene.niftiSformCode;
-  wopt.niftiQformCode = scene.niftiQformCode;
+  wopt.format = scene.outputOptions;
+  wopt.format["encoding"] = a.encoding;
   // Per-object outputs: their formats checked before any work, too.
   vs::VolumeWriteOptions labelOpt = wopt, fractionOpt = wopt;
   labelOpt.content = vs::VolumeContent::Labels;

@@ -41,7 +41,7 @@ Subcommand addMoleculeCommand(CLI::App& app) {
     vs::outputFormat(a->output);  // a bad extension fails before the simulation
     const vs::Volume v = vs::moleculeDensity(vs::readXyz(a->input), a->options);
     vs::VolumeWriteOptions write;
-    write.nrrdEncoding = a->encoding == "raw" ? vs::NrrdEncoding::Raw : vs::NrrdEncoding::Gzip;
+    write.format["encoding"] = a->encoding;
     vs::writeVolume(v, a->output, write);
     return 0;
   };

@@ -14,12 +14,12 @@
 
 #include "test_support.h"
 #include "volsample/core/error.h"
+#include "volsample/core/volume.h"
 #include "volsample/io/nifti.h"
 #include "volsample/io/vdb.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/sampled/dataset.h"
 #include "volsample/scene/scene.h"
-#include "volsample/core/volume.h"
 #include "volsample/voxelize/voxelizer.h"
 
 namespace {
@@ -196,6 +196,49 @@ TEST(VolumeFormats, OutputSinkIsTheFormatsSinkOrADenseSinkWritingOnFinish) {
   EXPECT_EQ(back.dtype(), vs::DType::UInt16);
   EXPECT_EQ(back.as<std::uint16_t>()[g.linear(3, 4, 5)], 40000);
   EXPECT_EQ(back.metadata().at("volsample_model"), "exact");
+}
+
+TEST(VolumeFormats, EachFormatOwnsItsWriteOptionsAndTheRegistryChecksThem) {
+  TempDir dir;
+  // Every option is declared by the format that reads it, once in the list.
+  std::vector<std::string> keys;
+  for (const vs::FormatOption& o : vs::formatOptions()) keys.push_back(o.key);
+  EXPECT_EQ(keys, (std::vector<std::string>{"encoding", "sform_code", "qform_code"}));
+  EXPECT_EQ(vs::findVolumeFormat("a.nrrd")->options.at(0).values,
+            (std::vector<std::string>{"gzip", "raw"}));
+  EXPECT_TRUE(vs::findVolumeFormat("a.vdb")->options.empty());
+
+  const vs::Volume v = ballVolume(vs::DType::UInt8, oddGrid(), vs::Vec3(9, 7, 5), 4);
+  // NRRD reads "encoding"; NIfTI reads the codes and ignores "encoding".
+  vs::VolumeWriteOptions o;
+  o.format = {{"encoding", "raw"}, {"sform_code", "1"}, {"qform_code", "4"}};
+  vs::writeVolume(v, dir.file("a.nrrd"), o);
+  EXPECT_NE(readFile(dir / "a.nrrd").find("\nencoding: raw\n"), std::string::npos);
+  vs::writeVolume(v, dir.file("a.nii"), o);
+  const std::string nii = readFile(dir / "a.nii");
+  std::int16_t qform = 0, sform = 0;
+  std::memcpy(&qform, nii.data() + 252, 2);
+  std::memcpy(&sform, nii.data() + 254, 2);
+  EXPECT_EQ(qform, 4);
+  EXPECT_EQ(sform, 1);
+  // A NIfTI reference passes its codes on as write options.
+  const vs::ReferenceGrid ref = vs::readVolumeGrid(dir.file("a.nii"));
+  EXPECT_EQ(ref.writeOptions, (vs::FormatOptions{{"qform_code", "4"}, {"sform_code", "1"}}));
+  EXPECT_TRUE(vs::readVolumeGrid(dir.file("a.nrrd")).writeOptions.empty());
+
+  // Unknown keys and refused values fail before any file is written.
+  vs::VolumeWriteOptions bad;
+  bad.format = {{"compression", "zstd"}};
+  expectError(
+      [&] { vs::writeVolume(v, dir.file("b.nrrd"), bad); },
+      {"unknown volume format option \"compression\"", "encoding, sform_code or qform_code"});
+  bad.format = {{"encoding", "zip"}};
+  expectError([&] { vs::outputSink(dir.file("b.nii"), bad); },
+              {"encoding must be \"gzip\" or \"raw\" (got \"zip\")"});
+  bad.format = {{"sform_code", "one"}};
+  expectError([&] { vs::writeVolume(v, dir.file("b.nrrd"), bad); },
+              {"sform_code must be an integer (got \"one\")"});
+  EXPECT_EQ(dir.entries().size(), 2u);
 }
 
 // ==================================================================== NIfTI

@@ -21,6 +21,8 @@
 #include "nifti_files.h"
 #include "test_support.h"
 #include "volsample/core/error.h"
+#include "volsample/core/strings.h"
+#include "volsample/core/volume.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/info.h"
 #include "volsample/io/nifti.h"
@@ -28,7 +30,6 @@
 #include "volsample/io/png.h"
 #include "volsample/io/slice.h"
 #include "volsample/io/volume_formats.h"
-#include "volsample/core/volume.h"
 
 namespace fs = std::filesystem;
 
@@ -95,6 +96,31 @@ std::string header(const std::string& path) {
 }  // namespace
 
 // ===================================================================== NRRD
+
+TEST(Strings, HeaderEscapesRoundTripAndParseFiniteNumbers) {
+  const std::string text = "a\\b\nc\rd\\n";
+  // NRRD's rule: backslash and line feed; volsample's NIfTI text: carriage return too.
+  EXPECT_EQ(vs::escapeLineBreaks(text), "a\\\\b\\nc\rd\\\\n");
+  EXPECT_EQ(vs::escapeLineBreaks(text, true), "a\\\\b\\nc\\rd\\\\n");
+  for (bool cr : {false, true})
+    EXPECT_EQ(vs::unescapeLineBreaks(vs::escapeLineBreaks(text, cr), cr), text) << cr;
+  EXPECT_EQ(vs::unescapeLineBreaks("x\\ry\\q"), "x\\ry\\q");  // unknown escapes stay
+  EXPECT_EQ(vs::unescapeLineBreaks("x\\ry", true), "x\ry");
+  double v = 0;
+  EXPECT_TRUE(vs::parseFiniteNumber(" +1.5\r", v));
+  EXPECT_EQ(v, 1.5);
+  for (const char* bad : {"", "1.5x", "inf", "nan", "1e999", "- 1"})
+    EXPECT_FALSE(vs::parseFiniteNumber(bad, v)) << bad;
+  EXPECT_EQ(vs::lower("A.NII.Gz"), "a.nii.gz");
+  EXPECT_EQ(vs::trim(" \t x y \r\n"), "x y");
+  EXPECT_TRUE(vs::endsWith("a.nii.gz", ".gz"));
+  EXPECT_FALSE(vs::endsWith("gz", ".gz"));
+  vs::TextLines lines("one\r\n\nthree");
+  std::string_view line;
+  std::vector<std::string> got;
+  while (lines.next(line)) got.push_back(std::to_string(lines.number()) + ":" + std::string(line));
+  EXPECT_EQ(got, (std::vector<std::string>{"1:one", "2:", "3:three"}));
+}
 
 TEST(NrrdTest, RoundTripAllDtypesAndEncodings) {
   TempDir dir;

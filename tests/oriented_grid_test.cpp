@@ -15,8 +15,8 @@
 
 #include "nifti_files.h"
 #include "test_support.h"
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/io/nifti.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/mesh/mesh_shape.h"
@@ -271,8 +271,8 @@ TEST(Like, NiftiSformQformBothAndFlipped) {
     const ReferenceGrid r = readVolumeGrid(ref);
     EXPECT_EQ(r.grid.dims, (std::array<std::int64_t, 3>{6, 5, 4}));
     expectAffine(r.grid, k.want);
-    EXPECT_EQ(r.niftiSformCode, k.sformCode);
-    EXPECT_EQ(r.niftiQformCode, k.qformCode);
+    EXPECT_EQ(intOption(r.writeOptions, "sform_code"), k.sformCode);
+    EXPECT_EQ(intOption(r.writeOptions, "qform_code"), k.qformCode);
   }
 }
 
@@ -283,7 +283,7 @@ TEST(Like, SceneAndCliKeepTheReferenceGridAndCodes) {
       "objects": [{"type": "sphere", "center": [5, 8, 8], "radius": 4}]})");
   const Scene s = loadScene(d.file("s.json"));
   expectAffine(s.grid, readVolumeGrid(ref).grid.worldFromIndexMatrix());
-  EXPECT_EQ(s.niftiQformCode, 1);
+  EXPECT_EQ(intOption(s.outputOptions, "qform_code"), 1);
   test::writeFile(d.file("t.json"), R"({"grid": {"dims": [4, 4, 4]},
       "objects": [{"type": "sphere", "center": [5, 8, 8], "radius": 4}]})");
   for (const char* scene : {"s.json", "t.json"}) {

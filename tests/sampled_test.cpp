@@ -25,6 +25,7 @@
 #include "volsample/render/dvr.h"
 #include "volsample/render/light.h"
 #include "volsample/render/material.h"
+#include "volsample/sampled/atoms.h"
 #include "volsample/sampled/dataset.h"
 #include "volsample/sampled/field.h"
 #include "volsample/sampled/molecule.h"
@@ -437,6 +438,32 @@ TEST(SampledMolecule, GaussianAtomsCarryTheirElectronsAndAreThreadIndependent) {
   expectError([&] { vs::readXyz(d.file("bad.xyz")); }, {"bad.xyz", "4 atoms", "lists 1"});
   writeFile(d.file("el.xyz"), "1\n\nXx 0 0 0\n");
   expectError([&] { vs::readXyz(d.file("el.xyz")); }, {"el.xyz:3", "unknown element 'Xx'"});
+}
+
+TEST(SampledAtoms, OneElementTableAndOneXyzReaderForMoleculesAndSpheres) {
+  TempDir d;
+  // The table: case-insensitive symbols, Z and Bondi radii (Ca, Fe: Mantina).
+  ASSERT_NE(vs::findElement("cl"), nullptr);
+  EXPECT_EQ(vs::findElement("Cl")->atomicNumber, 17);
+  EXPECT_EQ(vs::findElement("CL")->vanDerWaalsRadius, 1.75);
+  EXPECT_EQ(vs::findElement("fe")->vanDerWaalsRadius, 1.94);
+  EXPECT_EQ(vs::findElement("U")->atomicNumber, 92);
+  EXPECT_EQ(vs::findElement("Xx"), nullptr);
+  EXPECT_EQ(vs::findElement(""), nullptr);
+  // The reader keeps each atom's line; blank lines, CRLF and extra columns are fine.
+  writeFile(d.file("a.xyz"), "2\r\ncomment\r\n\r\nC 1 +2 3e0 extra\r\nxx -1 0 0.5\r\n");
+  const std::vector<vs::Atom> atoms = vs::readXyzAtoms(d.file("a.xyz"));
+  ASSERT_EQ(atoms.size(), 2u);
+  EXPECT_EQ(atoms[0].element, "C");
+  EXPECT_EQ(atoms[0].position, Vec3(1, 2, 3));
+  EXPECT_EQ(atoms[0].line, 4u);
+  EXPECT_EQ(atoms[1].element, "xx");  // not checked by the reader itself
+  EXPECT_EQ(atoms[1].line, 5u);
+  expectError([&] { vs::readXyz(d.file("a.xyz")); }, {"a.xyz:5", "unknown element 'xx'"});
+  writeFile(d.file("n.xyz"), "1\n\nC 0 nan 0\n");
+  expectError([&] { vs::readXyzAtoms(d.file("n.xyz")); },
+              {"n.xyz:3", "expected 'element x y z', got 'C 0 nan 0'"});
+  expectError([&] { vs::readXyzAtoms(d.file("missing.xyz")); }, {"missing.xyz: cannot open"});
 }
 
 // --- Direct volume rendering -------------------------------------------------------

@@ -27,6 +27,7 @@
 
 namespace vs_python {
 
+void bindFormats(py::module_& m);
 void bindRender(py::module_& m);
 void bindScene(py::module_& m);
 void bindThreadLimit(py::module_& m);
@@ -180,11 +181,8 @@ VolumeHandle load(const py::object& pathArg_) {
 void save(const VolumeHandle& volume, const py::object& pathArg_, const py::object& encoding) {
   const std::filesystem::path path = pathArg(pathArg_, "path");
   vs::VolumeWriteOptions options;
-  const std::string enc = optString(encoding, "encoding").value_or("gzip");
-  if (enc == "raw")
-    options.nrrdEncoding = vs::NrrdEncoding::Raw;
-  else if (enc != "gzip")
-    throw vs::Error(fmt::format("encoding must be \"gzip\" or \"raw\" (got \"{}\")", enc));
+  // Checked by the registry: "encoding must be "gzip" or "raw" (got ...)".
+  options.format["encoding"] = optString(encoding, "encoding").value_or("gzip");
   const std::shared_ptr<vs::Volume> keep = volume.volume;
   runLong(py::none(), [&](const ReportFn&) {
     vs::writeVolume(*keep, path.string(), options);
@@ -217,6 +215,7 @@ e.g. "scene: objects[0].radius: must be positive (got -1)".)doc";
   });
 
   bindVolume(m);
+  bindFormats(m);
 
   m.def("voxelize", &voxelize, py::arg("scene"), py::kw_only(), py::arg("model") = py::none(),
         py::arg("dtype") = py::none(), py::arg("filter") = py::none(),

@@ -16,9 +16,8 @@ Dask (tiled into Zarr, or batches of mesh files). docs/PYTHON.md has the whole
 reference, and help(volsample.voxelize) etc. explain every argument.
 """
 
-import os as _os
-
 from . import _core
+from . import formats as _formats
 from ._core import Error, Scene, Volume, __version__, render, voxelize, voxelize_mesh
 from . import zarr_io as _zarr_io
 
@@ -27,7 +26,7 @@ __all__ = ["Error", "Scene", "Volume", "load", "render", "save", "voxelize", "vo
 
 
 def load(path, *, region=None):
-    """Read a volume: .nrrd, .nii, .nii.gz, .hdr, .vdb (any format `volsample info` reads) or a
+    """Read a volume: READABLE (any format `volsample info` reads) or a
     Zarr array (a ``.zarr`` directory or URL, as volsample.distributed writes it).
 
     uint8 and uint16 files keep their stored dtype (NIfTI when scl_slope is 1/255 or 1/65535);
@@ -57,7 +56,7 @@ def load(path, *, region=None):
 
 
 def save(volume, path, *, encoding="gzip", chunks=None):
-    """Write a volume, in the format its extension names (.nrrd, .nii, .nii.gz, .vdb, .zarr).
+    """Write a volume, in the format its extension names (WRITABLE).
 
     The file is written under a temporary name and renamed when complete. NIfTI gets the affine
     as sform and qform and scl_slope = 1/255 (uint8) or 1/65535 (uint16), so a reader's scaled
@@ -73,8 +72,12 @@ def save(volume, path, *, encoding="gzip", chunks=None):
     Raises:
         volsample.Error: an unknown extension (listing those that work), or a write error.
     """
-    if isinstance(path, (str, bytes, _os.PathLike)) and _os.fsdecode(path).rstrip("/").endswith(
-        ".zarr"
-    ):
+    if _formats.is_zarr_name(path):
         return _zarr_io.save(volume, path, chunks=chunks)
     return _core.save(volume, path, encoding=encoding)
+
+
+# The format lists of the docstrings, from the registry (formats.py).
+load.__doc__ = load.__doc__.replace(
+    "READABLE", ", ".join(e for e in _formats.input_suffixes() if e not in _formats.ZARR[1]))
+save.__doc__ = save.__doc__.replace("WRITABLE", ", ".join(_formats.output_suffixes()))

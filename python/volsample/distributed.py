@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import zarr_io
+from . import formats, zarr_io
 from ._core import Error, Scene, ThreadLimit, voxelize_mesh
 
 __all__ = ["BatchError", "Plan", "plan", "voxelize_files", "voxelize_to_zarr"]
@@ -52,7 +52,7 @@ __all__ = ["BatchError", "Plan", "plan", "voxelize_files", "voxelize_to_zarr"]
 DEFAULT_CHUNKS = (128, 128, 128)
 DEFAULT_TASK_BYTES = 64 << 20
 # Output formats of voxelize_files (vs.save's extensions).
-SUFFIXES = (".nrrd", ".nii", ".nii.gz", ".vdb", ".zarr")
+SUFFIXES = formats.output_suffixes()  # the C++ registry's, then .zarr
 
 
 class BatchError(Error):
@@ -617,7 +617,8 @@ def voxelize_files(paths, out_dir, *, res=None, spacing=None, client=None, suffi
         out_dir: folder for the outputs (created if missing).
         res, spacing, model, dtype, filter, radius, sigma, solid, thickness: as voxelize_mesh().
         client: a dask.distributed Client; None uses the current one, or starts a local cluster.
-        suffix: the output format: ".nrrd" (default), ".nii", ".nii.gz", ".vdb" or ".zarr".
+        suffix: the output format, an extension vs.save writes (volsample.formats.output_suffixes():
+            ".nrrd", the default, NIfTI, OpenVDB, ".zarr", ...).
         threads: C++ threads per file (default 1: a worker voxelizes nthreads files at once).
         skip_existing: leave outputs that exist alone (resume a batch) instead of redoing them.
         errors: "raise" (default): after the whole batch, raise BatchError listing the failed

@@ -21,6 +21,7 @@ import uuid
 import numpy as np
 
 from ._core import Error, Volume
+from .formats import is_zarr_name
 
 DEFAULT_CHUNKS = (128, 128, 128)
 
@@ -41,7 +42,7 @@ def is_zarr_path(path):
     p = os.fsdecode(path)
     if "://" in p:
         return True
-    return p.rstrip("/").endswith(".zarr") or os.path.isfile(os.path.join(p, ".zarray"))
+    return is_zarr_name(p) or os.path.isfile(os.path.join(p, ".zarray"))
 
 
 def check_region(shape, region, what="region"):

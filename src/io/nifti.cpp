@@ -20,10 +20,10 @@
 #include <vector>
 
 #include "volsample/core/error.h"
+#include "volsample/core/strings.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/gzip_writer.h"
 #include "volsample/io/sample_type.h"
-#include "volsample/io/volume_formats.h"
 
 namespace vs {
 
@@ -276,13 +276,10 @@ Fields parseNifti2(const std::uint8_t* raw, bool swap, const std::string& path) 
 
 // The image file of a .hdr/.img pair.
 std::string imageFileOf(const std::string& path) {
-  auto endsWith = [&](std::string_view s) {
-    return path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0;
-  };
   std::string stem;
-  if (endsWith(".hdr.gz"))
+  if (endsWith(path, ".hdr.gz"))
     stem = path.substr(0, path.size() - 7);
-  else if (endsWith(".hdr"))
+  else if (endsWith(path, ".hdr"))
     stem = path.substr(0, path.size() - 4);
   else
     fail(path, "header of a .hdr/.img pair (ni1 magic) but the name does not end in .hdr");
@@ -301,36 +298,6 @@ constexpr std::string_view kOurMarker = "# volsample";
 constexpr std::string_view kAffineLine = "# world_from_index:";
 // Extensions larger than this are skipped unread: ours is a few KiB.
 constexpr std::uint64_t kMaxExtensionText = std::uint64_t(1) << 24;
-
-// Metadata values may hold any byte; '\' and line breaks are escaped (NRRD's rule).
-std::string escapeText(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '\\')
-      out += "\\\\";
-    else if (c == '\n')
-      out += "\\n";
-    else if (c == '\r')
-      out += "\\r";
-    else
-      out += c;
-  }
-  return out;
-}
-
-std::string unescapeText(std::string_view s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '\\' && i + 1 < s.size() &&
-        (s[i + 1] == 'n' || s[i + 1] == 'r' || s[i + 1] == '\\')) {
-      out += s[i + 1] == 'n' ? '\n' : s[i + 1] == 'r' ? '\r' : '\\';
-      ++i;
-    } else {
-      out += s[i];
-    }
-  }
-  return out;
-}
 
 // What volsample's extension holds.
 struct OurExtension {
@@ -363,7 +330,8 @@ std::optional<OurExtension> parseOurExtension(std::string_view text) {
     } else if (!line.empty() && line.front() != '#') {
       const std::size_t eq = line.find('=');
       if (eq == std::string_view::npos || eq == 0) continue;  // not ours to judge
-      ext.metadata[unescapeText(line.substr(0, eq))] = unescapeText(line.substr(eq + 1));
+      ext.metadata[unescapeLineBreaks(line.substr(0, eq), true)] =
+          unescapeLineBreaks(line.substr(eq + 1), true);
     }
   }
   return ext;
@@ -664,8 +632,8 @@ void writeNifti(const Volume& volume, const std::string& path, const NiftiWriteO
     if (key.empty() || key.front() == '#' || key.find_first_of("=\r\n") != std::string::npos)
       fail(path, fmt::format("invalid metadata key '{}' (must be non-empty, without '=' or line "
                              "breaks, not starting with '#')",
-                             escapeText(key)));
-    text += fmt::format("{}={}\n", key, escapeText(value));
+                             escapeLineBreaks(key, true)));
+    text += fmt::format("{}={}\n", key, escapeLineBreaks(value, true));
   }
   // esize counts its own 8 bytes and is a multiple of 16; the rest is padding.
   const std::size_t esize = (8 + text.size() + 15) / 16 * 16;
@@ -743,11 +711,7 @@ void writeNifti(const Volume& volume, const std::string& path, const NiftiWriteO
   std::memcpy(prefix.data() + 360, text.data(), text.size());
 
   AtomicFile file(path);
-  const std::string_view name(path);
-  const bool gzip = name.size() >= 3 && name[name.size() - 3] == '.' &&
-                    std::tolower(static_cast<unsigned char>(name[name.size() - 2])) == 'g' &&
-                    std::tolower(static_cast<unsigned char>(name[name.size() - 1])) == 'z';
-  if (gzip) {
+  if (endsWith(lower(path), ".gz")) {
     // One stream: the prefix, then the samples (native byte order, which the
     // header's own byte order announces).
     const std::size_t head = prefix.size(), total = head + volume.byteSize();

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "volsample/core/error.h"
+#include "volsample/core/strings.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/gzip_writer.h"
 #include "volsample/io/sample_type.h"
@@ -139,46 +140,7 @@ void swapBytes(std::uint8_t* p, std::size_t count, int size) {
 
 // ---------------------------------------------------------------- writing
 
-// NRRD escapes backslash and newline in key/value pairs.
-std::string escapeKeyValue(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '\\')
-      out += "\\\\";
-    else if (c == '\n')
-      out += "\\n";
-    else
-      out += c;
-  }
-  return out;
-}
-
-std::string unescapeKeyValue(std::string_view s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '\\' && i + 1 < s.size() && (s[i + 1] == 'n' || s[i + 1] == '\\')) {
-      out += s[i + 1] == 'n' ? '\n' : '\\';
-      ++i;
-    } else {
-      out += s[i];
-    }
-  }
-  return out;
-}
-
 // ---------------------------------------------------------------- reading
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
 
 std::vector<std::string_view> splitWords(std::string_view s) {
   std::vector<std::string_view> words;
@@ -521,8 +483,8 @@ std::string nrrdHeader(const Grid& g, DType dtype, const std::map<std::string, s
       throw Error(
           fmt::format("{}: invalid metadata key '{}' (must be non-empty, without ':=' or "
                       "line breaks)",
-                      path, escapeKeyValue(key)));
-    fmt::format_to(out, "{}:={}\n", escapeKeyValue(key), escapeKeyValue(value));
+                      path, escapeLineBreaks(key)));
+    fmt::format_to(out, "{}:={}\n", escapeLineBreaks(key), escapeLineBreaks(value));
   }
   header += '\n';
   return header;
@@ -653,7 +615,7 @@ Volume readNrrdFile(const std::string& path, Grid* headerOnly) {
     const std::size_t kv = line.find(":=");
     const std::size_t colon = line.find(": ");
     if (kv != std::string::npos && (colon == std::string::npos || kv < colon)) {
-      h.keyValues[unescapeKeyValue(line.substr(0, kv))] = unescapeKeyValue(line.substr(kv + 2));
+      h.keyValues[unescapeLineBreaks(line.substr(0, kv))] = unescapeLineBreaks(line.substr(kv + 2));
       continue;
     }
     if (colon == std::string::npos)

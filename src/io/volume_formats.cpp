@@ -5,39 +5,30 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 
 #include "volsample/core/error.h"
-#include "volsample/io/nifti.h"
-#include "volsample/io/vdb.h"
+#include "volsample/core/strings.h"
 
 namespace vs {
 
+// Each format's entry, defined in its own file (src/io/<format>_format.cpp).
+VolumeFormat nrrdVolumeFormat();
+VolumeFormat niftiVolumeFormat();
+VolumeFormat niftiPairVolumeFormat();
+VolumeFormat vdbVolumeFormat();
+
+const std::vector<VolumeFormat>& volumeFormats() {
+  // The order error messages list them in.
+  static const std::vector<VolumeFormat> formats{nrrdVolumeFormat(), niftiVolumeFormat(),
+                                                 niftiPairVolumeFormat(), vdbVolumeFormat()};
+  return formats;
+}
+
 namespace {
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-bool endsWith(const std::string& s, std::string_view suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// "a, b or c".
-std::string listOf(const std::vector<std::string>& items) {
-  std::string out;
-  for (std::size_t i = 0; i < items.size(); ++i) {
-    if (i > 0) out += i + 1 == items.size() ? " or " : ", ";
-    out += items[i];
-  }
-  return out;
-}
 
 std::vector<std::string> extensionsOf(bool writableOnly) {
   std::vector<std::string> out;
@@ -45,20 +36,6 @@ std::vector<std::string> extensionsOf(bool writableOnly) {
     if (!writableOnly || f.write)
       for (const std::string& e : f.extensions) out.push_back(e);
   return out;
-}
-
-NiftiWriteOptions niftiOptions(const VolumeWriteOptions& o) {
-  NiftiWriteOptions n;
-  if (o.niftiSformCode) n.sformCode = *o.niftiSformCode;
-  if (o.niftiQformCode) n.qformCode = *o.niftiQformCode;
-  n.labels = o.content == VolumeContent::Labels;
-  n.frames = o.frames;
-  return n;
-}
-
-// A NIfTI file volsample wrote reads back with its own dtype and bytes.
-Volume readNiftiVolume(const std::string& path) {
-  return readNifti(path, {.keepDensityDType = true}).volume;
 }
 
 /// The dense fallback sink: voxelize into memory, write the file in finish().
@@ -74,55 +51,61 @@ class WriteOnFinishSink : public DenseSink {
   VolumeWriteOptions options_;
 };
 
-ReferenceGrid niftiGrid(const std::string& path) {
-  const NiftiGrid n = readNiftiGrid(path);
-  return {n.grid, n.sformCode, n.qformCode};
+std::optional<int> parseInt(std::string_view text) {
+  int v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || text.empty())
+    return std::nullopt;
+  return v;
 }
+
+std::string quoted(const std::string& s) { return fmt::format("\"{}\"", s); }
 
 }  // namespace
 
-const std::vector<VolumeFormat>& volumeFormats() {
-  static const std::vector<VolumeFormat> formats = [] {
-    std::vector<VolumeFormat> f;
-    f.push_back({"NRRD",
-                 {".nrrd"},
-                 readNrrd,
-                 [](const std::string& path) { return ReferenceGrid{readNrrdGrid(path)}; },
-                 [](const Volume& v, const std::string& path, const VolumeWriteOptions& o) {
-                   writeNrrd(v, path, o.nrrdEncoding, o.frames);
-                 },
-                 [](const std::string& path, const VolumeWriteOptions& o) {
-                   return nrrdSink(path, o.nrrdEncoding);  // streamed slab by slab
-                 }});
-    f.push_back({"NIfTI-1",
-                 {".nii", ".nii.gz"},
-                 readNiftiVolume,
-                 niftiGrid,
-                 [](const Volume& v, const std::string& path, const VolumeWriteOptions& o) {
-                   writeNifti(v, path, niftiOptions(o));
-                 },
-                 nullptr});
-    f.push_back({"NIfTI-1 header/image pair",
-                 {".hdr", ".hdr.gz"},
-                 readNiftiVolume,
-                 niftiGrid,
-                 nullptr,
-                 nullptr});
-    f.push_back({"OpenVDB",
-                 {".vdb"},
-                 readVdb,
-                 [](const std::string& path) { return ReferenceGrid{readVdbGrid(path)}; },
-                 [](const Volume& v, const std::string& path, const VolumeWriteOptions& o) {
-                   outputFormat(path, o.content);  // densities only
-                   writeVdb(v, path);
-                 },
-                 [](const std::string& path, const VolumeWriteOptions&) {
-                   return std::unique_ptr<VoxelSink>(std::make_unique<VdbFileSink>(path));
-                 },
-                 /*densityOnly=*/true});
-    return f;
-  }();
-  return formats;
+std::optional<int> intOption(const FormatOptions& options, std::string_view key) {
+  const auto it = options.find(std::string(key));
+  if (it == options.end()) return std::nullopt;
+  const std::optional<int> v = parseInt(it->second);
+  if (!v) throw Error(fmt::format("{} must be an integer (got \"{}\")", key, it->second));
+  return v;
+}
+
+std::string textOption(const FormatOptions& options, std::string_view key,
+                       std::string_view fallback) {
+  const auto it = options.find(std::string(key));
+  return it == options.end() ? std::string(fallback) : it->second;
+}
+
+std::vector<FormatOption> formatOptions() {
+  std::vector<FormatOption> out;
+  for (const VolumeFormat& f : volumeFormats())
+    for (const FormatOption& o : f.options)
+      if (std::none_of(out.begin(), out.end(),
+                       [&](const FormatOption& seen) { return seen.key == o.key; }))
+        out.push_back(o);
+  return out;
+}
+
+void checkFormatOptions(const FormatOptions& options) {
+  const std::vector<FormatOption> known = formatOptions();
+  for (const auto& [key, value] : options) {
+    const auto it = std::find_if(known.begin(), known.end(),
+                                 [&](const FormatOption& o) { return o.key == key; });
+    if (it == known.end()) {
+      std::vector<std::string> keys;
+      for (const FormatOption& o : known) keys.push_back(o.key);
+      throw Error(
+          fmt::format("unknown volume format option \"{}\" (expected {})", key, joinOr(keys)));
+    }
+    if (it->values.empty()) {
+      intOption(options, key);  // throws when not an integer
+    } else if (std::find(it->values.begin(), it->values.end(), value) == it->values.end()) {
+      std::vector<std::string> values;
+      for (const std::string& v : it->values) values.push_back(quoted(v));
+      throw Error(fmt::format("{} must be {} (got {})", key, joinOr(values), quoted(value)));
+    }
+  }
 }
 
 const VolumeFormat* findVolumeFormat(const std::string& path) {
@@ -143,7 +126,7 @@ const VolumeFormat& outputFormat(const std::string& path) {
   if (f && f->write) return *f;
   throw Error(fmt::format("{}: {} (expected {})", path,
                           f ? fmt::format("{} is read-only", f->name) : "unknown output format",
-                          listOf(extensionsOf(true))));
+                          joinOr(extensionsOf(true))));
 }
 
 const VolumeFormat& outputFormat(const std::string& path, VolumeContent content) {
@@ -155,7 +138,7 @@ const VolumeFormat& outputFormat(const std::string& path, VolumeContent content)
         for (const std::string& e : g.extensions) can.push_back(e);
     throw Error(fmt::format("{}: {} holds one 3D grid of densities, not {} (use {})", path, f.name,
                             content == VolumeContent::Labels ? "labels" : "per-object fractions",
-                            listOf(can)));
+                            joinOr(can)));
   }
   return f;
 }
@@ -166,7 +149,7 @@ Volume readVolume(const std::string& path) {
     throw Error(
         fmt::format("{}: detached NRRD headers (.nhdr) are not supported; use .nrrd", path));
   throw Error(
-      fmt::format("{}: unknown volume format (expected {})", path, listOf(extensionsOf(false))));
+      fmt::format("{}: unknown volume format (expected {})", path, joinOr(extensionsOf(false))));
 }
 
 ReferenceGrid readVolumeGrid(const std::string& path) {
@@ -188,11 +171,14 @@ ReferenceGrid readVolumeGrid(const std::string& path) {
 }
 
 void writeVolume(const Volume& volume, const std::string& path, const VolumeWriteOptions& options) {
-  outputFormat(path).write(volume, path, options);
+  const VolumeFormat& f = outputFormat(path);
+  checkFormatOptions(options.format);
+  f.write(volume, path, options);
 }
 
 std::unique_ptr<VoxelSink> outputSink(const std::string& path, const VolumeWriteOptions& options) {
   const VolumeFormat& f = outputFormat(path);
+  checkFormatOptions(options.format);
   if (f.sink) return f.sink(path, options);
   return std::make_unique<WriteOnFinishSink>(f, path, options);
 }

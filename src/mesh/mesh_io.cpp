@@ -12,8 +12,9 @@
 #include <unordered_map>
 
 #include "volsample/core/error.h"
-#include "volsample/mesh/mesh.h"
+#include "volsample/core/strings.h"
 #include "volsample/core/volume.h"
+#include "volsample/mesh/mesh.h"
 
 namespace vs {
 
@@ -322,8 +323,7 @@ TriangleMesh loadMesh(const std::filesystem::path& path, MeshReport* report) {
   if (!in) throw Error(fmt::format("{}: cannot open mesh file", name));
   std::vector<Vec3> verts;
   std::vector<Tri> tris;
-  std::string ext = path.extension().string();
-  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  const std::string ext = lower(path.extension().string());
   if (ext == ".off") {
     in.seekg(0, std::ios::end);
     std::string text(static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');

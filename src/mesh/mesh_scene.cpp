@@ -5,8 +5,9 @@
 
 #include <cmath>
 
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
+#include "volsample/core/strings.h"
+#include "volsample/filters/eq1_tables.h"
 
 namespace vs {
 
@@ -16,9 +17,7 @@ static Scene fitScene(TriangleMesh mesh, const MeshReport& report, const std::st
                       const MeshSceneOptions& o, const Filter& filter);
 
 bool isMeshPath(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext != ".json";
+  return lower(path.extension().string()) != ".json";
 }
 
 // Checks the options and returns the filter (which validates the radius).

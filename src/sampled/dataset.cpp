@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "volsample/core/error.h"
+#include "volsample/core/strings.h"
 #include "volsample/io/nifti.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/sampled/molecule.h"
@@ -14,13 +15,6 @@
 namespace vs {
 
 namespace {
-
-bool endsWith(const std::string& s, const std::string& suffix) {
-  if (s.size() < suffix.size()) return false;
-  return std::equal(
-      suffix.rbegin(), suffix.rend(), s.rbegin(),
-      [](unsigned char a, unsigned char b) { return std::tolower(a) == std::tolower(b); });
-}
 
 // Raw stored values of a volume read by io/ (uint8 and uint16 keep their
 // integers, everything else arrives as float32).
@@ -46,8 +40,9 @@ std::vector<float> rawValues(const Volume& v) {
 Dataset loadDataset(const std::string& path) {
   Dataset d;
   d.path = path;
-  if (endsWith(path, ".nii") || endsWith(path, ".nii.gz") || endsWith(path, ".hdr") ||
-      endsWith(path, ".hdr.gz")) {
+  const std::string name = lower(path);  // extensions are case-insensitive
+  if (endsWith(name, ".nii") || endsWith(name, ".nii.gz") || endsWith(name, ".hdr") ||
+      endsWith(name, ".hdr.gz")) {
     // Its own path: a rotated affine lives only in worldFromIndex.
     NiftiVolume nv = readNifti(path);
     d.dims = nv.volume.grid().dims;
@@ -58,7 +53,7 @@ Dataset loadDataset(const std::string& path) {
     // An .xyz file of atoms is simulated on load (molecule.h, default options):
     // the same field `volsample molecule` writes, so Figure 7 needs no pre-step.
     // Everything else is a volume file of the registry (.nrrd, .vdb, ...).
-    const bool atoms = endsWith(path, ".xyz");
+    const bool atoms = endsWith(name, ".xyz");
     const VolumeFormat* format = atoms ? nullptr : findVolumeFormat(path);
     if (!atoms && !format) {
       std::string known;

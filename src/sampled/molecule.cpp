@@ -5,60 +5,18 @@
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "volsample/core/error.h"
 
 namespace vs {
 
-namespace {
-
-struct Element {
-  const char* symbol;
-  int z;
-  double vdw;  // van der Waals radius, angstroms (Bondi 1964)
-};
-constexpr Element kElements[] = {{"H", 1, 1.20},  {"C", 6, 1.70},   {"N", 7, 1.55},
-                                 {"O", 8, 1.52},  {"F", 9, 1.47},   {"P", 15, 1.80},
-                                 {"S", 16, 1.80}, {"CL", 17, 1.75}, {"FE", 26, 1.94}};
-
-const Element* findElement(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  for (const Element& e : kElements)
-    if (s == e.symbol) return &e;
-  return nullptr;
-}
-
-}  // namespace
-
 std::vector<Atom> readXyz(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(fmt::format("{}: cannot open", path));
-  std::string line;
-  long long count = -1;
-  if (!std::getline(in, line) || !(std::istringstream(line) >> count) || count <= 0)
-    throw Error(fmt::format("{}:1: expected a positive atom count", path));
-  std::getline(in, line);  // comment
-  std::vector<Atom> atoms;
-  for (int no = 3; std::getline(in, line); ++no) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    std::istringstream ls(line);
-    Atom a;
-    if (!(ls >> a.element >> a.position.x >> a.position.y >> a.position.z))
-      throw Error(fmt::format("{}:{}: expected 'element x y z'", path, no));
+  return readXyzAtoms(path, [&](const Atom& a) {
     if (!findElement(a.element))
-      throw Error(fmt::format("{}:{}: unknown element '{}'", path, no, a.element));
-    if (!allFinite(a.position)) throw Error(fmt::format("{}:{}: non-finite position", path, no));
-    atoms.push_back(a);
-  }
-  if (static_cast<long long>(atoms.size()) != count)
-    throw Error(fmt::format("{}: the header says {} atoms but the file lists {}", path, count,
-                            atoms.size()));
-  return atoms;
+      throw Error(fmt::format("{}:{}: unknown element '{}'", path, a.line, a.element));
+  });
 }
 
 Volume moleculeDensity(const std::vector<Atom>& atoms, const MoleculeOptions& o) {
@@ -74,9 +32,9 @@ Volume moleculeDensity(const std::vector<Atom>& atoms, const MoleculeOptions& o)
   for (const Atom& a : atoms) {
     const Element* e = findElement(a.element);
     if (!e) throw Error(fmt::format("molecule: unknown element '{}'", a.element));
-    const double s = o.sigmaScale * e->vdw;
-    g.push_back(
-        {a.position, e->z * std::pow(2.0 * kPi * s * s, -1.5), 1.0 / (2.0 * s * s), 16.0 * s * s});
+    const double s = o.sigmaScale * e->vanDerWaalsRadius;
+    g.push_back({a.position, e->atomicNumber * std::pow(2.0 * kPi * s * s, -1.5),
+                 1.0 / (2.0 * s * s), 16.0 * s * s});
     box.expand(a.position);
   }
   Grid grid;

@@ -14,6 +14,8 @@
 #include <unordered_set>
 
 #include "volsample/core/error.h"
+#include "volsample/core/strings.h"
+#include "volsample/sampled/atoms.h"
 #include "volsample/shapes/capsule.h"
 #include "volsample/shapes/sphere.h"
 
@@ -23,11 +25,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 std::string readWhole(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(fmt::format("{}: cannot open", file.string()));
@@ -36,36 +33,6 @@ std::string readWhole(const std::filesystem::path& file) {
   return ss.str();
 }
 
-// One number of a text row; false when the field is not a finite number.
-bool parseNumber(std::string_view f, double& v) {
-  while (!f.empty() && (f.front() == ' ' || f.front() == '\t')) f.remove_prefix(1);
-  while (!f.empty() && (f.back() == ' ' || f.back() == '\t' || f.back() == '\r'))
-    f.remove_suffix(1);
-  if (!f.empty() && f.front() == '+') f.remove_prefix(1);
-  const auto r = std::from_chars(f.data(), f.data() + f.size(), v);
-  return r.ec == std::errc() && r.ptr == f.data() + f.size() && std::isfinite(v);
-}
-
-// The lines of a text file, with their 1-based numbers, one at a time.
-class Lines {
- public:
-  explicit Lines(const std::string& text) : text_(text) {}
-  bool next(std::string_view& line) {
-    if (pos_ >= text_.size()) return false;
-    const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
-    line = std::string_view(text_).substr(pos_, end - pos_);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    pos_ = end + 1;
-    ++number_;
-    return true;
-  }
-  std::size_t number() const { return number_; }
-
- private:
-  const std::string& text_;
-  std::size_t pos_ = 0, number_ = 0;
-};
-
 bool blank(std::string_view s) { return s.find_first_not_of(" \t\r") == std::string_view::npos; }
 
 // A CSV file of rows of `columns` numbers (or `columns - 1` when `optionalLast`
@@ -73,7 +40,7 @@ bool blank(std::string_view s) { return s.find_first_not_of(" \t\r") == std::str
 std::vector<std::vector<double>> readCsv(const std::filesystem::path& file, int columns,
                                          bool lastOptional, const char* what) {
   const std::string text = readWhole(file);
-  Lines lines(text);
+  TextLines lines(text);
   std::string_view line;
   std::vector<std::vector<double>> rows;
   std::vector<double> row;
@@ -88,7 +55,7 @@ std::vector<std::vector<double>> readCsv(const std::filesystem::path& file, int 
       const std::string_view field = line.substr(
           start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
       double v = 0.0;
-      if (!parseNumber(field, v)) numeric = false;
+      if (!parseFiniteNumber(field, v)) numeric = false;
       row.push_back(v);
       if (comma == std::string_view::npos) break;
       start = comma + 1;
@@ -182,27 +149,6 @@ std::vector<std::vector<double>> readNpy(const std::filesystem::path& file,
   return rows;
 }
 
-struct ElementRadius {
-  const char* symbol;
-  double r;
-};
-// Van der Waals radii, angstroms: Bondi 1964; Ca, Fe from Mantina 2009 and
-// the molecule field's table (sampled/molecule.cpp).
-constexpr ElementRadius kVdw[] = {
-    {"H", 1.20},  {"HE", 1.40}, {"LI", 1.82}, {"C", 1.70},  {"N", 1.55},  {"O", 1.52},
-    {"F", 1.47},  {"NE", 1.54}, {"NA", 2.27}, {"MG", 1.73}, {"SI", 2.10}, {"P", 1.80},
-    {"S", 1.80},  {"CL", 1.75}, {"AR", 1.88}, {"K", 2.75},  {"CA", 2.31}, {"FE", 1.94},
-    {"NI", 1.63}, {"CU", 1.40}, {"ZN", 1.39}, {"GA", 1.87}, {"AS", 1.85}, {"SE", 1.90},
-    {"BR", 1.85}, {"KR", 2.02}, {"PD", 1.63}, {"AG", 1.72}, {"CD", 1.58}, {"IN", 1.93},
-    {"SN", 2.17}, {"TE", 2.06}, {"I", 1.98},  {"XE", 2.16}, {"PT", 1.75}, {"AU", 1.66},
-    {"HG", 1.55}, {"TL", 1.96}, {"PB", 2.02}, {"U", 1.86}};
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
 void addAtom(SphereList& out, const std::string& file, std::size_t row, std::string element,
              const Vec3& p, double radius) {
   const double r = radius > 0.0 ? radius : vanDerWaalsRadius(element);
@@ -217,34 +163,10 @@ void addAtom(SphereList& out, const std::string& file, std::size_t row, std::str
 }
 
 SphereList readXyzSpheres(const std::filesystem::path& file, double radius) {
-  const std::string text = readWhole(file), name = file.string();
-  Lines lines(text);
-  std::string_view line;
-  long long count = -1;
-  if (!lines.next(line) || !(std::istringstream(std::string(line)) >> count) || count <= 0)
-    throw Error(fmt::format("{}:1: expected a positive atom count", name));
-  lines.next(line);  // comment
   SphereList out;
-  while (lines.next(line)) {
-    if (blank(line)) continue;
-    std::array<std::string_view, 4> f;
-    std::size_t n = 0, p = 0;
-    while (n < 4) {
-      p = line.find_first_not_of(" \t", p);
-      if (p == std::string_view::npos) break;
-      const std::size_t e = std::min(line.find_first_of(" \t", p), line.size());
-      f[n++] = line.substr(p, e - p);
-      p = e;
-    }
-    Vec3 x;
-    if (n < 4 || !parseNumber(f[1], x.x) || !parseNumber(f[2], x.y) || !parseNumber(f[3], x.z))
-      throw Error(fmt::format("{}:{}: expected 'element x y z', got '{}'", name, lines.number(),
-                              std::string(line)));
-    addAtom(out, name, lines.number(), std::string(f[0]), x, radius);
-  }
-  if (static_cast<long long>(out.centers.size()) != count)
-    throw Error(fmt::format("{}: the header says {} atoms but the file lists {}", name, count,
-                            out.centers.size()));
+  readXyzAtoms(file.string(), [&](const Atom& a) {
+    addAtom(out, file.string(), a.line, a.element, a.position, radius);
+  });
   return out;
 }
 
@@ -252,15 +174,15 @@ SphereList readXyzSpheres(const std::filesystem::path& file, double radius) {
 // element in 77-78, else the first letter of the atom name (13-16).
 SphereList readPdbSpheres(const std::filesystem::path& file, double radius) {
   const std::string text = readWhole(file), name = file.string();
-  Lines lines(text);
+  TextLines lines(text);
   std::string_view line;
   SphereList out;
   while (lines.next(line)) {
     if (line.substr(0, 4) == "ENDM") break;  // the first model only
     if (line.substr(0, 6) != "ATOM  " && line.substr(0, 6) != "HETATM") continue;
     Vec3 x;
-    if (line.size() < 54 || !parseNumber(line.substr(30, 8), x.x) ||
-        !parseNumber(line.substr(38, 8), x.y) || !parseNumber(line.substr(46, 8), x.z))
+    if (line.size() < 54 || !parseFiniteNumber(line.substr(30, 8), x.x) ||
+        !parseFiniteNumber(line.substr(38, 8), x.y) || !parseFiniteNumber(line.substr(46, 8), x.z))
       throw Error(fmt::format("{}:{}: an ATOM/HETATM record needs x, y, z in columns 31-54", name,
                               lines.number()));
     std::string element(line.size() >= 78 ? trim(line.substr(76, 2)) : std::string_view());
@@ -349,11 +271,8 @@ bool isObjectArrayType(const std::string& type) {
 }
 
 double vanDerWaalsRadius(const std::string& element) {
-  std::string s = element;
-  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  for (const ElementRadius& e : kVdw)
-    if (s == e.symbol) return e.r;
-  return 0.0;
+  const Element* e = findElement(element);
+  return e ? e->vanDerWaalsRadius : 0.0;
 }
 
 SphereList readSphereFile(const std::filesystem::path& file, double radius) {

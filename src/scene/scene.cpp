@@ -9,12 +9,12 @@
 #include <sstream>
 
 #include "volsample/core/error.h"
-#include "volsample/io/volume_formats.h"
 #include "volsample/core/json_at.h"
+#include "volsample/io/volume_formats.h"
 #include "volsample/mesh/mesh_shape.h"
-#include "volsample/scene/object_arrays.h"
 #include "volsample/sampled/sampled_shape.h"
 #include "volsample/sampled/volume_object.h"
+#include "volsample/scene/object_arrays.h"
 #include "volsample/shapes/all.h"
 
 namespace vs {
@@ -532,8 +532,7 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
       const std::string file = (baseDir / like.string()).string();
       const ReferenceGrid ref = located(like, [&] { return readVolumeGrid(file); });
       scene.grid = ref.grid;
-      scene.niftiSformCode = ref.niftiSformCode;
-      scene.niftiQformCode = ref.niftiQformCode;
+      scene.outputOptions = ref.writeOptions;
     } else {
       scene.grid = parseGrid(gridNode);
     }

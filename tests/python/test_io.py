@@ -62,6 +62,31 @@ def test_unknown_extension_is_an_error_and_no_file(vol, tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+def test_format_list_comes_from_the_registry_plus_zarr(vol, tmp_path):
+    from volsample import distributed, formats
+
+    listed = formats.volume_formats()
+    names = [name for name, _, _ in listed]
+    assert names[-1] == "Zarr" and names.count("Zarr") == 1
+    assert ("NRRD", (".nrrd",), True) in listed
+    assert ("NIfTI-1 header/image pair", (".hdr", ".hdr.gz"), False) in listed
+    assert formats.output_suffixes() == (".nrrd", ".nii", ".nii.gz", ".vdb", ".zarr")
+    assert ".hdr" in formats.input_suffixes() and ".hdr" not in formats.output_suffixes()
+    assert distributed.SUFFIXES == formats.output_suffixes()
+    # Every C++ format the list names really saves and loads by its extension.
+    for name, exts, writable in listed[:-1]:
+        if writable:
+            path = tmp_path / ("v" + exts[-1])
+            vs.save(vol, path)
+            np.testing.assert_allclose(vs.load(path).density(), vol.density(), atol=1e-6)
+    # The format's own option, checked by the C++ registry.
+    with pytest.raises(vs.Error, match='encoding must be "gzip" or "raw" \\(got "zip"\\)'):
+        vs.save(vol, tmp_path / "w.nrrd", encoding="zip")
+    assert not (tmp_path / "w.nrrd").exists()
+    assert ".nii.gz" in vs.save.__doc__ and ".zarr" in vs.save.__doc__
+    assert ".hdr" in vs.load.__doc__
+
+
 def test_load_errors_name_the_file(cli, tmp_path):
     missing = tmp_path / "missing.nrrd"
     with pytest.raises(vs.Error) as e:

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstddef>
 #include <span>
 #include <string>
 #include <string_view>
@@ -28,6 +29,38 @@ inline std::string_view trim(std::string_view s) {
 inline bool endsWith(std::string_view s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
 }
+
+/// `s` with each backslash doubled and each line feed as backslash-n (NRRD's
+/// key/value rule); with `carriageReturn`, each carriage return as backslash-r
+/// too (volsample's NIfTI extension text). A header value stays on one line.
+std::string escapeLineBreaks(std::string_view s, bool carriageReturn = false);
+/// The inverse of escapeLineBreaks with the same `carriageReturn`; other backslashes stay.
+std::string unescapeLineBreaks(std::string_view s, bool carriageReturn = false);
+
+/// One number of a text row (spaces, tabs and a trailing carriage return
+/// around it, an optional '+'); false when the field is not a finite number.
+bool parseFiniteNumber(std::string_view field, double& value);
+
+/// The lines of a text, with their 1-based numbers, one at a time; a line's
+/// trailing carriage return is dropped (CRLF files).
+class TextLines {
+ public:
+  explicit TextLines(std::string_view text) : text_(text) {}
+  bool next(std::string_view& line) {
+    if (pos_ >= text_.size()) return false;
+    const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
+    line = text_.substr(pos_, end - pos_);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    pos_ = end + 1;
+    ++number_;
+    return true;
+  }
+  std::size_t number() const { return number_; }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_ = 0, number_ = 0;
+};
 
 /// "a, b or c" (one name: "a"; two: "a or b"): the lists of error messages
 /// ("expected bartlett, box or gaussian"), built from a registry's names.

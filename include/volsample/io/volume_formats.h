@@ -2,8 +2,11 @@
 //
 // Every command that reads or writes a volume goes through this registry:
 // `voxelize -o`, `molecule -o`, `info`, `slice`, `render --volume`, `volume`
-// scene objects and the Python load()/save(). Adding a format is adding one
-// entry to volumeFormats() (src/io/volume_formats.cpp).
+// scene objects and the Python load()/save() (Python adds .zarr, which its
+// list of formats, volsample._formats(), takes from here). Adding a format is
+// its own files, with a function that returns its VolumeFormat entry
+// (io/volume_format.h: extensions, reader, writer, sink, its own write
+// options), and one line in src/io/volume_formats.cpp that lists it.
 //
 //   .nrrd            NRRD (io/nrrd.h), read and written
 //   .nii, .nii.gz    NIfTI-1 written (sform = qform = the grid's affine,
@@ -14,59 +17,15 @@
 // Any other extension is an error that lists the ones that work.
 #pragma once
 
-#include <functional>
-#include <glm/mat4x4.hpp>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
-#include "volsample/io/nrrd.h"
 #include "volsample/core/volume.h"
+#include "volsample/io/volume_format.h"
 #include "volsample/voxelize/voxel_sink.h"
 
 namespace vs {
-
-/// What a volume file holds, for formats that can say it.
-enum class VolumeContent {
-  Density,    // D in [0, 1] (the default)
-  Labels,     // integer labels (`--labels`): NIfTI without density scaling
-  Fractions,  // `frames` densities along a 4th axis (`--fractions`)
-};
-
-struct VolumeWriteOptions {
-  NrrdEncoding nrrdEncoding = NrrdEncoding::Gzip;
-  /// NIfTI output: the sform and qform codes (NIFTI_XFORM_*); unset = the
-  /// format's default. A grid taken from a scan passes the scan's codes.
-  std::optional<int> niftiSformCode, niftiQformCode;
-  VolumeContent content = VolumeContent::Density;
-  /// Fractions: how many volumes the Volume holds along z (writeNrrd).
-  std::int64_t frames = 1;
-};
-
-/// The grid of a volume file without its samples (`--like`, `"grid":
-/// {"like": FILE}`), and what a NIfTI output needs to lie on it in viewers.
-struct ReferenceGrid {
-  Grid grid;
-  /// NIfTI references: the header's sform_code and qform_code.
-  std::optional<int> niftiSformCode, niftiQformCode;
-};
-
-struct VolumeFormat {
-  std::string name;                     // "NRRD", "NIfTI-1", "OpenVDB"
-  std::vector<std::string> extensions;  // lower case, with the dot: ".nii.gz"
-  std::function<Volume(const std::string& path)> read;
-  /// The header's grid only (null: the data are read to find it).
-  std::function<ReferenceGrid(const std::string& path)> grid;
-  /// Null for read-only formats.
-  std::function<void(const Volume&, const std::string& path, const VolumeWriteOptions&)> write;
-  /// A sink that writes the file while the voxelizer runs, without the dense
-  /// grid. Null: the output is voxelized densely, then written.
-  std::function<std::unique_ptr<VoxelSink>(const std::string& path, const VolumeWriteOptions&)>
-      sink;
-  /// Holds densities only: no labels, no fractions (OpenVDB's one FloatGrid).
-  bool densityOnly = false;
-};
 
 /// All known formats.
 const std::vector<VolumeFormat>& volumeFormats();
@@ -82,6 +41,15 @@ const VolumeFormat& outputFormat(const std::string& path);
 /// The same for an output of `content`; also throws when the format cannot
 /// hold it (labels or fractions as .vdb), naming the formats that can.
 const VolumeFormat& outputFormat(const std::string& path, VolumeContent content);
+
+/// Every format's write options, in registry order (a key that two formats
+/// share is listed once): what `--encoding` and the like check against.
+std::vector<FormatOption> formatOptions();
+
+/// Throws vs::Error for a key that no format declares, or a value that the
+/// declaring format does not take ("encoding must be \"gzip\" or \"raw\"
+/// (got \"zip\")"). writeVolume and outputSink check their options with it.
+void checkFormatOptions(const FormatOptions& options);
 
 /// Reads any known format. Throws vs::Error naming the file.
 Volume readVolume(const std::string& path);

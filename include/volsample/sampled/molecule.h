@@ -15,17 +15,13 @@
 
 #include "volsample/core/math.h"
 #include "volsample/core/volume.h"
+#include "volsample/sampled/atoms.h"
 
 namespace vs {
 
-struct Atom {
-  std::string element;  // "C", "H", ... (case-insensitive on input)
-  Vec3 position;        // angstroms
-};
-
-/// Reads an XYZ file: an atom count, a comment line, then "El x y z" lines.
-/// Throws vs::Error naming the file and line for anything malformed, an
-/// unknown element or a count that disagrees with the lines.
+/// Reads an XYZ file (sampled/atoms.h, readXyzAtoms) whose elements all are
+/// in the element table. Throws vs::Error naming the file and line for
+/// anything malformed, an unknown element or a count that disagrees.
 std::vector<Atom> readXyz(const std::string& path);
 
 struct MoleculeOptions {

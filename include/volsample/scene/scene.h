@@ -12,11 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "volsample/models/density_model.h"
-#include "volsample/filters/filter.h"
 #include "volsample/core/grid.h"
-#include "volsample/models/object.h"
 #include "volsample/core/volume.h"
+#include "volsample/filters/filter.h"
+#include "volsample/io/volume_format.h"
+#include "volsample/models/density_model.h"
+#include "volsample/models/object.h"
 
 namespace vs {
 
@@ -28,9 +29,10 @@ struct Scene {
   std::vector<Object> objects;
   nlohmann::json camera, lights, render;  // for the renderer; null when absent
   std::filesystem::path file;             // where it was read from ("" for strings)
-  /// `"grid": {"like": FILE}` of a NIfTI file: its sform/qform codes, which a
-  /// NIfTI output keeps so that it lies on the scan in every viewer.
-  std::optional<int> niftiSformCode, niftiQformCode;
+  /// `"grid": {"like": FILE}`: the write options the reference asks of the
+  /// output (a NIfTI scan's sform/qform codes, so the output lies on the scan
+  /// in every viewer; io/volume_format.h).
+  FormatOptions outputOptions;
 };
 
 /// Reads and validates a scene file; relative paths inside resolve against its folder.

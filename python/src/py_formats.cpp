@@ -1,0 +1,28 @@
+// volsample._core._formats(): the C++ registry of volume formats
+// (io/volume_formats.h), so that the Python side (volsample/formats.py) takes
+// its extensions from there instead of a copied list, and adds .zarr (the one
+// format implemented in Python, volsample/zarr_io.py) in one place.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "volsample/io/volume_formats.h"
+
+namespace py = pybind11;
+
+namespace vs_python {
+
+void bindFormats(py::module_& m) {
+  m.def(
+      "_formats",
+      [] {
+        py::list out;
+        for (const vs::VolumeFormat& f : vs::volumeFormats())
+          out.append(py::make_tuple(f.name, py::tuple(py::cast(f.extensions)), bool(f.write)));
+        return out;
+      },
+      R"doc(The volume formats of the C++ registry, in its order: a list of
+(name, extensions, writable), e.g. ("NRRD", (".nrrd",), True). Extensions are
+lower case with the dot. volsample.formats adds Zarr.)doc");
+}
+
+}  // namespace vs_python

@@ -1,0 +1,58 @@
+// The registry's NIfTI entries (io/volume_formats.h): .nii / .nii.gz read and
+// written, .hdr / .hdr.gz pairs read only. Their options: "sform_code" and
+// "qform_code", which a NIfTI reference grid (`--like`) passes on, so the
+// output lies on the scan in every viewer.
+#include "volsample/io/nifti.h"
+#include "volsample/io/volume_format.h"
+
+namespace vs {
+
+namespace {
+
+NiftiWriteOptions niftiOptions(const VolumeWriteOptions& o) {
+  NiftiWriteOptions n;
+  if (const auto code = intOption(o.format, "sform_code")) n.sformCode = *code;
+  if (const auto code = intOption(o.format, "qform_code")) n.qformCode = *code;
+  n.labels = o.content == VolumeContent::Labels;
+  n.frames = o.frames;
+  return n;
+}
+
+// A NIfTI file volsample wrote reads back with its own dtype and bytes.
+Volume readNiftiVolume(const std::string& path) {
+  return readNifti(path, {.keepDensityDType = true}).volume;
+}
+
+ReferenceGrid niftiGrid(const std::string& path) {
+  const NiftiGrid n = readNiftiGrid(path);
+  return {
+      n.grid,
+      {{"sform_code", std::to_string(n.sformCode)}, {"qform_code", std::to_string(n.qformCode)}}};
+}
+
+}  // namespace
+
+VolumeFormat niftiVolumeFormat() {
+  VolumeFormat f;
+  f.name = "NIfTI-1";
+  f.extensions = {".nii", ".nii.gz"};
+  f.read = readNiftiVolume;
+  f.grid = niftiGrid;
+  f.write = [](const Volume& v, const std::string& path, const VolumeWriteOptions& o) {
+    writeNifti(v, path, niftiOptions(o));
+  };
+  f.options = {{"sform_code", "NIfTI sform_code (NIFTI_XFORM_*, 0..5)", {}, "2"},
+               {"qform_code", "NIfTI qform_code (NIFTI_XFORM_*, 0..5)", {}, "2"}};
+  return f;
+}
+
+VolumeFormat niftiPairVolumeFormat() {
+  VolumeFormat f;
+  f.name = "NIfTI-1 header/image pair";
+  f.extensions = {".hdr", ".hdr.gz"};
+  f.read = readNiftiVolume;
+  f.grid = niftiGrid;
+  return f;
+}
+
+}  // namespace vs

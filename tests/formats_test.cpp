@@ -164,7 +164,13 @@ TEST(VolumeFormats, UnknownOrReadOnlyOutputIsRefusedListingTheWritableOnesAndMak
 
 TEST(VolumeFormats, EveryWritableFormatRoundTripsEveryDTypeExactly) {
   TempDir dir;
-  for (const std::string ext : {".nrrd", ".nii", ".nii.gz", ".vdb"})
+  // Every extension of every writable format of the registry (a new format is
+  // tested here without editing this test).
+  std::vector<std::string> extensions;
+  for (const vs::VolumeFormat& f : vs::volumeFormats())
+    if (f.write) extensions.insert(extensions.end(), f.extensions.begin(), f.extensions.end());
+  EXPECT_GE(extensions.size(), 4u);  // .nrrd, .nii, .nii.gz, .vdb at least
+  for (const std::string& ext : extensions)
     for (vs::DType t : kDTypes) {
       vs::Volume v = ballVolume(t, oddGrid(), vs::Vec3(9.3, 6.8, 5.1), 4.6);
       v.metadata() = sampleMetadata();
@@ -173,7 +179,7 @@ TEST(VolumeFormats, EveryWritableFormatRoundTripsEveryDTypeExactly) {
       expectSameVolume(vs::readVolume(path), v, path);
     }
   // Nothing but the outputs (no temporaries).
-  EXPECT_EQ(dir.entries().size(), 12u);
+  EXPECT_EQ(dir.entries().size(), extensions.size() * std::size(kDTypes));
 }
 
 TEST(VolumeFormats, OutputSinkIsTheFormatsSinkOrADenseSinkWritingOnFinish) {

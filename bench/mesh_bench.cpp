@@ -72,9 +72,8 @@ void genericPath(benchmark::State& state) {
   // distance query per band voxel).
   Object obj;
   obj.type = "csg";
-  obj.isCsg = true;
   obj.shape = std::make_shared<CsgShape>(CsgOp::Union, std::vector<ShapePtr>{leaf.shape});
-  obj.children.push_back(leaf);
+  obj.node = CsgNode{CsgOp::Union, false, {leaf}};
   auto tables = Eq1Tables::forFilter(Filter(FilterSpec{}));
   const ObjectDensity density(obj, Model::Distance, tables, 1.0);
   Volume vol(g, DType::UInt8);

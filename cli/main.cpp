@@ -100,12 +100,9 @@ struct VoxelizeArgs {
 };
 
 // Non-fatal input problems of the objects (and their CSG children).
-void printWarnings(const std::vector<vs::Object>& objects) {
-  for (const vs::Object& o : objects) {
-    for (const std::string& w : o.warnings)
-      std::fprintf(stderr, "volsample: warning: %s\n", w.c_str());
-    printWarnings(o.children);
-  }
+void printWarnings(const vs::Scene& scene) {
+  for (const std::string& w : scene.warnings())
+    std::fprintf(stderr, "volsample: warning: %s\n", w.c_str());
 }
 
 int runVoxelize(const VoxelizeArgs& a) {
@@ -150,7 +147,7 @@ int runVoxelize(const VoxelizeArgs& a) {
     scene.niftiSformCode = like->niftiSformCode;
     scene.niftiQformCode = like->niftiQformCode;
   }
-  if (!a.quiet) printWarnings(scene.objects);
+  if (!a.quiet) printWarnings(scene);
   vs::VoxelizeOptions opt;
   // Command-line options override the scene file (spec).
   opt.model = a.model ? vs::parseModel(*a.model) : scene.model;

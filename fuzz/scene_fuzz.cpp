@@ -32,7 +32,7 @@ void touch(const vs::Object& o) {
   const vs::Aabb b = o.shape->bounds();
   (void)o.shape->signedDistance(0.5 * (b.lo + b.hi));
   (void)o.shape->signedDistance(b.lo);
-  for (const vs::Object& c : o.children) touch(c);
+  for (const vs::Object& c : o.children()) touch(c);
 }
 
 }  // namespace

@@ -359,10 +359,8 @@ TEST(ManyObjects, ExactModelIntegratesTheSetUnionWhereObjectsOverlap) {
   const Object b = leaf("sphere", std::make_shared<Sphere>(Vec3(15.3, 9.4, 10.6), 3.8));
   Object u;
   u.type = "csg";
-  u.isCsg = true;
-  u.op = CsgOp::Union;
   u.shape = std::make_shared<CsgShape>(CsgOp::Union, std::vector<ShapePtr>{a.shape, b.shape});
-  u.children = {a, b};
+  u.node = CsgNode{CsgOp::Union, false, {a, b}};
   const auto tables = defaultTables();
   const ObjectDensity da(a, Model::Exact, tables, 1.0), db(b, Model::Exact, tables, 1.0);
   const Volume many = vox(g, {a, b}, Model::Exact, DType::Float32).volume;

@@ -59,10 +59,8 @@ Object shapeObj(const std::string& type, ShapePtr s) {
 Object generic(Object child) {
   Object o;
   o.type = "csg";
-  o.isCsg = true;
-  o.op = CsgOp::Union;
   o.shape = std::make_shared<CsgShape>(CsgOp::Union, std::vector<ShapePtr>{child.shape});
-  o.children.push_back(std::move(child));
+  o.node = CsgNode{CsgOp::Union, false, {std::move(child)}};
   return o;
 }
 
@@ -515,8 +513,8 @@ TEST(MeshScene, MeshObjectsLoadTransformAndReportProblems) {
   writeFile(dir / "scene.json", scene);
   const Scene s = loadScene(dir / "scene.json");
   ASSERT_EQ(s.objects.size(), 1u);
-  ASSERT_EQ(s.objects[0].warnings.size(), 1u);
-  EXPECT_NE(s.objects[0].warnings[0].find("skipped 1 degenerate triangle"), std::string::npos);
+  ASSERT_EQ(s.objectInfo[0].warnings.size(), 1u);
+  EXPECT_NE(s.objectInfo[0].warnings[0].find("skipped 1 degenerate triangle"), std::string::npos);
   // Scale 3 about the file's origin, then translate: [0, 6] + t (INTERFACE.md).
   const Aabb b = s.objects[0].shape->bounds();
   EXPECT_NEAR(b.lo.x, 5.0, 1e-12);

@@ -63,7 +63,7 @@ TEST(ObjectArrays, InlineSpheresAndCapsules) {
   ASSERT_EQ(s.objects.size(), 6u);
   EXPECT_EQ(s.objects[1].type, "sphere");
   EXPECT_EQ(s.objects[1].name, "atoms");
-  EXPECT_EQ(s.objects[2].material["color"][0], 1);
+  EXPECT_EQ(s.objectInfo[2].material["color"][0], 1);
   EXPECT_EQ(sphereAt(s, 2).center(), Vec3(7, 8, 9));
   EXPECT_EQ(sphereAt(s, 2).radius(), 3.0);
   EXPECT_EQ(sphereAt(s, 3).radius(), 4.0);

@@ -32,13 +32,12 @@ std::vector<Object> spreadScene() {
                                                    rotationFromEulerDeg(Vec3(10, 25, -30)))));
   Object csg;
   csg.type = "csg";
-  csg.isCsg = true;
-  csg.op = CsgOp::Difference;
-  csg.children = {
-      leaf("box", std::make_shared<Box>(Box::fromMinMax(Vec3(6, 30, 24), Vec3(20, 42, 34)))),
-      leaf("sphere", std::make_shared<Sphere>(Vec3(14, 37, 29), 5.0))};
+  csg.node = CsgNode{
+      CsgOp::Difference, false,
+      {leaf("box", std::make_shared<Box>(Box::fromMinMax(Vec3(6, 30, 24), Vec3(20, 42, 34)))),
+       leaf("sphere", std::make_shared<Sphere>(Vec3(14, 37, 29), 5.0))}};
   csg.shape = std::make_shared<CsgShape>(
-      CsgOp::Difference, std::vector<ShapePtr>{csg.children[0].shape, csg.children[1].shape});
+      CsgOp::Difference, std::vector<ShapePtr>{csg.children()[0].shape, csg.children()[1].shape});
   objs.push_back(std::move(csg));
   objs.push_back(leaf(
       "mesh", std::make_shared<MeshShape>(test::sphereMesh(Vec3(38.5, 36.25, 30.0), 7.5, 24, 12),

@@ -42,13 +42,12 @@ std::vector<Object> scene(bool withMesh, bool exact) {
     // CSG and tilted box edges under `exact` integrate numerically: slow.
     Object csg;
     csg.type = "csg";
-    csg.isCsg = true;
-    csg.op = CsgOp::Difference;
-    csg.children = {
-        leaf("box", std::make_shared<Box>(Box::fromMinMax(Vec3(4, 24, 4), Vec3(20, 38, 14)))),
-        leaf("sphere", std::make_shared<Sphere>(Vec3(12, 31, 9), 6.0))};
+    csg.node = CsgNode{
+        CsgOp::Difference, false,
+        {leaf("box", std::make_shared<Box>(Box::fromMinMax(Vec3(4, 24, 4), Vec3(20, 38, 14)))),
+         leaf("sphere", std::make_shared<Sphere>(Vec3(12, 31, 9), 6.0))}};
     csg.shape = std::make_shared<CsgShape>(
-        CsgOp::Difference, std::vector<ShapePtr>{csg.children[0].shape, csg.children[1].shape});
+        CsgOp::Difference, std::vector<ShapePtr>{csg.children()[0].shape, csg.children()[1].shape});
     objs.push_back(std::move(csg));
   }
   if (withMesh) {

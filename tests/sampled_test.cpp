@@ -102,7 +102,7 @@ vs::SampledFieldPtr loadField(const TempDir& d, const std::string& file,
        "interpolation": "nearest")" + extra +
                                      "}]}");
   EXPECT_EQ(s.objects.size(), 1u);
-  return s.objects.at(0).sampled;
+  return std::static_pointer_cast<const vs::SampledField>(*s.objects.at(0).sampledField());
 }
 
 // File voxel (i, j, k) must be found at `world`.

@@ -41,12 +41,10 @@ Object boxObj(const Vec3& lo, const Vec3& hi) {
 Object csgObj(CsgOp op, std::vector<Object> children) {
   Object o;
   o.type = "csg";
-  o.isCsg = true;
-  o.op = op;
   std::vector<ShapePtr> shapes;
   for (const Object& c : children) shapes.push_back(c.shape);
   o.shape = std::make_shared<CsgShape>(op, shapes);
-  o.children = std::move(children);
+  o.node = CsgNode{op, false, std::move(children)};
   return o;
 }
 
@@ -138,9 +136,9 @@ const Scene& primitives() {
 
 std::string label(const Object& o, std::size_t i) {
   std::string s = "objects[" + std::to_string(i) + "] " + o.type;
-  if (o.isCsg)
-    s += o.op == CsgOp::Union ? " union"
-                              : (o.op == CsgOp::Difference ? " difference" : " intersection");
+  if (o.isCsg())
+    s += o.op() == CsgOp::Union ? " union"
+                                : (o.op() == CsgOp::Difference ? " difference" : " intersection");
   return s;
 }
 

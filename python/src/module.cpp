@@ -48,13 +48,6 @@ struct ThreadLimit {
   }
 };
 
-void collectWarnings(const std::vector<vs::Object>& objects, std::vector<std::string>& out) {
-  for (const vs::Object& o : objects) {
-    out.insert(out.end(), o.warnings.begin(), o.warnings.end());
-    collectWarnings(o.children, out);
-  }
-}
-
 // The options that override the scene's (cli/main.cpp runVoxelize).
 struct Overrides : VoxelizeArgs {
   std::optional<vs::IndexBox> region;
@@ -106,7 +99,7 @@ Voxelized voxelizeScene(const vs::Scene& scene, const std::string& name, const O
   out.stats.bandVoxels = r.stats.bandVoxels;
   out.stats.interiorVoxels = r.stats.interiorVoxels;
   out.stats.skippedBricks = r.stats.skippedBricks;
-  collectWarnings(scene.objects, out.stats.warnings);
+  for (const std::string& w : scene.warnings()) out.stats.warnings.push_back(w);
   return out;
 }
 

@@ -63,13 +63,6 @@ struct SceneHandle {
   std::shared_ptr<const vs::Scene> scene;
 };
 
-void collectWarnings(const std::vector<vs::Object>& objects, std::vector<std::string>& out) {
-  for (const vs::Object& o : objects) {
-    out.insert(out.end(), o.warnings.begin(), o.warnings.end());
-    collectWarnings(o.children, out);
-  }
-}
-
 SceneHandle build(SceneRecipe recipe, bool warnHere) {
   SceneHandle h;
   h.recipe = std::move(recipe);
@@ -77,9 +70,7 @@ SceneHandle build(SceneRecipe recipe, bool warnHere) {
     return std::make_shared<const vs::Scene>(h.recipe.make());
   });
   if (warnHere) {
-    std::vector<std::string> warnings;
-    collectWarnings(h.scene->objects, warnings);
-    warn(warnings);
+    warn(h.scene->warnings());
   }
   return h;
 }

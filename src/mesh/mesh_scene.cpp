@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
+#include "volsample/filters/eq1_tables.h"
 
 namespace vs {
 
@@ -107,7 +107,6 @@ static Scene fitScene(TriangleMesh mesh, const MeshReport& report, const std::st
   Object obj;
   obj.type = "mesh";
   obj.name = name;
-  obj.warnings = meshWarnings(name, report);
   std::shared_ptr<MeshShape> shape;
   try {
     shape = std::make_shared<MeshShape>(std::move(mesh), o.solid, thickness);
@@ -116,6 +115,7 @@ static Scene fitScene(TriangleMesh mesh, const MeshReport& report, const std::st
   }
   obj.shape = shape;
   scene.objects.push_back(std::move(obj));
+  scene.objectInfo.push_back(SceneObjectInfo{nlohmann::json(), meshWarnings(name, report)});
   return scene;
 }
 

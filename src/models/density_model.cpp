@@ -46,7 +46,7 @@ EntityClass toVoxelUnits(EntityClass c, double u) {
 }
 
 const Object& firstLeaf(const Object& o) {
-  return o.isCsg && !o.children.empty() ? firstLeaf(o.children.front()) : o;
+  return o.isCsg() && !o.children().empty() ? firstLeaf(o.children().front()) : o;
 }
 
 // DensityTable::operator() without its two early returns, for the inlined
@@ -273,7 +273,7 @@ void entityBlock(const Capsule& c, const double* x, double y, double z, int n, i
 struct ObjectDensity::Node {
   Model model;
   const Shape* shape = nullptr;
-  const SampledField* sampled = nullptr;  // a "volume" leaf: densities come from the data
+  const DensityField* sampled = nullptr;  // a "volume" leaf: densities come from the data
   bool isCsg = false;
   bool product = false;  // product matte algebra instead of min/max
   CsgOp op = CsgOp::Union;
@@ -564,17 +564,17 @@ std::unique_ptr<ObjectDensity::Node> buildNode(const Object& o, Model model,
   // A tree with sampled data has no set to integrate or test: it always
   // combines densities, its primitives each under the model (docs/SAMPLED.md).
   node->isCsg =
-      o.isCsg && ((model != Model::Exact && model != Model::Point) || containsSampledData(o));
-  node->op = o.op;
-  node->product = o.productMatte;
-  node->sampled = o.sampled.get();
+      o.isCsg() && ((model != Model::Exact && model != Model::Point) || containsSampledData(o));
+  node->op = o.op();
+  node->product = o.productMatte();
+  node->sampled = o.sampled();
   if (model == Model::Exact) node->exact = std::make_unique<ObjectDensity::Node::ExactCache>();
   if (node->isCsg) {
-    for (std::size_t c = 0; c < o.children.size(); ++c) {
+    for (std::size_t c = 0; c < o.children().size(); ++c) {
       // A subtracted child enters as 1 - D, so its surface must sit at 1 - tau.
-      const bool subtracted = o.op == CsgOp::Difference && c > 0;
+      const bool subtracted = o.op() == CsgOp::Difference && c > 0;
       node->children.push_back(
-          buildNode(o.children[c], model, tables, u, subtracted ? 1 - tau : tau));
+          buildNode(o.children()[c], model, tables, u, subtracted ? 1 - tau : tau));
     }
     if (node->children.empty()) throw Error("csg node has no children");
   } else if (model == Model::Paper && !node->sampled) {

@@ -208,7 +208,7 @@ RenderInputs renderInputsFromScene(const Scene& scene, const std::string& source
     in.lights = parseLights(scene.lights);
     for (std::size_t i = 0; i < scene.objects.size(); ++i)
       in.materials.push_back(
-          parseMaterial(scene.objects[i].material, fmt::format("objects[{}].material", i)));
+          parseMaterial(scene.info(i).material, fmt::format("objects[{}].material", i)));
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", sourceName, e.what()));
   }

@@ -7,6 +7,7 @@
 #include <glm/gtc/matrix_inverse.hpp>
 
 #include "volsample/core/error.h"
+#include "volsample/sampled/sampled_shape.h"
 
 namespace vs {
 
@@ -67,6 +68,14 @@ SampledField::SampledField(std::array<std::int64_t, 3> dims,
 
 SampledField SampledField::placed(const glm::dmat4& worldFromIndex) const {
   return SampledField(dims_, values_, worldFromIndex, interp_, source_);
+}
+
+DensityField::Moved SampledField::moved(const Mat3& rotation, const Vec3& translation) const {
+  // The samples stay; their placement gains the motion.
+  glm::dmat4 motion(rotation);
+  motion[3] = glm::dvec4(translation, 1.0);
+  auto field = std::make_shared<const SampledField>(placed(motion * worldFromIndex_));
+  return {field, std::make_shared<SampledShape>(field)};
 }
 
 float SampledField::sample(std::int64_t i, std::int64_t j, std::int64_t k) const {

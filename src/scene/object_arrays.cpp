@@ -310,13 +310,11 @@ std::vector<double> radiusArray(const JsonAt& n, std::size_t count, const std::s
   return out;
 }
 
-Object makeObject(const std::string& type, ShapePtr shape, const std::string& name,
-                  const json& material) {
+Object makeObject(const std::string& type, ShapePtr shape, const std::string& name) {
   Object o;
   o.type = type;
   o.name = name;
   o.shape = std::move(shape);
-  o.material = material;
   return o;
 }
 
@@ -344,8 +342,14 @@ std::vector<double> inlineRadii(const JsonAt& n, std::size_t count, const std::s
 
 }  // namespace
 
+const std::vector<std::string>& objectArrayTypes() {
+  static const std::vector<std::string> types = {"spheres", "capsules", "lattice"};
+  return types;
+}
+
 bool isObjectArrayType(const std::string& type) {
-  return type == "spheres" || type == "capsules" || type == "lattice";
+  const auto& types = objectArrayTypes();
+  return std::find(types.begin(), types.end(), type) != types.end();
 }
 
 double vanDerWaalsRadius(const std::string& element) {
@@ -494,7 +498,7 @@ std::vector<std::pair<Vec3, Vec3>> latticeStruts(const std::string& cell, const 
   return out;
 }
 
-void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vector<Object>& out) {
+json expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vector<Object>& out) {
   const std::string type = n.at("type").string();
   const std::string name = n.has("name") ? n.at("name").string() : std::string();
   const json material = n.has("material") ? ctx.parseMaterial(n.at("material")) : json();
@@ -527,9 +531,9 @@ void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vect
     }
     out.reserve(out.size() + s.centers.size());
     for (std::size_t i = 0; i < s.centers.size(); ++i)
-      out.push_back(makeObject("sphere", std::make_shared<Sphere>(s.centers[i], scale * s.radii[i]),
-                               name, material));
-    return;
+      out.push_back(
+          makeObject("sphere", std::make_shared<Sphere>(s.centers[i], scale * s.radii[i]), name));
+    return material;
   }
   if (type == "capsules") {
     n.requireObject({"type", "name", "material", "a", "b", "radii", "radius", "file"});
@@ -549,9 +553,9 @@ void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vect
     }
     out.reserve(out.size() + c.a.size());
     for (std::size_t i = 0; i < c.a.size(); ++i)
-      out.push_back(makeObject("segment", std::make_shared<Capsule>(c.a[i], c.b[i], c.radii[i]),
-                               name, material));
-    return;
+      out.push_back(
+          makeObject("segment", std::make_shared<Capsule>(c.a[i], c.b[i], c.radii[i]), name));
+    return material;
   }
   // The lattice.
   n.requireObject(
@@ -601,9 +605,10 @@ void expandObjectArray(const JsonAt& n, const ObjectArrayContext& ctx, std::vect
     // every node of the result is a real joint).
     if (clipped && !(clip.shape->signedDistance(a) <= 0.0 && clip.shape->signedDistance(b) <= 0.0))
       continue;
-    out.push_back(makeObject("segment", std::make_shared<Capsule>(a, b, radius), name, material));
+    out.push_back(makeObject("segment", std::make_shared<Capsule>(a, b, radius), name));
   }
   if (clipped && out.size() == before) n.at("clip").fail("no strut lies inside the clip object");
+  return material;
 }
 
 }  // namespace vs

@@ -9,12 +9,13 @@
 #include <sstream>
 
 #include "volsample/core/error.h"
-#include "volsample/io/volume_formats.h"
 #include "volsample/core/json_at.h"
+#include "volsample/io/volume_formats.h"
 #include "volsample/mesh/mesh_shape.h"
-#include "volsample/scene/object_arrays.h"
 #include "volsample/sampled/sampled_shape.h"
 #include "volsample/sampled/volume_object.h"
+#include "volsample/scene/object_arrays.h"
+#include "volsample/scene/primitives.h"
 #include "volsample/shapes/all.h"
 
 namespace vs {
@@ -52,11 +53,15 @@ constexpr int kMaxCsgDepth = 64;    // csg nodes inside csg nodes
 constexpr double kMaxGridVoxels = double(1ull << 45);
 
 struct ParseContext {
-  double defaultThickness;             // one voxel (smallest spacing)
-  std::filesystem::path baseDir = {};  // relative file paths resolve against it
-  DatasetCache* datasets = nullptr;    // "volume" objects' data, read once per file
-  int csgDepth = 0;                    // csg nodes above this object
+  double defaultThickness;                       // one voxel (smallest spacing)
+  std::filesystem::path baseDir = {};            // relative file paths resolve against it
+  DatasetCache* datasets = nullptr;              // "volume" objects' data, read once per file
+  int csgDepth = 0;                              // csg nodes above this object
+  std::vector<std::string>* warnings = nullptr;  // the top-level object's (null: dropped)
 };
+
+// The types the scene reads itself, besides the primitives and the arrays.
+constexpr const char* kSceneTypes[] = {"mesh", "volume", "csg"};
 
 // Where scale and rotation act when no "pivot" is given.
 enum class DefaultPivot {
@@ -108,7 +113,7 @@ ShapePtr applyTransform(const JsonAt& n, ShapePtr shape,
 }
 
 double thicknessOf(const JsonAt& n, const ParseContext& ctx) {
-  return n.has("thickness") ? n.at("thickness").nonNegative() : ctx.defaultThickness;
+  return plateThickness(n, PrimitiveContext{ctx.defaultThickness});
 }
 
 // A file path; a relative one resolves against the scene's directory.
@@ -127,81 +132,19 @@ Vec3 parseSpacing(const JsonAt& s) {
   return spacing;
 }
 
-Object parseObject(const JsonAt& n, const ParseContext& ctx);
+Object parseObject(const JsonAt& n, const ParseContext& ctx, json* material = nullptr);
 
-ShapePtr parsePrimitive(const JsonAt& n, const std::string& type, const ParseContext& ctx) {
-  auto make = [&](auto factory) {
-    return located(n, [&] { return std::static_pointer_cast<const Shape>(factory()); });
-  };
-  if (type == "sphere") {
-    n.requireObject(withCommon({"center", "radius"}));
-    const Vec3 c = n.at("center").vec3();
-    const double r = n.at("radius").positive();
-    return make([&] { return std::make_shared<Sphere>(c, r); });
-  }
-  if (type == "box") {
-    n.requireObject(withCommon({"min", "max", "center", "size"}));
-    if (n.has("min") || n.has("max")) {
-      if (n.has("center") || n.has("size")) n.fail("give either min/max or center/size, not both");
-      const Vec3 lo = n.at("min").vec3(), hi = n.at("max").vec3();
-      for (int a = 0; a < 3; ++a)
-        if (!(hi[a] > lo[a]))
-          n.at("max").fail(fmt::format("must exceed min on every axis (axis {}: {:g} <= {:g})", a,
-                                       hi[a], lo[a]));
-      return make(
-          [&] { return std::make_shared<Box>(0.5 * (lo + hi), 0.5 * (hi - lo), Mat3(1.0)); });
-    }
-    const Vec3 c = n.at("center").vec3(), size = n.at("size").vec3();
-    for (int a = 0; a < 3; ++a)
-      if (!(size[a] > 0)) n.at("size").fail(fmt::format("must be positive (got {:g})", size[a]));
-    return make([&] { return std::make_shared<Box>(c, 0.5 * size, Mat3(1.0)); });
-  }
-  if (type == "cylinder") {
-    n.requireObject(withCommon({"base", "top", "radius"}));
-    const Vec3 b = n.at("base").vec3(), t = n.at("top").vec3();
-    const double r = n.at("radius").positive();
-    return make([&] { return std::make_shared<Cylinder>(b, t, r); });
-  }
-  if (type == "cone") {
-    n.requireObject(withCommon({"base", "apex", "radius"}));
-    const Vec3 b = n.at("base").vec3(), a = n.at("apex").vec3();
-    const double r = n.at("radius").positive();
-    return make([&] { return std::make_shared<Cone>(b, a, r); });
-  }
-  if (type == "torus") {
-    n.requireObject(withCommon({"center", "axis", "major", "minor"}));
-    const Vec3 c = n.at("center").vec3(), ax = n.at("axis").vec3();
-    const double R = n.at("major").positive(), r = n.at("minor").positive();
-    return make([&] { return std::make_shared<Torus>(c, ax, R, r); });
-  }
-  if (type == "disk") {
-    n.requireObject(withCommon({"center", "normal", "radius", "thickness"}));
-    const Vec3 c = n.at("center").vec3(), nn = n.at("normal").vec3();
-    const double r = n.at("radius").positive(), t = thicknessOf(n, ctx);
-    return make([&] { return std::make_shared<Disk>(c, nn, r, t); });
-  }
-  if (type == "polygon") {
-    n.requireObject(withCommon({"vertices", "thickness"}));
-    const auto v = n.at("vertices").vec3List(3);
-    const double t = thicknessOf(n, ctx);
-    return make([&] { return std::make_shared<Polygon>(v, t); });
-  }
-  if (type == "segment") {
-    n.requireObject(withCommon({"a", "b", "radius"}));
-    const Vec3 a = n.at("a").vec3(), b = n.at("b").vec3();
-    const double r = n.at("radius").positive();
-    return make([&] { return std::make_shared<Capsule>(a, b, r); });
-  }
-  if (type == "polyline") {
-    n.requireObject(withCommon({"points", "radius"}));
-    const auto pts = n.at("points").vec3List(2);
-    const double r = n.at("radius").positive();
-    return make([&] { return std::make_shared<Polyline>(pts, r); });
-  }
-  n.at("type").fail(fmt::format(
-      "unknown object type '{}' (expected sphere, box, cylinder, cone, torus, disk, polygon, "
-      "segment, polyline, mesh, volume, csg, or the arrays spheres, capsules and lattice)",
-      type));
+// Every valid "type", for the message on an unknown one: the primitives
+// (primitives.h), the scene's own types, then the arrays (object_arrays.h).
+std::string expectedTypes() {
+  std::string list;
+  for (const PrimitiveType* t : primitiveTypes()) list += fmt::format("{}, ", t->name);
+  for (const char* t : kSceneTypes) list += fmt::format("{}, ", t);
+  const auto& arrays = objectArrayTypes();
+  list += "or the arrays ";
+  for (std::size_t i = 0; i < arrays.size(); ++i)
+    list += fmt::format("{}{}", i == 0 ? "" : i + 1 == arrays.size() ? " and " : ", ", arrays[i]);
+  return list;
 }
 
 // "window": "auto" | [lo, hi] | {"level", "width"} | {"percentiles": [p0, p1], "ignore_zero"}.
@@ -279,7 +222,7 @@ void parseVolume(const JsonAt& n, const ParseContext& ctx, Object& obj) {
     });
     shape = std::make_shared<SampledShape>(field);
   }
-  obj.sampled = field;
+  obj.node = SampledLeaf{field};
   obj.shape = shape;
 }
 
@@ -321,7 +264,7 @@ void parseMesh(const JsonAt& n, const ParseContext& ctx, Object& obj) {
   const double thickness = thicknessOf(n, ctx);
   MeshReport report;
   TriangleMesh mesh = located(f, [&] { return loadMesh(file, &report); });
-  obj.warnings = meshWarnings(file.string(), report);
+  std::vector<std::string> warnings = meshWarnings(file.string(), report);
   struct StandIn final : Shape {
     Aabb box;
     Aabb bounds() const override { return box; }
@@ -342,8 +285,9 @@ void parseMesh(const JsonAt& n, const ParseContext& ctx, Object& obj) {
       located(n, [&] { return std::make_shared<MeshShape>(std::move(mesh), mode, thickness); });
   const MeshAnalysis& a = shape->analysis();
   if (a.flipped > 0 || a.internal > 0)
-    obj.warnings.push_back(fmt::format("{}: reoriented {} and dropped {} internal triangles",
-                                       file.string(), a.flipped, a.internal));
+    warnings.push_back(fmt::format("{}: reoriented {} and dropped {} internal triangles",
+                                   file.string(), a.flipped, a.internal));
+  if (ctx.warnings) ctx.warnings->insert(ctx.warnings->end(), warnings.begin(), warnings.end());
   obj.shape = shape;
 }
 
@@ -356,18 +300,24 @@ json parseMaterial(const JsonAt& m) {
   return m.raw();
 }
 
-Object parseObject(const JsonAt& n, const ParseContext& ctx) {
+// One object; `material` receives its checked "material" (a CSG child's is
+// checked and dropped: the renderer reads the top-level objects' only).
+Object parseObject(const JsonAt& n, const ParseContext& ctx, json* material) {
   if (!n.raw().is_object()) n.fail(fmt::format("must be an object, got {}", n.raw().type_name()));
   Object obj;
   obj.type = n.at("type").string();
   if (n.has("name")) obj.name = n.at("name").string();
-  if (n.has("material")) obj.material = parseMaterial(n.at("material"));
+  if (n.has("material")) {
+    json m = parseMaterial(n.at("material"));
+    if (material) *material = std::move(m);
+  }
   if (isObjectArrayType(obj.type))
     n.at("type").fail(fmt::format(
         "'{}' stands for many objects and may only appear in the top-level objects list",
         obj.type));
   if (obj.type == "csg") {
     n.requireObject(withCommon({"op", "children", "algebra"}));
+    CsgNode node;
     const std::string op = n.at("op").string();
     if (n.has("algebra")) {
       // How the densities combine (docs/SAMPLED.md): min/max or product.
@@ -375,33 +325,33 @@ Object parseObject(const JsonAt& n, const ParseContext& ctx) {
       const std::string name = al.string();
       if (name != "minmax" && name != "product")
         al.fail(fmt::format("unknown algebra '{}' (expected minmax or product)", name));
-      obj.productMatte = name == "product";
+      node.productMatte = name == "product";
     }
     if (op == "union")
-      obj.op = CsgOp::Union;
+      node.op = CsgOp::Union;
     else if (op == "intersection")
-      obj.op = CsgOp::Intersection;
+      node.op = CsgOp::Intersection;
     else if (op == "difference")
-      obj.op = CsgOp::Difference;
+      node.op = CsgOp::Difference;
     else
       n.at("op").fail(
           fmt::format("unknown op '{}' (expected union, intersection or difference)", op));
     const JsonAt kids = n.at("children");
     const std::size_t count = kids.arraySize();
-    if (count < 1 || (obj.op != CsgOp::Union && count < 2))
+    if (count < 1 || (node.op != CsgOp::Union && count < 2))
       kids.fail(fmt::format("'{}' needs at least {} children (got {})", op,
-                            obj.op == CsgOp::Union ? 1 : 2, count));
+                            node.op == CsgOp::Union ? 1 : 2, count));
     if (ctx.csgDepth >= kMaxCsgDepth)
       n.fail(fmt::format("csg nodes are nested more than {} deep", kMaxCsgDepth));
     ParseContext inner = ctx;
     ++inner.csgDepth;
     std::vector<ShapePtr> shapes;
     for (std::size_t i = 0; i < count; ++i) {
-      obj.children.push_back(parseObject(kids.at(i), inner));
-      shapes.push_back(obj.children.back().shape);
+      node.children.push_back(parseObject(kids.at(i), inner));
+      shapes.push_back(node.children.back().shape);
     }
-    obj.isCsg = true;
-    const CsgOp csgOp = obj.op;
+    const CsgOp csgOp = node.op;
+    obj.node = std::move(node);
     obj.shape = located(n, [&] {
       return std::static_pointer_cast<const Shape>(std::make_shared<CsgShape>(csgOp, shapes));
     });
@@ -417,7 +367,12 @@ Object parseObject(const JsonAt& n, const ParseContext& ctx) {
     parseMesh(n, ctx, obj);
     return obj;
   }
-  obj.shape = applyTransform(n, parsePrimitive(n, obj.type, ctx));
+  const PrimitiveType* primitive = findPrimitive(obj.type);
+  if (!primitive)
+    n.at("type").fail(
+        fmt::format("unknown object type '{}' (expected {})", obj.type, expectedTypes()));
+  n.requireObject(withCommon({primitive->keys.begin(), primitive->keys.end()}));
+  obj.shape = applyTransform(n, primitive->parse(n, PrimitiveContext{ctx.defaultThickness}));
   return obj;
 }
 
@@ -518,7 +473,8 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
       if (!vj || !vj->contains("type") || (*vj)["type"] != "volume")
         from.fail(fmt::format("no \"volume\" object named '{}'", name));
       const Object v = parseObject(JsonAt(*vj, vpath), ParseContext{1.0, baseDir, &datasets});
-      const auto g = v.sampled->lattice();
+      // A "volume" object's field is the SampledField parseVolume made.
+      const auto g = static_cast<const SampledField*>(v.sampled())->lattice();
       if (!g)
         from.fail(fmt::format(
             "volume '{}' is placed by a sheared affine, so its lattice is no grid; give dims, "
@@ -567,10 +523,17 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
       const JsonAt o = objs.at(i);
       const json& raw = o.raw();
       if (raw.is_object() && raw.contains("type") && raw["type"].is_string() &&
-          isObjectArrayType(raw["type"].get<std::string>()))
-        expandObjectArray(o, arrays, scene.objects);
-      else
-        scene.objects.push_back(parseObject(o, ctx));
+          isObjectArrayType(raw["type"].get<std::string>())) {
+        // The array's objects share its material.
+        const json material = expandObjectArray(o, arrays, scene.objects);
+        scene.objectInfo.resize(scene.objects.size(), SceneObjectInfo{material, {}});
+      } else {
+        SceneObjectInfo info;
+        ParseContext top = ctx;
+        top.warnings = &info.warnings;
+        scene.objects.push_back(parseObject(o, top, &info.material));
+        scene.objectInfo.push_back(std::move(info));
+      }
     }
     for (const char* k : {"camera", "render"}) {
       if (root.has(k)) {
@@ -586,6 +549,18 @@ Scene parseScene(const std::string& text, const std::string& sourceName,
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", sourceName, e.what()));
   }
+}
+
+const SceneObjectInfo& Scene::info(std::size_t object) const {
+  static const SceneObjectInfo none;
+  return object < objectInfo.size() ? objectInfo[object] : none;
+}
+
+std::vector<std::string> Scene::warnings() const {
+  std::vector<std::string> all;
+  for (const SceneObjectInfo& i : objectInfo)
+    all.insert(all.end(), i.warnings.begin(), i.warnings.end());
+  return all;
 }
 
 Scene loadScene(const std::filesystem::path& path) {

@@ -29,7 +29,7 @@ std::vector<IndexBox> objectReaches(const Grid& grid, const std::vector<Object>&
       // shape's bounds dilated by the filter support; any other object the
       // shape's own writer (a mesh's narrow band) or the generic one.
       const ObjectDensity density(obj, options.model, tables, u);
-      if (obj.isCsg) {
+      if (obj.isCsg()) {
         reaches.push_back(reachOf(grid, region, density.shape().bounds(), density.supportRadius()));
       } else {
         const WriterContext context{&grid, region, options.model, &density, tables.get()};

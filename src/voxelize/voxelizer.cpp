@@ -704,10 +704,10 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
       // A CSG node's combined shape is only a bound: its children's fast
       // paths do not apply to it, so it takes the generic writer.
       if (!oriented) {
-        writers.push_back(obj.isCsg ? std::make_unique<BrickWriter>(context)
+        writers.push_back(obj.isCsg() ? std::make_unique<BrickWriter>(context)
                                     : makeObjectWriter(context));
       } else {
-        std::unique_ptr<ObjectWriter> w = obj.isCsg ? nullptr : obj.shape->fastWriter(context);
+        std::unique_ptr<ObjectWriter> w = obj.isCsg() ? nullptr : obj.shape->fastWriter(context);
         if (!w) {
           moved.push_back(std::make_unique<Object>(inGridFrame(obj, grid)));
           densities.push_back(std::make_unique<ObjectDensity>(*densities.back(), *moved.back()));
@@ -804,8 +804,7 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
     tiled.unionDensity = [&](const std::vector<std::uint32_t>& ids, const Vec3& p) {
       Object set;
       set.type = "csg";
-      set.isCsg = true;
-      set.op = CsgOp::Union;
+      set.node = CsgNode{CsgOp::Union, false, {}};
       std::vector<ShapePtr> shapes;
       for (std::uint32_t id : ids) shapes.push_back(frameObject[tiledObject[id]]->shape);
       set.shape = std::make_shared<CsgShape>(CsgOp::Union, std::move(shapes));

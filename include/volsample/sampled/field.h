@@ -23,6 +23,7 @@
 
 #include "volsample/core/grid.h"
 #include "volsample/core/math.h"
+#include "volsample/models/density_field.h"
 
 namespace vs {
 
@@ -35,7 +36,7 @@ enum class Interpolation {
 std::string_view interpolationName(Interpolation i);      // "nearest", "trilinear", "cubic"
 Interpolation parseInterpolation(std::string_view name);  // throws vs::Error
 
-class SampledField {
+class SampledField final : public DensityField {
  public:
   /// `values`: dims[0] * dims[1] * dims[2] densities, i fastest. Throws
   /// vs::Error when the sizes disagree or the affine is singular or not finite.
@@ -62,7 +63,9 @@ class SampledField {
   /// The reconstruction at a world position.
   float at(const Vec3& world) const;
   /// out[i] = at(p0 + step * i), i < n.
-  void row(const Vec3& p0, const Vec3& step, int n, float* out) const;
+  void row(const Vec3& p0, const Vec3& step, int n, float* out) const override;
+  /// The same samples placed by motion * worldFromIndex(), and their SampledShape.
+  Moved moved(const Mat3& rotation, const Vec3& translation) const override;
 
   /// World box outside which the field is 0 (the lattice plus the
   /// interpolation kernel's reach, mapped by the affine).

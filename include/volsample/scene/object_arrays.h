@@ -27,7 +27,9 @@
 
 namespace vs {
 
-/// Whether a scene "type" is one of the array types above.
+/// The array types above, in the order the docs list them.
+const std::vector<std::string>& objectArrayTypes();
+/// Whether a scene "type" is one of them.
 bool isObjectArrayType(const std::string& type);
 
 struct ObjectArrayContext {
@@ -38,10 +40,11 @@ struct ObjectArrayContext {
   std::function<nlohmann::json(const JsonAt&)> parseMaterial;
 };
 
-/// Appends the objects `n` stands for to `out`. Throws vs::Error naming the
-/// key, the array index or the file row.
-void expandObjectArray(const JsonAt& n, const ObjectArrayContext& context,
-                       std::vector<Object>& out);
+/// Appends the objects `n` stands for to `out` and returns their shared
+/// checked "material" (null when absent), for the scene's SceneObjectInfo. Throws
+/// vs::Error naming the key, the array index or the file row.
+nlohmann::json expandObjectArray(const JsonAt& n, const ObjectArrayContext& context,
+                                 std::vector<Object>& out);
 
 struct SphereList {
   std::vector<Vec3> centers;

@@ -12,13 +12,22 @@
 #include <string>
 #include <vector>
 
-#include "volsample/models/density_model.h"
-#include "volsample/filters/filter.h"
 #include "volsample/core/grid.h"
-#include "volsample/models/object.h"
 #include "volsample/core/volume.h"
+#include "volsample/filters/filter.h"
+#include "volsample/models/density_model.h"
+#include "volsample/models/object.h"
 
 namespace vs {
+
+/// What the scene file says of a top-level object beyond its geometry, for the
+/// renderer and the CLI: the voxelizer never reads it.
+struct SceneObjectInfo {
+  nlohmann::json material;  // checked "material" (null when absent), read by the renderer
+  /// Non-fatal input problems of the object and its CSG children (e.g.
+  /// skipped degenerate mesh triangles), in reading order; the CLI prints them.
+  std::vector<std::string> warnings;
+};
 
 struct Scene {
   Grid grid;
@@ -26,11 +35,18 @@ struct Scene {
   Model model = Model::Distance;  // the documented default
   DType dtype = DType::UInt8;
   std::vector<Object> objects;
+  /// objectInfo[i] belongs to objects[i]; it may be shorter (objects made in
+  /// code): info() answers an empty record then.
+  std::vector<SceneObjectInfo> objectInfo;
   nlohmann::json camera, lights, render;  // for the renderer; null when absent
   std::filesystem::path file;             // where it was read from ("" for strings)
   /// `"grid": {"like": FILE}` of a NIfTI file: its sform/qform codes, which a
   /// NIfTI output keeps so that it lies on the scan in every viewer.
   std::optional<int> niftiSformCode, niftiQformCode;
+
+  const SceneObjectInfo& info(std::size_t object) const;
+  /// Every object's warnings, in order.
+  std::vector<std::string> warnings() const;
 };
 
 /// Reads and validates a scene file; relative paths inside resolve against its folder.

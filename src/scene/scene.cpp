@@ -60,9 +60,6 @@ struct ParseContext {
   std::vector<std::string>* warnings = nullptr;  // the top-level object's (null: dropped)
 };
 
-// The types the scene reads itself, besides the primitives and the arrays.
-constexpr const char* kSceneTypes[] = {"mesh", "volume", "csg"};
-
 // Where scale and rotation act when no "pivot" is given.
 enum class DefaultPivot {
   BoundsCentre,  // primitives and volumes: a rotated box turns about its own centre
@@ -133,19 +130,6 @@ Vec3 parseSpacing(const JsonAt& s) {
 }
 
 Object parseObject(const JsonAt& n, const ParseContext& ctx, json* material = nullptr);
-
-// Every valid "type", for the message on an unknown one: the primitives
-// (primitives.h), the scene's own types, then the arrays (object_arrays.h).
-std::string expectedTypes() {
-  std::string list;
-  for (const PrimitiveType* t : primitiveTypes()) list += fmt::format("{}, ", t->name);
-  for (const char* t : kSceneTypes) list += fmt::format("{}, ", t);
-  const auto& arrays = objectArrayTypes();
-  list += "or the arrays ";
-  for (std::size_t i = 0; i < arrays.size(); ++i)
-    list += fmt::format("{}{}", i == 0 ? "" : i + 1 == arrays.size() ? " and " : ", ", arrays[i]);
-  return list;
-}
 
 // "window": "auto" | [lo, hi] | {"level", "width"} | {"percentiles": [p0, p1], "ignore_zero"}.
 WindowSpec parseWindow(const JsonAt& w) {
@@ -300,6 +284,71 @@ json parseMaterial(const JsonAt& m) {
   return m.raw();
 }
 
+// A "csg" node (docs/SCENE.md): the children, and their combined set.
+void parseCsg(const JsonAt& n, const ParseContext& ctx, Object& obj) {
+  n.requireObject(withCommon({"op", "children", "algebra"}));
+  CsgNode node;
+  const std::string op = n.at("op").string();
+  if (n.has("algebra")) {
+    // How the densities combine (docs/SAMPLED.md): min/max or product.
+    const JsonAt al = n.at("algebra");
+    const std::string name = al.string();
+    if (name != "minmax" && name != "product")
+      al.fail(fmt::format("unknown algebra '{}' (expected minmax or product)", name));
+    node.productMatte = name == "product";
+  }
+  if (op == "union")
+    node.op = CsgOp::Union;
+  else if (op == "intersection")
+    node.op = CsgOp::Intersection;
+  else if (op == "difference")
+    node.op = CsgOp::Difference;
+  else
+    n.at("op").fail(
+        fmt::format("unknown op '{}' (expected union, intersection or difference)", op));
+  const JsonAt kids = n.at("children");
+  const std::size_t count = kids.arraySize();
+  if (count < 1 || (node.op != CsgOp::Union && count < 2))
+    kids.fail(fmt::format("'{}' needs at least {} children (got {})", op,
+                          node.op == CsgOp::Union ? 1 : 2, count));
+  if (ctx.csgDepth >= kMaxCsgDepth)
+    n.fail(fmt::format("csg nodes are nested more than {} deep", kMaxCsgDepth));
+  ParseContext inner = ctx;
+  ++inner.csgDepth;
+  std::vector<ShapePtr> shapes;
+  for (std::size_t i = 0; i < count; ++i) {
+    node.children.push_back(parseObject(kids.at(i), inner));
+    shapes.push_back(node.children.back().shape);
+  }
+  const CsgOp csgOp = node.op;
+  obj.node = std::move(node);
+  obj.shape = located(n, [&] {
+    return std::static_pointer_cast<const Shape>(std::make_shared<CsgShape>(csgOp, shapes));
+  });
+  if (n.has("scale") || n.has("rotate") || n.has("translate"))
+    n.fail("a csg node cannot be transformed; transform its children");
+}
+
+// The types the scene reads itself, besides the primitives and the arrays.
+struct SceneType {
+  const char* name;
+  void (*parse)(const JsonAt& n, const ParseContext& ctx, Object& obj);
+};
+const SceneType kSceneTypes[] = {{"mesh", parseMesh}, {"volume", parseVolume}, {"csg", parseCsg}};
+
+// Every valid "type", for the message on an unknown one: the primitives
+// (primitives.h), the scene's own types, then the arrays (object_arrays.h).
+std::string expectedTypes() {
+  std::string list;
+  for (const PrimitiveType* t : primitiveTypes()) list += fmt::format("{}, ", t->name);
+  for (const SceneType& t : kSceneTypes) list += fmt::format("{}, ", t.name);
+  const auto& arrays = objectArrayTypes();
+  list += "or the arrays ";
+  for (std::size_t i = 0; i < arrays.size(); ++i)
+    list += fmt::format("{}{}", i == 0 ? "" : i + 1 == arrays.size() ? " and " : ", ", arrays[i]);
+  return list;
+}
+
 // One object; `material` receives its checked "material" (a CSG child's is
 // checked and dropped: the renderer reads the top-level objects' only).
 Object parseObject(const JsonAt& n, const ParseContext& ctx, json* material) {
@@ -315,57 +364,11 @@ Object parseObject(const JsonAt& n, const ParseContext& ctx, json* material) {
     n.at("type").fail(fmt::format(
         "'{}' stands for many objects and may only appear in the top-level objects list",
         obj.type));
-  if (obj.type == "csg") {
-    n.requireObject(withCommon({"op", "children", "algebra"}));
-    CsgNode node;
-    const std::string op = n.at("op").string();
-    if (n.has("algebra")) {
-      // How the densities combine (docs/SAMPLED.md): min/max or product.
-      const JsonAt al = n.at("algebra");
-      const std::string name = al.string();
-      if (name != "minmax" && name != "product")
-        al.fail(fmt::format("unknown algebra '{}' (expected minmax or product)", name));
-      node.productMatte = name == "product";
+  for (const SceneType& t : kSceneTypes) {
+    if (obj.type == t.name) {
+      t.parse(n, ctx, obj);
+      return obj;
     }
-    if (op == "union")
-      node.op = CsgOp::Union;
-    else if (op == "intersection")
-      node.op = CsgOp::Intersection;
-    else if (op == "difference")
-      node.op = CsgOp::Difference;
-    else
-      n.at("op").fail(
-          fmt::format("unknown op '{}' (expected union, intersection or difference)", op));
-    const JsonAt kids = n.at("children");
-    const std::size_t count = kids.arraySize();
-    if (count < 1 || (node.op != CsgOp::Union && count < 2))
-      kids.fail(fmt::format("'{}' needs at least {} children (got {})", op,
-                            node.op == CsgOp::Union ? 1 : 2, count));
-    if (ctx.csgDepth >= kMaxCsgDepth)
-      n.fail(fmt::format("csg nodes are nested more than {} deep", kMaxCsgDepth));
-    ParseContext inner = ctx;
-    ++inner.csgDepth;
-    std::vector<ShapePtr> shapes;
-    for (std::size_t i = 0; i < count; ++i) {
-      node.children.push_back(parseObject(kids.at(i), inner));
-      shapes.push_back(node.children.back().shape);
-    }
-    const CsgOp csgOp = node.op;
-    obj.node = std::move(node);
-    obj.shape = located(n, [&] {
-      return std::static_pointer_cast<const Shape>(std::make_shared<CsgShape>(csgOp, shapes));
-    });
-    if (n.has("scale") || n.has("rotate") || n.has("translate"))
-      n.fail("a csg node cannot be transformed; transform its children");
-    return obj;
-  }
-  if (obj.type == "volume") {
-    parseVolume(n, ctx, obj);
-    return obj;
-  }
-  if (obj.type == "mesh") {
-    parseMesh(n, ctx, obj);
-    return obj;
   }
   const PrimitiveType* primitive = findPrimitive(obj.type);
   if (!primitive)

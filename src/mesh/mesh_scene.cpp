@@ -106,7 +106,6 @@ static Scene fitScene(TriangleMesh mesh, const MeshReport& report, const std::st
   Object obj;
   obj.type = "mesh";
   obj.name = name;
-  obj.warnings = meshWarnings(name, report);
   std::shared_ptr<MeshShape> shape;
   try {
     shape = std::make_shared<MeshShape>(std::move(mesh), o.solid, thickness);
@@ -115,6 +114,7 @@ static Scene fitScene(TriangleMesh mesh, const MeshReport& report, const std::st
   }
   obj.shape = shape;
   scene.objects.push_back(std::move(obj));
+  scene.objectInfo.push_back(SceneObjectInfo{nlohmann::json(), meshWarnings(name, report)});
   return scene;
 }
 

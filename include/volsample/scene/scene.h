@@ -21,12 +21,24 @@
 
 namespace vs {
 
+/// What the scene file says of a top-level object beyond its geometry, for the
+/// renderer and the CLI: the voxelizer never reads it.
+struct SceneObjectInfo {
+  nlohmann::json material;  // checked "material" (null when absent), read by the renderer
+  /// Non-fatal input problems of the object and its CSG children (e.g.
+  /// skipped degenerate mesh triangles), in reading order; the CLI prints them.
+  std::vector<std::string> warnings;
+};
+
 struct Scene {
   Grid grid;
   FilterSpec filter;
   Model model = Model::Distance;  // the documented default
   DType dtype = DType::UInt8;
   std::vector<Object> objects;
+  /// objectInfo[i] belongs to objects[i]; it may be shorter (objects made in
+  /// code): info() answers an empty record then.
+  std::vector<SceneObjectInfo> objectInfo;
   nlohmann::json camera, lights, render;  // for the renderer; null when absent
   std::filesystem::path file;             // where it was read from ("" for strings)
   /// `"grid": {"like": FILE}`: the write options the reference asks of the

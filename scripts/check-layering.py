@@ -44,8 +44,6 @@ render   : *
 # stale so it can be deleted. Keep this list empty once the redesign is merged.
 KNOWN_VIOLATIONS = """
 src/shapes/shape.cpp                 volsample/voxelize/object_writer.h  fastWriter moves (A)
-include/volsample/models/object.h    volsample/sampled/field.h           Object's sampled leaf (E)
-src/models/object.cpp                volsample/sampled/sampled_shape.h   Object's sampled leaf (E)
 include/volsample/mesh/mesh_scene.h  volsample/scene/scene.h             mesh_scene into scene/
 """
 

@@ -45,6 +45,10 @@ struct Scene {
   /// output (a NIfTI scan's sform/qform codes, so the output lies on the scan
   /// in every viewer; io/volume_format.h).
   FormatOptions outputOptions;
+
+  const SceneObjectInfo& info(std::size_t object) const;
+  /// Every object's warnings, in order.
+  std::vector<std::string> warnings() const;
 };
 
 /// Reads and validates a scene file; relative paths inside resolve against its folder.

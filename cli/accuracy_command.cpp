@@ -9,10 +9,12 @@
 #include <memory>
 #include <optional>
 
+#include "choices.h"
 #include "commands.h"
 #include "volsample/core/error.h"
 #include "volsample/render/accuracy.h"
 #include "volsample/render/render_settings.h"
+#include "volsample/scene/overrides.h"
 #include "volsample/scene/scene.h"
 #include "volsample/voxelize/voxelizer.h"
 
@@ -32,17 +34,21 @@ struct AccuracyArgs {
   int spp = 256;
 };
 
+// --model, --filter and --radius (they always have a value here).
+vs::SceneOverrides overridesOf(const AccuracyArgs& a) {
+  return vs::parseOverrides(a.model, std::nullopt, a.kernel, a.filterRadius);
+}
+
 // The antialiasing study: every single-ray mode against the analytic reference.
 int runAntialiasStudy(const AccuracyArgs& a) {
   const bool builtIn = a.scene.empty() || a.scene == "sphere";
-  const vs::Scene scene =
+  vs::Scene scene =
       builtIn ? vs::parseScene(vs::antialiasStudyScene(a.scene == "sphere"), "antialias study")
               : vs::loadScene(a.scene);
+  vs::applyOverrides(scene, overridesOf(a));
   vs::RenderInputs in = vs::renderInputsFromScene(scene, builtIn ? "antialias study" : a.scene);
-  in.model = vs::parseModel(a.model);
+  in.model = scene.model;
   in.filter = scene.filter;
-  in.filter.kernel = vs::parseKernel(a.kernel);
-  in.filter.radius = a.filterRadius;
   in.settings.normals = vs::parseGradientMethod(a.normals.front());
   std::printf(
       "| dtype | mode | edge pixels | RMSE | bias | max abs |\n|---|---|---|---|---|---|\n");
@@ -81,9 +87,9 @@ int runAccuracy(const AccuracyArgs& a) {
         o.dims = a.dims;
         o.radius = a.sphereRadius;
         o.center = vs::Vec3(0.5 * a.dims) + vs::Vec3(-0.27, 0.41, -0.12);
-        o.model = vs::parseModel(a.model);
-        o.filter.kernel = vs::parseKernel(a.kernel);
-        o.filter.radius = a.filterRadius;
+        const vs::SceneOverrides overrides = overridesOf(a);
+        o.model = *overrides.model;
+        vs::applyOverrides(o.filter, overrides);
         o.dtype = vs::parseDType(dt);
         o.normals = vs::parseGradientMethod(nm);
         o.cubicHits = hit == "tricubic";
@@ -121,16 +127,16 @@ Subcommand addAccuracyCommand(CLI::App& app) {
       "accuracy",
       "Intersection and normal errors of the discrete ray tracer on a sphere (Figs. 9, 10)");
   c->add_option("--dtype", a->dtypes, "Voxel types to study. Default: uint8 uint16 float32")
-      ->check(CLI::IsMember({"uint8", "uint16", "float32"}));
+      ->check(CLI::IsMember(dtypeNames()));
   c->add_option("--normals", a->normals, "Normal estimators. Default: central catmull-rom bspline")
       ->check(CLI::IsMember({"central", "catmull-rom", "bspline"}));
   c->add_option("--hits", a->hits,
                 "Hit reconstruction: trilinear (the paper's) and/or tricubic. Default: trilinear")
       ->check(CLI::IsMember({"trilinear", "tricubic"}));
   c->add_option("--model", a->model, "Density model. Default: distance")
-      ->check(CLI::IsMember({"paper", "distance", "exact", "point"}));
-  c->add_option("--filter", a->kernel, "Filter: bartlett, box or gaussian. Default: bartlett")
-      ->check(CLI::IsMember({"bartlett", "box", "gaussian"}));
+      ->check(CLI::IsMember(modelNames()));
+  c->add_option("--filter", a->kernel, "Filter: " + kernelList() + ". Default: bartlett")
+      ->check(CLI::IsMember(kernelNames()));
   c->add_option("--radius", a->filterRadius, "Filter radius in voxels. Default: 3")
       ->check(CLI::Range(0.5, 64.0));
   c->add_option("--sphere-radius", a->sphereRadius, "Sphere radius in voxels. Default: 24")

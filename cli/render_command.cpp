@@ -10,12 +10,14 @@
 #include <memory>
 #include <optional>
 
+#include "choices.h"
 #include "commands.h"
 #include "volsample/core/error.h"
 #include "volsample/io/pfm.h"
 #include "volsample/io/png.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/render/render.h"
+#include "volsample/scene/overrides.h"
 #include "volsample/scene/scene.h"
 #include "volsample/voxelize/voxelizer.h"
 
@@ -43,8 +45,10 @@ int runRender(const RenderArgs& a) {
   checkOption(a.threshold, "--threshold", 1e-6, 1.0 - 1e-6);
   checkOption(a.radius, "--radius", 1e-6, 64.0);
   checkOption(a.sigma, "--sigma", 1e-6, 1e6);
-  const vs::Scene scene = vs::loadScene(a.scene);
-  // Command-line options override the scene file (spec).
+  vs::Scene scene = vs::loadScene(a.scene);
+  // Command-line options override the scene file (spec): its voxelization ...
+  vs::applyOverrides(scene, vs::parseOverrides(a.model, a.dtype, a.kernel, a.radius, a.sigma));
+  // ... and its render block.
   vs::RenderOverrides o;
   o.width = a.width;
   o.height = a.height;
@@ -62,11 +66,6 @@ int runRender(const RenderArgs& a) {
   if (a.noShadows) o.shadows = false;
   if (a.hardShadows) o.softShadows = false;
   if (a.noSkip) o.skipEmpty = false;
-  if (a.model) o.model = vs::parseModel(*a.model);
-  if (a.dtype) o.dtype = vs::parseDType(*a.dtype);
-  if (a.kernel) o.kernel = vs::parseKernel(*a.kernel);
-  o.radius = a.radius;
-  o.sigma = a.sigma;
   // The volume: --volume, read when the mode traces one, or voxelized now.
   vs::Volume given, made;
   std::function<const vs::Volume&()> read;
@@ -120,8 +119,9 @@ Subcommand addRenderCommand(CLI::App& app) {
   c->add_option("scene", a->scene, "Scene file (JSON, see docs/SCENE.md)")->required();
   c->add_option("-o,--output", a->output, "Output image (.png, 8-bit sRGB)")->required();
   c->add_option("--volume", a->volume,
-                "Trace this volume (.nrrd, .nii) instead of voxelizing the scene; its grid must "
-                "be the scene's. Thresholds come from its volsample_object<i>_threshold keys");
+                "Trace this volume (" + extensionList(VolumeFiles::Readable) +
+                    ") instead of voxelizing the scene; its grid must "
+                    "be the scene's. Thresholds come from its volsample_object<i>_threshold keys");
   c->add_option("--width", a->width, "Image width in pixels. Default: render.width, else 512")
       ->check(CLI::Range(1, 16384));
   c->add_option("--height", a->height, "Image height in pixels. Default: render.height, else 512")
@@ -162,11 +162,11 @@ Subcommand addRenderCommand(CLI::App& app) {
   c->add_flag("--hard-shadows", a->hardShadows, "Shadow rays hit or miss (no partial blockage)");
   c->add_flag("--no-skip", a->noSkip, "No empty-space skipping: plain stepping along every ray");
   c->add_option("--model", a->model, "Density model when voxelizing (see voxelize --help)")
-      ->check(CLI::IsMember({"paper", "distance", "exact", "point"}));
+      ->check(CLI::IsMember(modelNames()));
   c->add_option("--dtype", a->dtype, "Voxel type when voxelizing")
-      ->check(CLI::IsMember({"uint8", "uint16", "float32"}));
-  c->add_option("--filter", a->kernel, "Filter when voxelizing: bartlett, box or gaussian")
-      ->check(CLI::IsMember({"bartlett", "box", "gaussian"}));
+      ->check(CLI::IsMember(dtypeNames()));
+  c->add_option("--filter", a->kernel, "Filter when voxelizing: " + kernelList())
+      ->check(CLI::IsMember(kernelNames()));
   c->add_option("--radius", a->radius, "Filter radius in voxels when voxelizing. Default: 3");
   c->add_option("--sigma", a->sigma, "Gaussian sigma in voxels. Default: radius / 2");
   c->add_option("--threads", a->threads, "Worker threads; 0 = all cores. Default: 0")

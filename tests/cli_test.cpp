@@ -4,6 +4,7 @@
 // the problem and where, and leave no file behind (not even a temporary).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "nifti_files.h"
 #include "test_support.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/io/png.h"
@@ -191,6 +193,62 @@ TEST(CliInfo, PrintsDimensionsSpacingOriginDtypeAndRange) {
   const CliRun f = cli(d, "info f.nrrd");
   ASSERT_EQ(f.rc, 0);
   EXPECT_NE(f.out.find("float32"), std::string::npos) << f.out;
+}
+
+// A scan (a NIfTI file not written by volsample): info reports the sample
+// type the file stores, not the float32 it was read as, and calls its values
+// raw values: they are not densities until windowed (issue 18, item 8).
+TEST(CliInfo, ReportsAScansStoredTypeAndRawValues) {
+  TempDir d;
+  constexpr int nx = 6, ny = 5, nz = 4;
+  auto niftiBytes = [&](short datatype, short bitpix, auto value) {
+    nifti_1_header h = test::int16Header1(nx, ny, nz);
+    h.datatype = datatype;
+    h.bitpix = bitpix;
+    std::string bytes(reinterpret_cast<const char*>(&h), sizeof h);
+    bytes += std::string(4, '\0');  // no extensions
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          const auto v = value(i, j, k);
+          bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
+        }
+    return bytes;
+  };
+  // uint8, gzipped as scans usually are: values 3 .. 3 + 5 + 40 + 150 = 198.
+  const std::string u8 = niftiBytes(
+      DT_UINT8, 8, [](int i, int j, int k) { return std::uint8_t(3 + i + 10 * j + 50 * k); });
+  gzFile gz = gzopen((d / "scan.nii.gz").string().c_str(), "wb");
+  ASSERT_NE(gz, nullptr);
+  ASSERT_EQ(gzwrite(gz, u8.data(), unsigned(u8.size())), int(u8.size()));
+  gzclose(gz);
+  // int16 with negative values: -1000 .. -1000 + 5 + 4 * 20 + 3 * 300 = -15.
+  writeFile(d / "ct.nii", niftiBytes(DT_INT16, 16, [](int i, int j, int k) {
+              return std::int16_t(-1000 + i + 20 * j + 300 * k);
+            }));
+
+  struct Case {
+    std::string file, type, range;
+  };
+  for (const Case& c : {Case{"scan.nii.gz", "uint8", "min 3, max 198"},
+                        Case{"ct.nii", "int16", "min -1000, max -15"}}) {
+    SCOPED_TRACE(c.file);
+    const CliRun r = cli(d, "info " + c.file);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    auto line = [&](const std::string& key) {
+      const auto p = r.out.find(key);
+      if (p == std::string::npos) return std::string("<no " + key + " line>");
+      return r.out.substr(p, r.out.find('\n', p) - p);
+    };
+    // The stored type first; float32 only as what the reader converted to.
+    EXPECT_EQ(line("dtype:").rfind("dtype:      " + c.type + " ", 0), 0u) << r.out;
+    EXPECT_NE(line("dtype:").find("read as float32"), std::string::npos) << r.out;
+    EXPECT_NE(line("value range (raw):").find(c.range), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("density"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("partial"), std::string::npos) << r.out;
+    EXPECT_NE(line("dimensions").find("6 x 5 x 4"), std::string::npos) << r.out;
+  }
 }
 
 TEST(CliSlice, WritesAPngOfTheSliceSize) {

@@ -18,6 +18,7 @@
 
 #include "long_call.h"
 #include "py_args.h"
+#include "py_registry.h"
 #include "py_volume.h"
 #include "volsample/core/error.h"
 #include "volsample/io/volume_formats.h"
@@ -55,19 +56,22 @@ void collectWarnings(const std::vector<vs::Object>& objects, std::vector<std::st
   }
 }
 
-// The options that override the scene's (cli/main.cpp runVoxelize).
-struct Overrides : VoxelizeArgs {
+// The keywords of voxelize() and voxelize_mesh() (cli/voxelize_command.cpp's options).
+struct VoxelizeCall {
+  vs::SceneOverrides overrides;
   std::optional<vs::IndexBox> region;
   bool labels = false, fractions = false;
 
-  Overrides(const py::object& modelArg, const py::object& dtypeArg, const py::object& filterArg,
-            const py::object& radiusArg, const py::object& sigmaArg, const py::object& threadsArg_,
-            const py::object& regionArg_)
-      : VoxelizeArgs(modelArg, dtypeArg, filterArg, radiusArg, sigmaArg, threadsArg_),
+  VoxelizeCall(const py::object& modelArg, const py::object& dtypeArg, const py::object& filterArg,
+               const py::object& radiusArg, const py::object& sigmaArg,
+               const py::object& threadsArg_, const py::object& regionArg_)
+      : overrides(overridesArg(modelArg, dtypeArg, filterArg, radiusArg, sigmaArg, threadsArg_)),
         region(regionArg(regionArg_)) {}
 
+  int threads() const { return overrides.threads.value_or(0); }
+
   vs::VoxelizeOptions options(const vs::Scene& scene, const ReportFn& report) const {
-    vs::VoxelizeOptions o = VoxelizeArgs::options(scene);
+    vs::VoxelizeOptions o = vs::voxelizeOptions(scene, overrides);
     o.region = region;
     o.progress = report;
     o.labels = labels;
@@ -84,7 +88,7 @@ struct Voxelized {
 };
 
 // Voxelizes a prepared scene; errors of the voxelizer name the input, as the CLI's do.
-Voxelized voxelizeScene(const vs::Scene& scene, const std::string& name, const Overrides& ov,
+Voxelized voxelizeScene(const vs::Scene& scene, const std::string& name, const VoxelizeCall& ov,
                         const ReportFn& report, double setupSeconds) {
   if (ov.region) vs::checkRegion(scene.grid, *ov.region, "region");
   const vs::VoxelizeOptions options = ov.options(scene, report);
@@ -124,11 +128,11 @@ VolumeHandle voxelize(const py::object& sceneArg, const py::object& model, const
                       const py::object& threads, const py::object& region,
                       const py::object& progress, bool labels, bool fractions) {
   const SceneSource src = sceneSource(sceneArg);
-  Overrides ov(model, dtype, filter, radius, sigma, threads, region);
+  VoxelizeCall ov(model, dtype, filter, radius, sigma, threads, region);
   ov.labels = labels;
   ov.fractions = fractions;
   return finish(runLong(progress, [&](const ReportFn& report) {
-    const ThreadLimit limit(ov.threads);
+    const ThreadLimit limit(ov.threads());
     const auto t0 = Clock::now();
     const vs::Scene scene = src.load();
     return voxelizeScene(scene, src.name, ov, report, secondsSince(t0));
@@ -142,18 +146,18 @@ VolumeHandle voxelizeMesh(const py::object& meshArg, const py::object& res,
                           const py::object& solid, const py::object& thickness,
                           const py::object& threads, const py::object& region,
                           const py::object& progress) {
-  const Overrides ov(model, dtype, filter, radius, sigma, threads, region);
+  const VoxelizeCall ov(model, dtype, filter, radius, sigma, threads, region);
   vs::MeshSceneOptions mo;
   mo.res = optInt(res, "res");
   mo.spacing = optNumber(spacing, "spacing");
-  ov.applyToFilter(mo.filter);
+  vs::applyOverrides(mo.filter, ov.overrides);  // the filter radius sets the margin
   mo.solid = solidArg(solid);
   mo.thickness = optNumber(thickness, "thickness");
 
   if (isPathLike(meshArg)) {
     const std::filesystem::path path = pathArg(meshArg, "mesh");
     return finish(runLong(progress, [&](const ReportFn& report) {
-      const ThreadLimit limit(ov.threads);
+      const ThreadLimit limit(ov.threads());
       const auto t0 = Clock::now();
       const vs::Scene scene = vs::meshScene(path, mo);
       return voxelizeScene(scene, path.string(), ov, report, secondsSince(t0));
@@ -161,7 +165,7 @@ VolumeHandle voxelizeMesh(const py::object& meshArg, const py::object& res,
   }
   RawMesh raw = meshArrays(meshArg);
   return finish(runLong(progress, [&](const ReportFn& report) {
-    const ThreadLimit limit(ov.threads);
+    const ThreadLimit limit(ov.threads());
     const auto t0 = Clock::now();
     vs::MeshReport meshReport;
     vs::TriangleMesh mesh =
@@ -218,12 +222,10 @@ e.g. "scene: objects[0].radius: must be positive (got -1)".)doc";
 
   bindVolume(m);
 
-  m.def("voxelize", &voxelize, py::arg("scene"), py::kw_only(), py::arg("model") = py::none(),
-        py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
-        py::arg("radius") = py::none(), py::arg("sigma") = py::none(), py::arg("threads") = 0,
-        py::arg("region") = py::none(), py::arg("progress") = py::none(), py::arg("labels") = false,
-        py::arg("fractions") = false,
-        R"doc(Voxelize a scene into a Volume, as `volsample voxelize SCENE -o OUT` does.
+  // Docstrings that list names take them from the registries (py_registry.h);
+  // static: pybind11 keeps the pointer.
+  static const std::string voxelizeDoc =
+      fmt::format(R"doc(Voxelize a scene into a Volume, as `volsample voxelize SCENE -o OUT` does.
 
 Args:
     scene: a dict in the scene-file format (docs/SCENE.md: "grid", "filter",
@@ -231,12 +233,11 @@ Args:
         accepted as values; relative file paths resolve against the current
         directory), a path to a scene .json file (relative paths resolve
         against its folder), or JSON text.
-    model: "distance", "paper", "exact" or "point". Default: the scene's
-        "model", else "distance".
+    model: {models}. Default: the scene's "model", else "distance".
     dtype: "uint8" (round(255 D)), "uint16" (round(65535 D)) or "float32" (D).
         Default: the scene's "dtype", else "uint8".
-    filter: filter weight "bartlett" (1 - r/R), "box" or "gaussian". Default:
-        the scene's filter kernel, else "bartlett".
+    filter: the filter weight, {kernels}. Default: the scene's filter kernel,
+        else "bartlett".
     radius: filter support radius in voxels (of the smallest spacing).
         Default: the scene's, else 3.
     sigma: gaussian sigma in voxels. Default: radius / 2.
@@ -262,7 +263,41 @@ Returns:
 Raises:
     volsample.Error: any bad input, with the command line's one-line message.
 
-The GIL is released while the library works; Ctrl-C interrupts it.)doc");
+The GIL is released while the library works; Ctrl-C interrupts it.)doc",
+                  fmt::arg("models", modelChoicesDoc()), fmt::arg("kernels", kernelChoicesDoc()));
+  static const std::string loadDoc =
+      fmt::format(R"doc(Read a volume file: {extensions} (any format `volsample info` reads).
+
+uint8 and uint16 files keep their stored dtype (NIfTI when scl_slope is
+1/255 or 1/65535); other sample types become float32 with their (scaled)
+values.
+
+Raises:
+    volsample.Error: unreadable or unknown files, naming the file.)doc",
+                  fmt::arg("extensions", extensionsDoc(false)));
+  static const std::string saveDoc =
+      fmt::format(R"doc(Write a volume, in the format its extension names ({extensions}).
+
+The file is written under a temporary name and renamed when complete. NIfTI
+gets the affine as sform and qform and scl_slope = 1/255 (uint8) or 1/65535
+(uint16), so a reader's scaled data is D; .vdb gets a sparse FloatGrid
+"density" of D.
+
+Args:
+    volume: the Volume.
+    path: output path; its extension picks the format.
+    encoding: NRRD data encoding, "gzip" (default) or "raw".
+
+Raises:
+    volsample.Error: an unknown extension (listing those that work), or a
+    write error.)doc",
+                  fmt::arg("extensions", extensionsDoc(true)));
+
+  m.def("voxelize", &voxelize, py::arg("scene"), py::kw_only(), py::arg("model") = py::none(),
+        py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
+        py::arg("radius") = py::none(), py::arg("sigma") = py::none(), py::arg("threads") = 0,
+        py::arg("region") = py::none(), py::arg("progress") = py::none(), py::arg("labels") = false,
+        py::arg("fractions") = false, voxelizeDoc.c_str());
 
   m.def("voxelize_mesh", &voxelizeMesh, py::arg("mesh"), py::kw_only(), py::arg("res") = py::none(),
         py::arg("spacing") = py::none(), py::arg("model") = py::none(),
@@ -299,38 +334,15 @@ Raises:
     volsample.Error: an unreadable file, NaN or infinite vertices, indices out
     of range, wrong array shapes, no triangles, bad options.)doc");
 
-  m.def(
-      "load", &load, py::arg("path"),
-      R"doc(Read a volume file: .nrrd, .nii, .nii.gz, .hdr, .vdb (any format `volsample info` reads).
-
-uint8 and uint16 files keep their stored dtype (NIfTI when scl_slope is
-1/255 or 1/65535); other sample types become float32 with their (scaled)
-values.
-
-Raises:
-    volsample.Error: unreadable or unknown files, naming the file.)doc");
+  m.def("load", &load, py::arg("path"), loadDoc.c_str());
 
   m.def("save", &save, py::arg("volume"), py::arg("path"), py::kw_only(),
-        py::arg("encoding") = "gzip",
-        R"doc(Write a volume, in the format its extension names (.nrrd, .nii, .nii.gz, .vdb).
-
-The file is written under a temporary name and renamed when complete. NIfTI
-gets the affine as sform and qform and scl_slope = 1/255 (uint8) or 1/65535
-(uint16), so a reader's scaled data is D; .vdb gets a sparse FloatGrid
-"density" of D.
-
-Args:
-    volume: the Volume.
-    path: output path; its extension picks the format.
-    encoding: NRRD data encoding, "gzip" (default) or "raw".
-
-Raises:
-    volsample.Error: an unknown extension (listing those that work), or a
-    write error.)doc");
+        py::arg("encoding") = "gzip", saveDoc.c_str());
 
   bindRender(m);
   bindScene(m);
   bindThreadLimit(m);
+  bindRegistry(m);
 
   m.def("_live_volume_count", &liveVolumeCount,
         "Volumes whose voxels Python still holds (Volume objects or numpy views); for tests.");

@@ -123,30 +123,17 @@ vs::MeshSolid solidArg(const py::object& solid) {
                               py::repr(solid).cast<std::string>()));
 }
 
-VoxelizeArgs::VoxelizeArgs(const py::object& modelArg, const py::object& dtypeArg,
-                           const py::object& filterArg, const py::object& radiusArg,
-                           const py::object& sigmaArg, const py::object& threadsArg_) {
-  if (auto s = optString(modelArg, "model")) model = vs::parseModel(*s);
-  if (auto s = optString(dtypeArg, "dtype")) dtype = vs::parseDType(*s);
-  if (auto s = optString(filterArg, "filter")) kernel = vs::parseKernel(*s);
-  radius = optNumber(radiusArg, "radius");
-  sigma = optNumber(sigmaArg, "sigma");
-  threads = threadsArg(threadsArg_);
-}
-
-void VoxelizeArgs::applyToFilter(vs::FilterSpec& f) const {
-  if (kernel) f.kernel = *kernel;
-  if (radius) f.radius = *radius;
-  if (sigma) f.sigma = *sigma;
-}
-
-vs::VoxelizeOptions VoxelizeArgs::options(const vs::Scene& scene) const {
-  vs::VoxelizeOptions o;
-  o.model = model.value_or(scene.model);
-  o.dtype = dtype.value_or(scene.dtype);
-  o.filter = scene.filter;
-  applyToFilter(o.filter);
-  o.threads = threads;
+vs::SceneOverrides overridesArg(const py::object& model, const py::object& dtype,
+                                const py::object& filter, const py::object& radius,
+                                const py::object& sigma, const py::object& threads) {
+  // Checked in this order, so the first bad keyword is the one named.
+  vs::SceneOverrides o;
+  if (auto s = optString(model, "model")) o.model = vs::parseModel(*s);
+  if (auto s = optString(dtype, "dtype")) o.dtype = vs::parseDType(*s);
+  if (auto s = optString(filter, "filter")) o.kernel = vs::parseKernel(*s);
+  o.radius = optNumber(radius, "radius");
+  o.sigma = optNumber(sigma, "sigma");
+  o.threads = threadsArg(threads);
   return o;
 }
 

@@ -13,6 +13,7 @@
 #include "volsample/core/grid.h"
 #include "volsample/mesh/mesh.h"
 #include "volsample/mesh/mesh_shape.h"
+#include "volsample/scene/overrides.h"
 #include "volsample/scene/scene.h"
 #include "volsample/voxelize/voxelizer.h"
 
@@ -48,20 +49,12 @@ int threadsArg(const py::object& value);  // None = 0 (all cores); must be >= 0
 vs::MeshSolid solidArg(const py::object& solid);
 
 /// The keywords that override a scene's voxelization settings (model, dtype,
-/// filter, radius, sigma, threads), as the CLI's options do (cli/main.cpp).
-struct VoxelizeArgs {
-  std::optional<vs::Model> model;
-  std::optional<vs::DType> dtype;
-  std::optional<vs::Kernel> kernel;
-  std::optional<double> radius, sigma;
-  int threads = 0;
-
-  VoxelizeArgs(const py::object& model, const py::object& dtype, const py::object& filter,
-               const py::object& radius, const py::object& sigma, const py::object& threads);
-  void applyToFilter(vs::FilterSpec& f) const;
-  /// The scene's options with these keywords applied.
-  vs::VoxelizeOptions options(const vs::Scene& scene) const;
-};
+/// filter, radius, sigma, threads), as the CLI's options do: their types are
+/// checked here (errors name the keyword), names parsed by the registries;
+/// vs::applyOverrides / vs::voxelizeOptions apply them (scene/overrides.h).
+vs::SceneOverrides overridesArg(const py::object& model, const py::object& dtype,
+                                const py::object& filter, const py::object& radius,
+                                const py::object& sigma, const py::object& threads);
 
 /// region=((i0, j0, k0), (i1, j1, k1)) or (i0, j0, k0, i1, j1, k1): integers.
 std::optional<vs::IndexBox> regionArg(const py::object& region);

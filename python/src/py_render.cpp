@@ -28,7 +28,8 @@ std::optional<T> inRange(std::optional<T> v, const char* name, double lo, double
 }
 
 struct RenderArgs {
-  vs::RenderOverrides o;  // the keywords that override the scene
+  vs::SceneOverrides scene;  // the keywords that override the scene's voxelization ...
+  vs::RenderOverrides o;     // ... and its render block
   int threads = 0;
   std::shared_ptr<vs::Volume> volume;
 };
@@ -50,8 +51,8 @@ py::object render(const py::object& sceneArg, const py::object& width, const py:
   a.o.bisectionLevels = inRange(optInt(bisection, "bisection_levels"), "bisection_levels", 0, 40);
   a.o.step = inRange(optNumber(step, "step"), "step", 0.01, 4.0);
   a.o.threshold = inRange(optNumber(threshold, "threshold"), "threshold", 1e-6, 1.0 - 1e-6);
-  a.o.radius = inRange(optNumber(radius, "radius"), "radius", 1e-6, 64.0);
-  a.o.sigma = inRange(optNumber(sigma, "sigma"), "sigma", 1e-6, 1e6);
+  const auto radiusValue = inRange(optNumber(radius, "radius"), "radius", 1e-6, 64.0);
+  const auto sigmaValue = inRange(optNumber(sigma, "sigma"), "sigma", 1e-6, 1e6);
   a.o.tracer = optString(tracer, "tracer");
   if (a.o.tracer && *a.o.tracer != "discrete" && *a.o.tracer != "analytic")
     throw vs::Error(
@@ -64,9 +65,9 @@ py::object render(const py::object& sceneArg, const py::object& width, const py:
         fmt::format("shading must be \"phong\" or \"flat\" (got \"{}\")", *a.o.shading));
   a.o.normals = optString(normals, "normals");
   if (a.o.normals) vs::parseGradientMethod(*a.o.normals);
-  if (auto s = optString(model, "model")) a.o.model = vs::parseModel(*s);
-  if (auto s = optString(dtype, "dtype")) a.o.dtype = vs::parseDType(*s);
-  if (auto s = optString(filter, "filter")) a.o.kernel = vs::parseKernel(*s);
+  a.scene = overridesArg(model, dtype, filter, py::none(), py::none(), py::none());
+  a.scene.radius = radiusValue;
+  a.scene.sigma = sigmaValue;
   if (!shadows.is_none()) a.o.shadows = py::bool_(shadows).cast<bool>();
   if (!softShadows.is_none()) a.o.softShadows = py::bool_(softShadows).cast<bool>();
   a.threads = threadsArg(threads);
@@ -79,7 +80,8 @@ py::object render(const py::object& sceneArg, const py::object& width, const py:
     std::optional<tbb::global_control> limit;
     if (a.threads > 0)
       limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(a.threads));
-    const vs::Scene scene = src.load();
+    vs::Scene scene = src.load();
+    vs::applyOverrides(scene, a.scene);
     vs::RenderOverrides o = a.o;  // keyword options override the scene, as the CLI's do
     if (a.threads) o.threads = a.threads;
     // The volume: the one given (on the scene's grid), or voxelized now.

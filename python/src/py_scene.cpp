@@ -35,8 +35,8 @@
 #include "py_volume.h"
 #include "volsample/core/error.h"
 #include "volsample/mesh/mesh_scene.h"
-#include "volsample/voxelize/object_reach.h"
 #include "volsample/scene/scene.h"
+#include "volsample/voxelize/object_reach.h"
 #include "volsample/voxelize/voxelizer.h"
 
 namespace vs_python {
@@ -116,9 +116,9 @@ SceneHandle fromMesh(const py::object& path, const py::object& res, const py::ob
   r.name = r.meshPath;
   r.mesh.res = optInt(res, "res");
   r.mesh.spacing = optNumber(spacing, "spacing");
-  if (auto k = optString(filter, "filter")) r.mesh.filter.kernel = vs::parseKernel(*k);
-  if (auto v = optNumber(radius, "radius")) r.mesh.filter.radius = *v;
-  if (auto v = optNumber(sigma, "sigma")) r.mesh.filter.sigma = *v;
+  // The filter radius sets the grid's margin: the filter is part of the recipe.
+  vs::applyOverrides(r.mesh.filter,
+                     overridesArg(py::none(), py::none(), filter, radius, sigma, py::none()));
   r.mesh.solid = solidArg(solid);
   r.mesh.thickness = optNumber(thickness, "thickness");
   return build(std::move(r), true);
@@ -137,8 +137,8 @@ auto named(const SceneHandle& h, Work&& work) {
 
 py::array reach(const SceneHandle& h, const py::object& model, const py::object& filter,
                 const py::object& radius, const py::object& sigma) {
-  const vs::VoxelizeOptions o =
-      VoxelizeArgs(model, py::none(), filter, radius, sigma, py::none()).options(*h.scene);
+  const vs::VoxelizeOptions o = vs::voxelizeOptions(
+      *h.scene, overridesArg(model, py::none(), filter, radius, sigma, py::none()));
   std::vector<vs::IndexBox> boxes = runLong(py::none(), [&](const ReportFn&) {
     return named(h, [&] { return vs::objectReaches(h.scene->grid, h.scene->objects, o); });
   });
@@ -179,7 +179,8 @@ VolumeHandle voxelizeBlock(const SceneHandle& h, const py::object& region,
                            const py::object& radius, const py::object& sigma,
                            const py::object& threads) {
   const vs::Scene& scene = *h.scene;
-  vs::VoxelizeOptions o = VoxelizeArgs(model, dtype, filter, radius, sigma, threads).options(scene);
+  vs::VoxelizeOptions o =
+      vs::voxelizeOptions(scene, overridesArg(model, dtype, filter, radius, sigma, threads));
   o.region = regionArg(region);
   if (o.region) vs::checkRegion(scene.grid, *o.region, "region");
   const std::vector<std::size_t> picked = objectsArg(objects, scene.objects.size());
@@ -195,7 +196,7 @@ VolumeHandle voxelizeBlock(const SceneHandle& h, const py::object& region,
 py::dict metadata(const SceneHandle& h, const py::object& model, const py::object& dtype,
                   const py::object& filter, const py::object& radius, const py::object& sigma) {
   vs::VoxelizeOptions o =
-      VoxelizeArgs(model, dtype, filter, radius, sigma, py::none()).options(*h.scene);
+      vs::voxelizeOptions(*h.scene, overridesArg(model, dtype, filter, radius, sigma, py::none()));
   // The header is made before any voxel: one voxel's worth of work gives it.
   o.region = vs::IndexBox{{0, 0, 0}, {1, 1, 1}};
   const auto md = runLong(py::none(), [&](const ReportFn&) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string_view>
 
 namespace vs {
 
@@ -48,6 +49,16 @@ std::string humanBytes(double b) {
   return fmt::format("{:.1f} {}", b, units[u]);
 }
 
+// volsample's own outputs say so in volsample_* keys; a volume made in memory
+// holds densities by the library's convention (Volume::density). Anything
+// else read from a file (a scan) holds raw values until it is windowed.
+bool holdsDensities(const Volume& volume) {
+  if (volume.storedType().empty()) return true;
+  for (const auto& entry : volume.metadata())
+    if (entry.first.rfind("volsample_", 0) == 0) return true;
+  return false;
+}
+
 }  // namespace
 
 std::string describeVolume(const Volume& volume) {
@@ -71,8 +82,16 @@ std::string describeVolume(const Volume& volume) {
     fmt::format_to(add, "extent:     ({}, {}, {}) to ({}, {}, {})  (voxel centres)\n", g.origin.x,
                    g.origin.y, g.origin.z, last.x, last.y, last.z);
   }
-  fmt::format_to(add, "dtype:      {} ({})\n", dtypeName(volume.dtype()),
-                 humanBytes(double(volume.byteSize())));
+  // The file's own sample type; what the reader converted it to when that differs.
+  const std::string_view inMemory = dtypeName(volume.dtype());
+  const std::string_view stored =
+      volume.storedType().empty() ? inMemory : std::string_view(volume.storedType());
+  if (stored == inMemory)
+    fmt::format_to(add, "dtype:      {} ({})\n", stored, humanBytes(double(volume.byteSize())));
+  else
+    fmt::format_to(add, "dtype:      {} (as stored; read as {}, {})\n", stored, inMemory,
+                   humanBytes(double(volume.byteSize())));
+  const bool density = holdsDensities(volume);
 
   const std::size_t n = volume.byteSize() / dtypeSize(volume.dtype());
   Stats s;
@@ -90,7 +109,10 @@ std::string describeVolume(const Volume& volume) {
       s = statsOf(volume.as<float>(), n, toDensity);
       break;
   }
-  if (s.count > 0) {
+  if (s.count > 0 && !density) {
+    fmt::format_to(add, "value range (raw): min {:.6g}, max {:.6g}, mean {:.6g}\n", s.min, s.max,
+                   s.sum / double(s.count));
+  } else if (s.count > 0) {
     const double mean = s.sum / double(s.count);
     fmt::format_to(add, "stored:     min {:.6g}, max {:.6g}, mean {:.6g}\n", s.min, s.max, mean);
     fmt::format_to(add, "density:    min {:.6g}, max {:.6g}, mean {:.6g}\n", s.min * toDensity,

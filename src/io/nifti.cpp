@@ -568,6 +568,7 @@ NiftiVolume readNiftiFile(const std::string& path, const NiftiReadOptions& optio
   std::map<std::string, std::string> metadata = std::move(result.volume.metadata());
   result.volume = Volume(grid, dtype);
   result.volume.metadata() = std::move(metadata);
+  result.volume.setStoredType(sampleTypeName(*type));  // info reports what the file holds
   auto truncated = [&](std::uint64_t got) {
     fail(data->path(),
          fmt::format("{}: expected {} bytes, got {}",

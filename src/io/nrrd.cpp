@@ -787,6 +787,7 @@ Volume readNrrdFile(const std::string& path, Grid* headerOnly) {
                               grid.dims[2], dtypeName(dtype)));
   Volume volume(grid, dtype);
   volume.metadata() = std::move(h.keyValues);
+  volume.setStoredType(sampleTypeName(type));  // info reports what the file holds
 
   if (encoding == "ascii") {
     // Text data: whitespace (or comma) separated numbers, small by nature.

@@ -13,6 +13,13 @@ float loadAs(const std::uint8_t* p) {
 }
 }  // namespace
 
+std::string sampleTypeName(SampleType t) {
+  const char* kind = t.kind == SampleKind::Signed     ? "int"
+                     : t.kind == SampleKind::Unsigned ? "uint"
+                                                      : "float";
+  return kind + std::to_string(8 * t.size);
+}
+
 void samplesToFloat(const std::uint8_t* src, std::size_t count, SampleType t, float* dst) {
   for (std::size_t i = 0; i < count; ++i, src += t.size) {
     switch (t.kind) {

@@ -121,11 +121,8 @@ RenderInputs prepareRender(const Scene& scene, const std::string& sceneName,
                   "the image and its AOVs");
 
   // The volume: the one given (on the scene's grid), or voxelized now.
-  in.model = o.model.value_or(scene.model);
+  in.model = scene.model;
   in.filter = scene.filter;
-  if (o.kernel) in.filter.kernel = *o.kernel;
-  if (o.radius) in.filter.radius = *o.radius;
-  if (o.sigma) in.filter.sigma = *o.sigma;
   const RenderMode* mode = findRenderMode(s.mode);
   const bool needVolume = mode && mode->needsVolume && s.tracer == TracerKind::Discrete;
   if (needVolume && given) {
@@ -135,7 +132,7 @@ RenderInputs prepareRender(const Scene& scene, const std::string& sceneName,
   } else if (needVolume) {
     VoxelizeOptions opt;
     opt.model = in.model;
-    opt.dtype = o.dtype.value_or(scene.dtype);
+    opt.dtype = scene.dtype;
     opt.filter = in.filter;
     opt.threads = s.threads;
     try {

@@ -109,11 +109,18 @@ class Volume {
   std::map<std::string, std::string>& metadata() { return metadata_; }
   const std::map<std::string, std::string>& metadata() const { return metadata_; }
 
+  /// The sample type the file it was read from stores ("uint8", "int16",
+  /// "float64", ...: what the file holds, dtype() is what it was converted
+  /// to), set by the readers; empty for a volume made in memory.
+  const std::string& storedType() const { return storedType_; }
+  void setStoredType(std::string type) { storedType_ = std::move(type); }
+
  private:
   Grid grid_;
   DType dtype_ = DType::UInt8;
   std::vector<std::uint8_t> bytes_;
   std::map<std::string, std::string> metadata_;
+  std::string storedType_;
 };
 
 /// Throws vs::Error when a volume of `bytes` does not fit in the memory this

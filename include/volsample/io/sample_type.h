@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 namespace vs {
 
@@ -12,6 +13,9 @@ struct SampleType {
   SampleKind kind;
   int size;  // bytes: 1, 2, 4 or 8
 };
+
+/// "int8", "uint8", "int16", ..., "float32", "float64" (Volume::storedType).
+std::string sampleTypeName(SampleType t);
 
 /// Converts `count` native-endian samples of type `t` to float.
 void samplesToFloat(const std::uint8_t* src, std::size_t count, SampleType t, float* dst);

@@ -106,10 +106,8 @@ struct RenderOverrides {
   std::optional<double> step, threshold;
   std::optional<std::string> tracer, antialias, shading, normals, hits;  // as in the scene
   std::optional<bool> shadows, softShadows, skipEmpty;
-  std::optional<Model> model;
-  std::optional<DType> dtype;
-  std::optional<Kernel> kernel;
-  std::optional<double> radius, sigma;
+  // The scene's model, dtype and filter: overridden in the Scene itself
+  // (scene/overrides.h), as for every command.
 };
 
 /// Everything needed to render `scene` (which must outlive the result): its

@@ -1,0 +1,81 @@
+#include "choices.h"
+
+#include <fmt/format.h>
+
+#include "volsample/core/strings.h"
+#include "volsample/core/volume.h"
+#include "volsample/filters/filter.h"
+#include "volsample/io/volume_formats.h"
+#include "volsample/models/model.h"
+
+namespace vs_cli {
+
+namespace {
+
+bool takes(const vs::VolumeFormat& f, VolumeFiles which) {
+  switch (which) {
+    case VolumeFiles::Readable:
+      return bool(f.read);
+    case VolumeFiles::Writable:
+      return bool(f.write);
+    case VolumeFiles::PerObject:
+      return bool(f.write) && !f.densityOnly;
+  }
+  return false;
+}
+
+template <class Infos>
+std::vector<std::string> namesOf(const Infos& infos) {
+  std::vector<std::string> out;
+  for (const auto& info : infos) out.emplace_back(info.name);
+  return out;
+}
+
+template <class Infos>
+std::string choicesOf(const Infos& infos) {
+  std::vector<std::string> items;
+  for (const auto& info : infos) items.push_back(fmt::format("{} ({})", info.name, info.help));
+  return vs::joinOr(items);
+}
+
+}  // namespace
+
+std::vector<std::string> kernelNames() { return namesOf(vs::kernelInfos()); }
+std::vector<std::string> modelNames() { return namesOf(vs::modelInfos()); }
+
+std::vector<std::string> dtypeNames() {
+  std::vector<std::string> out;
+  for (vs::DType t : {vs::DType::UInt8, vs::DType::UInt16, vs::DType::Float32})
+    out.emplace_back(vs::dtypeName(t));
+  return out;
+}
+
+std::string kernelList() { return vs::joinOr(kernelNames()); }
+std::string kernelChoices() { return choicesOf(vs::kernelInfos()); }
+std::string modelChoices() { return choicesOf(vs::modelInfos()); }
+
+std::string extensionList(VolumeFiles which) {
+  std::vector<std::string> all;
+  for (const vs::VolumeFormat& f : vs::volumeFormats())
+    if (takes(f, which)) all.insert(all.end(), f.extensions.begin(), f.extensions.end());
+  return vs::joinOr(all, ", ");
+}
+
+std::string formatNames(VolumeFiles which) {
+  std::vector<std::string> names;
+  for (const vs::VolumeFormat& f : vs::volumeFormats())
+    if (takes(f, which)) names.push_back(f.name);
+  return vs::joinOr(names);
+}
+
+std::string formatChoices(VolumeFiles which) {
+  std::vector<std::string> items;
+  for (const vs::VolumeFormat& f : vs::volumeFormats())
+    if (takes(f, which))
+      items.push_back(fmt::format(
+          "{} ({}{})", vs::joinOr(f.extensions, ", "), f.name,
+          which != VolumeFiles::Readable && f.sink ? ", streamed while voxelizing" : ""));
+  return vs::joinOr(items);
+}
+
+}  // namespace vs_cli

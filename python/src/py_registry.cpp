@@ -1,0 +1,76 @@
+#include "py_registry.h"
+
+#include <fmt/format.h>
+#include <pybind11/stl.h>
+
+#include <vector>
+
+#include "volsample/core/strings.h"
+#include "volsample/core/volume.h"
+#include "volsample/filters/filter.h"
+#include "volsample/io/volume_formats.h"
+#include "volsample/models/model.h"
+
+namespace vs_python {
+
+namespace {
+
+template <class Infos>
+std::vector<std::string> namesOf(const Infos& infos) {
+  std::vector<std::string> out;
+  for (const auto& info : infos) out.emplace_back(info.name);
+  return out;
+}
+
+template <class Infos>
+std::string choicesOf(const Infos& infos) {
+  std::vector<std::string> items;
+  for (const auto& info : infos) items.push_back(fmt::format("\"{}\" ({})", info.name, info.help));
+  return vs::joinOr(items);
+}
+
+std::vector<std::string> dtypeNames() {
+  std::vector<std::string> out;
+  for (vs::DType t : {vs::DType::UInt8, vs::DType::UInt16, vs::DType::Float32})
+    out.emplace_back(vs::dtypeName(t));
+  return out;
+}
+
+std::vector<std::string> extensions(bool writable) {
+  std::vector<std::string> out;
+  for (const vs::VolumeFormat& f : vs::volumeFormats())
+    if (writable ? bool(f.write) : bool(f.read))
+      out.insert(out.end(), f.extensions.begin(), f.extensions.end());
+  return out;
+}
+
+}  // namespace
+
+std::string modelChoicesDoc() { return choicesOf(vs::modelInfos()); }
+std::string kernelChoicesDoc() { return choicesOf(vs::kernelInfos()); }
+
+std::string dtypeNamesDoc() {
+  std::vector<std::string> quoted;
+  for (const std::string& n : dtypeNames()) quoted.push_back("\"" + n + "\"");
+  return vs::joinOr(quoted);
+}
+
+std::string extensionsDoc(bool writable) { return vs::joinOr(extensions(writable), ", "); }
+
+void bindRegistry(py::module_& m) {
+  m.def(
+      "_registry",
+      [] {
+        py::dict d;
+        d["models"] = namesOf(vs::modelInfos());
+        d["kernels"] = namesOf(vs::kernelInfos());
+        d["dtypes"] = dtypeNames();
+        d["read_extensions"] = extensions(false);
+        d["write_extensions"] = extensions(true);
+        return d;
+      },
+      "The names the library's registries hold (models, kernels, dtypes, file extensions), in "
+      "registry order; for tests and tools.");
+}
+
+}  // namespace vs_python

@@ -2,6 +2,7 @@
 #include <memory>
 #include <string>
 
+#include "choices.h"
 #include "commands.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/sampled/molecule.h"
@@ -20,8 +21,8 @@ Subcommand addMoleculeCommand(CLI::App& app) {
                   "Atom positions (.xyz: count, comment, 'El x y z' lines, angstroms)")
       ->required();
   sub->add_option("-o,--output", a->output,
-                  "Output volume, format by extension (.nrrd, .nii, .nii.gz, .vdb); float32, world "
-                  "units angstroms")
+                  "Output volume, format by extension (" + extensionList(VolumeFiles::Writable) +
+                      "); float32, world units angstroms")
       ->required();
   sub->add_option("--spacing", a->options.spacing, "Grid spacing in angstroms. Default: 0.2")
       ->check(CLI::PositiveNumber);

@@ -1,4 +1,4 @@
-// Scenes of many objects (object_index.h): the object bins list exactly the
+// Scenes of many objects (object_bins.h, object_bvh.h): the object bins list exactly the
 // objects that reach each tile, the BVH finds the same owner as a search over
 // all objects, and voxelizing many objects in one indexed pass equals writing
 // them one at a time (the generic writer, voxelizeInto) voxel for voxel, for
@@ -15,11 +15,12 @@
 
 #include "test_support.h"
 #include "volsample/filters/eq1_tables.h"
-#include "volsample/voxelize/object_index.h"
 #include "volsample/render/analytic_tracer.h"
 #include "volsample/render/discrete_tracer.h"
+#include "volsample/render/object_bvh.h"
 #include "volsample/scene/scene.h"
 #include "volsample/shapes/all.h"
+#include "volsample/voxelize/object_bins.h"
 #include "volsample/voxelize/voxelizer.h"
 
 namespace vs {

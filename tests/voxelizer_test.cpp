@@ -16,11 +16,15 @@
 #include <string>
 #include <vector>
 
+#include "test_meshes.h"
 #include "test_support.h"
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
+#include "volsample/filters/eq1_tables.h"
+#include "volsample/mesh/mesh_shape.h"
 #include "volsample/scene/scene.h"
 #include "volsample/shapes/all.h"
+#include "volsample/voxelize/pass_plan.h"
+#include "volsample/voxelize/provenance.h"
 
 namespace vs {
 namespace {
@@ -833,6 +837,125 @@ TEST(VoxelizerErrors, ThicknessZeroPlateNamesTheObject) {
   double peak = 0;
   for (std::size_t i = 0; i < count(r.volume); ++i) peak = std::max(peak, r.volume.density(i));
   EXPECT_NEAR(peak, 0.5, 1e-6);  // voxel centres lie on the plate at z = 8
+}
+
+// The provenance keys read back as they were written, and the voxelizer's
+// header is toMetadata of what it did.
+TEST(VoxelizerProvenance, MetadataRoundTrips) {
+  Provenance p;
+  p.model = Model::Paper;
+  p.kernel = Kernel::Gaussian;
+  p.radius = 2.5;
+  p.sigma = 0.9;
+  p.objectCount = 2;
+  p.objects = {{"sphere", "ball", 0.41234567891}, {"mesh", "", 0.5}};
+  p.region = IndexBox{{1, 2, 3}, {10, 20, 30}};
+  const std::map<std::string, std::string> md = toMetadata(p);
+  EXPECT_EQ(md.at("volsample_model"), "paper");
+  EXPECT_EQ(md.at("volsample_filter"), "gaussian");
+  EXPECT_EQ(md.at("volsample_filter_radius"), "2.5");
+  EXPECT_EQ(md.at("volsample_filter_sigma"), "0.9");
+  EXPECT_EQ(md.at("volsample_objects"), "2");
+  EXPECT_EQ(md.at("volsample_object0_name"), "ball");
+  EXPECT_EQ(md.count("volsample_object1_name"), 0u);  // empty names are not written
+  EXPECT_EQ(md.at("volsample_object1_type"), "mesh");
+  EXPECT_EQ(md.at("volsample_region"), "1 2 3 10 20 30");
+  const Provenance back = fromMetadata(md);
+  EXPECT_EQ(back.model, p.model);
+  EXPECT_EQ(back.kernel, p.kernel);
+  EXPECT_EQ(back.radius, p.radius);
+  EXPECT_EQ(back.sigma, p.sigma);
+  EXPECT_EQ(back.objectCount, p.objectCount);
+  ASSERT_EQ(back.objects.size(), 2u);
+  EXPECT_EQ(back.objects[0].type, "sphere");
+  EXPECT_EQ(back.objects[0].name, "ball");
+  EXPECT_NEAR(*back.objects[0].threshold, 0.41234567891, 1e-9);
+  EXPECT_EQ(back.objects[1], p.objects[1]);
+  ASSERT_TRUE(back.region);
+  EXPECT_EQ(back.region->lo, p.region->lo);
+  EXPECT_EQ(back.region->hi, p.region->hi);
+  EXPECT_EQ(toMetadata(back), md);
+
+  // Nothing set, nothing written; unknown keys are not provenance.
+  EXPECT_TRUE(toMetadata(Provenance{}).empty());
+  const Provenance none = fromMetadata({{"space", "left-posterior-superior"}});
+  EXPECT_FALSE(none.model || none.kernel || none.radius || none.objectCount || none.region);
+  EXPECT_TRUE(none.objects.empty());
+
+  // What the voxelizer writes is toMetadata of its run.
+  const Grid g = cubeGrid(16);
+  VoxelizeOptions opt;
+  opt.model = Model::Distance;
+  opt.region = IndexBox{{0, 0, 0}, {8, 16, 16}};
+  const VoxelizeResult r = voxelize(g, {sphereObj(Vec3(8, 8, 8), 5)}, opt);
+  const Provenance made = fromMetadata(r.volume.metadata());
+  EXPECT_EQ(made.model, Model::Distance);
+  EXPECT_EQ(made.kernel, Kernel::Bartlett);
+  EXPECT_EQ(made.objectCount, 1u);
+  ASSERT_TRUE(made.region);
+  EXPECT_EQ(made.region->hi[0], 8);
+  EXPECT_EQ(toMetadata(made), r.volume.metadata());
+}
+
+TEST(VoxelizerProvenance, MalformedKeysAreNamed) {
+  test::expectError([] { fromMetadata({{"volsample_model", "fuzzy"}}); }, {"fuzzy"});
+  test::expectError(
+      [] {
+        fromMetadata({{"volsample_filter_radius", "wide"}});
+      },
+      {"volsample_filter_"});
+  test::expectError([] { fromMetadata({{"volsample_objects", "-3"}}); }, {"volsample_objects"});
+  test::expectError(
+      [] {
+        fromMetadata({{"volsample_object0_threshold", "1.5"}});
+      },
+      {"volsample_object0_threshold", "1.5"});
+  test::expectError([] { fromMetadata({{"volsample_region", "1 2 3"}}); }, {"volsample_region"});
+}
+
+// Which pass writes an object is what its writer declares: a primitive and a
+// CSG node (even of meshes) take the generic writer, batched in the tiled
+// pass; a mesh its own narrow band, except under the exact model.
+TEST(VoxelizerPasses, TheWritersDeclaredModePicksThePass) {
+  const Grid g = cubeGrid(32);
+  const auto tables = Eq1Tables::forFilter(Filter(FilterSpec{}));
+  const Object sphere = sphereObj(Vec3(10, 10, 10), 5);
+  const Object mesh =
+      leaf("mesh", std::make_shared<MeshShape>(test::sphereMesh(Vec3(20, 20, 20), 6.0, 16, 8),
+                                               MeshSolid::Solid, 0.0));
+  const Object csg = csgObj(CsgOp::Union, {mesh, sphereObj(Vec3(22, 20, 20), 4)});
+  for (Model model : kModels) {
+    SCOPED_TRACE(name(model));
+    std::vector<std::unique_ptr<ObjectDensity>> densities;
+    std::vector<std::unique_ptr<ObjectWriter>> writers;
+    for (const Object* o : {&sphere, &mesh, &csg}) {
+      densities.push_back(std::make_unique<ObjectDensity>(*o, model, tables, 1.0));
+      const WriterContext context{&g, g.box(), model, densities.back().get(), tables.get()};
+      writers.push_back(makeObjectWriter(context));
+      EXPECT_EQ(shapeWriter(context) != nullptr, o == &mesh && model != Model::Exact);
+    }
+    const WriteMode meshMode = model == Model::Exact ? WriteMode::Tiled : WriteMode::Own;
+    EXPECT_EQ(writers[0]->mode(), WriteMode::Tiled);
+    EXPECT_EQ(writers[1]->mode(), meshMode);
+    EXPECT_EQ(writers[2]->mode(), WriteMode::Tiled);
+
+    const PassPlan plan = planPasses(writers, model, /*perObject=*/false);
+    const std::vector<std::size_t> tiled =
+        model == Model::Exact ? std::vector<std::size_t>{0, 1, 2} : std::vector<std::size_t>{0, 2};
+    EXPECT_EQ(plan.tiled, tiled);
+    EXPECT_EQ(plan.inTiledPass, (std::vector<char>{1, model == Model::Exact, 1}));
+    EXPECT_EQ(plan.exactUnion, model == Model::Exact);
+    // Labels or fractions: every object through its own writer, but the
+    // exact model's set union still needs the tiled pass for the main output.
+    const PassPlan perObject = planPasses(writers, model, /*perObject=*/true);
+    EXPECT_EQ(perObject.tiled, model == Model::Exact ? tiled : std::vector<std::size_t>{});
+    // A lone generic object under exact has no union to integrate.
+    writers.erase(writers.begin() + 2);
+    if (model != Model::Exact) {
+      writers.erase(writers.begin());
+      EXPECT_TRUE(planPasses(writers, model, true).tiled.empty());
+    }
+  }
 }
 
 }  // namespace

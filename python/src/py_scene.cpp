@@ -35,8 +35,9 @@
 #include "py_volume.h"
 #include "volsample/core/error.h"
 #include "volsample/mesh/mesh_scene.h"
-#include "volsample/voxelize/object_reach.h"
 #include "volsample/scene/scene.h"
+#include "volsample/voxelize/object_reach.h"
+#include "volsample/voxelize/provenance.h"
 #include "volsample/voxelize/voxelizer.h"
 
 namespace vs_python {
@@ -201,7 +202,7 @@ py::dict metadata(const SceneHandle& h, const py::object& model, const py::objec
   const auto md = runLong(py::none(), [&](const ReportFn&) {
     return named(h, [&] {
       auto m = vs::voxelize(h.scene->grid, h.scene->objects, o).volume.metadata();
-      m.erase("volsample_region");
+      m.erase(std::string(vs::kRegionKey));
       return m;
     });
   });

@@ -37,6 +37,7 @@
 #include "volsample/core/error.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/volume_formats.h"
+#include "volsample/voxelize/provenance.h"
 
 namespace vs {
 
@@ -50,8 +51,8 @@ constexpr int kLeaf = int(LeafT::DIM);  // 8
 static_assert(kLeaf == 8, "volsample's VDB layout assumes 8^3 leaves");
 
 constexpr std::string_view kGridName = "density";
-constexpr std::string_view kDTypeKey = "volsample_dtype";
-constexpr std::string_view kDimsKey = "volsample_dims";
+constexpr std::string_view kDTypeKey = kStoredDTypeKey;  // provenance.h
+constexpr std::string_view kDimsKey = kStoredDimsKey;
 
 [[noreturn]] void fail(const std::string& path, std::string_view message) {
   throw Error(fmt::format("{}: {}", path, message));

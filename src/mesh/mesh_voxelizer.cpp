@@ -395,6 +395,8 @@ class MeshBandWriter final : public ObjectWriter {
     if (!P_.reach.empty()) bin();
   }
 
+  // The narrow band writes its own slabs; the tiled pass knows bricks only.
+  WriteMode mode() const override { return WriteMode::Own; }
   IndexBox reach() const override { return P_.reach; }
 
   VoxelizeStats write(const SlabView& slab, const std::function<void(double)>& progress) override {

@@ -33,7 +33,7 @@ TraceResult AnalyticTracer::trace(const Ray& ray, double tmin, double tmax, bool
   double c0 = 0.0, c1 = tmax;
   if (bounds_.empty() || !clipBox(bounds_.dilated(unit_), ray, c0, c1)) return r;
   // The objects whose bounds the ray enters before the nearest hit so far
-  // (object_index.h): each one's first entry beyond tmin, the nearest wins
+  // (object_bvh.h): each one's first entry beyond tmin, the nearest wins
   // (ties: the lowest index), as a search over all objects would find.
   const double limit = std::min(tmax, c1 + unit_);
   IntervalList iv;

@@ -11,11 +11,12 @@
 #include <limits>
 #include <thread>
 
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/render/analytic_tracer.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/render/integrator.h"
+#include "volsample/voxelize/provenance.h"
 #include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
@@ -76,21 +77,16 @@ void useVolume(RenderInputs& in, const Volume& volume, const std::string& volume
   if (!sameGrid(volume.grid(), scene.grid))
     throw Error(fmt::format("{}: its grid differs from the grid of {} ({} against {})", volumeName,
                             sceneName, describeGrid(volume.grid()), describeGrid(scene.grid)));
-  // The model and filter it was made with, from its volsample_* keys.
-  const auto& md = volume.metadata();
+  // The model and filter it was made with, from its provenance.
   try {
-    if (auto it = md.find("volsample_model"); it != md.end()) in.model = parseModel(it->second);
-    if (auto it = md.find("volsample_filter"); it != md.end())
-      in.filter.kernel = parseKernel(it->second);
-    if (auto it = md.find("volsample_filter_radius"); it != md.end())
-      in.filter.radius = std::stod(it->second);
-    if (auto it = md.find("volsample_filter_sigma"); it != md.end())
-      in.filter.sigma = std::stod(it->second);
+    const Provenance p = fromMetadata(volume.metadata());
+    if (p.model) in.model = *p.model;
+    if (p.kernel) in.filter.kernel = *p.kernel;
+    if (p.radius) in.filter.radius = *p.radius;
+    if (p.sigma) in.filter.sigma = *p.sigma;
     in.thresholds = objectThresholds(scene, in.model, in.filter, &volume, threshold);
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", volumeName, e.what()));
-  } catch (const std::exception&) {
-    throw Error(fmt::format("{}: unreadable volsample_filter_* key", volumeName));
   }
 }
 
@@ -157,25 +153,14 @@ std::vector<double> objectThresholds(const Scene& scene, Model model, const Filt
   if (override) return std::vector<double>(n, *override);
   std::vector<double> out(n, 0.5);
   if (volume) {
-    const auto& md = volume->metadata();
-    if (auto it = md.find("volsample_objects"); it != md.end()) {
-      if (it->second != fmt::format("{}", n))
-        throw Error(fmt::format("the volume has {} objects (volsample_objects) but the scene {}",
-                                it->second, n));
-    }
-    bool all = true;
-    for (std::size_t i = 0; i < n; ++i) {
-      auto t = md.find(fmt::format("volsample_object{}_threshold", i));
-      if (t == md.end()) {
-        all = false;
-        break;
-      }
-      char* end = nullptr;
-      const double v = std::strtod(t->second.c_str(), &end);
-      if (end == t->second.c_str() || *end != '\0' || !(v > 0.0 && v < 1.0))
-        throw Error(fmt::format("volsample_object{}_threshold: not a density in (0, 1): '{}'", i,
-                                t->second));
-      out[i] = v;
+    const Provenance p = fromMetadata(volume->metadata());
+    if (p.objectCount && *p.objectCount != n)
+      throw Error(fmt::format("the volume has {} objects ({}) but the scene {}", *p.objectCount,
+                              kObjectCountKey, n));
+    bool all = p.objects.size() >= n;
+    for (std::size_t i = 0; i < n && all; ++i) {
+      all = p.objects[i].threshold.has_value();
+      if (all) out[i] = *p.objects[i].threshold;
     }
     if (all) return out;
   }

@@ -4,10 +4,10 @@
 
 #include <memory>
 
-#include "volsample/models/density_model.h"
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/filters/filter.h"
+#include "volsample/models/density_model.h"
 
 namespace vs {
 
@@ -25,16 +25,12 @@ std::vector<IndexBox> objectReaches(const Grid& grid, const std::vector<Object>&
     const Object& obj = objects[o];
     try {
       // The writer voxelizeToSink makes for this object (voxelizer.cpp, step 1):
-      // a CSG node takes the generic brick writer, whose reach is its combined
-      // shape's bounds dilated by the filter support; any other object the
-      // shape's own writer (a mesh's narrow band) or the generic one.
+      // the shape's own writer (a mesh's narrow band) or the generic one, whose
+      // reach is the object's bounds dilated by the filter support (a CSG node
+      // always takes the generic one: makeObjectWriter).
       const ObjectDensity density(obj, options.model, tables, u);
-      if (obj.isCsg) {
-        reaches.push_back(reachOf(grid, region, density.shape().bounds(), density.supportRadius()));
-      } else {
-        const WriterContext context{&grid, region, options.model, &density, tables.get()};
-        reaches.push_back(makeObjectWriter(context)->reach());
-      }
+      const WriterContext context{&grid, region, options.model, &density, tables.get()};
+      reaches.push_back(makeObjectWriter(context)->reach());
     } catch (const Error& e) {
       throw Error(fmt::format("objects[{}] ({}): {}", o, obj.type, e.what()));
     }

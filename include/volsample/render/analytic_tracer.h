@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "volsample/voxelize/object_index.h"
+#include "volsample/render/object_bvh.h"
 #include "volsample/render/tracer.h"
 #include "volsample/shapes/shape.h"
 

@@ -13,7 +13,7 @@
 // say which object made it; where a sample reaches the lowest threshold, the
 // owner is the object with the smallest exact signed distance there (shapes'
 // signedDistance; no label volume), found through a BVH over the objects
-// (object_index.h: O(log N) per query, 32 bytes per node), and its threshold
+// (object_bvh.h: O(log N) per query, 32 bytes per node), and its threshold
 // decides. Normals: gradient estimator of sampler.h at the hit point.
 //
 // Near misses (antialiasing): the strongest local maximum of the density along
@@ -26,7 +26,7 @@
 
 #include <vector>
 
-#include "volsample/voxelize/object_index.h"
+#include "volsample/render/object_bvh.h"
 #include "volsample/render/render_settings.h"
 #include "volsample/render/sampler.h"
 #include "volsample/render/skip_grid.h"

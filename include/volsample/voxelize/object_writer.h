@@ -11,10 +11,13 @@
 // grid. write() is called from one thread and runs parallel inside; its
 // result is the same for any thread count.
 //
-// The generic writer (voxelizer.cpp) classifies bricks by distance and asks
-// the density model along voxel rows. A shape with a faster way offers it
-// through Shape::fastWriter() (a mesh's narrow band, mesh_voxelizer.h); the
-// voxelizer itself knows no concrete shape.
+// Each writer declares which pass writes its object (mode()): the generic
+// brick writer (src/voxelize/brick_writer.h) classifies bricks by distance and
+// asks the density model along voxel rows, which the voxelizer's tiled pass
+// does for all such objects at once (WriteMode::Tiled); a shape with a faster
+// way offers it through Shape::fastWriter() (a mesh's narrow band,
+// mesh_voxelizer.h), written on its own (WriteMode::Own). The voxelizer itself
+// knows no concrete shape or writer type.
 #pragma once
 
 #include <cstdint>
@@ -52,9 +55,22 @@ struct WriterContext {
   const Eq1Tables* tables = nullptr;
 };
 
+/// Which pass of the voxelizer writes an object (pass_plan.h).
+enum class WriteMode {
+  /// The generic brick writer's object: batched with the other such objects
+  /// in the tiled pass (src/voxelize/tiled_pass.h), which classifies its
+  /// bricks and evaluates its rows exactly as write() does. write() still
+  /// writes it alone (labels, fractions).
+  Tiled,
+  /// Only through its own write(), slab by slab (a shape's fast writer).
+  Own,
+};
+
 class ObjectWriter {
  public:
   virtual ~ObjectWriter() = default;
+  /// Which pass writes this object.
+  virtual WriteMode mode() const = 0;
   /// The voxels of the region this object can change (maybe empty).
   virtual IndexBox reach() const = 0;
   /// Adds the object to reach() ∩ slab.box. `progress` gets the fraction of
@@ -63,8 +79,12 @@ class ObjectWriter {
                               const std::function<void(double)>& progress) = 0;
 };
 
-/// The shape's fast writer when it has one (Shape::fastWriter), else the
-/// generic brick writer.
+/// The shape's own writer (Shape::fastWriter) for a leaf object; null for a
+/// CSG node (its combined shape is only a bound: its children's fast paths do
+/// not apply to it) or a shape without one for the context's model.
+std::unique_ptr<ObjectWriter> shapeWriter(const WriterContext& context);
+
+/// shapeWriter(context) when there is one, else the generic brick writer.
 std::unique_ptr<ObjectWriter> makeObjectWriter(const WriterContext& context);
 
 /// The voxels of `region` within `support` (world units) of `bounds`: what a

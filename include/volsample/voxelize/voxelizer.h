@@ -6,25 +6,32 @@
 // objects' densities, quantized per the spec's value mapping; a region's
 // voxels are bit-identical to the same voxels of the whole grid's result.
 //
-// Pipeline:
-//   1. per object, once: its density model (ObjectDensity) and its writer
-//      (object_writer.h): the shape's fast path (a mesh's narrow band) or the
-//      generic brick writer, which restricts itself to the object's bounds
-//      dilated by the filter radius (only the voxels the filter can reach are
-//      ever touched, Sec. 2);
-//   2. the region is walked in z-slabs as deep as the sink asks (all of it for
-//      a dense volume, one OpenVDB leaf layer for a sparse file); each slab
-//      starts at zero and every object that reaches it is written into it;
-//   3. the generic writer classifies 8x4x4 bricks (aligned to the grid, not
-//      to the region) with one distance bound at the brick centre: far outside
-//      (skipped), deep inside (filled with 1, no per-voxel work), or in the
-//      band; consecutive bricks of one class along x form runs; it fills the
-//      inside runs, evaluates the model along each voxel row of the band runs
-//      (ObjectDensity::runAt: one inlined SIMD loop per run for spheres and
-//      boxes) and keeps the maximum.
+// Pipeline (voxelizeToSink, src/voxelize/voxelizer.cpp, one named stage each):
+//   1. prepare, per object, once: its density model (ObjectDensity) and its
+//      writer (object_writer.h): the shape's fast path (a mesh's narrow band)
+//      or the generic brick writer, which restricts itself to the object's
+//      bounds dilated by the filter radius (only the voxels the filter can
+//      reach are ever touched, Sec. 2); then the header's provenance
+//      (provenance.h) and the labels/fractions outputs (object_scratch.h);
+//   2. plan the passes (pass_plan.h): the objects whose writer declares
+//      WriteMode::Tiled go through the object bins (object_bins.h) in one
+//      tiled pass per slab (tiled_pass.h), the others through their own writer;
+//   3. the slab loop: the region is walked in z-slabs as deep as the sink asks
+//      (all of it for a dense volume, one OpenVDB leaf layer for a sparse
+//      file); each slab starts at zero and every object that reaches it is
+//      written into it;
+//   4. the brick pass (brick_pass.h), for each generic object: 8x4x4 bricks
+//      (aligned to the grid, not to the region) classified with one distance
+//      bound at the brick centre: far outside (skipped), deep inside (filled
+//      with 1, no per-voxel work), or in the band; consecutive bricks of one
+//      class along x form runs; it fills the inside runs, evaluates the model
+//      along each voxel row of the band runs (ObjectDensity::runAt: one
+//      inlined SIMD loop per run for spheres and boxes) and keeps the maximum.
+//      In the tiled pass, small spheres and capsules with analytic row spans
+//      (ObjectDensity::rowSpans) skip the classification.
 // An oriented grid (grid.h) is voxelized in its own frame: each object is
 // moved rigidly there (object.h: inGridFrame), where the grid is axis-aligned
-// with origin 0, and steps 1-3 run unchanged; a mesh's narrow band works in
+// with origin 0, and steps 1-4 run unchanged; a mesh's narrow band works in
 // that frame by itself. A rigid motion keeps distances, so only rounding
 // separates the densities from the world's, and an axis-aligned grid takes
 // the path above untouched.
@@ -38,11 +45,11 @@
 #include <optional>
 #include <vector>
 
-#include "volsample/models/density_model.h"
+#include "volsample/core/volume.h"
 #include "volsample/filters/filter.h"
+#include "volsample/models/density_model.h"
 #include "volsample/models/object.h"
 #include "volsample/voxelize/object_writer.h"
-#include "volsample/core/volume.h"
 #include "volsample/voxelize/voxel_sink.h"
 
 namespace vs {

@@ -119,8 +119,9 @@ class Shape {
   bool contains(const Vec3& p) const { return signedDistance(p) <= 0.0; }
 
   /// A faster way to voxelize this shape as a top-level object than the
-  /// generic brick writer (object_writer.h), e.g. a mesh's narrow band; null
-  /// (the default) when there is none for the context's model.
+  /// generic brick writer (object_writer.h), e.g. a mesh's narrow band, whose
+  /// mode() says which pass of the voxelizer runs it; null (the default) when
+  /// there is none for the context's model.
   virtual std::unique_ptr<ObjectWriter> fastWriter(const WriterContext& context) const;
 
   /// This solid moved rigidly, p -> rotation * p + translation (rotation

@@ -4,10 +4,12 @@
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
+#include "volsample/core/error.h"
 #include "volsample/filters/eq1_integrator.h"
 #include "volsample/filters/eq1_tables.h"
-#include "volsample/core/error.h"
 #include "volsample/filters/filter.h"
 #include "volsample/filters/quadrature.h"
 
@@ -376,6 +378,48 @@ TEST(Tables, QuadrantIsExactOnItsIdentities) {
       // Far from one plane it is the other's half-space.
       EXPECT_NEAR(t.quadrantDirect(-3.0, b), t.halfSpace()(b), 1e-6);
     }
+  }
+}
+
+// The filter registry is the one list of kernels: in order, each parses by
+// its name and names itself, has help, says whether sigma applies (and the
+// filter's key depends on sigma exactly then), and its weight, from the
+// entry's shape and normalization, integrates to 1 over the ball and is 0
+// beyond it.
+TEST(FilterRegistry, EveryKernelParsesNormalizesAndTheErrorListsThemAll) {
+  std::vector<std::string> names;
+  for (const KernelInfo& info : kernelInfos()) {
+    SCOPED_TRACE(std::string(info.name));
+    names.emplace_back(info.name);
+    EXPECT_EQ(parseKernel(info.name), info.kernel);
+    EXPECT_EQ(kernelName(info.kernel), info.name);
+    EXPECT_FALSE(info.help.empty());
+    const Filter a({info.kernel, 2.5, 0.8}), b({info.kernel, 2.5, 1.1});
+    EXPECT_EQ(a.info().name, info.name);
+    EXPECT_EQ(a.key() != b.key(), info.takesSigma);
+    for (const Filter& f : {a, b}) {
+      // Composite Simpson over [0, R] of 4π r² h(r).
+      const double R = f.radius();
+      const int steps = 4000;
+      double sum = 0.0;
+      for (int i = 0; i <= steps; ++i) {
+        const double r = R * i / steps;
+        const double w = (i == 0 || i == steps) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+        sum += w * 4.0 * kPi * r * r * f.weight(r);
+      }
+      EXPECT_NEAR(sum * R / steps / 3.0, 1.0, 1e-9);
+      EXPECT_EQ(f.weight(R * 1.0001), 0.0);
+      EXPECT_EQ(f.weight(-0.1), 0.0);
+      EXPECT_GT(f.weight(0.0), f.weight(R) - 1e-15);
+    }
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"bartlett", "box", "gaussian"}));
+  try {
+    parseKernel("lanczos");
+    FAIL() << "parseKernel accepted an unknown name";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("expected bartlett, box or gaussian"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <random>
@@ -13,10 +14,10 @@
 #include <vector>
 
 #include "test_support.h"
-#include "volsample/models/density_model.h"
+#include "volsample/core/error.h"
 #include "volsample/filters/eq1_integrator.h"
 #include "volsample/filters/eq1_tables.h"
-#include "volsample/core/error.h"
+#include "volsample/models/density_model.h"
 #include "volsample/shapes/all.h"
 
 namespace vs {
@@ -558,6 +559,84 @@ TEST(ModelAgreement, AllModelsAgreeFarFromSurfaces) {
     }
     EXPECT_GT(inside, 3);
     EXPECT_GT(outside, 50);
+  }
+}
+
+// The registry is the one list of models: every entry parses by its name,
+// names itself, has help, and the error lists every name.
+TEST(ModelRegistry, EveryModelParsesByItsNameAndTheErrorListsThemAll) {
+  std::vector<std::string> names;
+  for (const ModelInfo& info : modelInfos()) {
+    names.emplace_back(info.name);
+    EXPECT_EQ(parseModel(info.name), info.model);
+    EXPECT_EQ(modelName(info.model), info.name);
+    EXPECT_FALSE(info.help.empty()) << info.name;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"paper", "distance", "exact", "point"}));
+  try {
+    parseModel("nearest");
+    FAIL() << "parseModel accepted an unknown name";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("expected paper, distance, exact or point"),
+              std::string::npos)
+        << e.what();
+  }
+  // Every model builds a density (its kernel is in the registry).
+  const Object s = sphere(Vec3(0), 4.0);
+  for (const ModelInfo& info : modelInfos()) {
+    const Probe p(s, info.model);
+    EXPECT_EQ(p(Vec3(0)), 1.0) << info.name;
+    EXPECT_EQ(p(Vec3(20, 0, 0)), 0.0) << info.name;
+  }
+}
+
+// The inlined loops (shapes/inlined.h) and the model's row() agree bit for
+// bit, for every shape with an inlined kernel and one without, under every
+// model; the round ones have rows' reach, and spans where they are inlined.
+TEST(ModelInlined, RunAtPointsAtAndDistancesAtEqualRowBitForBit) {
+  const Mat3 tilt = rotationFromEulerDeg({20, -35, 70});
+  const std::vector<Object> objects = {
+      sphere(Vec3(0.3, -0.2, 0.1), 4.2),
+      leaf("box", std::make_shared<Box>(Vec3(0.1, 0.2, -0.3), Vec3(4, 3, 2.5), tilt)),
+      leaf("segment", std::make_shared<Capsule>(Vec3(-5, -1, 0.5), Vec3(5, 2, -1), 2.5)),
+      cylinder(Vec3(0, 0, -3), Vec3(0, 0, 3), 3.5),
+  };
+  for (const Object& o : objects) {
+    const bool isInlined = o.shape->inlinedKernel() >= 0;
+    const bool isRound = o.type == "sphere" || o.type == "segment";
+    EXPECT_EQ(isInlined, o.type != "cylinder") << o.type;
+    for (Model m : kModels) {
+      SCOPED_TRACE(o.type + " " + name(m));
+      const Probe p(o, m, 0.7);
+      const ObjectDensity& d = *p.density;
+      const bool inlinedHere = isInlined && m != Model::Exact;
+      EXPECT_EQ(d.rowSpans() != nullptr, isRound && inlinedHere);
+      double x0, x1;
+      EXPECT_EQ(d.rowReach(0.5, 0.25, x0, x1), isRound);
+      // Exact: numerical integration at some voxels, so fewer of them.
+      const int n = m == Model::Exact ? 24 : 150;
+      constexpr int segment = ObjectDensity::kMaxRow;
+      const double dx = 0.7, y = 0.35, z = -0.45;
+      // runAt's placement: x[i] = x[s] + dx * (i - s), s the start of i's segment.
+      std::vector<double> x(n), ys(n, y), zs(n, z), sd(n);
+      for (int s0 = 0; s0 < n; s0 += segment)
+        for (int i = s0; i < std::min(n, s0 + segment); ++i)
+          x[i] = (-9.0 + dx * s0) + dx * (i - s0);
+      std::vector<float> run(n), want(n), points(n);
+      d.runAt(x.data(), y, z, dx, segment, n, run.data());
+      for (int s0 = 0; s0 < n; s0 += segment)
+        d.row(Vec3(x[s0], y, z), Vec3(dx, 0, 0), std::min(segment, n - s0), want.data() + s0);
+      d.pointsAt(x.data(), ys.data(), zs.data(), n, points.data());
+      d.distancesAt(x.data(), y, z, n, sd.data());
+      for (int i = 0; i < n; ++i) {
+        EXPECT_EQ(std::memcmp(&run[i], &want[i], sizeof(float)), 0) << i << " " << run[i];
+        EXPECT_EQ(std::memcmp(&points[i], &want[i], sizeof(float)), 0) << i << " " << points[i];
+      }
+      for (int i = 0; i < n; ++i) {
+        const double ref = o.shape->signedDistance(Vec3(x[i], y, z));
+        EXPECT_EQ(std::memcmp(&sd[i], &ref, sizeof(double)), 0) << i;
+      }
+    }
   }
 }
 

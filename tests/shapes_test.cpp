@@ -10,10 +10,12 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "volsample/core/error.h"
 #include "volsample/shapes/all.h"
+#include "volsample/shapes/inlined.h"
 
 namespace vs {
 namespace {
@@ -1248,6 +1250,60 @@ TEST(ShapeValidation, BadInputsThrow) {
   // Valid edge cases do not throw.
   EXPECT_EQ(errorOf([] { Disk({0, 0, 0}, {0, 0, 1}, 1, 0); }), "");
   EXPECT_EQ(errorOf([] { Polygon({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {1, 1, 0}}, 0); }), "");
+}
+
+// The inlined kernels (shapes/inlined.h): each shape of InlinedShapes names
+// its own index, the dispatch reaches it with its own type, a moved sphere or
+// box keeps it, and every other shape has none.
+TEST(ShapeInlined, EachInlinedShapeNamesItsIndexAndOthersNone) {
+  const auto sphere = std::make_shared<Sphere>(Vec3(1, 2, 3), 2.5);
+  const auto box =
+      std::make_shared<Box>(Vec3(0), Vec3(1, 2, 3), rotationFromEulerDeg({10, 20, 30}));
+  const auto capsule = std::make_shared<Capsule>(Vec3(0), Vec3(4, 0, 0), 1.5);
+  EXPECT_EQ(sphere->inlinedKernel(), inlinedIndex<Sphere>());
+  EXPECT_EQ(box->inlinedKernel(), inlinedIndex<Box>());
+  EXPECT_EQ(capsule->inlinedKernel(), inlinedIndex<Capsule>());
+  EXPECT_GE(inlinedIndex<Sphere>(), 0);
+  EXPECT_NE(inlinedIndex<Sphere>(), inlinedIndex<Box>());
+  EXPECT_NE(inlinedIndex<Box>(), inlinedIndex<Capsule>());
+  EXPECT_NE(inlinedIndex<Sphere>(), inlinedIndex<Capsule>());
+  EXPECT_EQ(inlinedIndex<Cylinder>(), -1);
+  const ShapePtr others[] = {
+      std::make_shared<Cylinder>(Vec3(0), Vec3(0, 0, 2), 1.0),
+      std::make_shared<Torus>(Vec3(0), Vec3(0, 0, 1), 3.0, 1.0),
+      std::make_shared<Polyline>(std::vector<Vec3>{Vec3(0), Vec3(1, 0, 0), Vec3(1, 1, 0)}, 0.5),
+      std::make_shared<TransformedShape>(std::make_shared<Cylinder>(Vec3(0), Vec3(0, 0, 2), 1.0),
+                                         rotationFromEulerDeg({0, 0, 30}), Vec3(1, 0, 0)),
+  };
+  for (const ShapePtr& s : others) {
+    EXPECT_EQ(s->inlinedKernel(), -1);
+    EXPECT_FALSE(visitInlined(*s, [](const auto&) { ADD_FAILURE() << "visited"; }));
+  }
+  const auto kind = [](const Shape& s) {
+    std::string seen;
+    const bool visited = visitInlined(s, [&](const auto& k) {
+      using S = std::decay_t<decltype(k)>;
+      seen = std::is_same_v<S, Sphere> ? "sphere" : std::is_same_v<S, Box> ? "box" : "capsule";
+      EXPECT_EQ(&k, &s);
+    });
+    return visited ? seen : std::string("none");
+  };
+  EXPECT_EQ(kind(*sphere), "sphere");
+  EXPECT_EQ(kind(*box), "box");
+  EXPECT_EQ(kind(*capsule), "capsule");
+  const Mat3 R = rotationFromEulerDeg({15, -40, 70});
+  EXPECT_EQ(kind(*movedShape(sphere, R, Vec3(1, 2, 3))), "sphere");
+  EXPECT_EQ(kind(*movedShape(box, R, Vec3(1, 2, 3))), "box");
+  // The round ones describe themselves as their RoundSolid.
+  static_assert(isRound<Sphere> && isRound<Capsule> && !isRound<Box>);
+  const RoundSolid rs = sphere->roundSolid(), rc = capsule->roundSolid();
+  EXPECT_FALSE(rs.capsule);
+  EXPECT_EQ(rs.a, sphere->center());
+  EXPECT_EQ(rs.radius, 2.5);
+  EXPECT_TRUE(rc.capsule);
+  EXPECT_EQ(rc.b, capsule->b());
+  EXPECT_EQ(rc.length, 4.0);
+  EXPECT_EQ(rc.radius, 1.5);
 }
 
 }  // namespace

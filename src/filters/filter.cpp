@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <cmath>
 #include <vector>
@@ -13,25 +14,60 @@
 namespace vs {
 
 namespace {
-constexpr KernelInfo kKernels[] = {
-    {Kernel::Bartlett, "bartlett", "h(r) ∝ 1 - r/R, the paper's weight (the default)", false},
-    {Kernel::Box, "box", "h(r) constant over the ball of radius R", false},
-    {Kernel::Gaussian, "gaussian", "h(r) ∝ exp(-r²/(2σ²)) truncated at R (sigma, default R/2)",
-     true},
+// The filter registry: one entry per kernel, in kernelInfos() order. A
+// kernel's weight is h(r) = norm(R, σ) * shape(r, R, σ) for r <= R, where
+// norm makes ∫_ball h dV = 1.
+struct KernelEntry {
+  KernelInfo info;
+  double (*shape)(double r, double R, double sigma);
+  double (*norm)(double R, double sigma);
 };
+
+constexpr KernelEntry kKernels[] = {
+    {{Kernel::Bartlett, "bartlett", "h(r) ∝ 1 - r/R, the paper's weight (the default)", false},
+     [](double r, double R, double) { return 1.0 - r / R; },
+     // ∫ 4π r² (1 - r/R) dr over [0, R] = π R³ / 3.
+     [](double R, double) { return 3.0 / (kPi * R * R * R); }},
+    {{Kernel::Box, "box", "h(r) constant over the ball of radius R", false},
+     [](double, double, double) { return 1.0; },
+     [](double R, double) { return 3.0 / (4.0 * kPi * R * R * R); }},
+    {{Kernel::Gaussian, "gaussian", "h(r) ∝ exp(-r²/(2σ²)) truncated at R (sigma, default R/2)",
+      true},
+     [](double r, double, double sigma) { return std::exp(-r * r / (2.0 * sigma * sigma)); },
+     [](double R, double sigma) {
+       // No closed form worth trusting for every σ/R: integrate the shell mass.
+       const double s2 = 2.0 * sigma * sigma;
+       auto shell = [s2](double r) { return 4.0 * kPi * r * r * std::exp(-r * r / s2); };
+       const double mass =
+           boost::math::quadrature::gauss_kronrod<double, 31>::integrate(shell, 0.0, R, 15, 1e-14);
+       return 1.0 / mass;
+     }},
+};
+
+constexpr auto kInfos = [] {
+  std::array<KernelInfo, std::size(kKernels)> infos{};
+  for (std::size_t i = 0; i < infos.size(); ++i) infos[i] = kKernels[i].info;
+  return infos;
+}();
+
+const KernelEntry& entry(Kernel k) {
+  for (const KernelEntry& e : kKernels)
+    if (e.info.kernel == k) return e;
+  throw Error(fmt::format("unknown filter kernel {}", int(k)));
+}
 }  // namespace
 
-std::span<const KernelInfo> kernelInfos() { return kKernels; }
+std::span<const KernelInfo> kernelInfos() { return kInfos; }
 
 std::string_view kernelName(Kernel k) {
-  for (const KernelInfo& info : kKernels)
+  for (const KernelInfo& info : kInfos)
     if (info.kernel == k) return info.name;
   return "?";
 }
 
 Kernel parseKernel(std::string_view name) {
   std::vector<std::string_view> names;
-  for (const KernelInfo& info : kKernels) {
+  for (const KernelInfo& info : kInfos) {
     if (info.name == name) return info.kernel;
     names.push_back(info.name);
   }
@@ -44,44 +80,21 @@ Filter::Filter(const FilterSpec& spec) : spec_(spec) {
   if (!std::isfinite(spec.sigma))
     throw Error(fmt::format("filter sigma must be finite (got {})", spec.sigma));
   sigma_ = spec.sigma > 0.0 ? spec.sigma : spec.radius / 2.0;
-  const double R = spec.radius;
-  switch (spec.kernel) {
-    case Kernel::Bartlett:
-      // ∫ 4π r² (1 - r/R) dr over [0, R] = π R³ / 3.
-      norm_ = 3.0 / (kPi * R * R * R);
-      break;
-    case Kernel::Box:
-      norm_ = 3.0 / (4.0 * kPi * R * R * R);
-      break;
-    case Kernel::Gaussian: {
-      // No closed form worth trusting for every σ/R: integrate the shell mass.
-      const double s2 = 2.0 * sigma_ * sigma_;
-      auto shell = [s2](double r) { return 4.0 * kPi * r * r * std::exp(-r * r / s2); };
-      const double mass =
-          boost::math::quadrature::gauss_kronrod<double, 31>::integrate(shell, 0.0, R, 15, 1e-14);
-      norm_ = 1.0 / mass;
-      break;
-    }
-  }
+  const KernelEntry& e = entry(spec.kernel);
+  info_ = &e.info;
+  shape_ = e.shape;
+  norm_ = e.norm(spec.radius, sigma_);
 }
 
 double Filter::weight(double r) const {
   const double R = spec_.radius;
   if (r > R || r < 0.0) return 0.0;
-  switch (spec_.kernel) {
-    case Kernel::Bartlett:
-      return norm_ * (1.0 - r / R);
-    case Kernel::Box:
-      return norm_;
-    case Kernel::Gaussian:
-      return norm_ * std::exp(-r * r / (2.0 * sigma_ * sigma_));
-  }
-  return 0.0;
+  return norm_ * shape_(r, R, sigma_);
 }
 
 std::string Filter::key() const {
   return fmt::format("{}:{:.17g}:{:.17g}", kernelName(spec_.kernel), spec_.radius,
-                     spec_.kernel == Kernel::Gaussian ? sigma_ : 0.0);
+                     info_->takesSigma ? sigma_ : 0.0);
 }
 
 }  // namespace vs

@@ -1,40 +1,70 @@
+// The models' registry: the one table of every model's name, help and kernel
+// (model_kernel.h), from which the CLI's, Python's and the docs' lists come.
 #include "volsample/models/model.h"
 
 #include <fmt/format.h>
 
+#include <array>
 #include <vector>
 
+#include "model_kernel.h"
 #include "volsample/core/error.h"
 #include "volsample/core/strings.h"
 
 namespace vs {
 
 namespace {
-constexpr ModelInfo kModels[] = {
-    {Model::Paper, "paper",
-     "the paper's per-entity Eq. 1 tables, normalized so one threshold finds the surface"},
-    {Model::Distance, "distance",
-     "the filtered half-space profile of the signed distance: the surface is the 0.5 level"},
-    {Model::Exact, "exact", "Eq. 1 itself: the filter ball's integral over the solid"},
-    {Model::Point, "point", "point sampling, 0 or 1 at the voxel centre (the baseline)"},
+struct ModelEntry {
+  ModelInfo info;
+  const ModelKernel& (*kernel)();
 };
+
+constexpr ModelEntry kModels[] = {
+    {{Model::Paper, "paper",
+      "the paper's per-entity Eq. 1 tables, normalized so one threshold finds the surface"},
+     &paperModel},
+    {{Model::Distance, "distance",
+      "the filtered half-space profile of the signed distance: the surface is the 0.5 level"},
+     &distanceModel},
+    {{Model::Exact, "exact", "Eq. 1 itself: the filter ball's integral over the solid"},
+     &exactModel},
+    {{Model::Point, "point", "point sampling, 0 or 1 at the voxel centre (the baseline)"},
+     &pointModel},
+};
+
+constexpr auto kInfos = [] {
+  std::array<ModelInfo, std::size(kModels)> infos{};
+  for (std::size_t i = 0; i < infos.size(); ++i) infos[i] = kModels[i].info;
+  return infos;
+}();
+
+const ModelEntry* find(Model m) {
+  for (const ModelEntry& e : kModels)
+    if (e.info.model == m) return &e;
+  return nullptr;
+}
 }  // namespace
 
-std::span<const ModelInfo> modelInfos() { return kModels; }
+std::span<const ModelInfo> modelInfos() { return kInfos; }
 
 std::string_view modelName(Model m) {
-  for (const ModelInfo& info : kModels)
-    if (info.model == m) return info.name;
-  return "?";
+  const ModelEntry* e = find(m);
+  return e ? e->info.name : "?";
 }
 
 Model parseModel(std::string_view name) {
   std::vector<std::string_view> names;
-  for (const ModelInfo& info : kModels) {
+  for (const ModelInfo& info : kInfos) {
     if (info.name == name) return info.model;
     names.push_back(info.name);
   }
   throw Error(fmt::format("unknown model '{}' (expected {})", name, joinOr(names)));
+}
+
+const ModelKernel& modelKernel(Model m) {
+  const ModelEntry* e = find(m);
+  if (!e) throw Error(fmt::format("unknown model {}", int(m)));
+  return e->kernel();
 }
 
 }  // namespace vs

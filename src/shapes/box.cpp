@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "volsample/shapes/common.h"
+#include "volsample/shapes/inlined.h"
 
 namespace vs {
 
@@ -31,6 +32,8 @@ Box Box::fromMinMax(const Vec3& lo, const Vec3& hi) {
   }
   return Box(0.5 * (lo + hi), 0.5 * (hi - lo));
 }
+
+int Box::inlinedKernel() const { return inlinedIndex<Box>(); }
 
 Aabb Box::bounds() const {
   // Half-extent along world axis i: sum over local axes of |R_ia| e_a.

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "volsample/shapes/common.h"
+#include "volsample/shapes/inlined.h"
 #include "volsample/shapes/intervals.h"
 
 namespace vs {
@@ -15,6 +16,11 @@ Capsule::Capsule(const Vec3& a, const Vec3& b, double radius) : a_(a), radius_(r
   if (!(length_ > 0.0)) throw Error("segment end points coincide");
   axis_ = (b - a) / length_;
 }
+
+RoundSolid Capsule::roundSolid() const {
+  return RoundSolid::segment(a(), b(), axis(), length(), radius());
+}
+int Capsule::inlinedKernel() const { return inlinedIndex<Capsule>(); }
 
 Aabb Capsule::bounds() const {
   Aabb box;

@@ -1,6 +1,8 @@
 #include "volsample/shapes/sphere.h"
 
 #include "volsample/shapes/common.h"
+#include "volsample/shapes/inlined.h"
+#include "volsample/shapes/round_solid.h"
 
 namespace vs {
 
@@ -8,6 +10,9 @@ Sphere::Sphere(const Vec3& center, double radius) : center_(center), radius_(rad
   detail::requireFinite(center, "center");
   detail::requirePositive(radius, "radius");
 }
+
+RoundSolid Sphere::roundSolid() const { return RoundSolid::sphere(center_, radius_); }
+int Sphere::inlinedKernel() const { return inlinedIndex<Sphere>(); }
 
 Aabb Sphere::bounds() const { return {center_ - Vec3(radius_), center_ + Vec3(radius_)}; }
 

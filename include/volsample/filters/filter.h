@@ -2,9 +2,10 @@
 // units) with a radial weight h(r), normalized so that a voxel deep inside a
 // solid gets density exactly 1, i.e. the integral of h over the ball is 1.
 //
-//   bartlett  h(r) ∝ 1 - r/R          (the paper's choice, the default)
-//   box       h(r) ∝ 1
-//   gaussian  h(r) ∝ exp(-r²/(2σ²))   truncated at R, σ = R/2 unless given
+// The kernels (bartlett, the paper's choice and the default; box; gaussian)
+// are one registry, filter.cpp's table: name, help, whether sigma applies,
+// weight shape and normalization; kernelInfos() lists it for the CLI, Python
+// and the docs.
 #pragma once
 
 #include <span>
@@ -45,6 +46,8 @@ class Filter {
   Kernel kernel() const { return spec_.kernel; }
   double radius() const { return spec_.radius; }
   double sigma() const { return sigma_; }
+  /// The kernel's registry entry (name, help, whether sigma applies).
+  const KernelInfo& info() const { return *info_; }
 
   /// The normalized weight h(r) (zero for r > R): ∫_ball h dV = 1.
   double weight(double r) const;
@@ -55,6 +58,8 @@ class Filter {
  private:
   FilterSpec spec_;
   double sigma_ = 0.0;
+  const KernelInfo* info_ = nullptr;
+  double (*shape_)(double r, double R, double sigma) = nullptr;  // the registry's weight shape
   double norm_ = 1.0;  // the constant c in h(r) = c * shape(r)
 };
 

@@ -1,7 +1,10 @@
-// The four density models (--model): how a voxel's density is computed from a
-// shape. All four answer along rows of voxels so the voxelizer's inner loop
-// makes one virtual call per row, not per voxel; spheres and boxes (the
-// commonest primitives) have inlined kernels with none at all (runAt).
+// The density models (--model): how a voxel's density is computed from a
+// shape. All of them answer along rows of voxels so the voxelizer's inner
+// loop makes one virtual call per row, not per voxel; the shapes with an
+// inlined kernel (shapes/inlined.h: spheres, boxes, capsules, the commonest
+// primitives) are evaluated with none at all (runAt). The models' registry is
+// models/model.h; each model is one file in src/models/ behind one interface
+// (src/models/model_kernel.h):
 //
 //   point     0/1 at the voxel centre (the paper's baseline).
 //   distance  D = H(sd): the filtered half-space profile of the signed
@@ -13,11 +16,11 @@
 //             surface value equals the object's own surface density (that of
 //             its first entity class: 0.5 for a solid face, less for a sphere).
 //   exact     Eq. 1 itself: the table of whatever the filter ball sees (plane,
-//             slab, sphere, tube), or numerical integration otherwise.
+//             slab, sphere, tube, wedge, corner), or numerical integration
+//             otherwise.
 #pragma once
 
 #include <memory>
-#include <mutex>
 #include <string_view>
 #include <vector>
 
@@ -29,13 +32,11 @@
 
 namespace vs {
 
-
 /// The paper's normalization (Sec. 3): a monotone piecewise-linear remap of an
 /// entity table that sends its own surface value v0 = t(0) to the object's
 /// threshold tau and keeps 0 -> 0 and 1 -> 1, so one threshold finds every
 /// entity's surface.
 DensityTable normalizedTo(const DensityTable& t, double tau);
-
 
 /// Densities of one object (a shape or a CSG tree) under one model.
 class ObjectDensity {
@@ -54,8 +55,8 @@ class ObjectDensity {
   /// (x[i], y, z), i < n (any n). The run is made of segments of `segment`
   /// (<= kMaxRow) voxels; x[i] must equal x[s] + dx * (i - s) evaluated in
   /// double, s the start of i's segment, which is where row(Vec3(x[s], y, z),
-  /// Vec3(dx, 0, 0), ...) places the voxels. A sphere or box under the point,
-  /// distance or paper model is evaluated in one inlined loop over x[] (no
+  /// Vec3(dx, 0, 0), ...) places the voxels. A shape with an inlined kernel
+  /// under the point, distance or paper model is evaluated in one inlined loop over x[] (no
   /// virtual call per voxel or per segment); anything else goes through row()
   /// segment by segment. Both give row()'s values bit for bit.
   void runAt(const double* x, double y, double z, double dx, int segment, int n, float* out) const;
@@ -64,13 +65,13 @@ class ObjectDensity {
   /// pass gathers the short rows of thin objects into long runs); at() for others.
   void pointsAt(const double* x, const double* y, const double* z, int n, float* out) const;
   /// out[i] = shape().signedDistance((x[i], y, z)), i < n: the voxelizer's brick
-  /// culling, inlined for spheres and boxes.
+  /// culling, inlined for the shapes with an inlined kernel.
   void distancesAt(const double* x, double y, double z, int n, double* out) const;
   /// The x range of the voxel row (., y, z) where densities can be non-zero
   /// (within supportRadius() of a sphere or capsule, padded for rounding),
   /// so the voxelizer evaluates only that part of a band run: true with
   /// [x0, x1] (x0 > x1: none of the row), or false when the shape has no such
-  /// bound (anything but a sphere or capsule leaf).
+  /// bound (anything but a round leaf: a sphere or a capsule, shapes/inlined.h).
   bool rowReach(double y, double z, double& x0, double& x1) const;
   /// A sphere or capsule leaf whose runAt() is inlined: its rows' support
   /// (as rowReach) and the ranges where every density is exactly 1, for the

@@ -30,8 +30,8 @@ class Box final : public ShapeImpl<Box> {
     return entityFromOffsets(q[0], q[1], q[2]);
   }
 
-  // The queries above for D = double or a SIMD pack of doubles (the
-  // voxelizer's kernels in density_model.cpp): one definition, so every lane
+  // The queries above for D = double or a SIMD pack of doubles (the density
+  // models' inlined loops, shapes/inlined.h): one definition, so every lane
   // equals sdf() / entity() bit for bit. D needs +, -, * and abs, min, max,
   // sqrt found by argument-dependent lookup with std::'s semantics
   // (max(a, b) = a < b ? b : a, min(a, b) = b < a ? b : a).
@@ -60,6 +60,11 @@ class Box final : public ShapeImpl<Box> {
     const double ox = std::max(qx, 0.0), oy = std::max(qy, 0.0), oz = std::max(qz, 0.0);
     return {beyond - 1, std::sqrt(ox * ox + oy * oy + oz * oz)};
   }
+
+  // The inlined kernel (shapes/inlined.h): sdfLanes(), entity(), the two
+  // steps above for the paper model's blocks, and these (not round: no roundSolid()).
+  static constexpr EntityLanes kEntityLanes = EntityLanes::Offsets;
+  int inlinedKernel() const override;
 
   Aabb bounds() const override;
   std::vector<EntityClass> entityClasses() const override;

@@ -9,6 +9,8 @@
 
 namespace vs {
 
+struct RoundSolid;  // shapes/round_solid.h
+
 class Capsule final : public ShapeImpl<Capsule> {
  public:
   /// Throws vs::Error when a and b coincide, on a non-positive radius or non-finite input.
@@ -21,8 +23,8 @@ class Capsule final : public ShapeImpl<Capsule> {
   double radius() const { return radius_; }
 
   double sdf(const Vec3& p) const { return sdfLanes(p.x, p.y, p.z); }
-  /// sdf() for D = double or a SIMD pack of doubles (the voxelizer's kernels,
-  /// density_model.cpp), in glm's order of operations (dot: (x + y) + z) and
+  /// sdf() for D = double or a SIMD pack of doubles (the density models'
+  /// inlined loops, shapes/inlined.h), in glm's order of operations (dot: (x + y) + z) and
   /// std::clamp's (max then min, equal for every non-NaN input), so every lane
   /// equals sdf() bit for bit.
   template <class D>
@@ -42,6 +44,12 @@ class Capsule final : public ShapeImpl<Capsule> {
     double sc = std::clamp(s, 0.0, length_);
     return {sc == s ? 0 : 1, glm::length(w - sc * axis_) - radius_};
   }
+
+  // The inlined kernel (shapes/inlined.h): sdfLanes(), entity() and these.
+  // The tube / end-ball choice stays per voxel (entity()) under the paper model.
+  static constexpr EntityLanes kEntityLanes = EntityLanes::Scalar;
+  RoundSolid roundSolid() const;  // the segment a -> b of the radius
+  int inlinedKernel() const override;
 
   Aabb bounds() const override;
   std::vector<EntityClass> entityClasses() const override;

@@ -131,6 +131,21 @@ class Shape {
   /// an oriented grid's own frame this way (voxelizer.h).
   virtual std::shared_ptr<const Shape> movedNatively(const Mat3& rotation,
                                                      const Vec3& translation) const;
+
+  // Inlined kernels (shapes/inlined.h): a primitive the density models
+  // evaluate in loops with no virtual call per row or voxel opts in from its
+  // own header with the kernel members listed there and this override.
+
+  /// How the paper model finds an inlined shape's nearest entities, a block of
+  /// voxels at a time (the shape's static kEntityLanes).
+  enum class EntityLanes {
+    Distance,  // one entity class (0) at the signed distance: sdfLanes() in lanes
+    Offsets,   // offsetsLanes() in lanes, then entityFromOffsets() per voxel
+    Scalar,    // entity() per voxel
+  };
+  /// This shape's index in InlinedShapes (shapes/inlined.h); -1, the default,
+  /// for a shape without an inlined kernel.
+  virtual int inlinedKernel() const { return -1; }
 };
 
 /// CRTP helper: implements the row queries of Shape by inlining Derived's

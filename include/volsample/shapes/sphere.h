@@ -7,6 +7,8 @@
 
 namespace vs {
 
+struct RoundSolid;  // shapes/round_solid.h
+
 class Sphere final : public ShapeImpl<Sphere> {
  public:
   /// Throws vs::Error for a non-finite centre or a radius that is not positive.
@@ -16,8 +18,9 @@ class Sphere final : public ShapeImpl<Sphere> {
   double radius() const { return radius_; }
 
   double sdf(const Vec3& p) const { return sdfLanes(p.x, p.y, p.z); }
-  /// sdf() for D = double or a SIMD pack of doubles (the voxelizer's kernels in
-  /// density_model.cpp): one definition, so every lane equals sdf() bit for bit.
+  /// sdf() for D = double or a SIMD pack of doubles (the density models'
+  /// inlined loops, shapes/inlined.h): one definition, so every lane equals
+  /// sdf() bit for bit.
   /// D needs +, -, * and a sqrt() found by argument-dependent lookup.
   template <class D>
   D sdfLanes(const D& x, const D& y, const D& z) const {
@@ -27,6 +30,11 @@ class Sphere final : public ShapeImpl<Sphere> {
   }
   /// One class {Sphere, radius}; the distance is the signed distance.
   EntityHit entity(const Vec3& p) const { return {0, sdf(p)}; }
+
+  // The inlined kernel (shapes/inlined.h): sdfLanes(), entity() and these.
+  static constexpr EntityLanes kEntityLanes = EntityLanes::Distance;
+  RoundSolid roundSolid() const;  // the ball itself
+  int inlinedKernel() const override;
 
   Aabb bounds() const override;
   std::vector<EntityClass> entityClasses() const override;

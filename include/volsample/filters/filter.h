@@ -2,10 +2,9 @@
 // units) with a radial weight h(r), normalized so that a voxel deep inside a
 // solid gets density exactly 1, i.e. the integral of h over the ball is 1.
 //
-// The kernels (bartlett, the paper's choice and the default; box; gaussian)
-// are one registry, filter.cpp's table: name, help, whether sigma applies,
-// weight shape and normalization; kernelInfos() lists it for the CLI, Python
-// and the docs.
+// The kernels are one registry, filter.cpp's table (name, help, whether
+// sigma applies, weight shape and normalization); kernelInfos() lists it for
+// the CLI, Python and the docs, and the default is the paper's (bartlett).
 #pragma once
 
 #include <span>

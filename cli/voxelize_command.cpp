@@ -16,7 +16,7 @@
 #include "volsample/io/png.h"
 #include "volsample/io/slice.h"
 #include "volsample/io/volume_formats.h"
-#include "volsample/mesh/mesh_scene.h"
+#include "volsample/scene/mesh_scene.h"
 #include "volsample/scene/overrides.h"
 #include "volsample/scene/scene.h"
 #include "volsample/voxelize/voxelizer.h"

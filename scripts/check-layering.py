@@ -43,8 +43,6 @@ render   : *
 # reported as a note, not a failure; one that no longer occurs is reported as
 # stale so it can be deleted. Keep this list empty once the redesign is merged.
 KNOWN_VIOLATIONS = """
-src/shapes/shape.cpp                 volsample/voxelize/object_writer.h  fastWriter moves (A)
-include/volsample/mesh/mesh_scene.h  volsample/scene/scene.h             mesh_scene into scene/
 """
 
 # Third-party headers that stay inside one part of the library (they compile

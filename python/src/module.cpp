@@ -22,7 +22,7 @@
 #include "py_volume.h"
 #include "volsample/core/error.h"
 #include "volsample/io/volume_formats.h"
-#include "volsample/mesh/mesh_scene.h"
+#include "volsample/scene/mesh_scene.h"
 #include "volsample/scene/scene.h"
 #include "volsample/voxelize/voxelizer.h"
 

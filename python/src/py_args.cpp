@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "volsample/core/error.h"
-#include "volsample/mesh/mesh_scene.h"
+#include "volsample/scene/mesh_scene.h"
 
 namespace vs_python {
 

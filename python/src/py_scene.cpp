@@ -34,7 +34,7 @@
 #include "py_args.h"
 #include "py_volume.h"
 #include "volsample/core/error.h"
-#include "volsample/mesh/mesh_scene.h"
+#include "volsample/scene/mesh_scene.h"
 #include "volsample/scene/scene.h"
 #include "volsample/voxelize/object_reach.h"
 #include "volsample/voxelize/provenance.h"
@@ -64,13 +64,6 @@ struct SceneHandle {
   std::shared_ptr<const vs::Scene> scene;
 };
 
-void collectWarnings(const std::vector<vs::Object>& objects, std::vector<std::string>& out) {
-  for (const vs::Object& o : objects) {
-    out.insert(out.end(), o.warnings.begin(), o.warnings.end());
-    collectWarnings(o.children, out);
-  }
-}
-
 SceneHandle build(SceneRecipe recipe, bool warnHere) {
   SceneHandle h;
   h.recipe = std::move(recipe);
@@ -78,9 +71,7 @@ SceneHandle build(SceneRecipe recipe, bool warnHere) {
     return std::make_shared<const vs::Scene>(h.recipe.make());
   });
   if (warnHere) {
-    std::vector<std::string> warnings;
-    collectWarnings(h.scene->objects, warnings);
-    warn(warnings);
+    warn(h.scene->warnings());
   }
   return h;
 }
@@ -117,9 +108,9 @@ SceneHandle fromMesh(const py::object& path, const py::object& res, const py::ob
   r.name = r.meshPath;
   r.mesh.res = optInt(res, "res");
   r.mesh.spacing = optNumber(spacing, "spacing");
-  if (auto k = optString(filter, "filter")) r.mesh.filter.kernel = vs::parseKernel(*k);
-  if (auto v = optNumber(radius, "radius")) r.mesh.filter.radius = *v;
-  if (auto v = optNumber(sigma, "sigma")) r.mesh.filter.sigma = *v;
+  // The filter radius sets the grid's margin: the filter is part of the recipe.
+  vs::applyOverrides(r.mesh.filter,
+                     overridesArg(py::none(), py::none(), filter, radius, sigma, py::none()));
   r.mesh.solid = solidArg(solid);
   r.mesh.thickness = optNumber(thickness, "thickness");
   return build(std::move(r), true);
@@ -138,8 +129,8 @@ auto named(const SceneHandle& h, Work&& work) {
 
 py::array reach(const SceneHandle& h, const py::object& model, const py::object& filter,
                 const py::object& radius, const py::object& sigma) {
-  const vs::VoxelizeOptions o =
-      VoxelizeArgs(model, py::none(), filter, radius, sigma, py::none()).options(*h.scene);
+  const vs::VoxelizeOptions o = vs::voxelizeOptions(
+      *h.scene, overridesArg(model, py::none(), filter, radius, sigma, py::none()));
   std::vector<vs::IndexBox> boxes = runLong(py::none(), [&](const ReportFn&) {
     return named(h, [&] { return vs::objectReaches(h.scene->grid, h.scene->objects, o); });
   });
@@ -180,7 +171,8 @@ VolumeHandle voxelizeBlock(const SceneHandle& h, const py::object& region,
                            const py::object& radius, const py::object& sigma,
                            const py::object& threads) {
   const vs::Scene& scene = *h.scene;
-  vs::VoxelizeOptions o = VoxelizeArgs(model, dtype, filter, radius, sigma, threads).options(scene);
+  vs::VoxelizeOptions o =
+      vs::voxelizeOptions(scene, overridesArg(model, dtype, filter, radius, sigma, threads));
   o.region = regionArg(region);
   if (o.region) vs::checkRegion(scene.grid, *o.region, "region");
   const std::vector<std::size_t> picked = objectsArg(objects, scene.objects.size());
@@ -196,7 +188,7 @@ VolumeHandle voxelizeBlock(const SceneHandle& h, const py::object& region,
 py::dict metadata(const SceneHandle& h, const py::object& model, const py::object& dtype,
                   const py::object& filter, const py::object& radius, const py::object& sigma) {
   vs::VoxelizeOptions o =
-      VoxelizeArgs(model, dtype, filter, radius, sigma, py::none()).options(*h.scene);
+      vs::voxelizeOptions(*h.scene, overridesArg(model, dtype, filter, radius, sigma, py::none()));
   // The header is made before any voxel: one voxel's worth of work gives it.
   o.region = vs::IndexBox{{0, 0, 0}, {1, 1, 1}};
   const auto md = runLong(py::none(), [&](const ReportFn&) {

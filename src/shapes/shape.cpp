@@ -1,6 +1,5 @@
 #include "volsample/shapes/shape.h"
 
-#include "volsample/voxelize/object_writer.h"
 #include "volsample/shapes/transformed.h"
 
 namespace vs {
@@ -12,8 +11,6 @@ void Shape::signedDistanceRow(const Vec3& p0, const Vec3& step, int n, float* ou
 void Shape::nearestEntityRow(const Vec3& p0, const Vec3& step, int n, EntityHit* out) const {
   for (int i = 0; i < n; ++i) out[i] = nearestEntity(p0 + step * double(i));
 }
-
-std::unique_ptr<ObjectWriter> Shape::fastWriter(const WriterContext&) const { return nullptr; }
 
 ShapePtr Shape::movedNatively(const Mat3&, const Vec3&) const { return nullptr; }
 

@@ -10,6 +10,11 @@
 
 namespace vs {
 
+// Shape declares the hook (shapes/shape.h) and the voxelizer, which owns
+// ObjectWriter, defines its default here: no writer of its own, so shapes/
+// includes nothing of voxelize/ (docs/ARCHITECTURE.md, "Layering").
+std::unique_ptr<ObjectWriter> Shape::fastWriter(const WriterContext&) const { return nullptr; }
+
 IndexBox reachOf(const Grid& g, const IndexBox& region, const Aabb& bounds, double support) {
   const Aabb b = bounds.dilated(support);
   Aabb index;  // the box in voxel indices

@@ -1,4 +1,4 @@
-#include "volsample/mesh/mesh_scene.h"
+#include "volsample/scene/mesh_scene.h"
 
 #include <fmt/format.h>
 #include <oneapi/tbb/task_group.h>

@@ -89,7 +89,10 @@ std::vector<FormatOption> formatOptions() {
 
 void checkFormatOptions(const FormatOptions& options) {
   const std::vector<FormatOption> known = formatOptions();
-  for (const auto& [key, value] : options) {
+  for (const auto& entry : options) {
+    // (No structured binding: clang 14 cannot capture one in the lambda.)
+    const std::string& key = entry.first;
+    const std::string& value = entry.second;
     const auto it = std::find_if(known.begin(), known.end(),
                                  [&](const FormatOption& o) { return o.key == key; });
     if (it == known.end()) {

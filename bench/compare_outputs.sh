@@ -6,7 +6,7 @@
 #   bench/compare_outputs.sh REFERENCE_CLI CANDIDATE_CLI
 #
 # Typical use: build the code before a change into one folder and after it into
-# another (e.g. a copy of the tree with the old src/voxelizer.cpp), then run
+# another (e.g. a copy of the tree with the old src/voxelize/voxelizer.cpp), then run
 # this. It also checks that each CLI gives the same bytes on 1 and 2 threads.
 # Exit status 0 when everything matches.
 set -euo pipefail

@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
-#include "volsample/models/density_model.h"
 #include "volsample/filters/eq1_tables.h"
+#include "volsample/models/density_model.h"
 #include "volsample/scene/scene.h"
 #include "volsample/voxelize/voxelizer.h"
 

@@ -19,9 +19,7 @@ int runTables(const std::string& kernel, double radius, double sigma) {
   const vs::Filter filter({vs::parseKernel(kernel), radius, sigma});
   const vs::Eq1Tables t(filter);
   std::printf("filter %s, radius %g voxels%s\n", kernel.c_str(), radius,
-              filter.kernel() == vs::Kernel::Gaussian
-                  ? fmt::format(", sigma {:g}", filter.sigma()).c_str()
-                  : "");
+              filter.info().takesSigma ? fmt::format(", sigma {:g}", filter.sigma()).c_str() : "");
   std::printf("%-44s %8s %12s %12s %12s\n", "table", "samples", "quadrature", "interp",
               "max error");
   auto row = [](const vs::DensityTable& d) {

@@ -462,7 +462,7 @@ TEST(CliBadInput, NumberOverflowFailsNamingTheFile) {
 }
 
 TEST(CliBadInput, NumberOverflowNamesTheLocation) {
-  // BUG (src/scene.cpp, parseScene): the overflow is reported as
+  // BUG (src/scene/scene.cpp, parseScene): the overflow is reported as
   // "scene.json: invalid JSON: number overflow parsing '1e999'", with neither
   // the key path (objects[0].radius, grid.origin[1]) nor the line and column
   // that other JSON errors give.
@@ -502,7 +502,7 @@ TEST(CliBadInput, ThicknessZeroUnderThePaperModelNamesTheObject) {
 }
 
 TEST(CliBadInput, GridWhoseExtentOverflowsIsRejected) {
-  // BUG (src/scene.cpp, parseGrid): every number is finite, but voxel centres
+  // BUG (src/scene/scene.cpp, parseGrid): every number is finite, but voxel centres
   // origin + spacing * i overflow to inf; the run succeeds and writes a NRRD
   // whose extent is infinite.
   TempDir d;

@@ -21,11 +21,11 @@
 
 #include "test_meshes.h"
 #include "test_support.h"
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/io/volume_formats.h"
-#include "volsample/scene/mesh_scene.h"
 #include "volsample/mesh/mesh_shape.h"
+#include "volsample/scene/mesh_scene.h"
 #include "volsample/scene/scene.h"
 #include "volsample/shapes/all.h"
 #include "volsample/voxelize/voxelizer.h"

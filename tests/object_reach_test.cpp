@@ -33,7 +33,8 @@ std::vector<Object> spreadScene() {
   Object csg;
   csg.type = "csg";
   csg.node = CsgNode{
-      CsgOp::Difference, false,
+      CsgOp::Difference,
+      false,
       {leaf("box", std::make_shared<Box>(Box::fromMinMax(Vec3(6, 30, 24), Vec3(20, 42, 34)))),
        leaf("sphere", std::make_shared<Sphere>(Vec3(14, 37, 29), 5.0))}};
   csg.shape = std::make_shared<CsgShape>(

@@ -13,8 +13,8 @@
 
 #include "test_meshes.h"
 #include "test_support.h"
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/mesh/mesh_shape.h"
 #include "volsample/shapes/all.h"
@@ -43,7 +43,8 @@ std::vector<Object> scene(bool withMesh, bool exact) {
     Object csg;
     csg.type = "csg";
     csg.node = CsgNode{
-        CsgOp::Difference, false,
+        CsgOp::Difference,
+        false,
         {leaf("box", std::make_shared<Box>(Box::fromMinMax(Vec3(4, 24, 4), Vec3(20, 38, 14)))),
          leaf("sphere", std::make_shared<Sphere>(Vec3(12, 31, 9), 6.0))}};
     csg.shape = std::make_shared<CsgShape>(

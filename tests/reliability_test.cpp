@@ -19,6 +19,7 @@
 #include "nifti_files.h"
 #include "test_support.h"
 #include "volsample/core/error.h"
+#include "volsample/core/volume.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/nifti.h"
 #include "volsample/io/nrrd.h"
@@ -26,7 +27,6 @@
 #include "volsample/render/render.h"
 #include "volsample/render/render_settings.h"
 #include "volsample/scene/scene.h"
-#include "volsample/core/volume.h"
 
 namespace {
 

@@ -21,8 +21,8 @@
 #include <string>
 
 #include "test_support.h"
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/io/nrrd.h"
 #include "volsample/io/pfm.h"
 #include "volsample/io/png.h"

@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "volsample/core/error.h"
-#include "volsample/models/object.h"
 #include "volsample/core/volume.h"
+#include "volsample/models/object.h"
 
 namespace vs::test {
 

@@ -346,7 +346,7 @@ TEST(VoxelizerPrimitives, PointModelIsContainsAtEveryVoxelCentre) {
 }
 
 TEST(VoxelizerPrimitives, PointModelCsgDifferenceAgreesWithContainsOnTheCut) {
-  // BUG (src/density_model.cpp, Node::row, CsgOp::Difference): point sampling
+  // BUG (src/models/density_model.cpp, Node::row, CsgOp::Difference): point sampling
   // combines the children as min(a, 1 - b) with b = 1 on the subtracted
   // child's surface (sd <= 0), so voxel centres exactly on the cut become 0,
   // while CsgShape::contains (max(sdA, -sdB) <= 0) says they are inside.

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <limits>
 
-#include "volsample/filters/eq1_integrator.h"
 #include "volsample/core/error.h"
+#include "volsample/filters/eq1_integrator.h"
 #include "volsample/filters/quadrature.h"
 
 namespace vs {

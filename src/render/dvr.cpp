@@ -7,9 +7,9 @@
 #include <limits>
 #include <memory>
 
-#include "volsample/filters/eq1_tables.h"
 #include "volsample/core/error.h"
 #include "volsample/core/json_at.h"
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/render/sampler.h"
 #include "volsample/render/skip_grid.h"

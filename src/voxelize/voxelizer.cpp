@@ -118,7 +118,7 @@ std::map<std::string, std::string> provenanceOf(const VoxelizeOptions& options,
   p.model = options.model;
   p.kernel = filter.kernel();
   p.radius = filter.radius();
-  if (filter.kernel() == Kernel::Gaussian) p.sigma = filter.sigma();
+  if (filter.info().takesSigma) p.sigma = filter.sigma();
   p.objectCount = infos.size();
   // Per-object keys for scenes of up to kMaxObjectKeys objects; a header does
   // not list 10^6 atoms (the renderer then takes the thresholds from the scene).

@@ -5,8 +5,8 @@
 #include <limits>
 #include <vector>
 
-#include "volsample/io/png.h"
 #include "volsample/core/volume.h"
+#include "volsample/io/png.h"
 
 namespace vs {
 

@@ -28,16 +28,16 @@
 
 #include <functional>
 
-#include "volsample/models/density_model.h"
 #include "volsample/filters/eq1_tables.h"
 #include "volsample/mesh/mesh_shape.h"
+#include "volsample/models/density_model.h"
 #include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
 
 /// Writes `mesh` into `volume` (union by maximum) under `model` through the
-/// narrow-band writer (benchmarks and tests; the voxelizer uses fastWriter). Supports the distance, paper and point models;
-/// returns false, writing nothing, for the exact model.
+/// narrow-band writer (benchmarks and tests; the voxelizer uses fastWriter). Supports the distance,
+/// paper and point models; returns false, writing nothing, for the exact model.
 bool voxelizeMeshInto(Volume& volume, const MeshShape& mesh, Model model,
                       const ObjectDensity& density, const Eq1Tables& tables,
                       const std::function<void(double)>& progress, VoxelizeStats& stats);

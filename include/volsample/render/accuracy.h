@@ -22,12 +22,12 @@
 #include <string>
 #include <vector>
 
-#include "volsample/models/density_model.h"
+#include "volsample/core/volume.h"
 #include "volsample/filters/filter.h"
 #include "volsample/io/png.h"
+#include "volsample/models/density_model.h"
 #include "volsample/render/render.h"
 #include "volsample/render/sampler.h"
-#include "volsample/core/volume.h"
 
 namespace vs {
 

@@ -14,15 +14,15 @@
 #include <string_view>
 #include <vector>
 
-#include "volsample/models/density_model.h"
+#include "volsample/core/volume.h"
 #include "volsample/filters/filter.h"
+#include "volsample/models/density_model.h"
 #include "volsample/render/camera.h"
 #include "volsample/render/light.h"
 #include "volsample/render/material.h"
 #include "volsample/render/render_settings.h"
 #include "volsample/render/tracer.h"
 #include "volsample/scene/scene.h"
-#include "volsample/core/volume.h"
 
 namespace vs {
 

@@ -1,7 +1,8 @@
 // Scene objects that stand for many: arrays of spheres or capsules (inline or
 // from a file) and strut lattices. Each expands, while the scene is read, into
 // ordinary top-level `sphere` and `segment` objects, which the voxelizer and
-// the renderer then find through their object indexes (object_index.h).
+// the renderer then find through their object indexes (voxelize/object_bins.h,
+// render/object_bvh.h).
 //
 // Inputs (docs/SCENE.md#many-objects has every key):
 //   - "spheres": {"centers": [[x, y, z], ...], "radii": [...] | "radius": r}

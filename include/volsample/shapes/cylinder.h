@@ -1,8 +1,8 @@
 // Capped solid cylinder: two flat caps, a tubular side and two rim edges.
 #pragma once
 
-#include "volsample/shapes/shape.h"
 #include "volsample/shapes/common.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

@@ -3,8 +3,8 @@
 // is true only on the disk itself) but sdf is the distance to the flat disk.
 #pragma once
 
-#include "volsample/shapes/shape.h"
 #include "volsample/shapes/common.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

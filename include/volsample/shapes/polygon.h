@@ -6,8 +6,8 @@
 #include <limits>
 #include <vector>
 
-#include "volsample/shapes/shape.h"
 #include "volsample/shapes/common.h"
+#include "volsample/shapes/shape.h"
 
 namespace vs {
 

@@ -8,6 +8,7 @@
 #include <zlib.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -118,6 +119,19 @@ inline std::vector<std::uint8_t> blockBytes(const Volume& whole, const IndexBox&
       out.insert(out.end(), p, p + std::size_t(block.size(0)) * es);
     }
   return out;
+}
+
+/// Expects a and b to have the same dtype, grid, bytes and metadata.
+inline void expectSameVolume(const Volume& a, const Volume& b) {
+  EXPECT_EQ(a.dtype(), b.dtype());
+  EXPECT_EQ(a.grid().dims, b.grid().dims);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(a.grid().origin[k], b.grid().origin[k]);
+    EXPECT_EQ(a.grid().spacing[k], b.grid().spacing[k]);
+  }
+  ASSERT_EQ(a.byteSize(), b.byteSize());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.byteSize()), 0);
+  EXPECT_EQ(a.metadata(), b.metadata());
 }
 
 /// Every entry under dir (recursively, hidden ones too), relative to it.

@@ -24,24 +24,10 @@ bool takes(const vs::VolumeFormat& f, VolumeFiles which) {
   return false;
 }
 
-template <class Infos>
-std::vector<std::string> namesOf(const Infos& infos) {
-  std::vector<std::string> out;
-  for (const auto& info : infos) out.emplace_back(info.name);
-  return out;
-}
-
-template <class Infos>
-std::string choicesOf(const Infos& infos) {
-  std::vector<std::string> items;
-  for (const auto& info : infos) items.push_back(fmt::format("{} ({})", info.name, info.help));
-  return vs::joinOr(items);
-}
-
 }  // namespace
 
-std::vector<std::string> kernelNames() { return namesOf(vs::kernelInfos()); }
-std::vector<std::string> modelNames() { return namesOf(vs::modelInfos()); }
+std::vector<std::string> kernelNames() { return vs::namesOf(vs::kernelInfos()); }
+std::vector<std::string> modelNames() { return vs::namesOf(vs::modelInfos()); }
 
 std::vector<std::string> dtypeNames() {
   std::vector<std::string> out;
@@ -51,8 +37,8 @@ std::vector<std::string> dtypeNames() {
 }
 
 std::string kernelList() { return vs::joinOr(kernelNames()); }
-std::string kernelChoices() { return choicesOf(vs::kernelInfos()); }
-std::string modelChoices() { return choicesOf(vs::modelInfos()); }
+std::string kernelChoices() { return vs::choicesOf(vs::kernelInfos()); }
+std::string modelChoices() { return vs::choicesOf(vs::modelInfos()); }
 
 std::string extensionList(VolumeFiles which) {
   std::vector<std::string> all;

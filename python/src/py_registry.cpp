@@ -15,20 +15,6 @@ namespace vs_python {
 
 namespace {
 
-template <class Infos>
-std::vector<std::string> namesOf(const Infos& infos) {
-  std::vector<std::string> out;
-  for (const auto& info : infos) out.emplace_back(info.name);
-  return out;
-}
-
-template <class Infos>
-std::string choicesOf(const Infos& infos) {
-  std::vector<std::string> items;
-  for (const auto& info : infos) items.push_back(fmt::format("\"{}\" ({})", info.name, info.help));
-  return vs::joinOr(items);
-}
-
 std::vector<std::string> dtypeNames() {
   std::vector<std::string> out;
   for (vs::DType t : {vs::DType::UInt8, vs::DType::UInt16, vs::DType::Float32})
@@ -46,8 +32,8 @@ std::vector<std::string> extensions(bool writable) {
 
 }  // namespace
 
-std::string modelChoicesDoc() { return choicesOf(vs::modelInfos()); }
-std::string kernelChoicesDoc() { return choicesOf(vs::kernelInfos()); }
+std::string modelChoicesDoc() { return vs::choicesOf(vs::modelInfos(), "\""); }
+std::string kernelChoicesDoc() { return vs::choicesOf(vs::kernelInfos(), "\""); }
 
 std::string dtypeNamesDoc() {
   std::vector<std::string> quoted;
@@ -62,8 +48,8 @@ void bindRegistry(py::module_& m) {
       "_registry",
       [] {
         py::dict d;
-        d["models"] = namesOf(vs::modelInfos());
-        d["kernels"] = namesOf(vs::kernelInfos());
+        d["models"] = vs::namesOf(vs::modelInfos());
+        d["kernels"] = vs::namesOf(vs::kernelInfos());
         d["dtypes"] = dtypeNames();
         d["read_extensions"] = extensions(false);
         d["write_extensions"] = extensions(true);

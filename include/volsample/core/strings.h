@@ -7,6 +7,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace vs {
 
@@ -75,6 +76,31 @@ std::string joinOr(const Names& names, std::string_view last = " or ") {
     ++i;
   }
   return out;
+}
+
+/// The `name` of every entry of a registry (kernelInfos(), modelInfos(), ...).
+template <class Infos>
+std::vector<std::string> namesOf(const Infos& infos) {
+  std::vector<std::string> out;
+  for (const auto& info : infos) out.emplace_back(info.name);
+  return out;
+}
+
+/// "a (help), b (help) or c (help)" for a registry's entries, each name
+/// between `quote`s: the help texts of the CLI and the Python docstrings.
+template <class Infos>
+std::string choicesOf(const Infos& infos, std::string_view quote = "") {
+  std::vector<std::string> items;
+  for (const auto& info : infos) {
+    std::string item(quote);
+    item += std::string_view(info.name);
+    item += quote;
+    item += " (";
+    item += std::string_view(info.help);
+    item += ")";
+    items.push_back(std::move(item));
+  }
+  return joinOr(items);
 }
 
 }  // namespace vs

@@ -40,6 +40,7 @@ using vs::test::expectSameVolume;
 using vs::test::readFile;
 using vs::test::TempDir;
 using vs::test::writeFile;
+using vs::test::writeNifti;
 
 void truncateFile(const std::string& path, std::size_t keep) {
   writeFile(path, readFile(path).substr(0, keep));
@@ -55,21 +56,6 @@ int niftiValue(int i, int j, int k) { return i + 10 * j + 100 * k; }
 nifti_1_header baseHeader1() { return vs::test::int16Header1(kNx, kNy, kNz); }
 
 std::string int16Data() { return vs::test::int16Samples(kNx, kNy, kNz, niftiValue); }
-
-template <class Header>
-void writeNifti(const std::string& path, const Header& h, const std::string& data) {
-  std::string bytes(reinterpret_cast<const char*>(&h), sizeof h);
-  bytes += std::string(4, '\0');  // no extensions
-  bytes += data;
-  if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0) {
-    gzFile f = gzopen(path.c_str(), "wb");
-    ASSERT_NE(f, nullptr);
-    ASSERT_EQ(gzwrite(f, bytes.data(), unsigned(bytes.size())), int(bytes.size()));
-    gzclose(f);
-  } else {
-    writeFile(path, bytes);
-  }
-}
 
 // The file index (i, j, k) must land at `world` with its value (times slope + inter).
 void expectVoxelAt(const vs::NiftiVolume& nv, int i, int j, int k, const vs::Vec3& world,

@@ -1,12 +1,17 @@
-// NIfTI-1 files made by hand for the tests (io_test, sampled_test): a header
-// for an nx x ny x nz int16 image with pixdim (2, 3, 4) and its raw samples.
+// NIfTI-1 files made by hand for the tests (io_nifti_test, sampled tests): a
+// header for an nx x ny x nz int16 image with pixdim (2, 3, 4), its raw
+// samples, and the file written from them (.nii, or gzip for .gz).
 #pragma once
 
+#include <gtest/gtest.h>
 #include <nifti/nifti1.h>
+#include <zlib.h>
 
 #include <cstdint>
 #include <cstring>
 #include <string>
+
+#include "test_support.h"
 
 namespace vs::test {
 
@@ -41,6 +46,23 @@ std::string int16Samples(int nx, int ny, int nz, F&& value) {
         data.append(reinterpret_cast<const char*>(&v), 2);
       }
   return data;
+}
+
+/// Header, an empty extension block and `data`, gzip-compressed when the
+/// path ends in ".gz" (any header struct: NIfTI-1 or NIfTI-2).
+template <class Header>
+void writeNifti(const std::string& path, const Header& h, const std::string& data) {
+  std::string bytes(reinterpret_cast<const char*>(&h), sizeof h);
+  bytes += std::string(4, '\0');  // no extensions
+  bytes += data;
+  if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0) {
+    gzFile f = gzopen(path.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    ASSERT_EQ(gzwrite(f, bytes.data(), unsigned(bytes.size())), int(bytes.size()));
+    gzclose(f);
+  } else {
+    writeFile(path, bytes);
+  }
 }
 
 }  // namespace vs::test

@@ -43,6 +43,7 @@ using vs::Vec3;
 using vs::test::readFile;
 using vs::test::TempDir;
 using vs::test::writeFile;
+using vs::test::writeNifti;
 
 using namespace vs::test::sampled;
 

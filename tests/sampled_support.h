@@ -43,18 +43,4 @@ inline nifti_1_header header() { return vs::test::int16Header1(kNx, kNy, kNz); }
 
 inline std::string int16Data() { return vs::test::int16Samples(kNx, kNy, kNz, value); }
 
-inline void writeNifti(const std::string& path, const nifti_1_header& h, const std::string& data) {
-  std::string bytes(reinterpret_cast<const char*>(&h), sizeof h);
-  bytes += std::string(4, '\0');
-  bytes += data;
-  if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0) {
-    gzFile f = gzopen(path.c_str(), "wb");
-    ASSERT_NE(f, nullptr);
-    ASSERT_EQ(gzwrite(f, bytes.data(), unsigned(bytes.size())), int(bytes.size()));
-    gzclose(f);
-  } else {
-    writeFile(path, bytes);
-  }
-}
-
 }  // namespace vs::test::sampled

@@ -9,6 +9,7 @@
 
 #include "volsample/core/error.h"
 #include "volsample/core/math.h"
+#include "volsample/core/registry.h"
 #include "volsample/core/strings.h"
 
 namespace vs {
@@ -66,12 +67,7 @@ std::string_view kernelName(Kernel k) {
 }
 
 Kernel parseKernel(std::string_view name) {
-  std::vector<std::string_view> names;
-  for (const KernelInfo& info : kInfos) {
-    if (info.name == name) return info.kernel;
-    names.push_back(info.name);
-  }
-  throw Error(fmt::format("unknown filter kernel '{}' (expected {})", name, joinOr(names)));
+  return findByName(kInfos, name, "filter kernel").kernel;
 }
 
 Filter::Filter(const FilterSpec& spec) : spec_(spec) {

@@ -9,6 +9,7 @@
 
 #include "model_kernel.h"
 #include "volsample/core/error.h"
+#include "volsample/core/registry.h"
 #include "volsample/core/strings.h"
 
 namespace vs {
@@ -52,14 +53,7 @@ std::string_view modelName(Model m) {
   return e ? e->info.name : "?";
 }
 
-Model parseModel(std::string_view name) {
-  std::vector<std::string_view> names;
-  for (const ModelInfo& info : kInfos) {
-    if (info.name == name) return info.model;
-    names.push_back(info.name);
-  }
-  throw Error(fmt::format("unknown model '{}' (expected {})", name, joinOr(names)));
-}
+Model parseModel(std::string_view name) { return findByName(kInfos, name, "model").model; }
 
 const ModelKernel& modelKernel(Model m) {
   const ModelEntry* e = find(m);

@@ -77,6 +77,24 @@ std::string textOption(const FormatOptions& options, std::string_view key,
   return it == options.end() ? std::string(fallback) : it->second;
 }
 
+FormatOption compressionOption() {
+  return {"compression",
+          "how hard compressed formats compress: fast, default, best, or a level 1-9",
+          {"fast", "default", "best", "1", "2", "3", "4", "5", "6", "7", "8", "9"},
+          "default"};
+}
+
+int compressionLevel(const FormatOptions& options, const CompressionLevels& levels) {
+  const std::string value = textOption(options, "compression", "default");
+  if (value == "fast") return levels.fast;
+  if (value == "best") return levels.best;
+  if (value == "default") return levels.standard;
+  if (const std::optional<int> level = parseInt(value); level && *level >= 1 && *level <= 9)
+    return *level;
+  throw Error(
+      fmt::format("compression must be fast, default, best or a level 1-9 (got \"{}\")", value));
+}
+
 std::vector<FormatOption> formatOptions() {
   std::vector<FormatOption> out;
   for (const VolumeFormat& f : volumeFormats())

@@ -75,6 +75,22 @@ struct VolumeFormat {
   std::vector<FormatOption> options;
 };
 
+/// The "compression" option that every compressed format declares
+/// (`--compression`, Python `compression=`): "fast", "default", "best", or a
+/// codec level "1" ... "9" taken as is. Each format maps the three names to its
+/// own codec's levels (CompressionLevels), chosen by measurement.
+FormatOption compressionOption();
+
+/// A format's codec levels for "fast", "default" and "best".
+struct CompressionLevels {
+  int fast = 1;
+  int standard = 6;
+  int best = 9;
+};
+
+/// The codec level the options ask for (`levels.standard` when absent).
+int compressionLevel(const FormatOptions& options, const CompressionLevels& levels);
+
 /// An integer option (FormatOption::values empty), or nullopt when absent.
 /// Throws vs::Error when the value is not an integer.
 std::optional<int> intOption(const FormatOptions& options, std::string_view key);

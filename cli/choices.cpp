@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
+
 #include "volsample/core/strings.h"
 #include "volsample/core/volume.h"
 #include "volsample/filters/filter.h"
@@ -62,6 +64,16 @@ std::string formatChoices(VolumeFiles which) {
           "{} ({}{})", vs::joinOr(f.extensions, ", "), f.name,
           which != VolumeFiles::Readable && f.sink ? ", streamed while voxelizing" : ""));
   return vs::joinOr(items);
+}
+
+void addCompressionOption(CLI::App& command, std::string& value) {
+  const vs::FormatOption option = vs::compressionOption();
+  command
+      .add_option("--compression", value,
+                  fmt::format("How hard the output is compressed ({}): fast, default, best, or "
+                              "a level 1-9. Default: default",
+                              vs::joinOr(vs::formatsWithOption(option.key))))
+      ->check(CLI::IsMember(option.values));
 }
 
 }  // namespace vs_cli

@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+namespace CLI {
+class App;
+}
+
 namespace vs_cli {
 
 /// The names, in registry order, for CLI::IsMember.
@@ -34,5 +38,9 @@ std::string formatNames(VolumeFiles which);
 /// ".nrrd (NRRD), .nii, .nii.gz (NIfTI-1) or .vdb (OpenVDB, written sparse: ...)":
 /// extensions with the format's name, and whether it is written as a stream.
 std::string formatChoices(VolumeFiles which);
+
+/// `--compression fast|default|best|1-9` into `value` (empty: not given), its
+/// help naming the formats that declare the "compression" option.
+void addCompressionOption(CLI::App& command, std::string& value);
 
 }  // namespace vs_cli

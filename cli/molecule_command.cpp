@@ -11,7 +11,7 @@ namespace vs_cli {
 
 Subcommand addMoleculeCommand(CLI::App& app) {
   struct Args {
-    std::string input, output, encoding = "gzip";
+    std::string input, output, encoding = "gzip", compression;
     vs::MoleculeOptions options;
   };
   auto a = std::make_shared<Args>();
@@ -36,6 +36,7 @@ Subcommand addMoleculeCommand(CLI::App& app) {
   sub->add_option("--encoding", a->encoding,
                   "NRRD encoding (.nrrd output only): gzip or raw. Default: gzip")
       ->check(CLI::IsMember({"gzip", "raw"}));
+  addCompressionOption(*sub, a->compression);
   Subcommand out;
   out.app = sub;
   out.run = [a] {
@@ -43,6 +44,7 @@ Subcommand addMoleculeCommand(CLI::App& app) {
     const vs::Volume v = vs::moleculeDensity(vs::readXyz(a->input), a->options);
     vs::VolumeWriteOptions write;
     write.format["encoding"] = a->encoding;
+    if (!a->compression.empty()) write.format["compression"] = a->compression;
     vs::writeVolume(v, a->output, write);
     return 0;
   };

@@ -90,6 +90,7 @@ struct VoxelizeArgs {
   std::optional<double> radius, sigma;
   int threads = 0;
   std::string encoding = "gzip";
+  std::string compression;  // empty: each format's default
   bool quiet = false, stats = false;
   // The mesh shortcut (docs/MESHES.md): a mesh file instead of a scene.
   std::optional<int> res;
@@ -154,6 +155,7 @@ int runVoxelize(const VoxelizeArgs& a) {
   // A grid taken from a NIfTI scan keeps its codes, so viewers overlay the two.
   wopt.format = scene.outputOptions;
   wopt.format["encoding"] = a.encoding;
+  if (!a.compression.empty()) wopt.format["compression"] = a.compression;
   // Per-object outputs: their formats checked before any work, too.
   vs::VolumeWriteOptions labelOpt = wopt, fractionOpt = wopt;
   labelOpt.content = vs::VolumeContent::Labels;
@@ -280,6 +282,7 @@ Subcommand addVoxelizeCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   vox->add_option("--encoding", a->encoding, "NRRD encoding: gzip or raw. Default: gzip")
       ->check(CLI::IsMember({"gzip", "raw"}));
+  addCompressionOption(*vox, a->compression);
   vox->add_option("--preview", a->preview,
                   "Also write the middle z slice of the output as a PNG here");
   vox->add_option("--like", a->like,

@@ -209,10 +209,11 @@ TEST(VolumeFormats, EachFormatOwnsItsWriteOptionsAndTheRegistryChecksThem) {
   // Every option is declared by the format that reads it, once in the list.
   std::vector<std::string> keys;
   for (const vs::FormatOption& o : vs::formatOptions()) keys.push_back(o.key);
-  EXPECT_EQ(keys, (std::vector<std::string>{"encoding", "sform_code", "qform_code"}));
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{"encoding", "compression", "sform_code", "qform_code"}));
   EXPECT_EQ(vs::findVolumeFormat("a.nrrd")->options.at(0).values,
             (std::vector<std::string>{"gzip", "raw"}));
-  EXPECT_TRUE(vs::findVolumeFormat("a.vdb")->options.empty());
+  EXPECT_EQ(vs::findVolumeFormat("a.vdb")->options.size(), 1u);  // compression
 
   const vs::Volume v = ballVolume(vs::DType::UInt8, oddGrid(), vs::Vec3(9, 7, 5), 4);
   // NRRD reads "encoding"; NIfTI reads the codes and ignores "encoding".
@@ -234,10 +235,10 @@ TEST(VolumeFormats, EachFormatOwnsItsWriteOptionsAndTheRegistryChecksThem) {
 
   // Unknown keys and refused values fail before any file is written.
   vs::VolumeWriteOptions bad;
-  bad.format = {{"compression", "zstd"}};
-  expectError(
-      [&] { vs::writeVolume(v, dir.file("b.nrrd"), bad); },
-      {"unknown volume format option \"compression\"", "encoding, sform_code or qform_code"});
+  bad.format = {{"quality", "high"}};
+  expectError([&] { vs::writeVolume(v, dir.file("b.nrrd"), bad); },
+              {"unknown volume format option \"quality\"",
+               "encoding, compression, sform_code or qform_code"});
   bad.format = {{"encoding", "zip"}};
   expectError([&] { vs::outputSink(dir.file("b.nii"), bad); },
               {"encoding must be \"gzip\" or \"raw\" (got \"zip\")"});

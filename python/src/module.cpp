@@ -175,11 +175,17 @@ VolumeHandle load(const py::object& pathArg_) {
       runLong(py::none(), [&](const ReportFn&) { return vs::readVolume(path.string()); }));
 }
 
-void save(const VolumeHandle& volume, const py::object& pathArg_, const py::object& encoding) {
+void save(const VolumeHandle& volume, const py::object& pathArg_, const py::object& encoding,
+          const py::object& compression) {
   const std::filesystem::path path = pathArg(pathArg_, "path");
   vs::VolumeWriteOptions options;
   // Checked by the registry: "encoding must be "gzip" or "raw" (got ...)".
   options.format["encoding"] = optString(encoding, "encoding").value_or("gzip");
+  // Checked by the registry too; None: each format's default.
+  if (py::isinstance<py::int_>(compression))
+    options.format["compression"] = std::to_string(compression.cast<int>());
+  else if (const auto c = optString(compression, "compression"))
+    options.format["compression"] = *c;
   const std::shared_ptr<vs::Volume> keep = volume.volume;
   runLong(py::none(), [&](const ReportFn&) {
     vs::writeVolume(*keep, path.string(), options);
@@ -267,8 +273,8 @@ values.
 Raises:
     volsample.Error: unreadable or unknown files, naming the file.)doc",
                   fmt::arg("extensions", extensionsDoc(false)));
-  static const std::string saveDoc =
-      fmt::format(R"doc(Write a volume, in the format its extension names ({extensions}).
+  static const std::string saveDoc = fmt::format(
+      R"doc(Write a volume, in the format its extension names ({extensions}).
 
 The file is written under a temporary name and renamed when complete. NIfTI
 gets the affine as sform and qform and scl_slope = 1/255 (uint8) or 1/65535
@@ -279,11 +285,13 @@ Args:
     volume: the Volume.
     path: output path; its extension picks the format.
     encoding: NRRD data encoding, "gzip" (default) or "raw".
+    compression: how hard compressed formats ({compressed}) compress:
+        "fast", "default", "best", or a level 1-9. None: "default".
 
 Raises:
     volsample.Error: an unknown extension (listing those that work), or a
     write error.)doc",
-                  fmt::arg("extensions", extensionsDoc(true)));
+      fmt::arg("extensions", extensionsDoc(true)), fmt::arg("compressed", compressedFormatsDoc()));
 
   m.def("voxelize", &voxelize, py::arg("scene"), py::kw_only(), py::arg("model") = py::none(),
         py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
@@ -329,7 +337,7 @@ Raises:
   m.def("load", &load, py::arg("path"), loadDoc.c_str());
 
   m.def("save", &save, py::arg("volume"), py::arg("path"), py::kw_only(),
-        py::arg("encoding") = "gzip", saveDoc.c_str());
+        py::arg("encoding") = "gzip", py::arg("compression") = py::none(), saveDoc.c_str());
 
   bindRender(m);
   bindScene(m);

@@ -43,6 +43,8 @@ std::string dtypeNamesDoc() {
 
 std::string extensionsDoc(bool writable) { return vs::joinOr(extensions(writable), ", "); }
 
+std::string compressedFormatsDoc() { return vs::joinOr(vs::formatsWithOption("compression")); }
+
 void bindRegistry(py::module_& m) {
   m.def(
       "_registry",

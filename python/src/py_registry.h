@@ -19,6 +19,8 @@ std::string kernelChoicesDoc();
 std::string dtypeNamesDoc();
 /// ".nrrd, .nii, .nii.gz, .hdr, .hdr.gz, .vdb": what load() reads or save() writes.
 std::string extensionsDoc(bool writable);
+/// "NRRD, NIfTI-1 or OpenVDB": the formats with a "compression" option.
+std::string compressedFormatsDoc();
 
 /// volsample._core._registry(): {"models": [...], "kernels": [...], "dtypes": [...],
 /// "read_extensions": [...], "write_extensions": [...]}, in registry order.

@@ -55,7 +55,7 @@ def load(path, *, region=None):
     return Volume.from_array(block, _zarr_io.shifted_affine(vol.affine, lo), metadata=metadata)
 
 
-def save(volume, path, *, encoding="gzip", chunks=None):
+def save(volume, path, *, encoding="gzip", compression=None, chunks=None):
     """Write a volume, in the format its extension names (WRITABLE).
 
     The file is written under a temporary name and renamed when complete. NIfTI gets the affine
@@ -67,6 +67,8 @@ def save(volume, path, *, encoding="gzip", chunks=None):
         volume: the Volume.
         path: output path; its extension picks the format.
         encoding: NRRD data encoding, "gzip" (default) or "raw".
+        compression: how hard compressed formats (NRRD's gzip, .nii.gz, .vdb) compress: "fast",
+            "default", "best", or a level 1-9. None: "default".
         chunks: Zarr chunk shape (default (128, 128, 128), cut to the volume).
 
     Raises:
@@ -74,7 +76,7 @@ def save(volume, path, *, encoding="gzip", chunks=None):
     """
     if _formats.is_zarr_name(path):
         return _zarr_io.save(volume, path, chunks=chunks)
-    return _core.save(volume, path, encoding=encoding)
+    return _core.save(volume, path, encoding=encoding, compression=compression)
 
 
 # The format lists of the docstrings, from the registry (formats.py).

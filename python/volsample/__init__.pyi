@@ -101,6 +101,7 @@ def save(
     path: _Path,
     *,
     encoding: Literal["gzip", "raw"] = "gzip",
+    compression: Union[Literal["fast", "default", "best"], int, None] = None,
     chunks: Optional[Tuple[int, int, int]] = None,
 ) -> None: ...
 

@@ -28,11 +28,12 @@ struct Deflated {
 // One block: raw deflate of in[dict, dict + n), primed with in[0, dict) as
 // dictionary, ended by a sync flush that byte-aligns it (the last block by
 // Z_FINISH).
-void deflateBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool last, Deflated& d) {
+void deflateBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool last, int level,
+                  Deflated& d) {
   d.length = n;
   d.crc = crc32(0L, in + dict, static_cast<uInt>(n));
   z_stream zs{};
-  if (deflateInit2(&zs, 6, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+  if (deflateInit2(&zs, level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
     d.failed = true;
     return;
   }
@@ -83,7 +84,7 @@ void writeTrailer(AtomicFile& out, uLong crc, std::uint64_t size) {
 // the blocks are concatenated after one gzip header, followed by the combined
 // CRC-32 and the length: one ordinary gzip member. Fixed blocks make the
 // bytes the same for any number of threads.
-void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes) {
+void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes, int level) {
   const std::size_t blocks = std::max<std::size_t>(1, (size + kBlock - 1) / kBlock);
   out.write(kHeader, sizeof kHeader);
   uLong crc = crc32(0L, Z_NULL, 0);
@@ -96,14 +97,15 @@ void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes) 
       const std::size_t dict = std::min(kDict, pos);
       std::vector<std::uint8_t> scratch;
       const std::uint8_t* in = bytes(pos - dict, dict + n, scratch);
-      deflateBlock(in, dict, n, b + 1 == blocks, done[t]);
+      deflateBlock(in, dict, n, b + 1 == blocks, level, done[t]);
     });
     appendBlocks(out, done, crc);
   }
   writeTrailer(out, crc, size);
 }
 
-GzipWriter::GzipWriter(AtomicFile& out) : out_(out), crc_(crc32(0L, Z_NULL, 0)) {
+GzipWriter::GzipWriter(AtomicFile& out, int level)
+    : out_(out), level_(level), crc_(crc32(0L, Z_NULL, 0)) {
   out_.write(kHeader, sizeof kHeader);
 }
 
@@ -147,7 +149,8 @@ void GzipWriter::flush(bool final) {
       const std::size_t n = std::min(kBlock, pending_.size() - std::min(pending_.size(), pos));
       // The dictionary: the 32 KiB before the block in the stream.
       const std::size_t dict = std::min(kDict, pos);
-      deflateBlock(pending_.data() + pos - dict, dict, n, final && b + 1 == blocks, done[t]);
+      deflateBlock(pending_.data() + pos - dict, dict, n, final && b + 1 == blocks, level_,
+                   done[t]);
     });
     appendBlocks(out_, done, crc_);
   }

@@ -724,7 +724,7 @@ void writeNifti(const Volume& volume, const std::string& path, const NiftiWriteO
       std::memcpy(scratch.data() + fromHead, volume.data(), n - fromHead);
       return static_cast<const std::uint8_t*>(scratch.data());
     };
-    writeGzip(file, total, bytes);
+    writeGzip(file, total, bytes, options.gzipLevel);
   } else {
     file.write(prefix.data(), prefix.size());
     file.write(volume.data(), volume.byteSize());

@@ -15,6 +15,7 @@ NiftiWriteOptions niftiOptions(const VolumeWriteOptions& o) {
   if (const auto code = intOption(o.format, "qform_code")) n.qformCode = *code;
   n.labels = o.content == VolumeContent::Labels;
   n.frames = o.frames;
+  n.gzipLevel = compressionLevel(o.format, {kGzipFastLevel, kDefaultGzipLevel, kGzipBestLevel});
   return n;
 }
 
@@ -42,7 +43,8 @@ VolumeFormat niftiVolumeFormat() {
     writeNifti(v, path, niftiOptions(o));
   };
   f.options = {{"sform_code", "NIfTI sform_code (NIFTI_XFORM_*, 0..5)", {}, "2"},
-               {"qform_code", "NIfTI qform_code (NIFTI_XFORM_*, 0..5)", {}, "2"}};
+               {"qform_code", "NIfTI qform_code (NIFTI_XFORM_*, 0..5)", {}, "2"},
+               compressionOption()};
   return f;
 }
 

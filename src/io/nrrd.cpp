@@ -496,8 +496,8 @@ std::string nrrdHeader(const Grid& g, DType dtype, const std::map<std::string, s
 // writeNrrd writes for the same volume.
 class NrrdStreamSink final : public VoxelSink {
  public:
-  NrrdStreamSink(std::string path, NrrdEncoding encoding)
-      : path_(std::move(path)), encoding_(encoding) {}
+  NrrdStreamSink(std::string path, NrrdEncoding encoding, int gzipLevel)
+      : path_(std::move(path)), encoding_(encoding), gzipLevel_(gzipLevel) {}
 
   void begin(const Grid& grid, const IndexBox& region, DType dtype,
              const std::map<std::string, std::string>& metadata) override {
@@ -510,7 +510,7 @@ class NrrdStreamSink final : public VoxelSink {
     depth_ = std::clamp<std::int64_t>(std::int64_t(16.0 * (1 << 20) / plane), 1, 64);
     file_ = std::make_unique<AtomicFile>(path_);
     file_->write(header.data(), header.size());
-    if (encoding_ == NrrdEncoding::Gzip) gzip_ = std::make_unique<GzipWriter>(*file_);
+    if (encoding_ == NrrdEncoding::Gzip) gzip_ = std::make_unique<GzipWriter>(*file_, gzipLevel_);
   }
   std::int64_t slabDepth() const override { return depth_; }
   SlabView acquire(const IndexBox& box) override {
@@ -535,6 +535,7 @@ class NrrdStreamSink final : public VoxelSink {
  private:
   std::string path_;
   NrrdEncoding encoding_;
+  int gzipLevel_;
   DType dtype_ = DType::UInt8;
   std::int64_t depth_ = 1;
   std::unique_ptr<AtomicFile> file_;
@@ -544,12 +545,12 @@ class NrrdStreamSink final : public VoxelSink {
 
 }  // namespace
 
-std::unique_ptr<VoxelSink> nrrdSink(const std::string& path, NrrdEncoding encoding) {
-  return std::make_unique<NrrdStreamSink>(path, encoding);
+std::unique_ptr<VoxelSink> nrrdSink(const std::string& path, NrrdEncoding encoding, int gzipLevel) {
+  return std::make_unique<NrrdStreamSink>(path, encoding, gzipLevel);
 }
 
 void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encoding,
-               std::int64_t frames) {
+               std::int64_t frames, int gzipLevel) {
   if (frames < 1 || volume.grid().dims[2] % frames != 0)
     throw Error(fmt::format("{}: {} frames do not divide the volume's {} slices", path, frames,
                             volume.grid().dims[2]));
@@ -574,7 +575,7 @@ void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encod
     return static_cast<const std::uint8_t*>(scratch.data());
   };
   if (encoding == NrrdEncoding::Gzip) {
-    writeGzip(file, volume.byteSize(), bytes);
+    writeGzip(file, volume.byteSize(), bytes, gzipLevel);
   } else if (!swap) {
     file.write(volume.data(), volume.byteSize());
   } else {

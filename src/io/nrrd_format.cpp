@@ -11,6 +11,10 @@ NrrdEncoding encodingOf(const VolumeWriteOptions& o) {
   return textOption(o.format, "encoding", "gzip") == "raw" ? NrrdEncoding::Raw : NrrdEncoding::Gzip;
 }
 
+int gzipLevelOf(const VolumeWriteOptions& o) {
+  return compressionLevel(o.format, {kGzipFastLevel, kDefaultGzipLevel, kGzipBestLevel});
+}
+
 }  // namespace
 
 VolumeFormat nrrdVolumeFormat() {
@@ -20,12 +24,12 @@ VolumeFormat nrrdVolumeFormat() {
   f.read = readNrrd;
   f.grid = [](const std::string& path) { return ReferenceGrid{readNrrdGrid(path), {}}; };
   f.write = [](const Volume& v, const std::string& path, const VolumeWriteOptions& o) {
-    writeNrrd(v, path, encodingOf(o), o.frames);
+    writeNrrd(v, path, encodingOf(o), o.frames, gzipLevelOf(o));
   };
   f.sink = [](const std::string& path, const VolumeWriteOptions& o) {
-    return nrrdSink(path, encodingOf(o));  // streamed slab by slab
+    return nrrdSink(path, encodingOf(o), gzipLevelOf(o));  // streamed slab by slab
   };
-  f.options = {{"encoding", "NRRD data encoding", {"gzip", "raw"}, "gzip"}};
+  f.options = {{"encoding", "NRRD data encoding", {"gzip", "raw"}, "gzip"}, compressionOption()};
   return f;
 }
 

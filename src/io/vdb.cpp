@@ -148,6 +148,18 @@ std::uint64_t fullWordOf() {
   return w;
 }
 
+std::uint32_t compressionFlags(VdbCompression c) {
+  using namespace openvdb::io;
+  switch (c) {
+    case VdbCompression::Fast:
+      return COMPRESS_ACTIVE_MASK;
+    case VdbCompression::Default:
+      break;
+  }
+  // What io::File writes unless told otherwise (Blosc LZ4 with Debian's build).
+  return openvdb::io::Archive::DEFAULT_COMPRESSION_FLAGS;
+}
+
 }  // namespace
 
 namespace vdb_internal {
@@ -184,7 +196,7 @@ class Builder {
     }
   }
 
-  void write(const std::map<std::string, std::string>& metadata) {
+  void write(const std::map<std::string, std::string>& metadata, VdbCompression compression) {
     // 4. Prune, then the metadata, then the file.
     grid_->tree().prune();
     grid_->setName(std::string(kGridName));
@@ -208,6 +220,7 @@ class Builder {
       // No value statistics in the file's metadata: a pass over every value
       // (interior tiles included) that no reader needs.
       file.setGridStatsMetadataEnabled(false);
+      file.setCompression(compressionFlags(compression));
       file.write(openvdb::GridCPtrVec{grid_});
       file.close();
     } catch (const std::exception& e) {
@@ -357,7 +370,7 @@ class Builder {
 
 using vdb_internal::Builder;
 
-void writeVdb(const Volume& volume, const std::string& path) {
+void writeVdb(const Volume& volume, const std::string& path, VdbCompression compression) {
   const Grid& g = volume.grid();
   if (g.voxelCount() <= 0) fail(path, "cannot write an empty volume");
   if (volume.byteSize() != std::size_t(g.voxelCount()) * dtypeSize(volume.dtype()))
@@ -371,10 +384,11 @@ void writeVdb(const Volume& volume, const std::string& path) {
     slab.hi[2] = std::min(g.dims[2], z + kLeaf);
     builder.add(slab, volume.data() + std::size_t(z) * plane);
   }
-  builder.write(volume.metadata());
+  builder.write(volume.metadata(), compression);
 }
 
-VdbFileSink::VdbFileSink(std::string path) : path_(std::move(path)) {}
+VdbFileSink::VdbFileSink(std::string path, VdbCompression compression)
+    : path_(std::move(path)), compression_(compression) {}
 VdbFileSink::~VdbFileSink() = default;
 
 void VdbFileSink::begin(const Grid& grid, const IndexBox& region, DType dtype,
@@ -402,7 +416,7 @@ void VdbFileSink::commit(const SlabView& slab) {
 
 void VdbFileSink::finish() {
   if (!builder_) fail(path_, "internal error: VdbFileSink::finish before begin");
-  builder_->write(metadata_);
+  builder_->write(metadata_, compression_);
   builder_.reset();
   slab_ = {};
 }

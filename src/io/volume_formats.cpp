@@ -105,6 +105,15 @@ std::vector<FormatOption> formatOptions() {
   return out;
 }
 
+std::vector<std::string> formatsWithOption(std::string_view key) {
+  std::vector<std::string> names;
+  for (const VolumeFormat& f : volumeFormats())
+    if (std::any_of(f.options.begin(), f.options.end(),
+                    [&](const FormatOption& o) { return o.key == key; }))
+      names.push_back(f.name);
+  return names;
+}
+
 void checkFormatOptions(const FormatOptions& options) {
   const std::vector<FormatOption> known = formatOptions();
   for (const auto& entry : options) {

@@ -147,3 +147,19 @@ def test_metadata_can_be_replaced(vol, tmp_path):
     assert vol.metadata["note"] == "2.5"
     vs.save(vol, tmp_path / "m.nrrd")
     assert vs.load(tmp_path / "m.nrrd").metadata["note"] == "2.5"
+
+
+@pytest.mark.parametrize("suffix", [".nrrd", ".nii.gz", ".vdb"])
+def test_compression_changes_bytes_not_voxels(vol, tmp_path, suffix):
+    sizes = {}
+    for setting in ["fast", "default", "best", 1, 9]:
+        path = tmp_path / f"v_{setting}{suffix}"
+        vs.save(vol, path, compression=setting)
+        sizes[setting] = path.stat().st_size
+        back = vs.load(path)
+        np.testing.assert_allclose(back.density(), vol.density(), rtol=0, atol=1e-6)
+    if suffix != ".vdb":
+        assert sizes["best"] <= sizes["fast"]
+    with pytest.raises(vs.Error, match="compression must be"):
+        vs.save(vol, tmp_path / ("w" + suffix), compression="zstd")
+    assert not (tmp_path / ("w" + suffix)).exists()

@@ -25,9 +25,15 @@ class AtomicFile;
 using GzipStreamBytes = std::function<const std::uint8_t*(std::size_t pos, std::size_t n,
                                                           std::vector<std::uint8_t>& scratch)>;
 
-/// Writes the gzip member for stream bytes [0, size). Throws vs::Error naming
-/// out.path() when zlib fails or a write fails.
-void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes);
+/// zlib's levels for the "compression" option's fast, default and best
+/// (volume_format.h's compressionLevel), chosen by measurement of seconds
+/// against bytes on voxelized meshes (docs/FORMATS.md, "Compression").
+constexpr int kGzipFastLevel = 3, kDefaultGzipLevel = 6, kGzipBestLevel = 9;
+
+/// Writes the gzip member for stream bytes [0, size) at zlib level `level`
+/// (1-9). Throws vs::Error naming out.path() when zlib fails or a write fails.
+void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes,
+               int level = kDefaultGzipLevel);
 
 /// The same gzip member when the stream arrives in pieces of any size (a
 /// voxelizer's slabs): the same fixed blocks, so the bytes equal writeGzip's
@@ -35,7 +41,7 @@ void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes);
 /// gzip header on construction; finish() writes the rest.
 class GzipWriter {
  public:
-  explicit GzipWriter(AtomicFile& out);
+  explicit GzipWriter(AtomicFile& out, int level = kDefaultGzipLevel);
   void append(const std::uint8_t* data, std::size_t n);
   void finish();
 
@@ -43,6 +49,7 @@ class GzipWriter {
   void flush(bool final);
 
   AtomicFile& out_;
+  int level_;
   std::vector<std::uint8_t> pending_;  // [dict_ bytes of dictionary | undeflated stream]
   std::size_t dict_ = 0;
   std::uint64_t total_ = 0;

@@ -25,6 +25,7 @@
 #include <string>
 
 #include "volsample/core/volume.h"
+#include "volsample/io/gzip_writer.h"
 
 namespace vs {
 
@@ -84,6 +85,8 @@ struct NiftiWriteOptions {
   /// Integer labels (`--labels`): scl_slope 1 (the stored values themselves),
   /// intent NIFTI_INTENT_LABEL, cal_max the largest label.
   bool labels = false;
+  /// zlib's level (1-9) for .nii.gz.
+  int gzipLevel = kDefaultGzipLevel;
 };
 
 /// Writes NIfTI-1 as above, gzip-compressed when the path ends in ".gz"

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "volsample/core/volume.h"
+#include "volsample/io/gzip_writer.h"
 #include "volsample/voxelize/voxel_sink.h"
 
 namespace vs {
@@ -27,15 +28,18 @@ enum class NrrdEncoding { Raw, Gzip };
 /// `frames` > 1 (`--fractions`): the volume holds that many volumes one
 /// after another along z, written as a 4D NRRD (the 4th axis of kind
 /// "list", space direction "none") on the grid of the first nz / frames slices.
+/// `gzipLevel`: zlib's level for the gzip encoding (1-9).
 void writeNrrd(const Volume& volume, const std::string& path,
-               NrrdEncoding encoding = NrrdEncoding::Gzip, std::int64_t frames = 1);
+               NrrdEncoding encoding = NrrdEncoding::Gzip, std::int64_t frames = 1,
+               int gzipLevel = kDefaultGzipLevel);
 
 /// The voxelizer's streaming NRRD output: the header when voxelizing starts,
 /// then each z-slab (a few MiB, through one reused buffer) compressed and
 /// written as it completes, so the dense grid is never allocated. The file
 /// equals writeNrrd's for the same volume, byte for byte.
 std::unique_ptr<VoxelSink> nrrdSink(const std::string& path,
-                                    NrrdEncoding encoding = NrrdEncoding::Gzip);
+                                    NrrdEncoding encoding = NrrdEncoding::Gzip,
+                                    int gzipLevel = kDefaultGzipLevel);
 
 /// Reads an attached-header NRRD: encodings raw, gzip/gz and ascii/text;
 /// little or big endian; `space directions` (any orthogonal axes: the Grid

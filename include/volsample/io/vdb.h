@@ -36,10 +36,18 @@ namespace vdb_internal {
 class Builder;  // the OpenVDB tree being built (src/io/vdb.cpp)
 }
 
+/// How a .vdb file's leaf buffers are compressed (the "compression" option):
+/// each stores only its active values (OpenVDB's active-mask compression),
+/// then nothing more (Fast), or Blosc LZ4 as OpenVDB does by default
+/// (Default, which is also "best": OpenVDB's zlib option made bunny00 at
+/// --res 1024 1.7x larger than Blosc, as large as no codec; docs/FORMATS.md).
+enum class VdbCompression { Fast, Default };
+
 /// Dense to sparse, as above, atomically (a temporary name in the same
 /// folder, then a rename; nothing is left behind on error). Throws vs::Error
 /// naming the file.
-void writeVdb(const Volume& volume, const std::string& path);
+void writeVdb(const Volume& volume, const std::string& path,
+              VdbCompression compression = VdbCompression::Default);
 
 /// Reads the FloatGrid named "density" (else the file's first FloatGrid) into
 /// a dense Volume. Dims and dtype come from volsample_dims / volsample_dtype
@@ -67,7 +75,7 @@ Grid readVdbGrid(const std::string& path);
 /// so the file equals writeVdb() of the dense volume of the region.
 class VdbFileSink : public VoxelSink {
  public:
-  explicit VdbFileSink(std::string path);
+  explicit VdbFileSink(std::string path, VdbCompression compression = VdbCompression::Default);
   ~VdbFileSink() override;
   VdbFileSink(const VdbFileSink&) = delete;
   VdbFileSink& operator=(const VdbFileSink&) = delete;
@@ -81,6 +89,7 @@ class VdbFileSink : public VoxelSink {
 
  private:
   std::string path_;
+  VdbCompression compression_;
   IndexBox region_;
   DType dtype_ = DType::UInt8;
   std::vector<std::uint8_t> slab_;  // the reused slab buffer

@@ -46,6 +46,10 @@ const VolumeFormat& outputFormat(const std::string& path, VolumeContent content)
 /// share is listed once): what `--encoding` and the like check against.
 std::vector<FormatOption> formatOptions();
 
+/// The names of the formats that declare write option `key`, in registry
+/// order ("NRRD, NIfTI-1 or OpenVDB" for "compression", in help texts).
+std::vector<std::string> formatsWithOption(std::string_view key);
+
 /// Throws vs::Error for a key that no format declares, or a value that the
 /// declaring format does not take ("encoding must be \"gzip\" or \"raw\"
 /// (got \"zip\")"). writeVolume and outputSink check their options with it.

@@ -188,7 +188,7 @@ def test_the_scene_is_scattered_once_and_tasks_stay_small(client, tmp_path):
     objects = [{"type": "sphere", "center": [4 + 8 * (n % 8), 4 + 8 * ((n // 8) % 8), 4 + 8 * (n // 64)],
                 "radius": 2.5} for n in range(8 * 8 * 6)]
     scene = {"grid": {"dims": [64, 64, 48]}, "objects": objects}
-    parses = lambda: sum(client.run(lambda: __import__("volsample.distributed").distributed.parsed_scenes).values())  # noqa: E731
+    parses = lambda: sum(client.run(lambda: __import__("volsample.distributed_worker").distributed_worker.parsed_scenes).values())  # noqa: E731
     before = parses()
     stats = {}
     arr = vsd.voxelize_to_zarr(scene, tmp_path / "many.zarr", chunks=16, client=client,

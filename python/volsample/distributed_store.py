@@ -1,0 +1,429 @@
+"""volsample.distributed's Zarr store: where voxelize_to_zarr writes, how each chunk is written,
+and the state that lets an interrupted run be found again and resumed (docs/DISTRIBUTED.md,
+"Resuming an interrupted run").
+
+On disk, for a path store NAME (a local or shared file system):
+
+    .NAME.in-progress/                 the array while the run goes (a deterministic name beside
+                                       NAME, so a later call finds it), renamed to NAME at the end
+        .zarray, i/j/k                 the Zarr array and its chunks
+        .volsample-run/run             the run record (JSON): the fingerprint of the scene and of
+                                       every option that changes a byte, and the task group
+        .volsample-run/done/t-I-J-K    one marker per finished task (JSON: its block, and each
+                                       chunk it stored with its size and CRC-32), written after
+                                       the task's chunks
+        .volsample-run/tmp/            chunk files being written, renamed into place when whole
+
+A URL or store object holds the same keys in place (object stores have no rename). At the end
+the attributes are written, .volsample-run is removed, and (path stores) the folder is renamed.
+
+Guarantees: a chunk file of a path store is complete or absent (written to tmp/, then
+os.replace); a task counts as finished only through its marker, and a resumed run keeps a
+finished task's chunks only when each one is there with the size and CRC-32 its marker records
+(a truncated or damaged chunk makes the task run again), so stores whose writes are not atomic
+(an object store's PUT is; fsspec's local files are not) resume correctly too.
+"""
+
+import hashlib
+import json
+import os
+import shutil
+import uuid
+import zlib
+
+import numpy as np
+
+from ._core import Error, __version__
+from . import zarr_io
+
+RUN_DIR = ".volsample-run"
+RECORD_KEY = RUN_DIR + "/run"
+DONE_DIR = RUN_DIR + "/done"
+RECORD_FORMAT = 1
+
+
+def in_progress_path(final):
+    """The deterministic in-progress name beside a path store's final name."""
+    parent, name = os.path.split(final.rstrip("/"))
+    return os.path.join(parent, f".{name}.in-progress")
+
+
+# --------------------------------------------------------------------------------------------
+# Stores: plain files (a path) or a zarr store mapping (a URL, a store object)
+
+
+class LocalDir:
+    """A Zarr array folder written with plain file operations; each file goes through a
+    temporary name in .volsample-run/tmp and os.replace, so it is complete or absent."""
+
+    def __init__(self, root):
+        self.root = root
+
+    def describe(self):
+        return self.root
+
+    def _path(self, key):
+        return os.path.join(self.root, *key.split("/"))
+
+    def _mkdirs(self, folder):
+        # Only below the root: a run whose folder was removed (the call failed) writes nothing.
+        missing = []
+        while folder != self.root and not os.path.isdir(folder):
+            missing.append(folder)
+            folder = os.path.dirname(folder)
+        for f in reversed(missing):
+            try:
+                os.mkdir(f)
+            except FileExistsError:  # another task made it meanwhile
+                pass
+
+    def write(self, key, data):
+        path = self._path(key)
+        self._mkdirs(os.path.dirname(path))
+        tmp = os.path.join(self.root, RUN_DIR, "tmp", uuid.uuid4().hex)
+        try:
+            with open(tmp, "wb") as f:
+                f.write(data)
+            os.replace(tmp, path)
+        except BaseException:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+            raise
+
+    def read(self, key):
+        try:
+            with open(self._path(key), "rb") as f:
+                return f.read()
+        except (FileNotFoundError, NotADirectoryError, IsADirectoryError):
+            return None
+
+    def delete(self, key):
+        try:
+            os.unlink(self._path(key))
+        except (FileNotFoundError, NotADirectoryError):
+            pass
+
+    def listdir(self, key):
+        try:
+            return os.listdir(self._path(key))
+        except (FileNotFoundError, NotADirectoryError):
+            return []
+
+    def start(self):
+        os.makedirs(os.path.join(self.root, RUN_DIR, "tmp"), exist_ok=True)
+        os.makedirs(os.path.join(self.root, DONE_DIR), exist_ok=True)
+
+    def remove_run_state(self):
+        shutil.rmtree(os.path.join(self.root, RUN_DIR), ignore_errors=True)
+
+
+class MappingStore:
+    """A zarr store (an FSStore for a URL, or the store object given), keys written with
+    store[key] = bytes (an object store's PUT is atomic; the markers' CRC-32 cover the rest)."""
+
+    def __init__(self, store, storage_options=None):
+        self.store = store
+        self.storage_options = storage_options
+        self._mapping = None
+
+    def __getstate__(self):
+        return {"store": self.store, "storage_options": self.storage_options}
+
+    def __setstate__(self, state):
+        self.__init__(state["store"], state["storage_options"])
+
+    def describe(self):
+        return self.store if isinstance(self.store, str) else type(self.store).__name__
+
+    @property
+    def mapping(self):
+        if self._mapping is None:
+            if isinstance(self.store, str):
+                import zarr.storage
+
+                self._mapping = zarr.storage.FSStore(self.store, **(self.storage_options or {}))
+            else:
+                self._mapping = self.store
+        return self._mapping
+
+    def write(self, key, data):
+        self.mapping[key] = data
+
+    def read(self, key):
+        try:
+            return bytes(self.mapping[key])
+        except KeyError:
+            return None
+
+    def delete(self, key):
+        try:
+            del self.mapping[key]
+        except KeyError:
+            pass
+
+    def listdir(self, key):
+        try:
+            return list(self.mapping.listdir(key))
+        except (KeyError, OSError):
+            return []
+
+    def start(self):
+        pass
+
+    def remove_run_state(self):
+        import zarr.storage
+
+        zarr.storage.rmdir(self.mapping, RUN_DIR)
+
+
+class Target:
+    """Where the tasks write: the zarr array (opened by zarr) and its store (written by us)."""
+
+    def __init__(self, store, storage_options=None):
+        self.store = store
+        self.storage_options = storage_options
+
+    def open(self, mode="r+", **kwargs):
+        import zarr
+
+        if isinstance(self.store, str) and self.storage_options:
+            kwargs["storage_options"] = self.storage_options
+        return zarr.open_array(self.store, mode=mode, **kwargs)
+
+    def files(self):
+        import zarr.storage as zs
+
+        if isinstance(self.store, str) and "://" not in self.store:
+            return LocalDir(self.store)
+        if type(self.store) is zs.DirectoryStore and not self.store.normalize_keys:
+            return LocalDir(self.store.path)
+        return MappingStore(self.store, self.storage_options)
+
+
+def check_store(store, storage_options=None):
+    """(final path or None, target): a path store is written beside itself and renamed; other
+    stores are written in place."""
+    import zarr.storage as zs
+
+    if isinstance(store, (str, bytes, os.PathLike)):
+        path = os.fsdecode(store)
+        if path.startswith("memory://"):
+            raise Error(f"store {path}: an in-memory store is private to each worker process; "
+                        "give a path or URL that every worker reaches")
+        if "://" in path and not path.startswith("file://"):
+            return None, Target(path, storage_options)  # an object store: written in place
+        path = path[len("file://"):] if path.startswith("file://") else path
+        path = os.path.abspath(path)
+        parent = os.path.dirname(path)
+        if not os.path.isdir(parent):
+            raise Error(f"store {path}: the folder {parent} does not exist")
+        zarr_io.check_replaceable(path)
+        return path, None
+    if isinstance(store, (zs.DirectoryStore, zs.FSStore)):
+        return None, Target(store)
+    raise Error(
+        f"store must be a path, a URL (fsspec: s3://, gs://, ...) or a zarr DirectoryStore / "
+        f"FSStore that every worker reaches (got {type(store).__name__}: an in-memory store "
+        "cannot be shared by worker processes)"
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# Chunks: encoded as zarr encodes them, written one by one, checked by size and CRC-32
+
+
+class Layout:
+    """What a task needs to encode its chunks (the array's .zarray, known on the client)."""
+
+    def __init__(self, shape, chunks, dtype, compressor, separator):
+        self.shape, self.chunks = tuple(shape), tuple(chunks)
+        self.dtype, self.compressor, self.separator = np.dtype(dtype), compressor, separator
+
+    def key(self, index):
+        return self.separator.join(str(int(i)) for i in index)
+
+    def chunk_indices(self, lo, hi):
+        ranges = [range(l // c, -(-h // c)) for l, h, c in zip(lo, hi, self.chunks)]
+        return [(i, j, k) for k in ranges[2] for j in ranges[1] for i in ranges[0]]
+
+    def encode(self, data):
+        """A chunk's stored bytes: F order, padded with 0 past the grid, then compressed."""
+        if data.shape == self.chunks:
+            buf = np.asfortranarray(data, dtype=self.dtype)
+        else:
+            buf = np.zeros(self.chunks, dtype=self.dtype, order="F")
+            buf[tuple(slice(0, n) for n in data.shape)] = data
+        if self.compressor is None:
+            return buf.tobytes(order="F")
+        return bytes(self.compressor.encode(buf))
+
+
+def write_chunks(files, layout, data, lo, hi, resumed):
+    """Stores each chunk of block [lo, hi) (voxels `data`) that holds a non-zero voxel, as zarr
+    with write_empty_chunks=False would; returns [[i, j, k, nbytes, crc32]] of those stored. On a
+    resumed run an all-zero chunk left by an earlier try is deleted."""
+    stored = []
+    for index in layout.chunk_indices(lo, hi):
+        c0 = [i * c for i, c in zip(index, layout.chunks)]
+        c1 = [min(a + c, n) for a, c, n in zip(c0, layout.chunks, layout.shape)]
+        part = data[tuple(slice(a - l, b - l) for a, b, l in zip(c0, c1, lo))]
+        key = layout.key(index)
+        if not part.any():  # as zarr's all_equal(0, chunk): -0.0 counts as 0
+            if resumed:
+                files.delete(key)
+            continue
+        encoded = layout.encode(part)
+        files.write(key, encoded)
+        stored.append([*map(int, index), len(encoded), zlib.crc32(encoded)])
+    return stored
+
+
+def marker_key(lo, chunks):
+    return DONE_DIR + "/t-" + "-".join(str(l // c) for l, c in zip(lo, chunks))
+
+
+def write_marker(files, layout, lo, hi, stored):
+    body = {"lo": list(lo), "hi": list(hi), "chunks": stored}
+    files.write(marker_key(lo, layout.chunks), json.dumps(body, separators=(",", ":")).encode())
+
+
+def kept_chunks(files, layout, lo, hi):
+    """The chunk count of a finished task whose marker and chunks are all intact, else None (the
+    task runs again: no marker, a marker cut short, a chunk missing, truncated or changed)."""
+    raw = files.read(marker_key(lo, layout.chunks))
+    if raw is None:
+        return None
+    try:
+        body = json.loads(raw)
+        if body["lo"] != list(lo) or body["hi"] != list(hi):
+            return None
+        entries = [(tuple(e[:3]), int(e[3]), int(e[4])) for e in body["chunks"]]
+    except (ValueError, KeyError, TypeError, IndexError):
+        return None
+    for index, nbytes, crc in entries:
+        data = files.read(layout.key(index))
+        if data is None or len(data) != nbytes or zlib.crc32(data) != crc:
+            return None
+    return len(entries)
+
+
+# --------------------------------------------------------------------------------------------
+# The run record: what a resumed run must share with the run it continues
+
+
+def _scene_files(state):
+    """{path: [size, mtime_ns]} of the files a scene recipe names (meshes, volumes, atom and
+    array files, a "like" reference), so that a changed input file refuses the resume."""
+    names, base = [], None
+    if state and state[0] == "scene" and len(state) >= 4:
+        base = state[3]
+
+        def walk(v, key=""):
+            if isinstance(v, dict):
+                for k, x in v.items():
+                    walk(x, k)
+            elif isinstance(v, list):
+                for x in v:
+                    walk(x, key)
+            elif isinstance(v, str) and (key == "like" or key.endswith("file")):
+                names.append(v)
+
+        try:
+            walk(json.loads(state[1]))
+        except ValueError:
+            pass
+    elif state and state[0] == "mesh":
+        names.append(state[1])
+    files = {}
+    for n in names:
+        p = n if os.path.isabs(n) or base is None else os.path.join(base, n)
+        try:
+            st = os.stat(p)
+            files[os.path.abspath(p)] = [st.st_size, st.st_mtime_ns]
+        except OSError:
+            files[os.path.abspath(p)] = None
+    return files
+
+
+def compressor_config(compressor):
+    import zarr.storage
+
+    if isinstance(compressor, str) and compressor == "default":
+        compressor = zarr.storage.default_compressor
+    return None if compressor is None else compressor.get_config()
+
+
+def fingerprint(sc, out_dtype, metadata, chunks, compressor, separator):
+    """Every input that changes a stored byte, by name (JSON values)."""
+    state = sc.__getstate__()
+    recipe = state[1] if state and state[0] == "scene" else repr(state)
+    meta = dict(metadata)
+    fp = {
+        "volsample": __version__,
+        "scene": hashlib.sha256(str(recipe).encode()).hexdigest(),
+        "files": _scene_files(state),
+        "grid": {"shape": list(sc.shape), "affine": np.asarray(sc.affine).tolist()},
+        "model": meta.pop("volsample_model", None),
+        "dtype": np.dtype(out_dtype).name,
+        "filter": meta.pop("volsample_filter", None),
+        "radius": meta.pop("volsample_filter_radius", None),
+        "sigma": meta.pop("volsample_filter_sigma", None),
+        "metadata": meta,
+        "chunks": list(chunks),
+        "compressor": compressor_config(compressor),
+        "dimension_separator": separator,
+    }
+    return json.loads(json.dumps(fp))
+
+
+def _short(v, width=60):
+    s = json.dumps(v)
+    return s if len(s) <= width else s[: width - 3] + "..."
+
+
+def differences(old, new):
+    """What differs between two fingerprints, as a readable list."""
+    out = []
+    for key in new:
+        a, b = old.get(key), new[key]
+        if a == b:
+            continue
+        if key == "scene":
+            out.append("the scene")
+        elif key == "files":
+            changed = sorted(set(a or {}) ^ set(b)) + sorted(
+                p for p in set(a or {}) & set(b) if a[p] != b[p])
+            out.append("the files the scene names (" + ", ".join(changed) + ")")
+        elif key == "metadata":
+            keys = sorted(k for k in set(a or {}) | set(b) if (a or {}).get(k) != b.get(k))
+            out.append("the scene's metadata (" + ", ".join(keys) + ")")
+        else:
+            out.append(f"{key} ({_short(a)} there, {_short(b)} now)")
+    return out
+
+
+def write_record(files, fp, group):
+    body = {"format": RECORD_FORMAT, "fingerprint": fp, "group": list(group)}
+    files.write(RECORD_KEY, json.dumps(body, indent=1).encode())
+
+
+def read_record(files):
+    """The run record, or None when there is none (or it is unreadable: a run that never
+    started a task)."""
+    raw = files.read(RECORD_KEY)
+    if raw is None:
+        return None
+    try:
+        body = json.loads(raw)
+        if body.get("format") != RECORD_FORMAT:
+            return None
+        return body
+    except (ValueError, AttributeError):
+        return None
+
+
+def finished_markers(files):
+    """The names of the finished tasks' markers (t-I-J-K)."""
+    return set(files.listdir(DONE_DIR))

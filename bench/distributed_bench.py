@@ -295,7 +295,7 @@ def main():
     # so "single process, 1 thread" is one core throughout.
     numcodecs.blosc.use_threads = False
     # glibc's mmap/trim thresholds as volsample's Dask tasks set them in the workers
-    # (distributed._tune_malloc), so both sides reuse their chunk-sized buffers.
+    # (distributed_worker._tune_malloc), so both sides reuse their chunk-sized buffers.
     libc = ctypes.CDLL("libc.so.6")
     libc.mallopt(-3, 64 << 20)   # M_MMAP_THRESHOLD
     libc.mallopt(-1, 256 << 20)  # M_TRIM_THRESHOLD

@@ -286,6 +286,8 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
         try:
             _wait(futures, progress, timeout, where)
         except Error as e:
+            if not note:
+                raise
             raise Error(f"{e}{note}") from e
         results = []
         for f, (lo, hi, _) in zip(futures, p.tasks):

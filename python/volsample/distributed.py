@@ -165,6 +165,11 @@ def _resumable_state(files, target, fp, shape, chunks, out_dtype, where):
     if diff:
         raise Error(f"{where}: resume=True found an interrupted run of another job: it differs in "
                     + "; ".join(diff) + "; resume=False replaces it")
+    group = record.get("group")
+    if not (isinstance(group, list) and len(group) == 3
+            and all(isinstance(g, int) and g > 0 for g in group)):
+        raise Error(f"{where}: the interrupted run's record has no valid task grouping "
+                    f"(got {group!r}); resume=False replaces it")
     try:
         arr = target.open(mode="r+")
     except (ValueError, KeyError, OSError):

@@ -410,18 +410,16 @@ def write_record(files, fp, group):
 
 
 def read_record(files):
-    """The run record, or None when there is none (or it is unreadable: a run that never
-    started a task)."""
+    """The run record (a dict; its "format" is checked by the caller), or None when there is
+    none or it is unreadable (a run killed while starting, before its first task)."""
     raw = files.read(RECORD_KEY)
     if raw is None:
         return None
     try:
         body = json.loads(raw)
-        if body.get("format") != RECORD_FORMAT:
-            return None
-        return body
-    except (ValueError, AttributeError):
+    except ValueError:
         return None
+    return body if isinstance(body, dict) else None
 
 
 def finished_markers(files):

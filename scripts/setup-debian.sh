@@ -19,6 +19,8 @@ packages=(
   # Test only: tests/formats_test.cpp reads our .nii.gz and .vdb files with
   # the formats' own Python readers (skipped when they are absent).
   python3-nibabel python3-openvdb
+  # Test only: tests/python/test_mrc.py validates and reads our .mrc maps with mrcfile.
+  python3-mrcfile
 )
 
 missing=()

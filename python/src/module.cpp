@@ -273,7 +273,8 @@ Raises:
 The file is written under a temporary name and renamed when complete. NIfTI
 gets the affine as sform and qform and scl_slope = 1/255 (uint8) or 1/65535
 (uint16), so a reader's scaled data is D; .vdb gets a sparse FloatGrid
-"density" of D.
+"density" of D; .mrc / .map an MRC2014 map (mode 2, or mode 6 holding the
+uint8 or uint16 values; voxel_size = spacing; axis-aligned grids only).
 
 Args:
     volume: the Volume.

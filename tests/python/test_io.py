@@ -70,7 +70,10 @@ def test_format_list_comes_from_the_registry_plus_zarr(vol, tmp_path):
     assert names[-1] == "Zarr" and names.count("Zarr") == 1
     assert ("NRRD", (".nrrd",), True) in listed
     assert ("NIfTI-1 header/image pair", (".hdr", ".hdr.gz"), False) in listed
-    assert formats.output_suffixes() == (".nrrd", ".nii", ".nii.gz", ".vdb", ".zarr")
+    assert formats.output_suffixes() == (
+        ".nrrd", ".nii", ".nii.gz", ".vdb", ".mrc", ".map", ".zarr"
+    )
+    assert ("MRC2014", (".mrc", ".map"), True) in listed
     assert ".hdr" in formats.input_suffixes() and ".hdr" not in formats.output_suffixes()
     assert distributed.SUFFIXES == formats.output_suffixes()
     # Every C++ format the list names really saves and loads by its extension.

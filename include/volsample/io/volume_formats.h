@@ -14,6 +14,8 @@
 //   .hdr             NIfTI-1 header/image pairs, read only
 //   .vdb             OpenVDB (io/vdb.h): one FloatGrid "density", fog volume,
 //                    written sparse, straight from the voxelizer (a sink)
+//   .mrc, .map       MRC2014 maps (io/mrc.h): mode 2 / 6, voxel size = spacing,
+//                    streamed slab by slab; axis-aligned densities only
 // Any other extension is an error that lists the ones that work.
 #pragma once
 

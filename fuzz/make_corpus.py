@@ -135,6 +135,40 @@ put("mesh", "tri.gltf", json.dumps({
     "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
                   {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]}))
 
+# --- mrc: MRC2014 maps like tests/io_mrc_test.cpp's (both byte orders, modes 0, 1, 2, 6, 12,
+# a permuted axis mapping, volsample's JSON extended header)
+def mrc(n, mode, data, mapping=(1, 2, 3), start=(0, 0, 0), origin=(0, 0, 0), ext=b"", big=False):
+    e = ">" if big else "<"
+    h = bytearray(1024)
+    struct.pack_into(e + "3i", h, 0, *n)
+    struct.pack_into(e + "i", h, 12, mode)
+    struct.pack_into(e + "3i", h, 16, *start)
+    world = [0, 0, 0]
+    for c in range(3):
+        world[mapping[c] - 1] = n[c]
+    struct.pack_into(e + "3i", h, 28, *world)
+    struct.pack_into(e + "3f", h, 40, *(0.5 * w for w in world))
+    struct.pack_into(e + "3f", h, 52, 90, 90, 90)
+    struct.pack_into(e + "3i", h, 64, *mapping)
+    struct.pack_into(e + "ii", h, 88, 1, len(ext))
+    h[104:108] = b"MRCO" if ext else b"\0" * 4
+    struct.pack_into(e + "i", h, 108, 20140)
+    struct.pack_into(e + "3f", h, 196, *origin)
+    h[208:212] = b"MAP "
+    h[212:216] = b"\x11\x11\0\0" if big else b"\x44\x44\0\0"
+    return bytes(h) + ext + data
+
+
+put("mrc", "float32.mrc", mrc((2, 2, 2), 2, struct.pack("<8f", *range(8)), origin=(1.5, -2, 0.25)))
+note = json.dumps({"volsample": 1, "dtype": "uint8", "dims": [2, 2, 1], "origin": [0, 0, 0],
+                   "spacing": [0.5, 0.5, 0.5], "metadata": {"volsample_model": "paper"}})
+note += " " * (-len(note) % 4)
+put("mrc", "ours-uint8.mrc", mrc((2, 2, 1), 6, struct.pack("<4H", 0, 128, 255, 7), ext=note.encode()))
+put("mrc", "int8-permuted.map", mrc((3, 2, 2), 0, bytes(range(12)), mapping=(3, 1, 2), start=(1, 2, 3)))
+put("mrc", "int16-big.mrc", mrc((2, 1, 2), 1, struct.pack(">4h", -3, 4, 5, -6), big=True))
+put("mrc", "float16.mrc", mrc((2, 2, 1), 12, struct.pack("<4e", 0.5, -1, 2, 0)))
+
+
 # --- xyz
 for p in sorted((root / "examples" / "molecules").glob("*.xyz")):
     put("xyz", p.name, p.read_bytes())

@@ -2,7 +2,7 @@
 # Builds one libFuzzer target and runs it from its seed corpus.
 #
 #   scripts/fuzz.sh TARGET SECONDS [extra libFuzzer flags]
-#   TARGET: scene | nrrd | nifti | mesh | xyz | vdb | arrays   (fuzz/<TARGET>_fuzz.cpp)
+#   TARGET: scene | nrrd | nifti | mesh | xyz | vdb | arrays | mrc   (fuzz/<TARGET>_fuzz.cpp)
 #
 # The build is clang with -fsanitize=fuzzer,address,undefined in its own
 # folder ($FUZZ_BUILD_DIR, default build-fuzz; CI points it at its ASan build,

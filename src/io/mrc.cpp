@@ -461,13 +461,17 @@ void readOurExtension(std::FILE* f, MrcLayout& L) {
     return;
   while (!text.empty() && (text.back() == ' ' || text.back() == '\0')) text.pop_back();
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (!j.is_object() || j.value("volsample", 0) != 1) return;
+  // (Every access checks the type first: json::value() throws on a wrong one.)
+  if (!j.is_object()) return;
+  const auto marker = j.find("volsample");
+  if (marker == j.end() || !marker->is_number_integer() || marker->get<std::int64_t>() != 1) return;
   L.ours = true;
   if (const auto md = j.find("metadata"); md != j.end() && md->is_object())
     for (const auto& [key, value] : md->items())
       if (value.is_string()) L.metadata[key] = value.get<std::string>();
-  const std::string dtype = j.value("dtype", "");
-  L.narrow = dtype == "uint8" && L.h.mode == UInt16;  // narrowed after reading
+  const auto dtype = j.find("dtype");
+  L.narrow = dtype != j.end() && dtype->is_string() && dtype->get<std::string>() == "uint8" &&
+             L.h.mode == UInt16;  // narrowed after reading
   // The exact grid, while it agrees with the header's float32 fields
   // (another tool may have moved the map).
   auto triple = [&](const char* key) -> std::optional<Vec3> {

@@ -1,6 +1,7 @@
 #include "volsample/filters/density_table.h"
 
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,24 +17,36 @@ DensityTable::DensityTable(std::string name, double x0, double x1, int n, const 
   invDx_ = 1.0 / dx;
   last_ = n - 1;
   values_.resize(n);
-  std::vector<double> exact(n), errors(n);
+  // Interpolation error, measured where it is largest for a smooth profile:
+  // midpoints. Their direct values are computed with the samples.
+  const int checks = std::min(midpointChecks, n - 1);
+  auto checkedInterval = [&](int c) {
+    return static_cast<int>((static_cast<long long>(c) * (n - 1)) / checks);
+  };
+  std::vector<double> exact(n), errors(n), direct(checks);
   // Samples are independent, so they are computed in parallel; the result does
-  // not depend on the thread count.
-  tbb::parallel_for(0, n, [&](int i) { exact[i] = f(x0 + dx * i, &errors[i]); });
+  // not depend on the thread count (each value is one call of f, and the
+  // errors are maxima). Isolated: a thread waiting here takes no unrelated
+  // task, which could ask for a table being built (Eq1Tables' call_once).
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(0, n + checks, [&](int k) {
+      if (k < n) {
+        exact[k] = f(x0 + dx * k, &errors[k]);
+      } else {
+        double err = 0.0;
+        direct[k - n] = f(x0 + dx * (checkedInterval(k - n) + 0.5), &err);
+      }
+    });
+  });
   for (int i = 0; i < n; ++i) {
     values_[i] = static_cast<float>(exact[i]);
     quadratureError_ = std::max(quadratureError_, errors[i]);
     floatError_ = std::max(floatError_, std::abs(double(values_[i]) - exact[i]));
   }
-  // Interpolation error, measured where it is largest for a smooth profile: midpoints.
-  const int checks = std::min(midpointChecks, n - 1);
   for (int c = 0; c < checks; ++c) {
-    const int i = static_cast<int>((static_cast<long long>(c) * (n - 1)) / checks);
-    const double xm = x0 + dx * (i + 0.5);
-    double err = 0.0;
-    const double direct = f(xm, &err);
+    const int i = checkedInterval(c);
     const double lin = 0.5 * (exact[i] + exact[i + 1]);
-    interpolationError_ = std::max(interpolationError_, std::abs(direct - lin));
+    interpolationError_ = std::max(interpolationError_, std::abs(direct[c] - lin));
   }
 }
 
@@ -50,11 +63,13 @@ DensityTable2D::DensityTable2D(std::string name, double x0, double x1, int n, co
   invDx_ = 1.0 / dx;
   values_.resize(static_cast<std::size_t>(n_) * n_);
   std::vector<double> errors(values_.size());
-  tbb::parallel_for(0, n_, [&](int j) {
-    for (int i = 0; i < n_; ++i) {
-      const std::size_t k = static_cast<std::size_t>(j) * n_ + i;
-      values_[k] = static_cast<float>(f(x0 + dx * i, x0 + dx * j, &errors[k]));
-    }
+  tbb::this_task_arena::isolate([&] {  // as in DensityTable
+    tbb::parallel_for(0, n_, [&](int j) {
+      for (int i = 0; i < n_; ++i) {
+        const std::size_t k = static_cast<std::size_t>(j) * n_ + i;
+        values_[k] = static_cast<float>(f(x0 + dx * i, x0 + dx * j, &errors[k]));
+      }
+    });
   });
   for (double e : errors) quadratureError_ = std::max(quadratureError_, e);
   // Interpolation error at cell centres along the diagonal and one off-diagonal line.

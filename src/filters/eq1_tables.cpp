@@ -146,27 +146,79 @@ std::shared_ptr<Eq1Tables> Eq1Tables::forFilter(const Filter& filter) {
   return slot;
 }
 
-Eq1Tables::Eq1Tables(const Filter& filter) : filter_(filter) {
-  const double R = filter.radius();
-  // 4097 samples over 2R keep the linear interpolation error near 1e-7 for
-  // every kernel (it scales with the profile's curvature times dx²/8).
-  halfSpace_ = std::make_shared<DensityTable>(
-      "half-space", -R, R, 4097, [this](double s, double* e) { return halfSpaceDirect(s, e); });
-  planeMarginal_ = std::make_shared<DensityTable>(
-      "thin-plane", -R, R, 4097, [this](double z, double* e) { return planeMarginalDirect(z, e); });
-  radialMass_ =
-      std::make_shared<DensityTable>("radial-mass", 0.0, R, 4097, [this](double r, double* e) {
-        return integratePiecewise(
-            [this](double x) { return 4.0 * kPi * x * x * filter_.weight(x); }, 0.0, r, {}, e);
-      });
-  // The line marginal q(u) has a square-root edge at u = R; tabulated against
-  // L = sqrt(R² - u²), the half-length of the chord, it is smooth.
-  lineMarginal_ =
-      std::make_shared<DensityTable>("line-marginal", 0.0, R, 4097, [this, R](double L, double* e) {
-        return lineMarginalDirect(std::sqrt(std::max(0.0, R * R - L * L)), e);
-      });
-  integrator_ = std::make_unique<Eq1Integrator>(filter_, *radialMass_, *halfSpace_, 24, 64);
-  tableIntegrator_ = std::make_unique<Eq1Integrator>(filter_, *radialMass_, *halfSpace_, 48, 128);
+Eq1Tables::Eq1Tables(const Filter& filter) : filter_(filter) {}
+
+const DensityTable& Eq1Tables::lazy(LazyTable& slot,
+                                    const std::function<DensityTable()>& build) const {
+  // Read per voxel by some models: after the first build, one acquire load.
+  if (const DensityTable* t = slot.ready.load(std::memory_order_acquire)) return *t;
+  std::call_once(slot.once, [&] {
+    slot.table = std::make_unique<const DensityTable>(build());
+    std::lock_guard lock(mutex_);
+    built_.push_back(slot.table->name());
+  });
+  slot.ready.store(slot.table.get(), std::memory_order_release);
+  return *slot.table;
+}
+
+// 4097 samples over 2R keep the linear interpolation error near 1e-7 for
+// every kernel (it scales with the profile's curvature times dx²/8).
+const DensityTable& Eq1Tables::halfSpace() const {
+  return lazy(halfSpace_, [this] {
+    const double R = filter_.radius();
+    return DensityTable("half-space", -R, R, 4097,
+                        [this](double s, double* e) { return halfSpaceDirect(s, e); });
+  });
+}
+
+const DensityTable& Eq1Tables::planeMarginal() const {
+  return lazy(planeMarginal_, [this] {
+    const double R = filter_.radius();
+    return DensityTable("thin-plane", -R, R, 4097,
+                        [this](double z, double* e) { return planeMarginalDirect(z, e); });
+  });
+}
+
+const DensityTable& Eq1Tables::radialMass() const {
+  return lazy(radialMass_, [this] {
+    return DensityTable("radial-mass", 0.0, filter_.radius(), 4097, [this](double r, double* e) {
+      return integratePiecewise([this](double x) { return 4.0 * kPi * x * x * filter_.weight(x); },
+                                0.0, r, {}, e);
+    });
+  });
+}
+
+// The line marginal q(u) has a square-root edge at u = R; tabulated against
+// L = sqrt(R² - u²), the half-length of the chord, it is smooth.
+const DensityTable& Eq1Tables::lineMarginal() const {
+  return lazy(lineMarginal_, [this] {
+    const double R = filter_.radius();
+    return DensityTable("line-marginal", 0.0, R, 4097, [this, R](double L, double* e) {
+      return lineMarginalDirect(std::sqrt(std::max(0.0, R * R - L * L)), e);
+    });
+  });
+}
+
+const Eq1Integrator& Eq1Tables::integrator() const {
+  std::call_once(integratorsOnce_, [this] {
+    integrator_ = std::make_unique<Eq1Integrator>(filter_, radialMass(), halfSpace(), 24, 64);
+    tableIntegrator_ = std::make_unique<Eq1Integrator>(filter_, radialMass(), halfSpace(), 48, 128);
+    std::lock_guard lock(mutex_);
+    built_.push_back("integrators");
+  });
+  return *integrator_;
+}
+
+const Eq1Integrator& Eq1Tables::tableIntegrator() const {
+  integrator();
+  return *tableIntegrator_;
+}
+
+std::vector<std::string> Eq1Tables::builtTables() const {
+  std::lock_guard lock(mutex_);
+  std::vector<std::string> names = built_;
+  for (const auto& [key, table] : cache_) names.push_back(key);
+  return names;
 }
 
 Eq1Tables::~Eq1Tables() = default;
@@ -238,6 +290,7 @@ double Eq1Tables::tubeDirect(double a, double s, double* error) const {
     return rho + R <= a ? 1.0 : 0.0;
   }
   double innerErr = 0.0;
+  const DensityTable& q = lineMarginal();
   auto f = [&](double u) {
     double frac;
     if (rho < 1e-12 || u < 1e-12) {
@@ -246,11 +299,9 @@ double Eq1Tables::tubeDirect(double a, double s, double* error) const {
       const double c = (rho * rho + u * u - a * a) / (2.0 * rho * u);
       frac = std::acos(std::clamp(c, -1.0, 1.0)) / kPi;
     }
-    return frac == 0.0
-               ? 0.0
-               : (*lineMarginal_)(std::sqrt(std::max(0.0, R * R - u * u))) * 2.0 * kPi * u * frac;
+    return frac == 0.0 ? 0.0 : q(std::sqrt(std::max(0.0, R * R - u * u))) * 2.0 * kPi * u * frac;
   };
-  innerErr = lineMarginal_->maxError();
+  innerErr = q.maxError();
   // The arc share has square-root edges at the breakpoints: tanh-sinh handles
   // endpoint singularities where Gauss-Kronrod would subdivide endlessly.
   thread_local boost::math::quadrature::tanh_sinh<double> tanhSinh;
@@ -332,9 +383,10 @@ double Eq1Tables::quadrantDirect(double a, double b, double* error) const {
   // cross-section: D = ∫₀ᴿ q(u) u Θ(u) du, with q the filter's line marginal and
   // Θ the angle of the circle of radius u inside the quadrant.
   const double R = filter_.radius();
+  const DensityTable& line = lineMarginal();
   auto f = [&](double u) {
     if (u <= 0.0) return 0.0;
-    const double q = (*lineMarginal_)(std::sqrt(std::max(0.0, R * R - u * u)));
+    const double q = line(std::sqrt(std::max(0.0, R * R - u * u)));
     return q * u * quadrantArc(a, b, u);
   };
   // Between breakpoints the arc measure has square-root edges (acos near ±1);
@@ -345,7 +397,7 @@ double Eq1Tables::quadrantDirect(double a, double b, double* error) const {
   std::vector<double> br = {0.0, R, std::abs(a), std::abs(b), std::hypot(a, b)};
   std::sort(br.begin(), br.end());
   double v = 0.0;
-  const double err = lineMarginal_->maxError() * kPi * R * R + 1e-9;
+  const double err = line.maxError() * kPi * R * R + 1e-9;
   for (std::size_t i = 0; i + 1 < br.size(); ++i) {
     const double lo = br[i], hi = std::min(R, br[i + 1]);
     if (hi <= lo) continue;
@@ -400,6 +452,8 @@ const DensityTable2D& Eq1Tables::quadrant() const {
     quadrant_ = std::make_unique<DensityTable2D>(
         "box edge (quadrant)", -R, R, 193,
         [this](double a, double b, double* e) { return quadrantDirect(a, b, e); });
+    std::lock_guard lock(mutex_);
+    built_.push_back(quadrant_->name());
   });
   return *quadrant_;
 }
@@ -464,13 +518,13 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
       // A ball whose centre is R or farther from a convex entity along its
       // outward bisector does not reach it: exactly 0, not quadrature noise.
       if (d >= R && !base) return 0.0;
-      const double v = tableIntegrator_->density(*shape, outward * d, 1.0);
+      const double v = tableIntegrator().density(*shape, outward * d, 1.0);
       return base ? base(d) - v : v;
     });
   };
   switch (cls.kind) {
     case EntityKind::SolidFace:
-      return cached("face", [this] { return *halfSpace_; });
+      return cached("face", [this] { return halfSpace(); });
     case EntityKind::Sphere:
       return sphere(cls.param);
     case EntityKind::Tube:

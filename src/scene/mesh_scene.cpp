@@ -35,13 +35,13 @@ static Filter checkedFilter(const std::string& name, const MeshSceneOptions& o) 
   return Filter(o.filter);
 }
 
-// The Eq. 1 tables are built once per process (Eq1Tables::forFilter) by
-// voxelize(); building them now, on another core while the mesh is read and
-// analysed, takes their start-up time off the command's critical path.
+// The Eq. 1 tables are built once per process, on first use (Eq1Tables); the
+// one every mesh writer reads (the half-space profile) is built now, on another
+// core while the mesh is read and analysed, off the command's critical path.
 template <class F>
 static Scene withTablesBuilt(const Filter& filter, F&& makeScene) {
   tbb::task_group tables;
-  tables.run([&] { Eq1Tables::forFilter(filter); });
+  tables.run([&] { Eq1Tables::forFilter(filter)->halfSpace(); });
   try {
     Scene scene = makeScene();
     tables.wait();

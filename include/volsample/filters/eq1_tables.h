@@ -1,5 +1,8 @@
 // Density lookup tables computed from Eq. 1, one per kind of entity (Fig. 3),
-// cached per filter so no table is ever computed twice.
+// cached per filter so no table is ever computed twice, and built lazily: a
+// table is computed the first time it is asked for (thread-safe, once), so a
+// command pays only for the tables its scene and model read (the point model
+// reads none). The values do not depend on the order tables are asked for.
 //
 // All arguments are in voxel units (the filter radius R is in voxel units too).
 // Profile arguments are signed distances to the entity's surface, negative
@@ -17,10 +20,13 @@
 // Each table states its numerical error (DensityTable::maxError).
 #pragma once
 
+#include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "volsample/filters/density_table.h"
 #include "volsample/filters/filter.h"
@@ -36,14 +42,21 @@ class Eq1Tables {
 
   /// Shared instance per filter (tables are immutable once built).
   static std::shared_ptr<Eq1Tables> forFilter(const Filter& filter);
+  /// Builds no table: each is built on its first use.
   explicit Eq1Tables(const Filter& filter);
   ~Eq1Tables();
 
   const Filter& filter() const { return filter_; }
 
-  const DensityTable& halfSpace() const { return *halfSpace_; }
-  const DensityTable& planeMarginal() const { return *planeMarginal_; }
-  const DensityTable& radialMass() const { return *radialMass_; }
+  const DensityTable& halfSpace() const;
+  const DensityTable& planeMarginal() const;
+  const DensityTable& radialMass() const;
+  /// The filter integrated along a line, tabulated against the chord's half-length.
+  const DensityTable& lineMarginal() const;
+
+  /// The names of the tables built so far (the four above, the quadrant, the
+  /// integrators and the cached ones), for tests and diagnostics.
+  std::vector<std::string> builtTables() const;
 
   TablePtr slab(double thickness) const;
   TablePtr sphere(double radius) const;
@@ -67,21 +80,30 @@ class Eq1Tables {
   double planeMarginalDirect(double z, double* error = nullptr) const;
 
   /// The numerical Eq. 1 integrator used for entity tables and the exact model.
-  const Eq1Integrator& integrator() const { return *integrator_; }
+  const Eq1Integrator& integrator() const;
   /// A finer integrator for building tables.
-  const Eq1Integrator& tableIntegrator() const { return *tableIntegrator_; }
+  const Eq1Integrator& tableIntegrator() const;
 
  private:
+  // One lazily built base table.
+  struct LazyTable {
+    std::once_flag once;
+    std::unique_ptr<const DensityTable> table;
+    std::atomic<const DensityTable*> ready{nullptr};  // table, once built
+  };
+  const DensityTable& lazy(LazyTable& slot, const std::function<DensityTable()>& build) const;
   TablePtr cached(const std::string& key, const std::function<DensityTable()>& build) const;
   double lineMarginalDirect(double u, double* error) const;
 
   Filter filter_;
-  TablePtr halfSpace_, planeMarginal_, radialMass_, lineMarginal_;
-  std::unique_ptr<Eq1Integrator> integrator_, tableIntegrator_;
+  mutable LazyTable halfSpace_, planeMarginal_, radialMass_, lineMarginal_;
+  mutable std::once_flag integratorsOnce_;
+  mutable std::unique_ptr<Eq1Integrator> integrator_, tableIntegrator_;
   mutable std::once_flag quadrantOnce_;
   mutable std::unique_ptr<DensityTable2D> quadrant_;
   mutable std::mutex mutex_;
   mutable std::map<std::string, TablePtr> cache_;
+  mutable std::vector<std::string> built_;  // builtTables(), but the cached ones
 };
 
 }  // namespace vs

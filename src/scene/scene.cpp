@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <fstream>
+#include <map>
 #include <set>
-#include <sstream>
 
+#include "scene_grid.h"
 #include "volsample/core/error.h"
 #include "volsample/core/json_at.h"
 #include "volsample/io/volume_formats.h"
@@ -45,12 +47,7 @@ auto located(const JsonAt& n, F&& make) {
 
 // Resource limits (docs/RELIABILITY.md): inputs past them are refused before
 // any work, with the number they would need.
-constexpr int kMaxJsonDepth = 200;  // nesting of arrays and objects
-constexpr int kMaxCsgDepth = 64;    // csg nodes inside csg nodes
-// ~3.5e13, e.g. 32768^3: tiled runs (volsample.distributed) and sparse .vdb
-// output never allocate the whole grid; a dense volume is checked against the
-// machine's memory when it is allocated.
-constexpr double kMaxGridVoxels = double(1ull << 45);
+constexpr int kMaxCsgDepth = 64;  // csg nodes inside csg nodes
 
 struct ParseContext {
   double defaultThickness;                       // one voxel (smallest spacing)
@@ -118,15 +115,6 @@ std::filesystem::path filePath(const JsonAt& f, const ParseContext& ctx) {
   std::filesystem::path file = f.string();
   if (file.is_relative()) file = ctx.baseDir / file;
   return file;
-}
-
-// "spacing": one positive number or three.
-Vec3 parseSpacing(const JsonAt& s) {
-  if (!s.raw().is_array()) return Vec3(s.positive());
-  const Vec3 spacing = s.vec3();
-  for (int a = 0; a < 3; ++a)
-    if (!(spacing[a] > 0)) s.at(a).fail(fmt::format("must be positive (got {:g})", spacing[a]));
-  return spacing;
 }
 
 Object parseObject(const JsonAt& n, const ParseContext& ctx, json* material = nullptr);
@@ -349,6 +337,17 @@ std::string expectedTypes() {
   return list;
 }
 
+// A primitive's keys and the common ones, made once (not once per object).
+const std::set<std::string>& allowedKeys(const PrimitiveType* type) {
+  static const std::map<const PrimitiveType*, std::set<std::string>> keys = [] {
+    std::map<const PrimitiveType*, std::set<std::string>> m;
+    for (const PrimitiveType* t : primitiveTypes())
+      m[t] = withCommon({t->keys.begin(), t->keys.end()});
+    return m;
+  }();
+  return keys.at(type);
+}
+
 // One object; `material` receives its checked "material" (a CSG child's is
 // checked and dropped: the renderer reads the top-level objects' only).
 Object parseObject(const JsonAt& n, const ParseContext& ctx, json* material) {
@@ -374,184 +373,206 @@ Object parseObject(const JsonAt& n, const ParseContext& ctx, json* material) {
   if (!primitive)
     n.at("type").fail(
         fmt::format("unknown object type '{}' (expected {})", obj.type, expectedTypes()));
-  n.requireObject(withCommon({primitive->keys.begin(), primitive->keys.end()}));
+  n.requireObject(allowedKeys(primitive));
   obj.shape = applyTransform(n, primitive->parse(n, PrimitiveContext{ctx.defaultThickness}));
   return obj;
 }
 
-// An oriented grid's axes: three unit, mutually perpendicular world vectors
-// (to 1e-6: what a text file of rounded numbers holds), made exactly
-// orthonormal like a file's (grid.h).
-Mat3 parseDirections(const JsonAt& n) {
-  if (n.arraySize() != 3) n.fail("must be 3 vectors (the i, j and k axes' world directions)");
-  glm::dmat4 m(1.0);
-  for (int a = 0; a < 3; ++a) {
-    const JsonAt d = n.at(a);
-    const Vec3 v = d.vec3();
-    if (!(std::abs(glm::length(v) - 1.0) < 1e-6))
-      d.fail(fmt::format("must be a unit vector (length {:g})", glm::length(v)));
-    m[a] = glm::dvec4(v, 0.0);
+// One entry of the top-level "objects" list: an array type's objects, which
+// share its material, or one object with its record.
+void addTopLevelObject(const JsonAt& o, const ParseContext& ctx, const ObjectArrayContext& arrays,
+                       std::vector<Object>& objects, std::vector<SceneObjectInfo>& info) {
+  const json& raw = o.raw();
+  if (raw.is_object()) {
+    const auto type = raw.find("type");
+    if (type != raw.end() && type->is_string() &&
+        isObjectArrayType(type->get_ref<const std::string&>())) {
+      const json material = expandObjectArray(o, arrays, objects);
+      info.resize(objects.size(), SceneObjectInfo{material, {}});
+      return;
+    }
   }
-  Grid g;
-  if (const std::string why = gridFromMatrix({1, 1, 1}, m, g, 1e-6); !why.empty())
-    n.fail(fmt::format("must be orthonormal: {}", why));
-  return g.directions;
+  SceneObjectInfo record;
+  ParseContext top = ctx;
+  top.warnings = &record.warnings;
+  objects.push_back(parseObject(o, top, &record.material));
+  info.push_back(std::move(record));
 }
 
-Grid parseGrid(const JsonAt& n) {
-  n.requireObject({"dims", "origin", "spacing", "directions"});
-  Grid g;
-  const JsonAt dims = n.at("dims");
-  if (dims.arraySize() != 3) dims.fail("must be an array of 3 integers");
-  for (int a = 0; a < 3; ++a) {
-    const JsonAt d = dims.at(a);
-    const std::int64_t v = d.integer();
-    if (v <= 0) d.fail(fmt::format("must be positive (got {})", v));
-    if (v > 1 << 16) d.fail(fmt::format("is absurdly large ({} > 65536 voxels)", v));
-    g.dims[a] = v;
+// The top-level objects, read while the text is parsed (parseJsonText's
+// stream): each object's JSON becomes an Object and is dropped, so the list's
+// DOM is never held whole (a million spheres are ~1 GB of DOM, most of the
+// time spent in faulting its fresh pages in). Only for a plain "grid" given
+// before "objects" (the objects need its voxel size); else the DOM keeps the
+// list. The first object error is kept and raised where the scene's checks
+// reach "objects", so errors come in the order the DOM path gives them.
+struct ObjectStream {
+  std::filesystem::path baseDir;
+  std::size_t reserve = 0;  // objects to make room for: the text's most (untouched pages are free)
+  DatasetCache datasets;
+  ParseContext ctx{1.0};
+  ObjectArrayContext arrays;
+  bool active = false;
+  std::size_t count = 0;
+  std::exception_ptr error;
+  std::vector<Object> objects;
+  std::vector<SceneObjectInfo> info;
+
+  bool begin(const json* root) {
+    active = false, count = 0, error = nullptr;
+    objects.clear(), info.clear();
+    if (!root) return false;
+    const auto g = root->find("grid");
+    if (g == root->end() || !g->is_object() || g->contains("from") || g->contains("like"))
+      return false;
+    try {
+      ctx = ParseContext{parseGrid(JsonAt(*g, "grid")).voxelUnit(), baseDir, &datasets};
+    } catch (...) {
+      return false;  // raised again, in order, by the scene's checks
+    }
+    arrays = ObjectArrayContext{baseDir, [this](const JsonAt& c) { return parseObject(c, ctx); },
+                                parseMaterial};
+    objects.reserve(reserve), info.reserve(reserve);
+    return active = true;
   }
-  if (const double voxels = double(g.dims[0]) * double(g.dims[1]) * double(g.dims[2]);
-      voxels > kMaxGridVoxels)
-    dims.fail(fmt::format(
-        "[{}, {}, {}] is {:.3g} voxels (at least {:.1f} TiB of memory), over the limit of {:.3g}",
-        g.dims[0], g.dims[1], g.dims[2], voxels, voxels / double(1ull << 40), kMaxGridVoxels));
-  if (n.has("origin")) g.origin = n.at("origin").vec3();
-  if (n.has("spacing")) g.spacing = parseSpacing(n.at("spacing"));
-  if (n.has("directions")) g.directions = parseDirections(n.at("directions"));
-  // The grid's far corner must be a finite world position (e.g. spacing 1e308 is not).
-  for (int a = 0; a < 3; ++a) {
-    const double far = g.origin[a] + g.spacing[a] * double(g.dims[a] - 1);
-    if (!(std::abs(far) < 1e300) || !(g.spacing[a] > 1e-300))
-      n.fail(fmt::format("origin + spacing * dims is not a usable world position on axis {}", a));
+  void element(json&& o, std::size_t index) {
+    ++count;
+    if (error) return;
+    try {
+      addTopLevelObject(JsonAt(o, fmt::format("objects[{}]", index)), ctx, arrays, objects, info);
+    } catch (...) {
+      error = std::current_exception();
+    }
   }
-  return g;
-}
+};
+
+Scene buildScene(const json& j, const std::filesystem::path& baseDir, ObjectStream* stream);
 
 }  // namespace
 
 Scene parseScene(const std::string& text, const std::string& sourceName,
                  const std::filesystem::path& baseDir) {
+  ObjectStream stream;
+  stream.baseDir = baseDir;
+  // A listed object takes at least ~40 characters ({"type":"box","min":[0,0,0],"max":[1,1,1]}).
+  stream.reserve = text.size() / 40;
+  JsonArrayStream objects{"objects", [&](const json* root) { return stream.begin(root); },
+                          [&](json&& o, std::size_t i) { stream.element(std::move(o), i); }};
   json j;
   try {
-    // The parser itself is iterative, but copying and printing a json value
-    // recurse: refuse absurd nesting while parsing.
-    j = json::parse(text, [&](int depth, json::parse_event_t, json&) {
-      if (depth > kMaxJsonDepth)
-        throw Error(fmt::format("{}: invalid JSON: nested more than {} levels deep", sourceName,
-                                kMaxJsonDepth));
-      return true;
-    });
-  } catch (const json::exception& e) {
-    // parse_error carries "line L, column C"; out_of_range (e.g. 1e999) only the token.
-    std::string msg = e.what();
-    if (auto p = msg.find("] "); p != std::string::npos) msg = msg.substr(p + 2);
-    // out_of_range names only the token; find it in the text for a line and column.
-    if (auto q = msg.find("parsing '"); q != std::string::npos && e.id == 406) {
-      const std::string token = msg.substr(q + 9, msg.find('\'', q + 9) - (q + 9));
-      if (auto at = text.find(token); at != std::string::npos) {
-        const auto line = 1 + std::count(text.begin(), text.begin() + long(at), '\n');
-        const auto lineStart = text.rfind('\n', at);
-        const auto column = at - (lineStart == std::string::npos ? 0 : lineStart + 1) + 1;
-        msg = fmt::format("line {}, column {}: {}", line, column, msg);
-      }
-    }
-    throw Error(fmt::format("{}: invalid JSON: {}", sourceName, msg));
+    j = parseJsonText(text, kMaxSceneJsonDepth, &objects);
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", sourceName, e.what()));
   }
   try {
-    Scene scene;
-    const JsonAt root(j, "");
-    root.requireObject({"grid", "filter", "model", "dtype", "objects", "camera", "lights", "render",
-                        "description"});
-    DatasetCache datasets;
-    const JsonAt gridNode = root.at("grid");
-    if (gridNode.raw().is_object() && gridNode.has("from")) {
-      // The dataset's own grid (docs/SAMPLED.md): primitives are voxelized
-      // straight onto the scan's lattice, which is then not resampled at all.
-      gridNode.requireObject({"from"});
-      const JsonAt from = gridNode.at("from");
-      const std::string name = from.string();
-      std::string vpath;
-      const json* vj =
-          root.has("objects") ? findNamed(j["objects"], name, "objects", vpath) : nullptr;
-      if (!vj || !vj->contains("type") || (*vj)["type"] != "volume")
-        from.fail(fmt::format("no \"volume\" object named '{}'", name));
-      const Object v = parseObject(JsonAt(*vj, vpath), ParseContext{1.0, baseDir, &datasets});
-      // A "volume" object's field is the SampledField parseVolume made.
-      const auto g = static_cast<const SampledField*>(v.sampled())->lattice();
-      if (!g)
-        from.fail(fmt::format(
-            "volume '{}' is placed by a sheared affine, so its lattice is no grid; give dims, "
-            "origin, spacing and directions instead",
-            name));
-      scene.grid = *g;
-    } else if (gridNode.raw().is_object() && gridNode.has("like")) {
-      // Any volume file's grid, without its data (spec: "grid": {"like": FILE}).
-      gridNode.requireObject({"like"});
-      const JsonAt like = gridNode.at("like");
-      const std::string file = (baseDir / like.string()).string();
-      const ReferenceGrid ref = located(like, [&] { return readVolumeGrid(file); });
-      scene.grid = ref.grid;
-      scene.outputOptions = ref.writeOptions;
-    } else {
-      scene.grid = parseGrid(gridNode);
-    }
-    if (root.has("filter")) {
-      const JsonAt f = root.at("filter");
-      f.requireObject({"kernel", "radius", "sigma"});
-      if (f.has("kernel")) {
-        const JsonAt k = f.at("kernel");
-        scene.filter.kernel = located(k, [&] { return parseKernel(k.string()); });
-      }
-      if (f.has("radius")) scene.filter.radius = f.at("radius").positive();
-      if (f.has("sigma")) scene.filter.sigma = f.at("sigma").positive();
-      located(f, [&] { Filter check(scene.filter); });
-    }
-    if (root.has("model")) {
-      const JsonAt m = root.at("model");
-      scene.model = located(m, [&] { return parseModel(m.string()); });
-    }
-    if (root.has("dtype")) {
-      const JsonAt d = root.at("dtype");
-      scene.dtype = located(d, [&] { return parseDType(d.string()); });
-    }
-    if (root.has("description")) root.at("description").string();
-    const ParseContext ctx{scene.grid.voxelUnit(), baseDir, &datasets};
-    const JsonAt objs = root.at("objects");
-    const std::size_t count = objs.arraySize();
-    // Array types (spheres, capsules, lattice: object_arrays.h) stand for many objects.
-    const ObjectArrayContext arrays{baseDir, [&](const JsonAt& c) { return parseObject(c, ctx); },
-                                    parseMaterial};
-    for (std::size_t i = 0; i < count; ++i) {
-      const JsonAt o = objs.at(i);
-      const json& raw = o.raw();
-      if (raw.is_object() && raw.contains("type") && raw["type"].is_string() &&
-          isObjectArrayType(raw["type"].get<std::string>())) {
-        // The array's objects share its material.
-        const json material = expandObjectArray(o, arrays, scene.objects);
-        scene.objectInfo.resize(scene.objects.size(), SceneObjectInfo{material, {}});
-      } else {
-        SceneObjectInfo info;
-        ParseContext top = ctx;
-        top.warnings = &info.warnings;
-        scene.objects.push_back(parseObject(o, top, &info.material));
-        scene.objectInfo.push_back(std::move(info));
-      }
-    }
-    for (const char* k : {"camera", "render"}) {
-      if (root.has(k)) {
-        const JsonAt c = root.at(k);
-        if (!c.raw().is_object()) c.fail("must be an object");
-      }
-    }
-    if (root.has("lights")) root.at("lights").arraySize();
-    scene.camera = j.value("camera", json());
-    scene.lights = j.value("lights", json());
-    scene.render = j.value("render", json());
-    return scene;
+    return buildScene(j, baseDir, &stream);
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", sourceName, e.what()));
   }
 }
+
+Scene parseSceneJson(const json& j, const std::string& sourceName,
+                     const std::filesystem::path& baseDir) {
+  try {
+    return buildScene(j, baseDir, nullptr);
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", sourceName, e.what()));
+  }
+}
+
+namespace {
+
+Scene buildScene(const json& j, const std::filesystem::path& baseDir, ObjectStream* stream) {
+  Scene scene;
+  const JsonAt root(j, "");
+  root.requireObject(
+      {"grid", "filter", "model", "dtype", "objects", "camera", "lights", "render", "description"});
+  DatasetCache datasets;
+  const JsonAt gridNode = root.at("grid");
+  if (gridNode.raw().is_object() && gridNode.has("from")) {
+    // The dataset's own grid (docs/SAMPLED.md): primitives are voxelized
+    // straight onto the scan's lattice, which is then not resampled at all.
+    gridNode.requireObject({"from"});
+    const JsonAt from = gridNode.at("from");
+    const std::string name = from.string();
+    std::string vpath;
+    const json* vj =
+        root.has("objects") ? findNamed(j["objects"], name, "objects", vpath) : nullptr;
+    if (!vj || !vj->contains("type") || (*vj)["type"] != "volume")
+      from.fail(fmt::format("no \"volume\" object named '{}'", name));
+    const Object v = parseObject(JsonAt(*vj, vpath), ParseContext{1.0, baseDir, &datasets});
+    // A "volume" object's field is the SampledField parseVolume made.
+    const auto g = static_cast<const SampledField*>(v.sampled())->lattice();
+    if (!g)
+      from.fail(fmt::format(
+          "volume '{}' is placed by a sheared affine, so its lattice is no grid; give dims, "
+          "origin, spacing and directions instead",
+          name));
+    scene.grid = *g;
+  } else if (gridNode.raw().is_object() && gridNode.has("like")) {
+    // Any volume file's grid, without its data (spec: "grid": {"like": FILE}).
+    gridNode.requireObject({"like"});
+    const JsonAt like = gridNode.at("like");
+    const std::string file = (baseDir / like.string()).string();
+    const ReferenceGrid ref = located(like, [&] { return readVolumeGrid(file); });
+    scene.grid = ref.grid;
+    scene.outputOptions = ref.writeOptions;
+  } else {
+    scene.grid = parseGrid(gridNode);
+  }
+  if (root.has("filter")) {
+    const JsonAt f = root.at("filter");
+    f.requireObject({"kernel", "radius", "sigma"});
+    if (f.has("kernel")) {
+      const JsonAt k = f.at("kernel");
+      scene.filter.kernel = located(k, [&] { return parseKernel(k.string()); });
+    }
+    if (f.has("radius")) scene.filter.radius = f.at("radius").positive();
+    if (f.has("sigma")) scene.filter.sigma = f.at("sigma").positive();
+    located(f, [&] { Filter check(scene.filter); });
+  }
+  if (root.has("model")) {
+    const JsonAt m = root.at("model");
+    scene.model = located(m, [&] { return parseModel(m.string()); });
+  }
+  if (root.has("dtype")) {
+    const JsonAt d = root.at("dtype");
+    scene.dtype = located(d, [&] { return parseDType(d.string()); });
+  }
+  if (root.has("description")) root.at("description").string();
+  const ParseContext ctx{scene.grid.voxelUnit(), baseDir, &datasets};
+  const JsonAt objs = root.at("objects");
+  const std::size_t count = objs.arraySize();
+  if (stream && stream->active) {
+    // Read while parsing (ObjectStream), with the voxel size of this grid.
+    if (stream->ctx.defaultThickness != ctx.defaultThickness)
+      root.fail("\"grid\" is given again after \"objects\"");
+    if (stream->error) std::rethrow_exception(stream->error);
+    scene.objects = std::move(stream->objects);
+    scene.objectInfo = std::move(stream->info);
+  } else {
+    // Array types (spheres, capsules, lattice: object_arrays.h) stand for many objects.
+    const ObjectArrayContext arrays{baseDir, [&](const JsonAt& c) { return parseObject(c, ctx); },
+                                    parseMaterial};
+    scene.objects.reserve(count);
+    scene.objectInfo.reserve(count);
+    for (std::size_t i = 0; i < count; ++i)
+      addTopLevelObject(objs.at(i), ctx, arrays, scene.objects, scene.objectInfo);
+  }
+  for (const char* k : {"camera", "render"}) {
+    if (root.has(k)) {
+      const JsonAt c = root.at(k);
+      if (!c.raw().is_object()) c.fail("must be an object");
+    }
+  }
+  if (root.has("lights")) root.at("lights").arraySize();
+  scene.camera = j.value("camera", json());
+  scene.lights = j.value("lights", json());
+  scene.render = j.value("render", json());
+  return scene;
+}
+
+}  // namespace
 
 const SceneObjectInfo& Scene::info(std::size_t object) const {
   static const SceneObjectInfo none;
@@ -568,9 +589,19 @@ std::vector<std::string> Scene::warnings() const {
 Scene loadScene(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(fmt::format("{}: cannot open scene file", path.string()));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  Scene s = parseScene(ss.str(), path.string(), path.parent_path());
+  // One read into a string of the file's size (a stringstream copies a 100 MB
+  // scene several times); grown if the file is longer, e.g. a pipe.
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  std::string text(ec ? std::size_t(1) << 16 : std::size_t(size) + 1, '\0');
+  std::size_t used = 0;
+  while (in.read(text.data() + used, std::streamsize(text.size() - used))) {
+    used = text.size();
+    text.resize(2 * used);
+  }
+  if (in.bad()) throw Error(fmt::format("{}: cannot read scene file", path.string()));
+  text.resize(used + std::size_t(in.gcount()));
+  Scene s = parseScene(text, path.string(), path.parent_path());
   s.file = path;
   return s;
 }

@@ -1,12 +1,14 @@
 // Strict reading of JSON input (scene files, the renderer's blocks): a value
 // with its key path, so every error names the key it is about, e.g.
 // "objects[2].radius: must be positive (got -1)". Unknown keys are errors.
+// parseJsonText reads the text itself, in linear time, with a nesting limit.
 #pragma once
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -17,6 +19,28 @@
 #include "volsample/core/math.h"
 
 namespace vs {
+
+/// The DOM of JSON text, in time linear in its length. Throws vs::Error
+/// "invalid JSON: ..." with the line and column of a syntax error (and of an
+/// out-of-range number such as 1e999), or "invalid JSON: nested more than
+/// maxDepth levels deep" when arrays and objects nest deeper (copying and
+/// printing a DOM recurse), where json::parse would see the same point.
+///
+/// With `stream`, the elements of the top-level object's array `stream->key`
+/// are handed to stream->element one at a time as each is read, and that
+/// array stays empty in the DOM, so a long list is never held whole. At every
+/// occurrence of the key (a later duplicate replaces the earlier value, as in
+/// the DOM) stream->begin is called with the DOM so far (every earlier key is
+/// complete in it), or with null when the value is not an array; when begin
+/// returns false the array is kept in the DOM as usual. element must not
+/// throw (keep its errors for later): the text's own errors still come first.
+struct JsonArrayStream {
+  std::string key;
+  std::function<bool(const nlohmann::json* rootSoFar)> begin;
+  std::function<void(nlohmann::json&& element, std::size_t index)> element;
+};
+nlohmann::json parseJsonText(const std::string& text, int maxDepth,
+                             JsonArrayStream* stream = nullptr);
 
 class JsonAt {
  public:

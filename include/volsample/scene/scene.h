@@ -55,8 +55,19 @@ struct Scene {
 Scene loadScene(const std::filesystem::path& path);
 
 /// Parses scene JSON text; `sourceName` prefixes error messages and relative
-/// file paths ("volume" objects) resolve against `baseDir`.
+/// file paths ("volume" objects) resolve against `baseDir`. Linear in the
+/// text; JSON errors give the line and column.
 Scene parseScene(const std::string& text, const std::string& sourceName,
                  const std::filesystem::path& baseDir = {});
+
+/// The same from a JSON value already in memory (e.g. a Python dict converted
+/// without text, python/src/py_args.h): the checks and messages of parseScene
+/// after its JSON reading.
+Scene parseSceneJson(const nlohmann::json& scene, const std::string& sourceName,
+                     const std::filesystem::path& baseDir = {});
+
+/// How deep arrays and objects may nest in a scene (docs/RELIABILITY.md):
+/// copying and printing a JSON value recurse.
+constexpr int kMaxSceneJsonDepth = 200;
 
 }  // namespace vs

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <pybind11/numpy.h>
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -39,18 +40,132 @@ py::array asArray(const py::object& value, const std::string& what) {
   }
 }
 
-// json.dumps's fallback for what JSON does not know: numpy scalars and arrays
-// (their .tolist()) and paths; anything else stays a TypeError.
-py::object jsonDefault(const py::object& o) {
-  if (py::hasattr(o, "tolist")) return o.attr("tolist")();
-  if (py::isinstance(o, py::module_::import("os").attr("PathLike")))
-    return py::module_::import("os").attr("fspath")(o);
-  throw py::type_error(fmt::format("{} is not JSON serializable", typeName(o)));
-}
+// A scene dict as the JSON value json.dumps(scene, allow_nan=False) would
+// give after parsing (and with the same messages), built directly: no text
+// and no second parse. Numbers keep their JSON kinds (a non-negative int is
+// unsigned, as the parser makes it); numpy scalars and arrays are their
+// .tolist() (numeric arrays read straight from their buffer); paths are
+// strings. Nesting is limited as the text parser limits it.
+class SceneJson {
+ public:
+  nlohmann::json convert(const py::handle& o, int depth = 0) {
+    if (depth > vs::kMaxSceneJsonDepth)
+      throw vs::Error(fmt::format("scene: invalid JSON: nested more than {} levels deep",
+                                  vs::kMaxSceneJsonDepth));
+    if (o.is_none()) return nullptr;
+    if (PyBool_Check(o.ptr())) return o.ptr() == Py_True;
+    if (PyLong_Check(o.ptr())) return integer(o);
+    if (PyFloat_Check(o.ptr())) return real(PyFloat_AS_DOUBLE(o.ptr()));
+    if (PyUnicode_Check(o.ptr())) return text(o);
+    if (PyDict_Check(o.ptr())) {
+      nlohmann::json j = nlohmann::json::object();
+      for (const auto& [k, v] : py::reinterpret_borrow<py::dict>(o)) {
+        j[key(k)] = convert(v, depth + 1);
+      }
+      return j;
+    }
+    if (PyList_Check(o.ptr()) || PyTuple_Check(o.ptr())) {
+      nlohmann::json j = nlohmann::json::array();
+      const py::sequence seq = py::reinterpret_borrow<py::sequence>(o);
+      j.get_ref<nlohmann::json::array_t&>().reserve(seq.size());
+      for (const py::handle v : seq) j.push_back(convert(v, depth + 1));
+      return j;
+    }
+    if (py::isinstance<py::array>(o)) {
+      const py::array a = py::reinterpret_borrow<py::array>(o);
+      const char kind = a.dtype().kind();
+      const bool native = a.dtype().attr("isnative").cast<bool>();
+      if (native && a.ndim() + depth <= vs::kMaxSceneJsonDepth) {
+        if (kind == 'f' && a.itemsize() <= 8)
+          return fromArray<double>(a, [this](double v) { return real(v); });
+        if (kind == 'i') return fromArray<std::int64_t>(a, signedNumber);
+        if (kind == 'u') return fromArray<std::uint64_t>(a, unsignedNumber);
+        if (kind == 'b') return fromArray<bool>(a, [](bool v) { return nlohmann::json(v); });
+      }
+    }
+    // json.dumps's fallback (default=): numpy scalars and other arrays, then paths.
+    if (py::hasattr(o, "tolist")) return convert(call(o, "tolist"), depth);
+    if (py::isinstance(o, py::module_::import("os").attr("PathLike"))) {
+      const py::object path = py::module_::import("os").attr("fspath")(o);
+      if (py::isinstance<py::str>(path)) return text(path);
+    }
+    throw vs::Error(fmt::format("scene: {} is not JSON serializable", typeName(o)));
+  }
+
+ private:
+  static nlohmann::json signedNumber(std::int64_t v) {
+    return v >= 0 ? nlohmann::json(std::uint64_t(v)) : nlohmann::json(v);
+  }
+  static nlohmann::json unsignedNumber(std::uint64_t v) { return nlohmann::json(v); }
+  static nlohmann::json real(double v) {
+    if (!std::isfinite(v)) throw vs::Error("scene: a number is NaN or infinite (not valid JSON)");
+    return v;
+  }
+  static nlohmann::json integer(const py::handle& o) {
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(o.ptr(), &overflow);
+    if (overflow == 0) return signedNumber(v);
+    if (overflow > 0) {
+      const unsigned long long u = PyLong_AsUnsignedLongLong(o.ptr());
+      if (!PyErr_Occurred()) return nlohmann::json(std::uint64_t(u));
+      PyErr_Clear();
+    }
+    // Past 64 bits the JSON parser reads a float, if it fits a double at all.
+    const double d = PyLong_AsDouble(o.ptr());
+    if (d == -1.0 && PyErr_Occurred()) {
+      PyErr_Clear();
+      throw vs::Error(fmt::format("scene: invalid JSON: number overflow parsing '{}'",
+                                  py::str(o).cast<std::string>()));
+    }
+    return d;
+  }
+  static std::string text(const py::handle& o) {
+    Py_ssize_t size = 0;
+    const char* s = PyUnicode_AsUTF8AndSize(o.ptr(), &size);
+    if (!s) throw py::error_already_set();
+    return std::string(s, std::size_t(size));
+  }
+  // json.dumps's keys: strings, and ints, floats, booleans and None as their JSON text.
+  std::string key(const py::handle& k) {
+    if (PyUnicode_Check(k.ptr())) return text(k);
+    if (k.is_none()) return "null";
+    if (PyBool_Check(k.ptr())) return k.ptr() == Py_True ? "true" : "false";
+    if (PyLong_Check(k.ptr())) return py::str(k).cast<std::string>();
+    if (PyFloat_Check(k.ptr())) return real(PyFloat_AS_DOUBLE(k.ptr())).dump();
+    throw vs::Error(
+        fmt::format("scene: keys must be str, int, float, bool or None, not {}", typeName(k)));
+  }
+  static py::object call(const py::handle& o, const char* method) {
+    try {
+      return o.attr(method)();
+    } catch (const py::error_already_set& e) {
+      throw vs::Error(fmt::format("scene: {}", py::str(e.value()).cast<std::string>()));
+    }
+  }
+  // A numeric array's nested lists, as .tolist() gives them, from its buffer.
+  template <class T, class F>
+  static nlohmann::json fromArray(const py::array& a, F&& number) {
+    const auto c = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(a);
+    if (!c) throw py::error_already_set();
+    const T* data = c.data();
+    const py::ssize_t n = c.ndim();
+    std::vector<py::ssize_t> shape(c.shape(), c.shape() + n);
+    std::size_t at = 0;
+    const auto build = [&](auto&& self, py::ssize_t dim) -> nlohmann::json {
+      if (dim == n) return number(data[at++]);
+      nlohmann::json j = nlohmann::json::array();
+      j.get_ref<nlohmann::json::array_t&>().reserve(std::size_t(shape[dim]));
+      for (py::ssize_t i = 0; i < shape[dim]; ++i) j.push_back(self(self, dim + 1));
+      return j;
+    };
+    return build(build, 0);
+  }
+};
 
 }  // namespace
 
 vs::Scene SceneSource::load() const {
+  if (json) return vs::parseSceneJson(*json, name, baseDir);
   return text ? vs::parseScene(*text, name, baseDir) : vs::loadScene(path);
 }
 
@@ -72,13 +187,8 @@ SceneSource sceneSource(const py::object& scene) {
   src.name = "scene";
   if (py::isinstance<py::dict>(scene)) {
     try {
-      src.text = py::module_::import("json")
-                     .attr("dumps")(scene, "allow_nan"_a = false,
-                                    "default"_a = py::cpp_function(&jsonDefault))
-                     .cast<std::string>();
+      src.json = std::make_shared<const nlohmann::json>(SceneJson().convert(scene));
     } catch (py::error_already_set& e) {
-      if (e.matches(PyExc_ValueError))
-        throw vs::Error("scene: a number is NaN or infinite (not valid JSON)");
       throw vs::Error(fmt::format("scene: {}", py::str(e.value()).cast<std::string>()));
     }
     src.baseDir = std::filesystem::current_path();

@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,16 +25,18 @@ namespace py = pybind11;
 /// A scene argument, converted with the GIL held and parsed later without it
 /// (parsing reads mesh and volume files).
 struct SceneSource {
-  std::string name;                 // the path as given, or "scene" (prefixes errors)
-  std::optional<std::string> text;  // JSON text, for dicts and JSON strings
-  std::filesystem::path path;       // else the scene file
-  std::filesystem::path baseDir;    // relative paths in text resolve here (the cwd)
+  std::string name;                            // the path as given, or "scene" (prefixes errors)
+  std::shared_ptr<const nlohmann::json> json;  // a dict, converted without text
+  std::optional<std::string> text;             // JSON text given as a string
+  std::filesystem::path path;                  // else the scene file
+  std::filesystem::path baseDir;               // relative paths in text resolve here (the cwd)
 
   vs::Scene load() const;
 };
 
-/// A dict in the scene-file format (json.dumps'ed; numpy scalars and arrays
-/// become numbers and lists), JSON text starting with '{', or a path.
+/// A dict in the scene-file format (converted to JSON in C++ as json.dumps
+/// would write it: numpy scalars and arrays become numbers and lists, paths
+/// strings), JSON text starting with '{', or a path.
 SceneSource sceneSource(const py::object& scene);
 
 /// A file-system path (str, bytes or os.PathLike).

@@ -47,17 +47,50 @@ namespace {
 // How to make the scene again (what a Scene pickles).
 struct SceneRecipe {
   bool isMesh = false;
-  // A scene: its JSON text; relative paths in it resolve against baseDir.
+  // A scene: its JSON text, or its JSON value (a dict's, converted without
+  // text; pickled as text); relative paths in it resolve against baseDir.
   std::string text, name, baseDir;
+  std::shared_ptr<const nlohmann::json> json;
   // The mesh shortcut: the file and the grid-fitting options.
   std::string meshPath;
   vs::MeshSceneOptions mesh;
 
   vs::Scene make() const {
     if (isMesh) return vs::meshScene(meshPath, mesh);
+    if (json) return vs::parseSceneJson(*json, name, baseDir);
     return vs::parseScene(text, name, baseDir);
   }
 };
+
+// JSON text as json.dumps writes it (", " and ": " between items), so a dict
+// scene pickles to the size and layout it did when it was dumped in Python.
+void dumpSpaced(const nlohmann::json& j, std::string& out) {
+  if (j.is_object()) {
+    out += '{';
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (it != j.begin()) out += ", ";
+      out += nlohmann::json(it.key()).dump() + ": ";
+      dumpSpaced(it.value(), out);
+    }
+    out += '}';
+  } else if (j.is_array()) {
+    out += '[';
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (i) out += ", ";
+      dumpSpaced(j[i], out);
+    }
+    out += ']';
+  } else {
+    out += j.dump();
+  }
+}
+
+std::string recipeText(const SceneRecipe& r) {
+  if (!r.json) return r.text;
+  std::string out;
+  dumpSpaced(*r.json, out);
+  return out;
+}
 
 struct SceneHandle {
   SceneRecipe recipe;
@@ -88,8 +121,9 @@ SceneHandle fromScene(const py::object& sceneArg) {
   const SceneSource src = sceneSource(sceneArg);
   SceneRecipe r;
   r.name = src.name;
-  if (src.text) {
-    r.text = *src.text;
+  if (src.json || src.text) {
+    r.json = src.json;
+    if (src.text) r.text = *src.text;
     r.baseDir = std::filesystem::absolute(src.baseDir).string();
   } else {
     // The file's text, so workers need only the files the scene names.
@@ -205,7 +239,7 @@ py::dict metadata(const SceneHandle& h, const py::object& model, const py::objec
 
 py::tuple getState(const SceneHandle& h) {
   const SceneRecipe& r = h.recipe;
-  if (!r.isMesh) return py::make_tuple("scene", r.text, r.name, r.baseDir);
+  if (!r.isMesh) return py::make_tuple("scene", recipeText(r), r.name, r.baseDir);
   const vs::MeshSceneOptions& m = r.mesh;
   auto opt = [](const auto& v) -> py::object { return v ? py::cast(*v) : py::none(); };
   return py::make_tuple("mesh", r.meshPath, opt(m.res), opt(m.spacing),

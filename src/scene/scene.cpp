@@ -401,8 +401,8 @@ void addTopLevelObject(const JsonAt& o, const ParseContext& ctx, const ObjectArr
 
 // The top-level objects, read while the text is parsed (parseJsonText's
 // stream): each object's JSON becomes an Object and is dropped, so the list's
-// DOM is never held whole (a million spheres are ~1 GB of DOM, most of the
-// time spent in faulting its fresh pages in). Only for a plain "grid" given
+// DOM is never held whole (building it went mostly into faulting in its fresh
+// pages, 0.16 s for 10^5 spheres). Only for a plain "grid" given
 // before "objects" (the objects need its voxel size); else the DOM keeps the
 // list. The first object error is kept and raised where the scene's checks
 // reach "objects", so errors come in the order the DOM path gives them.
@@ -413,13 +413,12 @@ struct ObjectStream {
   ParseContext ctx{1.0};
   ObjectArrayContext arrays;
   bool active = false;
-  std::size_t count = 0;
   std::exception_ptr error;
   std::vector<Object> objects;
   std::vector<SceneObjectInfo> info;
 
   bool begin(const json* root) {
-    active = false, count = 0, error = nullptr;
+    active = false, error = nullptr;
     objects.clear(), info.clear();
     if (!root) return false;
     const auto g = root->find("grid");
@@ -436,7 +435,6 @@ struct ObjectStream {
     return active = true;
   }
   void element(json&& o, std::size_t index) {
-    ++count;
     if (error) return;
     try {
       addTopLevelObject(JsonAt(o, fmt::format("objects[{}]", index)), ctx, arrays, objects, info);

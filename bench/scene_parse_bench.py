@@ -24,7 +24,6 @@ printed as obj_band/s. No numbers are asserted: this is a measurement, not a tes
 
 import argparse
 import math
-import os
 import pathlib
 import random
 import re

@@ -50,8 +50,9 @@ def test_dict_scene_pickles_as_its_json():
 @pytest.mark.parametrize("scene, needle", [
     ({"grid": {"dims": [4, 4, 4]}, "objects": [{"type": "sphere", "center": [1, 1, 1],
                                                  "radius": np.float64("inf")}]}, "NaN or infinite"),
-    ({"grid": {"dims": [4, 4, 4]}, "objects": [{"type": "sphere", "center": np.array([1, np.nan, 1]),
-                                                 "radius": 1}]}, "NaN or infinite"),
+    ({"grid": {"dims": [4, 4, 4]},
+      "objects": [{"type": "sphere", "center": np.array([1, np.nan, 1]), "radius": 1}]},
+     "NaN or infinite"),
     ({"grid": {"dims": [4, 4, 4]}, "objects": [], (1, 2): 3}, "keys must be str"),
     ({"grid": {"dims": [4, 4, 4]}, "objects": [], 5: 3}, "5: unknown key"),
     ({"grid": {"dims": [4, 4, 4]}, "objects": [{"type": "sphere", "center": [1, 1, 1],

@@ -13,6 +13,8 @@
 #include "choices.h"
 #include "commands.h"
 #include "volsample/core/error.h"
+#include "volsample/core/strings.h"
+#include "volsample/io/ome_zarr.h"
 #include "volsample/io/png.h"
 #include "volsample/io/slice.h"
 #include "volsample/io/volume_formats.h"
@@ -96,6 +98,7 @@ struct VoxelizeArgs {
   std::optional<double> spacing, thickness;
   std::string solid = "auto";
   std::vector<std::int64_t> region;  // I0 J0 K0 I1 J1 K1
+  std::optional<int> levels;         // --levels N: an OME-Zarr pyramid
 };
 
 // Non-fatal input problems of the objects (and their CSG children).
@@ -164,8 +167,29 @@ int runVoxelize(const VoxelizeArgs& a) {
   opt.labels = !a.labels.empty();
   opt.fractions = !a.fractions.empty();
   // The output's format by its extension, checked before any work; sparse
-  // formats (.vdb) get a sink that never holds the dense grid.
-  std::unique_ptr<vs::VoxelSink> sink = vs::outputSink(a.output, wopt);
+  // formats (.vdb) get a sink that never holds the dense grid. --levels: an
+  // OME-Zarr pyramid, level 0 through the usual path, then each coarser level
+  // voxelized on its own grid (io/ome_zarr.h).
+  std::unique_ptr<vs::OmeZarrWriter> pyramid;
+  std::unique_ptr<vs::VoxelSink> sink;
+  if (a.levels) {
+    std::string out = a.output;
+    while (out.size() > 1 && out.back() == '/') out.pop_back();
+    if (!vs::endsWith(vs::lower(out), ".ome.zarr"))
+      throw vs::Error(
+          fmt::format("{}: --levels writes an OME-Zarr pyramid: name the output "
+                      "*.ome.zarr",
+                      a.output));
+    if (opt.region)
+      throw vs::Error(fmt::format("{}: --levels and --region do not combine", a.output));
+    vs::checkOmeZarrGrid(scene.grid, a.output);
+    vs::checkFormatOptions(wopt.format);
+    pyramid =
+        std::make_unique<vs::OmeZarrWriter>(a.output, *a.levels, vs::zarrWriteOptions(wopt.format));
+    sink = pyramid->levelSink(0);
+  } else {
+    sink = vs::outputSink(a.output, wopt);
+  }
   // The preview is the middle z slice of the output, taken as it passes.
   TimedSink timed(*sink);
   std::optional<vs::SliceTap> tap;
@@ -203,6 +227,19 @@ int runVoxelize(const VoxelizeArgs& a) {
   }
   if (opt.labels) vs::writeVolume(result.labels, a.labels, labelOpt);
   if (opt.fractions) vs::writeVolume(result.fractions, a.fractions, fractionOpt);
+  if (pyramid) {
+    vs::VoxelizeOptions coarse = opt;  // the same filter, in each level's voxels
+    coarse.labels = coarse.fractions = false;
+    for (int k = 1; k < *a.levels; ++k) {
+      if (progress.enabled())
+        coarse.progress = [&, k](double f, const std::string& label) {
+          progress.update(f, fmt::format("level {}: voxelizing {}", k, label));
+        };
+      const std::unique_ptr<vs::VoxelSink> level = pyramid->levelSink(k);
+      vs::voxelizeToSink(vs::omeZarrLevelGrid(scene.grid, k), scene.objects, coarse, *level);
+    }
+    pyramid->commit();
+  }
   const auto t1 = std::chrono::steady_clock::now();
   progress.finish();
   if (a.stats) {
@@ -296,6 +333,11 @@ Subcommand addVoxelizeCommand(CLI::App& app) {
                   fmt::format("Also write each object's densities as a 4D volume (x, y, z, "
                               "object) here ({})",
                               extensionList(VolumeFiles::PerObject)));
+  vox->add_option("--levels", a->levels,
+                  "Write an OME-Zarr 0.4 pyramid of N levels (-o OUT.ome.zarr): level k on the "
+                  "grid of dims ceil(dims / 2^k), spacing 2^k h, each voxelized directly on its "
+                  "grid with the filter in its own voxels")
+      ->check(CLI::Range(1, 30));
   vox->add_flag("-q,--quiet", a->quiet, "No progress output on stderr");
   vox->add_flag("--stats", a->stats, "Print timing and voxel counts on stderr");
   return {vox, [a] { return runVoxelize(*a); }};

@@ -20,11 +20,13 @@ VolumeFormat nrrdVolumeFormat();
 VolumeFormat niftiVolumeFormat();
 VolumeFormat niftiPairVolumeFormat();
 VolumeFormat vdbVolumeFormat();
+VolumeFormat zarrVolumeFormat();
 
 const std::vector<VolumeFormat>& volumeFormats() {
   // The order error messages list them in.
   static const std::vector<VolumeFormat> formats{nrrdVolumeFormat(), niftiVolumeFormat(),
-                                                 niftiPairVolumeFormat(), vdbVolumeFormat()};
+                                                 niftiPairVolumeFormat(), vdbVolumeFormat(),
+                                                 zarrVolumeFormat()};
   return formats;
 }
 

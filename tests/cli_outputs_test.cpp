@@ -49,7 +49,7 @@ TEST(CliOutputs, EveryExtensionWritesItsFormatAndEveryReaderReadsIt) {
   for (const char* dtype : {"uint8", "uint16", "float32"}) {
     SCOPED_TRACE(dtype);
     std::vector<Volume> vols;
-    for (const char* ext : {"nrrd", "nii", "nii.gz", "vdb"}) {
+    for (const char* ext : {"nrrd", "nii", "nii.gz", "vdb", "zarr", "ome.zarr"}) {
       const std::string out = std::string("v-") + dtype + "." + ext;
       const CliRun r =
           test::runCli(d, "voxelize s.json -q --dtype " + std::string(dtype) + " -o " + out);

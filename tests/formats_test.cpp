@@ -209,7 +209,8 @@ TEST(VolumeFormats, EachFormatOwnsItsWriteOptionsAndTheRegistryChecksThem) {
   // Every option is declared by the format that reads it, once in the list.
   std::vector<std::string> keys;
   for (const vs::FormatOption& o : vs::formatOptions()) keys.push_back(o.key);
-  EXPECT_EQ(keys, (std::vector<std::string>{"encoding", "sform_code", "qform_code"}));
+  EXPECT_EQ(keys, (std::vector<std::string>{"encoding", "sform_code", "qform_code", "compression",
+                                            "chunks"}));
   EXPECT_EQ(vs::findVolumeFormat("a.nrrd")->options.at(0).values,
             (std::vector<std::string>{"gzip", "raw"}));
   EXPECT_TRUE(vs::findVolumeFormat("a.vdb")->options.empty());
@@ -234,10 +235,10 @@ TEST(VolumeFormats, EachFormatOwnsItsWriteOptionsAndTheRegistryChecksThem) {
 
   // Unknown keys and refused values fail before any file is written.
   vs::VolumeWriteOptions bad;
-  bad.format = {{"compression", "zstd"}};
-  expectError(
-      [&] { vs::writeVolume(v, dir.file("b.nrrd"), bad); },
-      {"unknown volume format option \"compression\"", "encoding, sform_code or qform_code"});
+  bad.format = {{"zstd_level", "3"}};
+  expectError([&] { vs::writeVolume(v, dir.file("b.nrrd"), bad); },
+              {"unknown volume format option \"zstd_level\"",
+               "encoding, sform_code, qform_code, compression or chunks"});
   bad.format = {{"encoding", "zip"}};
   expectError([&] { vs::outputSink(dir.file("b.nii"), bad); },
               {"encoding must be \"gzip\" or \"raw\" (got \"zip\")"});

@@ -21,7 +21,9 @@
 #include "py_registry.h"
 #include "py_volume.h"
 #include "volsample/core/error.h"
+#include "volsample/io/ome_zarr.h"
 #include "volsample/io/volume_formats.h"
+#include "volsample/io/zarr.h"
 #include "volsample/scene/mesh_scene.h"
 #include "volsample/scene/scene.h"
 #include "volsample/voxelize/voxelizer.h"
@@ -169,17 +171,27 @@ VolumeHandle voxelizeMesh(const py::object& meshArg, const py::object& res,
   }));
 }
 
-VolumeHandle load(const py::object& pathArg_) {
+VolumeHandle load(const py::object& pathArg_, const py::object& regionArg_,
+                  const py::object& levelArg) {
   const std::filesystem::path path = pathArg(pathArg_, "path");
-  return makeHandle(
-      runLong(py::none(), [&](const ReportFn&) { return vs::readVolume(path.string()); }));
+  const std::optional<vs::IndexBox> region = regionArg(regionArg_);
+  const std::optional<int> level = optInt(levelArg, "level");
+  return makeHandle(runLong(py::none(), [&](const ReportFn&) {
+    // A Zarr block reads only the chunks it meets; an OME-Zarr group any level.
+    if (region) return vs::readZarrRegion(path.string(), *region);
+    if (level) return vs::readOmeZarr(path.string(), *level);
+    return vs::readVolume(path.string());
+  }));
 }
 
-void save(const VolumeHandle& volume, const py::object& pathArg_, const py::object& encoding) {
+void save(const VolumeHandle& volume, const py::object& pathArg_, const py::object& encoding,
+          const py::object& chunks) {
   const std::filesystem::path path = pathArg(pathArg_, "path");
   vs::VolumeWriteOptions options;
   // Checked by the registry: "encoding must be "gzip" or "raw" (got ...)".
   options.format["encoding"] = optString(encoding, "encoding").value_or("gzip");
+  if (const std::optional<int> c = optInt(chunks, "chunks"))
+    options.format["chunks"] = std::to_string(*c);  // Zarr: a cubic chunk edge
   const std::shared_ptr<vs::Volume> keep = volume.volume;
   runLong(py::none(), [&](const ReportFn&) {
     vs::writeVolume(*keep, path.string(), options);
@@ -264,6 +276,12 @@ uint8 and uint16 files keep their stored dtype (NIfTI when scl_slope is
 1/255 or 1/65535); other sample types become float32 with their (scaled)
 values.
 
+Args:
+    path: the file (a .zarr or .ome.zarr directory).
+    region: ((i0, j0, k0), (i1, j1, k1)): a block of a .zarr array, reading
+        only the chunks it meets.
+    level: the level of an .ome.zarr pyramid (default 0).
+
 Raises:
     volsample.Error: unreadable or unknown files, naming the file.)doc",
                   fmt::arg("extensions", extensionsDoc(false)));
@@ -273,12 +291,15 @@ Raises:
 The file is written under a temporary name and renamed when complete. NIfTI
 gets the affine as sform and qform and scl_slope = 1/255 (uint8) or 1/65535
 (uint16), so a reader's scaled data is D; .vdb gets a sparse FloatGrid
-"density" of D.
+"density" of D; .zarr a Zarr array (a directory), .ome.zarr a one-level
+OME-Zarr group.
 
 Args:
     volume: the Volume.
     path: output path; its extension picks the format.
     encoding: NRRD data encoding, "gzip" (default) or "raw".
+    chunks: Zarr chunk edge in voxels (cubic chunks, default 128, cut to
+        the volume).
 
 Raises:
     volsample.Error: an unknown extension (listing those that work), or a
@@ -326,10 +347,11 @@ Raises:
     volsample.Error: an unreadable file, NaN or infinite vertices, indices out
     of range, wrong array shapes, no triangles, bad options.)doc");
 
-  m.def("load", &load, py::arg("path"), loadDoc.c_str());
+  m.def("load", &load, py::arg("path"), py::kw_only(), py::arg("region") = py::none(),
+        py::arg("level") = py::none(), loadDoc.c_str());
 
   m.def("save", &save, py::arg("volume"), py::arg("path"), py::kw_only(),
-        py::arg("encoding") = "gzip", saveDoc.c_str());
+        py::arg("encoding") = "gzip", py::arg("chunks") = py::none(), saveDoc.c_str());
 
   bindRender(m);
   bindScene(m);

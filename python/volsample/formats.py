@@ -1,27 +1,26 @@
-"""The volume formats vs.load and vs.save know, in one list.
+"""The volume formats vs.load and vs.save know, in one list: the C++ registry's.
 
-Every format but one comes from the C++ registry (io/volume_formats.h, through
+Every format comes from the C++ registry (io/volume_formats.h, through
 ``volsample._core._formats()``): the same extensions as ``volsample voxelize -o``, ``info`` and
-``slice``. Zarr (zarr_io.py) is the one format implemented in Python and is added here, once.
+``slice``, Zarr (``.zarr``) and OME-Zarr (``.ome.zarr``) included. What only Python does with
+Zarr (URLs, fsspec and zarr store objects) is zarr_io.py's.
 """
 
 import os
 
 from . import _core
 
-#: Zarr arrays (zarr_io.py): (name, extensions, writable), as the C++ registry's entries.
-ZARR = ("Zarr", (".zarr",), True)
+#: The Zarr extensions (".ome.zarr" ends in ".zarr" too).
+ZARR_SUFFIX = ".zarr"
 
 
 def volume_formats():
-    """[(name, extensions, writable)]: the C++ registry's formats, then Zarr."""
-    return [(name, tuple(exts), bool(writable)) for name, exts, writable in _core._formats()] + [
-        ZARR
-    ]
+    """[(name, extensions, writable)]: the C++ registry's formats, in its order."""
+    return [(name, tuple(exts), bool(writable)) for name, exts, writable in _core._formats()]
 
 
 def output_suffixes():
-    """The extensions vs.save writes, in registry order (".nrrd", ".nii", ..., ".zarr")."""
+    """The extensions vs.save writes, in registry order (".nrrd", ".nii", ..., ".zarr", ...)."""
     return tuple(e for _, exts, writable in volume_formats() if writable for e in exts)
 
 
@@ -31,10 +30,10 @@ def input_suffixes():
 
 
 def is_zarr_name(path):
-    """Whether `path` ends in a Zarr extension (a trailing "/" allowed)."""
+    """Whether `path` ends in a Zarr extension (.zarr or .ome.zarr; a trailing "/" allowed)."""
     if not isinstance(path, (str, bytes, os.PathLike)):
         return False
-    return os.fsdecode(path).rstrip("/").endswith(ZARR[1])
+    return os.fsdecode(path).rstrip("/").lower().endswith(ZARR_SUFFIX)
 
 
 def listed(suffixes):

@@ -1,4 +1,7 @@
-"""Volumes in Zarr arrays: what volsample.distributed writes and vs.load / vs.save read and write.
+"""Volumes in Zarr arrays through zarr-python: what only Python does with Zarr (URLs, fsspec and
+zarr store objects, non-cubic chunks in vs.save, and volsample.distributed's array). Local
+``.zarr`` paths are read and written by the C++ implementation (io/zarr.h) through vs.load and
+vs.save; both write the same layout.
 
 The layout (docs/DISTRIBUTED.md, "The Zarr array"): one Zarr v2 array of shape (nx, ny, nz),
 arr[i, j, k] = voxel (i, j, k), the stored dtype (uint8, uint16 or float32), fill value 0 (chunks
@@ -43,6 +46,14 @@ def is_zarr_path(path):
     if "://" in p:
         return True
     return is_zarr_name(p) or os.path.isfile(os.path.join(p, ".zarray"))
+
+
+def is_remote(path):
+    """Whether `path` is something only zarr-python opens: a URL with a scheme, or a zarr store
+    (or other object that is not a path). Local paths go through the C++ reader."""
+    if not isinstance(path, (str, bytes, os.PathLike)):
+        return True
+    return "://" in os.fsdecode(path)
 
 
 def check_region(shape, region, what="region"):

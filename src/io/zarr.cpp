@@ -289,7 +289,7 @@ class ZarrArraySink final : public VoxelSink {
     writeHeaderFiles(dir_, grid_, 1, chunks, dtype, o_);
     writer_ = std::make_unique<ChunkWriter>(dir_, grid_.dims, chunks, dtype, o_, 1);
   }
-  std::int64_t slabDepth() const override { return writer_->depth(); }
+  std::int64_t slabDepth() const override { return writer_ ? writer_->depth() : o_.chunks[2]; }
   SlabView acquire(const IndexBox& box) override {
     slab_.assign(std::size_t(box.voxelCount()) * dtypeSize(dtype_), 0);
     return {box, dtype_, slab_.data()};
@@ -431,7 +431,11 @@ ArrayInfo readArrayInfo(const std::string& path, bool zyx) {
 Grid gridOf(const ArrayInfo& a, const json* attrs) {
   Grid g;
   g.dims = a.dims;
-  if (!attrs || !attrs->contains("affine")) return g;
+  if (!attrs || !attrs->contains("affine"))
+    throw Error(
+        fmt::format("{}: no 'affine' attribute: not a volsample volume, or an incomplete "
+                    "write (volsample writes the attributes last)",
+                    a.path));
   glm::dmat4 m(1.0);
   try {
     const auto rows = attrs->at("affine").get<std::vector<std::vector<double>>>();

@@ -20,7 +20,8 @@
 //
 // Read: any 3D Zarr v2 array of those dtypes (also ">u2", ">f4"), order F or C,
 // separator "." or "/", compressor blosc, zlib, gzip or null, no filters; its
-// grid from `affine` (the identity when absent). Bad input (no .zarray, a
+// grid from `affine` (an array without it is refused: not a volsample volume,
+// or a write that did not finish). Bad input (no .zarray, a
 // dtype or codec it cannot read, a truncated or corrupt chunk, a shape that
 // is not 3D) throws vs::Error naming the file.
 #pragma once

@@ -17,6 +17,7 @@ A directory is written under a temporary name beside its final one and renamed i
 complete, so a failed write leaves no half-written array under the final name.
 """
 
+import collections.abc
 import os
 import shutil
 import uuid
@@ -52,7 +53,7 @@ def is_remote(path):
     """Whether `path` is something only zarr-python opens: a URL with a scheme, or a zarr store
     (or other object that is not a path). Local paths go through the C++ reader."""
     if not isinstance(path, (str, bytes, os.PathLike)):
-        return True
+        return isinstance(path, collections.abc.Mapping)  # zarr stores are mappings
     return "://" in os.fsdecode(path)
 
 

@@ -62,19 +62,21 @@ def test_unknown_extension_is_an_error_and_no_file(vol, tmp_path):
     assert os.listdir(tmp_path) == []
 
 
-def test_format_list_comes_from_the_registry_plus_zarr(vol, tmp_path):
-    from volsample import distributed, formats
+def test_format_list_is_the_registrys_zarr_included(vol, tmp_path):
+    from volsample import _core, distributed, formats
 
     listed = formats.volume_formats()
     names = [name for name, _, _ in listed]
-    assert names[-1] == "Zarr" and names.count("Zarr") == 1
+    assert names.count("Zarr") == 1 and len(listed) == len(_core._formats())
     assert ("NRRD", (".nrrd",), True) in listed
+    assert ("Zarr", (".zarr", ".ome.zarr"), True) in listed
     assert ("NIfTI-1 header/image pair", (".hdr", ".hdr.gz"), False) in listed
-    assert formats.output_suffixes() == (".nrrd", ".nii", ".nii.gz", ".vdb", ".zarr")
+    assert formats.output_suffixes()[:4] == (".nrrd", ".nii", ".nii.gz", ".vdb")
+    assert {".zarr", ".ome.zarr"} <= set(formats.output_suffixes())
     assert ".hdr" in formats.input_suffixes() and ".hdr" not in formats.output_suffixes()
     assert distributed.SUFFIXES == formats.output_suffixes()
     # Every C++ format the list names really saves and loads by its extension.
-    for name, exts, writable in listed[:-1]:
+    for name, exts, writable in listed:
         if writable:
             path = tmp_path / ("v" + exts[-1])
             vs.save(vol, path)

@@ -2,8 +2,8 @@
 //
 // Every command that reads or writes a volume goes through this registry:
 // `voxelize -o`, `molecule -o`, `info`, `slice`, `render --volume`, `volume`
-// scene objects and the Python load()/save() (Python adds .zarr, which its
-// list of formats, volsample._formats(), takes from here). Adding a format is
+// scene objects and the Python load()/save() (whose list of formats,
+// volsample.formats, is this one). Adding a format is
 // its own files, with a function that returns its VolumeFormat entry
 // (io/volume_format.h: extensions, reader, writer, sink, its own write
 // options), and one line in src/io/volume_formats.cpp that lists it.
@@ -14,6 +14,9 @@
 //   .hdr             NIfTI-1 header/image pairs, read only
 //   .vdb             OpenVDB (io/vdb.h): one FloatGrid "density", fog volume,
 //                    written sparse, straight from the voxelizer (a sink)
+//   .zarr            Zarr v2 arrays (io/zarr.h), streamed chunk row by chunk row
+//   .ome.zarr        OME-Zarr 0.4 groups (io/ome_zarr.h): level 0 read, one level
+//                    written here (pyramids: `voxelize --levels`)
 // Any other extension is an error that lists the ones that work.
 #pragma once
 

@@ -119,20 +119,48 @@ VolumeHandle finish(Voxelized&& v) {
   return h;
 }
 
-VolumeHandle voxelize(const py::object& sceneArg, const py::object& model, const py::object& dtype,
-                      const py::object& filter, const py::object& radius, const py::object& sigma,
-                      const py::object& threads, const py::object& region,
-                      const py::object& progress, bool labels, bool fractions) {
+// voxelize(levels=N): the OME-Zarr pyramid's levels (io/ome_zarr.h), each
+// voxelized on its own grid, as `volsample voxelize --levels N` writes them.
+py::list voxelizeLevels(const SceneSource& src, const VoxelizeCall& ov, int levels,
+                        const py::object& progress) {
+  if (levels < 1 || levels > 30)
+    throw vs::Error(fmt::format("levels must be 1 to 30 (got {})", levels));
+  if (ov.region || ov.labels || ov.fractions)
+    throw vs::Error("levels= does not combine with region=, labels= or fractions=");
+  std::vector<Voxelized> out = runLong(progress, [&](const ReportFn& report) {
+    const ThreadLimit limit(ov.threads());
+    const auto t0 = Clock::now();
+    vs::Scene scene = src.load();
+    vs::checkOmeZarrGrid(scene.grid, src.name);
+    const vs::Grid fine = scene.grid;
+    std::vector<Voxelized> v;
+    for (int k = 0; k < levels; ++k) {
+      scene.grid = vs::omeZarrLevelGrid(fine, k);
+      v.push_back(voxelizeScene(scene, src.name, ov, report, k == 0 ? secondsSince(t0) : 0.0));
+    }
+    return v;
+  });
+  py::list l;
+  for (Voxelized& v : out) l.append(finish(std::move(v)));
+  return l;
+}
+
+py::object voxelize(const py::object& sceneArg, const py::object& model, const py::object& dtype,
+                    const py::object& filter, const py::object& radius, const py::object& sigma,
+                    const py::object& threads, const py::object& region, const py::object& progress,
+                    bool labels, bool fractions, const py::object& levels) {
   const SceneSource src = sceneSource(sceneArg);
   VoxelizeCall ov(model, dtype, filter, radius, sigma, threads, region);
   ov.labels = labels;
   ov.fractions = fractions;
-  return finish(runLong(progress, [&](const ReportFn& report) {
+  if (const std::optional<int> n = optInt(levels, "levels"))
+    return voxelizeLevels(src, ov, *n, progress);
+  return py::cast(finish(runLong(progress, [&](const ReportFn& report) {
     const ThreadLimit limit(ov.threads());
     const auto t0 = Clock::now();
     const vs::Scene scene = src.load();
     return voxelizeScene(scene, src.name, ov, report, secondsSince(t0));
-  }));
+  })));
 }
 
 VolumeHandle voxelizeMesh(const py::object& meshArg, const py::object& res,
@@ -184,7 +212,7 @@ VolumeHandle load(const py::object& pathArg_, const py::object& regionArg_,
   }));
 }
 
-void save(const VolumeHandle& volume, const py::object& pathArg_, const py::object& encoding,
+void save(const py::object& volumeArg, const py::object& pathArg_, const py::object& encoding,
           const py::object& chunks) {
   const std::filesystem::path path = pathArg(pathArg_, "path");
   vs::VolumeWriteOptions options;
@@ -192,7 +220,20 @@ void save(const VolumeHandle& volume, const py::object& pathArg_, const py::obje
   options.format["encoding"] = optString(encoding, "encoding").value_or("gzip");
   if (const std::optional<int> c = optInt(chunks, "chunks"))
     options.format["chunks"] = std::to_string(*c);  // Zarr: a cubic chunk edge
-  const std::shared_ptr<vs::Volume> keep = volume.volume;
+  // A list of volumes: the levels of an OME-Zarr pyramid (voxelize(levels=N)).
+  if (py::isinstance<py::list>(volumeArg) || py::isinstance<py::tuple>(volumeArg)) {
+    std::vector<std::shared_ptr<vs::Volume>> keep;
+    for (const py::handle& v : volumeArg) keep.push_back(v.cast<const VolumeHandle&>().volume);
+    runLong(py::none(), [&](const ReportFn&) {
+      vs::checkFormatOptions(options.format);
+      std::vector<const vs::Volume*> levels;
+      for (const auto& v : keep) levels.push_back(v.get());
+      vs::writeOmeZarrLevels(levels, path.string(), vs::zarrWriteOptions(options.format));
+      return true;
+    });
+    return;
+  }
+  const std::shared_ptr<vs::Volume> keep = volumeArg.cast<const VolumeHandle&>().volume;
   runLong(py::none(), [&](const ReportFn&) {
     vs::writeVolume(*keep, path.string(), options);
     return true;
@@ -259,6 +300,11 @@ Args:
         with the largest density where it is at least 0.5, else 0.
     fractions: also make vol.fractions (as --fractions): shape (nx, ny, nz,
         objects), each object's densities alone.
+    levels: N: a list of N Volumes instead, the levels of an OME-Zarr
+        pyramid (as --levels N): level k on the grid of dims ceil(dims / 2^k),
+        spacing 2^k h, first centre origin + (2^k - 1) h / 2, voxelized on it
+        with the filter in its own voxels. save(levels, "x.ome.zarr") writes
+        them. Axis-aligned grids only; not with region, labels or fractions.
 
 Returns:
     Volume: the voxels (vol.data, no copy), vol.affine and vol.metadata (the
@@ -301,6 +347,9 @@ Args:
     chunks: Zarr chunk edge in voxels (cubic chunks, default 128, cut to
         the volume).
 
+A list of Volumes (voxelize(levels=N)) is written to an .ome.zarr path as
+the levels of one OME-Zarr pyramid.
+
 Raises:
     volsample.Error: an unknown extension (listing those that work), or a
     write error.)doc",
@@ -310,7 +359,7 @@ Raises:
         py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
         py::arg("radius") = py::none(), py::arg("sigma") = py::none(), py::arg("threads") = 0,
         py::arg("region") = py::none(), py::arg("progress") = py::none(), py::arg("labels") = false,
-        py::arg("fractions") = false, voxelizeDoc.c_str());
+        py::arg("fractions") = false, py::arg("levels") = py::none(), voxelizeDoc.c_str());
 
   m.def("voxelize_mesh", &voxelizeMesh, py::arg("mesh"), py::kw_only(), py::arg("res") = py::none(),
         py::arg("spacing") = py::none(), py::arg("model") = py::none(),

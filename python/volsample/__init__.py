@@ -77,10 +77,11 @@ def save(volume, path, *, encoding="gzip", chunks=None):
     as sform and qform and scl_slope = 1/255 (uint8) or 1/65535 (uint16), so a reader's scaled
     data is D; .vdb gets a sparse FloatGrid "density" of D; .zarr a Zarr array (a directory) with
     the attributes ``affine`` and ``volsample`` (the metadata), chunks that are all 0 not stored;
-    .ome.zarr a one-level OME-Zarr group (``volsample voxelize --levels N`` writes pyramids).
+    .ome.zarr a one-level OME-Zarr group, or with a list of volumes (``voxelize(scene, levels=N)``)
+    the pyramid of those levels.
 
     Args:
-        volume: the Volume.
+        volume: the Volume (or, for .ome.zarr, the list of a pyramid's levels).
         path: output path; its extension picks the format.
         encoding: NRRD data encoding, "gzip" (default) or "raw".
         chunks: Zarr chunk shape: an edge length or (cx, cy, cz) (default 128, cut to the volume).
@@ -89,6 +90,10 @@ def save(volume, path, *, encoding="gzip", chunks=None):
         volsample.Error: an unknown extension (listing those that work), or a write error.
     """
     edge = _cubic(chunks)
+    if isinstance(volume, (list, tuple)):  # voxelize(levels=N): an OME-Zarr pyramid
+        if chunks is not None and edge is None:
+            raise Error(f"{path}: an OME-Zarr pyramid takes cubic chunks (one edge length)")
+        return _core.save(list(volume), path, encoding=encoding, chunks=edge)
     if _formats.is_zarr_name(path) and chunks is not None and edge is None:
         # Chunks that are not cubes: the C++ writer takes one edge length; zarr-python does these.
         return _zarr_io.save(volume, path, chunks=chunks)

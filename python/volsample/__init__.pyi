@@ -75,7 +75,8 @@ def voxelize(
     progress: Optional[_Progress] = None,
     labels: bool = False,
     fractions: bool = False,
-) -> Volume: ...
+    levels: Optional[int] = None,
+) -> Any: ...  # a Volume, or with levels=N a list of N Volumes (an OME-Zarr pyramid's levels)
 
 def voxelize_mesh(
     mesh: Union[_Path, Tuple[npt.ArrayLike, npt.ArrayLike], Any],
@@ -97,7 +98,7 @@ def voxelize_mesh(
 def load(path: _Path, *, region: Optional[_Region] = None, level: Optional[int] = None) -> Volume: ...
 
 def save(
-    volume: Volume,
+    volume: Union[Volume, Sequence[Volume]],
     path: _Path,
     *,
     encoding: Literal["gzip", "raw"] = "gzip",

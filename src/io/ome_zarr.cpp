@@ -252,6 +252,31 @@ void writeOmeZarr(const Volume& volume, const std::string& path, const ZarrWrite
   feed(volume, sink);
 }
 
+void writeOmeZarrLevels(const std::vector<const Volume*>& levels, const std::string& path,
+                        const ZarrWriteOptions& options) {
+  if (levels.empty()) throw Error(fmt::format("{}: no levels to write", path));
+  const Grid& fine = levels[0]->grid();
+  checkOmeZarrGrid(fine, path);
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    const Grid want = omeZarrLevelGrid(fine, int(k)), &got = levels[k]->grid();
+    bool same = got.dims == want.dims && got.axisAligned();
+    for (int a = 0; a < 3; ++a)
+      same = same && std::abs(got.spacing[a] - want.spacing[a]) <= 1e-9 * want.spacing[a] &&
+             std::abs(got.origin[a] - want.origin[a]) <= 1e-9 * (1 + std::abs(want.origin[a]));
+    if (!same)
+      throw Error(
+          fmt::format("{}: volume {} is not on level {}'s grid (dims ceil(dims / 2^k), "
+                      "spacing 2^k h, origin + (2^k - 1) h / 2 of volume 0's)",
+                      path, k, k));
+  }
+  OmeZarrWriter writer(path, int(levels.size()), options);
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    const std::unique_ptr<VoxelSink> sink = writer.levelSink(int(k));
+    feed(*levels[k], *sink);
+  }
+  writer.commit();
+}
+
 Volume readOmeZarr(const std::string& path, int level) {
   const LevelInfo l = levelOf(path, level);
   return readZarrArrayOn(l.path, true, l.grid, l.metadata);

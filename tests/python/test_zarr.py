@@ -88,3 +88,23 @@ def test_cli_ome_zarr_levels_are_voxelize_on_each_levels_grid(cli, scene, scene_
     assert r.returncode != 0 and "OME-Zarr" in r.stderr
     assert not (tmp_path / "x.zarr").exists()
     assert sorted(os.listdir(tmp_path)) == ["p.ome.zarr", "scene.json"]
+
+
+def test_python_levels_equal_the_clis_pyramid(cli, scene, scene_file, tmp_path):
+    r = cli("voxelize", scene_file, "-q", "--levels", "3", "--dtype", "uint16", "-o",
+            tmp_path / "cli.ome.zarr")
+    assert r.returncode == 0, r.stderr
+    levels = vs.voxelize(scene, levels=3, dtype="uint16")
+    assert [v.shape for v in levels] == [(40, 36, 32), (20, 18, 16), (10, 9, 8)]
+    vs.save(levels, tmp_path / "py.ome.zarr", chunks=16)
+    a = zarr.open_group(str(tmp_path / "cli.ome.zarr"), mode="r")
+    b = zarr.open_group(str(tmp_path / "py.ome.zarr"), mode="r")
+    assert a.attrs["multiscales"][0]["datasets"] == b.attrs["multiscales"][0]["datasets"]
+    for k, v in enumerate(levels):
+        np.testing.assert_array_equal(np.asarray(a[str(k)]), np.asarray(b[str(k)]))
+        np.testing.assert_array_equal(np.asarray(b[str(k)]).transpose(2, 1, 0), v.data)
+    with pytest.raises(vs.Error, match="not on level 1's grid"):
+        vs.save([levels[0], levels[2]], tmp_path / "bad.ome.zarr")
+    with pytest.raises(vs.Error, match="levels= does not combine"):
+        vs.voxelize(scene, levels=2, region=((0, 0, 0), (8, 8, 8)))
+    assert not (tmp_path / "bad.ome.zarr").exists()

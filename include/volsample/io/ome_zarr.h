@@ -56,6 +56,11 @@ class OmeZarrWriter {
 std::unique_ptr<VoxelSink> omeZarrSink(const std::string& path, const ZarrWriteOptions& options);
 void writeOmeZarr(const Volume& volume, const std::string& path, const ZarrWriteOptions& options);
 
+/// The levels of a pyramid made elsewhere (Python's voxelize(levels=N)):
+/// levels[k] must lie on omeZarrLevelGrid(levels[0]->grid(), k).
+void writeOmeZarrLevels(const std::vector<const Volume*>& levels, const std::string& path,
+                        const ZarrWriteOptions& options);
+
 /// Level `level` of a group (its grid from the multiscales transforms).
 Volume readOmeZarr(const std::string& path, int level = 0);
 Grid readOmeZarrGrid(const std::string& path, int level = 0);

@@ -164,6 +164,11 @@ int runVoxelize(const VoxelizeArgs& a) {
   fractionOpt.frames = std::int64_t(std::max<std::size_t>(1, scene.objects.size()));
   if (!a.labels.empty()) vs::outputFormat(a.labels, labelOpt.content);
   if (!a.fractions.empty()) vs::outputFormat(a.fractions, fractionOpt.content);
+  if (vs::endsWith(vs::lower(a.fractions), ".ome.zarr"))
+    throw vs::Error(
+        fmt::format("{}: an OME-Zarr pyramid holds one volume, not per-object "
+                    "fractions (use .zarr)",
+                    a.fractions));
   opt.labels = !a.labels.empty();
   opt.fractions = !a.fractions.empty();
   // The output's format by its extension, checked before any work; sparse

@@ -379,6 +379,10 @@ TEST(OmeZarr, LevelsNeedAnOmeZarrOutputAndAnAxisAlignedGrid) {
   EXPECT_NE(r.err.find("cannot express an oriented grid"), std::string::npos) << r.err;
   r = vs::test::runCli(d, "voxelize s.json -q -o p.ome.zarr --levels 2 --region 0 0 0 8 8 8");
   EXPECT_NE(r.rc, 0);
+  r = vs::test::runCli(d, "voxelize s.json -q -o p.nrrd --fractions f.ome.zarr");
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.err.find("f.ome.zarr: an OME-Zarr pyramid holds one volume"), std::string::npos)
+      << r.err;
   std::vector<std::string> left = d.entries();
   std::sort(left.begin(), left.end());
   EXPECT_EQ(left, (std::vector<std::string>{"o.json", "s.json"}));

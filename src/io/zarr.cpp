@@ -18,6 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -499,7 +500,11 @@ void readBlock(const ArrayInfo& a, const IndexBox& box, Volume& out) {
       if (a.fill == 0.0) return;  // the volume is zero-filled
       withSampleType(a.dtype, [&](auto t) {
         using T = decltype(t);
-        const T value = std::is_same_v<T, float> ? T(a.fill) : T(a.fill);
+        // An integer array's fill is a number in its range (NaN means 0 there).
+        const T value = std::is_same_v<T, float> ? T(a.fill)
+                        : std::isfinite(a.fill) && a.fill > 0
+                            ? T(std::min(a.fill, double(std::numeric_limits<T>::max())))
+                            : T(0);
         for (std::int64_t k = part.lo[2]; k < part.hi[2]; ++k)
           for (std::int64_t j = part.lo[1]; j < part.hi[1]; ++j)
             for (std::int64_t i = part.lo[0]; i < part.hi[0]; ++i)

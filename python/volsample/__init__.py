@@ -47,8 +47,8 @@ def load(path, *, region=None, level=None):
     Raises:
         volsample.Error: unreadable or unknown files, naming the file; a region outside the volume.
     """
-    if _zarr_io.is_remote(path):
-        return _zarr_io.load(path, region)
+    if _zarr_io.is_remote(path) or (_zarr_io.is_zarr_path(path) and not _formats.is_zarr_name(path)):
+        return _zarr_io.load(path, region)  # URLs, stores, arrays not named .zarr: zarr-python
     if level is not None:
         if region is not None:
             raise Error("load: give region or level, not both")

@@ -358,6 +358,8 @@ ArrayInfo readArrayInfo(const std::string& path, bool zyx) {
   a.path = path;
   a.zyx = zyx;
   const std::string file = path + "/.zarray";
+  if (std::error_code ec; !fs::exists(path, ec))
+    throw Error(fmt::format("{}: cannot open: {}", path, std::strerror(ENOENT)));
   if (!fs::is_regular_file(file))
     throw Error(fmt::format("{}: not a Zarr array (no .zarray)", path));
   json z;

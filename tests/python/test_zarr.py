@@ -108,3 +108,16 @@ def test_python_levels_equal_the_clis_pyramid(cli, scene, scene_file, tmp_path):
     with pytest.raises(vs.Error, match="levels= does not combine"):
         vs.voxelize(scene, levels=2, region=((0, 0, 0), (8, 8, 8)))
     assert not (tmp_path / "bad.ome.zarr").exists()
+
+
+def test_zarr_errors_name_the_store(cli, tmp_path):
+    with pytest.raises(vs.Error, match="missing.zarr: cannot open"):
+        vs.load(tmp_path / "missing.zarr")
+    r = cli("info", tmp_path / "missing.zarr")
+    assert r.returncode != 0 and "missing.zarr: cannot open" in r.stderr
+    # An array in a folder not named .zarr still loads (through zarr-python).
+    vol = vs.voxelize({"grid": {"dims": [8, 8, 8]},
+                       "objects": [{"type": "sphere", "center": [4, 4, 4], "radius": 2}]})
+    vs.save(vol, tmp_path / "a.zarr")
+    os.rename(tmp_path / "a.zarr", tmp_path / "plain_dir")
+    np.testing.assert_array_equal(vs.load(tmp_path / "plain_dir").data, vol.data)

@@ -47,7 +47,8 @@ find_package(assimp REQUIRED)
 # Boost.Iostreams' CMake files, which nothing here needs.
 find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h REQUIRED)
 find_library(OPENVDB_LIBRARY openvdb REQUIRED)
-# blosc: src/io/vdb_precheck.cpp validates each compressed chunk's header before OpenVDB reads it.
+# blosc: src/io/zarr.cpp compresses and decompresses Zarr chunks with it, and
+# src/io/vdb_precheck.cpp validates each compressed chunk's header before OpenVDB reads it.
 find_library(BLOSC_LIBRARY blosc REQUIRED)
 find_package(Imath REQUIRED)  # OpenVDB's headers use Imath's half (a link dependency)
 

@@ -7,6 +7,8 @@ packages=(
   build-essential cmake pkg-config
   libglm-dev libfmt-dev nlohmann-json3-dev libcli11-dev libtbb-dev libboost-dev
   zlib1g-dev libpng-dev libnifti2-dev libassimp-dev libopenvdb-dev
+  # .zarr chunks (src/io/zarr.cpp); OpenVDB depends on it too.
+  libblosc-dev
   libgtest-dev libbenchmark-dev
   # .ci/run's sanitizer and fuzz builds (docs/RELIABILITY.md): clang with
   # libFuzzer and the sanitizer runtimes; ccache shares objects between builds.

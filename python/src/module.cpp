@@ -21,7 +21,9 @@
 #include "py_registry.h"
 #include "py_volume.h"
 #include "volsample/core/error.h"
+#include "volsample/io/ome_zarr.h"
 #include "volsample/io/volume_formats.h"
+#include "volsample/io/zarr.h"
 #include "volsample/scene/mesh_scene.h"
 #include "volsample/scene/scene.h"
 #include "volsample/voxelize/voxelizer.h"
@@ -117,20 +119,48 @@ VolumeHandle finish(Voxelized&& v) {
   return h;
 }
 
-VolumeHandle voxelize(const py::object& sceneArg, const py::object& model, const py::object& dtype,
-                      const py::object& filter, const py::object& radius, const py::object& sigma,
-                      const py::object& threads, const py::object& region,
-                      const py::object& progress, bool labels, bool fractions) {
+// voxelize(levels=N): the OME-Zarr pyramid's levels (io/ome_zarr.h), each
+// voxelized on its own grid, as `volsample voxelize --levels N` writes them.
+py::list voxelizeLevels(const SceneSource& src, const VoxelizeCall& ov, int levels,
+                        const py::object& progress) {
+  if (levels < 1 || levels > 30)
+    throw vs::Error(fmt::format("levels must be 1 to 30 (got {})", levels));
+  if (ov.region || ov.labels || ov.fractions)
+    throw vs::Error("levels= does not combine with region=, labels= or fractions=");
+  std::vector<Voxelized> out = runLong(progress, [&](const ReportFn& report) {
+    const ThreadLimit limit(ov.threads());
+    const auto t0 = Clock::now();
+    vs::Scene scene = src.load();
+    vs::checkOmeZarrGrid(scene.grid, src.name);
+    const vs::Grid fine = scene.grid;
+    std::vector<Voxelized> v;
+    for (int k = 0; k < levels; ++k) {
+      scene.grid = vs::omeZarrLevelGrid(fine, k);
+      v.push_back(voxelizeScene(scene, src.name, ov, report, k == 0 ? secondsSince(t0) : 0.0));
+    }
+    return v;
+  });
+  py::list l;
+  for (Voxelized& v : out) l.append(finish(std::move(v)));
+  return l;
+}
+
+py::object voxelize(const py::object& sceneArg, const py::object& model, const py::object& dtype,
+                    const py::object& filter, const py::object& radius, const py::object& sigma,
+                    const py::object& threads, const py::object& region, const py::object& progress,
+                    bool labels, bool fractions, const py::object& levels) {
   const SceneSource src = sceneSource(sceneArg);
   VoxelizeCall ov(model, dtype, filter, radius, sigma, threads, region);
   ov.labels = labels;
   ov.fractions = fractions;
-  return finish(runLong(progress, [&](const ReportFn& report) {
+  if (const std::optional<int> n = optInt(levels, "levels"))
+    return voxelizeLevels(src, ov, *n, progress);
+  return py::cast(finish(runLong(progress, [&](const ReportFn& report) {
     const ThreadLimit limit(ov.threads());
     const auto t0 = Clock::now();
     const vs::Scene scene = src.load();
     return voxelizeScene(scene, src.name, ov, report, secondsSince(t0));
-  }));
+  })));
 }
 
 VolumeHandle voxelizeMesh(const py::object& meshArg, const py::object& res,
@@ -169,14 +199,21 @@ VolumeHandle voxelizeMesh(const py::object& meshArg, const py::object& res,
   }));
 }
 
-VolumeHandle load(const py::object& pathArg_) {
+VolumeHandle load(const py::object& pathArg_, const py::object& regionArg_,
+                  const py::object& levelArg) {
   const std::filesystem::path path = pathArg(pathArg_, "path");
-  return makeHandle(
-      runLong(py::none(), [&](const ReportFn&) { return vs::readVolume(path.string()); }));
+  const std::optional<vs::IndexBox> region = regionArg(regionArg_);
+  const std::optional<int> level = optInt(levelArg, "level");
+  return makeHandle(runLong(py::none(), [&](const ReportFn&) {
+    // A Zarr block reads only the chunks it meets; an OME-Zarr group any level.
+    if (region) return vs::readZarrRegion(path.string(), *region);
+    if (level) return vs::readOmeZarr(path.string(), *level);
+    return vs::readVolume(path.string());
+  }));
 }
 
-void save(const VolumeHandle& volume, const py::object& pathArg_, const py::object& encoding,
-          const py::object& compression) {
+void save(const py::object& volumeArg, const py::object& pathArg_, const py::object& encoding,
+          const py::object& compression, const py::object& chunks) {
   const std::filesystem::path path = pathArg(pathArg_, "path");
   vs::VolumeWriteOptions options;
   // Checked by the registry: "encoding must be "gzip" or "raw" (got ...)".
@@ -186,7 +223,22 @@ void save(const VolumeHandle& volume, const py::object& pathArg_, const py::obje
     options.format["compression"] = std::to_string(compression.cast<int>());
   else if (const auto c = optString(compression, "compression"))
     options.format["compression"] = *c;
-  const std::shared_ptr<vs::Volume> keep = volume.volume;
+  if (const std::optional<int> c = optInt(chunks, "chunks"))
+    options.format["chunks"] = std::to_string(*c);  // Zarr: a cubic chunk edge
+  // A list of volumes: the levels of an OME-Zarr pyramid (voxelize(levels=N)).
+  if (py::isinstance<py::list>(volumeArg) || py::isinstance<py::tuple>(volumeArg)) {
+    std::vector<std::shared_ptr<vs::Volume>> keep;
+    for (const py::handle& v : volumeArg) keep.push_back(v.cast<const VolumeHandle&>().volume);
+    runLong(py::none(), [&](const ReportFn&) {
+      vs::checkFormatOptions(options.format);
+      std::vector<const vs::Volume*> levels;
+      for (const auto& v : keep) levels.push_back(v.get());
+      vs::writeOmeZarrLevels(levels, path.string(), vs::zarrWriteOptions(options.format));
+      return true;
+    });
+    return;
+  }
+  const std::shared_ptr<vs::Volume> keep = volumeArg.cast<const VolumeHandle&>().volume;
   runLong(py::none(), [&](const ReportFn&) {
     vs::writeVolume(*keep, path.string(), options);
     return true;
@@ -253,6 +305,11 @@ Args:
         with the largest density where it is at least 0.5, else 0.
     fractions: also make vol.fractions (as --fractions): shape (nx, ny, nz,
         objects), each object's densities alone.
+    levels: N: a list of N Volumes instead, the levels of an OME-Zarr
+        pyramid (as --levels N): level k on the grid of dims ceil(dims / 2^k),
+        spacing 2^k h, first centre origin + (2^k - 1) h / 2, voxelized on it
+        with the filter in its own voxels. save(levels, "x.ome.zarr") writes
+        them. Axis-aligned grids only; not with region, labels or fractions.
 
 Returns:
     Volume: the voxels (vol.data, no copy), vol.affine and vol.metadata (the
@@ -270,6 +327,12 @@ uint8 and uint16 files keep their stored dtype (NIfTI when scl_slope is
 1/255 or 1/65535); other sample types become float32 with their (scaled)
 values.
 
+Args:
+    path: the file (a .zarr or .ome.zarr directory).
+    region: ((i0, j0, k0), (i1, j1, k1)): a block of a .zarr array, reading
+        only the chunks it meets.
+    level: the level of an .ome.zarr pyramid (default 0).
+
 Raises:
     volsample.Error: unreadable or unknown files, naming the file.)doc",
                   fmt::arg("extensions", extensionsDoc(false)));
@@ -280,7 +343,8 @@ The file is written under a temporary name and renamed when complete. NIfTI
 gets the affine as sform and qform and scl_slope = 1/255 (uint8) or 1/65535
 (uint16), so a reader's scaled data is D; .vdb gets a sparse FloatGrid
 "density" of D; .mrc / .map an MRC2014 map (mode 2, or mode 6 holding the
-uint8 or uint16 values; voxel_size = spacing; axis-aligned grids only).
+uint8 or uint16 values; voxel_size = spacing; axis-aligned grids only); .zarr
+a Zarr array (a directory), .ome.zarr a one-level OME-Zarr group.
 
 Args:
     volume: the Volume.
@@ -288,6 +352,11 @@ Args:
     encoding: NRRD data encoding, "gzip" (default) or "raw".
     compression: how hard compressed formats ({compressed}) compress:
         "fast", "default", "best", or a level 1-9. None: "default".
+    chunks: Zarr chunk edge in voxels (cubic chunks, default 128, cut to
+        the volume).
+
+A list of Volumes (voxelize(levels=N)) is written to an .ome.zarr path as
+the levels of one OME-Zarr pyramid.
 
 Raises:
     volsample.Error: an unknown extension (listing those that work), or a
@@ -298,7 +367,7 @@ Raises:
         py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
         py::arg("radius") = py::none(), py::arg("sigma") = py::none(), py::arg("threads") = 0,
         py::arg("region") = py::none(), py::arg("progress") = py::none(), py::arg("labels") = false,
-        py::arg("fractions") = false, voxelizeDoc.c_str());
+        py::arg("fractions") = false, py::arg("levels") = py::none(), voxelizeDoc.c_str());
 
   m.def("voxelize_mesh", &voxelizeMesh, py::arg("mesh"), py::kw_only(), py::arg("res") = py::none(),
         py::arg("spacing") = py::none(), py::arg("model") = py::none(),
@@ -335,10 +404,12 @@ Raises:
     volsample.Error: an unreadable file, NaN or infinite vertices, indices out
     of range, wrong array shapes, no triangles, bad options.)doc");
 
-  m.def("load", &load, py::arg("path"), loadDoc.c_str());
+  m.def("load", &load, py::arg("path"), py::kw_only(), py::arg("region") = py::none(),
+        py::arg("level") = py::none(), loadDoc.c_str());
 
   m.def("save", &save, py::arg("volume"), py::arg("path"), py::kw_only(),
-        py::arg("encoding") = "gzip", py::arg("compression") = py::none(), saveDoc.c_str());
+        py::arg("encoding") = "gzip", py::arg("compression") = py::none(),
+        py::arg("chunks") = py::none(), saveDoc.c_str());
 
   bindRender(m);
   bindScene(m);

@@ -75,7 +75,8 @@ def voxelize(
     progress: Optional[_Progress] = None,
     labels: bool = False,
     fractions: bool = False,
-) -> Volume: ...
+    levels: Optional[int] = None,
+) -> Any: ...  # a Volume, or with levels=N a list of N Volumes (an OME-Zarr pyramid's levels)
 
 def voxelize_mesh(
     mesh: Union[_Path, Tuple[npt.ArrayLike, npt.ArrayLike], Any],
@@ -94,15 +95,15 @@ def voxelize_mesh(
     progress: Optional[_Progress] = None,
 ) -> Volume: ...
 
-def load(path: _Path, *, region: Optional[_Region] = None) -> Volume: ...
+def load(path: _Path, *, region: Optional[_Region] = None, level: Optional[int] = None) -> Volume: ...
 
 def save(
-    volume: Volume,
+    volume: Union[Volume, Sequence[Volume]],
     path: _Path,
     *,
     encoding: Literal["gzip", "raw"] = "gzip",
     compression: Union[Literal["fast", "default", "best"], int, None] = None,
-    chunks: Optional[Tuple[int, int, int]] = None,
+    chunks: Union[int, Tuple[int, int, int], None] = None,
 ) -> None: ...
 
 class Scene:

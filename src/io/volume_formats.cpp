@@ -21,12 +21,13 @@ VolumeFormat niftiVolumeFormat();
 VolumeFormat niftiPairVolumeFormat();
 VolumeFormat vdbVolumeFormat();
 VolumeFormat mrcVolumeFormat();
+VolumeFormat zarrVolumeFormat();
 
 const std::vector<VolumeFormat>& volumeFormats() {
   // The order error messages list them in.
-  static const std::vector<VolumeFormat> formats{nrrdVolumeFormat(), niftiVolumeFormat(),
+  static const std::vector<VolumeFormat> formats{nrrdVolumeFormat(),      niftiVolumeFormat(),
                                                  niftiPairVolumeFormat(), vdbVolumeFormat(),
-                                                 mrcVolumeFormat()};
+                                                 mrcVolumeFormat(),       zarrVolumeFormat()};
   return formats;
 }
 

@@ -3,7 +3,7 @@ made from level 0 (block mean; Gaussian, sigma 2^k / 2, then decimate at the coa
 each level compared with the exact model's Eq. 1 on that level's grid: the geometry filtered to
 that level's band. docs/FORMATS.md "OME-Zarr" has its output.
 
-    PYTHONPATH=build/python python3 scripts/ome-zarr-aliasing.py   (needs scipy)
+    PYTHONPATH=build/python python3 bench/ome_zarr_aliasing.py   (needs scipy)
 """
 import time, numpy as np, volsample as vs
 from scipy import ndimage

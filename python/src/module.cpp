@@ -34,6 +34,7 @@ void bindFormats(py::module_& m);
 void bindRender(py::module_& m);
 void bindScene(py::module_& m);
 void bindThreadLimit(py::module_& m);
+void bindZarrChunks(py::module_& m);  // py_zarr_chunks.cpp
 
 namespace {
 
@@ -414,6 +415,7 @@ Raises:
   bindRender(m);
   bindScene(m);
   bindThreadLimit(m);
+  bindZarrChunks(m);
   bindRegistry(m);
 
   m.def("_live_volume_count", &liveVolumeCount,

@@ -34,6 +34,7 @@
 #include "py_args.h"
 #include "py_volume.h"
 #include "volsample/core/error.h"
+#include "volsample/io/ome_zarr.h"
 #include "volsample/scene/mesh_scene.h"
 #include "volsample/scene/scene.h"
 #include "volsample/voxelize/object_reach.h"
@@ -161,12 +162,23 @@ auto named(const SceneHandle& h, Work&& work) {
   }
 }
 
+// The grid of OME-Zarr level `level` (0: the scene's own), as `voxelize
+// --levels` voxelizes it: the same objects, the filter in that level's voxels.
+vs::Grid levelGrid(const SceneHandle& h, int level) {
+  if (level == 0) return h.scene->grid;
+  if (level < 0 || level > 29)
+    throw vs::Error(fmt::format("level must be 0 to 29 (got {})", level));
+  vs::checkOmeZarrGrid(h.scene->grid, h.recipe.name);
+  return vs::omeZarrLevelGrid(h.scene->grid, level);
+}
+
 py::array reach(const SceneHandle& h, const py::object& model, const py::object& filter,
-                const py::object& radius, const py::object& sigma) {
+                const py::object& radius, const py::object& sigma, int level) {
   const vs::VoxelizeOptions o = vs::voxelizeOptions(
       *h.scene, overridesArg(model, py::none(), filter, radius, sigma, py::none()));
+  const vs::Grid grid = levelGrid(h, level);
   std::vector<vs::IndexBox> boxes = runLong(py::none(), [&](const ReportFn&) {
-    return named(h, [&] { return vs::objectReaches(h.scene->grid, h.scene->objects, o); });
+    return named(h, [&] { return vs::objectReaches(grid, h.scene->objects, o); });
   });
   std::vector<std::int64_t> flat;
   flat.reserve(boxes.size() * 6);
@@ -203,31 +215,34 @@ VolumeHandle voxelizeBlock(const SceneHandle& h, const py::object& region,
                            const py::object& objects, const py::object& model,
                            const py::object& dtype, const py::object& filter,
                            const py::object& radius, const py::object& sigma,
-                           const py::object& threads) {
+                           const py::object& threads, int level) {
   const vs::Scene& scene = *h.scene;
   vs::VoxelizeOptions o =
       vs::voxelizeOptions(scene, overridesArg(model, dtype, filter, radius, sigma, threads));
+  const vs::Grid grid = levelGrid(h, level);
   o.region = regionArg(region);
-  if (o.region) vs::checkRegion(scene.grid, *o.region, "region");
+  if (o.region) vs::checkRegion(grid, *o.region, "region");
   const std::vector<std::size_t> picked = objectsArg(objects, scene.objects.size());
   return makeHandle(runLong(py::none(), [&](const ReportFn&) {
     // Objects share their shapes: the subset copies handles, not geometry.
     std::vector<vs::Object> subset;
     subset.reserve(picked.size());
     for (std::size_t i : picked) subset.push_back(scene.objects[i]);
-    return named(h, [&] { return vs::voxelize(scene.grid, subset, o).volume; });
+    return named(h, [&] { return vs::voxelize(grid, subset, o).volume; });
   }));
 }
 
 py::dict metadata(const SceneHandle& h, const py::object& model, const py::object& dtype,
-                  const py::object& filter, const py::object& radius, const py::object& sigma) {
+                  const py::object& filter, const py::object& radius, const py::object& sigma,
+                  int level) {
   vs::VoxelizeOptions o =
       vs::voxelizeOptions(*h.scene, overridesArg(model, dtype, filter, radius, sigma, py::none()));
+  const vs::Grid grid = levelGrid(h, level);
   // The header is made before any voxel: one voxel's worth of work gives it.
   o.region = vs::IndexBox{{0, 0, 0}, {1, 1, 1}};
   const auto md = runLong(py::none(), [&](const ReportFn&) {
     return named(h, [&] {
-      auto m = vs::voxelize(h.scene->grid, h.scene->objects, o).volume.metadata();
+      auto m = vs::voxelize(grid, h.scene->objects, o).volume.metadata();
       m.erase(std::string(vs::kRegionKey));
       return m;
     });
@@ -327,7 +342,7 @@ Args:
           "The scene file's path, the mesh's, or \"scene\"; it prefixes error messages.")
       .def("reach", &reach, py::kw_only(), py::arg("model") = py::none(),
            py::arg("filter") = py::none(), py::arg("radius") = py::none(),
-           py::arg("sigma") = py::none(),
+           py::arg("sigma") = py::none(), py::arg("level") = 0,
            R"doc(For each top-level object, the block of the grid it can change.
 
 Returns an int64 array of shape (n, 2, 3): [o, 0] = (i0, j0, k0) and
@@ -335,11 +350,12 @@ Returns an int64 array of shape (n, 2, 3): [o, 0] = (i0, j0, k0) and
 write for object o under these options (its bounds dilated by the filter
 support, as the voxelizer itself computes them); an object that reaches no
 voxel has i0 == i1 == ... == 0. Objects whose reach misses a block add
-nothing to it.)doc")
+nothing to it. level=k: on the grid of OME-Zarr level k (as voxelize()).)doc")
       .def("voxelize", &voxelizeBlock, py::kw_only(), py::arg("region") = py::none(),
            py::arg("objects") = py::none(), py::arg("model") = py::none(),
            py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
            py::arg("radius") = py::none(), py::arg("sigma") = py::none(), py::arg("threads") = 0,
+           py::arg("level") = 0,
            R"doc(Voxelize a block of the grid from some of the objects.
 
 Args:
@@ -348,14 +364,19 @@ Args:
         With every object whose reach() meets the region, the bytes equal
         that block of voxelize(scene) for the same options.
     model, dtype, filter, radius, sigma, threads: as in voxelize().
+    level: k > 0: on the grid of OME-Zarr level k (dims ceil(dims / 2^k),
+        spacing 2^k h, first centre origin + (2^k - 1) h / 2), the same
+        objects with the filter in that level's voxels, as voxelize(scene,
+        levels=N)[k] and `voxelize --levels N` make it; region and reach()
+        are then in that grid's voxels. An oriented grid is refused.
 
 Returns:
     Volume on the region's grid; its metadata describes the objects given.)doc")
       .def("metadata", &metadata, py::kw_only(), py::arg("model") = py::none(),
            py::arg("dtype") = py::none(), py::arg("filter") = py::none(),
-           py::arg("radius") = py::none(), py::arg("sigma") = py::none(),
+           py::arg("radius") = py::none(), py::arg("sigma") = py::none(), py::arg("level") = 0,
            "The metadata voxelize(scene, ...).metadata has (model, filter, thresholds), "
-           "without voxelizing.")
+           "without voxelizing; level=k: OME-Zarr level k's (as voxelize()).")
       .def(py::pickle(&getState, &setState))
       .def("__repr__", [](const SceneHandle& h) {
         const auto& d = h.scene->grid.dims;

@@ -141,6 +141,7 @@ class Scene:
         filter: Optional[_Kernel] = None,
         radius: Optional[float] = None,
         sigma: Optional[float] = None,
+        level: int = 0,
     ) -> npt.NDArray[np.int64]:
         """(n, 2, 3): each top-level object's block [lo, hi) of the grid."""
     def voxelize(
@@ -154,6 +155,7 @@ class Scene:
         radius: Optional[float] = None,
         sigma: Optional[float] = None,
         threads: int = 0,
+        level: int = 0,
     ) -> Volume: ...
     def metadata(
         self,
@@ -163,6 +165,7 @@ class Scene:
         filter: Optional[_Kernel] = None,
         radius: Optional[float] = None,
         sigma: Optional[float] = None,
+        level: int = 0,
     ) -> dict[str, str]: ...
 
 @overload

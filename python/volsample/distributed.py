@@ -46,6 +46,7 @@ import warnings
 
 import numpy as np
 
+from . import distributed_pyramid as _pyramid
 from . import distributed_store as _store
 from . import formats, zarr_io
 from ._core import Error
@@ -184,8 +185,9 @@ def _resumable_state(files, target, fp, shape, chunks, out_dtype, where):
 def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=None, dtype=None,
                      filter=None, radius=None, sigma=None, threads=None,
                      task_bytes=DEFAULT_TASK_BYTES, compressor="default", dimension_separator="/",
-                     storage_options=None, resume=False, progress=None, timeout=None, stats=None):
-    """Voxelize a scene into a Zarr array on a Dask cluster, tile by tile.
+                     storage_options=None, resume=False, progress=None, timeout=None, stats=None,
+                     levels=None):
+    """Voxelize a scene into a Zarr array (or an OME-Zarr pyramid) on a Dask cluster, tile by tile.
 
     Equal byte for byte to ``vs.voxelize(scene, model=, dtype=, ...).data``; chunks that hold only
     zeros are not written (Zarr's fill value stands for them), so sparse scenes stay small.
@@ -223,11 +225,24 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
             and volsample.Error is raised.
         stats: optional dict, filled with the run's figures (tasks, chunks written and empty,
             chunks and tasks kept from an interrupted run, task seconds voxelizing and writing,
-            wall and CPU, summed over tasks; bytes shipped).
+            wall and CPU, summed over tasks; bytes shipped). For a pyramid the counts are totals
+            over the levels, and stats["levels"] lists each level's (shape, chunks, tasks,
+            chunks_total, chunks_written, chunks_kept, ...).
+        levels: N (1 to 30) writes an OME-Zarr 0.4 pyramid of N levels, as `volsample voxelize
+            -o OUT.ome.zarr --levels N` does (the same files, byte for byte): level k on the
+            grid of dims ceil(dims / 2^k), spacing 2^k h, first voxel centre origin +
+            (2^k - 1) h / 2, voxelized there from the geometry (the filter in level-k voxels),
+            stored (z, y, x) as group["k"]. A path or URL store must then end in .ome.zarr; one
+            ending in .ome.zarr without levels is a one-level group (as the CLI writes it).
+            None (default), or 1 with a .zarr name: one Zarr array as above. A pyramid takes
+            compressor "default", None, numcodecs.Blosc(cname="lz4", shuffle=SHUFFLE,
+            blocksize=0) or numcodecs.Zlib, dimension_separator "/", and an axis-aligned grid
+            (NGFF 0.4 cannot express an oriented one: volsample.Error).
 
     Returns:
         zarr.Array (read-only) of shape (nx, ny, nz): arr[i, j, k] is voxel (i, j, k);
         arr.attrs["affine"] the 4x4 affine as nested lists, arr.attrs["volsample"] the metadata.
+        A pyramid: the zarr.Group (read-only), group[str(k)] level k's array (z, y, x).
 
     Raises:
         volsample.Error: a bad scene, option, chunk shape or store (before any work); resume=True
@@ -248,6 +263,11 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
     final, target = _store.check_store(store, storage_options)
     metadata = sc.metadata(**options)  # also checks the options before the cluster is touched
     out_dtype = np.dtype(options.get("dtype", sc.dtype))
+    nlevels = _pyramid.levels_arg(levels, final or store)
+    if nlevels is not None:
+        return _pyramid.run(sc, final, target, chunks, client, nlevels, options, metadata, out_dtype,
+                        threads, task_bytes, compressor, dimension_separator, resume, progress,
+                        timeout, stats, start)
     in_progress = None
     if final is not None:
         in_progress = _store.in_progress_path(final)

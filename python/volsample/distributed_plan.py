@@ -9,6 +9,7 @@ chunk).
 
 import pickle
 from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 
@@ -70,6 +71,7 @@ class Plan:
         chunks_total, chunks_in_tasks: the grid's chunks, and those inside some task's block.
         scene_bytes: the pickled scene recipe (shipped once to each worker).
         task_bytes_shipped: the pickled arguments of each task, summed.
+        level: the OME-Zarr pyramid level planned (None: a single array).
     """
 
     shape: tuple
@@ -80,6 +82,7 @@ class Plan:
     chunks_in_tasks: int = 0
     scene_bytes: int = 0
     task_bytes_shipped: int = 0
+    level: Optional[int] = None
 
     @property
     def task_count(self):
@@ -155,17 +158,35 @@ def _assign(reach, shape, chunks, group):
     return tasks
 
 
-def plan_tasks(sc, chunks, options, task_bytes, slots, group=None):
-    """The Plan of a parsed scene; `group` (chunks per task) when a resumed run fixes it."""
+def level_shape(shape, level):
+    """The dims of OME-Zarr level `level`: ceil(dims / 2^level) (io/ome_zarr.h)."""
+    return tuple(-(-int(n) // (1 << level)) for n in shape)
+
+
+def level_chunks(chunks, shape, level):
+    """The chunk shape of level `level`: `chunks` cut to that level's dims."""
+    return tuple(min(c, n) for c, n in zip(chunks, level_shape(shape, level)))
+
+
+def plan_tasks(sc, chunks, options, task_bytes, slots, group=None, level=None):
+    """The Plan of a parsed scene; `group` (chunks per task) when a resumed run fixes it.
+
+    `level` k of an OME-Zarr pyramid: the tasks of that level's grid (`chunks` already cut to it).
+    Levels above 0 are the cheap ones (8^-k of the voxels): they are split only as task_bytes
+    says, not into 4 tasks per slot, since level 0 already keeps every worker busy."""
     task_bytes = task_bytes_arg(task_bytes)
     itemsize = np.dtype(options.get("dtype", sc.dtype)).itemsize
+    shape = tuple(sc.shape) if level is None else level_shape(sc.shape, level)
     if group is None:
-        group = _group_shape(sc.shape, chunks, itemsize, int(task_bytes), 4 * max(1, slots))
+        min_tasks = 1 if level else 4 * max(1, slots)
+        group = _group_shape(shape, chunks, itemsize, int(task_bytes), min_tasks)
     group = tuple(int(g) for g in group)
     reach_options = {k: v for k, v in options.items() if k != "dtype"}
-    tasks = _assign(sc.reach(**reach_options), sc.shape, chunks, group)
-    p = Plan(tuple(sc.shape), chunks, group, tasks)
-    p.chunks_total = int(np.prod([-(-n // c) for n, c in zip(sc.shape, chunks)]))
+    if level:
+        reach_options["level"] = level
+    tasks = _assign(sc.reach(**reach_options), shape, chunks, group)
+    p = Plan(shape, chunks, group, tasks, level=level)
+    p.chunks_total = int(np.prod([-(-n // c) for n, c in zip(shape, chunks)]))
     p.chunks_in_tasks = sum(
         int(np.prod([-(-(h - l) // c) for l, h, c in zip(lo, hi, chunks)])) for lo, hi, _ in tasks
     )

@@ -118,6 +118,10 @@ class LocalDir:
     def remove_run_state(self):
         shutil.rmtree(os.path.join(self.root, RUN_DIR), ignore_errors=True)
 
+    def clear(self):
+        """Removes everything (a fresh run's start; start() makes the folder again)."""
+        shutil.rmtree(self.root, ignore_errors=True)
+
 
 class MappingStore:
     """A zarr store (an FSStore for a URL, or the store object given), keys written with
@@ -177,6 +181,12 @@ class MappingStore:
 
         zarr.storage.rmdir(self.mapping, RUN_DIR)
 
+    def clear(self):
+        """Removes every key (a fresh run's start)."""
+        import zarr.storage
+
+        zarr.storage.rmdir(self.mapping)
+
 
 class Target:
     """Where the tasks write: the zarr array (opened by zarr) and its store (written by us)."""
@@ -191,6 +201,14 @@ class Target:
         if isinstance(self.store, str) and self.storage_options:
             kwargs["storage_options"] = self.storage_options
         return zarr.open_array(self.store, mode=mode, **kwargs)
+
+    def open_group(self, mode="r"):
+        import zarr
+
+        kwargs = {}
+        if isinstance(self.store, str) and self.storage_options:
+            kwargs["storage_options"] = self.storage_options
+        return zarr.open_group(self.store, mode=mode, **kwargs)
 
     def files(self):
         import zarr.storage as zs
@@ -235,28 +253,41 @@ def check_store(store, storage_options=None):
 
 
 class Layout:
-    """What a task needs to encode its chunks (the array's .zarray, known on the client)."""
+    """What a task needs to encode its chunks (the array's .zarray, known on the client).
 
-    def __init__(self, shape, chunks, dtype, compressor, separator):
+    A pyramid level (`level` k of an OME-Zarr group) is the array under "k/", declared (z, y, x)
+    in C order (`zyx`): the same chunk bytes (x fastest), chunk (i, j, k) stored as "k/j/i"."""
+
+    def __init__(self, shape, chunks, dtype, compressor, separator, level=None):
         self.shape, self.chunks = tuple(shape), tuple(chunks)
         self.dtype, self.compressor, self.separator = np.dtype(dtype), compressor, separator
+        self.level = level
+        self.zyx = level is not None
+        self.prefix = "" if level is None else f"{level}/"
 
     def key(self, index):
-        return self.separator.join(str(int(i)) for i in index)
+        index = tuple(reversed(index)) if self.zyx else index
+        return self.prefix + self.separator.join(str(int(i)) for i in index)
+
+    def marker_key(self, lo):
+        return marker_key(lo, self.chunks, self.level)
 
     def chunk_indices(self, lo, hi):
         ranges = [range(l // c, -(-h // c)) for l, h, c in zip(lo, hi, self.chunks)]
         return [(i, j, k) for k in ranges[2] for j in ranges[1] for i in ranges[0]]
 
     def encode(self, data):
-        """A chunk's stored bytes: F order, padded with 0 past the grid, then compressed."""
+        """A chunk's stored bytes: F order (x fastest; for zyx the C order of (z, y, x)),
+        padded with 0 past the grid, then compressed."""
         if data.shape == self.chunks:
             buf = np.asfortranarray(data, dtype=self.dtype)
         else:
             buf = np.zeros(self.chunks, dtype=self.dtype, order="F")
             buf[tuple(slice(0, n) for n in data.shape)] = data
+        if self.zyx:
+            buf = buf.T  # C-contiguous (z, y, x): the same bytes
         if self.compressor is None:
-            return buf.tobytes(order="F")
+            return buf.tobytes(order="A")
         return bytes(self.compressor.encode(buf))
 
 
@@ -280,19 +311,21 @@ def write_chunks(files, layout, data, lo, hi, resumed):
     return stored
 
 
-def marker_key(lo, chunks):
-    return DONE_DIR + "/t-" + "-".join(str(l // c) for l, c in zip(lo, chunks))
+def marker_key(lo, chunks, level=None):
+    """The marker of the task whose block starts at `lo` (of pyramid level `level`: "Lk-t-...")."""
+    name = "t-" + "-".join(str(l // c) for l, c in zip(lo, chunks))
+    return DONE_DIR + "/" + (name if level is None else f"L{level}-{name}")
 
 
 def write_marker(files, layout, lo, hi, stored):
     body = {"lo": list(lo), "hi": list(hi), "chunks": stored}
-    files.write(marker_key(lo, layout.chunks), json.dumps(body, separators=(",", ":")).encode())
+    files.write(layout.marker_key(lo), json.dumps(body, separators=(",", ":")).encode())
 
 
 def kept_chunks(files, layout, lo, hi):
     """The chunk count of a finished task whose marker and chunks are all intact, else None (the
     task runs again: no marker, a marker cut short, a chunk missing, truncated or changed)."""
-    raw = files.read(marker_key(lo, layout.chunks))
+    raw = files.read(layout.marker_key(lo))
     if raw is None:
         return None
     try:
@@ -355,8 +388,31 @@ def compressor_config(compressor):
     return None if compressor is None else compressor.get_config()
 
 
-def fingerprint(sc, out_dtype, metadata, chunks, compressor, separator):
-    """Every input that changes a stored byte, by name (JSON values)."""
+def ome_codec(compressor):
+    """(codec, clevel, numcodecs compressor) of an OME-Zarr pyramid: the codecs the C++ writer
+    has (io/zarr.h), so its metadata and chunks are the ones `voxelize --levels` writes."""
+    import numcodecs
+
+    if isinstance(compressor, str) and compressor == "default":
+        return "blosc", 5, numcodecs.Blosc(cname="lz4", clevel=5, shuffle=numcodecs.Blosc.SHUFFLE,
+                                           blocksize=0)
+    if compressor is None:
+        return "none", 5, None
+    config = compressor.get_config() if hasattr(compressor, "get_config") else None
+    if (config and config.get("id") == "blosc" and config.get("cname") == "lz4"
+            and config.get("shuffle") == numcodecs.Blosc.SHUFFLE and config.get("blocksize") == 0
+            and 1 <= int(config.get("clevel", 0)) <= 9):
+        return "blosc", int(config["clevel"]), compressor
+    if config and config.get("id") == "zlib" and 1 <= int(config.get("level", 0)) <= 9:
+        return "zlib", int(config["level"]), compressor
+    raise Error(f"an OME-Zarr pyramid takes compressor \"default\", None, "
+                f"numcodecs.Blosc(cname=\"lz4\", clevel=1..9, shuffle=Blosc.SHUFFLE, blocksize=0) "
+                f"or numcodecs.Zlib(level=1..9), the codecs of the C++ writer (got {compressor!r})")
+
+
+def fingerprint(sc, out_dtype, metadata, chunks, compressor, separator, levels=None):
+    """Every input that changes a stored byte, by name (JSON values); `levels`: the OME-Zarr
+    pyramid's level count (None: one Zarr array)."""
     state = sc.__getstate__()
     recipe = state[1] if state and state[0] == "scene" else repr(state)
     meta = dict(metadata)
@@ -375,6 +431,8 @@ def fingerprint(sc, out_dtype, metadata, chunks, compressor, separator):
         "compressor": compressor_config(compressor),
         "dimension_separator": separator,
     }
+    if levels is not None:
+        fp["levels"] = int(levels)
     return json.loads(json.dumps(fp))
 
 
@@ -386,8 +444,8 @@ def _short(v, width=60):
 def differences(old, new):
     """What differs between two fingerprints, as a readable list."""
     out = []
-    for key in new:
-        a, b = old.get(key), new[key]
+    for key in list(new) + [k for k in old if k not in new]:
+        a, b = old.get(key), new.get(key)
         if a == b:
             continue
         if key == "scene":
@@ -404,8 +462,11 @@ def differences(old, new):
     return out
 
 
-def write_record(files, fp, group):
+def write_record(files, fp, group, groups=None):
+    """`group`: chunks per task (level 0's); `groups`: each pyramid level's."""
     body = {"format": RECORD_FORMAT, "fingerprint": fp, "group": list(group)}
+    if groups is not None:
+        body["groups"] = [list(g) for g in groups]
     files.write(RECORD_KEY, json.dumps(body, indent=1).encode())
 
 

@@ -137,7 +137,9 @@ def write_block(shared, lo, hi, objects, files, layout, options, threads, resume
     slot, per_call = _voxelizer_slot(threads)
     with slot:
         t2, c2 = time.perf_counter(), time.process_time()
-        vol = scene.voxelize(region=(lo, hi), objects=objects, threads=per_call, **options)
+        level = {} if layout.level is None else {"level": layout.level}  # a pyramid level's grid
+        vol = scene.voxelize(region=(lo, hi), objects=objects, threads=per_call, **options,
+                             **level)
         t3, c3 = time.perf_counter(), time.process_time()
     # All-zero chunks are not stored: the fill value stands for them.
     stored = store.write_chunks(files, layout, vol.data, lo, hi, resumed)

@@ -256,3 +256,27 @@ def test_a_pyramid_run_killed_whole_resumes_to_the_same_bytes(client, tmp_path):
     assert stats["chunks_written"] == ref_stats["chunks_written"]
     assert sorted(os.listdir(folder)) == ["out.ome.zarr"]
     assert np.asarray(group["2"]).any()
+
+
+def test_a_mesh_shortcut_pyramid_equals_the_clis(client, cli, tmp_path):
+    off = write_off(tmp_path / "torus.off", *torus_mesh())
+    (tmp_path / "cli").mkdir()
+    want = tmp_path / "cli" / "t.ome.zarr"
+    r = cli("voxelize", off, "--res", "40", "-q", "--levels", "3", "-o", want)
+    assert r.returncode == 0, r.stderr
+    got = tmp_path / "t.ome.zarr"
+    vsd.voxelize_to_zarr(vs.Scene.from_mesh(off, res=40), got, chunks=128, client=client,
+                         levels=3, timeout=TIMEOUT)
+    assert store_files(got) == store_files(want)
+
+
+def test_a_store_object_is_written_in_place(client, tmp_path):
+    want = saved(tmp_path, SCENE, 3, chunks=8, name="fs.ome.zarr")
+    folder = tmp_path / "fs.ome.zarr"
+    store = zarr.storage.FSStore("file://" + str(folder))
+    group = vsd.voxelize_to_zarr(SCENE, store, chunks=8, client=client, levels=3, task_bytes=4096,
+                                 timeout=TIMEOUT)
+    assert store_files(folder) == store_files(want)
+    assert not (folder / RUN).exists()
+    np.testing.assert_array_equal(np.asarray(group["1"]).transpose(2, 1, 0),
+                                  vs.voxelize(SCENE, levels=2)[1].data)

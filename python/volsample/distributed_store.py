@@ -261,6 +261,7 @@ class Layout:
     def __init__(self, shape, chunks, dtype, compressor, separator, level=None):
         self.shape, self.chunks = tuple(shape), tuple(chunks)
         self.dtype, self.compressor, self.separator = np.dtype(dtype), compressor, separator
+        self.cpp_codec = cpp_codec(compressor)  # (codec, clevel) of the C++ encoder, or None
         self.level = level
         self.zyx = level is not None
         self.prefix = "" if level is None else f"{level}/"
@@ -291,10 +292,41 @@ class Layout:
         return bytes(self.compressor.encode(buf))
 
 
-def write_chunks(files, layout, data, lo, hi, resumed):
+def cpp_codec(compressor):
+    """(codec, clevel) when the C++ Zarr encoder (io/zarr.h, what vs.save and the CLI use) makes
+    the bytes numcodecs makes for `compressor`: Blosc lz4 with byte shuffle and automatic blocks,
+    Zlib, or none; else None (the compressor's own encode() is used)."""
+    if compressor is None:
+        return ("none", 0)
+    config = compressor.get_config() if hasattr(compressor, "get_config") else None
+    if not isinstance(config, dict):
+        return None
+    if (config.get("id") == "blosc" and config.get("cname") == "lz4" and config.get("shuffle") == 1
+            and config.get("blocksize") == 0 and config.get("clevel") in range(1, 10)):
+        return ("blosc", int(config["clevel"]))
+    if config.get("id") == "zlib" and config.get("level") in range(1, 10):
+        return ("zlib", int(config["level"]))
+    return None
+
+
+def write_chunks(files, layout, data, lo, hi, resumed, cpp=True):
     """Stores each chunk of block [lo, hi) (voxels `data`) that holds a non-zero voxel, as zarr
     with write_empty_chunks=False would; returns [[i, j, k, nbytes, crc32]] of those stored. On a
-    resumed run an all-zero chunk left by an earlier try is deleted."""
+    resumed run an all-zero chunk left by an earlier try is deleted.
+
+    Local folders with a codec the C++ encoder has (`cpp`, the default) go through
+    _core._write_zarr_chunks: the codec vs.save and the CLI use, the same bytes as numcodecs',
+    each file written atomically the same way; other stores and codecs through numcodecs here."""
+    if (cpp and isinstance(files, LocalDir) and layout.cpp_codec is not None
+            and data.dtype == layout.dtype and data.dtype.name in ("uint8", "uint16", "float32")):
+        from ._core import _write_zarr_chunks
+
+        codec, clevel = layout.cpp_codec
+        stored = _write_zarr_chunks(files.root, os.path.join(files.root, RUN_DIR, "tmp"),
+                                    np.asfortranarray(data), list(lo), list(layout.shape),
+                                    list(layout.chunks), codec, clevel, layout.zyx, layout.prefix,
+                                    layout.separator, bool(resumed))
+        return [list(s) for s in stored]
     stored = []
     for index in layout.chunk_indices(lo, hi):
         c0 = [i * c for i, c in zip(index, layout.chunks)]

@@ -672,4 +672,11 @@ Volume readZarr(const std::string& path) {
   return readZarrRegion(path, IndexBox{{0, 0, 0}, a.dims});
 }
 
+std::vector<std::uint8_t> encodeZarrChunk(std::vector<std::uint8_t> raw, std::size_t elementSize,
+                                          const ZarrWriteOptions& options,
+                                          const std::string& path) {
+  if (std::endian::native == std::endian::big) swapBytes(raw.data(), raw.size(), elementSize);
+  return encodeChunk(raw, elementSize, options, path);
+}
+
 }  // namespace vs

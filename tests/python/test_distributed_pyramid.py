@@ -280,3 +280,41 @@ def test_a_store_object_is_written_in_place(client, tmp_path):
     assert not (folder / RUN).exists()
     np.testing.assert_array_equal(np.asarray(group["1"]).transpose(2, 1, 0),
                                   vs.voxelize(SCENE, levels=2)[1].data)
+
+
+# --------------------------------------------------------------------------------------------
+# The chunk writer: the C++ encoder (local folders) against numcodecs
+
+
+@pytest.mark.parametrize("dtype", ["uint8", "uint16", "float32"])
+def test_the_cpp_chunk_writer_stores_numcodecs_bytes(tmp_path, dtype):
+    from volsample import distributed_store as store
+
+    rng = np.random.default_rng(7)
+    shape, chunks, lo, hi = (21, 17, 13), (8, 6, 5), (8, 6, 5), (21, 17, 13)
+    data = np.zeros(tuple(h - l for l, h in zip(lo, hi)), dtype=dtype, order="F")
+    data[:7, 2:9, 1:] = rng.integers(0, 200, size=(7, 7, 7)).astype(dtype)
+    data[9:, 0, 0] = 3  # an edge chunk with few values
+    if dtype == "float32":
+        data[8:, 7:, :4] = -0.0  # counts as 0: not stored, as zarr has it
+    for compressor in (numcodecs.Blosc(cname="lz4", clevel=5, shuffle=1, blocksize=0),
+                       numcodecs.Blosc(cname="lz4", clevel=9, shuffle=1, blocksize=0),
+                       numcodecs.Zlib(level=4), None):
+        for level, separator in ((None, "/"), (None, "."), (2, "/")):
+            layout = store.Layout(shape, chunks, dtype, compressor, separator, level=level)
+            assert layout.cpp_codec is not None
+            got = {}
+            for cpp in (True, False):
+                root = tmp_path / f"{cpp}-{level}-{separator}-{id(compressor)}"
+                files = store.LocalDir(str(root))
+                files.start()
+                stale = root / layout.key((2, 2, 2)).replace("/", os.sep)  # all 0 in data
+                stale.parent.mkdir(parents=True, exist_ok=True)
+                stale.write_bytes(b"old")
+                marks = store.write_chunks(files, layout, data, lo, hi, resumed=True, cpp=cpp)
+                assert not stale.exists()  # an all-zero chunk's old file goes
+                files.remove_run_state()
+                got[cpp] = (marks, store_files(root))
+            assert got[True] == got[False]
+            assert 0 < len(got[True][0]) < len(layout.chunk_indices(lo, hi))
+    assert store.Layout(shape, chunks, dtype, numcodecs.Zstd(), "/").cpp_codec is None

@@ -31,6 +31,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "volsample/core/volume.h"
 #include "volsample/io/volume_format.h"
@@ -104,6 +105,14 @@ class ZarrDirectory {
   std::string path_, temporary_;
   bool committed_ = false;
 };
+
+/// One chunk's stored bytes, as every writer here encodes them: `raw` is the
+/// whole chunk (padded with 0 past the grid), x fastest, native byte order
+/// (swapped to little-endian here), elements of `elementSize` bytes; then
+/// the codec of `options`. `path` names the chunk in errors. (Also what
+/// volsample.distributed's tasks store through _core._write_zarr_chunks.)
+std::vector<std::uint8_t> encodeZarrChunk(std::vector<std::uint8_t> raw, std::size_t elementSize,
+                                          const ZarrWriteOptions& options, const std::string& path);
 
 /// Writes `text` to `path` under a temporary name, then renames it (so a
 /// reader never sees half a file). Throws vs::Error naming `path`.

@@ -249,7 +249,8 @@ def check_store(store, storage_options=None):
 
 
 # --------------------------------------------------------------------------------------------
-# Chunks: encoded as zarr encodes them, written one by one, checked by size and CRC-32
+# Chunks: encoded as zarr encodes them (local folders: by the C++ encoder, the same bytes),
+# written one by one, checked by size and CRC-32
 
 
 class Layout:

@@ -27,7 +27,6 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
-#include <zlib.h>
 
 #include <array>
 #include <atomic>
@@ -163,7 +162,7 @@ py::list writeZarrChunks(const std::string& root, const std::string& tmpDir, con
           const std::vector<std::uint8_t> packed = vs::encodeZarrChunk(std::move(raw), es, o, path);
           makeFoldersBelow(root, std::filesystem::path(path).parent_path());
           writeAtomically(tmpDir, path, packed);
-          const auto crc = crc32(0L, packed.data(), uInt(packed.size()));
+          const std::uint32_t crc = vs::zarrChunkCrc32(packed);
           stored.push_back({ci, cj, ck, std::int64_t(packed.size()), std::int64_t(crc)});
         }
   }

@@ -679,4 +679,8 @@ std::vector<std::uint8_t> encodeZarrChunk(std::vector<std::uint8_t> raw, std::si
   return encodeChunk(raw, elementSize, options, path);
 }
 
+std::uint32_t zarrChunkCrc32(const std::vector<std::uint8_t>& bytes) {
+  return std::uint32_t(crc32(0L, bytes.data(), uInt(bytes.size())));
+}
+
 }  // namespace vs

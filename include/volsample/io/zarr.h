@@ -114,6 +114,10 @@ class ZarrDirectory {
 std::vector<std::uint8_t> encodeZarrChunk(std::vector<std::uint8_t> raw, std::size_t elementSize,
                                           const ZarrWriteOptions& options, const std::string& path);
 
+/// The CRC-32 of a stored chunk's bytes (zlib's; Python's zlib.crc32), which
+/// volsample.distributed's markers record.
+std::uint32_t zarrChunkCrc32(const std::vector<std::uint8_t>& bytes);
+
 /// Writes `text` to `path` under a temporary name, then renames it (so a
 /// reader never sees half a file). Throws vs::Error naming `path`.
 void writeFileAtomically(const std::string& path, const std::string& text);

@@ -318,3 +318,26 @@ def test_the_cpp_chunk_writer_stores_numcodecs_bytes(tmp_path, dtype):
             assert got[True] == got[False]
             assert 0 < len(got[True][0]) < len(layout.chunk_indices(lo, hi))
     assert store.Layout(shape, chunks, dtype, numcodecs.Zstd(), "/").cpp_codec is None
+
+
+def test_scene_level_is_voxelize_levels(tmp_path):
+    sc = vs.Scene(SCENE)
+    levels = vs.voxelize(SCENE, levels=3, dtype="float32")
+    for k, v in enumerate(levels):
+        whole = sc.voxelize(level=k, dtype="float32")
+        assert whole.shape == v.shape and whole.data.tobytes() == v.data.tobytes()
+        np.testing.assert_array_equal(whole.affine, v.affine)
+        assert sc.metadata(level=k, dtype="float32") == v.metadata
+        reach = sc.reach(level=k)
+        assert np.all(reach[:, 1] <= np.array(v.shape)) and np.all(reach[:, 1] > reach[:, 0])
+    block = sc.voxelize(level=1, region=((4, 2, 0), (12, 18, 16)))
+    np.testing.assert_array_equal(block.data, vs.voxelize(SCENE, levels=2)[1].data[4:12, 2:18, :])
+    with pytest.raises(vs.Error, match="region"):
+        sc.voxelize(level=2, region=((0, 0, 0), (40, 36, 32)))  # level 0's extent
+    with pytest.raises(vs.Error, match="level must be 0 to 29"):
+        sc.voxelize(level=-1)
+    oriented = json.loads(json.dumps(SCENE))
+    oriented["grid"]["directions"] = [[0, 1, 0], [-1, 0, 0], [0, 0, 1]]
+    with pytest.raises(vs.Error, match="oriented grid"):
+        vs.Scene(oriented).reach(level=1)
+    assert vs.Scene(oriented).reach(level=0).shape[0] == len(SCENE["objects"])

@@ -52,6 +52,7 @@ from . import formats, zarr_io
 from ._core import Error
 from .distributed_plan import (DEFAULT_CHUNKS, DEFAULT_TASK_BYTES, Plan, as_scene, chunks_arg,
                                options_of, plan_tasks, task_bytes_arg, threads_arg)
+from .distributed_plan import level_chunks as _plan_level_chunks
 from .distributed_worker import SharedScene, dask as _dask, voxelize_file, write_block
 
 __all__ = ["BatchError", "Plan", "plan", "voxelize_files", "voxelize_to_zarr"]
@@ -130,20 +131,27 @@ def _cluster_slots(client, threads, timeout):
 
 
 def plan(scene, chunks=DEFAULT_CHUNKS, *, model=None, dtype=None, filter=None, radius=None,
-         sigma=None, task_bytes=DEFAULT_TASK_BYTES, slots=1):
+         sigma=None, task_bytes=DEFAULT_TASK_BYTES, slots=1, levels=None):
     """The tasks voxelize_to_zarr() would run, computed on this machine without a cluster.
 
     Args:
         scene, chunks, model, dtype, filter, radius, sigma, task_bytes: as for voxelize_to_zarr().
         slots: voxelizations the cluster runs at once (voxelize_to_zarr uses its workers' count);
             groups shrink, down to one chunk, so the grid makes at least 4 tasks per slot.
+        levels: N: the plans of an OME-Zarr pyramid's N levels (voxelize_to_zarr(levels=N)).
 
     Returns:
-        Plan: the task blocks, their objects, and what would be shipped.
+        Plan: the task blocks, their objects, and what would be shipped; with levels, a list of
+        one Plan per level (Plan.level k).
     """
     sc = as_scene(scene)
-    return plan_tasks(sc, chunks_arg(chunks, sc.shape), options_of(model, dtype, filter, radius,
-                                                                    sigma), task_bytes, slots)
+    chunks = chunks_arg(chunks, sc.shape)
+    options = options_of(model, dtype, filter, radius, sigma)
+    if levels is None:
+        return plan_tasks(sc, chunks, options, task_bytes, slots)
+    n = _pyramid.levels_arg(levels, None)
+    return [plan_tasks(sc, _plan_level_chunks(chunks, sc.shape, k), options, task_bytes, slots,
+                       level=k) for k in range(n)]
 
 
 

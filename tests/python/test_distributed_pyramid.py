@@ -6,7 +6,6 @@ the same bytes; bad requests are refused before any work. Every call bounded by 
 import json
 import os
 import pathlib
-import shutil
 import signal
 import subprocess
 import sys
@@ -126,8 +125,14 @@ def test_every_level_equals_vs_save_of_voxelize_levels(client, tmp_path, case):
 
 def test_zarr_python_opens_the_group_and_each_level_is_voxelize_on_its_grid(client, tmp_path):
     out = tmp_path / "p.ome.zarr"
+    stats = {}
     group = vsd.voxelize_to_zarr(SCENE, out, chunks=(16, 8, 12), client=client, levels=3,
-                                 task_bytes=4096, timeout=TIMEOUT)
+                                 task_bytes=4096, timeout=TIMEOUT, stats=stats)
+    # plan(levels=) gives the tasks the run ran (2 workers of 1 thread: 2 slots).
+    plans = vsd.plan(SCENE, (16, 8, 12), task_bytes=4096, slots=2, levels=3)
+    assert [p.level for p in plans] == [0, 1, 2]
+    assert [p.task_count for p in plans] == [l["tasks"] for l in stats["levels"]]
+    assert [p.shape for p in plans] == [l["shape"] for l in stats["levels"]]
     ms = zarr.open_group(str(out), mode="r").attrs["multiscales"][0]
     assert ms["version"] == "0.4" and [a["name"] for a in ms["axes"]] == ["z", "y", "x"]
     assert [d["path"] for d in ms["datasets"]] == ["0", "1", "2"]

@@ -273,9 +273,9 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
     out_dtype = np.dtype(options.get("dtype", sc.dtype))
     nlevels = _pyramid.levels_arg(levels, final or store)
     if nlevels is not None:
-        return _pyramid.run(sc, final, target, chunks, client, nlevels, options, metadata, out_dtype,
-                        threads, task_bytes, compressor, dimension_separator, resume, progress,
-                        timeout, stats, start)
+        return _pyramid.run(sc, final, target, chunks, client, nlevels, options, metadata,
+                            out_dtype, threads, task_bytes, compressor, dimension_separator,
+                            resume, progress, timeout, stats, start)
     in_progress = None
     if final is not None:
         in_progress = _store.in_progress_path(final)

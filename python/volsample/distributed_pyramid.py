@@ -43,7 +43,8 @@ def levels_arg(levels, store):
         raise Error(f"levels must be None or an integer 1 to 30 (got {levels!r})")
     name = _store_name(store)
     ome = isinstance(name, str) and name.rstrip("/").lower().endswith(".ome.zarr")
-    if levels is not None and levels > 1 and isinstance(store, (str, bytes, os.PathLike)) and not ome:
+    named = isinstance(store, (str, bytes, os.PathLike))
+    if levels is not None and levels > 1 and named and not ome:
         raise Error(f"{name}: levels={int(levels)} writes an OME-Zarr pyramid: name the store "
                     "*.ome.zarr")
     if ome or (levels is not None and levels > 1):
@@ -110,7 +111,7 @@ def _pyramid_record(files, fp, nlevels, where):
 
 
 def run(sc, final, target, chunks, client, nlevels, options, metadata, out_dtype, threads,
-             task_bytes, compressor, dimension_separator, resume, progress, timeout, stats, start):
+        task_bytes, compressor, dimension_separator, resume, progress, timeout, stats, start):
     """voxelize_to_zarr(levels=N): every level's tasks planned and run together, each level's
     chunks under "k/" (z, y, x), the metadata from the C++ writer, then the rename."""
     from .distributed import _client, _cluster_slots, _wait  # (that module imports this one)
@@ -128,8 +129,7 @@ def run(sc, final, target, chunks, client, nlevels, options, metadata, out_dtype
     codec, clevel, comp = _store.ome_codec(compressor)
     level_metadata = [metadata] + [sc.metadata(level=k, **options) for k in range(1, nlevels)]
     level_chunks = [_plan.level_chunks(chunks, sc.shape, k) for k in range(nlevels)]
-    fp = _store.fingerprint(sc, out_dtype, metadata, chunks, comp,
-                            "/", levels=nlevels)
+    fp = _store.fingerprint(sc, out_dtype, metadata, chunks, comp, "/", levels=nlevels)
     record = _pyramid_record(files, fp, nlevels, where) if resume else None
     client = _client(client)
     nthreads, slots = _cluster_slots(client, threads, timeout)
@@ -139,7 +139,8 @@ def run(sc, final, target, chunks, client, nlevels, options, metadata, out_dtype
     finished = _store.finished_markers(files) if record else set()
     note = (f"; the finished tasks are kept in {in_progress or where}: call again with "
             "resume=True to go on") if resume else ""
-    name = os.path.basename((_store_name(final or target.store) or "volsample.ome.zarr").rstrip("/"))
+    name = _store_name(final or target.store) or "volsample.ome.zarr"
+    name = os.path.basename(name.rstrip("/"))
 
     futures, jobs = [], []
     try:

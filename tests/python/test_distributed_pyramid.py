@@ -71,7 +71,8 @@ def saved(tmp_path, scene, levels, chunks=None, name="out.ome.zarr", compression
 
 def mesh_scene(tmp_path):
     off = write_off(tmp_path / "torus.off", *torus_mesh())
-    return {"grid": {"dims": [46, 40, 30], "spacing": [0.08, 0.09, 0.1], "origin": [-1.8, -1.7, -1.4]},
+    return {"grid": {"dims": [46, 40, 30], "spacing": [0.08, 0.09, 0.1],
+                     "origin": [-1.8, -1.7, -1.4]},
             "objects": [{"type": "mesh", "file": str(off)},
                         {"type": "segment", "a": [-1.5, -1.5, -1.0], "b": [1.5, 1.4, 1.2],
                          "radius": 0.2}]}

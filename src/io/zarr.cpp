@@ -672,4 +672,15 @@ Volume readZarr(const std::string& path) {
   return readZarrRegion(path, IndexBox{{0, 0, 0}, a.dims});
 }
 
+std::vector<std::uint8_t> encodeZarrChunk(std::vector<std::uint8_t> raw, std::size_t elementSize,
+                                          const ZarrWriteOptions& options,
+                                          const std::string& path) {
+  if (std::endian::native == std::endian::big) swapBytes(raw.data(), raw.size(), elementSize);
+  return encodeChunk(raw, elementSize, options, path);
+}
+
+std::uint32_t zarrChunkCrc32(const std::vector<std::uint8_t>& bytes) {
+  return std::uint32_t(crc32(0L, bytes.data(), uInt(bytes.size())));
+}
+
 }  // namespace vs

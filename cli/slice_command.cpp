@@ -1,5 +1,6 @@
 // volsample slice VOLUME... -o SLICE.png [--axis z] [--index K]: one slice of
 // each volume as a PNG, side by side (io/slice.h).
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -9,8 +10,40 @@
 #include "volsample/io/png.h"
 #include "volsample/io/slice.h"
 #include "volsample/io/volume_formats.h"
+#include "volsample/voxelize/provenance.h"
 
 namespace vs_cli {
+
+namespace {
+
+// The slice's image, reading only the slice's plane where the format can
+// (a Zarr array's chunks that meet it). The whole volume is read instead
+// when the default window needs every value: a float32 volume that is not
+// volsample's own densities, whose window is its min..max.
+vs::Image sliceOf(const std::string& path, vs::SliceOptions so) {
+  const vs::VolumeFormat* format = vs::findVolumeFormat(path);
+  const bool window = !std::isnan(so.windowLow) && !std::isnan(so.windowHigh);
+  if (format && format->readRegion) {
+    const vs::Grid grid = vs::readVolumeGrid(path).grid;
+    const std::int64_t n = so.axis >= 0 && so.axis < 3 ? grid.dims[std::size_t(so.axis)] : 0;
+    const std::int64_t index = so.index == -1 ? n / 2 : so.index;
+    if (index >= 0 && index < n) {
+      vs::IndexBox plane = grid.box();
+      plane.lo[std::size_t(so.axis)] = index;
+      plane.hi[std::size_t(so.axis)] = index + 1;
+      const vs::Volume v = vs::readVolumeRegion(path, plane);
+      const bool densities =
+          v.dtype() != vs::DType::Float32 || v.metadata().count(std::string(vs::kModelKey)) > 0;
+      if (window || densities) {
+        so.index = 0;
+        return vs::sliceImage(v, so);
+      }
+    }
+  }
+  return vs::sliceImage(vs::readVolume(path), so);
+}
+
+}  // namespace
 
 Subcommand addSliceCommand(CLI::App& app) {
   struct Args {
@@ -47,8 +80,7 @@ Subcommand addSliceCommand(CLI::App& app) {
               so.windowHigh = a->window[1];
             }
             std::vector<vs::Image> images;
-            for (const std::string& path : a->paths)
-              images.push_back(vs::sliceImage(vs::readVolume(path), so));
+            for (const std::string& path : a->paths) images.push_back(sliceOf(path, so));
             vs::writePng(images.size() == 1 ? images.front() : vs::sideBySide(images, 4 * so.scale),
                          a->output);
             return 0;

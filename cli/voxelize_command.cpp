@@ -93,6 +93,7 @@ struct VoxelizeArgs {
   int threads = 0;
   std::string encoding = "gzip";
   std::string compression;  // empty: each format's default
+  int chunks = 0;           // Zarr chunk edge; 0: the format's default
   bool quiet = false, stats = false;
   // The mesh shortcut (docs/MESHES.md): a mesh file instead of a scene.
   std::optional<int> res;
@@ -159,6 +160,7 @@ int runVoxelize(const VoxelizeArgs& a) {
   wopt.format = scene.outputOptions;
   wopt.format["encoding"] = a.encoding;
   if (!a.compression.empty()) wopt.format["compression"] = a.compression;
+  if (a.chunks > 0) wopt.format["chunks"] = std::to_string(a.chunks);
   // Per-object outputs: their formats checked before any work, too.
   vs::VolumeWriteOptions labelOpt = wopt, fractionOpt = wopt;
   labelOpt.content = vs::VolumeContent::Labels;
@@ -325,6 +327,10 @@ Subcommand addVoxelizeCommand(CLI::App& app) {
   vox->add_option("--encoding", a->encoding, "NRRD encoding: gzip or raw. Default: gzip")
       ->check(CLI::IsMember({"gzip", "raw"}));
   addCompressionOption(*vox, a->compression);
+  vox->add_option("--chunks", a->chunks,
+                  "Zarr and OME-Zarr chunk edge in voxels (cubic chunks, cut to the grid). "
+                  "Default: 128")
+      ->check(CLI::Range(1, 4096));
   vox->add_option("--preview", a->preview,
                   "Also write the middle z slice of the output as a PNG here");
   vox->add_option("--like", a->like,

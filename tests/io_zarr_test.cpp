@@ -423,4 +423,35 @@ TEST(CliZarr, InfoSliceRenderAndVolumeObjectsReadZarr) {
   EXPECT_EQ(vs::readVolume(d.file("l.zarr")).grid().dims,
             (std::array<std::int64_t, 3>{24, 24, 24}));
 }
+
+TEST(CliZarr, SliceReadsOnlyTheChunksOfItsPlane) {
+  TempDir d;
+  writeFile(d / "s.json", R"({"grid": {"dims": [40, 36, 44]},
+      "objects": [{"type": "sphere", "center": [20, 18, 22], "radius": 12}]})");
+  for (const char* dtype : {"uint8", "float32"}) {
+    const std::string v = std::string("v_") + dtype;
+    ASSERT_EQ(vs::test::runCli(d, "voxelize s.json -q --dtype " + std::string(dtype) + " -o " + v +
+                                      ".zarr --chunks 16")
+                  .rc,
+              0);
+    ASSERT_EQ(vs::test::runCli(
+                  d, "voxelize s.json -q --dtype " + std::string(dtype) + " -o " + v + ".nrrd")
+                  .rc,
+              0);
+    for (const char* axis : {"x", "y", "z"}) {
+      const std::string args = std::string(" --axis ") + axis + " --index 17 -o ";
+      ASSERT_EQ(vs::test::runCli(d, "slice " + v + ".zarr" + args + "a.png").rc, 0);
+      ASSERT_EQ(vs::test::runCli(d, "slice " + v + ".nrrd" + args + "b.png").rc, 0);
+      EXPECT_EQ(readFile(d / "a.png"), readFile(d / "b.png")) << v << " " << axis;
+    }
+    // A damaged chunk away from the plane z = 17 (chunk row 1 of 16) is never read...
+    std::filesystem::path far = d / (v + ".zarr") / "1" / "1" / "2";
+    ASSERT_TRUE(std::filesystem::exists(far)) << far;
+    writeFile(far, "broken");
+    EXPECT_EQ(vs::test::runCli(d, "slice " + v + ".zarr --index 17 -o c.png").rc, 0);
+    // ... while a whole read names it.
+    const auto info = vs::test::runCli(d, "info " + v + ".zarr");
+    EXPECT_NE(info.rc, 0);
+  }
+}
 #endif

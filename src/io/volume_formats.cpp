@@ -185,6 +185,30 @@ Volume readVolume(const std::string& path) {
       fmt::format("{}: unknown volume format (expected {})", path, joinOr(extensionsOf(false))));
 }
 
+Volume cutVolume(const Volume& volume, const IndexBox& box, const std::string& path) {
+  const Grid& g = volume.grid();
+  if (box.empty() || !g.box().contains(box))
+    throw Error(fmt::format(
+        "{}: the block [{}, {}, {}] .. [{}, {}, {}] is outside its {}x{}x{} grid", path, box.lo[0],
+        box.lo[1], box.lo[2], box.hi[0], box.hi[1], box.hi[2], g.dims[0], g.dims[1], g.dims[2]));
+  Volume out(g.subGrid(box), volume.dtype());
+  const std::size_t es = dtypeSize(volume.dtype());
+  const std::size_t row = std::size_t(box.size(0)) * es;
+  std::uint8_t* to = out.data();
+  for (std::int64_t k = box.lo[2]; k < box.hi[2]; ++k)
+    for (std::int64_t j = box.lo[1]; j < box.hi[1]; ++j, to += row)
+      std::memcpy(to, volume.data() + std::size_t(g.linear(box.lo[0], j, k)) * es, row);
+  out.metadata() = volume.metadata();
+  out.setStoredType(volume.storedType());
+  return out;
+}
+
+Volume readVolumeRegion(const std::string& path, const IndexBox& box) {
+  const VolumeFormat* f = findVolumeFormat(path);
+  if (f && f->readRegion) return f->readRegion(path, box);
+  return cutVolume(readVolume(path), box, path);
+}
+
 ReferenceGrid readVolumeGrid(const std::string& path) {
   const VolumeFormat* f = findVolumeFormat(path);
   if (!f) readVolume(path);  // throws the unknown-format message

@@ -8,7 +8,7 @@
 #include "volsample/core/error.h"
 #include "volsample/core/strings.h"
 #include "volsample/io/ome_zarr.h"
-#include "volsample/io/volume_format.h"
+#include "volsample/io/volume_formats.h"
 #include "volsample/io/zarr.h"
 
 namespace vs {
@@ -40,6 +40,10 @@ VolumeFormat zarrVolumeFormat() {
   f.name = "Zarr";
   f.extensions = {".zarr", ".ome.zarr"};
   f.read = [](const std::string& path) { return isOme(path) ? readOmeZarr(path) : readZarr(path); };
+  f.readRegion = [](const std::string& path, const IndexBox& box) {
+    if (!isOme(path)) return readZarrRegion(path, box);
+    return cutVolume(readOmeZarr(path), box, path);  // levels are read whole
+  };
   f.grid = [](const std::string& path) {
     return ReferenceGrid{isOme(path) ? readOmeZarrGrid(path) : readZarrGrid(path), {}};
   };

@@ -63,6 +63,9 @@ struct VolumeFormat {
   std::function<Volume(const std::string& path)> read;
   /// The header's grid only (null: the data are read to find it).
   std::function<ReferenceGrid(const std::string& path)> grid;
+  /// Voxels `box` only, reading only what they need (a Zarr array's chunks);
+  /// a Volume on grid().subGrid(box). Null: read whole, then cut.
+  std::function<Volume(const std::string& path, const IndexBox& box)> readRegion;
   /// Null for read-only formats. The options are checked (checkFormatOptions).
   std::function<void(const Volume&, const std::string& path, const VolumeWriteOptions&)> write;
   /// A sink that writes the file while the voxelizer runs, without the dense

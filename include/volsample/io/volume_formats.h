@@ -63,6 +63,18 @@ void checkFormatOptions(const FormatOptions& options);
 /// Reads any known format. Throws vs::Error naming the file.
 Volume readVolume(const std::string& path);
 
+/// Voxels `box` (within the file's grid) of any volume file that readVolume
+/// reads, as a Volume on the block's grid (Grid::subGrid) with the file's
+/// metadata: only the chunks the block meets where the format can
+/// (VolumeFormat::readRegion: Zarr), else the whole file read, then cut.
+/// Throws vs::Error naming the file, also for a box outside its grid.
+Volume readVolumeRegion(const std::string& path, const IndexBox& box);
+
+/// The block `box` of `volume` as a Volume of its own (grid subGrid(box),
+/// the same dtype and metadata). Throws vs::Error naming `path` for a box
+/// outside the volume.
+Volume cutVolume(const Volume& volume, const IndexBox& box, const std::string& path);
+
 /// The grid of any volume file that readVolume reads, from its header where
 /// the format allows (NRRD, NIfTI, OpenVDB). Throws vs::Error naming the file
 /// when it is missing or unreadable, or its image is not 3D.

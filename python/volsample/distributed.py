@@ -99,6 +99,54 @@ def _show_progress(progress):
     return bool(progress)
 
 
+def _run_blocks(client, sc, calls, progress, timeout, where, note):
+    """Runs write_block(the scene, *args) on the cluster for each (name, label, args) of `calls`,
+    the scene shipped once to every worker, and returns the results in order. A failed task is a
+    volsample.Error naming its label, with `note` (how to resume) added; on any exception the
+    tasks still running are cancelled."""
+    futures = []
+    try:
+        if calls:
+            shared = client.scatter(SharedScene(sc), broadcast=True, hash=False)
+            token = uuid.uuid4().hex[:8]
+            futures = [client.submit(write_block, shared, *args,
+                                     key=f"volsample-{name}-{token}-{n}", pure=False)
+                       for n, (name, _, args) in enumerate(calls)]
+        try:
+            _wait(futures, progress, timeout, where)
+        except Error as e:
+            if not note:
+                raise
+            raise Error(f"{e}{note}") from e
+        results = []
+        for f, (_, label, _) in zip(futures, calls):
+            if f.status == "error":
+                e = f.exception()
+                raise Error(f"{where}: {label}: {e}{note}") from e
+            results.append(f.result())
+        return results
+    except BaseException:
+        if futures:
+            client.cancel(futures)
+        raise
+
+
+def task_totals(results):
+    """The stats that sum over write_block's results (voxelize_to_zarr's `stats`)."""
+    def total(key):
+        return sum(r[key] for r in results)
+
+    return dict(
+        chunks_written=total("chunks"),
+        chunks_kept=sum(r["chunks"] for r in results if r["kept"]),
+        tasks_kept=sum(1 for r in results if r["kept"]),
+        tasks_redone=sum(1 for r in results if r["redone"]),
+        voxels_voxelized=total("voxels"),
+        **{k: total(k) for k in ("voxelize_seconds", "write_seconds", "voxelize_cpu_seconds",
+                                 "write_cpu_seconds", "task_cpu_seconds", "parse_seconds",
+                                 "wait_seconds")})
+
+
 def _wait(futures, progress, timeout, what):
     """Waits for every future (finished or failed); a volsample.Error after `timeout` seconds."""
     if not futures:
@@ -163,17 +211,9 @@ def plan(scene, chunks=DEFAULT_CHUNKS, *, model=None, dtype=None, filter=None, r
 def _resumable_state(files, target, fp, shape, chunks, out_dtype, where):
     """(run record, opened array) of an interrupted run of the same job in the store, or
     (None, None) when there is none; volsample.Error when it is another job's."""
-    record = _store.read_record(files)
+    record = _store.matching_record(files, fp, where)
     if record is None:
         return None, None
-    if record.get("format") != _store.RECORD_FORMAT:
-        raise Error(f"{where}: resume=True found an interrupted run recorded in another format "
-                    f"({record.get('format')!r}; this volsample writes "
-                    f"{_store.RECORD_FORMAT}); resume=False replaces it")
-    diff = _store.differences(record.get("fingerprint") or {}, fp)
-    if diff:
-        raise Error(f"{where}: resume=True found an interrupted run of another job: it differs in "
-                    + "; ".join(diff) + "; resume=False replaces it")
     group = record.get("group")
     if not (isinstance(group, list) and len(group) == 3
             and all(isinstance(g, int) and g > 0 for g in group)):
@@ -293,7 +333,6 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
     note = (f"; the finished tasks are kept in {in_progress or where}: call again with "
             "resume=True to go on") if resume else ""
 
-    futures = []
     try:
         if record is None:  # a fresh run: any earlier state under the in-progress name goes
             if in_progress is not None:
@@ -306,28 +345,11 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
         else:
             files.start()
         layout = _store.Layout(sc.shape, chunks, out_dtype, arr.compressor, dimension_separator)
-        if p.tasks:
-            shared = client.scatter(SharedScene(sc), broadcast=True, hash=False)
-            token = uuid.uuid4().hex[:8]
-            futures = [
-                client.submit(write_block, shared, lo, hi, objs, files, layout, options, threads,
-                              record is not None,
-                              _store.marker_key(lo, chunks).rsplit("/", 1)[-1] in finished,
-                              key=f"volsample-block-{token}-{n}", pure=False)
-                for n, (lo, hi, objs) in enumerate(p.tasks)
-            ]
-        try:
-            _wait(futures, progress, timeout, where)
-        except Error as e:
-            if not note:
-                raise
-            raise Error(f"{e}{note}") from e
-        results = []
-        for f, (lo, hi, _) in zip(futures, p.tasks):
-            if f.status == "error":
-                e = f.exception()
-                raise Error(f"{where}: block {list(lo)} to {list(hi)}: {e}{note}") from e
-            results.append(f.result())
+        results = _run_blocks(client, sc, [
+            ("block", f"block {list(lo)} to {list(hi)}",
+             (lo, hi, objs, files, layout, options, threads, record is not None,
+              _store.marker_key(lo, chunks).rsplit("/", 1)[-1] in finished))
+            for lo, hi, objs in p.tasks], progress, timeout, where, note)
         arr = target.open()
         arr.attrs.put({"affine": sc.affine.tolist(), "volsample": metadata})
         files.remove_run_state()
@@ -335,31 +357,18 @@ def voxelize_to_zarr(scene, store, chunks=DEFAULT_CHUNKS, client=None, *, model=
             zarr_io.replace_directory(in_progress, final)
             target = _store.Target(final)
     except BaseException:
-        if futures:
-            client.cancel(futures)
         if in_progress is not None and not resume:
             shutil.rmtree(in_progress, ignore_errors=True)
         raise
 
     if stats is not None:
-        total = lambda key: sum(r[key] for r in results)  # noqa: E731
-        written = total("chunks")
         stats.update(
             tasks=p.task_count, group=p.group, chunks=chunks, chunks_total=p.chunks_total,
-            chunks_in_tasks=p.chunks_in_tasks, chunks_written=written,
-            chunks_empty=p.chunks_in_tasks - written,
-            chunks_kept=sum(r["chunks"] for r in results if r["kept"]),
-            tasks_kept=sum(1 for r in results if r["kept"]),
-            tasks_redone=sum(1 for r in results if r["redone"]),
-            resumed=record is not None, voxels_voxelized=total("voxels"),
-            scene_bytes=p.scene_bytes,
-            task_bytes_shipped=p.task_bytes_shipped, workers=len(nthreads),
-            voxelize_seconds=total("voxelize_seconds"), write_seconds=total("write_seconds"),
-            voxelize_cpu_seconds=total("voxelize_cpu_seconds"),
-            write_cpu_seconds=total("write_cpu_seconds"), task_cpu_seconds=total("task_cpu_seconds"),
-            parse_seconds=total("parse_seconds"), wait_seconds=total("wait_seconds"),
-            wall_seconds=time.perf_counter() - start,
-        )
+            chunks_in_tasks=p.chunks_in_tasks, resumed=record is not None,
+            scene_bytes=p.scene_bytes, task_bytes_shipped=p.task_bytes_shipped,
+            workers=len(nthreads), wall_seconds=time.perf_counter() - start,
+            **task_totals(results))
+        stats["chunks_empty"] = p.chunks_in_tasks - stats["chunks_written"]
     return target.open(mode="r")
 
 

@@ -17,7 +17,6 @@ level count, its "groups" each level's task grouping, and a level's markers are 
 import os
 import shutil
 import time
-import uuid
 
 import numpy as np
 
@@ -26,7 +25,6 @@ from . import distributed_store as _store
 from . import zarr_io
 from ._core import Error
 from .distributed_plan import plan_tasks
-from .distributed_worker import SharedScene, write_block
 
 
 def _store_name(store):
@@ -90,17 +88,9 @@ def _write_group_metadata(files, name, sc, nlevels, out_dtype, level_metadata, c
 def _pyramid_record(files, fp, nlevels, where):
     """The run record of an interrupted run of the same pyramid job, or None (as
     _resumable_state for one array)."""
-    record = _store.read_record(files)
+    record = _store.matching_record(files, fp, where)
     if record is None:
         return None
-    if record.get("format") != _store.RECORD_FORMAT:
-        raise Error(f"{where}: resume=True found an interrupted run recorded in another format "
-                    f"({record.get('format')!r}; this volsample writes "
-                    f"{_store.RECORD_FORMAT}); resume=False replaces it")
-    diff = _store.differences(record.get("fingerprint") or {}, fp)
-    if diff:
-        raise Error(f"{where}: resume=True found an interrupted run of another job: it differs in "
-                    + "; ".join(diff) + "; resume=False replaces it")
     groups = record.get("groups")
     if not (isinstance(groups, list) and len(groups) == nlevels and all(
             isinstance(g, list) and len(g) == 3 and all(isinstance(v, int) and v > 0 for v in g)
@@ -114,7 +104,8 @@ def run(sc, final, target, chunks, client, nlevels, options, metadata, out_dtype
         task_bytes, compressor, dimension_separator, resume, progress, timeout, stats, start):
     """voxelize_to_zarr(levels=N): every level's tasks planned and run together, each level's
     chunks under "k/" (z, y, x), the metadata from the C++ writer, then the rename."""
-    from .distributed import _client, _cluster_slots, _wait  # (that module imports this one)
+    # (That module imports this one.)
+    from .distributed import _client, _cluster_slots, _run_blocks, task_totals
 
     in_progress = None
     if final is not None:
@@ -142,7 +133,6 @@ def run(sc, final, target, chunks, client, nlevels, options, metadata, out_dtype
     name = _store_name(final or target.store) or "volsample.ome.zarr"
     name = os.path.basename(name.rstrip("/"))
 
-    futures, jobs = [], []
     try:
         if record is None:  # a fresh run: any earlier state under this name goes
             files.clear()
@@ -153,28 +143,11 @@ def run(sc, final, target, chunks, client, nlevels, options, metadata, out_dtype
         layouts = [_store.Layout(p.shape, p.chunks, out_dtype, comp, "/", level=k)
                    for k, p in enumerate(plans)]
         jobs = [(k, lo, hi, objs) for k, p in enumerate(plans) for lo, hi, objs in p.tasks]
-        if jobs:
-            shared = client.scatter(SharedScene(sc), broadcast=True, hash=False)
-            token = uuid.uuid4().hex[:8]
-            futures = [
-                client.submit(write_block, shared, lo, hi, objs, files, layouts[k], options,
-                              threads, record is not None,
-                              layouts[k].marker_key(lo).rsplit("/", 1)[-1] in finished,
-                              key=f"volsample-level{k}-{token}-{n}", pure=False)
-                for n, (k, lo, hi, objs) in enumerate(jobs)
-            ]
-        try:
-            _wait(futures, progress, timeout, where)
-        except Error as e:
-            if not note:
-                raise
-            raise Error(f"{e}{note}") from e
-        results = []
-        for f, (k, lo, hi, _) in zip(futures, jobs):
-            if f.status == "error":
-                e = f.exception()
-                raise Error(f"{where}: level {k} block {list(lo)} to {list(hi)}: {e}{note}") from e
-            results.append(f.result())
+        results = _run_blocks(client, sc, [
+            (f"level{k}", f"level {k} block {list(lo)} to {list(hi)}",
+             (lo, hi, objs, files, layouts[k], options, threads, record is not None,
+              layouts[k].marker_key(lo).rsplit("/", 1)[-1] in finished))
+            for k, lo, hi, objs in jobs], progress, timeout, where, note)
         _write_group_metadata(files, name, sc, nlevels, out_dtype, level_metadata, chunks, codec,
                               clevel, spacing, origin, where)
         files.remove_run_state()
@@ -182,46 +155,26 @@ def run(sc, final, target, chunks, client, nlevels, options, metadata, out_dtype
             zarr_io.replace_directory(in_progress, final)
             target = _store.Target(final)
     except BaseException:
-        if futures:
-            client.cancel(futures)
         if in_progress is not None and not resume:
             shutil.rmtree(in_progress, ignore_errors=True)
         raise
 
     if stats is not None:
-        def total(key, rs):
-            return sum(r[key] for r in rs)
-
         per_level = []
         for k, p in enumerate(plans):
-            rs = [r for (lk, *_), r in zip(jobs, results) if lk == k]
-            written = total("chunks", rs)
+            sums = task_totals([r for (lk, *_), r in zip(jobs, results) if lk == k])
             per_level.append(dict(
                 level=k, shape=p.shape, chunks=p.chunks, group=p.group, tasks=p.task_count,
                 chunks_total=p.chunks_total, chunks_in_tasks=p.chunks_in_tasks,
-                chunks_written=written, chunks_empty=p.chunks_in_tasks - written,
-                chunks_kept=sum(r["chunks"] for r in rs if r["kept"]),
-                tasks_kept=sum(1 for r in rs if r["kept"]),
-                voxels_voxelized=total("voxels", rs)))
-        written = total("chunks", results)
+                chunks_written=sums["chunks_written"],
+                chunks_empty=p.chunks_in_tasks - sums["chunks_written"],
+                **{key: sums[key] for key in ("chunks_kept", "tasks_kept", "voxels_voxelized")}))
+        chunks_in_tasks = sum(p.chunks_in_tasks for p in plans)
         stats.update(
             tasks=len(jobs), group=plans[0].group, chunks=plans[0].chunks,
-            chunks_total=sum(p.chunks_total for p in plans),
-            chunks_in_tasks=sum(p.chunks_in_tasks for p in plans), chunks_written=written,
-            chunks_empty=sum(p.chunks_in_tasks for p in plans) - written,
-            chunks_kept=sum(r["chunks"] for r in results if r["kept"]),
-            tasks_kept=sum(1 for r in results if r["kept"]),
-            tasks_redone=sum(1 for r in results if r["redone"]),
-            resumed=record is not None, voxels_voxelized=total("voxels", results),
-            scene_bytes=plans[0].scene_bytes,
+            chunks_total=sum(p.chunks_total for p in plans), chunks_in_tasks=chunks_in_tasks,
+            resumed=record is not None, scene_bytes=plans[0].scene_bytes,
             task_bytes_shipped=sum(p.task_bytes_shipped for p in plans), workers=len(nthreads),
-            voxelize_seconds=total("voxelize_seconds", results),
-            write_seconds=total("write_seconds", results),
-            voxelize_cpu_seconds=total("voxelize_cpu_seconds", results),
-            write_cpu_seconds=total("write_cpu_seconds", results),
-            task_cpu_seconds=total("task_cpu_seconds", results),
-            parse_seconds=total("parse_seconds", results),
-            wait_seconds=total("wait_seconds", results),
-            wall_seconds=time.perf_counter() - start, levels=per_level,
-        )
+            wall_seconds=time.perf_counter() - start, levels=per_level, **task_totals(results))
+        stats["chunks_empty"] = chunks_in_tasks - stats["chunks_written"]
     return target.open_group(mode="r")

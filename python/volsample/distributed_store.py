@@ -503,6 +503,23 @@ def write_record(files, fp, group, groups=None):
     files.write(RECORD_KEY, json.dumps(body, indent=1).encode())
 
 
+def matching_record(files, fp, where):
+    """The run record of an interrupted run of the same job (fingerprint `fp`), or None when the
+    store holds none; volsample.Error when it is another format's or another job's."""
+    record = read_record(files)
+    if record is None:
+        return None
+    if record.get("format") != RECORD_FORMAT:
+        raise Error(f"{where}: resume=True found an interrupted run recorded in another format "
+                    f"({record.get('format')!r}; this volsample writes "
+                    f"{RECORD_FORMAT}); resume=False replaces it")
+    diff = differences(record.get("fingerprint") or {}, fp)
+    if diff:
+        raise Error(f"{where}: resume=True found an interrupted run of another job: it differs in "
+                    + "; ".join(diff) + "; resume=False replaces it")
+    return record
+
+
 def read_record(files):
     """The run record (a dict; its "format" is checked by the caller), or None when there is
     none or it is unreadable (a run killed while starting, before its first task)."""

@@ -19,17 +19,7 @@ from volsample import distributed as vsd  # noqa: E402
 
 from conftest import SCENE, torus_mesh, write_off  # noqa: E402
 
-TIMEOUT = 120  # seconds per call; a call takes a few seconds
-
-
-@pytest.fixture(scope="module")
-def client():
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=40, memory_limit=0)
-    c = distributed.Client(cluster, timeout=TIMEOUT)
-    yield c
-    c.close()
-    cluster.close()
+from distributed_support import TIMEOUT, client  # noqa: E402,F401 (client: a fixture)
 
 
 def reference(scene, **options):

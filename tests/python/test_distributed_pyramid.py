@@ -23,40 +23,10 @@ numcodecs = pytest.importorskip("numcodecs")
 from volsample import distributed as vsd  # noqa: E402
 
 from conftest import SCENE, torus_mesh, write_off  # noqa: E402
+from distributed_support import (  # noqa: E402,F401 (client: the module's cluster fixture)
+    RUN, TIMEOUT, client, in_progress, markers, store_files)
 
-TIMEOUT = 120
 HERE = pathlib.Path(__file__).resolve().parent
-RUN = ".volsample-run"
-
-
-@pytest.fixture(scope="module")
-def client():
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=40, memory_limit=0)
-    c = distributed.Client(cluster, timeout=TIMEOUT)
-    yield c
-    c.close()
-    cluster.close()
-
-
-def store_files(path):
-    """{relative path: bytes} of every file of a Zarr folder."""
-    out = {}
-    for root, _, names in os.walk(path):
-        for n in names:
-            p = os.path.join(root, n)
-            out[os.path.relpath(p, path)] = pathlib.Path(p).read_bytes()
-    return out
-
-
-def in_progress(final):
-    final = pathlib.Path(final)
-    return final.parent / f".{final.name}.in-progress"
-
-
-def markers(folder):
-    done = pathlib.Path(folder) / RUN / "done"
-    return sorted(os.listdir(done)) if done.is_dir() else []
 
 
 def saved(tmp_path, scene, levels, chunks=None, name="out.ome.zarr", compression=None, **options):

@@ -23,8 +23,10 @@ namespace {
 vs::Image sliceOf(const std::string& path, vs::SliceOptions so) {
   const vs::VolumeFormat* format = vs::findVolumeFormat(path);
   const bool window = !std::isnan(so.windowLow) && !std::isnan(so.windowHigh);
-  if (format && format->readRegion) {
-    const vs::Grid grid = vs::readVolumeGrid(path).grid;
+  if (format && format->readRegion && format->grid) {
+    // The header's grid as it is (readVolumeGrid would refuse a 2D image,
+    // which slices fine).
+    const vs::Grid grid = format->grid(path).grid;
     const std::int64_t n = so.axis >= 0 && so.axis < 3 ? grid.dims[std::size_t(so.axis)] : 0;
     const std::int64_t index = so.index == -1 ? n / 2 : so.index;
     if (index >= 0 && index < n) {

@@ -32,13 +32,7 @@ using vs::test::expectError;
 
 // Spacing and origin that float32 cannot hold exactly: a round trip through
 // the NIfTI header's float fields alone would move them.
-vs::Grid oddGrid(std::array<std::int64_t, 3> dims = {19, 14, 11}) {
-  vs::Grid g;
-  g.dims = dims;
-  g.origin = vs::Vec3(-3.1, 0.7, 12.345678901);
-  g.spacing = vs::Vec3(0.1, 0.3, 1.7);
-  return g;
-}
+using vs::test::oddGrid;
 
 // A ball of density: 0 outside, full inside, partial values in a shell, so
 // the VDB has empty blocks, full tiles and leaves.
@@ -85,7 +79,7 @@ void expectSameVolume(const vs::Volume& got, const vs::Volume& want, const std::
   EXPECT_EQ(got.metadata(), want.metadata());
 }
 
-const vs::DType kDTypes[] = {vs::DType::UInt8, vs::DType::UInt16, vs::DType::Float32};
+using vs::test::kDTypes;
 
 // ---------------------------------------------------------------- Python readers
 

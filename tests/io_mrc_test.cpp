@@ -26,13 +26,7 @@ using vs::test::readFile;
 using vs::test::TempDir;
 using vs::test::writeFile;
 
-vs::Grid testGrid() {
-  vs::Grid g;
-  g.dims = {13, 9, 7};
-  g.origin = vs::Vec3(-3.1, 0.7, 12.345678901);
-  g.spacing = vs::Vec3(0.1, 0.3, 1.7);
-  return g;
-}
+vs::Grid testGrid() { return vs::test::oddGrid({13, 9, 7}); }
 
 // Voxel (i, j, k) gets a value unique to it (float32: also negative ones).
 vs::Volume rampVolume(vs::DType dtype, const vs::Grid& g) {
@@ -70,7 +64,7 @@ void put(std::string& bytes, std::size_t offset, T v) {
   std::memcpy(bytes.data() + offset, &v, sizeof v);
 }
 
-const vs::DType kDTypes[] = {vs::DType::UInt8, vs::DType::UInt16, vs::DType::Float32};
+using vs::test::kDTypes;
 
 TEST(Mrc, EveryDTypeRoundTripsExactlyWithGridAndMetadata) {
   TempDir d;

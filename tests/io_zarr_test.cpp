@@ -32,15 +32,8 @@ using vs::test::readFile;
 using vs::test::TempDir;
 using vs::test::writeFile;
 
-const vs::DType kDTypes[] = {vs::DType::UInt8, vs::DType::UInt16, vs::DType::Float32};
-
-vs::Grid oddGrid() {
-  vs::Grid g;
-  g.dims = {19, 14, 11};
-  g.origin = vs::Vec3(-3.1, 0.7, 12.345678901);
-  g.spacing = vs::Vec3(0.1, 0.3, 1.7);
-  return g;
-}
+using vs::test::kDTypes;
+using vs::test::oddGrid;
 
 // A ball of density in a corner of the grid: most chunks stay all 0.
 vs::Volume ball(vs::DType t, const vs::Grid& g, vs::Vec3 c, double r) {

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <zlib.h>
 
+#include <array>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -72,6 +73,19 @@ class TempDir {
  private:
   fs::path root_, work_;
 };
+
+/// Every sample type, for tests that cover them all.
+inline constexpr DType kDTypes[] = {DType::UInt8, DType::UInt16, DType::Float32};
+
+/// An axis-aligned grid with an odd size, spacing and origin on every axis,
+/// so that a swapped axis or a lost digit of the origin shows.
+inline Grid oddGrid(std::array<std::int64_t, 3> dims = {19, 14, 11}) {
+  Grid g;
+  g.dims = dims;
+  g.origin = Vec3(-3.1, 0.7, 12.345678901);
+  g.spacing = Vec3(0.1, 0.3, 1.7);
+  return g;
+}
 
 inline std::string readFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

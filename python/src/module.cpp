@@ -206,8 +206,9 @@ VolumeHandle load(const py::object& pathArg_, const py::object& regionArg_,
   const std::optional<vs::IndexBox> region = regionArg(regionArg_);
   const std::optional<int> level = optInt(levelArg, "level");
   return makeHandle(runLong(py::none(), [&](const ReportFn&) {
-    // A Zarr block reads only the chunks it meets; an OME-Zarr group any level.
-    if (region) return vs::readZarrRegion(path.string(), *region);
+    // A block: only the chunks it meets where the format can (Zarr); an
+    // OME-Zarr group: any level.
+    if (region) return vs::readVolumeRegion(path.string(), *region);
     if (level) return vs::readOmeZarr(path.string(), *level);
     return vs::readVolume(path.string());
   }));
@@ -330,8 +331,8 @@ values.
 
 Args:
     path: the file (a .zarr or .ome.zarr directory).
-    region: ((i0, j0, k0), (i1, j1, k1)): a block of a .zarr array, reading
-        only the chunks it meets.
+    region: ((i0, j0, k0), (i1, j1, k1)): only that block (a .zarr array
+        reads only the chunks it meets; other formats are read, then cut).
     level: the level of an .ome.zarr pyramid (default 0).
 
 Raises:

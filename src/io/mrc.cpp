@@ -258,10 +258,6 @@ std::string extendedHeader(const Grid& g, DType dtype,
   return text;
 }
 
-void swapSamples(std::uint8_t* p, std::size_t count, std::size_t size) {
-  for (std::size_t i = 0; i < count; ++i, p += size) std::reverse(p, p + size);
-}
-
 // One MRC file being written: the headers first, the samples in order, the
 // header again with the statistics at the end, then the rename.
 class MrcWriter {
@@ -322,7 +318,7 @@ class MrcWriter {
     if constexpr (std::endian::native == std::endian::big) {
       if (size > 1) {
         swapped_.assign(p, p + n * size);
-        swapSamples(swapped_.data(), n, size);
+        swapSampleBytes(swapped_.data(), n, size);
         p = swapped_.data();
       }
     }
@@ -625,7 +621,7 @@ void readSamples(std::FILE* f, const MrcLayout& L, DType dtype, std::uint8_t* ds
     std::uint8_t* into = same ? dst + done * es : chunk.data();
     if (std::fread(into, es, n, f) != n)
       fail(path, fmt::format("truncated data: the file ends within sample {} of {}", done, count));
-    if (swap) swapSamples(into, n, es);
+    if (swap) swapSampleBytes(into, n, es);
     float* out = reinterpret_cast<float*>(dst) + done;
     if (same) {
     } else if (L.type.kind == SampleKind::Float && es == 2) {

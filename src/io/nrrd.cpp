@@ -107,37 +107,6 @@ DType memoryDType(const SampleType& t) {
   return DType::Float32;
 }
 
-void swapBytes(std::uint8_t* p, std::size_t count, int size) {
-  switch (size) {
-    case 2:
-      for (std::size_t i = 0; i < count; ++i, p += 2) {
-        std::uint16_t v;
-        std::memcpy(&v, p, 2);
-        v = __builtin_bswap16(v);
-        std::memcpy(p, &v, 2);
-      }
-      break;
-    case 4:
-      for (std::size_t i = 0; i < count; ++i, p += 4) {
-        std::uint32_t v;
-        std::memcpy(&v, p, 4);
-        v = __builtin_bswap32(v);
-        std::memcpy(p, &v, 4);
-      }
-      break;
-    case 8:
-      for (std::size_t i = 0; i < count; ++i, p += 8) {
-        std::uint64_t v;
-        std::memcpy(&v, p, 8);
-        v = __builtin_bswap64(v);
-        std::memcpy(p, &v, 8);
-      }
-      break;
-    default:
-      break;
-  }
-}
-
 // ---------------------------------------------------------------- writing
 
 // ---------------------------------------------------------------- reading
@@ -520,7 +489,7 @@ class NrrdStreamSink final : public VoxelSink {
   void commit(const SlabView& slab) override {
     const std::size_t n = std::size_t(slab.box.voxelCount()) * dtypeSize(dtype_);
     const std::size_t es = dtypeSize(dtype_);
-    if (std::endian::native == std::endian::big && es > 1) swapBytes(slab.data, n / es, int(es));
+    if (std::endian::native == std::endian::big && es > 1) swapSampleBytes(slab.data, n / es, es);
     if (gzip_)
       gzip_->append(slab.data, n);
     else
@@ -571,7 +540,7 @@ void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encod
   auto bytes = [&](std::size_t pos, std::size_t n, std::vector<std::uint8_t>& scratch) {
     if (!swap) return static_cast<const std::uint8_t*>(volume.data() + pos);
     scratch.assign(volume.data() + pos, volume.data() + pos + n);
-    swapBytes(scratch.data(), n / es, int(es));
+    swapSampleBytes(scratch.data(), n / es, es);
     return static_cast<const std::uint8_t*>(scratch.data());
   };
   if (encoding == NrrdEncoding::Gzip) {
@@ -816,7 +785,7 @@ Volume readNrrdFile(const std::string& path, Grid* headerOnly) {
         pos += got;
         if (got < want) truncated(pos);
       }
-      if (swap) swapBytes(volume.data(), count, type.size);
+      if (swap) swapSampleBytes(volume.data(), count, std::size_t(type.size));
     } else {
       // Convert a chunk at a time into float32.
       const std::size_t perChunk = kChunkBytes / std::size_t(type.size);
@@ -827,7 +796,7 @@ Volume readNrrdFile(const std::string& path, Grid* headerOnly) {
         const std::size_t want = n * std::size_t(type.size);
         const std::size_t got = src->read(chunk.data(), want);
         if (got < want) truncated(done * std::size_t(type.size) + got);
-        if (swap) swapBytes(chunk.data(), n, type.size);
+        if (swap) swapSampleBytes(chunk.data(), n, std::size_t(type.size));
         samplesToFloat(chunk.data(), n, type, dst + done);
         done += n;
       }

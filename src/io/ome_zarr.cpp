@@ -7,11 +7,10 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "volsample/core/error.h"
+#include "volsample/core/file_text.h"
 
 namespace vs {
 
@@ -60,12 +59,10 @@ void feed(const Volume& v, VoxelSink& sink) {
 }
 
 json readJson(const std::string& file, const std::string& path) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: not an OME-Zarr group (cannot open {})", path, file));
-  std::ostringstream s;
-  s << in.rdbuf();
+  const std::optional<std::string> text = tryReadFileText(file);
+  if (!text) throw Error(fmt::format("{}: not an OME-Zarr group (cannot open {})", path, file));
   try {
-    return json::parse(s.str());
+    return json::parse(*text);
   } catch (const json::exception& e) {
     throw Error(fmt::format("{}: {} is not valid JSON ({})", path, file, e.what()));
   }

@@ -42,4 +42,35 @@ void samplesToFloat(const std::uint8_t* src, std::size_t count, SampleType t, fl
   }
 }
 
+void swapSampleBytes(std::uint8_t* p, std::size_t count, std::size_t size) {
+  switch (size) {
+    case 2:
+      for (std::size_t i = 0; i < count; ++i, p += 2) {
+        std::uint16_t v;
+        std::memcpy(&v, p, 2);
+        v = __builtin_bswap16(v);
+        std::memcpy(p, &v, 2);
+      }
+      break;
+    case 4:
+      for (std::size_t i = 0; i < count; ++i, p += 4) {
+        std::uint32_t v;
+        std::memcpy(&v, p, 4);
+        v = __builtin_bswap32(v);
+        std::memcpy(p, &v, 4);
+      }
+      break;
+    case 8:
+      for (std::size_t i = 0; i < count; ++i, p += 8) {
+        std::uint64_t v;
+        std::memcpy(&v, p, 8);
+        v = __builtin_bswap64(v);
+        std::memcpy(p, &v, 8);
+      }
+      break;
+    default:  // 1 byte: nothing to swap
+      break;
+  }
+}
+
 }  // namespace vs

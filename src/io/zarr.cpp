@@ -17,14 +17,14 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <sstream>
 #include <vector>
 
 #include "volsample/core/error.h"
+#include "volsample/core/file_text.h"
+#include "volsample/io/sample_type.h"
 #include "volsample/voxelize/provenance.h"
 
 namespace vs {
@@ -48,17 +48,10 @@ std::string zarrDtypeOf(DType t) {
   return "<f4";
 }
 
-void swapBytes(std::uint8_t* p, std::size_t n, std::size_t es) {
-  if (es < 2) return;
-  for (std::size_t i = 0; i < n; i += es) std::reverse(p + i, p + i + es);
-}
-
 std::string readText(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open {}: {}", what, path, std::strerror(errno)));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::optional<std::string> text = tryReadFileText(path);
+  if (!text) throw Error(fmt::format("{}: cannot open {}: {}", what, path, std::strerror(errno)));
+  return std::move(*text);
 }
 
 // Reads a whole chunk file; false when it does not exist (the fill value).
@@ -217,7 +210,7 @@ class ChunkWriter {
             any = std::any_of(src, src + std::size_t(w) * es, [](std::uint8_t b) { return b; });
         }
       if (!any) return;  // all 0: the fill value stands for it
-      if (std::endian::native == std::endian::big) swapBytes(raw.data(), raw.size(), es);
+      if (std::endian::native == std::endian::big) swapSampleBytes(raw.data(), raw.size() / es, es);
       const std::string key = o_.zyx ? fmt::format("{}/{}/{}", kz, cj, ci)
                                      : (frames_ > 1 ? fmt::format("{}/{}/{}/{}", ci, cj, kz, frame)
                                                     : fmt::format("{}/{}/{}", ci, cj, kz));
@@ -516,7 +509,7 @@ void readBlock(const ArrayInfo& a, const IndexBox& box, Volume& out) {
       return;
     }
     decodeChunk(stored, a.compressor, raw.data(), chunkBytes, file);
-    if (a.swap) swapBytes(raw.data(), raw.size(), es);
+    if (a.swap) swapSampleBytes(raw.data(), raw.size() / es, es);
     for (std::int64_t k = part.lo[2]; k < part.hi[2]; ++k)
       for (std::int64_t j = part.lo[1]; j < part.hi[1]; ++j) {
         std::uint8_t* dst =
@@ -675,7 +668,8 @@ Volume readZarr(const std::string& path) {
 std::vector<std::uint8_t> encodeZarrChunk(std::vector<std::uint8_t> raw, std::size_t elementSize,
                                           const ZarrWriteOptions& options,
                                           const std::string& path) {
-  if (std::endian::native == std::endian::big) swapBytes(raw.data(), raw.size(), elementSize);
+  if (std::endian::native == std::endian::big)
+    swapSampleBytes(raw.data(), raw.size() / elementSize, elementSize);
   return encodeChunk(raw, elementSize, options, path);
 }
 

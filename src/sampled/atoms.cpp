@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <array>
-#include <fstream>
 #include <sstream>
 
 #include "volsample/core/error.h"
+#include "volsample/core/file_text.h"
 #include "volsample/core/strings.h"
 
 namespace vs {
@@ -31,16 +31,6 @@ std::string upper(std::string_view s) {
   return out;
 }
 
-std::string readWhole(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool blank(std::string_view s) { return s.find_first_not_of(" \t\r") == std::string_view::npos; }
-
 }  // namespace
 
 const Element* findElement(std::string_view symbol) {
@@ -52,7 +42,7 @@ const Element* findElement(std::string_view symbol) {
 
 std::vector<Atom> readXyzAtoms(const std::string& path,
                                const std::function<void(const Atom&)>& check) {
-  const std::string text = readWhole(path);
+  const std::string text = readFileText(path);
   TextLines lines(text);
   std::string_view line;
   long long count = -1;
@@ -61,7 +51,7 @@ std::vector<Atom> readXyzAtoms(const std::string& path,
   lines.next(line);  // comment
   std::vector<Atom> atoms;
   while (lines.next(line)) {
-    if (blank(line)) continue;
+    if (isBlankLine(line)) continue;
     std::array<std::string_view, 4> f;
     std::size_t n = 0, p = 0;
     while (n < 4) {

@@ -8,12 +8,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <unordered_set>
 
 #include "volsample/core/error.h"
+#include "volsample/core/file_text.h"
 #include "volsample/core/strings.h"
 #include "volsample/sampled/atoms.h"
 #include "volsample/shapes/capsule.h"
@@ -25,28 +24,18 @@ namespace {
 
 using nlohmann::json;
 
-std::string readWhole(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open", file.string()));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool blank(std::string_view s) { return s.find_first_not_of(" \t\r") == std::string_view::npos; }
-
 // A CSV file of rows of `columns` numbers (or `columns - 1` when `optionalLast`
 // and a fixed radius is given). A first row that is not numbers is a header.
 std::vector<std::vector<double>> readCsv(const std::filesystem::path& file, int columns,
                                          bool lastOptional, const char* what) {
-  const std::string text = readWhole(file);
+  const std::string text = readFileText(file);
   TextLines lines(text);
   std::string_view line;
   std::vector<std::vector<double>> rows;
   std::vector<double> row;
   bool first = true;
   while (lines.next(line)) {
-    if (blank(line) || line.front() == '#') continue;
+    if (isBlankLine(line) || line.front() == '#') continue;
     row.clear();
     bool numeric = true;
     std::size_t start = 0;
@@ -79,7 +68,7 @@ std::vector<std::vector<double>> readCsv(const std::filesystem::path& file, int 
 // A .npy array of float32 or float64, C order, shape (n, c) with c in `widths`.
 std::vector<std::vector<double>> readNpy(const std::filesystem::path& file,
                                          const std::vector<int>& widths, const char* what) {
-  const std::string data = readWhole(file);
+  const std::string data = readFileText(file);
   const std::string name = file.string();
   if (data.size() < 10 || std::memcmp(data.data(), "\x93NUMPY", 6) != 0)
     throw Error(fmt::format("{}: not a .npy file (no \\x93NUMPY magic)", name));
@@ -173,7 +162,7 @@ SphereList readXyzSpheres(const std::filesystem::path& file, double radius) {
 // PDB ATOM/HETATM records (fixed columns): x, y, z in columns 31-54, the
 // element in 77-78, else the first letter of the atom name (13-16).
 SphereList readPdbSpheres(const std::filesystem::path& file, double radius) {
-  const std::string text = readWhole(file), name = file.string();
+  const std::string text = readFileText(file), name = file.string();
   TextLines lines(text);
   std::string_view line;
   SphereList out;

@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
-#include <fstream>
 #include <map>
 #include <set>
 
 #include "scene_grid.h"
 #include "volsample/core/error.h"
+#include "volsample/core/file_text.h"
 #include "volsample/core/json_at.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/mesh/mesh_shape.h"
@@ -585,20 +585,7 @@ std::vector<std::string> Scene::warnings() const {
 }
 
 Scene loadScene(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open scene file", path.string()));
-  // One read into a string of the file's size (a stringstream copies a 100 MB
-  // scene several times); grown if the file is longer, e.g. a pipe.
-  std::error_code ec;
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  std::string text(ec ? std::size_t(1) << 16 : std::size_t(size) + 1, '\0');
-  std::size_t used = 0;
-  while (in.read(text.data() + used, std::streamsize(text.size() - used))) {
-    used = text.size();
-    text.resize(2 * used);
-  }
-  if (in.bad()) throw Error(fmt::format("{}: cannot read scene file", path.string()));
-  text.resize(used + std::size_t(in.gcount()));
+  const std::string text = readFileText(path, "scene file");
   Scene s = parseScene(text, path.string(), path.parent_path());
   s.file = path;
   return s;

@@ -27,6 +27,11 @@ inline std::string_view trim(std::string_view s) {
   return s;
 }
 
+/// Whether a line of a text table holds only spaces, tabs and carriage returns.
+inline bool isBlankLine(std::string_view s) {
+  return s.find_first_not_of(" \t\r") == std::string_view::npos;
+}
+
 inline bool endsWith(std::string_view s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
 }

@@ -64,23 +64,6 @@ std::string uniqueName() {
   return fmt::format("{:016x}{:08x}", seed, counter.fetch_add(1));
 }
 
-void writeAtomically(const std::string& tmpDir, const std::string& path,
-                     const std::vector<std::uint8_t>& bytes) {
-  const std::string tmp = tmpDir + "/" + uniqueName();
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw vs::Error(fmt::format("{}: cannot create: {}", tmp, std::strerror(errno)));
-  const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    throw vs::Error(fmt::format("{}: write failed: {}", path, std::strerror(errno)));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    std::remove(tmp.c_str());
-    throw vs::Error(fmt::format("{}: rename failed: {}", path, std::strerror(e)));
-  }
-}
-
 // The folders of `path` below `root` (never `root` itself: a run whose folder
 // was removed writes nothing).
 void makeFoldersBelow(const std::filesystem::path& root, const std::filesystem::path& folder) {
@@ -161,7 +144,7 @@ py::list writeZarrChunks(const std::string& root, const std::string& tmpDir, con
           }
           const std::vector<std::uint8_t> packed = vs::encodeZarrChunk(std::move(raw), es, o, path);
           makeFoldersBelow(root, std::filesystem::path(path).parent_path());
-          writeAtomically(tmpDir, path, packed);
+          vs::writeFileAtomically(path, packed.data(), packed.size(), tmpDir + "/" + uniqueName());
           const std::uint32_t crc = vs::zarrChunkCrc32(packed);
           stored.push_back({ci, cj, ck, std::int64_t(packed.size()), std::int64_t(crc)});
         }

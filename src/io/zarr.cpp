@@ -218,23 +218,8 @@ class ChunkWriter {
       const std::vector<std::uint8_t> packed = encodeChunk(raw, es, o_, path);
       std::error_code ec;
       fs::create_directories(fs::path(path).parent_path(), ec);
-      writeBytesAtomically(path, packed.data(), packed.size());
+      writeFileAtomically(path, packed.data(), packed.size());
     });
-  }
-
-  static void writeBytesAtomically(const std::string& path, const void* data, std::size_t n) {
-    const std::string tmp = path + ".partial";
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw Error(fmt::format("{}: cannot create: {}", path, std::strerror(errno)));
-    const bool ok = std::fwrite(data, 1, n, f) == n;
-    if (std::fclose(f) != 0 || !ok) {
-      std::remove(tmp.c_str());
-      throw Error(fmt::format("{}: write failed: {}", path, std::strerror(errno)));
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      throw Error(fmt::format("{}: rename failed: {}", path, std::strerror(errno)));
-    }
   }
 
  private:
@@ -534,7 +519,24 @@ void readBlock(const ArrayInfo& a, const IndexBox& box, Volume& out) {
 // ------------------------------------------------------------- public API
 
 void writeFileAtomically(const std::string& path, const std::string& text) {
-  ChunkWriter::writeBytesAtomically(path, text.data(), text.size());
+  writeFileAtomically(path, text.data(), text.size());
+}
+
+void writeFileAtomically(const std::string& path, const void* data, std::size_t n,
+                         const std::string& temporary) {
+  const std::string tmp = temporary.empty() ? path + ".partial" : temporary;
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw Error(fmt::format("{}: cannot create: {}", path, std::strerror(errno)));
+  const bool ok = std::fwrite(data, 1, n, f) == n;
+  if (std::fclose(f) != 0 || !ok) {
+    std::remove(tmp.c_str());
+    throw Error(fmt::format("{}: write failed: {}", path, std::strerror(errno)));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    std::remove(tmp.c_str());
+    throw Error(fmt::format("{}: rename failed: {}", path, std::strerror(e)));
+  }
 }
 
 ZarrDirectory::ZarrDirectory(std::string path) : path_(std::move(path)) {

@@ -122,4 +122,10 @@ std::uint32_t zarrChunkCrc32(const std::vector<std::uint8_t>& bytes);
 /// reader never sees half a file). Throws vs::Error naming `path`.
 void writeFileAtomically(const std::string& path, const std::string& text);
 
+/// The same for `n` bytes at `data`, through the temporary file `temporary`
+/// (default: `path` + ".partial"; writers that may race for one chunk, as
+/// distributed tasks retried on another worker, give each a name of its own).
+void writeFileAtomically(const std::string& path, const void* data, std::size_t n,
+                         const std::string& temporary = {});
+
 }  // namespace vs

@@ -20,6 +20,7 @@
 // (a disk is a flat cylinder, a polygon a prism), so every query is well defined.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -123,6 +124,13 @@ class Shape {
   /// mode() says which pass of the voxelizer runs it; null (the default) when
   /// there is none for the context's model.
   virtual std::unique_ptr<ObjectWriter> fastWriter(const WriterContext& context) const;
+
+  /// The `cell` filter's exact path (voxelize/cell_polyhedron.h): a
+  /// polyhedral solid appends its boundary triangles, in world units,
+  /// outward-oriented (a, b, c counter-clockwise seen from outside), and
+  /// returns true; a curved or otherwise non-polyhedral solid returns false
+  /// (the default) and its cell fractions come from quadrature.
+  virtual bool boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const;
 
   /// This solid moved rigidly, p -> rotation * p + translation (rotation
   /// orthonormal; a reflection is allowed), as a shape of its own kind, when

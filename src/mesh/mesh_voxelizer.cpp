@@ -45,7 +45,7 @@ struct Buffers {
 
 struct Pass {
   const MeshShape* mesh;
-  Model model;
+  NarrowBandRule rule;  // the model's (models/model.h)
   Grid g;
   IndexBox reach;  // the voxels this mesh can change (region ∩ dilated bounds)
   double u;        // voxel unit (world)
@@ -237,7 +237,7 @@ void scatter(const Pass& P, const glm::vec3& A, const glm::vec3& B, const glm::v
 // is the output voxel (i, j, k). `prevSide` is the side (1 inside) of voxel
 // (X0, j - 1, k) when that row was just done (else -1); the function returns
 // the side of voxel (X0, j, k) for the next row.
-template <class T>
+template <class T, NarrowBandRule Rule>
 int finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* line, std::int64_t lx,
               int prevSide, std::uint64_t& band, std::uint64_t& interior) {
   const MeshShape& mesh = *P.mesh;
@@ -280,20 +280,15 @@ int finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* li
       sd = d - half;
     }
     float v = 0.0f;
-    switch (P.model) {
-      case Model::Distance:
-        v = (*P.H)(static_cast<float>(sd) * inv);
-        break;
-      case Model::Point:
-        v = static_cast<float>(sd) <= 0.0f ? 1.0f : 0.0f;
-        break;
-      case Model::Paper: {
-        const EntityHit e = mesh.entityOf(p, h);
-        v = (*P.entity)[e.classIndex](e.distance * invU);
-        break;
-      }
-      case Model::Exact:
-        break;  // not taken (MeshShape::fastWriter)
+    // The model's rule, fixed per pass (a template argument), so the band
+    // loop has no branch on it.
+    if constexpr (Rule == NarrowBandRule::HalfSpaceProfile) {
+      v = (*P.H)(static_cast<float>(sd) * inv);
+    } else if constexpr (Rule == NarrowBandRule::Step) {
+      v = static_cast<float>(sd) <= 0.0f ? 1.0f : 0.0f;
+    } else if constexpr (Rule == NarrowBandRule::EntityTables) {
+      const EntityHit e = mesh.entityOf(p, h);
+      v = (*P.entity)[e.classIndex](e.distance * invU);
     }
     T& out = line[i - lx];
     out = std::max(out, quantizeAs<T>(v));
@@ -378,7 +373,7 @@ class MeshBandWriter final : public ObjectWriter {
   MeshBandWriter(const WriterContext& c, const MeshShape& mesh) {
     const ObjectDensity& density = *c.density;
     P_.mesh = &mesh;
-    P_.model = c.model;
+    P_.rule = modelInfo(c.model).narrowBand;
     P_.g = *c.grid;
     P_.u = P_.g.voxelUnit();
     P_.scale = P_.g.spacing / P_.u;
@@ -400,8 +395,20 @@ class MeshBandWriter final : public ObjectWriter {
   IndexBox reach() const override { return P_.reach; }
 
   VoxelizeStats write(const SlabView& slab, const std::function<void(double)>& progress) override {
-    return withSampleType(slab.dtype,
-                          [&](auto t) { return writeSlab<decltype(t)>(slab, progress); });
+    return withSampleType(slab.dtype, [&](auto t) {
+      using T = decltype(t);
+      switch (P_.rule) {
+        case NarrowBandRule::HalfSpaceProfile:
+          return writeSlab<T, NarrowBandRule::HalfSpaceProfile>(slab, progress);
+        case NarrowBandRule::Step:
+          return writeSlab<T, NarrowBandRule::Step>(slab, progress);
+        case NarrowBandRule::EntityTables:
+          return writeSlab<T, NarrowBandRule::EntityTables>(slab, progress);
+        case NarrowBandRule::None:
+          break;  // not made (MeshShape::fastWriter)
+      }
+      return VoxelizeStats{};
+    });
   }
 
  private:
@@ -450,7 +457,7 @@ class MeshBandWriter final : public ObjectWriter {
     }
   }
 
-  template <class T>
+  template <class T, NarrowBandRule Rule>
   VoxelizeStats writeSlab(const SlabView& slab, const std::function<void(double)>& progress) {
     const IndexBox box = P_.reach.intersected(slab.box);
     VoxelizeStats stats;
@@ -488,7 +495,8 @@ class MeshBandWriter final : public ObjectWriter {
             int side = -1;
             for (std::int64_t j = R.lo[1]; j < R.hi[1]; ++j) {
               T* const line = data + slab.offset(slab.box.lo[0], j, k);
-              side = finishRow<T>(P_, j, k, buf, line, slab.box.lo[0], side, nBand, nInterior);
+              side =
+                  finishRow<T, Rule>(P_, j, k, buf, line, slab.box.lo[0], side, nBand, nInterior);
             }
             if (progress) {
               const std::int64_t d = ++done;
@@ -514,14 +522,15 @@ class MeshBandWriter final : public ObjectWriter {
 }  // namespace
 
 std::unique_ptr<ObjectWriter> MeshShape::fastWriter(const WriterContext& context) const {
-  if (context.model == Model::Exact) return nullptr;  // the generic path integrates Eq. 1
+  // A model without a narrow-band rule (exact) takes the generic writer, which integrates Eq. 1.
+  if (modelInfo(context.model).narrowBand == NarrowBandRule::None) return nullptr;
   return std::make_unique<MeshBandWriter>(context, *this);
 }
 
 bool voxelizeMeshInto(Volume& volume, const MeshShape& mesh, Model model,
                       const ObjectDensity& density, const Eq1Tables& tables,
                       const std::function<void(double)>& progress, VoxelizeStats& stats) {
-  if (model == Model::Exact) return false;
+  if (modelInfo(model).narrowBand == NarrowBandRule::None) return false;
   const Grid& g = volume.grid();
   const WriterContext context{&g, g.box(), model, &density, &tables};
   MeshBandWriter writer(context, mesh);

@@ -22,14 +22,18 @@ struct ModelEntry {
 
 constexpr ModelEntry kModels[] = {
     {{Model::Paper, "paper",
-      "the paper's per-entity Eq. 1 tables, normalized so one threshold finds the surface"},
+      "the paper's per-entity Eq. 1 tables, normalized so one threshold finds the surface",
+      NarrowBandRule::EntityTables},
      &paperModel},
     {{Model::Distance, "distance",
-      "the filtered half-space profile of the signed distance: the surface is the 0.5 level"},
+      "the filtered half-space profile of the signed distance: the surface is the 0.5 level",
+      NarrowBandRule::HalfSpaceProfile},
      &distanceModel},
-    {{Model::Exact, "exact", "Eq. 1 itself: the filter ball's integral over the solid"},
+    {{Model::Exact, "exact", "Eq. 1 itself: the filter ball's integral over the solid",
+      NarrowBandRule::None},
      &exactModel},
-    {{Model::Point, "point", "point sampling, 0 or 1 at the voxel centre (the baseline)"},
+    {{Model::Point, "point", "point sampling, 0 or 1 at the voxel centre (the baseline)",
+      NarrowBandRule::Step},
      &pointModel},
 };
 
@@ -54,6 +58,12 @@ std::string_view modelName(Model m) {
 }
 
 Model parseModel(std::string_view name) { return findByName(kInfos, name, "model").model; }
+
+const ModelInfo& modelInfo(Model m) {
+  const ModelEntry* e = find(m);
+  if (!e) throw Error(fmt::format("unknown model {}", int(m)));
+  return e->info;
+}
 
 const ModelKernel& modelKernel(Model m) {
   const ModelEntry* e = find(m);

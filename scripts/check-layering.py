@@ -25,7 +25,8 @@ Exit status 0 when everything holds, 1 with one line per violation
 # shapes comes before filters: the Eq. 1 integrator and tables take a Shape and
 # its entity classes (filters/eq1_integrator.h, filters/eq1_tables.h). io needs
 # of the pipeline only the sink interface it implements and the provenance keys
-# it stores (voxelize/provenance.h, issue 18's home of the volsample_* metadata).
+# it stores (voxelize/provenance.h, issue 18's home of the volsample_* metadata);
+# sampled/ takes the same provenance keys for the molecule maps it writes.
 LAYERS = """
 core     :
 shapes   : core
@@ -34,7 +35,7 @@ models   : core filters shapes
 voxelize : core filters shapes models
 mesh     : core filters shapes models voxelize
 io       : core voxelize/voxel_sink.h voxelize/provenance.h
-sampled  : core filters shapes models io
+sampled  : core filters shapes models io voxelize/provenance.h
 scene    : *
 render   : *
 """

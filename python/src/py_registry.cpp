@@ -10,6 +10,7 @@
 #include "volsample/filters/filter.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/models/model.h"
+#include "volsample/voxelize/provenance.h"
 
 namespace vs_python {
 
@@ -55,10 +56,18 @@ void bindRegistry(py::module_& m) {
         d["dtypes"] = dtypeNames();
         d["read_extensions"] = extensions(false);
         d["write_extensions"] = extensions(true);
+        // The volsample_* metadata keys Python reads or writes itself.
+        py::dict keys;
+        keys["model"] = std::string(vs::kModelKey);
+        keys["filter"] = std::string(vs::kFilterKey);
+        keys["radius"] = std::string(vs::kFilterRadiusKey);
+        keys["sigma"] = std::string(vs::kFilterSigmaKey);
+        keys["region"] = std::string(vs::kRegionKey);
+        d["provenance_keys"] = keys;
         return d;
       },
       "The names the library's registries hold (models, kernels, dtypes, file extensions), in "
-      "registry order; for tests and tools.");
+      "registry order, and the provenance metadata keys Python uses; for tests and tools.");
 }
 
 }  // namespace vs_python

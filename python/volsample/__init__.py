@@ -61,7 +61,7 @@ def load(path, *, region=None, level=None):
         return vol
     lo, hi = _zarr_io.check_region(vol.shape, region)
     metadata = vol.metadata
-    metadata["volsample_region"] = " ".join(str(v) for v in (*lo, *hi))
+    metadata[_core._registry()["provenance_keys"]["region"]] = " ".join(str(v) for v in (*lo, *hi))
     block = vol.data[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
     return Volume.from_array(block, _zarr_io.shifted_affine(vol.affine, lo), metadata=metadata)
 

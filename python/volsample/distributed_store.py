@@ -33,6 +33,7 @@ import zlib
 
 import numpy as np
 
+from . import _core
 from ._core import Error, __version__
 from . import zarr_io
 
@@ -449,16 +450,17 @@ def fingerprint(sc, out_dtype, metadata, chunks, compressor, separator, levels=N
     state = sc.__getstate__()
     recipe = state[1] if state and state[0] == "scene" else repr(state)
     meta = dict(metadata)
+    keys = _core._registry()["provenance_keys"]
     fp = {
         "volsample": __version__,
         "scene": hashlib.sha256(str(recipe).encode()).hexdigest(),
         "files": _scene_files(state),
         "grid": {"shape": list(sc.shape), "affine": np.asarray(sc.affine).tolist()},
-        "model": meta.pop("volsample_model", None),
+        "model": meta.pop(keys["model"], None),
         "dtype": np.dtype(out_dtype).name,
-        "filter": meta.pop("volsample_filter", None),
-        "radius": meta.pop("volsample_filter_radius", None),
-        "sigma": meta.pop("volsample_filter_sigma", None),
+        "filter": meta.pop(keys["filter"], None),
+        "radius": meta.pop(keys["radius"], None),
+        "sigma": meta.pop(keys["sigma"], None),
         "metadata": meta,
         "chunks": list(chunks),
         "compressor": compressor_config(compressor),

@@ -24,6 +24,7 @@ import uuid
 
 import numpy as np
 
+from . import _core
 from ._core import Error, Volume
 from .formats import is_zarr_name
 
@@ -113,7 +114,8 @@ def load(path, region=None):
     else:
         lo, hi = check_region(arr.shape, region)
         affine = shifted_affine(affine, lo)
-        metadata["volsample_region"] = " ".join(str(v) for v in (*lo, *hi))
+        region_key = _core._registry()["provenance_keys"]["region"]
+        metadata[region_key] = " ".join(str(v) for v in (*lo, *hi))
     # Only the chunks that meet the block are read and decoded.
     data = arr[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
     return Volume.from_array(data, affine, metadata=metadata)

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "volsample/core/error.h"
+#include "volsample/voxelize/provenance.h"
 
 namespace vs {
 
@@ -72,9 +73,9 @@ Volume moleculeDensity(const std::vector<Atom>& atoms, const MoleculeOptions& o)
     }
   });
   auto& md = vol.metadata();
-  md["volsample_molecule_atoms"] = fmt::format("{}", atoms.size());
-  md["volsample_molecule_sigma_scale"] = fmt::format("{:g}", o.sigmaScale);
-  md["volsample_molecule_units"] = "electrons per cubic angstrom; world units angstrom";
+  md[std::string(kMoleculeAtomsKey)] = fmt::format("{}", atoms.size());
+  md[std::string(kMoleculeSigmaScaleKey)] = fmt::format("{:g}", o.sigmaScale);
+  md[std::string(kMoleculeUnitsKey)] = "electrons per cubic angstrom; world units angstrom";
   return vol;
 }
 

@@ -36,6 +36,10 @@ inline constexpr std::string_view kRegionKey = "volsample_region";
 /// Written by the formats that do not store them natively (VDB: io/vdb.h).
 inline constexpr std::string_view kStoredDTypeKey = "volsample_dtype";
 inline constexpr std::string_view kStoredDimsKey = "volsample_dims";
+/// Written by `volsample molecule` (sampled/molecule.h): what the map holds.
+inline constexpr std::string_view kMoleculeAtomsKey = "volsample_molecule_atoms";
+inline constexpr std::string_view kMoleculeSigmaScaleKey = "volsample_molecule_sigma_scale";
+inline constexpr std::string_view kMoleculeUnitsKey = "volsample_molecule_units";
 /// "volsample_object<o>_type", "_name", "_threshold".
 std::string objectTypeKey(std::size_t o);
 std::string objectNameKey(std::size_t o);

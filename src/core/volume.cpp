@@ -99,7 +99,7 @@ Volume::Volume(const Grid& grid, DType dtype) : grid_(grid), dtype_(dtype) {
   checkAllocation(static_cast<std::uint64_t>(total),
                   fmt::format("a {}x{}x{} {} volume", grid.dims[0], grid.dims[1], grid.dims[2],
                               dtypeName(dtype)));
-  bytes_.assign(static_cast<std::size_t>(total), 0);
+  bytes_ = ZeroedBuffer(static_cast<std::size_t>(total));
 }
 
 double Volume::density(std::size_t idx) const {

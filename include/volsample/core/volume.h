@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "volsample/core/grid.h"
+#include "volsample/core/zeroed_buffer.h"
 
 namespace vs {
 
@@ -118,7 +119,7 @@ class Volume {
  private:
   Grid grid_;
   DType dtype_ = DType::UInt8;
-  std::vector<std::uint8_t> bytes_;
+  ZeroedBuffer bytes_;  // zero pages until first written (zeroed_buffer.h)
   std::map<std::string, std::string> metadata_;
   std::string storedType_;
 };

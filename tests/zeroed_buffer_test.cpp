@@ -27,7 +27,7 @@ TEST(ZeroedBuffer, ReadsAsZeroAtEverySize) {
       EXPECT_NE(b.data(), nullptr);
       b[n - 1] = 7;  // the last byte is writable
       b[0] = 9;
-      EXPECT_EQ(b[n - 1] + b[0], n == 1 ? 7 : 16);
+      EXPECT_EQ(b[n - 1] + b[0], n == 1 ? 18 : 16);  // one byte: both writes hit it
     }
   }
 }

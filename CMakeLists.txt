@@ -142,6 +142,10 @@ if(VOLSAMPLE_BUILD_BENCH)
     # The example scenes, wherever the bench runs from (__FILE__ may be relative under ccache).
     target_compile_definitions(volsample_bench PRIVATE VOLSAMPLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
+  # The exact cell fractions of a mesh for bench/cell_vs_mesh2voxel.py (by name, not in "all").
+  add_executable(volsample_cell_fractions EXCLUDE_FROM_ALL bench/cell_tool/cell_fractions.cpp)
+  target_compile_options(volsample_cell_fractions PRIVATE ${VOLSAMPLE_WARNINGS})
+  target_link_libraries(volsample_cell_fractions PRIVATE volsample TBB::tbb fmt::fmt)
   # The OpenVDB peer of the mesh benchmark (bench/mesh_vs_openvdb.sh); OpenVDB
   # itself is found above (the library writes .vdb).
   if(OPENVDB_INCLUDE_DIR AND OPENVDB_LIBRARY)

@@ -95,4 +95,20 @@ ShapePtr Box::movedNatively(const Mat3& rotation, const Vec3& translation) const
   return std::make_shared<Box>(rotation * center_ + translation, half_, rotation * rot_);
 }
 
+bool Box::boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const {
+  Vec3 c[8];
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 s(i & 1 ? 1.0 : -1.0, i & 2 ? 1.0 : -1.0, i & 4 ? 1.0 : -1.0);
+    c[i] = center_ + rot_ * (s * half_);
+  }
+  // Outward in the box's frame; a reflected frame is turned round below.
+  static constexpr int kTri[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6},
+                                      {0, 1, 4}, {1, 5, 4}, {2, 6, 3}, {3, 6, 7},
+                                      {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  const std::size_t from = out.size();
+  for (const auto& t : kTri) out.push_back({c[t[0]], c[t[1]], c[t[2]]});
+  detail::orientOutward(out, from);
+  return true;
+}
+
 }  // namespace vs

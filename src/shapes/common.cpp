@@ -109,4 +109,14 @@ Aabb diskBounds(const Vec3& c, const Vec3& n, double radius) {
   return {c - e, c + e};
 }
 
+void orientOutward(std::vector<std::array<Vec3, 3>>& out, std::size_t from) {
+  if (from >= out.size()) return;
+  const Vec3 o = out[from][0];  // about a point of the set: small terms
+  double vol = 0.0;
+  for (std::size_t t = from; t < out.size(); ++t)
+    vol += glm::dot(out[t][0] - o, glm::cross(out[t][1] - o, out[t][2] - o));
+  if (vol < 0.0)
+    for (std::size_t t = from; t < out.size(); ++t) std::swap(out[t][1], out[t][2]);
+}
+
 }  // namespace vs::detail

@@ -223,4 +223,58 @@ void Polygon::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
   }
 }
 
+std::vector<std::array<std::size_t, 3>> Polygon::triangulate2d() const {
+  // Ear clipping: O(n^2) per ear scan, fine for outlines typed into scenes.
+  const std::size_t n = angles_.size();
+  std::vector<std::size_t> ring(n);
+  for (std::size_t i = 0; i < n; ++i) ring[i] = i;
+  std::vector<std::array<std::size_t, 3>> tris;
+  auto inTriangle = [](const Vec2& p, const Vec2& a, const Vec2& b, const Vec2& c) {
+    return cross2(b - a, p - a) >= 0.0 && cross2(c - b, p - b) >= 0.0 &&
+           cross2(a - c, p - c) >= 0.0;
+  };
+  while (ring.size() > 3) {
+    const std::size_t m = ring.size();
+    std::size_t ear = m;
+    for (std::size_t e = 0; e < m && ear == m; ++e) {
+      const Vec2& a = verts_[ring[(e + m - 1) % m]];
+      const Vec2& b = verts_[ring[e]];
+      const Vec2& c = verts_[ring[(e + 1) % m]];
+      if (cross2(b - a, c - b) <= 0.0) continue;  // reflex or straight
+      bool empty = true;
+      for (std::size_t o = 0; o < m && empty; ++o) {
+        if (o == e || o == (e + 1) % m || o == (e + m - 1) % m) continue;
+        empty = !inTriangle(verts_[ring[o]], a, b, c);
+      }
+      if (empty) ear = e;
+    }
+    // Only straight runs left (rounding): any vertex gives a flat triangle.
+    if (ear == m) ear = 0;
+    tris.push_back({ring[(ear + m - 1) % m], ring[ear], ring[(ear + 1) % m]});
+    ring.erase(ring.begin() + std::ptrdiff_t(ear));
+  }
+  tris.push_back({ring[0], ring[1], ring[2]});
+  return tris;
+}
+
+bool Polygon::boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const {
+  if (thickness_ == 0.0) return true;
+  const std::size_t n = angles_.size(), from = out.size();
+  auto at = [&](std::size_t i, double z) {
+    return origin_ + verts_[i].x * uAxis_ + verts_[i].y * vAxis_ + z * normal_;
+  };
+  const double h = 0.5 * thickness_;
+  for (const auto& t : triangulate2d()) {
+    out.push_back({at(t[0], h), at(t[1], h), at(t[2], h)});     // top, along the normal
+    out.push_back({at(t[0], -h), at(t[2], -h), at(t[1], -h)});  // bottom, against it
+  }
+  for (std::size_t i = 0; i < n; ++i) {  // sides: outward is right of a ccw edge
+    const std::size_t j = (i + 1) % n;
+    out.push_back({at(i, -h), at(j, -h), at(j, h)});
+    out.push_back({at(i, -h), at(j, h), at(i, h)});
+  }
+  detail::orientOutward(out, from);  // whatever the handedness of (u, v, normal)
+  return true;
+}
+
 }  // namespace vs

@@ -107,4 +107,18 @@ ShapePtr TransformedShape::movedNatively(const Mat3& rotation, const Vec3& trans
                                             rotation * translation_ + translation, scale_);
 }
 
+bool TransformedShape::boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const {
+  const std::size_t from = out.size();
+  if (!child_->boundaryTriangles(out)) {
+    out.resize(from);
+    return false;
+  }
+  const bool reflect = glm::determinant(rotation_) < 0.0;
+  for (std::size_t t = from; t < out.size(); ++t) {
+    for (Vec3& p : out[t]) p = toWorld(p);
+    if (reflect) std::swap(out[t][1], out[t][2]);
+  }
+  return true;
+}
+
 }  // namespace vs

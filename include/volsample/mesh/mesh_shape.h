@@ -85,6 +85,10 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   /// The narrow-band writer (mesh_voxelizer.h) under the distance, paper and
   /// point models; null under exact (the generic writer integrates Eq. 1).
   std::unique_ptr<ObjectWriter> fastWriter(const WriterContext& context) const override;
+  /// The kept, oriented triangles when the mesh is a closed solid (the cell
+  /// filter's exact path); false for a shell or an open mesh, whose
+  /// inside-ness is the winding number's and not a polyhedron's.
+  bool boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const override;
 
   // For the narrow-band voxelizer (mesh_voxelizer.cpp) and tests.
   using Tri = TriangleBvh::Tri;

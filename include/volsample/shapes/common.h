@@ -4,8 +4,10 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string_view>
+#include <vector>
 
 #include "volsample/core/error.h"
 #include "volsample/core/math.h"
@@ -27,6 +29,11 @@ void requireOrthonormal(const Mat3& m, std::string_view what);
 
 /// Two unit vectors u, v with (u, v, n) a right-handed orthonormal frame (n unit).
 void orthonormalFrame(const Vec3& n, Vec3& u, Vec3& v);
+
+/// Reverses the triangles out[from..] when they enclose a negative signed
+/// volume, so a closed set appended by boundaryTriangles() faces outward
+/// whatever the handedness of the frame it was built in.
+void orientOutward(std::vector<std::array<Vec3, 3>>& out, std::size_t from);
 
 /// Exact SDF of a capped cylinder (or any extrusion) from the radial excess dr
 /// and the axial excess dz (both negative inside).

@@ -51,6 +51,10 @@ class PolyhedronCells {
   /// out.size() == block.voxelCount()). Cells outside reach() get 0.
   void fill(const IndexBox& block, std::span<double> out) const;
 
+  /// How many cells a triangle reaches (the cells with geometric work; the
+  /// others are 0 or 1), for statistics.
+  std::size_t crossedCells() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

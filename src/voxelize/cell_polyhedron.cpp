@@ -143,6 +143,11 @@ struct PolyhedronCells::Impl {
   std::vector<std::int32_t> k;      // relative to reach.lo[2]
   std::vector<double> d;            // the cell's fraction
   std::vector<std::uint8_t> below;  // the value (0 / 1) of an uncrossed cell under it
+  // The same cells by layer (k relative to reach.lo[2]), columns ascending:
+  // entries [layerStart[k], layerStart[k + 1]) of layerCol (the column) and
+  // layerCell (the index into k, d and below).
+  std::vector<std::uint64_t> layerStart;
+  std::vector<std::uint32_t> layerCol, layerCell;
 };
 
 PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
@@ -267,6 +272,22 @@ PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
       above = m.k[e];
     }
   });
+
+  // 4. The layer index fill() walks.
+  if (m.k.size() >= std::numeric_limits<std::uint32_t>::max())
+    throw Error(fmt::format("cell fractions: too many crossed cells ({})", m.k.size()));
+  m.layerStart.assign(std::size_t(nz) + 1, 0);
+  for (std::int32_t k : m.k) m.layerStart[std::size_t(k) + 1]++;
+  for (std::size_t k = 0; k + 1 < m.layerStart.size(); ++k) m.layerStart[k + 1] += m.layerStart[k];
+  m.layerCol.resize(m.k.size());
+  m.layerCell.resize(m.k.size());
+  std::vector<std::uint64_t> next(m.layerStart.begin(), m.layerStart.end() - 1);
+  for (std::size_t c = 0; c + 1 < m.colStart.size(); ++c)
+    for (std::uint64_t e = m.colStart[c]; e < m.colStart[c + 1]; ++e) {
+      const std::uint64_t at = next[std::size_t(m.k[e])]++;
+      m.layerCol[at] = static_cast<std::uint32_t>(c);
+      m.layerCell[at] = static_cast<std::uint32_t>(e);
+    }
 }
 
 PolyhedronCells::~PolyhedronCells() = default;
@@ -282,16 +303,16 @@ void PolyhedronCells::fill(const IndexBox& block, std::span<double> out) const {
   if (out.size() != std::size_t(block.voxelCount()))
     throw Error(fmt::format("cell fractions: {} values for a block of {} cells", out.size(),
                             block.voxelCount()));
-  std::fill(out.begin(), out.end(), 0.0);
   const IndexBox b = block.intersected(m.reach);
+  if (b != block) std::fill(out.begin(), out.end(), 0.0);  // else every cell is written below
   if (b.empty()) return;
   const std::int64_t rnx = m.reach.size(0);
   const std::int64_t bx = block.size(0), by = block.size(1);
   const std::int64_t cx = b.size(0), cy = b.size(1);
-  // Per column of b: the next crossed cell at or below the current layer and
-  // the value of the uncrossed cells above it.
-  std::vector<std::uint64_t> cursor(std::size_t(cx * cy)), end(cursor.size());
-  std::vector<double> state(cursor.size());
+  // The value of the uncrossed cells of the current layer, per column of b:
+  // at the top, that under the nearest crossed cell above (0 if none); one
+  // layer down, it changes only in the columns crossed in the layer above.
+  std::vector<double> state(std::size_t(cx * cy));
   const std::int32_t top = static_cast<std::int32_t>(b.hi[2] - 1 - m.reach.lo[2]);
   for (std::int64_t j = 0; j < cy; ++j)
     for (std::int64_t i = 0; i < cx; ++i) {
@@ -299,28 +320,28 @@ void PolyhedronCells::fill(const IndexBox& block, std::span<double> out) const {
           std::size_t((b.lo[1] - m.reach.lo[1] + j) * rnx + (b.lo[0] - m.reach.lo[0] + i));
       const auto first = m.k.begin() + std::ptrdiff_t(m.colStart[c]);
       const auto last = m.k.begin() + std::ptrdiff_t(m.colStart[c + 1]);
-      // k descending: the first crossed cell at or below the block's top.
-      const auto it = std::lower_bound(first, last, top, std::greater<std::int32_t>());
-      const std::size_t s = std::size_t(j * cx + i);
-      cursor[s] = std::uint64_t(it - m.k.begin());
-      end[s] = m.colStart[c + 1];
-      state[s] = it == first ? 0.0 : double(m.below[cursor[s] - 1]);
+      // k descending: [first, above) are the crossed cells above the block.
+      const auto above = std::lower_bound(first, last, top, std::greater<std::int32_t>());
+      state[std::size_t(j * cx + i)] =
+          above == first ? 0.0 : double(m.below[std::size_t(above - m.k.begin()) - 1]);
     }
   for (std::int64_t kk = b.hi[2] - 1; kk >= b.lo[2]; --kk) {
-    const std::int32_t k = static_cast<std::int32_t>(kk - m.reach.lo[2]);
+    const std::size_t k = std::size_t(kk - m.reach.lo[2]);
     double* layer = out.data() + (kk - block.lo[2]) * bx * by;
     for (std::int64_t j = 0; j < cy; ++j) {
       double* row = layer + (b.lo[1] - block.lo[1] + j) * bx + (b.lo[0] - block.lo[0]);
-      for (std::int64_t i = 0; i < cx; ++i) {
-        const std::size_t s = std::size_t(j * cx + i);
-        std::uint64_t& e = cursor[s];
-        if (e < end[s] && m.k[e] == k) {
-          row[i] = m.d[e];
-          state[s] = m.below[e];
-          ++e;
-        } else {
-          row[i] = state[s];
-        }
+      const double* s = state.data() + j * cx;
+      std::copy(s, s + cx, row);
+      // The crossed cells of this row: columns [c0, c0 + cx).
+      const std::uint32_t c0 = static_cast<std::uint32_t>((b.lo[1] - m.reach.lo[1] + j) * rnx +
+                                                          (b.lo[0] - m.reach.lo[0]));
+      const auto first = m.layerCol.begin() + std::ptrdiff_t(m.layerStart[k]);
+      const auto last = m.layerCol.begin() + std::ptrdiff_t(m.layerStart[k + 1]);
+      for (auto it = std::lower_bound(first, last, c0); it != last && *it < c0 + cx; ++it) {
+        const std::uint32_t e = m.layerCell[std::size_t(it - m.layerCol.begin())];
+        const std::size_t i = *it - c0;
+        row[i] = m.d[e];
+        state[std::size_t(j * cx) + i] = m.below[e];
       }
     }
   }

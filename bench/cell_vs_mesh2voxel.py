@@ -105,7 +105,7 @@ def main():
     ap.add_argument("--out", default=None, help="keep the files here")
     a = ap.parse_args()
 
-    cli = os.path.join(a.build, "volsample_cli")
+    cli = os.path.join(a.build, "volsample")
     tool = os.path.join(a.build, "volsample_cell_fractions")
     m2v = shutil.which("mesh2voxel")
     for exe in (cli, tool):

@@ -331,6 +331,17 @@ TEST(CellPolyhedron, ClosedMeshesConserveTheirVolume) {
   expectConserves(lPrism());
 }
 
+TEST(CellPolyhedron, AnInsideOutSurfaceIsTurnedRound) {
+  // What a reflection of index space (a left-handed grid) does to outward triangles.
+  const Tris t = fromMesh(icosphere({0.3, -0.1, 0.17}, 4.3, 2));
+  Tris r = t;
+  for (auto& f : r) std::swap(f[1], f[2]);
+  const PolyhedronCells a(t), b(r);
+  ASSERT_EQ(a.reach(), b.reach());
+  const IndexBox box = grown(a.reach(), 1);
+  EXPECT_EQ(fillBox(a, box), fillBox(b, box));
+}
+
 TEST(CellPolyhedron, SphereMeshConvergesToTheBallVolumePerCell) {
   // A fine icosphere against the ball: the cells deep inside are 1, outside 0.
   const double r = 6.1;

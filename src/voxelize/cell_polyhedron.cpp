@@ -171,6 +171,17 @@ PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
     m.colStart.assign(1, 0);
     return;
   }
+  // A solid has a positive volume: a surface that encloses a negative one
+  // was mapped by a reflection (a grid whose axes are left-handed) or
+  // written inside out, and is turned round.
+  {
+    const Vec3 o = triangles[0][0];
+    double vol = 0.0;
+    for (const IndexTriangle& t : triangles)
+      vol += glm::dot(t[0] - o, glm::cross(t[1] - o, t[2] - o));
+    if (vol < 0.0)
+      for (IndexTriangle& t : triangles) std::swap(t[1], t[2]);
+  }
   // Every triangle's cells (cellRange) lie in [floor(lo + 1/2), floor(hi + 1/2)]:
   // a flat triangle on the top plane belongs to the cell above it.
   for (int a = 0; a < 3; ++a) {

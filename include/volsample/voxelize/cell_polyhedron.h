@@ -8,7 +8,8 @@
 // anisotropic or oriented grid is an affine map of index space, and affine
 // maps keep volume ratios, so the fraction in index space is the fraction of
 // the world-space parallelepiped.) Triangles are oriented with outward
-// normals (counter-clockwise seen from outside).
+// normals (counter-clockwise seen from outside); a set whose signed volume is
+// negative (mapped by a reflection: a left-handed grid) is turned round.
 //
 // fill() gives each cell of a block its fraction D = |cell ∩ solid|, exact up
 // to rounding (within 1e-9 per cell for a closed surface); for a closed

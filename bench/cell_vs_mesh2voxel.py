@@ -19,10 +19,12 @@ or empty that are neither (more than 1e-6 from 0 and 1).
     bench/cell_vs_mesh2voxel.py --meshes bunny00 --res 64 128 --peer-max-res 128
 
 Needs mesh2voxel (apt-get install mrtrix3) and the meshes of
-../shared/data/meshes. Times are the minimum of --runs runs (wall clock).
+../shared/data/meshes. Times are the minimum of --runs runs: wall clock, and CPU time (user + system)
+in parentheses, the fairer figure on a loaded machine.
 """
 import argparse
 import os
+import resource
 import shutil
 import struct
 import subprocess
@@ -81,14 +83,19 @@ def read_nifti(path):
 
 
 def timed(cmd, runs, env=None):
+    """(wall s, CPU s: user + system), each the minimum over the runs; CPU time
+    is the fairer figure on a loaded machine."""
     best = None
     for _ in range(runs):
+        c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t = time.perf_counter()
         r = subprocess.run(cmd, capture_output=True, text=True, env=env)
         dt = time.perf_counter() - t
+        c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
         if r.returncode != 0:
             return None, r.stderr.strip()
-        best = dt if best is None else min(best, dt)
+        best = (dt, cpu) if best is None else (min(best[0], dt), min(best[1], cpu))
     return best, ""
 
 
@@ -126,8 +133,8 @@ def main():
         load = " ".join(f.read().split()[:3])
     print(f"# nproc {os.cpu_count()}, threads {a.threads}, load average {load}; "
           f"cell via {'the CLI' if has_cell else 'volsample_cell_fractions (no --filter cell in the CLI)'}")
-    print("mesh res | cell s | distance s | cell/distance | mesh2voxel s | m2v/cell | "
-          "mean mixed | p99 | max | misclassified")
+    print("mesh res | cell s (CPU s) | distance s (CPU s) | cell/distance wall (CPU) | "
+          "mesh2voxel s (CPU s) | m2v/cell wall (CPU) | mean mixed | p99 | max | misclassified")
     for name in a.meshes:
         mesh = os.path.join(a.mesh_dir, name + ".off")
         verts, faces = read_off(mesh)
@@ -151,7 +158,8 @@ def main():
                                  *threads, "-o", base + "-distance.nrrd"], a.runs)
             if t_dist is None:
                 raise SystemExit(f"distance failed: {err}")
-            row = f"{name} {n} | {t_cell:.3f} | {t_dist:.3f} | {t_cell / t_dist:.2f}"
+            row = (f"{name} {n} | {t_cell[0]:.2f} ({t_cell[1]:.2f}) | {t_dist[0]:.2f} "
+                   f"({t_dist[1]:.2f}) | {t_cell[0] / t_dist[0]:.2f} ({t_cell[1] / t_dist[1]:.2f})")
             if m2v and n <= a.peer_max_res:
                 tmpl = base + "-template.nii"
                 subprocess.run([cli, "voxelize", mesh, "--res", str(n), "--model", "point",
@@ -171,7 +179,8 @@ def main():
                         e = np.abs(got - ref)[mixed]
                         wrong = int(np.sum(((got <= eps) | (got >= 1 - eps)) &
                                            (ref > eps) & (ref < 1 - eps)))
-                        row += (f" | {t_m2v:.2f} | {t_m2v / t_cell:.0f}x | {e.mean():.4f} | "
+                        row += (f" | {t_m2v[0]:.2f} ({t_m2v[1]:.2f}) | {t_m2v[0] / t_cell[0]:.0f}x "
+                                f"({t_m2v[1] / t_cell[1]:.0f}x) | {e.mean():.4f} | "
                                 f"{np.percentile(e, 99):.4f} | {e.max():.4f} | {wrong} "
                                 f"({100.0 * wrong / max(1, int(np.sum(mixed))):.2f} % of mixed)")
             else:

@@ -18,9 +18,12 @@ or empty that are neither (more than 1e-6 from 0 and 1).
     bench/cell_vs_mesh2voxel.py                      bunny00 and armadillo at 128 256 512
     bench/cell_vs_mesh2voxel.py --meshes bunny00 --res 64 128 --peer-max-res 128
 
-Needs mesh2voxel (apt-get install mrtrix3) and the meshes of
-../shared/data/meshes. Times are the minimum of --runs runs: wall clock, and CPU time (user + system)
-in parentheses, the fairer figure on a loaded machine.
+Needs mesh2voxel (apt-get install mrtrix3), numpy (python3-numpy: run it with
+Debian's /usr/bin/python3 where another Python comes first on PATH), the
+built targets volsample_cli and volsample_cell_fractions (configure with
+-DVOLSAMPLE_BUILD_BENCH=ON) and the meshes of ../shared/data/meshes. Times are
+the minimum of --runs runs: wall clock, and CPU time (user + system) in
+parentheses, the fairer figure on a loaded machine.
 """
 import argparse
 import os
@@ -115,6 +118,12 @@ def main():
     cli = os.path.join(a.build, "volsample")
     tool = os.path.join(a.build, "volsample_cell_fractions")
     m2v = shutil.which("mesh2voxel")
+    if not m2v and os.geteuid() == 0 and shutil.which("apt-get"):
+        # The peer is Debian's: installed here, not by scripts/setup-debian.sh (it is large).
+        print("installing mrtrix3 for mesh2voxel", file=sys.stderr)
+        subprocess.run(["apt-get", "install", "-y", "--no-install-recommends", "mrtrix3"],
+                       capture_output=True)
+        m2v = shutil.which("mesh2voxel")
     for exe in (cli, tool):
         if not os.path.exists(exe):
             raise SystemExit(f"{exe} missing: cmake --build {a.build} --target "

@@ -23,11 +23,14 @@ namespace vs_cli {
 namespace {
 
 struct AccuracyArgs {
-  std::vector<std::string> dtypes{"uint8", "uint16", "float32"};
-  std::vector<std::string> normals{"central", "catmull-rom", "bspline"};
+  std::vector<std::string> dtypes{"uint8", "float32"};
+  std::vector<std::string> normals{"bspline"};
+  std::vector<std::string> reconstructions{"trilinear", "cubic", "distance"};
+  std::string study = "both";
+  double cubeSide = 40.0;
   std::string model = "distance", kernel = "bartlett", imageDir;
-  double filterRadius = 3.0, sphereRadius = 24.0, step = 0.5;
-  int dims = 64, width = 256, bisection = 8;
+  double filterRadius = 3.0, sphereRadius = 40.0, step = 0.5;
+  int dims = 96, width = 256, bisection = 8;
   std::vector<std::string> hits{"trilinear"};
   bool antialias = false;
   std::string scene;
@@ -67,55 +70,118 @@ int runAntialiasStudy(const AccuracyArgs& a) {
   return 0;
 }
 
+// The study's options for one row.
+vs::AccuracyOptions studyOptions(const AccuracyArgs& a, const std::string& dt,
+                                 const std::string& rec, const std::string& hit,
+                                 const std::string& nm) {
+  vs::AccuracyOptions o;
+  o.dims = a.dims;
+  o.radius = a.sphereRadius;
+  o.cubeSide = a.cubeSide;
+  o.center = vs::Vec3(0.5 * a.dims) + vs::Vec3(-0.27, 0.41, -0.12);
+  const vs::SceneOverrides overrides = overridesOf(a);
+  o.model = *overrides.model;
+  vs::applyOverrides(o.filter, overrides);
+  o.dtype = vs::parseDType(dt);
+  o.reconstruction = vs::parseReconstruction(rec);
+  o.normals = vs::parseGradientMethod(nm);
+  o.cubicHits = hit == "tricubic";
+  o.step = a.step;
+  o.bisectionLevels = a.bisection;
+  o.width = a.width;
+  return o;
+}
+
+// Each row: dtype x reconstruction x (for trilinear) hits x normals; the
+// cubic and distance reconstructions have their own hits and normals.
+template <class F>
+void forEachRow(const AccuracyArgs& a, F&& row) {
+  for (const std::string& dt : a.dtypes)
+    for (const std::string& rec : a.reconstructions) {
+      if (rec != "trilinear") {
+        row(dt, rec, std::string("own"), std::string("own"));
+        continue;
+      }
+      for (const std::string& hit : a.hits)
+        for (const std::string& nm : a.normals) row(dt, rec, hit, nm);
+    }
+}
+
+void writeImages(const AccuracyArgs& a, const vs::AccuracyReport& r, const std::string& study,
+                 const std::string& tag, bool normals) {
+  if (a.imageDir.empty()) return;
+  std::filesystem::create_directories(a.imageDir);
+  // Surface errors in the bins (0.005, 0.01, 0.1 voxel); normals 0.05, 0.3, 1 degree.
+  const double sb[3] = {0.005, 0.01, 0.1}, nb[3] = {0.05, 0.3, 1.0};
+  const std::filesystem::path dir(a.imageDir);
+  vs::writePng(vs::errorImage(r, r.surfaceError, sb),
+               (dir / fmt::format("{}-surface-{}.png", study, tag)).string());
+  if (normals)
+    vs::writePng(vs::errorImage(r, r.normalError, nb),
+                 (dir / fmt::format("{}-normal-{}.png", study, tag)).string());
+}
+
 int runAccuracy(const AccuracyArgs& a) {
   // CLI11's range checks let NaN through.
-  for (auto [v, name] : {std::pair{a.step, "--step"}, std::pair{a.filterRadius, "--radius"},
-                         std::pair{a.sphereRadius, "--sphere-radius"}})
+  for (auto [v, name] :
+       {std::pair{a.step, "--step"}, std::pair{a.filterRadius, "--radius"},
+        std::pair{a.sphereRadius, "--sphere-radius"}, std::pair{a.cubeSide, "--cube-side"}})
     if (!std::isfinite(v)) throw vs::Error(fmt::format("{}: must be a finite number", name));
   if (a.antialias) return runAntialiasStudy(a);
-  std::printf(
-      "| dtype | hits | normals | rays hit | isect mean | isect rms | isect max core | isect max "
-      "rim | "
-      "surface max | "
-      "normal mean ° | normal rms ° | normal max core ° | normal max rim ° | false hits | false "
-      "misses |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const std::string& dt : a.dtypes)
-    for (const std::string& hit : a.hits)
-      for (const std::string& nm : a.normals) {
-        vs::AccuracyOptions o;
-        o.dims = a.dims;
-        o.radius = a.sphereRadius;
-        o.center = vs::Vec3(0.5 * a.dims) + vs::Vec3(-0.27, 0.41, -0.12);
-        const vs::SceneOverrides overrides = overridesOf(a);
-        o.model = *overrides.model;
-        vs::applyOverrides(o.filter, overrides);
-        o.dtype = vs::parseDType(dt);
-        o.normals = vs::parseGradientMethod(nm);
-        o.cubicHits = hit == "tricubic";
-        o.step = a.step;
-        o.bisectionLevels = a.bisection;
-        o.width = a.width;
-        const vs::AccuracyReport r = vs::sphereAccuracy(o);
-        std::printf(
-            "| %s | %s | %s | %llu | %.4f | %.4f | %.4f | %.4f | %.4f | %.3f | %.3f | %.3f | %.3f "
-            "| %llu | %llu "
-            "|\n",
-            dt.c_str(), hit.c_str(), nm.c_str(), (unsigned long long)r.intersection.count,
-            r.intersection.mean, r.intersection.rms, r.coreIntersection.max, r.rimIntersection.max,
-            r.surface.max, r.normal.mean, r.normal.rms, r.coreNormal.max, r.rimNormal.max,
-            (unsigned long long)r.falseHits, (unsigned long long)r.falseMisses);
-        if (!a.imageDir.empty()) {
-          std::filesystem::create_directories(a.imageDir);
-          const double ib[3] = {0.05, 0.1, 0.2}, nb[3] = {0.5, 1.0, 1.5};
-          const std::filesystem::path dir(a.imageDir);
-          vs::writePng(
-              vs::errorImage(r, r.intersectionError, ib),
-              (dir / fmt::format("accuracy-intersection-{}-{}-{}.png", dt, hit, nm)).string());
-          vs::writePng(vs::errorImage(r, r.normalError, nb),
-                       (dir / fmt::format("accuracy-normal-{}-{}-{}.png", dt, hit, nm)).string());
-        }
-      }
+  const bool sphere = a.study == "sphere" || a.study == "both";
+  const bool cube = a.study == "cube" || a.study == "both";
+  auto tagOf = [](const std::string& dt, const std::string& rec, const std::string& hit,
+                  const std::string& nm) {
+    return rec == "trilinear" ? fmt::format("{}-{}-{}-{}", dt, rec, hit, nm)
+                              : fmt::format("{}-{}", dt, rec);
+  };
+  if (sphere) {
+    std::printf(
+        "Sphere, radius %g voxels, %dx%d rays: surface error | |hit - c| - r | (voxels), normal "
+        "error at the hit's own point (degrees)\n\n",
+        a.sphereRadius, a.width, a.width);
+    std::printf(
+        "| dtype | reconstruction | hits | normals | rays hit | surface mean | surface p99 | "
+        "surface max | isect max rim | normal mean ° | normal p99 ° | normal max ° | false hits | "
+        "false misses |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    forEachRow(a, [&](const std::string& dt, const std::string& rec, const std::string& hit,
+                      const std::string& nm) {
+      const vs::AccuracyReport r = vs::sphereAccuracy(
+          studyOptions(a, dt, rec, hit == "own" ? "trilinear" : hit, nm == "own" ? "central" : nm));
+      std::printf(
+          "| %s | %s | %s | %s | %llu | %.4f | %.4f | %.4f | %.4f | %.3f | %.3f | %.3f | %llu | "
+          "%llu |\n",
+          dt.c_str(), rec.c_str(), hit.c_str(), nm.c_str(), (unsigned long long)r.surface.count,
+          r.surface.mean, r.surface.p99, r.surface.max, r.rimIntersection.max, r.normal.mean,
+          r.normal.p99, r.normal.max, (unsigned long long)r.falseHits,
+          (unsigned long long)r.falseMisses);
+      writeImages(a, r, "sphere", tagOf(dt, rec, hit, nm), true);
+    });
+  }
+  if (cube) {
+    std::printf(
+        "%sCube, side %g voxels, rotated about an oblique axis, %dx%d rays: distance of each hit "
+        "from the true cube, of the hits within 2 voxels of an edge, of the false hits; depth of "
+        "the false misses in the cube (voxels); normals on the faces (degrees)\n\n",
+        sphere ? "\n" : "", a.cubeSide, a.width, a.width);
+    std::printf(
+        "| dtype | reconstruction | hits | normals | rays hit | hit mean | hit p99 | hit max | "
+        "edge p99 | edge max | face normal max ° | false hits | their max | false misses | their "
+        "max depth |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    forEachRow(a, [&](const std::string& dt, const std::string& rec, const std::string& hit,
+                      const std::string& nm) {
+      const vs::AccuracyReport r = vs::cubeAccuracy(
+          studyOptions(a, dt, rec, hit == "own" ? "trilinear" : hit, nm == "own" ? "central" : nm));
+      std::printf(
+          "| %s | %s | %s | %s | %llu | %.4f | %.4f | %.4f | %.4f | %.4f | %.3f | %llu | %.4f | "
+          "%llu | %.4f |\n",
+          dt.c_str(), rec.c_str(), hit.c_str(), nm.c_str(), (unsigned long long)r.surface.count,
+          r.surface.mean, r.surface.p99, r.surface.max, r.edgeSurface.p99, r.edgeSurface.max,
+          r.normal.max, (unsigned long long)r.falseHits, r.falseHitDistance.max,
+          (unsigned long long)r.falseMisses, r.falseMissDepth.max);
+      writeImages(a, r, "cube", tagOf(dt, rec, hit, nm), true);
+    });
+  }
   return 0;
 }
 
@@ -125,13 +191,22 @@ Subcommand addAccuracyCommand(CLI::App& app) {
   auto a = std::make_shared<AccuracyArgs>();
   CLI::App* c = app.add_subcommand(
       "accuracy",
-      "Intersection and normal errors of the discrete ray tracer on a sphere (Figs. 9, 10)");
-  c->add_option("--dtype", a->dtypes, "Voxel types to study. Default: uint8 uint16 float32")
+      "Hit and normal errors of the discrete ray tracer on a sphere (Figs. 9, 10) and a rotated "
+      "cube, per voxel type and reconstruction");
+  c->add_option("--dtype", a->dtypes, "Voxel types to study. Default: uint8 float32")
       ->check(CLI::IsMember(dtypeNames()));
-  c->add_option("--normals", a->normals, "Normal estimators. Default: central catmull-rom bspline")
+  c->add_option("--study", a->study, "sphere, cube or both. Default: both")
+      ->check(CLI::IsMember({"sphere", "cube", "both"}));
+  c->add_option("--reconstruction", a->reconstructions,
+                "Reconstructions (render --reconstruction). Default: trilinear cubic distance")
+      ->check(CLI::IsMember({"trilinear", "cubic", "distance"}));
+  c->add_option("--normals", a->normals,
+                "Normal estimators of the trilinear reconstruction (the others use their own "
+                "gradient). Default: bspline")
       ->check(CLI::IsMember({"central", "catmull-rom", "bspline"}));
   c->add_option("--hits", a->hits,
-                "Hit reconstruction: trilinear (the paper's) and/or tricubic. Default: trilinear")
+                "Hits of the trilinear reconstruction: trilinear (the paper's) and/or tricubic. "
+                "Default: trilinear")
       ->check(CLI::IsMember({"trilinear", "tricubic"}));
   c->add_option("--model", a->model, "Density model. Default: distance")
       ->check(CLI::IsMember(modelNames()));
@@ -139,9 +214,11 @@ Subcommand addAccuracyCommand(CLI::App& app) {
       ->check(CLI::IsMember(kernelNames()));
   c->add_option("--radius", a->filterRadius, "Filter radius in voxels. Default: 3")
       ->check(CLI::Range(0.5, 64.0));
-  c->add_option("--sphere-radius", a->sphereRadius, "Sphere radius in voxels. Default: 24")
+  c->add_option("--sphere-radius", a->sphereRadius, "Sphere radius in voxels. Default: 40")
       ->check(CLI::Range(2.0, 1000.0));
-  c->add_option("--dims", a->dims, "Grid size (cubic). Default: 64")->check(CLI::Range(8, 1024));
+  c->add_option("--cube-side", a->cubeSide, "Cube side in voxels. Default: 40")
+      ->check(CLI::Range(2.0, 1000.0));
+  c->add_option("--dims", a->dims, "Grid size (cubic). Default: 96")->check(CLI::Range(8, 1024));
   c->add_option("--width", a->width, "Image side in pixels. Default: 256")
       ->check(CLI::Range(8, 4096));
   c->add_option("--step", a->step, "Ray step in voxels. Default: 0.5")
@@ -158,7 +235,10 @@ Subcommand addAccuracyCommand(CLI::App& app) {
   c->add_option("--spp", a->spp, "Reference samples per pixel for --antialias. Default: 256")
       ->check(CLI::Range(4, 4096));
   c->add_option("--image-dir", a->imageDir,
-                "Write accuracy-intersection-*.png and accuracy-normal-*.png here");
+                "Write the error images here: sphere-surface-*.png, sphere-normal-*.png, "
+                "cube-surface-*.png, cube-normal-*.png (green below 0.005 voxel / 0.05°, yellow "
+                "below 0.01 / 0.3°, red below 0.1 / 1°, magenta above; blue a false hit, white a "
+                "false miss)");
   return {c, [a] { return runAccuracy(*a); }};
 }
 

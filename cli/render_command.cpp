@@ -29,7 +29,8 @@ struct RenderArgs {
   std::string scene, output, volume, aovDir;
   std::optional<int> width, height, maxDepth, bisection, spp, threads;
   std::optional<double> step, threshold;
-  std::optional<std::string> tracer, antialias, shading, normals, hits, model, dtype, kernel;
+  std::optional<std::string> tracer, antialias, shading, normals, hits, reconstruction, model,
+      dtype, kernel;
   std::optional<double> radius, sigma;
   bool noShadows = false, hardShadows = false, noSkip = false, stats = false;
 };
@@ -57,6 +58,7 @@ int runRender(const RenderArgs& a) {
   o.shading = a.shading;
   o.normals = a.normals;
   o.hits = a.hits;
+  o.reconstruction = a.reconstruction;
   o.step = a.step;
   o.threshold = a.threshold;
   o.bisectionLevels = a.bisection;
@@ -149,6 +151,11 @@ Subcommand addRenderCommand(CLI::App& app) {
                 "Hit reconstruction: trilinear (Fig. 4) or tricubic (the trilinear hit refined on "
                 "the Catmull-Rom interpolant). Default: render.hits, else trilinear")
       ->check(CLI::IsMember({"trilinear", "tricubic"}));
+  c->add_option("--reconstruction", a->reconstruction,
+                "The field traced: trilinear (the paper's), cubic (interpolating B-spline of "
+                "the density) or distance (the distance model's inverted profile, cubic; "
+                "cubic for other volumes). Default: render.reconstruction, else distance")
+      ->check(CLI::IsMember({"trilinear", "cubic", "distance"}));
   c->add_option("--step", a->step, "Ray step in voxels. Default: render.step, else 0.5")
       ->check(CLI::Range(0.01, 4.0));
   c->add_option("--threshold", a->threshold,

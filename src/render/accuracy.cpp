@@ -2,11 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
+#include "volsample/filters/eq1_tables.h"
 #include "volsample/render/camera.h"
 #include "volsample/render/discrete_tracer.h"
+#include "volsample/shapes/box.h"
 #include "volsample/shapes/sphere.h"
 #include "volsample/voxelize/voxelizer.h"
 
@@ -19,48 +23,80 @@ void accumulate(ErrorStats& s, double e) {
   s.mean += e;
   s.rms += e * e;
   s.max = std::max(s.max, e);
+  s.values.push_back(float(e));
 }
 
 void finish(ErrorStats& s) {
   if (s.count == 0) return;
   s.mean /= double(s.count);
   s.rms = std::sqrt(s.rms / double(s.count));
+  const std::size_t k = std::min(s.values.size() - 1, std::size_t(0.99 * double(s.values.size())));
+  std::nth_element(s.values.begin(), s.values.begin() + std::ptrdiff_t(k), s.values.end());
+  s.p99 = s.values[k];
+  s.values = {};
+}
+
+// The volume sampled shape and the discrete tracer over it, as the render
+// command builds them (the distance reconstruction reads the filter's profile).
+struct Study {
+  VoxelizeResult vr;
+  std::unique_ptr<VolumeSampler> sampler;
+  std::unique_ptr<DiscreteTracer> tracer;
+  Study(const AccuracyOptions& o, const Object& object) {
+    Grid grid;
+    grid.dims = {o.dims, o.dims, o.dims};
+    VoxelizeOptions vo;
+    vo.model = o.model;
+    vo.filter = o.filter;
+    vo.dtype = o.dtype;
+    vr = voxelize(grid, {object}, vo);
+    sampler = std::make_unique<VolumeSampler>(vr.volume);
+    DiscreteTracerOptions to;
+    to.step = o.step;
+    to.bisectionLevels = o.bisectionLevels;
+    to.normals = o.normals;
+    to.cubicHits = o.cubicHits;
+    to.reconstruction = o.reconstruction;
+    if (o.model == Model::Distance)
+      to.profile = &Eq1Tables::forFilter(Filter(o.filter))->halfSpace();
+    tracer =
+        std::make_unique<DiscreteTracer>(*sampler, std::vector<const Shape*>{object.shape.get()},
+                                         std::vector<double>{vr.objects[0].surfaceDensity}, to);
+  }
+};
+
+// An orthographic view of a shape of radius r around c along d.
+Camera studyCamera(const AccuracyOptions& o, double r) {
+  const Vec3 d = glm::normalize(o.viewDir);
+  const Vec3 up = std::abs(d.z) < 0.9 ? Vec3(0, 0, 1) : Vec3(0, 1, 0);
+  return Camera(Camera::Type::Orthographic, o.center - d * (2.0 * r), o.center, up, 2.2 * r);
+}
+
+void initImages(AccuracyReport& rep, int width) {
+  rep.width = width;
+  const std::size_t n = std::size_t(width) * std::size_t(width);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  rep.intersectionError.assign(n, nan);
+  rep.normalError.assign(n, nan);
+  rep.surfaceError.assign(n, nan);
+  rep.kind.assign(n, 0);
+}
+
+double angleDeg(const Vec3& a, const Vec3& b) {
+  return std::acos(std::clamp(glm::dot(a, b), -1.0, 1.0)) * 180.0 / kPi;
 }
 
 }  // namespace
 
 AccuracyReport sphereAccuracy(const AccuracyOptions& o) {
-  // The volume sampled sphere.
-  Grid grid;
-  grid.dims = {o.dims, o.dims, o.dims};
   Object sphere;
   sphere.type = "sphere";
   sphere.shape = std::make_shared<Sphere>(o.center, o.radius);
-  VoxelizeOptions vo;
-  vo.model = o.model;
-  vo.filter = o.filter;
-  vo.dtype = o.dtype;
-  const VoxelizeResult vr = voxelize(grid, {sphere}, vo);
-  const VolumeSampler sampler(vr.volume);
-  DiscreteTracerOptions to;
-  to.step = o.step;
-  to.bisectionLevels = o.bisectionLevels;
-  to.normals = o.normals;
-  to.cubicHits = o.cubicHits;
-  const DiscreteTracer tracer(sampler, {sphere.shape.get()}, {vr.objects[0].surfaceDensity}, to);
-
-  // An orthographic view of the whole sphere.
-  const Vec3 d = glm::normalize(o.viewDir);
-  const Vec3 up = std::abs(d.z) < 0.9 ? Vec3(0, 0, 1) : Vec3(0, 1, 0);
-  const Camera cam(Camera::Type::Orthographic, o.center - d * (2.0 * o.radius), o.center, up,
-                   2.2 * o.radius);
+  const Study study(o, sphere);
+  const DiscreteTracer& tracer = *study.tracer;
+  const Camera cam = studyCamera(o, o.radius);
   AccuracyReport rep;
-  rep.width = o.width;
-  const std::size_t n = std::size_t(o.width) * std::size_t(o.width);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  rep.intersectionError.assign(n, nan);
-  rep.normalError.assign(n, nan);
-  rep.kind.assign(n, 0);
+  initImages(rep, o.width);
   TraceCounters counters;
   for (int y = 0; y < o.width; ++y)
     for (int x = 0; x < o.width; ++x) {
@@ -79,14 +115,16 @@ AccuracyReport sphereAccuracy(const AccuracyOptions& o) {
       if (r.hit && exactHit) {
         rep.kind[i] = 1;
         const double e = std::abs(r.t - tExact);  // spacing 1: world = voxels
-        const Vec3 nEst = tracer.normal(r.position, 0);
-        const Vec3 nTrue = glm::normalize(r.position - o.center);
-        const double ang = std::acos(std::clamp(glm::dot(nEst, nTrue), -1.0, 1.0)) * 180.0 / kPi;
+        // The normal error at the hit's own point (the sphere's radial there).
+        const double ang =
+            angleDeg(tracer.normal(r.position, 0), glm::normalize(r.position - o.center));
+        const double se = std::abs(glm::length(r.position - o.center) - o.radius);
         rep.intersectionError[i] = float(e);
         rep.normalError[i] = float(ang);
+        rep.surfaceError[i] = float(se);
         accumulate(rep.intersection, e);
         accumulate(rep.normal, ang);
-        accumulate(rep.surface, std::abs(glm::length(r.position - o.center) - o.radius));
+        accumulate(rep.surface, se);
         if (impact > o.radius - 2.0) {
           accumulate(rep.rimIntersection, e);
           accumulate(rep.rimNormal, ang);
@@ -97,13 +135,116 @@ AccuracyReport sphereAccuracy(const AccuracyOptions& o) {
       } else if (r.hit) {
         rep.kind[i] = 2;
         ++rep.falseHits;
+        accumulate(rep.falseHitDistance, glm::length(r.position - o.center) - o.radius);
       } else if (exactHit) {
         rep.kind[i] = 3;
         ++rep.falseMisses;
+        accumulate(rep.falseMissDepth, o.radius - impact);
       }
     }
-  for (ErrorStats* s : {&rep.intersection, &rep.surface, &rep.normal, &rep.coreIntersection,
-                        &rep.coreNormal, &rep.rimIntersection, &rep.rimNormal})
+  for (ErrorStats* s :
+       {&rep.intersection, &rep.surface, &rep.normal, &rep.coreIntersection, &rep.coreNormal,
+        &rep.rimIntersection, &rep.rimNormal, &rep.falseHitDistance, &rep.falseMissDepth})
+    finish(*s);
+  return rep;
+}
+
+AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
+  const double h = 0.5 * o.cubeSide;
+  // Rodrigues: the rotation by the angle about the axis (columns: the box's axes).
+  const Vec3 ax = glm::normalize(o.cubeAxis);
+  const double th = o.cubeAngleDeg * kPi / 180.0, c = std::cos(th), sn = std::sin(th);
+  Mat3 rot;
+  for (int col = 0; col < 3; ++col) {
+    Vec3 e(0.0);
+    e[col] = 1.0;
+    rot[col] = e * c + glm::cross(ax, e) * sn + ax * glm::dot(ax, e) * (1.0 - c);
+  }
+  auto box = std::make_shared<Box>(o.center, Vec3(h), rot);
+  Object cube;
+  cube.type = "box";
+  cube.shape = box;
+  const Study study(o, cube);
+  const DiscreteTracer& tracer = *study.tracer;
+  const Camera cam = studyCamera(o, h * std::sqrt(3.0));
+  const Mat3 toLocal = glm::transpose(rot);
+  AccuracyReport rep;
+  initImages(rep, o.width);
+  TraceCounters counters;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int y = 0; y < o.width; ++y)
+    for (int x = 0; x < o.width; ++x) {
+      const Ray ray = cam.pixelRay(x, y, o.width, o.width);
+      // The exact chord [tIn, tOut]: slabs in the box's frame.
+      const Vec3 lo = toLocal * (ray.origin - o.center), ld = toLocal * ray.dir;
+      double tIn = 0.0, tOut = inf;
+      for (int a = 0; a < 3; ++a) {
+        if (ld[a] == 0.0) {
+          if (std::abs(lo[a]) > h) tOut = -1.0;
+          continue;
+        }
+        const double t1 = (-h - lo[a]) / ld[a], t2 = (h - lo[a]) / ld[a];
+        tIn = std::max(tIn, std::min(t1, t2));
+        tOut = std::min(tOut, std::max(t1, t2));
+      }
+      TraceResult e;
+      e.hit = tIn < tOut;
+      e.t = tIn;
+      e.position = ray.at(tIn);
+      const TraceResult r = tracer.trace(ray, 0.0, inf, false, false, counters);
+      const std::size_t i = std::size_t(y) * o.width + x;
+      ++rep.rays;
+      if (r.hit) {
+        // The hit's distance to the true cube (the box's distance is exact).
+        const double se = std::abs(box->signedDistance(r.position));
+        rep.surfaceError[i] = float(se);
+        if (e.hit) {
+          rep.kind[i] = 1;
+          rep.intersectionError[i] = float(std::abs(r.t - e.t));
+          accumulate(rep.intersection, std::abs(r.t - e.t));
+          accumulate(rep.surface, se);
+          // Near an edge: the second smallest distance to a face plane, at the true hit.
+          const Vec3 q = toLocal * (e.position - o.center);
+          double m[3] = {h - std::abs(q.x), h - std::abs(q.y), h - std::abs(q.z)};
+          std::sort(m, m + 3);
+          if (m[1] < 2.0) {
+            accumulate(rep.edgeSurface, se);
+          } else {
+            // On a face: its normal at the hit's own point.
+            const Vec3 ql = toLocal * (r.position - o.center);
+            int a = 0;
+            for (int k = 1; k < 3; ++k)
+              if (std::abs(ql[k]) - h > std::abs(ql[a]) - h) a = k;
+            Vec3 nl(0.0);
+            nl[a] = ql[a] > 0 ? 1.0 : -1.0;
+            const double ang = angleDeg(tracer.normal(r.position, 0), rot * nl);
+            rep.normalError[i] = float(ang);
+            accumulate(rep.normal, ang);
+          }
+        } else {
+          rep.kind[i] = 2;
+          ++rep.falseHits;
+          accumulate(rep.falseHitDistance, se);
+        }
+      } else if (e.hit) {
+        rep.kind[i] = 3;
+        ++rep.falseMisses;
+        // The chord's deepest point: the box's distance is convex along a line.
+        double a = tIn, b = tOut;
+        for (int it = 0; it < 80; ++it) {
+          const double m1 = a + (b - a) / 3.0, m2 = b - (b - a) / 3.0;
+          if (box->signedDistance(ray.at(m1)) < box->signedDistance(ray.at(m2)))
+            b = m2;
+          else
+            a = m1;
+        }
+        const double depth = -box->signedDistance(ray.at(0.5 * (a + b)));
+        rep.surfaceError[i] = float(depth);
+        accumulate(rep.falseMissDepth, depth);
+      }
+    }
+  for (ErrorStats* s : {&rep.intersection, &rep.surface, &rep.normal, &rep.edgeSurface,
+                        &rep.falseHitDistance, &rep.falseMissDepth})
     finish(*s);
   return rep;
 }

@@ -17,6 +17,7 @@ DiscreteTracerOptions DiscreteTracerOptions::from(const RenderSettings& s) {
   o.cubicHits = s.cubicHits;
   o.skipEmpty = s.skipEmpty;
   o.brickSize = s.brickSize;
+  o.reconstruction = s.reconstruction;
   return o;
 }
 
@@ -90,6 +91,24 @@ DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const S
     for (const Shape* s : shapes_) boxes.push_back(distanceBox(*s));
     objects_ = ObjectBvh(boxes);
   }
+  if (options.reconstruction != Reconstruction::Trilinear) {
+    const Reconstruction kind =
+        options.reconstruction == Reconstruction::Distance && options.profile
+            ? Reconstruction::Distance
+            : Reconstruction::Cubic;
+    field_ = std::make_shared<ReconstructedField>(sampler.volume(), kind, options.profile);
+    distanceMarch_ = kind == Reconstruction::Distance;
+  }
+}
+
+Vec3 DiscreteTracer::fieldGradient(const Vec3& p, GradientMethod method) const {
+  if (!field_) return sampler_->gradient(p, method);
+  // Rounded densities: the interpolant's gradient follows their rounding
+  // steps; the B-spline approximant of the same voxels averages them.
+  if (field_->kind() == Reconstruction::Cubic && sampler_->volume().dtype() != DType::Float32)
+    return sampler_->gradient(p, GradientMethod::BSpline);
+  const Grid& g = sampler_->grid();
+  return g.worldGradientFromIndex(field_->gradient(g.indexFromWorld(p)));
 }
 
 int DiscreteTracer::owner(const Vec3& p) const {
@@ -99,7 +118,7 @@ int DiscreteTracer::owner(const Vec3& p) const {
 
 Vec3 DiscreteTracer::normal(const Vec3& p, int) const {
   // Density rises inwards, so the outward normal is minus the gradient (Sec. 3).
-  const Vec3 g = sampler_->gradient(p, options_.normals);
+  const Vec3 g = fieldGradient(p, options_.normals);
   const double len = glm::length(g);
   return len > 0.0 ? -g / len : Vec3(0.0);
 }
@@ -111,22 +130,22 @@ namespace {
 // f(t, D, contiguous) returns false to stop; contiguous is false for the first
 // sample after skipped space (taken at the brick's entry).
 template <class F>
-void march(const VolumeSampler& s, const SkipGrid& skip, bool skipEmpty, const Ray& ray, double t0,
+void march(const DiscreteTracer& s, const SkipGrid& skip, bool skipEmpty, const Ray& ray, double t0,
            double t1, double h, double skipBelow, std::uint64_t& samples, F&& f) {
   if (!skip.clip(ray, t0, t1)) return;
-  const IndexRay ir(s.grid(), ray);
+  const IndexRay ir(s.sampler().grid(), ray);
   bool contiguous = false;
   auto fine = [&](double a, double b) -> bool {
     auto k = static_cast<std::int64_t>(std::ceil((a - t0) / h));
     if (!contiguous) {
       ++samples;
-      if (!f(a, s.atIndex(ir.at(a)), false)) return false;
+      if (!f(a, s.marchAt(ir.at(a)), false)) return false;
       contiguous = true;
       if (t0 + double(k) * h <= a) ++k;
     }
     for (double t = t0 + double(k) * h; t < b; t = t0 + double(++k) * h) {
       ++samples;
-      if (!f(t, s.atIndex(ir.at(t)), true)) return false;
+      if (!f(t, s.marchAt(ir.at(t)), true)) return false;
     }
     return true;
   };
@@ -151,19 +170,20 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   const double tauMin = minThreshold_;
   double prevT = tmin, prevD = 0.0;
   bool havePrev = false, escaping = fromSurface, found = false;
-  double runMin = 2.0;
+  double runMin = 2.0, tEscaped = tmin;
   double t1s = 0, d1s = -1, t2s = 0, d2s = -1;  // the last two samples, for peaks
   double hitA = 0, hitB = 0, dA = 0, dB = 0;
   int hitObject = -1;
   // Near misses need every non-zero brick; a plain hit only bricks reaching tauMin.
   const double skipBelow = nearMisses ? 0.0 : tauMin;
-  march(*sampler_, skip_, options_.skipEmpty, ray, tmin, tmax, stepWorld_, skipBelow,
-        counters.samples, [&](double t, double D, bool contiguous) {
+  march(*this, skip_, options_.skipEmpty, ray, tmin, tmax, stepWorld_, skipBelow, counters.samples,
+        [&](double t, double D, bool contiguous) {
           if (!contiguous) d1s = d2s = -1, havePrev = false;
           if (escaping) {
             runMin = std::min(runMin, D);
             if (D > runMin + kEscapeRise || runMin < kEscapeFloor * tauMin) {
               escaping = false;
+              tEscaped = prevT;
             } else {
               prevT = t, prevD = D, havePrev = true;
               return true;
@@ -202,7 +222,7 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   double a = hitA, b = hitB;
   for (int level = 0; level < options_.bisectionLevels; ++level) {
     const double m = 0.5 * (a + b);
-    const double dm = sampler_->atIndex(ir.at(m));
+    const double dm = marchAt(ir.at(m));
     ++counters.samples;
     if (dm >= tau)
       b = m, dB = dm;
@@ -212,7 +232,17 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   const double f = dB > dA ? std::clamp((tau - dA) / (dB - dA), 0.0, 1.0) : 0.5;
   r.hit = true;
   r.t = a + f * (b - a);
-  if (options_.cubicHits) {
+  if (field_) {
+    // The reconstruction's own crossing; none near the march's: a false hit
+    // of the stand-in (a grazing ray past an edge), so the ray goes on.
+    if (!refine(ray, tEscaped, r.t, tau, &r.t, counters)) {
+      TraceResult next = trace(ray, hitB, tmax, false, nearMisses, counters);
+      if (r.nearRatio > next.nearRatio && r.nearT < (next.hit ? next.t : tmax))
+        next.nearRatio = r.nearRatio, next.nearDensity = r.nearDensity, next.nearT = r.nearT,
+        next.nearObject = r.nearObject;
+      return next;
+    }
+  } else if (options_.cubicHits) {
     // The tricubic field's crossing near the trilinear one: bisection from a
     // bracket four steps before to one after (at a grazing hit the two
     // surfaces' crossings lie far apart along the ray), then a final linear
@@ -240,6 +270,48 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   return r;
 }
 
+bool DiscreteTracer::refine(const Ray& ray, double tLo, double tGuess, double tau, double* t,
+                            TraceCounters& counters) const {
+  const IndexRay ir(sampler_->grid(), ray);
+  const double level = field_->level(tau);
+  auto g = [&](double u) {
+    ++counters.samples;
+    return field_->value(ir.at(u)) - level;
+  };
+  // A bracket around the guess: forward until the field is inside (a convex
+  // edge the stand-in rounds outwards), back until it is outside (at a grazing
+  // hit the two crossings lie far apart along the ray).
+  double hi = tGuess + stepWorld_, ghi = g(hi);
+  for (int n = 0; n < 4 && ghi < 0.0; ++n) hi += stepWorld_, ghi = g(hi);
+  if (ghi < 0.0) return false;
+  double lo = std::max(tLo, tGuess - stepWorld_), glo = g(lo);
+  for (int n = 0; n < 8 && glo >= 0.0 && lo > tLo; ++n)
+    lo = std::max(tLo, lo - stepWorld_), glo = g(lo);
+  if (glo >= 0.0) {
+    *t = tGuess;  // inside from tLo on: keep the march's crossing
+    return true;
+  }
+  // Regula falsi, Illinois variant: superlinear on the nearly linear distance.
+  int side = 0;
+  double m = tGuess;
+  for (int it = 0; it < 40; ++it) {
+    m = (lo * ghi - hi * glo) / (ghi - glo);
+    const double gm = g(m);
+    if (std::abs(gm) < 1e-7 || hi - lo < 1e-9) break;
+    if (gm >= 0.0) {
+      hi = m, ghi = gm;
+      if (side == -1) glo *= 0.5;
+      side = -1;
+    } else {
+      lo = m, glo = gm;
+      if (side == 1) ghi *= 0.5;
+      side = 1;
+    }
+  }
+  *t = m;
+  return true;
+}
+
 double DiscreteTracer::transmittance(const Ray& ray, double tmax, bool soft,
                                      TraceCounters& counters) const {
   ++counters.shadowRays;
@@ -250,7 +322,7 @@ double DiscreteTracer::transmittance(const Ray& ray, double tmax, bool soft,
   // something else in the way (so the own band never shadows, and uint8
   // noise on it neither).
   double runMin = 2.0, maxRatio = 0.0;
-  march(*sampler_, skip_, options_.skipEmpty, ray, 0.0, tmax, stepWorld_, soft ? 0.0 : tauMin,
+  march(*this, skip_, options_.skipEmpty, ray, 0.0, tmax, stepWorld_, soft ? 0.0 : tauMin,
         counters.samples, [&](double t, double D, bool) {
           runMin = std::min(runMin, D);
           const double rise = D - runMin;
@@ -276,11 +348,11 @@ void DiscreteTracer::interiorPeak(const Ray& ray, double tHit, double* peakDensi
   const double tEnd = tHit + 64.0 * u;
   const IndexRay ir(sampler_->grid(), ray);
   const double tau = thresholdAt(ray.at(tHit));
-  double peak = sampler_->atIndex(ir.at(tHit));
+  double peak = marchAt(ir.at(tHit));
   bool rising = true;
   *tExit = std::numeric_limits<double>::infinity();
   for (double t = tHit + stepWorld_; t < tEnd; t += stepWorld_) {
-    const double D = sampler_->atIndex(ir.at(t));
+    const double D = marchAt(ir.at(t));
     ++counters.samples;
     if (rising) {
       if (D >= 0.999) {  // saturated: deep inside, full coverage

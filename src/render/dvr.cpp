@@ -142,8 +142,11 @@ struct DvrRenderer::Impl {
       for (int i : geomIndex_) shapes.push_back(scene.objects[std::size_t(i)].shape.get());
       geom_ = std::make_unique<VolumeSampler>(geomVolume_);
       // Every tracer setting, "hits" included (it used to be dropped here).
-      tracer_ = std::make_unique<DiscreteTracer>(*geom_, shapes, thresholds,
-                                                 DiscreteTracerOptions::from(s_));
+      // Made here by in_.model: the distance model's profile is known.
+      DiscreteTracerOptions options = DiscreteTracerOptions::from(s_);
+      if (in_.model == Model::Distance)
+        options.profile = &Eq1Tables::forFilter(Filter(in_.filter))->halfSpace();
+      tracer_ = std::make_unique<DiscreteTracer>(*geom_, shapes, thresholds, options);
     }
   }
 

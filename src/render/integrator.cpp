@@ -87,7 +87,7 @@ double Integrator::nearAlpha(const Ray& ray, const TraceResult& r, double sd, co
   // Coverage: the near miss's distance sd to the surface from the inverted profile.
   const Vec3 p = ray.at(r.nearT);
   double nx, ny;
-  const Vec3 g = discrete_->sampler().gradient(p, s_.normals);
+  const Vec3 g = discrete_->fieldGradient(p, s_.normals);
   // Only an edge seen side-on has its gradient across the ray; otherwise keep
   // the paper's ratio.
   if (screenEdge(g, primary, &nx, &ny) < 0.5) return r.nearRatio;

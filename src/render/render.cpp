@@ -103,6 +103,7 @@ RenderInputs prepareRender(const Scene& scene, const std::string& sceneName,
   if (o.shading) s.shading = *o.shading == "flat" ? Shading::Flat : Shading::Phong;
   if (o.normals) s.normals = parseGradientMethod(*o.normals);
   if (o.hits) s.cubicHits = *o.hits == "tricubic";
+  if (o.reconstruction) s.reconstruction = parseReconstruction(*o.reconstruction);
   if (o.step) s.step = *o.step;
   if (o.threshold) s.threshold = *o.threshold;
   if (o.bisectionLevels) s.bisectionLevels = *o.bisectionLevels;
@@ -231,6 +232,19 @@ RenderOutput renderPixels(int width, int height,
   return out;
 }
 
+const DensityTable* distanceProfile(const RenderInputs& in, const Volume& volume,
+                                    const Eq1Tables& tables) {
+  // Only the volume's own provenance proves D = H(s): a scan or an imported
+  // file without it is traced by a density reconstruction.
+  if (in.model != Model::Distance) return nullptr;
+  const auto md = volume.metadata().find(std::string(kModelKey));
+  if (md == volume.metadata().end() || md->second != modelName(Model::Distance)) return nullptr;
+  if (in.scene)
+    for (const Object& o : in.scene->objects)
+      if (containsSampledData(o)) return nullptr;  // a scan's densities are no profile
+  return &tables.halfSpace();
+}
+
 RenderOutput renderSurface(const RenderInputs& in) {
   const RenderSettings& s = in.settings;
   if (!in.scene) throw Error("render: no scene");
@@ -248,11 +262,12 @@ RenderOutput renderSurface(const RenderInputs& in) {
   if (s.tracer == TracerKind::Discrete) {
     if (!in.volume) throw Error("render: the discrete tracer needs a volume");
     sampler = std::make_unique<VolumeSampler>(*in.volume);
-    auto d = std::make_unique<DiscreteTracer>(*sampler, shapes, in.thresholds,
-                                              DiscreteTracerOptions::from(s));
+    tables = Eq1Tables::forFilter(Filter(in.filter));
+    DiscreteTracerOptions options = DiscreteTracerOptions::from(s);
+    options.profile = distanceProfile(in, *in.volume, *tables);
+    auto d = std::make_unique<DiscreteTracer>(*sampler, shapes, in.thresholds, options);
     discrete = d.get();
     tracer = std::move(d);
-    tables = Eq1Tables::forFilter(Filter(in.filter));
     inverse = std::make_unique<ProfileInverse>(tables->halfSpace());
   } else {
     // Sampled data has no exact surface to intersect: its shape is only its support box.

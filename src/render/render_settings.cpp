@@ -102,7 +102,8 @@ RenderSettings parseRenderSettings(const nlohmann::json& j, const std::string& p
                                    "skip_empty",
                                    "brick_size",
                                    "ambient_light",
-                                   "hits"};
+                                   "hits",
+                                   "reconstruction"};
   const RenderMode* mode = findRenderMode(s.mode);
   for (const std::string& k : mode->keys) allowed.insert(k);
   n.requireObject(allowed);
@@ -153,6 +154,10 @@ RenderSettings parseRenderSettings(const nlohmann::json& j, const std::string& p
       s.cubicHits = v == "tricubic";
     else
       a.fail(fmt::format("unknown hit reconstruction '{}' (expected trilinear or tricubic)", v));
+  }
+  if (n.has("reconstruction")) {
+    const JsonAt a = n.at("reconstruction");
+    s.reconstruction = located(a, [&] { return parseReconstruction(a.string()); });
   }
   if (n.has("tracer")) {
     const JsonAt a = n.at("tracer");

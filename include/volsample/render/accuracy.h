@@ -11,6 +11,13 @@
 //                       degrees;
 //   false hits / misses rays the discrete tracer hits but the sphere does not,
 //                       and the reverse (all within a pixel of the silhouette).
+// The cube study (cubeAccuracy) does the same on a box of side `cubeSide`,
+// rotated about an oblique axis, centre off the lattice: every hit's distance
+// to the true cube (|signed distance| of the hit point: the exact box distance),
+// the hits near an edge (within 2 voxels of one on the true surface), the
+// false hits' distance from the cube and the false misses' depth inside it
+// (the deepest point of the ray's chord through the true cube); normals on the
+// faces away from the edges.
 // Statistics are given over all rays that hit both, split into the core and
 // the rim (rays whose closest approach to the centre is within 2 voxels of the
 // radius), where the paper notes the error grows: a grazing ray meets the
@@ -38,17 +45,23 @@ struct AccuracyOptions {
   Model model = Model::Distance;
   FilterSpec filter;
   DType dtype = DType::UInt8;
-  GradientMethod normals = GradientMethod::Central;
+  GradientMethod normals = GradientMethod::Central;  // for Reconstruction::Trilinear
+  Reconstruction reconstruction = Reconstruction::Trilinear;
   bool cubicHits = false;  // refine hits on the tricubic interpolant
   double step = 0.5;       // voxels
   int bisectionLevels = 8;
   int width = 256;                    // image side, pixels (orthographic, 2.2 radii wide)
   Vec3 viewDir{-0.48, -0.73, -0.49};  // oblique, so no axis is special
+  // The cube study: side (voxels), rotation about an oblique axis; its centre is `center`.
+  double cubeSide = 40.0;
+  Vec3 cubeAxis{0.31, 0.52, 0.79};
+  double cubeAngleDeg = 37.0;
 };
 
 struct ErrorStats {
   std::uint64_t count = 0;
-  double mean = 0.0, rms = 0.0, max = 0.0;
+  double mean = 0.0, rms = 0.0, max = 0.0, p99 = 0.0;
+  std::vector<float> values;  // every sample, for p99 (cleared by finish)
 };
 
 struct AccuracyReport {
@@ -57,14 +70,18 @@ struct AccuracyReport {
   ErrorStats coreIntersection, coreNormal;  // closest approach below radius - 2 voxels
   ErrorStats rimIntersection, rimNormal;    // the rim band
   std::uint64_t rays = 0, falseHits = 0, falseMisses = 0;
+  // The cube study: hits within 2 voxels of an edge (their surface error), the
+  // false hits' distance from the cube and the false misses' depth in it.
+  ErrorStats edgeSurface, falseHitDistance, falseMissDepth;
   int width = 0;
   /// Per pixel (row 0 at the top): errors, NaN where either missed; and the
   /// classification 0 = both miss, 1 = both hit, 2 = false hit, 3 = false miss.
-  std::vector<float> intersectionError, normalError;
+  std::vector<float> intersectionError, normalError, surfaceError;
   std::vector<std::uint8_t> kind;
 };
 
 AccuracyReport sphereAccuracy(const AccuracyOptions& options);
+AccuracyReport cubeAccuracy(const AccuracyOptions& options);
 
 /// Silhouette error of one single-ray antialiasing mode against the
 /// supersampled analytic reference, over the edge pixels (those whose 3x3

@@ -24,9 +24,11 @@
 // from the threshold) before anything counts.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "volsample/render/object_bvh.h"
+#include "volsample/render/reconstruction.h"
 #include "volsample/render/render_settings.h"
 #include "volsample/render/sampler.h"
 #include "volsample/render/skip_grid.h"
@@ -45,6 +47,13 @@ struct DiscreteTracerOptions {
   bool cubicHits = false;
   bool skipEmpty = true;
   int brickSize = 8;
+  /// The field traced (reconstruction.h). Trilinear: the paper's, normals by
+  /// `normals`. Cubic, Distance: the march brackets each crossing on the
+  /// trilinear stand-in, the crossing is found on the reconstruction, and
+  /// normals are its gradient. Distance needs `profile` (the volume's
+  /// half-space profile; borrowed) and falls back to Cubic without one.
+  Reconstruction reconstruction = Reconstruction::Trilinear;
+  const DensityTable* profile = nullptr;
 
   /// The options the render settings ask for: every mode that traces with the
   /// discrete tracer (surface, dvr) builds them here, so none drops a setting.
@@ -73,6 +82,17 @@ class DiscreteTracer : public Tracer {
     return uniformThreshold_ ? minThreshold_ : thresholds_[owner(p)];
   }
   const VolumeSampler& sampler() const { return *sampler_; }
+  /// The reconstruction in use (Distance falls back to Cubic without a profile).
+  Reconstruction reconstruction() const {
+    return field_ ? field_->kind() : Reconstruction::Trilinear;
+  }
+  /// The gradient of the traced field at p (dfield/dworld, rising inwards):
+  /// the reconstruction's own, or `method`'s estimate of the trilinear field's.
+  Vec3 fieldGradient(const Vec3& p, GradientMethod method) const;
+  /// The density the ray march reads at a fractional voxel index.
+  double marchAt(const Vec3& ijk) const {
+    return distanceMarch_ ? field_->marchDensity(ijk) : sampler_->atIndex(ijk);
+  }
 
   /// After a hit at tHit on `object`: the density maximum along the ray just
   /// past the hit (the ray's deepest point in the fuzzy band, for coverage) and
@@ -91,6 +111,12 @@ class DiscreteTracer : public Tracer {
   double stepWorld_;
   SkipGrid skip_;
   ObjectBvh objects_;
+  std::shared_ptr<const ReconstructedField> field_;  // null: trilinear
+  bool distanceMarch_ = false;
+  // The crossing of the reconstruction near the march's at tGuess (threshold
+  // tau), searched from tLo on; false when it has none there.
+  bool refine(const Ray& ray, double tLo, double tGuess, double tau, double* t,
+              TraceCounters& counters) const;
 };
 
 }  // namespace vs

@@ -26,6 +26,9 @@
 
 namespace vs {
 
+class DensityTable;
+class Eq1Tables;
+
 /// Everything a mode needs. The scene and the volume are borrowed.
 struct RenderInputs {
   const Scene* scene = nullptr;
@@ -104,7 +107,8 @@ std::vector<double> objectThresholds(const Scene& scene, Model model, const Filt
 struct RenderOverrides {
   std::optional<int> width, height, spp, maxDepth, bisectionLevels, threads;
   std::optional<double> step, threshold;
-  std::optional<std::string> tracer, antialias, shading, normals, hits;  // as in the scene
+  std::optional<std::string> tracer, antialias, shading, normals, hits,
+      reconstruction;  // as in the scene
   std::optional<bool> shadows, softShadows, skipEmpty;
   // The scene's model, dtype and filter: overridden in the Scene itself
   // (scene/overrides.h), as for every command.
@@ -120,6 +124,13 @@ RenderInputs prepareRender(const Scene& scene, const std::string& sceneName,
                            const RenderOverrides& overrides,
                            const std::function<const Volume&()>& given,
                            const std::string& volumeName, Volume& storage);
+
+/// The half-space profile the "distance" reconstruction inverts: when the
+/// volume's provenance (volsample_model) says the distance model made it, the
+/// inputs' model is that model and no object is sampled data; else null (the
+/// tracer then reconstructs the density by the cubic B-spline).
+const DensityTable* distanceProfile(const RenderInputs& inputs, const Volume& volume,
+                                    const Eq1Tables& tables);
 
 /// Renders from a volume made earlier (`render --volume`, Python's volume=):
 /// checks that it lies on the scene's grid, takes the model and filter it was

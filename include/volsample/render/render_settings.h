@@ -12,6 +12,7 @@
 #include <string>
 
 #include "volsample/core/math.h"
+#include "volsample/render/reconstruction.h"
 #include "volsample/render/sampler.h"
 
 namespace vs {
@@ -38,6 +39,9 @@ struct RenderSettings {
   Shading shading = Shading::Phong;
   GradientMethod normals = GradientMethod::BSpline;
   bool cubicHits = false;  // "hits": "tricubic" (else "trilinear", the paper's)
+  // The field traced (reconstruction.h): the best measured (docs/RENDER.md
+  // "Reconstructions"); "trilinear" is the paper's.
+  Reconstruction reconstruction = Reconstruction::Distance;
   TracerKind tracer = TracerKind::Discrete;
   int spp = 1;             // analytic tracer: samples per pixel (a square: 1, 4, 9, ...)
   bool skipEmpty = true;   // empty-space skipping (skip_grid.h); off = plain stepping

@@ -1,0 +1,81 @@
+// The continuous field the discrete tracer thresholds, reconstructed from the
+// voxels (render key "reconstruction", docs/RENDER.md "Reconstructions").
+//
+//   trilinear  the paper's (Fig. 4): trilinear density; normals by the
+//              render's gradient estimator ("normals").
+//   cubic      the interpolating cubic B-spline of the density: a prefilter
+//              (Unser 1999, computed once per volume, float) turns the voxel
+//              values into B-spline coefficients, so the field still passes
+//              through every voxel value; C2, exact for cubics.
+//   distance   the distance model stores D = H(s), the filter's half-space
+//              profile of the signed distance s (eq1_tables.h). Each voxel's D
+//              is inverted to s = H^-1(D) (clamped to the profile's support
+//              where D is 0 or 1), and the distance field is reconstructed by
+//              the interpolating cubic B-spline: a smooth, nearly linear field
+//              near the surface, where the density's trilinear interpolant is
+//              biased by h^2/8 times its Laplacian. Densities are H(field).
+//              Needs the profile: a volume without volsample provenance (a
+//              user's scan, an imported file) or another model falls back to
+//              `cubic` (reconstructionFor()).
+//
+// Contract. value(ijk) is the reconstructed field, rising inwards (density,
+// or minus the distance), at a fractional voxel index; level(tau) is the value
+// of the surface of density threshold tau; density(ijk) is the density the
+// field stands for (H(-value) for distance). marchDensity(ijk) is a cheap
+// trilinear stand-in for density() (trilinear density; H of the trilinear
+// distance) whose maximum over a cell never exceeds the cell's largest voxel
+// density, so the skip grid's bricks stay valid; the tracer marches on it and
+// refines each crossing on value(). gradient(ijk) is d value / d index.
+// Outside the index box [-1, dims] the field is the empty outside (density 0).
+// Memory: one float per voxel (cubic), two (distance).
+#pragma once
+
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include "volsample/core/grid.h"
+#include "volsample/core/volume.h"
+#include "volsample/filters/density_table.h"
+
+namespace vs {
+
+enum class Reconstruction { Trilinear, Cubic, Distance };
+
+std::string_view reconstructionName(Reconstruction r);
+Reconstruction parseReconstruction(std::string_view name);  // throws vs::Error
+
+class ReconstructedField {
+ public:
+  /// `profile` (the half-space profile H, voxel units) is needed for
+  /// Distance and borrowed; Trilinear builds nothing.
+  ReconstructedField(const Volume& volume, Reconstruction kind,
+                     const DensityTable* profile = nullptr);
+
+  Reconstruction kind() const { return kind_; }
+  double value(const Vec3& ijk) const;
+  Vec3 gradient(const Vec3& ijk) const;
+  double level(double tau) const;
+  double density(const Vec3& ijk) const;
+  double marchDensity(const Vec3& ijk) const;  // Distance only
+
+ private:
+  // Padded float arrays: index i of the volume is i + kPad here.
+  static constexpr int kPad = 3;
+  float raw(const std::vector<float>& a, std::int64_t i, std::int64_t j, std::int64_t k) const;
+  double trilinearRaw(const Vec3& ijk) const;
+  double profileAt(double s) const { return (*H_)(s); }
+
+  const Volume* volume_;
+  Reconstruction kind_;
+  const DensityTable* H_ = nullptr;
+  std::int64_t px_ = 0, py_ = 0, pz_ = 0;  // padded dims
+  float outside_ = 0.0f;                   // the field beyond the grid
+  bool smoothNormals_ = false;             // distance, rounded voxels: B-spline gradient
+  std::vector<float> samples_;             // distance: -s per voxel (padded)
+  std::vector<float> coef_;                // B-spline coefficients (padded)
+  double sMax_ = 0.0;                      // the profile's support: |s| clamp
+  std::vector<float> inverse_;             // D -> -s table (distance)
+};
+
+}  // namespace vs

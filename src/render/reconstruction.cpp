@@ -1,0 +1,236 @@
+#include "volsample/render/reconstruction.h"
+
+#include <fmt/format.h>
+#include <oneapi/tbb/parallel_for.h>
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+
+#include "volsample/core/error.h"
+#include "volsample/render/coverage.h"
+
+namespace vs {
+
+std::string_view reconstructionName(Reconstruction r) {
+  switch (r) {
+    case Reconstruction::Trilinear:
+      return "trilinear";
+    case Reconstruction::Cubic:
+      return "cubic";
+    case Reconstruction::Distance:
+      return "distance";
+  }
+  return "?";
+}
+
+Reconstruction parseReconstruction(std::string_view name) {
+  if (name == "trilinear") return Reconstruction::Trilinear;
+  if (name == "cubic") return Reconstruction::Cubic;
+  if (name == "distance") return Reconstruction::Distance;
+  throw Error(
+      fmt::format("unknown reconstruction '{}' (expected trilinear, cubic or distance)", name));
+}
+
+namespace {
+
+// Cubic B-spline weights and their derivatives at offset t in [0, 1) from
+// sample 1 of the four 0..3.
+inline void bsplineWeights(double t, double w[4], double dw[4]) {
+  const double t2 = t * t, t3 = t2 * t, s = 1.0 - t;
+  w[0] = s * s * s / 6.0;
+  w[1] = (3 * t3 - 6 * t2 + 4) / 6.0;
+  w[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6.0;
+  w[3] = t3 / 6.0;
+  dw[0] = -s * s / 2.0;
+  dw[1] = (9 * t2 - 12 * t) / 6.0;
+  dw[2] = (-9 * t2 + 6 * t + 3) / 6.0;
+  dw[3] = t2 / 2.0;
+}
+
+// Catmull-Rom weights and derivatives (interpolating, local: the distance
+// field's stencil reads only voxels within 2 of the sample).
+inline void catmullRomWeights(double t, double w[4], double dw[4]) {
+  const double t2 = t * t, t3 = t2 * t;
+  w[0] = 0.5 * (-t3 + 2 * t2 - t);
+  w[1] = 0.5 * (3 * t3 - 5 * t2 + 2);
+  w[2] = 0.5 * (-3 * t3 + 4 * t2 + t);
+  w[3] = 0.5 * (t3 - t2);
+  dw[0] = 0.5 * (-3 * t2 + 4 * t - 1);
+  dw[1] = 0.5 * (9 * t2 - 10 * t);
+  dw[2] = 0.5 * (-9 * t2 + 8 * t + 1);
+  dw[3] = 0.5 * (3 * t2 - 2 * t);
+}
+
+// In place: samples -> coefficients of the interpolating cubic B-spline on one
+// line of n values `stride` apart (Unser's recursive filter, pole sqrt(3) - 2).
+// The line's ends continue as constants (the padding holds the field beyond
+// the grid, which stays constant outside it), so both initial values are the
+// constant-signal ones.
+void prefilterLine(float* p, std::int64_t n, std::int64_t stride) {
+  const double z = std::sqrt(3.0) - 2.0;
+  std::vector<double> c(static_cast<std::size_t>(n));
+  double prev = double(p[0]) / (1.0 - z);
+  c[0] = prev;
+  for (std::int64_t i = 1; i < n; ++i) c[std::size_t(i)] = prev = double(p[i * stride]) + z * prev;
+  double next = -z / (1.0 - z) * c[std::size_t(n - 1)];
+  p[(n - 1) * stride] = float(6.0 * next);
+  for (std::int64_t i = n - 2; i >= 0; --i) {
+    next = z * (next - c[std::size_t(i)]);
+    p[i * stride] = float(6.0 * next);
+  }
+}
+
+void prefilter(std::vector<float>& a, std::int64_t nx, std::int64_t ny, std::int64_t nz) {
+  using tbb::blocked_range;
+  tbb::parallel_for(blocked_range<std::int64_t>(0, nz), [&](const blocked_range<std::int64_t>& r) {
+    for (std::int64_t k = r.begin(); k < r.end(); ++k) {
+      for (std::int64_t j = 0; j < ny; ++j)
+        prefilterLine(&a[std::size_t(nx * (j + ny * k))], nx, 1);
+      for (std::int64_t i = 0; i < nx; ++i) prefilterLine(&a[std::size_t(i + nx * ny * k)], ny, nx);
+    }
+  });
+  tbb::parallel_for(blocked_range<std::int64_t>(0, ny), [&](const blocked_range<std::int64_t>& r) {
+    for (std::int64_t j = r.begin(); j < r.end(); ++j)
+      for (std::int64_t i = 0; i < nx; ++i) prefilterLine(&a[std::size_t(i + nx * j)], nz, nx * ny);
+  });
+}
+
+}  // namespace
+
+ReconstructedField::ReconstructedField(const Volume& volume, Reconstruction kind,
+                                       const DensityTable* profile)
+    : volume_(&volume), kind_(kind), H_(profile) {
+  if (kind_ == Reconstruction::Distance && !H_)
+    throw Error("distance reconstruction: no density profile");
+  if (kind_ == Reconstruction::Trilinear) return;
+  const Grid& g = volume.grid();
+  const std::int64_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+  px_ = nx + 2 * kPad, py_ = ny + 2 * kPad, pz_ = nz + 2 * kPad;
+  // The field per voxel: the density, or minus its inverted distance.
+  std::function<float(double)> map = [](double d) { return float(d); };
+  if (kind_ == Reconstruction::Distance) {
+    const ProfileInverse inv(*H_);
+    sMax_ = std::max(std::abs(H_->x0()), std::abs(H_->x1()));
+    // A table over the stored values (uint8, uint16); float32 inverts each.
+    const int levels = volume.dtype() == DType::UInt8    ? 256
+                       : volume.dtype() == DType::UInt16 ? 65536
+                                                         : 0;
+    for (int q = 0; q < levels; ++q)
+      inverse_.push_back(float(-inv.distance(double(q) / double(levels - 1))));
+    if (levels)
+      map = [this, levels](double d) {
+        return inverse_[std::size_t(std::lround(d * double(levels - 1)))];
+      };
+    else
+      map = [inv](double d) { return float(-inv.distance(d)); };
+  }
+  outside_ = map(0.0);
+  smoothNormals_ = volume.dtype() != DType::Float32;
+  std::vector<float>& a = kind_ == Reconstruction::Distance ? samples_ : coef_;
+  a.assign(std::size_t(px_ * py_ * pz_), outside_);
+  tbb::parallel_for(std::int64_t(0), nz, [&](std::int64_t k) {
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i)
+        a[std::size_t((i + kPad) + px_ * ((j + kPad) + py_ * (k + kPad)))] =
+            map(volume.density(g.linear(i, j, k)));
+  });
+  if (kind_ != Reconstruction::Distance) prefilter(coef_, px_, py_, pz_);
+}
+
+float ReconstructedField::raw(const std::vector<float>& a, std::int64_t i, std::int64_t j,
+                              std::int64_t k) const {
+  return a[std::size_t((i + kPad) + px_ * ((j + kPad) + py_ * (k + kPad)))];
+}
+
+namespace {
+bool inDomain(const Vec3& c, const Grid& g) {
+  return c.x >= -1.0 && c.y >= -1.0 && c.z >= -1.0 && c.x <= double(g.dims[0]) &&
+         c.y <= double(g.dims[1]) && c.z <= double(g.dims[2]);
+}
+}  // namespace
+
+double ReconstructedField::value(const Vec3& c) const {
+  if (!inDomain(c, volume_->grid())) return outside_;
+  const Vec3 f = glm::floor(c);
+  double w[3][4], dw[3][4];
+  const bool cr = kind_ == Reconstruction::Distance;
+  const std::vector<float>& cf = cr ? samples_ : coef_;
+  for (int a = 0; a < 3; ++a)
+    cr ? catmullRomWeights(c[a] - f[a], w[a], dw[a]) : bsplineWeights(c[a] - f[a], w[a], dw[a]);
+  const auto i0 = static_cast<std::int64_t>(f.x) - 1, j0 = static_cast<std::int64_t>(f.y) - 1,
+             k0 = static_cast<std::int64_t>(f.z) - 1;
+  double sum = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    double plane = 0.0;
+    for (int j = 0; j < 4; ++j) {
+      const float* row =
+          &cf[std::size_t((i0 + kPad) + px_ * ((j0 + j + kPad) + py_ * (k0 + k + kPad)))];
+      plane +=
+          (row[0] * w[0][0] + row[1] * w[0][1] + row[2] * w[0][2] + row[3] * w[0][3]) * w[1][j];
+    }
+    sum += plane * w[2][k];
+  }
+  return sum;
+}
+
+Vec3 ReconstructedField::gradient(const Vec3& c) const {
+  if (!inDomain(c, volume_->grid())) return Vec3(0.0);
+  const Vec3 f = glm::floor(c);
+  double w[3][4], dw[3][4];
+  // The distance field's normals: Catmull-Rom's gradient where the voxels are
+  // exact (float32), the B-spline approximant's where they are rounded: its
+  // wider, positive weights average the rounding (the distance is nearly
+  // linear, so the approximant's smoothing bias is tiny).
+  const bool cr = kind_ == Reconstruction::Distance && !smoothNormals_;
+  const std::vector<float>& cf = kind_ == Reconstruction::Distance ? samples_ : coef_;
+  for (int a = 0; a < 3; ++a)
+    cr ? catmullRomWeights(c[a] - f[a], w[a], dw[a]) : bsplineWeights(c[a] - f[a], w[a], dw[a]);
+  const auto i0 = static_cast<std::int64_t>(f.x) - 1, j0 = static_cast<std::int64_t>(f.y) - 1,
+             k0 = static_cast<std::int64_t>(f.z) - 1;
+  Vec3 g(0.0);
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const float* row =
+          &cf[std::size_t((i0 + kPad) + px_ * ((j0 + j + kPad) + py_ * (k0 + k + kPad)))];
+      double v = 0.0, dv = 0.0;
+      for (int i = 0; i < 4; ++i) v += row[i] * w[0][i], dv += row[i] * dw[0][i];
+      g.x += dv * w[1][j] * w[2][k];
+      g.y += v * dw[1][j] * w[2][k];
+      g.z += v * w[1][j] * dw[2][k];
+    }
+  return g;
+}
+
+double ReconstructedField::level(double tau) const {
+  if (kind_ != Reconstruction::Distance) return tau;
+  return -ProfileInverse(*H_).distance(tau);
+}
+
+double ReconstructedField::density(const Vec3& ijk) const {
+  const double v = value(ijk);
+  return kind_ == Reconstruction::Distance ? profileAt(-v) : v;
+}
+
+double ReconstructedField::trilinearRaw(const Vec3& c) const {
+  if (!inDomain(c, volume_->grid())) return outside_;
+  const Vec3 f = glm::floor(c);
+  const auto i = static_cast<std::int64_t>(f.x), j = static_cast<std::int64_t>(f.y),
+             k = static_cast<std::int64_t>(f.z);
+  const double u = c.x - f.x, v = c.y - f.y, w = c.z - f.z;
+  const float* p = &samples_[std::size_t((i + kPad) + px_ * ((j + kPad) + py_ * (k + kPad)))];
+  const std::int64_t sy = px_, sz = px_ * py_;
+  const double x00 = p[0] + u * (p[1] - p[0]), x10 = p[sy] + u * (p[sy + 1] - p[sy]);
+  const double x01 = p[sz] + u * (p[sz + 1] - p[sz]),
+               x11 = p[sz + sy] + u * (p[sz + sy + 1] - p[sz + sy]);
+  const double y0 = x00 + v * (x10 - x00), y1 = x01 + v * (x11 - x01);
+  return y0 + w * (y1 - y0);
+}
+
+double ReconstructedField::marchDensity(const Vec3& ijk) const {
+  // H decreasing and the trilinear distance at least its smallest corner: the
+  // result never exceeds the cell's largest voxel density (the skip grid's bound).
+  return profileAt(-trilinearRaw(ijk));
+}
+
+}  // namespace vs

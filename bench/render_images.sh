@@ -14,20 +14,27 @@ for fig in figure5-sphere-disk-cone figure6-soft-shadows; do
   n=${fig%%-*}
   # The paper's method: closeness-ratio antialiasing, central-difference normals.
   "$v" render "$root/examples/$fig.json" -o "$img/$n-volume.png" $size --antialias closeness \
-    --normals central
+    --normals central --reconstruction trilinear
   # The point-sampled baseline, traced the same way.
   "$v" render "$root/examples/$fig-point.json" -o "$img/$n-point.png" $size --antialias closeness \
-    --normals central
-  # Better than the paper: profile coverage and B-spline gradient normals.
-  "$v" render "$root/examples/$fig.json" -o "$img/$n-coverage.png" $size \
-    --antialias coverage --normals bspline
+    --normals central --reconstruction trilinear
+  # Better than the paper: profile coverage, the distance reconstruction (the defaults).
+  "$v" render "$root/examples/$fig.json" -o "$img/$n-coverage.png" $size --antialias coverage
+  # Before issue 21: the same with the trilinear reconstruction and B-spline normals.
+  "$v" render "$root/examples/$fig.json" -o "$img/$n-trilinear.png" $size \
+    --antialias coverage --normals bspline --reconstruction trilinear
   # The conventional ray tracer: exact intersections, one ray per pixel (jagged).
   "$v" render "$root/examples/$fig.json" -o "$img/$n-analytic.png" $size --tracer analytic
 done
-# Figs. 9 and 10: error images of the accuracy study (uint8, both estimators).
+# Figs. 9 and 10 and issue 21: error images of the accuracy study, trilinear against distance.
 tmp=$(mktemp -d)
-"$v" accuracy --dtype uint8 --normals central bspline --image-dir "$tmp" > /dev/null
-cp "$tmp/accuracy-intersection-uint8-trilinear-central.png" "$img/accuracy-intersection-uint8.png"
-cp "$tmp/accuracy-normal-uint8-trilinear-central.png" "$img/accuracy-normal-uint8-central.png"
-cp "$tmp/accuracy-normal-uint8-trilinear-bspline.png" "$img/accuracy-normal-uint8-bspline.png"
+"$v" accuracy --reconstruction trilinear distance --normals central bspline --image-dir "$tmp" \
+  > /dev/null
+for f in sphere-surface-uint8-trilinear-trilinear-central sphere-normal-uint8-trilinear-trilinear-central \
+  sphere-normal-uint8-trilinear-trilinear-bspline sphere-surface-uint8-distance sphere-normal-uint8-distance \
+  sphere-surface-float32-trilinear-trilinear-bspline sphere-surface-float32-distance \
+  sphere-normal-float32-distance cube-surface-float32-trilinear-trilinear-bspline \
+  cube-surface-float32-distance cube-surface-uint8-distance; do
+  cp "$tmp/$f.png" "$img/accuracy-${f/-trilinear-trilinear/-trilinear}.png"
+done
 rm -rf "$tmp"

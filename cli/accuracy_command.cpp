@@ -149,7 +149,7 @@ int runAccuracy(const AccuracyArgs& a) {
       const vs::AccuracyReport r = vs::sphereAccuracy(
           studyOptions(a, dt, rec, hit == "own" ? "trilinear" : hit, nm == "own" ? "central" : nm));
       std::printf(
-          "| %s | %s | %s | %s | %llu | %.4f | %.4f | %.4f | %.4f | %.3f | %.3f | %.3f | %llu | "
+          "| %s | %s | %s | %s | %llu | %.5f | %.5f | %.5f | %.4f | %.3f | %.3f | %.3f | %llu | "
           "%llu |\n",
           dt.c_str(), rec.c_str(), hit.c_str(), nm.c_str(), (unsigned long long)r.surface.count,
           r.surface.mean, r.surface.p99, r.surface.max, r.rimIntersection.max, r.normal.mean,

@@ -41,7 +41,7 @@ py::object render(const py::object& sceneArg, const py::object& width, const py:
                   const py::object& shading, const py::object& normals, const py::object& spp,
                   const py::object& step, const py::object& threshold, const py::object& maxDepth,
                   const py::object& bisection, const py::object& shadows,
-                  const py::object& softShadows, bool aovs) {
+                  const py::object& softShadows, const py::object& reconstruction, bool aovs) {
   const SceneSource src = sceneSource(sceneArg);
   RenderArgs a;
   a.o.width = inRange(optInt(width, "width"), "width", 1, 16384);
@@ -65,6 +65,8 @@ py::object render(const py::object& sceneArg, const py::object& width, const py:
         fmt::format("shading must be \"phong\" or \"flat\" (got \"{}\")", *a.o.shading));
   a.o.normals = optString(normals, "normals");
   if (a.o.normals) vs::parseGradientMethod(*a.o.normals);
+  a.o.reconstruction = optString(reconstruction, "reconstruction");
+  if (a.o.reconstruction) vs::parseReconstruction(*a.o.reconstruction);
   a.scene = overridesArg(model, dtype, filter, py::none(), py::none(), py::none());
   a.scene.radius = radiusValue;
   a.scene.sigma = sigmaValue;
@@ -114,7 +116,8 @@ void bindRender(py::module_& m) {
         py::arg("normals") = py::none(), py::arg("spp") = py::none(), py::arg("step") = py::none(),
         py::arg("threshold") = py::none(), py::arg("max_depth") = py::none(),
         py::arg("bisection_levels") = py::none(), py::arg("shadows") = py::none(),
-        py::arg("soft_shadows") = py::none(), py::arg("aovs") = false,
+        py::arg("soft_shadows") = py::none(), py::arg("reconstruction") = py::none(),
+        py::arg("aovs") = false,
         R"doc(Ray trace a scene, as `volsample render SCENE -o IMAGE.png` does.
 
 The scene is voxelized (or `volume` is traced) and rendered by the paper's
@@ -133,7 +136,10 @@ Args:
     tracer: "discrete" (through the volume) or "analytic" (exact intersections).
     antialias: "off", "closeness" or "coverage".
     shading: "phong" or "flat".
-    normals: "central", "catmull-rom" or "bspline".
+    normals: "central", "catmull-rom" or "bspline" (the trilinear reconstruction's).
+    reconstruction: "trilinear" (the paper's), "cubic" or "distance" (the
+        default: the distance model's inverted profile; cubic for volumes
+        without volsample provenance). docs/RENDER.md "Reconstructions".
     spp: analytic tracer samples per pixel (1..4096).
     step: ray step in voxels (0.01..4).
     threshold: surface density for every object.

@@ -192,6 +192,7 @@ def render(
     bisection_levels: Optional[int] = None,
     shadows: Optional[bool] = None,
     soft_shadows: Optional[bool] = None,
+    reconstruction: Optional[Literal["trilinear", "cubic", "distance"]] = None,
     aovs: Literal[False] = False,
 ) -> npt.NDArray[np.uint8]: ...
 @overload
@@ -218,5 +219,6 @@ def render(
     bisection_levels: Optional[int] = None,
     shadows: Optional[bool] = None,
     soft_shadows: Optional[bool] = None,
+    reconstruction: Optional[Literal["trilinear", "cubic", "distance"]] = None,
     aovs: Literal[True],
 ) -> Tuple[npt.NDArray[np.uint8], dict[str, npt.NDArray[np.float32]]]: ...

@@ -91,7 +91,11 @@ DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const S
     for (const Shape* s : shapes_) boxes.push_back(distanceBox(*s));
     objects_ = ObjectBvh(boxes);
   }
-  if (options.reconstruction != Reconstruction::Trilinear) {
+  // The reconstructions keep a float copy (padded): past kMaxReconstructedVoxels
+  // (1 GiB of floats) the tracer reads the stored voxels trilinearly instead.
+  const Grid& g = sampler.grid();
+  const double voxels = double(g.dims[0]) * double(g.dims[1]) * double(g.dims[2]);
+  if (options.reconstruction != Reconstruction::Trilinear && voxels <= kMaxReconstructedVoxels) {
     const Reconstruction kind =
         options.reconstruction == Reconstruction::Distance && options.profile
             ? Reconstruction::Distance

@@ -37,6 +37,10 @@
 
 namespace vs {
 
+/// The largest volume (voxels) the cubic and distance reconstructions build
+/// their float field for; larger ones are traced trilinearly.
+inline constexpr double kMaxReconstructedVoxels = 268435456.0;  // 2^28: 1 GiB of floats
+
 struct DiscreteTracerOptions {
   double step = 0.5;  // voxels (smallest spacing)
   int bisectionLevels = 8;
@@ -52,6 +56,7 @@ struct DiscreteTracerOptions {
   /// trilinear stand-in, the crossing is found on the reconstruction, and
   /// normals are its gradient. Distance needs `profile` (the volume's
   /// half-space profile; borrowed) and falls back to Cubic without one.
+  /// Volumes over kMaxReconstructedVoxels are traced trilinearly.
   Reconstruction reconstruction = Reconstruction::Trilinear;
   const DensityTable* profile = nullptr;
 

@@ -11,23 +11,26 @@
 //              profile of the signed distance s (eq1_tables.h). Each voxel's D
 //              is inverted to s = H^-1(D) (clamped to the profile's support
 //              where D is 0 or 1), and the distance field is reconstructed by
-//              the interpolating cubic B-spline: a smooth, nearly linear field
-//              near the surface, where the density's trilinear interpolant is
-//              biased by h^2/8 times its Laplacian. Densities are H(field).
-//              Needs the profile: a volume without volsample provenance (a
-//              user's scan, an imported file) or another model falls back to
-//              `cubic` (reconstructionFor()).
+//              Catmull-Rom (interpolating, third order, local: it reads only
+//              voxels within 2 of the sample, so the clamped tails never reach
+//              a surface sample; a global spline would spread them): a nearly
+//              linear field near the surface, where the density's trilinear
+//              interpolant is biased by h^2/8 times its Laplacian. Densities
+//              are H(field). Needs the profile: the tracer falls back to
+//              `cubic` without one (render.h: distanceProfile()).
 //
 // Contract. value(ijk) is the reconstructed field, rising inwards (density,
 // or minus the distance), at a fractional voxel index; level(tau) is the value
 // of the surface of density threshold tau; density(ijk) is the density the
-// field stands for (H(-value) for distance). marchDensity(ijk) is a cheap
-// trilinear stand-in for density() (trilinear density; H of the trilinear
-// distance) whose maximum over a cell never exceeds the cell's largest voxel
-// density, so the skip grid's bricks stay valid; the tracer marches on it and
-// refines each crossing on value(). gradient(ijk) is d value / d index.
+// field stands for (H(-value) for distance). marchDensity(ijk) (distance only)
+// is H of the trilinear distance, a cheap stand-in for density() whose value
+// never exceeds the cell's largest voxel density, so the skip grid's bricks
+// stay valid; the tracer marches on it (on the trilinear density for cubic)
+// and refines each crossing on value(). gradient(ijk) is d value / d index:
+// the interpolant's own for float32 voxels; for rounded ones (uint8, uint16)
+// the distance's B-spline approximant's, which averages the rounding.
 // Outside the index box [-1, dims] the field is the empty outside (density 0).
-// Memory: one float per voxel (cubic), two (distance).
+// Memory: one float per voxel, padded by kPad a side.
 #pragma once
 
 #include <memory>

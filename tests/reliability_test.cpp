@@ -378,6 +378,9 @@ TEST(ReliabilityDefaults, DvrHonoursTricubicHits) {
     const vs::Scene s = vs::parseScene(text, "s.json");
     vs::RenderInputs in = vs::renderInputsFromScene(s, "s.json");
     in.settings.cubicHits = std::string(hits) == "tricubic";
+    // "hits" refines the trilinear reconstruction's crossings (the others find
+    // their own: render_reconstruction_test.cpp).
+    in.settings.reconstruction = vs::Reconstruction::Trilinear;
     in.settings.threads = 1;
     in.model = s.model;
     in.filter = s.filter;

@@ -42,13 +42,14 @@ target_link_libraries(volsample_niftiio INTERFACE ${NIFTI_IO_LIBRARY} ${NIFTI_ZN
 find_package(Boost 1.74 REQUIRED)
 # Mesh files (OBJ, STL, PLY, glTF, ...): Debian's libassimp-dev.
 find_package(assimp REQUIRED)
-# .vdb volumes (io/vdb.h, the only file that includes OpenVDB): Debian's
-# libopenvdb-dev, found directly because Debian's FindOpenVDB.cmake insists on
-# Boost.Iostreams' CMake files, which nothing here needs.
+# .vdb volumes (io/vdb.h; OpenVDB's headers only in src/io/vdb_module/, built as
+# libvolsample_vdb.so below): Debian's libopenvdb-dev, found directly because
+# Debian's FindOpenVDB.cmake insists on Boost.Iostreams' CMake files, which
+# nothing here needs.
 find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h REQUIRED)
 find_library(OPENVDB_LIBRARY openvdb REQUIRED)
 # blosc: src/io/zarr.cpp compresses and decompresses Zarr chunks with it, and
-# src/io/vdb_precheck.cpp validates each compressed chunk's header before OpenVDB reads it.
+# src/io/vdb_module/vdb_precheck.cpp validates each compressed chunk's header before OpenVDB reads it.
 find_library(BLOSC_LIBRARY blosc REQUIRED)
 find_package(Imath REQUIRED)  # OpenVDB's headers use Imath's half (a link dependency)
 
@@ -68,9 +69,31 @@ endif()
 
 # The library: one concept per file under src/ (see docs/ARCHITECTURE.md).
 file(GLOB_RECURSE VOLSAMPLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# src/io/vdb_module/ is the OpenVDB module (below), not part of the library.
+list(FILTER VOLSAMPLE_SOURCES EXCLUDE REGEX "/src/io/vdb_module/")
 add_library(volsample STATIC ${VOLSAMPLE_SOURCES})
 target_include_directories(volsample PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The fingerprint of the code that computes Eq. 1 tables, part of every key of
+# the on-disk table cache (src/filters/table_cache.h): a change to any of these
+# files, to Boost (its quadrature) or the compiler makes old cache files misses.
+file(GLOB VOLSAMPLE_TABLE_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/filters/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/filters/*.h
+     ${CMAKE_CURRENT_SOURCE_DIR}/include/volsample/filters/*.h
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/shapes/shape.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/shapes/intervals.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/include/volsample/shapes/shape.h
+     ${CMAKE_CURRENT_SOURCE_DIR}/include/volsample/shapes/intervals.h
+     ${CMAKE_CURRENT_SOURCE_DIR}/include/volsample/core/math.h)
+set(VOLSAMPLE_TABLE_FINGERPRINT_H ${CMAKE_CURRENT_BINARY_DIR}/generated/volsample_table_fingerprint.h)
+add_custom_command(
+  OUTPUT ${VOLSAMPLE_TABLE_FINGERPRINT_H}
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${VOLSAMPLE_TABLE_SOURCES}" -DOUTPUT=${VOLSAMPLE_TABLE_FINGERPRINT_H}
+          "-DEXTRA=boost ${Boost_VERSION};${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION};${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/table_fingerprint.cmake
+  DEPENDS ${VOLSAMPLE_TABLE_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/table_fingerprint.cmake
+  COMMENT "Fingerprint of the Eq. 1 table sources" VERBATIM)
+target_sources(volsample PRIVATE ${VOLSAMPLE_TABLE_FINGERPRINT_H})
+target_include_directories(volsample PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_options(volsample PRIVATE ${VOLSAMPLE_WARNINGS})
 # Nothing here reads errno after a math call; without this, every std::sqrt in
 # the voxelizer's kernels is a test and a branch to the library (for errno on
@@ -80,8 +103,36 @@ target_compile_options(volsample PRIVATE -fno-math-errno)
 target_compile_definitions(volsample PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(volsample PUBLIC glm::glm fmt::fmt TBB::tbb nlohmann_json::nlohmann_json
                                 PRIVATE Boost::headers ZLIB::ZLIB PNG::PNG volsample_niftiio
-                                        assimp::assimp ${OPENVDB_LIBRARY} ${BLOSC_LIBRARY} Imath::Imath)
-target_include_directories(volsample PRIVATE ${OPENVDB_INCLUDE_DIR})
+                                        assimp::assimp ${BLOSC_LIBRARY} ${CMAKE_DL_LIBS})
+
+# OpenVDB (and Boost, Imath, ... behind it) cost every process 50-60 ms of
+# dynamic loading, so it lives in a module that src/io/vdb.cpp dlopens for the
+# first .vdb (src/io/vdb_module_api.h): next to the program or Python module
+# holding libvolsample, or in the install's library folder. The module links
+# its own copy of the library objects it uses and exports one symbol
+# (exports.map says why): the Python module is loaded RTLD_LOCAL, so the
+# module could not bind to symbols of the library's copy.
+file(GLOB VOLSAMPLE_VDB_MODULE_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/io/vdb_module/*.cpp)
+add_library(volsample_vdb MODULE ${VOLSAMPLE_VDB_MODULE_SOURCES})
+target_compile_options(volsample_vdb PRIVATE ${VOLSAMPLE_WARNINGS} -fno-math-errno)
+target_include_directories(volsample_vdb PRIVATE ${OPENVDB_INCLUDE_DIR})
+target_link_libraries(volsample_vdb PRIVATE volsample Boost::headers ${OPENVDB_LIBRARY}
+                                            ${BLOSC_LIBRARY} Imath::Imath)
+set(VOLSAMPLE_VDB_EXPORTS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/vdb_module/exports.map)
+target_link_options(volsample_vdb PRIVATE LINKER:--version-script=${VOLSAMPLE_VDB_EXPORTS})
+set_target_properties(volsample_vdb PROPERTIES CXX_VISIBILITY_PRESET hidden
+                                               VISIBILITY_INLINES_HIDDEN ON
+                                               LINK_DEPENDS ${VOLSAMPLE_VDB_EXPORTS})
+# Where an installed program finds the module: bin/ -> lib/ (or lib64/, ...).
+file(RELATIVE_PATH VOLSAMPLE_BINDIR_TO_LIBDIR ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBDIR})
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/io/vdb.cpp PROPERTIES
+  COMPILE_DEFINITIONS "VOLSAMPLE_BINDIR_TO_LIBDIR=\"${VOLSAMPLE_BINDIR_TO_LIBDIR}\";VOLSAMPLE_VDB_MODULE_FILE=\"$<TARGET_FILE_NAME:volsample_vdb>\"")
+# A consumer of the installed package: its program finds the module through
+# its RUNPATH (the package's library folder).
+target_link_options(volsample INTERFACE
+                    "$<INSTALL_INTERFACE:LINKER:-rpath,$<INSTALL_PREFIX>/${CMAKE_INSTALL_LIBDIR}>")
 
 # The command-line tool on top of the library.
 file(GLOB VOLSAMPLE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
@@ -89,6 +140,7 @@ add_executable(volsample_cli ${VOLSAMPLE_CLI_SOURCES})
 set_target_properties(volsample_cli PROPERTIES OUTPUT_NAME volsample)
 target_compile_options(volsample_cli PRIVATE ${VOLSAMPLE_WARNINGS})
 target_link_libraries(volsample_cli PRIVATE volsample CLI11::CLI11)
+add_dependencies(volsample_cli volsample_vdb)
 
 if(VOLSAMPLE_BUILD_TESTS)
   enable_testing()
@@ -103,7 +155,7 @@ if(VOLSAMPLE_BUILD_TESTS)
   target_compile_definitions(volsample_tests PRIVATE
     VOLSAMPLE_CLI="$<TARGET_FILE:volsample_cli>"
     VOLSAMPLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  add_dependencies(volsample_tests volsample_cli)
+  add_dependencies(volsample_tests volsample_cli volsample_vdb)
   include(GoogleTest)
   gtest_discover_tests(volsample_tests DISCOVERY_TIMEOUT 60)
   # The folder layering of docs/ARCHITECTURE.md, and no reference outside the repository
@@ -139,6 +191,7 @@ if(VOLSAMPLE_BUILD_BENCH)
     add_executable(volsample_bench ${VOLSAMPLE_BENCH_SOURCES})
     target_compile_options(volsample_bench PRIVATE ${VOLSAMPLE_WARNINGS})
     target_link_libraries(volsample_bench PRIVATE volsample benchmark::benchmark benchmark::benchmark_main)
+    add_dependencies(volsample_bench volsample_vdb)
     # The example scenes, wherever the bench runs from (__FILE__ may be relative under ccache).
     target_compile_definitions(volsample_bench PRIVATE VOLSAMPLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
@@ -161,5 +214,6 @@ if(VOLSAMPLE_FUZZ)
     target_compile_options(${name} PRIVATE ${VOLSAMPLE_WARNINGS})
     target_link_libraries(${name} PRIVATE volsample)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    add_dependencies(${name} volsample_vdb)
   endforeach()
 endif()

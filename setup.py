@@ -48,6 +48,11 @@ class CMakeBuild(build_ext):
                      f"{target.name} that of {sys.executable}?)")
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(built, target)
+        # The OpenVDB module, loaded by _core for the first .vdb, goes beside it.
+        module = built.parent / "libvolsample_vdb.so"
+        if not module.exists():
+            sys.exit(f"setup.py: CMake did not produce {module}")
+        shutil.copyfile(module, target.parent / module.name)
 
 
 setup(

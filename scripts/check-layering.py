@@ -48,7 +48,7 @@ KNOWN_VIOLATIONS = """
 # Third-party headers that stay inside one part of the library (they compile
 # slowly or are optional): `prefix : where it may be included` (path prefixes).
 PRIVATE_HEADERS = """
-openvdb/   : src/io/
+openvdb/   : src/io/vdb_module/
 assimp/    : src/mesh/
 nifti      : src/io/
 png.h      : src/io/
@@ -344,6 +344,8 @@ def self_test():
         "src/newthing/c.cpp": ("", "folder 'newthing' is not in the table"),
         "src/core/d.cpp": ("#include <openvdb/openvdb.h>\n",
                            "<openvdb/openvdb.h> is included only"),
+        "src/io/w.cpp": ("#include <openvdb/io/File.h>\n",  # the library, not the module
+                         "<openvdb/io/File.h> is included only"),
         "cli/e.cpp": ('#include "../src/io/x.h"\n', "a front end includes"),
         "docs/f.md": ("see ../shared/data\n", "'../shared'"),
         "tests/g.cpp": ("// spec/INTERFACE.md\n", "'spec/INTERFACE.md'"),
@@ -353,7 +355,7 @@ def self_test():
         "include/volsample/models/m.h": ('#include "volsample/filters/f.h"\n'
                                          '#include "volsample/core/c.h"\n'),
         "src/render/r.cpp": '#include "volsample/scene/s.h"\n#include "internal.h"\n',
-        "src/io/v.cpp": "#include <openvdb/openvdb.h>\n",
+        "src/io/vdb_module/v.cpp": "#include <openvdb/openvdb.h>\n",
         "python/src/p.cpp": '#include "volsample/core/grid.h"\n#include "py_args.h"\n',
         "docs/INTERFACE.md": "Cite docs/INTERFACE.md.\n",
         "docs/ARCHITECTURE.md": doc_table(),

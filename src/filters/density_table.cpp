@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace vs {
@@ -55,6 +57,51 @@ DensityTable DensityTable::mapped(const std::function<double(double)>& g, std::s
   t.name_ = std::move(name);
   for (float& v : t.values_) v = static_cast<float>(g(v));
   return t;
+}
+
+namespace {
+
+template <class T>
+void put(std::string& out, const T& v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+
+template <class T>
+bool take(std::string_view& in, T& v) {
+  if (in.size() < sizeof v) return false;
+  std::memcpy(&v, in.data(), sizeof v);
+  in.remove_prefix(sizeof v);
+  return true;
+}
+
+}  // namespace
+
+std::string DensityTable::serialize() const {
+  std::string out;
+  put(out, std::uint64_t(name_.size()));
+  out += name_;
+  for (double d : {x0_, x1_, invDx_, last_, quadratureError_, interpolationError_, floatError_})
+    put(out, d);
+  put(out, std::uint64_t(values_.size()));
+  out.append(reinterpret_cast<const char*>(values_.data()), values_.size() * sizeof(float));
+  return out;
+}
+
+bool DensityTable::parse(std::string_view in, DensityTable* out) {
+  DensityTable t;
+  std::uint64_t nameSize = 0, n = 0;
+  if (!take(in, nameSize) || nameSize > in.size()) return false;
+  t.name_.assign(in.substr(0, nameSize));
+  in.remove_prefix(nameSize);
+  for (double* d : {&t.x0_, &t.x1_, &t.invDx_, &t.last_, &t.quadratureError_,
+                    &t.interpolationError_, &t.floatError_})
+    if (!take(in, *d) || !std::isfinite(*d)) return false;
+  if (!take(in, n) || n < 2 || in.size() != n * sizeof(float) || t.last_ != double(n - 1))
+    return false;
+  t.values_.resize(n);
+  std::memcpy(t.values_.data(), in.data(), in.size());
+  *out = std::move(t);
+  return true;
 }
 
 DensityTable2D::DensityTable2D(std::string name, double x0, double x1, int n, const SampleFn& f)

@@ -11,6 +11,7 @@
 #include "volsample/core/error.h"
 #include "volsample/filters/eq1_integrator.h"
 #include "volsample/filters/quadrature.h"
+#include "volsample/filters/table_cache.h"
 
 namespace vs {
 
@@ -148,6 +149,17 @@ std::shared_ptr<Eq1Tables> Eq1Tables::forFilter(const Filter& filter) {
 
 Eq1Tables::Eq1Tables(const Filter& filter) : filter_(filter) {}
 
+namespace {
+// The on-disk cache (table_cache.h) for the tables that are the same for every
+// scene with this filter, or costly to integrate (the numeric entity tables);
+// not the per-radius sphere, tube and slab tables, which are quick to build
+// and would leave a file per radius of a many-object scene.
+template <class Build>
+DensityTable onDiskFor(const Filter& filter, const std::string& key, Build&& build) {
+  return table_cache::loadOrBuild(filter.key() + "|" + key, std::forward<Build>(build));
+}
+}  // namespace
+
 const DensityTable& Eq1Tables::lazy(LazyTable& slot,
                                     const std::function<DensityTable()>& build) const {
   // Read per voxel by some models: after the first build, one acquire load.
@@ -165,25 +177,31 @@ const DensityTable& Eq1Tables::lazy(LazyTable& slot,
 // every kernel (it scales with the profile's curvature times dx²/8).
 const DensityTable& Eq1Tables::halfSpace() const {
   return lazy(halfSpace_, [this] {
-    const double R = filter_.radius();
-    return DensityTable("half-space", -R, R, 4097,
-                        [this](double s, double* e) { return halfSpaceDirect(s, e); });
+    return onDiskFor(filter_, "half-space", [this] {
+      const double R = filter_.radius();
+      return DensityTable("half-space", -R, R, 4097,
+                          [this](double s, double* e) { return halfSpaceDirect(s, e); });
+    });
   });
 }
 
 const DensityTable& Eq1Tables::planeMarginal() const {
   return lazy(planeMarginal_, [this] {
-    const double R = filter_.radius();
-    return DensityTable("thin-plane", -R, R, 4097,
-                        [this](double z, double* e) { return planeMarginalDirect(z, e); });
+    return onDiskFor(filter_, "thin-plane", [this] {
+      const double R = filter_.radius();
+      return DensityTable("thin-plane", -R, R, 4097,
+                          [this](double z, double* e) { return planeMarginalDirect(z, e); });
+    });
   });
 }
 
 const DensityTable& Eq1Tables::radialMass() const {
   return lazy(radialMass_, [this] {
-    return DensityTable("radial-mass", 0.0, filter_.radius(), 4097, [this](double r, double* e) {
-      return integratePiecewise([this](double x) { return 4.0 * kPi * x * x * filter_.weight(x); },
-                                0.0, r, {}, e);
+    return onDiskFor(filter_, "radial-mass", [this] {
+      return DensityTable("radial-mass", 0.0, filter_.radius(), 4097, [this](double r, double* e) {
+        return integratePiecewise(
+            [this](double x) { return 4.0 * kPi * x * x * filter_.weight(x); }, 0.0, r, {}, e);
+      });
     });
   });
 }
@@ -192,9 +210,11 @@ const DensityTable& Eq1Tables::radialMass() const {
 // L = sqrt(R² - u²), the half-length of the chord, it is smooth.
 const DensityTable& Eq1Tables::lineMarginal() const {
   return lazy(lineMarginal_, [this] {
-    const double R = filter_.radius();
-    return DensityTable("line-marginal", 0.0, R, 4097, [this, R](double L, double* e) {
-      return lineMarginalDirect(std::sqrt(std::max(0.0, R * R - L * L)), e);
+    return onDiskFor(filter_, "line-marginal", [this] {
+      const double R = filter_.radius();
+      return DensityTable("line-marginal", 0.0, R, 4097, [this, R](double L, double* e) {
+        return lineMarginalDirect(std::sqrt(std::max(0.0, R * R - L * L)), e);
+      });
     });
   });
 }
@@ -508,18 +528,22 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
   // is the integrator's (measured in tests against identities and Monte Carlo).
   // On the entity itself (d = 0) the value is known exactly from symmetry: the
   // share of the filter in the entity's solid angle (`atEntity`).
-  auto numeric = [this, R](std::string name, std::shared_ptr<Shape> shape, Vec3 outward,
-                           double atEntity, std::function<double(double)> base = {},
+  // These take 0.05-0.1 s each, so they are kept on disk (onDiskFor) under the
+  // entity's key.
+  auto numeric = [this, R](const std::string& key, std::string name, std::shared_ptr<Shape> shape,
+                           Vec3 outward, double atEntity, std::function<double(double)> base = {},
                            double x0 = 0.0) {
-    const int n = x0 < 0.0 ? 257 : 129;
-    return DensityTable(std::move(name), x0, R, n, [=, this](double d, double* e) {
-      if (e) *e = d == 0.0 ? 0.0 : 1e-3;  // the integrator's stated accuracy for cornered sets
-      if (d == 0.0) return atEntity;
-      // A ball whose centre is R or farther from a convex entity along its
-      // outward bisector does not reach it: exactly 0, not quadrature noise.
-      if (d >= R && !base) return 0.0;
-      const double v = tableIntegrator().density(*shape, outward * d, 1.0);
-      return base ? base(d) - v : v;
+    return onDiskFor(filter_, key, [&] {
+      const int n = x0 < 0.0 ? 257 : 129;
+      return DensityTable(std::move(name), x0, R, n, [=, this](double d, double* e) {
+        if (e) *e = d == 0.0 ? 0.0 : 1e-3;  // the integrator's stated accuracy for cornered sets
+        if (d == 0.0) return atEntity;
+        // A ball whose centre is R or farther from a convex entity along its
+        // outward bisector does not reach it: exactly 0, not quadrature noise.
+        if (d >= R && !base) return 0.0;
+        const double v = tableIntegrator().density(*shape, outward * d, 1.0);
+        return base ? base(d) - v : v;
+      });
     });
   };
   switch (cls.kind) {
@@ -535,16 +559,19 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
       if (std::abs(cls.param - kPi / 2) < 1e-12) {
         // A right-angle edge: exact from the quadrant, along the bisector.
         return cached("edge:right", [this, R] {
-          return DensityTable("solid edge 90 deg", 0.0, R, 257, [this](double d, double* e) {
-            return quadrantDirect(d / std::sqrt(2.0), d / std::sqrt(2.0), e);
+          return onDiskFor(filter_, "edge:right", [this, R] {
+            return DensityTable("solid edge 90 deg", 0.0, R, 257, [this](double d, double* e) {
+              return quadrantDirect(d / std::sqrt(2.0), d / std::sqrt(2.0), e);
+            });
           });
         });
       }
       const double h = std::clamp(cls.param, 1e-3, kPi) / 2.0;
-      return cached(fmt::format("edge:{:.17g}", cls.param), [=] {
+      const std::string key = fmt::format("edge:{:.17g}", cls.param);
+      return cached(key, [=] {
         auto wedge = std::make_shared<PlaneSetShape>(std::vector<PlaneSetShape::Plane>{
             {{-std::sin(h), std::cos(h), 0}, 0}, {{-std::sin(h), -std::cos(h), 0}, 0}});
-        return numeric(fmt::format("solid edge {:g} deg", cls.param * 180 / kPi), wedge,
+        return numeric(key, fmt::format("solid edge {:g} deg", cls.param * 180 / kPi), wedge,
                        Vec3(-1, 0, 0), h / kPi);
       });
     }
@@ -553,11 +580,12 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
         return cached("corner", [=] {
           auto octant = std::make_shared<PlaneSetShape>(
               std::vector<PlaneSetShape::Plane>{{{1, 0, 0}, 0}, {{0, 1, 0}, 0}, {{0, 0, 1}, 0}});
-          return numeric("box corner", octant, glm::normalize(Vec3(1, 1, 1)), 0.125);
+          return numeric("corner", "box corner", octant, glm::normalize(Vec3(1, 1, 1)), 0.125);
         });
       }
-      return cached(fmt::format("apex:{:.17g}", cls.param), [=] {
-        return numeric(fmt::format("cone apex {:g} deg", cls.param * 180 / kPi),
+      const std::string key = fmt::format("apex:{:.17g}", cls.param);
+      return cached(key, [=] {
+        return numeric(key, fmt::format("cone apex {:g} deg", cls.param * 180 / kPi),
                        std::make_shared<ConeApexShape>(cls.param), Vec3(0, 0, 1),
                        (1.0 - std::cos(cls.param)) / 2.0);
       });
@@ -565,17 +593,19 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
     case EntityKind::PlateEdge: {
       const double t = cls.param;
       const double plate = halfSpaceDirect(-t / 2) - halfSpaceDirect(t / 2);
-      return cached(fmt::format("plate-edge:{:.17g}", t), [=] {
+      const std::string key = fmt::format("plate-edge:{:.17g}", t);
+      return cached(key, [=] {
         auto shape = std::make_shared<PlaneSetShape>(std::vector<PlaneSetShape::Plane>{
             {{0, 0, 1}, t / 2}, {{0, 0, -1}, t / 2}, {{1, 0, 0}, 0}});
         // Negative d: inside the plate, in-plane, nearer the rim than the faces.
-        return numeric(fmt::format("plate edge t={:g}", t), shape, Vec3(1, 0, 0), plate / 2, {},
-                       -R);
+        return numeric(key, fmt::format("plate edge t={:g}", t), shape, Vec3(1, 0, 0), plate / 2,
+                       {}, -R);
       });
     }
     case EntityKind::PlateVertex: {
       const double t = cls.param, alpha = std::clamp(cls.param2, 1e-3, 2 * kPi - 1e-3);
-      return cached(fmt::format("plate-vertex:{:.17g}:{:.17g}", t, alpha), [=, this] {
+      const std::string key = fmt::format("plate-vertex:{:.17g}:{:.17g}", t, alpha);
+      return cached(key, [=, this] {
         // A convex corner is slab ∩ wedge; a reflex one is the slab minus the
         // convex wedge of the exterior angle, on whose bisector we evaluate.
         const bool reflex = alpha > kPi;
@@ -589,8 +619,9 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
             fmt::format("plate vertex t={:g} angle={:g} deg", t, alpha * 180 / kPi);
         const double plate = halfSpaceDirect(-t / 2) - halfSpaceDirect(t / 2);
         const double atVertex = plate * alpha / (2 * kPi);
-        if (!reflex) return numeric(name, shape, Vec3(-1, 0, 0), atVertex);
-        return numeric(name, shape, Vec3(1, 0, 0), atVertex, [plate](double) { return plate; });
+        if (!reflex) return numeric(key, name, shape, Vec3(-1, 0, 0), atVertex);
+        return numeric(key, name, shape, Vec3(1, 0, 0), atVertex,
+                       [plate](double) { return plate; });
       });
     }
   }

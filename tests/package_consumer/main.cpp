@@ -1,6 +1,7 @@
 // A consumer of the installed package: parses a one-sphere scene, voxelizes it
 // and checks the result, through the public headers only.
 #include <volsample/core/error.h>
+#include <volsample/io/volume_formats.h>
 #include <volsample/scene/scene.h>
 #include <volsample/voxelize/voxelizer.h>
 
@@ -22,6 +23,13 @@ int main() {
     std::printf("centre %.3f, surface %.3f, corner %.3f\n", centre, surface, corner);
     if (centre != 1.0 || corner != 0.0 || !(surface > 0.3 && surface < 0.9)) {
       std::fprintf(stderr, "consumer: unexpected densities\n");
+      return 1;
+    }
+    // .vdb through the OpenVDB module installed beside the library (found
+    // through the RUNPATH the package gives this program).
+    vs::writeVolume(r.volume, "consumer.vdb");
+    if (vs::readVolume("consumer.vdb").density(11, 11, 4) != surface) {
+      std::fprintf(stderr, "consumer: the .vdb did not read back\n");
       return 1;
     }
     // Errors are vs::Error with the one-line message.

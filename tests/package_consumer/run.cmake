@@ -17,7 +17,8 @@ endfunction()
 run(${CMAKE_COMMAND} --install ${VOLSAMPLE_BINARY_DIR} --prefix ${prefix}
     --component volsample_dev)
 # Only the public headers, the library and the package files are installed.
-foreach(f include/volsample/core/volume.h lib/cmake/volsample/volsampleConfig.cmake)
+foreach(f include/volsample/core/volume.h lib/cmake/volsample/volsampleConfig.cmake
+          lib/libvolsample_vdb.so)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "package_consumer: ${prefix}/${f} was not installed")
   endif()
@@ -34,4 +35,8 @@ endif()
 run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_BUILD_TYPE=Release
     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} ${launcher})
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
-run(${WORK_DIR}/build/consumer)
+execute_process(COMMAND ${WORK_DIR}/build/consumer WORKING_DIRECTORY ${WORK_DIR}/build
+                RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "package_consumer: the consumer failed (${rc})")
+endif()

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vs {
@@ -47,6 +48,12 @@ class DensityTable {
 
   /// A copy whose values pass through g (e.g. the paper model's normalization).
   DensityTable mapped(const std::function<double(double)>& g, std::string name) const;
+
+  /// The whole state as bytes (filters/table_cache.h stores them), and back:
+  /// parse(serialize()) equals the table bit for bit; parse returns false,
+  /// leaving *out alone, for bytes that are not one table (sizes, ranges).
+  std::string serialize() const;
+  static bool parse(std::string_view bytes, DensityTable* out);
 
  private:
   std::string name_;

@@ -1,5 +1,11 @@
 // OpenVDB volumes (.vdb), docs/INTERFACE.md "Files". The only interface to
-// OpenVDB: its headers stay inside src/io/vdb.cpp (they compile slowly).
+// OpenVDB: its headers stay inside src/io/vdb_module/ (they compile slowly),
+// which is built as libvolsample_vdb.so and loaded the first time a .vdb is
+// read or written, so nothing else pays for loading OpenVDB. The module is
+// looked for next to the program (or Python module) holding libvolsample, then
+// in the install's library folder beside its bin/, then by the dynamic
+// loader's search; $VOLSAMPLE_VDB_MODULE names it directly. Without it every
+// function here throws vs::Error "OpenVDB support not found: <path>: ...".
 //
 // What a .vdb volsample writes holds:
 //   - one openvdb::FloatGrid named "density", grid class fog volume,
@@ -31,10 +37,6 @@
 #include "volsample/voxelize/voxel_sink.h"
 
 namespace vs {
-
-namespace vdb_internal {
-class Builder;  // the OpenVDB tree being built (src/io/vdb.cpp)
-}
 
 /// How a .vdb file's leaf buffers are compressed (the "compression" option):
 /// each stores only its active values (OpenVDB's active-mask compression),
@@ -88,13 +90,7 @@ class VdbFileSink : public VoxelSink {
   void finish() override;
 
  private:
-  std::string path_;
-  VdbCompression compression_;
-  IndexBox region_;
-  DType dtype_ = DType::UInt8;
-  std::vector<std::uint8_t> slab_;  // the reused slab buffer
-  std::map<std::string, std::string> metadata_;
-  std::unique_ptr<vdb_internal::Builder> builder_;
+  std::unique_ptr<VoxelSink> impl_;  // the module's sink (src/io/vdb_module/)
 };
 
 }  // namespace vs

@@ -1,0 +1,103 @@
+// OpenVDB is a module (io/vdb.h, src/io/vdb_module_api.h): the CLI does not
+// link it, a command that writes no .vdb never loads it, and a missing or
+// foreign module is a clear vs::Error, not a crash. Each case runs the CLI in
+// its own process (the library opens the module once per process).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "test_support.h"
+
+namespace vs {
+namespace {
+
+using test::TempDir;
+
+struct CliResult {
+  int rc = -1;
+  std::string err;
+};
+
+// `volsample ARGS` in d.work() with the given environment assignments before it.
+CliResult cliWith(const TempDir& d, const std::string& env, const std::string& args) {
+  const std::string cmd = "cd '" + d.work().string() + "' && " + env + " '" VOLSAMPLE_CLI "' " +
+                          args + " >/dev/null 2>'" + (d.logs() / "err").string() + "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, test::readFile(d.logs() / "err")};
+}
+
+void writeScene(const TempDir& d) {
+  std::ofstream(d.work() / "tiny.json")
+      << R"({"grid": {"dims": [8, 8, 8], "origin": [0, 0, 0], "spacing": 1.0},
+             "objects": [{"type": "sphere", "center": [4, 4, 4], "radius": 2.5}]})";
+}
+
+TEST(VdbModule, MissingModuleIsAClearErrorAndNoFile) {
+  TempDir d;
+  writeScene(d);
+  const CliResult r = cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so",
+                              "voxelize tiny.json -o t.vdb --quiet");
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("OpenVDB support not found: /nonexistent/libvolsample_vdb.so"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(d.work() / "t.vdb"));
+  // Reading a .vdb says the same.
+  std::ofstream(d.work() / "in.vdb") << "not a vdb";
+  const CliResult read =
+      cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so", "info in.vdb");
+  EXPECT_NE(read.rc, 0);
+  EXPECT_NE(read.err.find("OpenVDB support not found"), std::string::npos) << read.err;
+}
+
+TEST(VdbModule, OtherFormatsNeedNoModule) {
+  TempDir d;
+  writeScene(d);
+  const CliResult r = cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so",
+                              "voxelize tiny.json -o t.nrrd --quiet");
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(d.work() / "t.nrrd"));
+}
+
+TEST(VdbModule, AForeignLibraryIsRefused) {
+  TempDir d;
+  writeScene(d);
+  // A shared object that loads but is not the module: a text file that does
+  // not, and libc, which has no entry point of ours.
+  std::ofstream(d.work() / "fake.so") << "not an ELF file";
+  for (const std::string& module : {(d.work() / "fake.so").string(), std::string("libc.so.6")}) {
+    const CliResult r =
+        cliWith(d, "VOLSAMPLE_VDB_MODULE='" + module + "'", "voxelize tiny.json -o t.vdb --quiet");
+    EXPECT_EQ(r.rc, 1) << module << ": " << r.err;
+    EXPECT_NE(r.err.find("OpenVDB support not found"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(d.work() / "t.vdb"));
+  }
+}
+
+TEST(VdbModule, FoundNextToTheProgramWithoutHelp) {
+  TempDir d;
+  writeScene(d);
+  const CliResult w =
+      cliWith(d, "env -u VOLSAMPLE_VDB_MODULE", "voxelize tiny.json -o t.vdb --quiet");
+  ASSERT_EQ(w.rc, 0) << w.err;
+  const CliResult r = cliWith(d, "env -u VOLSAMPLE_VDB_MODULE", "info t.vdb");
+  EXPECT_EQ(r.rc, 0) << r.err;
+}
+
+TEST(VdbModule, TheCliDoesNotLinkOpenVdb) {
+  FILE* p = ::popen("ldd '" VOLSAMPLE_CLI "' 2>/dev/null", "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  if (::pclose(p) != 0 || out.empty()) GTEST_SKIP() << "no ldd";
+  EXPECT_EQ(out.find("libopenvdb"), std::string::npos) << out;
+  EXPECT_EQ(out.find("libboost_iostreams"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace vs

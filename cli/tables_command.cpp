@@ -17,6 +17,12 @@ namespace {
 
 int runTables(const std::string& kernel, double radius, double sigma) {
   const vs::Filter filter({vs::parseKernel(kernel), radius, sigma});
+  if (!filter.info().radial) {
+    // The voxel's own cell is not a radial weight: no Eq. 1 table exists for it.
+    std::printf("filter %s: the voxel's own cell (partial volumes), no Eq. 1 tables\n",
+                kernel.c_str());
+    return 0;
+  }
   const vs::Eq1Tables t(filter);
   std::printf("filter %s, radius %g voxels%s\n", kernel.c_str(), radius,
               filter.info().takesSigma ? fmt::format(", sigma {:g}", filter.sigma()).c_str() : "");

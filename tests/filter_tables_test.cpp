@@ -47,6 +47,8 @@ double closedHalfSpace(Kernel k, double R, double sigma, double s) {
            u * std::exp(-R * R / (2 * sigma * sigma)));
       break;
     }
+    case Kernel::Cell:  // no radial profile (the cases below are radial kernels only)
+      break;
   }
   return 0.5 - sg * F;
 }
@@ -62,6 +64,8 @@ double closedPlane(Kernel k, double R, double sigma, double z) {
     case Kernel::Gaussian:
       return 2 * kPi * gaussNorm(R, sigma) * sigma * sigma *
              (std::exp(-z * z / (2 * sigma * sigma)) - std::exp(-R * R / (2 * sigma * sigma)));
+    case Kernel::Cell:
+      break;
   }
   return 0;
 }
@@ -397,6 +401,14 @@ TEST(FilterRegistry, EveryKernelParsesNormalizesAndTheErrorListsThemAll) {
     const Filter a({info.kernel, 2.5, 0.8}), b({info.kernel, 2.5, 1.1});
     EXPECT_EQ(a.info().name, info.name);
     EXPECT_EQ(a.key() != b.key(), info.takesSigma);
+    if (!info.radial) {
+      // The voxel's own cell (partial volumes): no h(r), and asking fails loudly.
+      EXPECT_EQ(info.kernel, Kernel::Cell);
+      EXPECT_FALSE(info.takesSigma);
+      EXPECT_THROW(a.weight(0.0), Error);
+      EXPECT_THROW(a.weight(10.0), Error);
+      continue;
+    }
     for (const Filter& f : {a, b}) {
       // Composite Simpson over [0, R] of 4π r² h(r).
       const double R = f.radius();
@@ -413,12 +425,13 @@ TEST(FilterRegistry, EveryKernelParsesNormalizesAndTheErrorListsThemAll) {
       EXPECT_GT(f.weight(0.0), f.weight(R) - 1e-15);
     }
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"bartlett", "box", "gaussian"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"bartlett", "box", "gaussian", "cell"}));
   try {
     parseKernel("lanczos");
     FAIL() << "parseKernel accepted an unknown name";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("expected bartlett, box or gaussian"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("expected bartlett, box, gaussian or cell"),
+              std::string::npos)
         << e.what();
   }
 }

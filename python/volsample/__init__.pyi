@@ -13,7 +13,7 @@ _Region = Union[Tuple[Tuple[int, int, int], Tuple[int, int, int]], Sequence[Sequ
 _Progress = Callable[[float, str], Any]
 _Model = Literal["distance", "paper", "exact", "point"]
 _DType = Literal["uint8", "uint16", "float32"]
-_Kernel = Literal["bartlett", "box", "gaussian"]
+_Kernel = Literal["bartlett", "box", "gaussian", "cell"]
 
 class Error(ValueError):
     """Bad input; str(e) is the command line's one-line message."""

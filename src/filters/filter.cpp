@@ -43,6 +43,18 @@ constexpr KernelEntry kKernels[] = {
            boost::math::quadrature::gauss_kronrod<double, 31>::integrate(shell, 0.0, R, 15, 1e-14);
        return 1.0 / mass;
      }},
+    // Not a radial weight: the voxel's own cell (the partial volume). Its
+    // shape throws, so an Eq. 1 table built for it by mistake fails loudly.
+    {{Kernel::Cell, "cell",
+      "the voxel's own cell: the fraction of each cell inside the object (partial volumes; "
+      "radius and sigma do not apply)",
+      false, false},
+     [](double, double, double) -> double {
+       throw Error(
+           "the cell filter is the voxel's own cell, not a radial weight h(r): it has no Eq. 1 "
+           "tables (partial volumes are written by the cell writer)");
+     },
+     [](double, double) { return 1.0; }},
 };
 
 constexpr auto kInfos = [] {
@@ -84,6 +96,7 @@ Filter::Filter(const FilterSpec& spec) : spec_(spec) {
 
 double Filter::weight(double r) const {
   const double R = spec_.radius;
+  if (!info_->radial) return shape_(r, R, sigma_);  // throws: the cell has no h(r)
   if (r > R || r < 0.0) return 0.0;
   return norm_ * shape_(r, R, sigma_);
 }

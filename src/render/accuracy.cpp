@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "volsample/core/error.h"
 #include "volsample/render/camera.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/shapes/sphere.h"
@@ -30,6 +31,10 @@ void finish(ErrorStats& s) {
 }  // namespace
 
 AccuracyReport sphereAccuracy(const AccuracyOptions& o) {
+  if (o.filter.kernel == Kernel::Cell)
+    throw Error(
+        "accuracy: --filter cell (partial volumes) has no radial profile for the tracers to "
+        "invert; use bartlett, box or gaussian");
   // The volume sampled sphere.
   Grid grid;
   grid.dims = {o.dims, o.dims, o.dims};

@@ -31,6 +31,11 @@ RenderOutput render(const RenderInputs& inputs) {
   const RenderMode* mode = findRenderMode(inputs.settings.mode);
   if (!mode) throw Error(fmt::format("render.mode: unknown mode '{}'", inputs.settings.mode));
   checkRenderWork(inputs.settings);
+  if (inputs.filter.kernel == Kernel::Cell)
+    throw Error(
+        "render: --filter cell (partial volumes) is for voxelize: the tracers place surfaces "
+        "through a radial filter's profile; render with another filter (a cell volume can be "
+        "shown with --volume)");
   const int threads = inputs.settings.threads > 0
                           ? inputs.settings.threads
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -41,7 +41,8 @@ static Filter checkedFilter(const std::string& name, const MeshSceneOptions& o) 
 template <class F>
 static Scene withTablesBuilt(const Filter& filter, F&& makeScene) {
   tbb::task_group tables;
-  tables.run([&] { Eq1Tables::forFilter(filter)->halfSpace(); });
+  // (The cell filter has no tables: its writer reads none.)
+  if (filter.info().radial) tables.run([&] { Eq1Tables::forFilter(filter)->halfSpace(); });
   try {
     Scene scene = makeScene();
     tables.wait();

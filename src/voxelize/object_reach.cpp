@@ -28,6 +28,15 @@ std::vector<IndexBox> objectReaches(const Grid& grid, const std::vector<Object>&
       // the shape's own writer (a mesh's narrow band) or the generic one, whose
       // reach is the object's bounds dilated by the filter support (a CSG node
       // always takes the generic one: makeObjectWriter).
+      // The cell filter (not under point) takes the cell writer for every object.
+      const bool cell = options.filter.kernel == Kernel::Cell && options.model != Model::Point;
+      if (cell) {
+        WriterContext context{&grid, region, options.model, nullptr, tables.get()};
+        context.cell = true;
+        context.object = &obj;
+        reaches.push_back(makeObjectWriter(context)->reach());
+        continue;
+      }
       const ObjectDensity density(obj, options.model, tables, u);
       const WriterContext context{&grid, region, options.model, &density, tables.get()};
       reaches.push_back(makeObjectWriter(context)->reach());

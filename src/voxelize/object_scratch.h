@@ -29,10 +29,16 @@ struct ObjectScratch {
   std::vector<float> best;  // labels: the largest density so far, per region voxel
   IndexBox box;             // the current slab
   std::vector<float> data;
+  // The cell filter (cell_precedence.h): each object's fractions after the
+  // earlier objects' precedence, which the fractions and labels take instead
+  // of `data`; labels then go to the largest fraction, the background's included.
+  bool cell = false;
+  std::vector<float> exclusive;
 
   void begin(const IndexBox& slab) {
     box = slab;
     data.resize(std::size_t(slab.voxelCount()));
+    if (cell) exclusive.resize(data.size());
   }
   // Zero over `reached` (the writer's voxels of the slab) and hand it out.
   SlabView clear(const IndexBox& reached) {
@@ -65,6 +71,8 @@ struct ObjectScratch {
     forRows(reached, [&](std::int64_t j, std::int64_t k) {
       const std::int64_t n = reached.size(0), i0 = reached.lo[0];
       const float* d = data.data() + view.offset(i0, j, k);
+      // What the fractions and labels take: the fraction after precedence under cell.
+      const float* e = cell ? exclusive.data() + view.offset(i0, j, k) : d;
       T* o = out.as<T>() + out.offset(i0, j, k);
       if (intoOutput)
         for (std::int64_t i = 0; i < n; ++i) o[i] = std::max(o[i], quantizeAs<T>(d[i]));
@@ -73,14 +81,16 @@ struct ObjectScratch {
       if (summary.fractions.byteSize() > 0) {
         const Grid& fg = summary.fractions.grid();
         T* f = summary.fractions.as<T>() + fg.linear(ri, rj, rk + std::int64_t(object) * nz);
-        for (std::int64_t i = 0; i < n; ++i) f[i] = quantizeAs<T>(d[i]);
+        for (std::int64_t i = 0; i < n; ++i) f[i] = quantizeAs<T>(e[i]);
       }
       if (!best.empty()) {
         float* b = best.data() + lg.linear(ri, rj, rk);
+        // Under cell any fraction competes (the background's, at the slab's end).
+        const float least = cell ? 0.0f : 0.5f;
         const auto label = [&](auto* l) {
           for (std::int64_t i = 0; i < n; ++i)
-            if (d[i] >= 0.5f && d[i] > b[i]) {  // ties keep the lower index
-              b[i] = d[i];
+            if (e[i] >= least && e[i] > b[i]) {  // ties keep the lower index
+              b[i] = e[i];
               l[i] = static_cast<std::remove_reference_t<decltype(*l)>>(object + 1);
             }
         };
@@ -92,6 +102,28 @@ struct ObjectScratch {
     });
   }
 };
+
+/// Under cell, after every object of the slab: label 0 (background) where
+/// the background's fraction, background(slab offset), is at least the best
+/// object's (a tie goes to the lower index, the background's 0).
+template <class Background>
+void finishCellLabels(ObjectScratch& s, VoxelizeSummary& summary, Background&& background) {
+  if (s.best.empty()) return;
+  const SlabView view{s.box, DType::Float32, nullptr};
+  const Grid& lg = summary.labels.grid();
+  const IndexBox& rg = s.region;
+  ObjectScratch::forRows(s.box, [&](std::int64_t j, std::int64_t k) {
+    const std::size_t lin = lg.linear(s.box.lo[0] - rg.lo[0], j - rg.lo[1], k - rg.lo[2]);
+    const std::size_t at = view.offset(s.box.lo[0], j, k);
+    for (std::int64_t i = 0; i < s.box.size(0); ++i) {
+      if (background(at + std::size_t(i)) < double(s.best[lin + i])) continue;
+      if (summary.labels.dtype() == DType::UInt8)
+        summary.labels.as<std::uint8_t>()[lin + i] = 0;
+      else
+        summary.labels.as<std::uint16_t>()[lin + i] = 0;
+    }
+  });
+}
 
 /// The labels and fractions volumes of `summary` for `objectCount` objects
 /// over `region` (as options asks, each with `metadata`), and the scratch

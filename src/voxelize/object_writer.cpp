@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "brick_writer.h"
+#include "cell_writer.h"
 #include "volsample/models/density_model.h"
 #include "volsample/shapes/shape.h"
 
@@ -46,6 +47,7 @@ std::unique_ptr<ObjectWriter> shapeWriter(const WriterContext& context) {
 }
 
 std::unique_ptr<ObjectWriter> makeObjectWriter(const WriterContext& context) {
+  if (context.cell) return std::make_unique<voxelize_detail::CellWriter>(context);
   if (auto fast = shapeWriter(context)) return fast;
   return std::make_unique<voxelize_detail::BrickWriter>(context);
 }

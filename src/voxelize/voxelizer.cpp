@@ -9,6 +9,7 @@
 
 #include "brick_pass.h"
 #include "brick_writer.h"
+#include "cell_precedence.h"
 #include "object_scratch.h"
 #include "tiled_pass.h"
 #include "volsample/core/error.h"
@@ -20,6 +21,8 @@
 namespace vs {
 
 using voxelize_detail::BrickWriter;
+using voxelize_detail::CellPrecedence;
+using voxelize_detail::CellWriter;
 using voxelize_detail::kTile;
 using voxelize_detail::makeObjectScratch;
 using voxelize_detail::ObjectScratch;
@@ -77,14 +80,22 @@ PreparedObjects prepareObjects(const Grid& grid, const Grid& local, const IndexB
                                const std::shared_ptr<Eq1Tables>& tables, double u,
                                std::vector<ObjectInfo>& infos) {
   const bool oriented = !grid.axisAligned();
+  // The cell filter (not under point): the cell writer for every object, on
+  // any grid, in the grid's own frame where it needs one.
+  const bool cell = options.filter.kernel == Kernel::Cell && options.model != Model::Point;
   PreparedObjects p;
   for (std::size_t o = 0; o < objects.size(); ++o) {
     const Object& obj = objects[o];
     try {
-      p.densities.push_back(std::make_unique<ObjectDensity>(obj, options.model, tables, u));
+      // (The cell writer asks no density model: none is built, so no table
+      // either, and a plate of thickness 0 is simply empty.)
+      p.densities.push_back(cell ? nullptr
+                                 : std::make_unique<ObjectDensity>(obj, options.model, tables, u));
       p.frameObject.push_back(&obj);
       WriterContext context{&grid, region, options.model, p.densities.back().get(), tables.get()};
-      if (!oriented) {
+      context.cell = cell;
+      context.object = &obj;
+      if (!oriented || cell) {
         p.writers.push_back(makeObjectWriter(context));
       } else {
         std::unique_ptr<ObjectWriter> w = shapeWriter(context);
@@ -103,7 +114,8 @@ PreparedObjects prepareObjects(const Grid& grid, const Grid& local, const IndexB
     } catch (const Error& e) {
       throw Error(fmt::format("objects[{}] ({}): {}", o, obj.type, e.what()));
     }
-    infos.push_back({obj.name, obj.type, p.densities.back()->surfaceDensity()});
+    // Under cell the surface is the 0.5 level of the fraction.
+    infos.push_back({obj.name, obj.type, cell ? 0.5 : p.densities.back()->surfaceDensity()});
   }
   return p;
 }
@@ -117,7 +129,7 @@ std::map<std::string, std::string> provenanceOf(const VoxelizeOptions& options,
   Provenance p;
   p.model = options.model;
   p.kernel = filter.kernel();
-  p.radius = filter.radius();
+  if (filter.info().radial) p.radius = filter.radius();  // not the cell's
   if (filter.info().takesSigma) p.sigma = filter.sigma();
   p.objectCount = infos.size();
   // Per-object keys for scenes of up to kMaxObjectKeys objects; a header does
@@ -175,7 +187,8 @@ std::string objectLabel(const std::vector<Object>& objects, std::size_t o) {
 void writeSlabs(VoxelSink& sink, const Grid& tiledGrid, const IndexBox& region,
                 const std::vector<Object>& objects, const VoxelizeOptions& options,
                 const PreparedObjects& prepared, const PassPlan& plan, const TiledObjects& tiled,
-                bool perObject, ObjectScratch& scratch, VoxelizeSummary& summary) {
+                bool perObject, ObjectScratch& scratch, CellPrecedence* precedence,
+                VoxelizeSummary& summary) {
   const std::vector<std::unique_ptr<ObjectWriter>>& writers = prepared.writers;
   const std::int64_t depth = sink.slabDepth() > 0 ? sink.slabDepth() : region.size(2);
   const std::int64_t slabs = (region.size(2) + depth - 1) / depth;
@@ -185,6 +198,7 @@ void writeSlabs(VoxelSink& sink, const Grid& tiledGrid, const IndexBox& region,
     box.hi[2] = std::min(region.hi[2], box.lo[2] + depth);
     const SlabView slab = sink.acquire(box);
     if (perObject) scratch.begin(box);
+    if (precedence) precedence->begin(box);
     if (!tiled.densities.empty()) {
       std::function<void(double)> progress;
       if (options.progress && slabs == 1) {
@@ -211,13 +225,18 @@ void writeSlabs(VoxelSink& sink, const Grid& tiledGrid, const IndexBox& region,
         // Into the object's own scratch slab, then into the outputs (the main
         // one only where the tiled pass has not written it already).
         const IndexBox reached = writers[o]->reach().intersected(box);
-        const VoxelizeStats stats = writers[o]->write(scratch.clear(reached), progress);
+        const SlabView own = scratch.clear(reached);
+        const VoxelizeStats stats = writers[o]->write(own, progress);
         if (!plan.inTiledPass[o]) summary.stats += stats;
+        if (precedence) precedence->exclusive(reached, o, own, scratch.exclusive.data());
         scratch.merge(reached, o, slab, summary, /*intoOutput=*/!plan.inTiledPass[o]);
       } else {
         summary.stats += writers[o]->write(slab, progress);
       }
     }
+    if (precedence)
+      finishCellLabels(scratch, summary,
+                       [&](std::size_t at) { return precedence->background(at); });
     sink.commit(slab);
     if (options.progress && slabs > 1) options.progress(double(s + 1) / double(slabs), "slabs");
   }
@@ -253,6 +272,16 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
   ObjectScratch scratch;
   if (perObject)
     scratch = makeObjectScratch(grid, region, objects.size(), options, summary.metadata, summary);
+  // Under the cell filter the per-object outputs follow the precedence rule
+  // (cell_precedence.h): every writer is a cell writer then.
+  std::unique_ptr<CellPrecedence> precedence;
+  if (perObject && options.filter.kernel == Kernel::Cell && options.model != Model::Point) {
+    std::vector<const CellWriter*> cells;
+    for (const auto& w : prepared.writers)
+      cells.push_back(dynamic_cast<const CellWriter*>(w.get()));
+    precedence = std::make_unique<CellPrecedence>(std::move(cells));
+    scratch.cell = true;
+  }
 
   // 2. Plan the passes: the objects whose writer declares WriteMode::Tiled
   // go through the object index, all in one pass per slab; those with their
@@ -263,7 +292,7 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
   // 3. Run the slab loop.
   sink.begin(grid, region, options.dtype, summary.metadata);
   writeSlabs(sink, grid.axisAligned() ? grid : local, region, objects, options, prepared, plan,
-             tiled, perObject, scratch, summary);
+             tiled, perObject, scratch, precedence.get(), summary);
   sink.finish();
   return summary;
 }

@@ -5,6 +5,13 @@
 // The kernels are one registry, filter.cpp's table (name, help, whether
 // sigma applies, weight shape and normalization); kernelInfos() lists it for
 // the CLI, Python and the docs, and the default is the paper's (bartlett).
+//
+// One entry is not a radial weight: `cell`, the box filter of the voxel's own
+// cell (partial volumes, docs/PARTIAL_VOLUMES.md). It has no h(r), so no Eq. 1
+// table is ever built for it: the voxelizer writes it with its own writer
+// (src/voxelize/cell_writer.h), radius and sigma do not apply (they are
+// ignored), and Filter::weight() throws for it, so a table built by mistake
+// fails loudly instead of giving numbers.
 #pragma once
 
 #include <span>
@@ -13,7 +20,7 @@
 
 namespace vs {
 
-enum class Kernel { Bartlett, Box, Gaussian };
+enum class Kernel { Bartlett, Box, Gaussian, Cell };
 
 /// One entry of the filter registry: what the CLI, Python and the docs say
 /// about a kernel.
@@ -22,6 +29,7 @@ struct KernelInfo {
   std::string_view name;  // as in --filter and the scene's "kernel"
   std::string_view help;  // one line
   bool takesSigma;        // whether "sigma" applies
+  bool radial = true;     // a weight h(r) over a ball of radius R (false: the voxel's cell)
 };
 
 /// Every kernel, in registry order.
@@ -48,8 +56,11 @@ class Filter {
   /// The kernel's registry entry (name, help, whether sigma applies).
   const KernelInfo& info() const { return *info_; }
 
-  /// The normalized weight h(r) (zero for r > R): ∫_ball h dV = 1.
+  /// The normalized weight h(r) (zero for r > R): ∫_ball h dV = 1. Throws
+  /// vs::Error for a kernel that is not radial (`cell`).
   double weight(double r) const;
+  /// Whether this is the voxel's own cell (`cell`), not a radial weight.
+  bool isCell() const { return spec_.kernel == Kernel::Cell; }
 
   /// A short stable key that identifies the filter, for table caches.
   std::string key() const;

@@ -31,6 +31,7 @@ namespace vs {
 
 class ObjectDensity;
 class Eq1Tables;
+struct Object;
 enum class Model;
 
 struct VoxelizeStats {
@@ -53,6 +54,11 @@ struct WriterContext {
   Model model;
   const ObjectDensity* density = nullptr;
   const Eq1Tables* tables = nullptr;
+  /// The `cell` filter under a model other than point: the cell writer
+  /// (src/voxelize/cell_writer.h) writes `object`, whatever its shape, and
+  /// `density` may be null (the cell asks no density model).
+  bool cell = false;
+  const Object* object = nullptr;
 };
 
 /// Which pass of the voxelizer writes an object (pass_plan.h).
@@ -84,7 +90,8 @@ class ObjectWriter {
 /// not apply to it) or a shape without one for the context's model.
 std::unique_ptr<ObjectWriter> shapeWriter(const WriterContext& context);
 
-/// shapeWriter(context) when there is one, else the generic brick writer.
+/// The cell writer when context.cell, else shapeWriter(context) when there
+/// is one, else the generic brick writer.
 std::unique_ptr<ObjectWriter> makeObjectWriter(const WriterContext& context);
 
 /// The voxels of `region` within `support` (world units) of `bounds`: what a

@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 
+#include "volsample/core/error.h"
 #include "volsample/filters/eq1_tables.h"
 #include "volsample/render/camera.h"
 #include "volsample/render/discrete_tracer.h"
@@ -43,6 +44,10 @@ struct Study {
   std::unique_ptr<VolumeSampler> sampler;
   std::unique_ptr<DiscreteTracer> tracer;
   Study(const AccuracyOptions& o, const Object& object) {
+    if (o.filter.kernel == Kernel::Cell)
+      throw Error(
+          "accuracy: --filter cell (partial volumes) has no radial profile for the tracers to "
+          "invert; use bartlett, box or gaussian");
     Grid grid;
     grid.dims = {o.dims, o.dims, o.dims};
     VoxelizeOptions vo;

@@ -242,32 +242,46 @@ std::vector<Object> mixedScene() {
 }
 
 TEST(CellFilter, ThreadsAndRegionsAreBitIdentical) {
+  // Coarse anisotropic cells over the mixed scene (curved, polyhedral and CSG
+  // objects), so that the quadrature's crossed cells stay few: this test also
+  // runs under ThreadSanitizer.
   Grid g;
-  g.dims = {23, 21, 19};
-  g.spacing = Vec3(1.0, 0.9, 1.05);
+  g.dims = {15, 15, 13};
+  g.spacing = Vec3(1.6, 1.45, 1.5);
   const std::vector<Object> objs = mixedScene();
-  // (Every dtype quantizes the same float, so the regions of float32 and one
-  // region of the integer types cover them.)
-  for (DType t : test::kDTypes) {
-    VoxelizeOptions o = cellOptions(t);
-    o.threads = 1;
-    const VoxelizeResult one = voxelize(g, objs, o);
-    if (t == DType::Float32) {
-      o.threads = 2;
-      test::expectSameVolume(voxelize(g, objs, o).volume, one.volume);
-    }
-    std::vector<IndexBox> blocks{IndexBox{{3, 5, 2}, {17, 16, 13}}};
-    if (t == DType::Float32) {
-      blocks.push_back(IndexBox{{0, 0, 9}, {23, 21, 10}});
-      blocks.push_back(IndexBox{{11, 1, 0}, {12, 20, 19}});
-    }
-    for (const IndexBox& b : blocks) {
-      o.region = b;
-      const VoxelizeResult part = voxelize(g, objs, o);
-      EXPECT_EQ(std::vector<std::uint8_t>(part.volume.data(),
-                                          part.volume.data() + part.volume.byteSize()),
-                test::blockBytes(one.volume, b));
-    }
+  VoxelizeOptions o = cellOptions(DType::Float32);
+  o.threads = 1;
+  const VoxelizeResult one = voxelize(g, objs, o);
+  o.threads = 2;
+  test::expectSameVolume(voxelize(g, objs, o).volume, one.volume);
+  const IndexBox blocks[] = {IndexBox{{2, 3, 1}, {11, 11, 9}}, IndexBox{{0, 0, 6}, {15, 15, 7}},
+                             IndexBox{{7, 1, 0}, {8, 14, 13}}};
+  for (const IndexBox& b : blocks) {
+    o.region = b;
+    const VoxelizeResult part = voxelize(g, objs, o);
+    EXPECT_EQ(
+        std::vector<std::uint8_t>(part.volume.data(), part.volume.data() + part.volume.byteSize()),
+        test::blockBytes(one.volume, b));
+  }
+  // Every dtype quantizes the same float: a region in uint8 and uint16 is the
+  // whole float32 result's block, quantized.
+  const float* whole = one.volume.as<float>();
+  const IndexBox& b = blocks[0];
+  for (DType t : {DType::UInt8, DType::UInt16}) {
+    VoxelizeOptions q = cellOptions(t);
+    q.region = b;
+    const Volume part = voxelize(g, objs, q).volume;
+    std::size_t n = 0, differ = 0;
+    for (std::int64_t k = b.lo[2]; k < b.hi[2]; ++k)
+      for (std::int64_t j = b.lo[1]; j < b.hi[1]; ++j)
+        for (std::int64_t i = b.lo[0]; i < b.hi[0]; ++i, ++n) {
+          const float d = whole[g.linear(i, j, k)];
+          const bool same = t == DType::UInt8
+                                ? part.as<std::uint8_t>()[n] == quantizeAs<std::uint8_t>(d)
+                                : part.as<std::uint16_t>()[n] == quantizeAs<std::uint16_t>(d);
+          differ += !same;
+        }
+    EXPECT_EQ(differ, 0u) << dtypeName(t);
   }
 }
 

@@ -12,7 +12,9 @@
 #include "choices.h"
 #include "commands.h"
 #include "volsample/core/error.h"
+#include "volsample/core/strings.h"
 #include "volsample/render/accuracy.h"
+#include "volsample/render/reconstruction.h"
 #include "volsample/render/render_settings.h"
 #include "volsample/scene/overrides.h"
 #include "volsample/scene/scene.h"
@@ -25,7 +27,7 @@ namespace {
 struct AccuracyArgs {
   std::vector<std::string> dtypes{"uint8", "float32"};
   std::vector<std::string> normals{"bspline"};
-  std::vector<std::string> reconstructions{"trilinear", "cubic", "distance"};
+  std::vector<std::string> reconstructions = vs::namesOf(vs::reconstructionInfos());
   std::string study = "both";
   double cubeSide = 40.0;
   std::string model = "distance", kernel = "bartlett", imageDir;
@@ -199,7 +201,7 @@ Subcommand addAccuracyCommand(CLI::App& app) {
       ->check(CLI::IsMember({"sphere", "cube", "both"}));
   c->add_option("--reconstruction", a->reconstructions,
                 "Reconstructions (render --reconstruction). Default: trilinear cubic distance")
-      ->check(CLI::IsMember({"trilinear", "cubic", "distance"}));
+      ->check(CLI::IsMember(vs::namesOf(vs::reconstructionInfos())));
   c->add_option("--normals", a->normals,
                 "Normal estimators of the trilinear reconstruction (the others use their own "
                 "gradient). Default: bspline")

@@ -13,9 +13,11 @@
 #include "choices.h"
 #include "commands.h"
 #include "volsample/core/error.h"
+#include "volsample/core/strings.h"
 #include "volsample/io/pfm.h"
 #include "volsample/io/png.h"
 #include "volsample/io/volume_formats.h"
+#include "volsample/render/reconstruction.h"
 #include "volsample/render/render.h"
 #include "volsample/scene/overrides.h"
 #include "volsample/scene/scene.h"
@@ -155,7 +157,7 @@ Subcommand addRenderCommand(CLI::App& app) {
                 "The field traced: trilinear (the paper's), cubic (interpolating B-spline of "
                 "the density) or distance (the distance model's inverted profile, cubic; "
                 "cubic for other volumes). Default: render.reconstruction, else distance")
-      ->check(CLI::IsMember({"trilinear", "cubic", "distance"}));
+      ->check(CLI::IsMember(vs::namesOf(vs::reconstructionInfos())));
   c->add_option("--step", a->step, "Ray step in voxels. Default: render.step, else 0.5")
       ->check(CLI::Range(0.01, 4.0));
   c->add_option("--threshold", a->threshold,

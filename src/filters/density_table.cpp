@@ -9,6 +9,8 @@
 #include <cstring>
 #include <limits>
 
+#include "binary_fields.h"
+
 namespace vs {
 
 DensityTable::DensityTable(std::string name, double x0, double x1, int n, const SampleFn& f,
@@ -59,22 +61,8 @@ DensityTable DensityTable::mapped(const std::function<double(double)>& g, std::s
   return t;
 }
 
-namespace {
-
-template <class T>
-void put(std::string& out, const T& v) {
-  out.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-
-template <class T>
-bool take(std::string_view& in, T& v) {
-  if (in.size() < sizeof v) return false;
-  std::memcpy(&v, in.data(), sizeof v);
-  in.remove_prefix(sizeof v);
-  return true;
-}
-
-}  // namespace
+using binary_fields::put;
+using binary_fields::take;
 
 std::string DensityTable::serialize() const {
   std::string out;

@@ -13,11 +13,14 @@
 #include <string_view>
 #include <system_error>
 
+#include "binary_fields.h"
 #include "volsample_table_fingerprint.h"  // generated: VOLSAMPLE_TABLE_FINGERPRINT
 
 namespace vs::table_cache {
 
 namespace fs = std::filesystem;
+using binary_fields::put;
+using binary_fields::take;
 
 namespace {
 
@@ -32,19 +35,6 @@ std::uint64_t fnv1a(std::string_view bytes) {
 // The key as stored: what computes the values, then the table's own key.
 std::string fullKey(const std::string& key) {
   return fmt::format("{}|{}|{}", VOLSAMPLE_TABLE_FINGERPRINT, __VERSION__, key);
-}
-
-template <class T>
-void put(std::string& out, const T& v) {
-  out.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-
-template <class T>
-bool take(std::string_view& in, T& v) {
-  if (in.size() < sizeof v) return false;
-  std::memcpy(&v, in.data(), sizeof v);
-  in.remove_prefix(sizeof v);
-  return true;
 }
 
 }  // namespace

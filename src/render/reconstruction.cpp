@@ -1,66 +1,39 @@
 #include "volsample/render/reconstruction.h"
 
-#include <fmt/format.h>
 #include <oneapi/tbb/parallel_for.h>
 
 #include <cmath>
 #include <cstdint>
 #include <functional>
 
+#include "cubic_weights.h"
 #include "volsample/core/error.h"
+#include "volsample/core/registry.h"
 #include "volsample/render/coverage.h"
 
 namespace vs {
 
+namespace {
+constexpr ReconstructionInfo kReconstructions[] = {
+    {Reconstruction::Trilinear, "trilinear"},
+    {Reconstruction::Cubic, "cubic"},
+    {Reconstruction::Distance, "distance"},
+};
+}  // namespace
+
+std::span<const ReconstructionInfo> reconstructionInfos() { return kReconstructions; }
+
 std::string_view reconstructionName(Reconstruction r) {
-  switch (r) {
-    case Reconstruction::Trilinear:
-      return "trilinear";
-    case Reconstruction::Cubic:
-      return "cubic";
-    case Reconstruction::Distance:
-      return "distance";
-  }
+  for (const ReconstructionInfo& e : kReconstructions)
+    if (e.kind == r) return e.name;
   return "?";
 }
 
 Reconstruction parseReconstruction(std::string_view name) {
-  if (name == "trilinear") return Reconstruction::Trilinear;
-  if (name == "cubic") return Reconstruction::Cubic;
-  if (name == "distance") return Reconstruction::Distance;
-  throw Error(
-      fmt::format("unknown reconstruction '{}' (expected trilinear, cubic or distance)", name));
+  return findByName(kReconstructions, name, "reconstruction").kind;
 }
 
 namespace {
-
-// Cubic B-spline weights and their derivatives at offset t in [0, 1) from
-// sample 1 of the four 0..3.
-inline void bsplineWeights(double t, double w[4], double dw[4]) {
-  const double t2 = t * t, t3 = t2 * t, s = 1.0 - t;
-  w[0] = s * s * s / 6.0;
-  w[1] = (3 * t3 - 6 * t2 + 4) / 6.0;
-  w[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6.0;
-  w[3] = t3 / 6.0;
-  dw[0] = -s * s / 2.0;
-  dw[1] = (9 * t2 - 12 * t) / 6.0;
-  dw[2] = (-9 * t2 + 6 * t + 3) / 6.0;
-  dw[3] = t2 / 2.0;
-}
-
-// Catmull-Rom weights and derivatives (interpolating, local: the distance
-// field's stencil reads only voxels within 2 of the sample).
-inline void catmullRomWeights(double t, double w[4], double dw[4]) {
-  const double t2 = t * t, t3 = t2 * t;
-  w[0] = 0.5 * (-t3 + 2 * t2 - t);
-  w[1] = 0.5 * (3 * t3 - 5 * t2 + 2);
-  w[2] = 0.5 * (-3 * t3 + 4 * t2 + t);
-  w[3] = 0.5 * (t3 - t2);
-  dw[0] = 0.5 * (-3 * t2 + 4 * t - 1);
-  dw[1] = 0.5 * (9 * t2 - 10 * t);
-  dw[2] = 0.5 * (-9 * t2 + 8 * t + 1);
-  dw[3] = 0.5 * (3 * t2 - 2 * t);
-}
 
 // In place: samples -> coefficients of the interpolating cubic B-spline on one
 // line of n values `stride` apart (Unser's recursive filter, pole sqrt(3) - 2).

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "cubic_weights.h"
+
 namespace vs {
 
 VolumeSampler::VolumeSampler(const Volume& volume)
@@ -88,29 +90,9 @@ Vec3 VolumeSampler::gradientCentral(const Vec3& world) const {
 
 namespace {
 
-// Cubic kernel weights and their derivatives for the fractional offset t of
-// the sample between voxels 1 and 2 of the four (0..3).
+// The weights of one of the two cubic kernels (cubic_weights.h).
 void cubicWeights(double t, bool bspline, double w[4], double dw[4]) {
-  const double t2 = t * t, t3 = t2 * t;
-  if (bspline) {
-    w[0] = (1 - t) * (1 - t) * (1 - t) / 6.0;
-    w[1] = (3 * t3 - 6 * t2 + 4) / 6.0;
-    w[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6.0;
-    w[3] = t3 / 6.0;
-    dw[0] = -(1 - t) * (1 - t) / 2.0;
-    dw[1] = (9 * t2 - 12 * t) / 6.0;
-    dw[2] = (-9 * t2 + 6 * t + 3) / 6.0;
-    dw[3] = t2 / 2.0;
-  } else {  // Catmull-Rom
-    w[0] = 0.5 * (-t3 + 2 * t2 - t);
-    w[1] = 0.5 * (3 * t3 - 5 * t2 + 2);
-    w[2] = 0.5 * (-3 * t3 + 4 * t2 + t);
-    w[3] = 0.5 * (t3 - t2);
-    dw[0] = 0.5 * (-3 * t2 + 4 * t - 1);
-    dw[1] = 0.5 * (9 * t2 - 10 * t);
-    dw[2] = 0.5 * (-9 * t2 + 8 * t + 1);
-    dw[3] = 0.5 * (3 * t2 - 2 * t);
-  }
+  bspline ? bsplineWeights(t, w, dw) : catmullRomWeights(t, w, dw);
 }
 
 }  // namespace

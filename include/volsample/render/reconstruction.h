@@ -34,6 +34,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -44,6 +45,16 @@
 namespace vs {
 
 enum class Reconstruction { Trilinear, Cubic, Distance };
+
+/// One entry of the reconstruction registry: what the CLI, Python and the
+/// docs call it.
+struct ReconstructionInfo {
+  Reconstruction kind;
+  std::string_view name;  // as in --reconstruction and the scene's render block
+};
+
+/// Every reconstruction, in registry order.
+std::span<const ReconstructionInfo> reconstructionInfos();
 
 std::string_view reconstructionName(Reconstruction r);
 Reconstruction parseReconstruction(std::string_view name);  // throws vs::Error

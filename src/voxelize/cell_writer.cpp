@@ -12,8 +12,10 @@
 
 #include "brick_pass.h"
 #include "cell_quadrature.h"
+#include "cell_sphere.h"
 #include "volsample/core/error.h"
 #include "volsample/models/density_model.h"
+#include "volsample/shapes/inlined.h"
 
 namespace vs::voxelize_detail {
 
@@ -66,6 +68,14 @@ CellWriter::CellWriter(const WriterContext& c) {
   std::vector<std::array<Vec3, 3>> triangles;
   if (!object.isCsg() && object.shape->boundaryTriangles(triangles))
     poly_ = std::make_unique<PolyhedronCells>(indexTriangles(grid, triangles));
+  // A ball (in the frame, where cells are boxes): its own cross-section path.
+  if (!frame_.isCsg())
+    visitInlined(*frame_.shape, [&](const auto& s) {
+      if constexpr (isRound<std::decay_t<decltype(s)>>) {
+        const RoundSolid solid = s.roundSolid();
+        if (!solid.capsule) ball_ = Ball{solid.a, solid.radius};
+      }
+    });
 }
 
 CellWriter::~CellWriter() = default;
@@ -168,7 +178,8 @@ VoxelizeStats CellWriter::writeQuadrature(const SlabView& slab, const IndexBox& 
               if (d <= -cellHalfDiagonal) {
                 f = 1.0;
               } else {
-                f = cellFraction(shapes, c - 0.5 * h, c + 0.5 * h, tol);
+                f = ball_ ? ballBoxFraction(ball_->centre, ball_->radius, c - 0.5 * h, c + 0.5 * h)
+                          : cellFraction(shapes, c - 0.5 * h, c + 0.5 * h, tol);
                 ++nBand;
               }
             }

@@ -15,6 +15,8 @@
 //     space by the grid's inverse affine (anisotropic spacing, oriented and
 //     reflecting grids: a reflection swaps two vertices so the normals stay
 //     outward) and PolyhedronCells (cell_polyhedron.h) gives D exactly.
+//   - A sphere: in the grid's own frame, ballBoxFraction (cell_sphere.h) for
+//     the cells its surface may cross, classified as below.
 //   - Anything else (curved primitives, CSG nodes): in the grid's own frame,
 //     where a cell is an axis-aligned box, each 8x4x4 brick and then each
 //     cell is classified by the signed distance at its centre against its
@@ -27,6 +29,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 
 #include "volsample/models/object.h"
 #include "volsample/voxelize/cell_polyhedron.h"
@@ -66,6 +69,11 @@ class CellWriter final : public ObjectWriter {
   IndexBox reach_;
   double tolerance_;
   std::unique_ptr<PolyhedronCells> poly_;
+  struct Ball {
+    Vec3 centre;
+    double radius;
+  };
+  std::optional<Ball> ball_;  // a sphere leaf: cell_sphere.h instead of the 2D quadrature
 };
 
 /// The centre of cell (i, j, k) in an axis-aligned grid's frame, the one

@@ -84,6 +84,13 @@ PreparedObjects prepareObjects(const Grid& grid, const Grid& local, const IndexB
   // any grid, in the grid's own frame where it needs one.
   const bool cell = options.filter.kernel == Kernel::Cell && options.model != Model::Point;
   PreparedObjects p;
+  // (Reserved: a scene of 10^5 objects would otherwise grow each vector
+  // through ~17 reallocations, each touching fresh pages.)
+  p.densities.reserve(objects.size());
+  p.writers.reserve(objects.size());
+  p.writerDensity.reserve(objects.size());
+  p.frameObject.reserve(objects.size());
+  infos.reserve(infos.size() + objects.size());
   for (std::size_t o = 0; o < objects.size(); ++o) {
     const Object& obj = objects[o];
     try {
@@ -148,6 +155,9 @@ TiledObjects tiledPassOf(const PassPlan& plan, const PreparedObjects& prepared,
                          const std::vector<Object>& objects, const IndexBox& region, Model model,
                          const std::shared_ptr<Eq1Tables>& tables, double u) {
   TiledObjects tiled;
+  tiled.densities.reserve(plan.tiled.size());
+  tiled.reach.reserve(plan.tiled.size());
+  tiled.unionable.reserve(plan.tiled.size());
   for (const std::size_t o : plan.tiled) {
     tiled.densities.push_back(prepared.writerDensity[o]);
     tiled.reach.push_back(prepared.writers[o]->reach());
@@ -277,8 +287,9 @@ VoxelizeSummary voxelizeToSink(const Grid& grid, const std::vector<Object>& obje
   std::unique_ptr<CellPrecedence> precedence;
   if (perObject && options.filter.kernel == Kernel::Cell && options.model != Model::Point) {
     std::vector<const CellWriter*> cells;
-    for (const auto& w : prepared.writers)
-      cells.push_back(dynamic_cast<const CellWriter*>(w.get()));
+    // (prepareObjects made each of them with WriterContext::cell set.)
+    cells.reserve(prepared.writers.size());
+    for (const auto& w : prepared.writers) cells.push_back(static_cast<const CellWriter*>(w.get()));
     precedence = std::make_unique<CellPrecedence>(std::move(cells));
     scratch.cell = true;
   }

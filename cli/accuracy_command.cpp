@@ -30,7 +30,7 @@ struct AccuracyArgs {
   std::vector<std::string> reconstructions = vs::namesOf(vs::reconstructionInfos());
   std::string study = "both";
   double cubeSide = 40.0;
-  std::string model = "distance", kernel = "bartlett", imageDir;
+  std::string model = "distance", kernel{vs::kernelName(vs::FilterSpec{}.kernel)}, imageDir;
   double filterRadius = 3.0, sphereRadius = 40.0, step = 0.5;
   int dims = 96, width = 256, bisection = 8;
   std::vector<std::string> hits{"trilinear"};

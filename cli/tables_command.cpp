@@ -56,7 +56,7 @@ int runTables(const std::string& kernel, double radius, double sigma) {
 
 Subcommand addTablesCommand(CLI::App& app) {
   struct Args {
-    std::string kernel = "bartlett";
+    std::string kernel{vs::kernelName(vs::FilterSpec{}.kernel)};
     double radius = 3.0, sigma = 0.0;
   };
   auto a = std::make_shared<Args>();

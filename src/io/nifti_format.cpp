@@ -4,6 +4,7 @@
 // output lies on the scan in every viewer.
 #include "volsample/io/nifti.h"
 #include "volsample/io/volume_format.h"
+#include "volsample/io/volume_formats.h"
 
 namespace vs {
 
@@ -20,6 +21,9 @@ NiftiWriteOptions niftiOptions(const VolumeWriteOptions& o) {
 }
 
 // A NIfTI file volsample wrote reads back with its own dtype and bytes.
+constexpr const char* kNiftiName = "NIfTI-1";
+constexpr const char* kNiftiPairName = "NIfTI-1 header/image pair";
+
 Volume readNiftiVolume(const std::string& path) {
   return readNifti(path, {.keepDensityDType = true}).volume;
 }
@@ -35,7 +39,7 @@ ReferenceGrid niftiGrid(const std::string& path) {
 
 VolumeFormat niftiVolumeFormat() {
   VolumeFormat f;
-  f.name = "NIfTI-1";
+  f.name = kNiftiName;
   f.extensions = {".nii", ".nii.gz"};
   f.read = readNiftiVolume;
   f.grid = niftiGrid;
@@ -48,9 +52,15 @@ VolumeFormat niftiVolumeFormat() {
   return f;
 }
 
+bool isNiftiPath(const std::string& path) {
+  // The formats' own extension lists decide (the registry's lookup).
+  const VolumeFormat* f = findVolumeFormat(path);
+  return f && (f->name == kNiftiName || f->name == kNiftiPairName);
+}
+
 VolumeFormat niftiPairVolumeFormat() {
   VolumeFormat f;
-  f.name = "NIfTI-1 header/image pair";
+  f.name = kNiftiPairName;
   f.extensions = {".hdr", ".hdr.gz"};
   f.read = readNiftiVolume;
   f.grid = niftiGrid;

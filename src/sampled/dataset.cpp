@@ -41,8 +41,7 @@ Dataset loadDataset(const std::string& path) {
   Dataset d;
   d.path = path;
   const std::string name = lower(path);  // extensions are case-insensitive
-  if (endsWith(name, ".nii") || endsWith(name, ".nii.gz") || endsWith(name, ".hdr") ||
-      endsWith(name, ".hdr.gz")) {
+  if (isNiftiPath(path)) {
     // Its own path: a rotated affine lives only in worldFromIndex.
     NiftiVolume nv = readNifti(path);
     d.dims = nv.volume.grid().dims;

@@ -74,6 +74,10 @@ struct NiftiReadOptions {
 /// or truncated file throws vs::Error naming it instead of crashing.
 NiftiVolume readNifti(const std::string& path, const NiftiReadOptions& options = {});
 
+/// Whether `path` names a file readNifti reads (a .nii, .nii.gz or an
+/// .hdr/.img pair), by the volume-format registry's extensions.
+bool isNiftiPath(const std::string& path);
+
 struct NiftiWriteOptions {
   /// sform_code and qform_code (NIFTI_XFORM_*: 0 unknown, 1 scanner, 2 aligned,
   /// 3 Talairach, 4 MNI-152, 5 template); each in 0..5.

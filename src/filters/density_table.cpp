@@ -92,29 +92,80 @@ bool DensityTable::parse(std::string_view in, DensityTable* out) {
   return true;
 }
 
-DensityTable2D::DensityTable2D(std::string name, double x0, double x1, int n, const SampleFn& f)
-    : name_(std::move(name)), x0_(x0), n_(std::max(n, 2)) {
-  const double dx = (x1 - x0) / (n_ - 1);
-  invDx_ = 1.0 / dx;
-  values_.resize(static_cast<std::size_t>(n_) * n_);
-  std::vector<double> errors(values_.size());
-  tbb::this_task_arena::isolate([&] {  // as in DensityTable
-    tbb::parallel_for(0, n_, [&](int j) {
-      for (int i = 0; i < n_; ++i) {
-        const std::size_t k = static_cast<std::size_t>(j) * n_ + i;
-        values_[k] = static_cast<float>(f(x0 + dx * i, x0 + dx * j, &errors[k]));
-      }
+struct DensityTable2D::Rows {
+  SampleFn f;
+  std::vector<float> values;                           // n x n, row j at j * n
+  std::vector<double> errors;                          // the samples' quadrature errors
+  std::unique_ptr<std::atomic<const float*>[]> ready;  // row j's values, once built
+  std::mutex mutex;                                    // held while a row is built
+  int built = 0;
+  std::once_flag errorsOnce;
+  double quadratureError = 0.0, interpolationError = 0.0;
+};
+
+DensityTable2D::DensityTable2D(std::string name, double x0, double x1, int n, SampleFn f)
+    : name_(std::move(name)), x0_(x0), n_(std::max(n, 2)), rows_(std::make_shared<Rows>()) {
+  dx_ = (x1 - x0) / (n_ - 1);
+  invDx_ = 1.0 / dx_;
+  const std::size_t size = static_cast<std::size_t>(n_) * n_;
+  rows_->f = std::move(f);
+  rows_->values.resize(size);
+  rows_->errors.resize(size);
+  rows_->ready = std::make_unique<std::atomic<const float*>[]>(n_);
+  for (int j = 0; j < n_; ++j) rows_->ready[j].store(nullptr, std::memory_order_relaxed);
+  ready_ = rows_->ready.get();
+}
+
+const float* DensityTable2D::buildRow(int j) const {
+  Rows& r = *rows_;
+  // One lock for all rows: a row is ~n evaluations, and a scene reads a few.
+  std::lock_guard lock(r.mutex);
+  if (const float* done = r.ready[j].load(std::memory_order_relaxed)) return done;
+  const std::size_t k0 = static_cast<std::size_t>(j) * n_;
+  // The samples of a row are independent, so they are computed in parallel
+  // (isolated, as in DensityTable: a waiting thread takes no unrelated task).
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(0, n_, [&](int i) {
+      r.values[k0 + i] = static_cast<float>(r.f(x0_ + dx_ * i, x0_ + dx_ * j, &r.errors[k0 + i]));
     });
   });
-  for (double e : errors) quadratureError_ = std::max(quadratureError_, e);
-  // Interpolation error at cell centres along the diagonal and one off-diagonal line.
-  for (int c = 0; c + 1 < n_; c += std::max(1, n_ / 32)) {
-    for (int row : {c, (c + n_ / 3) % (n_ - 1)}) {
-      const double x = x0 + dx * (c + 0.5), y = x0 + dx * (row + 0.5);
-      double e = 0.0;
-      interpolationError_ = std::max(interpolationError_, std::abs(f(x, y, &e) - (*this)(x, y)));
+  ++r.built;
+  r.ready[j].store(&r.values[k0], std::memory_order_release);
+  return &r.values[k0];
+}
+
+int DensityTable2D::rowsBuilt() const {
+  std::lock_guard lock(rows_->mutex);
+  return rows_->built;
+}
+
+void DensityTable2D::measureErrors() const {
+  Rows& r = *rows_;
+  std::call_once(r.errorsOnce, [&] {
+    for (int j = 0; j < n_; ++j) row(j);  // each row's samples in parallel
+    for (double e : r.errors) r.quadratureError = std::max(r.quadratureError, e);
+    // Interpolation error at cell centres along the diagonal and one off-diagonal line.
+    for (int c = 0; c + 1 < n_; c += std::max(1, n_ / 32)) {
+      for (int rw : {c, (c + n_ / 3) % (n_ - 1)}) {
+        const double x = x0_ + dx_ * (c + 0.5), y = x0_ + dx_ * (rw + 0.5);
+        double e = 0.0;
+        r.interpolationError =
+            std::max(r.interpolationError, std::abs(r.f(x, y, &e) - (*this)(x, y)));
+      }
     }
-  }
+  });
+}
+
+double DensityTable2D::quadratureError() const {
+  if (!rows_) return 0.0;
+  measureErrors();
+  return rows_->quadratureError;
+}
+
+double DensityTable2D::interpolationError() const {
+  if (!rows_) return 0.0;
+  measureErrors();
+  return rows_->interpolationError;
 }
 
 }  // namespace vs

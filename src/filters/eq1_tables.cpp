@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "eq1_integrator_impl.h"
 #include "volsample/core/error.h"
 #include "volsample/filters/eq1_integrator.h"
 #include "volsample/filters/quadrature.h"
@@ -58,6 +59,30 @@ class PlaneSetShape final : public Shape {
   std::vector<EntityClass> entityClasses() const override { return {{}}; }
   EntityHit nearestEntity(const Vec3& p) const override { return {0, signedDistance(p)}; }
   LocalShape localShape(const Vec3&, double) const override { return {}; }
+  // integrator.density(*this, o, 1.0), bit for bit: the same rays, cast
+  // inline, with each plane's offset from o computed once instead of per ray.
+  double density(const Eq1Integrator& integrator, const Vec3& o, double R) const {
+    const DensityTable& M = integrator.radialMass();
+    std::vector<double> num(planes_.size());
+    for (std::size_t k = 0; k < planes_.size(); ++k)
+      num[k] = planes_[k].c - glm::dot(planes_[k].n, o);
+    return integrator.densityWith(*this, o, 1.0, [&](const Vec3& d) {
+      double t0 = 0.0, t1 = R;
+      for (std::size_t k = 0; k < planes_.size(); ++k) {
+        const double denom = glm::dot(planes_[k].n, d);
+        if (std::abs(denom) < 1e-300) {
+          if (num[k] < 0.0) return 0.0;
+        } else if (denom > 0.0) {
+          t1 = std::min(t1, num[k] / denom);
+        } else {
+          t0 = std::max(t0, num[k] / denom);
+        }
+      }
+      double m = 0.0;
+      if (t1 > t0) m += M(std::min(t1, R)) - M(t0);
+      return m;
+    });
+  }
   void rayIntervals(const Vec3& o, const Vec3& d, double tmax, IntervalList& out) const override {
     out.clear();
     double t0 = 0.0, t1 = tmax;
@@ -541,7 +566,10 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
         // A ball whose centre is R or farther from a convex entity along its
         // outward bisector does not reach it: exactly 0, not quadrature noise.
         if (d >= R && !base) return 0.0;
-        const double v = tableIntegrator().density(*shape, outward * d, 1.0);
+        const Vec3 p = outward * d;
+        const auto* planes = dynamic_cast<const PlaneSetShape*>(shape.get());
+        const double v = planes ? planes->density(tableIntegrator(), p, R)
+                                : tableIntegrator().density(*shape, p, 1.0);
         return base ? base(d) - v : v;
       });
     });

@@ -8,7 +8,10 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -64,11 +67,19 @@ class DensityTable {
 
 /// A 2D profile on a uniform n x n grid over [x0, x1]², bilinear, with
 /// arguments clamped to the range (the profile is constant beyond it).
+///
+/// Built lazily a row at a time: a lookup computes the (at most two) rows it
+/// reads the first time they are read (thread-safe, once each), so a scene
+/// that sees a few edges pays for a few rows, not n² samples. Each sample is
+/// the same call of f as a whole build makes, so the values do not depend on
+/// which rows were read first or by how many threads. The error figures need
+/// every sample: asking for one builds the remaining rows.
 class DensityTable2D {
  public:
   using SampleFn = std::function<double(double x, double y, double* error)>;
   DensityTable2D() = default;
-  DensityTable2D(std::string name, double x0, double x1, int n, const SampleFn& f);
+  /// Keeps f (and what it refers to) for the rows built later.
+  DensityTable2D(std::string name, double x0, double x1, int n, SampleFn f);
 
   float operator()(double x, double y) const {
     const double last = n_ - 1;
@@ -76,25 +87,35 @@ class DensityTable2D {
     const double v = std::clamp((y - x0_) * invDx_, 0.0, last);
     const int i = std::min(static_cast<int>(u), n_ - 2), j = std::min(static_cast<int>(v), n_ - 2);
     const float fu = static_cast<float>(u - i), fv = static_cast<float>(v - j);
-    const float* r0 = &values_[static_cast<std::size_t>(j) * n_ + i];
-    const float* r1 = r0 + n_;
-    const float a = r0[0] + fu * (r0[1] - r0[0]);
-    const float b = r1[0] + fu * (r1[1] - r1[0]);
+    const float* r0 = row(j);
+    const float* r1 = row(j + 1);
+    const float a = r0[i] + fu * (r0[i + 1] - r0[i]);
+    const float b = r1[i] + fu * (r1[i + 1] - r1[i]);
     return a + fv * (b - a);
   }
 
   const std::string& name() const { return name_; }
   int size() const { return n_; }
-  double maxError() const { return quadratureError_ + interpolationError_; }
-  double quadratureError() const { return quadratureError_; }
-  double interpolationError() const { return interpolationError_; }
+  double maxError() const { return quadratureError() + interpolationError(); }
+  double quadratureError() const;
+  double interpolationError() const;
+  /// Rows computed so far (for tests and diagnostics).
+  int rowsBuilt() const;
 
  private:
+  struct Rows;
+  const float* row(int j) const {
+    const float* r = ready_[j].load(std::memory_order_acquire);
+    return r ? r : buildRow(j);
+  }
+  const float* buildRow(int j) const;
+  void measureErrors() const;
+
   std::string name_;
-  double x0_ = 0.0, invDx_ = 1.0;
+  double x0_ = 0.0, invDx_ = 1.0, dx_ = 1.0;
   int n_ = 0;
-  std::vector<float> values_;
-  double quadratureError_ = 0.0, interpolationError_ = 0.0;
+  std::shared_ptr<Rows> rows_;                  // shared by copies; values are immutable once built
+  std::atomic<const float*>* ready_ = nullptr;  // rows_'s, per row: its values once built
 };
 
 }  // namespace vs

@@ -10,6 +10,12 @@
 // is a control variate: D = D_halfspace(s) + Σ w (F_solid(ω) - F_plane(ω)), so a
 // flat surface is integrated exactly and curved or cornered ones only carry
 // the quadrature error of their (small) difference from the plane.
+//
+// densityWith() is the same integral with the radial mass along a direction
+// supplied by the caller (a shape whose rays it can cast without a virtual
+// call, src/filters/eq1_integrator_impl.h); density() is densityWith() with the
+// shape's rayIntervals. Both give the same value bit for bit for the same
+// masses: the arithmetic is one template.
 #pragma once
 
 #include <vector>
@@ -29,7 +35,18 @@ class Eq1Integrator {
   /// Density at world point p; `voxelUnit` converts world lengths to voxel units.
   double density(const Shape& shape, const Vec3& p, double voxelUnit) const;
 
+  /// density() with mass(dir) the radial mass inside the solid along the ray
+  /// p + t dir, t <= R (world units): what density() sums from rayIntervals.
+  /// Defined in src/filters/eq1_integrator_impl.h.
+  template <class Mass>
+  double densityWith(const Shape& shape, const Vec3& p, double voxelUnit, Mass&& mass) const;
+
   int directionCount() const { return 2 * static_cast<int>(gl_.size()) * nPhi_; }
+  const DensityTable& radialMass() const { return radialMass_; }
+
+  /// Cells of the azimuth rule where the integrand jumps are resampled at
+  /// kRefine directions each.
+  static constexpr int kRefine = 8;
 
  private:
   const DensityTable& radialMass_;
@@ -38,6 +55,9 @@ class Eq1Integrator {
   int nPhi_;
   std::vector<std::pair<double, double>> gl_;  // nodes/weights on [-1, 1]
   std::vector<double> cosPhi_, sinPhi_;
+  // The refined directions of azimuth cell j, at j * kRefine + k: computed
+  // once, with the expression the resampling used to evaluate per cell.
+  std::vector<double> cosRefine_, sinRefine_;
 };
 
 }  // namespace vs

@@ -26,7 +26,7 @@ struct KernelEntry {
 
 constexpr KernelEntry kKernels[] = {
     {{Kernel::Bartlett, "bartlett", "h(r) ∝ 1 - r/R, the paper's weight (the default)", false},
-     [](double r, double R, double) { return 1.0 - r / R; },
+     [](double r, double R, double) { return Filter::bartlettShape(r, R); },
      // ∫ 4π r² (1 - r/R) dr over [0, R] = π R³ / 3.
      [](double R, double) { return 3.0 / (kPi * R * R * R); }},
     {{Kernel::Box, "box", "h(r) constant over the ball of radius R", false},
@@ -94,7 +94,7 @@ Filter::Filter(const FilterSpec& spec) : spec_(spec) {
   norm_ = e.norm(spec.radius, sigma_);
 }
 
-double Filter::weight(double r) const {
+double Filter::weightByRegistry(double r) const {
   const double R = spec_.radius;
   if (!info_->radial) return shape_(r, R, sigma_);  // throws: the cell has no h(r)
   if (r > R || r < 0.0) return 0.0;

@@ -57,8 +57,16 @@ class Filter {
   const KernelInfo& info() const { return *info_; }
 
   /// The normalized weight h(r) (zero for r > R): ∫_ball h dV = 1. Throws
-  /// vs::Error for a kernel that is not radial (`cell`).
-  double weight(double r) const;
+  /// vs::Error for a kernel that is not radial (`cell`). Inline for the
+  /// default kernel, whose tables call it millions of times.
+  double weight(double r) const {
+    const double R = spec_.radius;
+    if (spec_.kernel == Kernel::Bartlett)
+      return r > R || r < 0.0 ? 0.0 : norm_ * bartlettShape(r, R);
+    return weightByRegistry(r);
+  }
+  /// The Bartlett kernel's shape, 1 - r/R (the registry's entry uses it too).
+  static double bartlettShape(double r, double R) { return 1.0 - r / R; }
   /// Whether this is the voxel's own cell (`cell`), not a radial weight.
   bool isCell() const { return spec_.kernel == Kernel::Cell; }
 
@@ -66,6 +74,7 @@ class Filter {
   std::string key() const;
 
  private:
+  double weightByRegistry(double r) const;
   FilterSpec spec_;
   double sigma_ = 0.0;
   const KernelInfo* info_ = nullptr;

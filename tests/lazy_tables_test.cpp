@@ -140,6 +140,30 @@ TEST(LazyTables, NothingIsBuiltBeforeItIsAskedFor) {
   EXPECT_EQ(t.builtTables(), std::vector<std::string>{"half-space"});
 }
 
+TEST(LazyTables, TheQuadrantBuildsOnlyTheRowsItReads) {
+  const Eq1Tables t(Filter(FilterSpec{Kernel::Bartlett, 2.5, 0.0}));
+  const DensityTable2D& q = t.quadrant();
+  const int n = q.size();
+  EXPECT_EQ(q.rowsBuilt(), 0);
+  const double dx = 5.0 / (n - 1);  // nodes -2.5 + dx i
+  // At a node the bilinear weights are 0: the value is that sample's, the
+  // float of quadrantDirect there, whichever rows were built before.
+  const int i = 70, j = 101;
+  const float node = q(-2.5 + dx * i, -2.5 + dx * j);
+  EXPECT_EQ(q.rowsBuilt(), 2);  // rows j and j + 1
+  const float direct = static_cast<float>(t.quadrantDirect(-2.5 + dx * i, -2.5 + dx * j));
+  EXPECT_EQ(std::memcmp(&node, &direct, sizeof node), 0);
+  q(-2.5 + dx * (i + 0.5), -2.5 + dx * (j + 0.5));  // the same two rows
+  EXPECT_EQ(q.rowsBuilt(), 2);
+  q(10.0, 10.0);  // clamped: the last two rows
+  EXPECT_EQ(q.rowsBuilt(), 4);
+  // The error figures cover every sample, so they build the rest.
+  EXPECT_LT(q.maxError(), 5e-5);
+  EXPECT_EQ(q.rowsBuilt(), n);
+  const float again = q(-2.5 + dx * i, -2.5 + dx * j);
+  EXPECT_EQ(std::memcmp(&again, &node, sizeof node), 0);
+}
+
 TEST(LazyTables, AScenesModelBuildsOnlyTheTablesItReads) {
   // A radius no other test uses, so the process-wide instance is fresh.
   const FilterSpec spec{Kernel::Box, 2.875, 0.0};

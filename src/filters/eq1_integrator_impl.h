@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
+#include <vector>
 
 #include "volsample/core/math.h"
 #include "volsample/filters/eq1_integrator.h"
@@ -81,6 +83,9 @@ double Eq1Integrator::densityWith(const Shape& shape, const Vec3& p, double voxe
     ringHeap.resize(static_cast<std::size_t>(nPhi_));
     ring = ringHeap.data();
   }
+  constexpr bool kPairs = requires(std::remove_reference_t<Mass> & m, const Vec3& d, double* out) {
+    m.pair(d, d, out);
+  };
   constexpr double kJump = 0.1;  // a jump in radial mass between azimuth neighbours
   double correction = 0.0;
   for (std::size_t b = 0; b + 1 < nBreaks; ++b) {
@@ -101,10 +106,20 @@ double Eq1Integrator::densityWith(const Shape& shape, const Vec3& p, double voxe
       } else if (s < 0.0) {
         plane = 1.0;
       }
-      // The radial mass inside the solid along one direction.
+      // The radial mass inside the solid along one direction; two at a time
+      // where the mass function can (the same values).
       const Vec3 nu = n * u;
-      auto solidAlong = [&](double c, double sn) { return mass(nu + (e1 * c + e2 * sn) * st); };
-      for (int j = 0; j < nPhi_; ++j) ring[j] = solidAlong(cosPhi_[j], sinPhi_[j]);
+      auto dirAt = [&](double c, double sn) { return nu + (e1 * c + e2 * sn) * st; };
+      auto solidAlong = [&](double c, double sn) { return mass(dirAt(c, sn)); };
+      auto solidAlongAll = [&](const double* c, const double* sn, int count, double* out) {
+        int j = 0;
+        if constexpr (kPairs) {
+          for (; j + 2 <= count; j += 2)
+            mass.pair(dirAt(c[j], sn[j]), dirAt(c[j + 1], sn[j + 1]), out + j);
+        }
+        for (; j < count; ++j) out[j] = solidAlong(c[j], sn[j]);
+      };
+      solidAlongAll(cosPhi_.data(), sinPhi_.data(), nPhi_, ring);
       // Where the solid's edge or silhouette crosses this ring the integrand
       // jumps between neighbouring azimuths; such cells are resampled finely,
       // which turns the midpoint rule's O(1) error there into O(1/kRefine).
@@ -112,10 +127,11 @@ double Eq1Integrator::densityWith(const Shape& shape, const Vec3& p, double voxe
         const double prev = ring[(j + nPhi_ - 1) % nPhi_], next = ring[(j + 1) % nPhi_];
         double value = ring[j];
         if (std::abs(value - prev) > kJump || std::abs(value - next) > kJump) {
+          double fine[kRefine];
+          solidAlongAll(&cosRefine_[static_cast<std::size_t>(j) * kRefine],
+                        &sinRefine_[static_cast<std::size_t>(j) * kRefine], kRefine, fine);
           value = 0.0;
-          const double* c = &cosRefine_[static_cast<std::size_t>(j) * kRefine];
-          const double* sn = &sinRefine_[static_cast<std::size_t>(j) * kRefine];
-          for (int k = 0; k < kRefine; ++k) value += solidAlong(c[k], sn[k]);
+          for (int k = 0; k < kRefine; ++k) value += fine[k];  // in order, as one at a time
           value /= kRefine;
         }
         correction += ringWeight * (value - plane);

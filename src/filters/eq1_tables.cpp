@@ -7,6 +7,9 @@
 #include <boost/math/quadrature/tanh_sinh.hpp>
 #include <cmath>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "eq1_integrator_impl.h"
 #include "volsample/core/error.h"
@@ -62,14 +65,32 @@ class PlaneSetShape final : public Shape {
   // integrator.density(*this, o, 1.0), bit for bit: the same rays, cast
   // inline, with each plane's offset from o computed once instead of per ray.
   double density(const Eq1Integrator& integrator, const Vec3& o, double R) const {
-    const DensityTable& M = integrator.radialMass();
     std::vector<double> num(planes_.size());
     for (std::size_t k = 0; k < planes_.size(); ++k)
       num[k] = planes_[k].c - glm::dot(planes_[k].n, o);
-    return integrator.densityWith(*this, o, 1.0, [&](const Vec3& d) {
+    return integrator.densityWith(*this, o, 1.0,
+                                  RayMass{planes_, num.data(), R, integrator.radialMass()});
+  }
+
+  // The radial mass along rays from o (RayMass(d): rayIntervals, then
+  // intervalMass). pair() is two of them, the planes' arithmetic in SSE2
+  // lanes: each lane the scalar operations (minpd / maxpd are std::min /
+  // std::max with their operands as below), so the values are the same.
+  struct RayMass {
+    const std::vector<Plane>& planes;
+    const double* num;  // c - n·o per plane
+    double R;
+    const DensityTable& M;
+
+    double finish(double t0, double t1) const {
+      double m = 0.0;
+      if (t1 > t0) m += M(std::min(t1, R)) - M(t0);
+      return m;
+    }
+    double operator()(const Vec3& d) const {
       double t0 = 0.0, t1 = R;
-      for (std::size_t k = 0; k < planes_.size(); ++k) {
-        const double denom = glm::dot(planes_[k].n, d);
+      for (std::size_t k = 0; k < planes.size(); ++k) {
+        const double denom = glm::dot(planes[k].n, d);
         if (std::abs(denom) < 1e-300) {
           if (num[k] < 0.0) return 0.0;
         } else if (denom > 0.0) {
@@ -78,11 +99,42 @@ class PlaneSetShape final : public Shape {
           t0 = std::max(t0, num[k] / denom);
         }
       }
-      double m = 0.0;
-      if (t1 > t0) m += M(std::min(t1, R)) - M(t0);
-      return m;
-    });
-  }
+      return finish(t0, t1);
+    }
+#if defined(__SSE2__)
+    void pair(const Vec3& a, const Vec3& b, double* out) const {
+      const __m128d dx = _mm_setr_pd(a.x, b.x), dy = _mm_setr_pd(a.y, b.y),
+                    dz = _mm_setr_pd(a.z, b.z), zero = _mm_setzero_pd(), tiny = _mm_set1_pd(1e-300),
+                    sign = _mm_set1_pd(-0.0);
+      __m128d t0 = zero, t1 = _mm_set1_pd(R), empty = zero;
+      auto select = [](__m128d mask, __m128d yes, __m128d no) {
+        return _mm_or_pd(_mm_and_pd(mask, yes), _mm_andnot_pd(mask, no));
+      };
+      for (std::size_t k = 0; k < planes.size(); ++k) {
+        const Vec3& n = planes[k].n;
+        // glm::dot's order: (n.x d.x + n.y d.y) + n.z d.z.
+        const __m128d denom = _mm_add_pd(
+            _mm_add_pd(_mm_mul_pd(_mm_set1_pd(n.x), dx), _mm_mul_pd(_mm_set1_pd(n.y), dy)),
+            _mm_mul_pd(_mm_set1_pd(n.z), dz));
+        const __m128d parallel = _mm_cmplt_pd(_mm_andnot_pd(sign, denom), tiny);
+        if (num[k] < 0.0) empty = _mm_or_pd(empty, parallel);
+        const __m128d q = _mm_div_pd(_mm_set1_pd(num[k]), denom);
+        const __m128d up = _mm_cmpgt_pd(denom, zero);
+        // t1 = std::min(t1, q) where denom > 0, t0 = std::max(t0, q) elsewhere.
+        t1 = select(_mm_andnot_pd(parallel, up), _mm_min_pd(q, t1), t1);
+        t0 = select(_mm_andnot_pd(parallel, _mm_andnot_pd(up, _mm_cmpeq_pd(zero, zero))),
+                    _mm_max_pd(q, t0), t0);
+      }
+      double lo[2], hi[2];
+      _mm_storeu_pd(lo, t0);
+      _mm_storeu_pd(hi, t1);
+      const int isEmpty = _mm_movemask_pd(empty);
+      out[0] = isEmpty & 1 ? 0.0 : finish(lo[0], hi[0]);
+      out[1] = isEmpty & 2 ? 0.0 : finish(lo[1], hi[1]);
+    }
+#endif
+  };
+
   void rayIntervals(const Vec3& o, const Vec3& d, double tmax, IntervalList& out) const override {
     out.clear();
     double t0 = 0.0, t1 = tmax;

@@ -8,12 +8,17 @@
 #include <cmath>
 #include <limits>
 
+#include "canonical_shapes.h"
+#include "eq1_integrator_impl.h"
 #include "volsample/core/error.h"
 #include "volsample/filters/eq1_integrator.h"
 #include "volsample/filters/quadrature.h"
 #include "volsample/filters/table_cache.h"
 
 namespace vs {
+
+using canonical::ConeApexShape;
+using canonical::PlaneSetShape;
 
 namespace {
 
@@ -39,100 +44,6 @@ double integratePiecewise(F&& f, double a, double b, std::vector<double> breaks,
   if (error) *error = err;
   return sum;
 }
-
-// Canonical entity geometry for the paper model's edge and vertex tables: an
-// intersection of half-spaces n·x <= c. Only what the integrator needs is real.
-class PlaneSetShape final : public Shape {
- public:
-  struct Plane {
-    Vec3 n;
-    double c;
-  };
-  explicit PlaneSetShape(std::vector<Plane> planes) : planes_(std::move(planes)) {}
-  Aabb bounds() const override { return {Vec3(-1e300), Vec3(1e300)}; }
-  double signedDistance(const Vec3& p) const override {
-    double d = -std::numeric_limits<double>::infinity();
-    for (const Plane& pl : planes_) d = std::max(d, glm::dot(pl.n, p) - pl.c);
-    return d;
-  }
-  std::vector<EntityClass> entityClasses() const override { return {{}}; }
-  EntityHit nearestEntity(const Vec3& p) const override { return {0, signedDistance(p)}; }
-  LocalShape localShape(const Vec3&, double) const override { return {}; }
-  void rayIntervals(const Vec3& o, const Vec3& d, double tmax, IntervalList& out) const override {
-    out.clear();
-    double t0 = 0.0, t1 = tmax;
-    for (const Plane& pl : planes_) {
-      const double denom = glm::dot(pl.n, d), num = pl.c - glm::dot(pl.n, o);
-      if (std::abs(denom) < 1e-300) {
-        if (num < 0.0) return;
-      } else if (denom > 0.0) {
-        t1 = std::min(t1, num / denom);
-      } else {
-        t0 = std::max(t0, num / denom);
-      }
-    }
-    if (t1 > t0) out.push_back({t0, t1});
-  }
-
- private:
-  std::vector<Plane> planes_;
-};
-
-// The solid infinite cone {x : angle(x, -z) <= beta}, apex at the origin.
-class ConeApexShape final : public Shape {
- public:
-  explicit ConeApexShape(double beta) : cosB_(std::cos(beta)), sinB_(std::sin(beta)) {}
-  Aabb bounds() const override { return {Vec3(-1e300), Vec3(1e300)}; }
-  double signedDistance(const Vec3& p) const override {
-    // 2D problem in (rho, h = -z): distance to the ray at angle beta from the h axis.
-    const double rho = std::hypot(p.x, p.y), h = -p.z;
-    const double along = rho * sinB_ + h * cosB_;
-    const double across = rho * cosB_ - h * sinB_;  // > 0 outside the lateral surface
-    if (along <= 0.0) return std::hypot(rho, h) * (across > 0.0 || h < 0.0 ? 1.0 : -1.0);
-    return across;
-  }
-  std::vector<EntityClass> entityClasses() const override { return {{}}; }
-  EntityHit nearestEntity(const Vec3& p) const override { return {0, signedDistance(p)}; }
-  LocalShape localShape(const Vec3&, double) const override { return {}; }
-  void rayIntervals(const Vec3& o, const Vec3& d, double tmax, IntervalList& out) const override {
-    out.clear();
-    // Inside: -z >= cosB |x|, i.e. f(t) = (cos²B)|x|² - z² <= 0 and z <= 0.
-    const double c2 = cosB_ * cosB_;
-    const double A = c2 * glm::dot(d, d) - d.z * d.z;
-    const double B = 2.0 * (c2 * glm::dot(o, d) - o.z * d.z);
-    const double C = c2 * glm::dot(o, o) - o.z * o.z;
-    auto inside = [&](double t) {
-      const Vec3 x = o + d * t;
-      return x.z <= 0.0 && c2 * glm::dot(x, x) - x.z * x.z <= 0.0;
-    };
-    std::vector<double> ts = {0.0, tmax};
-    if (std::abs(A) > 1e-300) {
-      const double disc = B * B - 4 * A * C;
-      if (disc >= 0.0) {
-        const double sq = std::sqrt(disc);
-        ts.push_back((-B - sq) / (2 * A));
-        ts.push_back((-B + sq) / (2 * A));
-      }
-    } else if (std::abs(B) > 1e-300) {
-      ts.push_back(-C / B);
-    }
-    if (std::abs(d.z) > 1e-300) ts.push_back(-o.z / d.z);
-    std::sort(ts.begin(), ts.end());
-    for (std::size_t i = 0; i + 1 < ts.size(); ++i) {
-      const double a = std::max(0.0, ts[i]), b = std::min(tmax, ts[i + 1]);
-      if (b <= a) continue;
-      if (!inside(0.5 * (a + b))) continue;
-      if (!out.empty() && std::abs(out.back().t1 - a) < 1e-15) {
-        out.back().t1 = b;
-      } else {
-        out.push_back({a, b});
-      }
-    }
-  }
-
- private:
-  double cosB_, sinB_;
-};
 
 }  // namespace
 
@@ -541,7 +452,10 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
         // A ball whose centre is R or farther from a convex entity along its
         // outward bisector does not reach it: exactly 0, not quadrature noise.
         if (d >= R && !base) return 0.0;
-        const double v = tableIntegrator().density(*shape, outward * d, 1.0);
+        const Vec3 p = outward * d;
+        const auto* planes = dynamic_cast<const PlaneSetShape*>(shape.get());
+        const double v = planes ? planes->density(tableIntegrator(), p, R)
+                                : tableIntegrator().density(*shape, p, 1.0);
         return base ? base(d) - v : v;
       });
     });

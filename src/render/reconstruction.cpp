@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "cubic_weights.h"
+#include "robust_gradient.h"
 #include "volsample/core/error.h"
 #include "volsample/core/registry.h"
 #include "volsample/render/coverage.h"
@@ -100,6 +101,7 @@ ReconstructedField::ReconstructedField(const Volume& volume, Reconstruction kind
   }
   outside_ = map(0.0);
   smoothNormals_ = volume.dtype() != DType::Float32;
+  fitNormals_ = volume.dtype() == DType::UInt8;
   std::vector<float>& a = kind_ == Reconstruction::Distance ? samples_ : coef_;
   a.assign(std::size_t(px_ * py_ * pz_), outside_);
   tbb::parallel_for(std::int64_t(0), nz, [&](std::int64_t k) {
@@ -150,6 +152,15 @@ double ReconstructedField::value(const Vec3& c) const {
 Vec3 ReconstructedField::gradient(const Vec3& c) const {
   if (!inDomain(c, volume_->grid())) return Vec3(0.0);
   const Vec3 f = glm::floor(c);
+  if (kind_ == Reconstruction::Distance && fitNormals_) {
+    // 8-bit rounding: the robust plane through the 6^3 voxels around c
+    // (robust_gradient.h); the padding (3 a side) holds its reach.
+    const auto i = static_cast<std::int64_t>(f.x) - 2, j = static_cast<std::int64_t>(f.y) - 2,
+               k = static_cast<std::int64_t>(f.z) - 2;
+    return fitPlaneGradient(
+        &samples_[std::size_t((i + kPad) + px_ * ((j + kPad) + py_ * (k + kPad)))], px_, px_ * py_,
+        c - f, sMax_ - 1e-6);
+  }
   double w[3][4], dw[3][4];
   // The distance field's normals: Catmull-Rom's gradient where the voxels are
   // exact (float32), the B-spline approximant's where they are rounded: its

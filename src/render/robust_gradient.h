@@ -1,0 +1,28 @@
+// The gradient of a rounded distance field (uint8 voxels) at a point: a
+// robust, Gaussian-weighted least-squares plane through the 6x6x6 voxels
+// around it (reconstruction.cpp, "distance" on uint8 voxels).
+//
+// Why: 8-bit rounding of D moves each voxel's inverted distance by up to
+// 1/(510 H'(s)), so a 4^3 derivative stencil's normals stay noisy (0.31° on
+// the r = 40 sphere). The plane fit averages over more voxels (sigma 0.8
+// voxel), leaves out the clamped ones (D at 0 or 1, whose distance is only a
+// bound), and reweights twice by the residual (Cauchy, scale 0.08 voxel) so
+// that voxels across a nearby crease, which no single plane fits, drop out.
+//
+// Contract. fitPlaneGradient(p, sy, sz, t, clamp) fits v = a + g.(x - c) to
+// the 6^3 values p[i + sy j + sz k] (i, j, k in 0..5: the voxels from
+// floor(c) - 2 to floor(c) + 3 on each axis, t = c - floor(c)) and returns g,
+// d v / d index. Values with |v| >= clamp are left out; zero when the rest
+// cannot fix a plane. Exact for a linear field; deterministic.
+#pragma once
+
+#include <cstdint>
+
+#include "volsample/core/math.h"
+
+namespace vs {
+
+Vec3 fitPlaneGradient(const float* p, std::int64_t sy, std::int64_t sz, const Vec3& t,
+                      double clamp);
+
+}  // namespace vs

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "volsample/core/error.h"
 #include "volsample/shapes/csg.h"
 
 namespace vs {
+bool vsTraceDebug = false;
 
 DiscreteTracerOptions DiscreteTracerOptions::from(const RenderSettings& s) {
   DiscreteTracerOptions o;
@@ -102,6 +104,10 @@ DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const S
             : Reconstruction::Cubic;
     field_ = std::make_shared<ReconstructedField>(sampler.volume(), kind, options.profile);
     distanceMarch_ = kind == Reconstruction::Distance;
+    // |grad s| <= 1: a sample more than a step (and the stand-in's margin of
+    // a quarter voxel) outside the surface cannot neighbour a hidden crossing.
+    if (distanceMarch_)
+      peakFloor_ = (*options.profile)(-field_->level(minThreshold_) + options.step + 0.25);
   }
 }
 
@@ -173,7 +179,7 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   TraceResult r;
   const double tauMin = minThreshold_;
   double prevT = tmin, prevD = 0.0;
-  bool havePrev = false, escaping = fromSurface, found = false;
+  bool havePrev = false, escaping = fromSurface, found = false, peakHit = false;
   double runMin = 2.0, tEscaped = tmin;
   double t1s = 0, d1s = -1, t2s = 0, d2s = -1;  // the last two samples, for peaks
   double hitA = 0, hitB = 0, dA = 0, dB = 0;
@@ -182,6 +188,11 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   const double skipBelow = nearMisses ? 0.0 : tauMin;
   march(*this, skip_, options_.skipEmpty, ray, tmin, tmax, stepWorld_, skipBelow, counters.samples,
         [&](double t, double D, bool contiguous) {
+          if (vsTraceDebug) {
+            const Vec3 ix = IndexRay(sampler_->grid(), ray).at(t);
+            fprintf(stderr, "  t %g D %g contig %d v %g idx %g %g %g\n", t, D, contiguous,
+                    field_->value(ix), ix.x, ix.y, ix.z);
+          }
           if (!contiguous) d1s = d2s = -1, havePrev = false;
           if (escaping) {
             runMin = std::min(runMin, D);
@@ -204,6 +215,18 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
               return false;
             }
           }
+          // A peak of the samples below the threshold: the field's own peak
+          // between them may cross it (a ray grazing an edge, whose chord
+          // through the solid is shorter than a step).
+          if (distanceMarch_ && contiguous && d2s >= 0.0 && d1s >= d2s && d1s >= D &&
+              d1s >= peakFloor_ && d1s < tauMin) {
+            double tp;
+            if (peakCrossing(ray, t2s, t, tauMin, &tp, counters)) {
+              found = peakHit = true;
+              hitA = t2s, hitB = tp, hitObject = owner(ray.at(tp));
+              return false;
+            }
+          }
           // Sec. 3: a near miss is a local density maximum below the threshold.
           if (nearMisses && d2s >= 0.0 && d1s > d2s && d1s > D) {
             double tp, dp;
@@ -223,6 +246,16 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   // interpolation inside the final bracket.
   const double tau = thresholds_[hitObject];
   const IndexRay ir(sampler_->grid(), ray);
+  if (peakHit) {
+    // The field's crossing before its peak at hitB (refine brackets it).
+    if (!refine(ray, std::max(tEscaped, hitA - stepWorld_), hitB - stepWorld_, tau, &r.t, counters))
+      r.t = hitB;
+    r.hit = true;
+    r.position = ray.at(r.t);
+    r.object = hitObject;
+    if (r.nearT >= r.t) r.nearRatio = 0.0, r.nearObject = -1;
+    return r;
+  }
   double a = hitA, b = hitB;
   for (int level = 0; level < options_.bisectionLevels; ++level) {
     const double m = 0.5 * (a + b);
@@ -287,7 +320,15 @@ bool DiscreteTracer::refine(const Ray& ray, double tLo, double tGuess, double ta
   // hit the two crossings lie far apart along the ray).
   double hi = tGuess + stepWorld_, ghi = g(hi);
   for (int n = 0; n < 4 && ghi < 0.0; ++n) hi += stepWorld_, ghi = g(hi);
-  if (ghi < 0.0) return false;
+  if (ghi < 0.0) {
+    // Never inside ahead: the field may still peak inside near the guess (a
+    // chord through an edge shorter than a step).
+    double tp;
+    if (!peakCrossing(ray, std::max(tLo, tGuess - stepWorld_), tGuess + stepWorld_, tau, &tp,
+                      counters))
+      return false;
+    hi = tp, ghi = g(hi);
+  }
   double lo = std::max(tLo, tGuess - stepWorld_), glo = g(lo);
   for (int n = 0; n < 8 && glo >= 0.0 && lo > tLo; ++n)
     lo = std::max(tLo, lo - stepWorld_), glo = g(lo);
@@ -313,6 +354,28 @@ bool DiscreteTracer::refine(const Ray& ray, double tLo, double tGuess, double ta
     }
   }
   *t = m;
+  return true;
+}
+
+bool DiscreteTracer::peakCrossing(const Ray& ray, double a, double b, double tau, double* t,
+                                  TraceCounters& counters) const {
+  const IndexRay ir(sampler_->grid(), ray);
+  const double level = field_->level(tau);
+  auto g = [&](double u) {
+    ++counters.samples;
+    return field_->value(ir.at(u)) - level;
+  };
+  constexpr double kInvPhi = 0.6180339887498949;
+  double x1 = b - kInvPhi * (b - a), x2 = a + kInvPhi * (b - a);
+  double g1 = g(x1), g2 = g(x2);
+  for (int it = 0; it < 24 && g1 < 0.0 && g2 < 0.0; ++it) {
+    if (g1 < g2)
+      a = x1, x1 = x2, g1 = g2, x2 = a + kInvPhi * (b - a), g2 = g(x2);
+    else
+      b = x2, x2 = x1, g2 = g1, x1 = b - kInvPhi * (b - a), g1 = g(x1);
+  }
+  if (g1 < 0.0 && g2 < 0.0) return false;
+  *t = g1 >= g2 ? x1 : x2;
   return true;
 }
 

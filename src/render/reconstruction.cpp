@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <functional>
 
+#include "crease_model.h"
 #include "cubic_weights.h"
 #include "robust_gradient.h"
 #include "volsample/core/error.h"
@@ -111,6 +113,45 @@ ReconstructedField::ReconstructedField(const Volume& volume, Reconstruction kind
             map(volume.density(g.linear(i, j, k)));
   });
   if (kind_ != Reconstruction::Distance) prefilter(coef_, px_, py_, pz_);
+  if (kind_ == Reconstruction::Distance && !getenv("VS_NOCREASE")) {
+    crease_ = std::make_shared<const CreaseModel>(samples_, px_, py_, kPad, g.dims.data(),
+                                                  creaseParams(volume.dtype()));
+    if (getenv("VS_DEBUG")) fprintf(stderr, "crease cells %zu\n", crease_->cells());
+  }
+}
+
+CreaseParams ReconstructedField::creaseParams(DType dtype) const {
+  CreaseParams p;
+  auto env = [](const char* n, double d) { return getenv(n) ? atof(getenv(n)) : d; };
+  {
+    // Trusted where one step of the stored value moves s by under 0.03 voxel
+    // (float32: a step of 1e-5, the profile table's own flat tails).
+    const double step = dtype == DType::UInt8    ? 1.0 / 255.0
+                        : dtype == DType::UInt16 ? 1.0 / 65535.0
+                                                 : 1e-5;
+    const double maxDs = env("VS_MAXDS", 0.03);
+    double lim = sMax_;
+    for (double s = 0.0; s < sMax_; s += 0.01) {
+      const double slope = std::min(profileAt(-s - 0.01) - profileAt(-s + 0.01),
+                                    profileAt(s - 0.01) - profileAt(s + 0.01)) /
+                           0.02;
+      if (!(step / slope < maxDs)) {
+        lim = s;
+        break;
+      }
+    }
+    p.valid = std::min(lim, sMax_ - 1e-3);
+    if (dtype == DType::UInt8) p.kink = 0.15, p.fitTol = 0.04, p.envTol = 0.05, p.mergeTol = 0.05;
+  }
+  p.valid = env("VS_VALID", p.valid);
+  p.kink = env("VS_KINK", p.kink);
+  p.fitTol = env("VS_FIT", p.fitTol);
+  p.curvTol = env("VS_CURV", p.curvTol);
+  p.refitCurvTol = env("VS_RECURV", p.refitCurvTol);
+  p.envTol = env("VS_ENV", p.envTol);
+  p.mergeTol = env("VS_MERGE", p.mergeTol);
+  if (getenv("VS_DEBUG")) fprintf(stderr, "valid %g kink %g\n", p.valid, p.kink);
+  return p;
 }
 
 float ReconstructedField::raw(const std::vector<float>& a, std::int64_t i, std::int64_t j,
@@ -127,6 +168,8 @@ bool inDomain(const Vec3& c, const Grid& g) {
 
 double ReconstructedField::value(const Vec3& c) const {
   if (!inDomain(c, volume_->grid())) return outside_;
+  double crease;
+  if (crease_ && crease_->find(c, &crease, nullptr)) return crease;
   const Vec3 f = glm::floor(c);
   double w[3][4], dw[3][4];
   const bool cr = kind_ == Reconstruction::Distance;
@@ -152,6 +195,9 @@ double ReconstructedField::value(const Vec3& c) const {
 Vec3 ReconstructedField::gradient(const Vec3& c) const {
   if (!inDomain(c, volume_->grid())) return Vec3(0.0);
   const Vec3 f = glm::floor(c);
+  double crease;
+  Vec3 creaseGradient;
+  if (crease_ && crease_->find(c, &crease, &creaseGradient)) return creaseGradient;
   if (kind_ == Reconstruction::Distance && fitNormals_) {
     // 8-bit rounding: the robust plane through the 6^3 voxels around c
     // (robust_gradient.h); the padding (3 a side) holds its reach.
@@ -214,6 +260,8 @@ double ReconstructedField::trilinearRaw(const Vec3& c) const {
 double ReconstructedField::marchDensity(const Vec3& ijk) const {
   // H decreasing and the trilinear distance at least its smallest corner: the
   // result never exceeds the cell's largest voxel density (the skip grid's bound).
+  double crease;
+  if (crease_ && crease_->find(ijk, &crease, nullptr)) return profileAt(-crease);
   return profileAt(-trilinearRaw(ijk));
 }
 

@@ -11,9 +11,9 @@ constexpr double kSigma = 0.8;    // Gaussian weight, voxels
 constexpr double kScale = 0.08;   // Cauchy residual scale, voxels
 constexpr int kReweightings = 2;  // passes after the first fit
 
-// Solves the 4x4 normal equations (symmetric positive definite) in place;
-// false when singular (too few voxels to fix a plane).
-bool solve4(double M[4][4], double b[4], double x[4]) {
+}  // namespace
+
+bool solveNormalEquations4(double M[4][4], double b[4], double x[4]) {
   for (int r = 0; r < 4; ++r) {
     if (!(M[r][r] > 1e-12)) return false;
     for (int q = r + 1; q < 4; ++q) {
@@ -29,8 +29,6 @@ bool solve4(double M[4][4], double b[4], double x[4]) {
   }
   return true;
 }
-
-}  // namespace
 
 Vec3 fitPlaneGradient(const float* p, std::int64_t sy, std::int64_t sz, const Vec3& t,
                       double clamp) {
@@ -66,7 +64,8 @@ Vec3 fitPlaneGradient(const float* p, std::int64_t sy, std::int64_t sz, const Ve
     for (int r = 0; r < 4; ++r)
       for (int q = 0; q < r; ++q) M[r][q] = M[q][r];
     double x[4];
-    if (!solve4(M, b, x)) return pass == 0 ? Vec3(0.0) : Vec3(sol[1], sol[2], sol[3]);
+    if (!solveNormalEquations4(M, b, x))
+      return pass == 0 ? Vec3(0.0) : Vec3(sol[1], sol[2], sol[3]);
     for (int r = 0; r < 4; ++r) sol[r] = x[r];
   }
   return Vec3(sol[1], sol[2], sol[3]);

@@ -22,6 +22,10 @@
 
 namespace vs {
 
+/// Solves the 4x4 normal equations M x = b of a plane fit (symmetric positive
+/// definite; M and b are overwritten); false when singular.
+bool solveNormalEquations4(double M[4][4], double b[4], double x[4]);
+
 Vec3 fitPlaneGradient(const float* p, std::int64_t sy, std::int64_t sz, const Vec3& t,
                       double clamp);
 

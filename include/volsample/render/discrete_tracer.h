@@ -122,6 +122,11 @@ class DiscreteTracer : public Tracer {
   // tau), searched from tLo on; false when it has none there.
   bool refine(const Ray& ray, double tLo, double tGuess, double tau, double* t,
               TraceCounters& counters) const;
+  // The reconstruction's maximum along the ray in [a, b] (golden section);
+  // true, with *t its position, when it reaches the level of threshold tau.
+  bool peakCrossing(const Ray& ray, double a, double b, double tau, double* t,
+                    TraceCounters& counters) const;
+  double peakFloor_ = 2.0;  // the least sample peak that can hide a crossing
 };
 
 }  // namespace vs

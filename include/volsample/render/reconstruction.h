@@ -45,6 +45,9 @@
 
 namespace vs {
 
+class CreaseModel;
+struct CreaseParams;
+
 enum class Reconstruction { Trilinear, Cubic, Distance };
 
 /// One entry of the reconstruction registry: what the CLI, Python and the
@@ -80,18 +83,20 @@ class ReconstructedField {
   float raw(const std::vector<float>& a, std::int64_t i, std::int64_t j, std::int64_t k) const;
   double trilinearRaw(const Vec3& ijk) const;
   double profileAt(double s) const { return (*H_)(s); }
+  CreaseParams creaseParams(DType dtype) const;
 
   const Volume* volume_;
   Reconstruction kind_;
   const DensityTable* H_ = nullptr;
-  std::int64_t px_ = 0, py_ = 0, pz_ = 0;  // padded dims
-  float outside_ = 0.0f;                   // the field beyond the grid
-  bool smoothNormals_ = false;             // distance, rounded voxels: B-spline gradient
-  bool fitNormals_ = false;                // distance, uint8: robust plane fit (6^3)
-  std::vector<float> samples_;             // distance: -s per voxel (padded)
-  std::vector<float> coef_;                // B-spline coefficients (padded)
-  double sMax_ = 0.0;                      // the profile's support: |s| clamp
-  std::vector<float> inverse_;             // D -> -s table (distance)
+  std::int64_t px_ = 0, py_ = 0, pz_ = 0;      // padded dims
+  float outside_ = 0.0f;                       // the field beyond the grid
+  bool smoothNormals_ = false;                 // distance, rounded voxels: B-spline gradient
+  bool fitNormals_ = false;                    // distance, uint8: robust plane fit (6^3)
+  std::vector<float> samples_;                 // distance: -s per voxel (padded)
+  std::vector<float> coef_;                    // B-spline coefficients (padded)
+  double sMax_ = 0.0;                          // the profile's support: |s| clamp
+  std::vector<float> inverse_;                 // D -> -s table (distance)
+  std::shared_ptr<const CreaseModel> crease_;  // distance: sharp edges (crease_model.h)
 };
 
 }  // namespace vs

@@ -16,7 +16,6 @@
 #include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
-extern bool vsTraceDebug;
 
 namespace {
 
@@ -63,7 +62,6 @@ struct Study {
     to.normals = o.normals;
     to.cubicHits = o.cubicHits;
     to.reconstruction = o.reconstruction;
-    if (getenv("VS_NOSKIP")) to.skipEmpty = false;
     if (o.model == Model::Distance)
       to.profile = &Eq1Tables::forFilter(Filter(o.filter))->halfSpace();
     tracer =
@@ -207,10 +205,6 @@ AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
         rep.surfaceError[i] = float(se);
         if (e.hit) {
           rep.kind[i] = 1;
-          if (getenv("VS_DEBUG") && se > 0.1) {
-            const Vec3 q = toLocal * (r.position - o.center);
-            fprintf(stderr, "HE %g local %g %g %g\n", se, q.x, q.y, q.z);
-          }
           rep.intersectionError[i] = float(std::abs(r.t - e.t));
           accumulate(rep.intersection, std::abs(r.t - e.t));
           accumulate(rep.surface, se);
@@ -236,11 +230,6 @@ AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
           rep.kind[i] = 2;
           ++rep.falseHits;
           accumulate(rep.falseHitDistance, se);
-          if (getenv("VS_DEBUG") && se > 0.2) {
-            const Vec3 q = toLocal * (r.position - o.center);
-            fprintf(stderr, "FH %g at %g %g %g local %g %g %g\n", se, r.position.x, r.position.y,
-                    r.position.z, q.x, q.y, q.z);
-          }
         }
       } else if (e.hit) {
         rep.kind[i] = 3;
@@ -255,12 +244,6 @@ AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
             a = m1;
         }
         const double depth = -box->signedDistance(ray.at(0.5 * (a + b)));
-        if (getenv("VS_DEBUG") && depth > 0.1) {
-          const Vec3 q = toLocal * (ray.at(0.5 * (a + b)) - o.center);
-          const Vec3 ix = tracer.sampler().grid().indexFromWorld(ray.at(0.5 * (a + b)));
-          fprintf(stderr, "FM %g local %g %g %g index %g %g %g\n", depth, q.x, q.y, q.z, ix.x, ix.y,
-                  ix.z); if (depth > 0.155) { vsTraceDebug = true; tracer.trace(ray, 0.0, inf, false, false, counters); vsTraceDebug = false; }
-        }
         rep.surfaceError[i] = float(depth);
         accumulate(rep.falseMissDepth, depth);
       }

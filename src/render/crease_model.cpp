@@ -75,13 +75,6 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
         const int n = agrees(g, v0, 1, none);
         if (n > best) best = n, bestG = g;
       }
-  if (getenv("VS_VOX")) {
-    std::int64_t q[3];
-    sscanf(getenv("VS_VOX"), "%ld %ld %ld", &q[0], &q[1], &q[2]);
-    if (std::abs(i - q[0]) <= 1 && std::abs(j - q[1]) <= 1 && std::abs(k - q[2]) <= 1)
-      fprintf(stderr, "vox %ld %ld %ld v %g best %d g %g %g %g\n", i, j, k, v0, best, bestG.x,
-              bestG.y, bestG.z);
-  }
   if (best < 8) return out;
   // Least squares over the agreeing voxels of the 5^3 (offsets from the
   // voxel), then twice more over those that agree with the refit within a
@@ -110,6 +103,7 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
     if (n < 8 || !solveNormalEquations4(M, b, x)) return out;
     a0 = x[0], g = Vec3(x[1], x[2], x[3]);
   }
+  if (!(std::abs(glm::length(g * p.metric) - 1.0) < p.normTol)) return out;
   out.ok = true;
   out.a = x[0];
   out.g = g;
@@ -153,8 +147,6 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
             }
       }
   marked = {};
-  if (getenv("VS_DEBUG")) fprintf(stderr, "candidate cells %zu\n", creaseCells.size());
-  std::size_t rej[4] = {0, 0, 0, 0};
   std::sort(creaseCells.begin(), creaseCells.end());
   // (3): tangent planes, once per voxel that a crease cell's stencil reads.
   std::unordered_map<std::int64_t, Fit> fits;
@@ -167,18 +159,10 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
   // (4): per crease cell, the envelope's side (the sign of the kink: v = -s
   // of a convex solid is concave), the planes that keep to it at every voxel
   // of the 4^3, merged.
-  static std::int64_t probe[3] = {-99, -99, -99};
-  if (getenv("VS_PROBE"))
-    sscanf(getenv("VS_PROBE"), "%ld %ld %ld", &probe[0], &probe[1], &probe[2]);
   for (const std::int64_t key : creaseCells) {
     const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1,
                        ck = key / ((nx + 2) * (ny + 2)) - 1;
     const Vec3 centre(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
-    const bool dbg = std::abs(ci - probe[0]) <= 1 && std::abs(cj - probe[1]) <= 1 &&
-                     std::abs(ck - probe[2]) <= 1;
-    auto say = [&](const char* w) {
-      if (dbg) fprintf(stderr, "cell %ld %ld %ld: %s\n", ci, cj, ck, w);
-    };
     // Only near the surface (a corner within 1.5 of it): farther out the
     // stencil is mostly clamped and Catmull-Rom stays below the surface level.
     double nearest = 1e9;
@@ -187,8 +171,6 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
       if (!std::isnan(v)) nearest = std::min(nearest, std::abs(v));
     }
     if (nearest > 1.5) {
-      ++rej[2];
-      say("far");
       continue;
     }
     double kinkSum = 0.0;
@@ -204,8 +186,6 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
             if (std::abs(sd) > p.kink) kinkSum += sd;  // NaN fails the test
         }
     if (kinkSum == 0.0) {
-      ++rej[3];
-      say("nokink");
       continue;
     }
     const bool lower = kinkSum < 0.0;
@@ -227,9 +207,9 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
       int n = 0;
     };
     std::vector<Merged> merged;
-    for (std::int64_t k = ck - 1; k <= ck + 2; ++k)
-      for (std::int64_t j = cj - 1; j <= cj + 2; ++j)
-        for (std::int64_t i = ci - 1; i <= ci + 2; ++i) {
+    for (std::int64_t k = ck - 2; k <= ck + 3; ++k)
+      for (std::int64_t j = cj - 2; j <= cj + 3; ++j)
+        for (std::int64_t i = ci - 2; i <= ci + 3; ++i) {
           const Fit& fit = planeAt(i, j, k);
           if (!fit.ok || !keeps(fit.g, fit.a - glm::dot(fit.g, Vec3(i, j, k)))) continue;
           const double atCentre = fit.a + glm::dot(fit.g, centre - Vec3(i, j, k));
@@ -242,8 +222,6 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
           same->g += fit.g, same->atCentre += atCentre, ++same->n;
         }
     if (merged.size() < 2 || merged.size() > 16) {
-      ++rej[merged.size() < 2 ? 0 : 1];
-      say(merged.size() < 2 ? "<2" : ">16");
       continue;
     }
     std::vector<Plane> planes;
@@ -271,26 +249,13 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
           consistent = solidSide ? std::abs(env - v) <= p.envTol
                                  : (lower ? env < p.envTol : env > -p.envTol);
         }
-    static const bool noCheck = getenv("VS_NOCHECK");
-    if (!consistent && !noCheck) {
-      ++rej[3];
-      say("inconsistent");
+    if (!consistent) {
       continue;
     }
     cells_.emplace(key, Cell{std::uint32_t(planes_.size()), std::uint16_t(planes.size()), lower});
     planes_.insert(planes_.end(), planes.begin(), planes.end());
-    if (dbg) {
-      fprintf(stderr, "cell %ld %ld %ld: ok %zu planes lower %d\n", ci, cj, ck, planes.size(),
-              lower);
-      for (auto& pl : planes)
-        fprintf(stderr, "   g %g %g %g a@c %g\n", pl.g.x, pl.g.y, pl.g.z,
-                pl.a + glm::dot(pl.g, centre));
-    }
     bits_[std::size_t(key / 64)] |= std::uint64_t(1) << (key % 64);
   }
-  if (getenv("VS_DEBUG"))
-    fprintf(stderr, "rejected: <2 %zu, >16 %zu, both %zu, neither %zu\n", rej[0], rej[1], rej[2],
-            rej[3]);
 }
 
 bool CreaseModel::find(const Vec3& c, double* value, Vec3* gradient) const {

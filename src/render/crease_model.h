@@ -48,6 +48,10 @@ struct CreaseParams {
   double refitCurvTol = 0.005;  // the same for the refits
   double envTol = 0.02;         // an envelope's planes may cross a voxel by this
   double mergeTol = 0.02;
+  // A signed distance has a unit gradient: |g * metric| within normTol of 1
+  // (metric = voxel unit / spacing per axis), else the plane is a secant.
+  Vec3 metric{1.0};
+  double normTol = 0.02;
 };
 
 class CreaseModel {

@@ -2,14 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
 #include "volsample/core/error.h"
 #include "volsample/shapes/csg.h"
 
 namespace vs {
-bool vsTraceDebug = false;
 
 DiscreteTracerOptions DiscreteTracerOptions::from(const RenderSettings& s) {
   DiscreteTracerOptions o;
@@ -188,11 +186,6 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   const double skipBelow = nearMisses ? 0.0 : tauMin;
   march(*this, skip_, options_.skipEmpty, ray, tmin, tmax, stepWorld_, skipBelow, counters.samples,
         [&](double t, double D, bool contiguous) {
-          if (vsTraceDebug) {
-            const Vec3 ix = IndexRay(sampler_->grid(), ray).at(t);
-            fprintf(stderr, "  t %g D %g contig %d v %g idx %g %g %g\n", t, D, contiguous,
-                    field_->value(ix), ix.x, ix.y, ix.z);
-          }
           if (!contiguous) d1s = d2s = -1, havePrev = false;
           if (escaping) {
             runMin = std::min(runMin, D);

@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <functional>
 
 #include "crease_model.h"
@@ -113,23 +112,26 @@ ReconstructedField::ReconstructedField(const Volume& volume, Reconstruction kind
             map(volume.density(g.linear(i, j, k)));
   });
   if (kind_ != Reconstruction::Distance) prefilter(coef_, px_, py_, pz_);
-  if (kind_ == Reconstruction::Distance && !getenv("VS_NOCREASE")) {
+  if (kind_ == Reconstruction::Distance) {
     crease_ = std::make_shared<const CreaseModel>(samples_, px_, py_, kPad, g.dims.data(),
                                                   creaseParams(volume.dtype()));
-    if (getenv("VS_DEBUG")) fprintf(stderr, "crease cells %zu\n", crease_->cells());
   }
 }
 
 CreaseParams ReconstructedField::creaseParams(DType dtype) const {
   CreaseParams p;
-  auto env = [](const char* n, double d) { return getenv(n) ? atof(getenv(n)) : d; };
+  // Exact distances (float32) fit their faces' planes tightly; 8-bit ones
+  // within their rounding.
+  if (dtype == DType::Float32) p.fitTol = 0.003, p.refitCurvTol = 0.002;
+  if (dtype == DType::UInt8)
+    p.kink = 0.15, p.fitTol = 0.04, p.envTol = 0.05, p.mergeTol = 0.05, p.normTol = 0.05;
   {
     // Trusted where one step of the stored value moves s by under 0.03 voxel
     // (float32: a step of 1e-5, the profile table's own flat tails).
     const double step = dtype == DType::UInt8    ? 1.0 / 255.0
                         : dtype == DType::UInt16 ? 1.0 / 65535.0
                                                  : 1e-5;
-    const double maxDs = env("VS_MAXDS", 0.03);
+    const double maxDs = 0.03;
     double lim = sMax_;
     for (double s = 0.0; s < sMax_; s += 0.01) {
       const double slope = std::min(profileAt(-s - 0.01) - profileAt(-s + 0.01),
@@ -141,16 +143,9 @@ CreaseParams ReconstructedField::creaseParams(DType dtype) const {
       }
     }
     p.valid = std::min(lim, sMax_ - 1e-3);
-    if (dtype == DType::UInt8) p.kink = 0.15, p.fitTol = 0.04, p.envTol = 0.05, p.mergeTol = 0.05;
   }
-  p.valid = env("VS_VALID", p.valid);
-  p.kink = env("VS_KINK", p.kink);
-  p.fitTol = env("VS_FIT", p.fitTol);
-  p.curvTol = env("VS_CURV", p.curvTol);
-  p.refitCurvTol = env("VS_RECURV", p.refitCurvTol);
-  p.envTol = env("VS_ENV", p.envTol);
-  p.mergeTol = env("VS_MERGE", p.mergeTol);
-  if (getenv("VS_DEBUG")) fprintf(stderr, "valid %g kink %g\n", p.valid, p.kink);
+  const Grid& grid = volume_->grid();
+  p.metric = Vec3(grid.voxelUnit()) / grid.spacing;
   return p;
 }
 

@@ -130,6 +130,20 @@ TEST(Reconstruction, DistanceProfileNeedsTheVolumesProvenance) {
   EXPECT_EQ(distanceProfile(in, s.volume, *tables), nullptr);
 }
 
+// The issue's geometry, as `volsample accuracy` sets it: 96^3, r = 40 or a
+// side of 40, centred off the lattice.
+AccuracyOptions issueStudy(DType dtype) {
+  AccuracyOptions o;
+  o.dims = 96;
+  o.radius = 40;
+  o.cubeSide = 40;
+  o.center = Vec3(48.0) + Vec3(-0.27, 0.41, -0.12);
+  o.width = 128;
+  o.dtype = dtype;
+  o.reconstruction = Reconstruction::Distance;
+  return o;
+}
+
 AccuracyOptions smallSphere(DType dtype, Reconstruction r) {
   AccuracyOptions o;
   o.dims = 48;
@@ -156,6 +170,33 @@ TEST(Accuracy, DistanceReconstructionMeetsTheUint8HitTargetAndBeatsTrilinear) {
   EXPECT_LT(d.surface.max, 0.01);  // issue 21's uint8 hit target
   EXPECT_LT(d.surface.max, 0.6 * t.surface.max);
   EXPECT_LT(d.normal.max, t.normal.max);
+}
+
+TEST(Accuracy, DistanceReconstructionMeetsTheUint8NormalTarget) {
+  // The robust plane fit over 6^3 voxels (robust_gradient.h) on the issue's
+  // sphere (r = 40, oblique): under issue 21's 0.3°, with margin.
+  const AccuracyReport d = sphereAccuracy(issueStudy(DType::UInt8));
+  EXPECT_GT(d.normal.count, 8000u);
+  EXPECT_LT(d.normal.max, 0.25);
+  EXPECT_LT(d.surface.max, 0.01);
+}
+
+TEST(Accuracy, CreasesAreTracedWithinATenthOfAVoxel) {
+  // Issue 21's cube (side 40, rotated about an oblique axis, oblique view):
+  // hits, false hits and false misses within 0.1 voxel of the true cube, for
+  // uint8 and float32, where the trilinear field misses by 0.3-0.4.
+  for (DType dtype : {DType::UInt8, DType::Float32}) {
+    AccuracyOptions o = issueStudy(dtype);
+    const AccuracyReport d = cubeAccuracy(o);
+    EXPECT_GT(d.edgeSurface.count, 1000u);
+    EXPECT_LT(d.surface.max, 0.1) << dtypeName(dtype);
+    EXPECT_LT(d.edgeSurface.max, 0.1) << dtypeName(dtype);
+    EXPECT_LT(d.falseHits ? d.falseHitDistance.max : 0.0, 0.1) << dtypeName(dtype);
+    EXPECT_LT(d.falseMisses ? d.falseMissDepth.max : 0.0, 0.1) << dtypeName(dtype);
+    o.reconstruction = Reconstruction::Trilinear;
+    const AccuracyReport t = cubeAccuracy(o);
+    EXPECT_GT(t.falseMissDepth.max, 0.2) << dtypeName(dtype);  // what the creases cost before
+  }
 }
 
 TEST(Accuracy, CubeStudyMeasuresEdgesAgainstTheExactBox) {

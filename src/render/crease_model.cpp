@@ -1,16 +1,19 @@
 #include "crease_model.h"
 
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <cstdio>
+#include <cstdlib>
 
 #include "robust_gradient.h"
 
 namespace vs {
 
-namespace {
+namespace crease_detail {
 
 // The padded distances with validity: what the crease model reads.
 struct Field {
@@ -40,31 +43,31 @@ struct Fit {
 Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
                  const CreaseParams& p) {
   Fit out;
-  const double v0 = f.at(i, j, k);
+  // The 5^3 around the voxel, read once (NaN where untrusted).
+  double n5[5][5][5];
+  for (int dz = 0; dz < 5; ++dz)
+    for (int dy = 0; dy < 5; ++dy)
+      for (int dx = 0; dx < 5; ++dx) n5[dz][dy][dx] = f.at(i + dx - 2, j + dy - 2, k + dz - 2);
+  const double v0 = n5[2][2][2];
   if (std::isnan(v0)) return out;
-  const std::int64_t c[3] = {i, j, k};
   // Per axis: backward, forward and central differences (NaN when unusable).
+  const double lo[3] = {n5[2][2][1], n5[2][1][2], n5[1][2][2]};
+  const double hi[3] = {n5[2][2][3], n5[2][3][2], n5[3][2][2]};
   double d[3][3];
-  for (int a = 0; a < 3; ++a) {
-    std::int64_t lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
-    --lo[a], ++hi[a];
-    const double vl = f.at(lo[0], lo[1], lo[2]), vh = f.at(hi[0], hi[1], hi[2]);
-    d[a][0] = v0 - vl, d[a][1] = vh - v0, d[a][2] = 0.5 * (vh - vl);
-  }
-  auto agrees = [&](const Vec3& g, double a0, int r, auto&& visit) {
+  for (int a = 0; a < 3; ++a)
+    d[a][0] = v0 - lo[a], d[a][1] = hi[a] - v0, d[a][2] = 0.5 * (hi[a] - lo[a]);
+  // How many of the 3^3 agree with the plane through the voxel with gradient g.
+  auto agrees3 = [&](const Vec3& g) {
     int n = 0;
-    for (int dz = -r; dz <= r; ++dz)
-      for (int dy = -r; dy <= r; ++dy)
-        for (int dx = -r; dx <= r; ++dx) {
-          const double v = f.at(i + dx, j + dy, k + dz);
-          if (std::isnan(v)) continue;
-          const Vec3 o(dx, dy, dz);
-          const double e = std::abs(a0 + glm::dot(g, o) - v);
-          if (e < p.fitTol + p.curvTol * glm::dot(o, o)) ++n, visit(o, v);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const double v = n5[dz + 2][dy + 2][dx + 2];
+          const double o2 = double(dx * dx + dy * dy + dz * dz);
+          n += std::abs(v0 + g.x * dx + g.y * dy + g.z * dz - v) < p.fitTol + p.curvTol * o2;
         }
-    return n;
+    return n;  // NaN never agrees
   };
-  auto none = [](const Vec3&, double) {};
   int best = -1;
   Vec3 bestG(0.0);
   for (int cx = 0; cx < 3; ++cx)
@@ -72,7 +75,7 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
       for (int cz = 0; cz < 3; ++cz) {
         const Vec3 g(d[0][cx], d[1][cy], d[2][cz]);
         if (std::isnan(g.x) || std::isnan(g.y) || std::isnan(g.z)) continue;
-        const int n = agrees(g, v0, 1, none);
+        const int n = agrees3(g);
         if (n > best) best = n, bestG = g;
       }
   if (best < 8) return out;
@@ -88,18 +91,19 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
     for (int dz = -2; dz <= 2; ++dz)
       for (int dy = -2; dy <= 2; ++dy)
         for (int dx = -2; dx <= 2; ++dx) {
-          const double v = f.at(i + dx, j + dy, k + dz);
-          if (std::isnan(v)) continue;
-          const Vec3 o(dx, dy, dz);
-          if (!(std::abs(a0 + glm::dot(g, o) - v) < p.fitTol + curv[pass] * glm::dot(o, o)))
-            continue;
+          const double v = n5[dz + 2][dy + 2][dx + 2];
+          const double o2 = double(dx * dx + dy * dy + dz * dz);
+          if (!(std::abs(a0 + g.x * dx + g.y * dy + g.z * dz - v) < p.fitTol + curv[pass] * o2))
+            continue;  // NaN too
           ++n;
-          const double xr[4] = {1.0, o.x, o.y, o.z};
+          const double xr[4] = {1.0, double(dx), double(dy), double(dz)};
           for (int r = 0; r < 4; ++r) {
             b[r] += xr[r] * v;
-            for (int q = 0; q < 4; ++q) M[r][q] += xr[r] * xr[q];
+            for (int q = r; q < 4; ++q) M[r][q] += xr[r] * xr[q];
           }
         }
+    for (int r = 0; r < 4; ++r)
+      for (int q = 0; q < r; ++q) M[r][q] = M[q][r];
     if (n < 8 || !solveNormalEquations4(M, b, x)) return out;
     a0 = x[0], g = Vec3(x[1], x[2], x[3]);
   }
@@ -110,7 +114,35 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
   return out;
 }
 
-}  // namespace
+// Whether a cell can have an envelope at all, before any plane is fitted:
+// the surface may pass it (a corner within sqrt(3)/2 of it, the farthest a
+// point of the cell lies from its nearest corner) and its stencil has a kink.
+bool mayHaveEnvelope(const Field& f, std::int64_t ci, std::int64_t cj, std::int64_t ck,
+                     double kink) {
+  double nearest = 1e9;
+  for (int q = 0; q < 8; ++q) {
+    const double v = f.at(ci + (q & 1), cj + (q >> 1 & 1), ck + (q >> 2));
+    if (!std::isnan(v)) nearest = std::min(nearest, std::abs(v));
+  }
+  if (nearest > 0.9) return false;
+  for (std::int64_t k = ck - 1; k <= ck + 2; ++k)
+    for (std::int64_t j = cj - 1; j <= cj + 2; ++j)
+      for (std::int64_t i = ci - 1; i <= ci + 2; ++i) {
+        const double v = f.at(i, j, k);
+        if (std::abs(f.at(i - 1, j, k) - 2 * v + f.at(i + 1, j, k)) > kink ||
+            std::abs(f.at(i, j - 1, k) - 2 * v + f.at(i, j + 1, k)) > kink ||
+            std::abs(f.at(i, j, k - 1) - 2 * v + f.at(i, j, k + 1)) > kink)
+          return true;  // NaN fails each test
+      }
+  return false;
+}
+
+}  // namespace crease_detail
+
+using crease_detail::Field;
+using crease_detail::Fit;
+using crease_detail::mayHaveEnvelope;
+using crease_detail::tangentPlane;
 
 CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std::int64_t py,
                          int pad, const std::int64_t dims[3], const CreaseParams& p) {
@@ -148,114 +180,174 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
       }
   marked = {};
   std::sort(creaseCells.begin(), creaseCells.end());
-  // (3): tangent planes, once per voxel that a crease cell's stencil reads.
-  std::unordered_map<std::int64_t, Fit> fits;
-  auto planeAt = [&](std::int64_t i, std::int64_t j, std::int64_t k) -> const Fit& {
-    const std::int64_t key = (i + pad) + px * ((j + pad) + py * (k + pad));
-    auto it = fits.find(key);
-    if (it == fits.end()) it = fits.emplace(key, tangentPlane(f, i, j, k, p)).first;
-    return it->second;
-  };
-  // (4): per crease cell, the envelope's side (the sign of the kink: v = -s
-  // of a convex solid is concave), the planes that keep to it at every voxel
-  // of the 4^3, merged.
-  for (const std::int64_t key : creaseCells) {
-    const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1,
-                       ck = key / ((nx + 2) * (ny + 2)) - 1;
-    const Vec3 centre(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
-    // Only near the surface (a corner within 1.5 of it): farther out the
-    // stencil is mostly clamped and Catmull-Rom stays below the surface level.
-    double nearest = 1e9;
-    for (int q = 0; q < 8; ++q) {
-      const double v = f.at(ci + (q & 1), cj + (q >> 1 & 1), ck + (q >> 2));
-      if (!std::isnan(v)) nearest = std::min(nearest, std::abs(v));
-    }
-    if (nearest > 1.5) {
-      continue;
-    }
-    double kinkSum = 0.0;
-    for (std::int64_t k = ck - 1; k <= ck + 2; ++k)
-      for (std::int64_t j = cj - 1; j <= cj + 2; ++j)
-        for (std::int64_t i = ci - 1; i <= ci + 2; ++i) {
-          const double v = f.at(i, j, k);
-          if (std::isnan(v)) continue;
-          const double sx = f.at(i - 1, j, k) - 2 * v + f.at(i + 1, j, k),
-                       sy = f.at(i, j - 1, k) - 2 * v + f.at(i, j + 1, k),
-                       sz = f.at(i, j, k - 1) - 2 * v + f.at(i, j, k + 1);
-          for (double sd : {sx, sy, sz})
-            if (std::abs(sd) > p.kink) kinkSum += sd;  // NaN fails the test
-        }
-    if (kinkSum == 0.0) {
-      continue;
-    }
-    const bool lower = kinkSum < 0.0;
-    // Does a plane keep to the envelope's side at every voxel of the 4^3?
-    auto keeps = [&](const Vec3& g, double a) {
-      for (std::int64_t k = ck - 1; k <= ck + 2; ++k)
-        for (std::int64_t j = cj - 1; j <= cj + 2; ++j)
-          for (std::int64_t i = ci - 1; i <= ci + 2; ++i) {
-            const double v = f.at(i, j, k);
-            if (std::isnan(v)) continue;
-            const double e = a + glm::dot(g, Vec3(i, j, k)) - v;
-            if (lower ? e < -p.envTol : e > p.envTol) return false;
-          }
-      return true;
-    };
-    struct Merged {
-      Vec3 g{0.0};
-      double atCentre = 0.0;
-      int n = 0;
-    };
-    std::vector<Merged> merged;
-    for (std::int64_t k = ck - 2; k <= ck + 3; ++k)
-      for (std::int64_t j = cj - 2; j <= cj + 3; ++j)
-        for (std::int64_t i = ci - 2; i <= ci + 3; ++i) {
-          const Fit& fit = planeAt(i, j, k);
-          if (!fit.ok || !keeps(fit.g, fit.a - glm::dot(fit.g, Vec3(i, j, k)))) continue;
-          const double atCentre = fit.a + glm::dot(fit.g, centre - Vec3(i, j, k));
-          auto same = std::find_if(merged.begin(), merged.end(), [&](const Merged& m) {
-            const Vec3 dg = m.g / double(m.n) - fit.g;
-            return std::max({std::abs(dg.x), std::abs(dg.y), std::abs(dg.z)}) < 0.03 &&
-                   std::abs(m.atCentre / double(m.n) - atCentre) < p.mergeTol;
-          });
-          if (same == merged.end()) same = merged.insert(merged.end(), Merged{});
-          same->g += fit.g, same->atCentre += atCentre, ++same->n;
-        }
-    if (merged.size() < 2 || merged.size() > 16) {
-      continue;
-    }
-    std::vector<Plane> planes;
-    for (const Merged& m : merged) {
-      const Vec3 g = m.g / double(m.n);
-      planes.push_back({m.atCentre / double(m.n) - glm::dot(g, centre), g});
-    }
-    // The envelope is exact on the solid's side of the surface (inside a
-    // convex solid the distance is the largest of its faces'), and on the
-    // other side it must stay there: a plane that no voxel gave (a face of a
-    // corner whose voxels fitted none) would otherwise claim space for the
-    // solid.
-    bool consistent = true;
-    for (std::int64_t k = ck - 1; k <= ck + 2 && consistent; ++k)
-      for (std::int64_t j = cj - 1; j <= cj + 2 && consistent; ++j)
-        for (std::int64_t i = ci - 1; i <= ci + 2 && consistent; ++i) {
-          const double v = f.at(i, j, k);
-          if (std::isnan(v)) continue;
-          double env = lower ? 1e9 : -1e9;
-          for (const Plane& pl : planes) {
-            const double e = pl.a + glm::dot(pl.g, Vec3(i, j, k));
-            env = lower ? std::min(env, e) : std::max(env, e);
-          }
-          const bool solidSide = lower ? v >= 0.0 : v <= 0.0;
-          consistent = solidSide ? std::abs(env - v) <= p.envTol
-                                 : (lower ? env < p.envTol : env > -p.envTol);
-        }
-    if (!consistent) {
-      continue;
-    }
-    cells_.emplace(key, Cell{std::uint32_t(planes_.size()), std::uint16_t(planes.size()), lower});
-    planes_.insert(planes_.end(), planes.begin(), planes.end());
-    bits_[std::size_t(key / 64)] |= std::uint64_t(1) << (key % 64);
+  {
+    std::vector<std::uint8_t> keep(creaseCells.size());
+    tbb::parallel_for(std::size_t(0), creaseCells.size(), [&](std::size_t q) {
+      const std::int64_t key = creaseCells[q];
+      keep[q] = mayHaveEnvelope(f, key % (nx + 2) - 1, (key / (nx + 2)) % (ny + 2) - 1,
+                                key / ((nx + 2) * (ny + 2)) - 1, p.kink);
+    });
+    std::size_t n = 0;
+    for (std::size_t q = 0; q < creaseCells.size(); ++q)
+      if (keep[q]) creaseCells[n++] = creaseCells[q];
+    creaseCells.resize(n);
   }
+  if (getenv("VS_DEBUG")) fprintf(stderr, "DBG cells %zu\n", creaseCells.size());
+  // (3): the tangent planes of every voxel a crease cell's 6^3 reads, once
+  // each, in parallel (the voxels in index order, found by binary search).
+  std::vector<std::int64_t> needed;
+  {
+    std::vector<std::uint8_t> need(samples.size(), 0);
+    for (const std::int64_t key : creaseCells) {
+      const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1,
+                         ck = key / ((nx + 2) * (ny + 2)) - 1;
+      for (std::int64_t k = ck - 2; k <= ck + 3; ++k)
+        for (std::int64_t j = cj - 2; j <= cj + 3; ++j)
+          for (std::int64_t i = ci - 2; i <= ci + 3; ++i)
+            if (f.inside(i, j, k))
+              need[std::size_t((i + pad) + px * ((j + pad) + py * (k + pad)))] = 1;
+    }
+    for (std::size_t q = 0; q < need.size(); ++q)
+      if (need[q]) needed.push_back(std::int64_t(q));
+  }
+  std::vector<Fit> fits(needed.size());
+  tbb::parallel_for(std::size_t(0), needed.size(), [&](std::size_t q) {
+    const std::int64_t key = needed[q];
+    fits[q] = tangentPlane(f, key % px - pad, (key / px) % py - pad, key / (px * py) - pad, p);
+  });
+  const Fit none;
+  auto planeAt = [&](std::int64_t i, std::int64_t j, std::int64_t k) -> const Fit& {
+    if (!f.inside(i, j, k)) return none;
+    const std::int64_t key = (i + pad) + px * ((j + pad) + py * (k + pad));
+    const auto it = std::lower_bound(needed.begin(), needed.end(), key);
+    return it != needed.end() && *it == key ? fits[std::size_t(it - needed.begin())] : none;
+  };
+  // (4): per crease cell, in parallel over runs of cells.
+  struct Out {
+    std::int64_t key;
+    Cell cell;
+    std::vector<Plane> planes;
+  };
+  constexpr std::size_t kRun = 256;
+  const std::size_t runs = (creaseCells.size() + kRun - 1) / kRun;
+  std::vector<std::vector<Out>> outs(runs);
+  tbb::parallel_for(std::size_t(0), runs, [&](std::size_t run) {
+    const std::size_t end = std::min(creaseCells.size(), (run + 1) * kRun);
+    for (std::size_t q = run * kRun; q < end; ++q) {
+      const std::int64_t key = creaseCells[q];
+      Out out{key, {}, {}};
+      if (cellEnvelope(f, key, p, planeAt, &out.cell, &out.planes))
+        outs[run].push_back(std::move(out));
+    }
+  });
+  for (std::vector<Out>& run : outs)
+    for (Out& o : run) {
+      o.cell.first = std::uint32_t(planes_.size());
+      cells_.emplace(o.key, o.cell);
+      planes_.insert(planes_.end(), o.planes.begin(), o.planes.end());
+      bits_[std::size_t(o.key / 64)] |= std::uint64_t(1) << (o.key % 64);
+    }
+}
+
+template <class PlaneAt>
+bool CreaseModel::cellEnvelope(const Field& f, std::int64_t key, const CreaseParams& p,
+                               PlaneAt&& planeAt, Cell* cell, std::vector<Plane>* out) const {
+  const std::int64_t nx = dims_[0], ny = dims_[1];
+  const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1,
+                     ck = key / ((nx + 2) * (ny + 2)) - 1;
+  const Vec3 centre(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
+  // The 6^3 around the cell (voxels ci - 2 .. ci + 3), NaN where untrusted.
+  double v6[6][6][6];
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 6; ++i) v6[k][j][i] = f.at(ci - 2 + i, cj - 2 + j, ck - 2 + k);
+  // Only where the surface may pass (a corner within sqrt(3)/2 of it, the
+  // farthest a point of the cell lies from its nearest corner).
+  double nearest = 1e9;
+  for (int q = 0; q < 8; ++q) {
+    const double v = v6[2 + (q >> 2)][2 + (q >> 1 & 1)][2 + (q & 1)];
+    if (!std::isnan(v)) nearest = std::min(nearest, std::abs(v));
+  }
+  if (nearest > 0.9) return false;
+  // The envelope's side: the sign of the kink (v = -s of a convex solid is
+  // concave, so its second differences are negative).
+  double kinkSum = 0.0;
+  for (int k = 1; k < 5; ++k)
+    for (int j = 1; j < 5; ++j)
+      for (int i = 1; i < 5; ++i) {
+        const double v = v6[k][j][i];
+        for (double sd :
+             {v6[k][j][i - 1] - 2 * v + v6[k][j][i + 1], v6[k][j - 1][i] - 2 * v + v6[k][j + 1][i],
+              v6[k - 1][j][i] - 2 * v + v6[k + 1][j][i]})
+          if (std::abs(sd) > p.kink) kinkSum += sd;  // NaN fails the test
+      }
+  if (kinkSum == 0.0) return false;
+  const bool lower = kinkSum < 0.0;
+  // The tangent planes of the 6^3, merged where they agree.
+  struct Merged {
+    Vec3 g{0.0};
+    double atCentre = 0.0;
+    int n = 0;
+  };
+  std::vector<Merged> merged;
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 6; ++i) {
+        if (std::isnan(v6[k][j][i])) continue;
+        const Vec3 at(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k));
+        const Fit& fit = planeAt(ci - 2 + i, cj - 2 + j, ck - 2 + k);
+        if (!fit.ok) continue;
+        const double atCentre = fit.a + glm::dot(fit.g, centre - at);
+        auto same = std::find_if(merged.begin(), merged.end(), [&](const Merged& m) {
+          const Vec3 dg = m.g / double(m.n) - fit.g;
+          return std::max({std::abs(dg.x), std::abs(dg.y), std::abs(dg.z)}) < 0.03 &&
+                 std::abs(m.atCentre / double(m.n) - atCentre) < p.mergeTol;
+        });
+        if (same == merged.end()) same = merged.insert(merged.end(), Merged{});
+        same->g += fit.g, same->atCentre += atCentre, ++same->n;
+      }
+  // Those that keep to the envelope's side at every voxel of the 4^3.
+  std::vector<Plane>& planes = *out;
+  for (const Merged& m : merged) {
+    const Vec3 g = m.g / double(m.n);
+    const Plane pl{m.atCentre / double(m.n) - glm::dot(g, centre), g};
+    bool keeps = true;
+    for (int k = 1; k < 5 && keeps; ++k)
+      for (int j = 1; j < 5 && keeps; ++j)
+        for (int i = 1; i < 5 && keeps; ++i) {
+          const double v = v6[k][j][i];
+          if (std::isnan(v)) continue;
+          const double e =
+              pl.a +
+              glm::dot(pl.g, Vec3(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k))) - v;
+          keeps = lower ? e >= -p.envTol : e <= p.envTol;
+        }
+    if (keeps) planes.push_back(pl);
+  }
+  if (planes.size() < 2 || planes.size() > 16) return false;
+  // The envelope is exact on the solid's side of the surface (inside a
+  // convex solid the distance is the largest of its faces'), and on the
+  // other side it must stay there: a plane that no voxel gave (a face of a
+  // corner whose voxels fitted none) would otherwise claim space for the
+  // solid.
+  for (int k = 1; k < 5; ++k)
+    for (int j = 1; j < 5; ++j)
+      for (int i = 1; i < 5; ++i) {
+        const double v = v6[k][j][i];
+        if (std::isnan(v)) continue;
+        const Vec3 at(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k));
+        double env = lower ? 1e9 : -1e9;
+        for (const Plane& pl : planes) {
+          const double e = pl.a + glm::dot(pl.g, at);
+          env = lower ? std::min(env, e) : std::max(env, e);
+        }
+        const bool solidSide = lower ? v >= 0.0 : v <= 0.0;
+        const bool ok =
+            solidSide ? std::abs(env - v) <= p.envTol : (lower ? env < p.envTol : env > -p.envTol);
+        if (!ok) return false;
+      }
+  *cell = Cell{0, std::uint16_t(planes.size()), lower};
+  return true;
 }
 
 bool CreaseModel::find(const Vec3& c, double* value, Vec3* gradient) const {

@@ -40,6 +40,10 @@
 
 namespace vs {
 
+namespace crease_detail {
+struct Field;
+}
+
 struct CreaseParams {
   double valid = 2.5;           // |v| below this: a voxel's distance is trusted
   double kink = 0.1;            // a second difference above this flags a voxel
@@ -75,6 +79,10 @@ class CreaseModel {
     std::uint16_t count;
     bool lower;  // the minimum of the planes (a convex solid), else the maximum
   };
+  // The envelope of one crease cell (step 4); false where it has none.
+  template <class PlaneAt>
+  bool cellEnvelope(const crease_detail::Field& f, std::int64_t key, const CreaseParams& p,
+                    PlaneAt&& planeAt, Cell* cell, std::vector<Plane>* planes) const;
   std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) const {
     return (i + 1) + (dims_[0] + 2) * ((j + 1) + (dims_[1] + 2) * (k + 1));
   }

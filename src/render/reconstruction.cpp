@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <functional>
 
 #include "crease_model.h"
@@ -146,6 +147,7 @@ CreaseParams ReconstructedField::creaseParams(DType dtype) const {
   }
   const Grid& grid = volume_->grid();
   p.metric = Vec3(grid.voxelUnit()) / grid.spacing;
+  if (getenv("VS_KINK")) p.kink = atof(getenv("VS_KINK"));
   return p;
 }
 

@@ -22,8 +22,8 @@ namespace vs {
 namespace {
 
 TEST(Reconstruction, NamesParseAndTheRenderKeyIsRead) {
-  for (Reconstruction r :
-       {Reconstruction::Trilinear, Reconstruction::Cubic, Reconstruction::Distance})
+  for (Reconstruction r : {Reconstruction::Trilinear, Reconstruction::Cubic,
+                           Reconstruction::Distance, Reconstruction::Creases})
     EXPECT_EQ(parseReconstruction(reconstructionName(r)), r);
   EXPECT_THROW(parseReconstruction("quintic"), Error);
   EXPECT_EQ(

@@ -6,37 +6,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <cstdio>
-#include <cstdlib>
 
 #include "robust_gradient.h"
 
 namespace vs {
 
 namespace crease_detail {
-
-// The padded distances with validity: what the crease model reads.
-struct Field {
-  const std::vector<float>* a;
-  std::int64_t px, py, pz;
-  int pad;
-  double valid;
-  bool inside(std::int64_t i, std::int64_t j, std::int64_t k) const {
-    return i >= -pad && j >= -pad && k >= -pad && i < px - pad && j < py - pad && k < pz - pad;
-  }
-  // NaN where the distance is not trusted (clamped, beyond the padding).
-  double at(std::int64_t i, std::int64_t j, std::int64_t k) const {
-    if (!inside(i, j, k)) return std::numeric_limits<double>::quiet_NaN();
-    const double v = (*a)[std::size_t((i + pad) + px * ((j + pad) + py * (k + pad)))];
-    return std::abs(v) < valid ? v : std::numeric_limits<double>::quiet_NaN();
-  }
-};
-
-struct Fit {
-  bool ok = false;
-  double a = 0.0;  // value at the voxel
-  Vec3 g{0.0};
-};
 
 // The tangent plane at voxel (i, j, k): the difference stencil most of its
 // 3^3 agrees with, refitted over the agreeing voxels of its 5^3.
@@ -68,9 +43,26 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
         }
     return n;  // NaN never agrees
   };
-  int best = -1;
+  // First the essentially non-oscillatory choice per axis (central where
+  // the axis is straight, else the straighter side); the search over all 27
+  // stencils only when too few neighbours agree with it.
   Vec3 bestG(0.0);
-  for (int cx = 0; cx < 3; ++cx)
+  {
+    auto second = [](double a, double b, double c) {
+      const double e = std::abs(a - 2.0 * b + c);
+      return std::isnan(e) ? std::numeric_limits<double>::infinity() : e;
+    };
+    const double lo2[3] = {n5[2][2][0], n5[2][0][2], n5[0][2][2]};
+    const double hi2[3] = {n5[2][2][4], n5[2][4][2], n5[4][2][2]};
+    for (int a = 0; a < 3; ++a) {
+      const double straight = second(lo[a], v0, hi[a]);
+      bestG[a] = straight < p.fitTol                                      ? d[a][2]
+                 : second(lo2[a], lo[a], v0) <= second(v0, hi[a], hi2[a]) ? d[a][0]
+                                                                          : d[a][1];
+    }
+  }
+  int best = std::isnan(bestG.x + bestG.y + bestG.z) ? -1 : agrees3(bestG);
+  for (int cx = 0; cx < 3 && best < 8; ++cx)
     for (int cy = 0; cy < 3; ++cy)
       for (int cz = 0; cz < 3; ++cz) {
         const Vec3 g(d[0][cx], d[1][cy], d[2][cz]);
@@ -148,7 +140,9 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
                          int pad, const std::int64_t dims[3], const CreaseParams& p) {
   for (int a = 0; a < 3; ++a) dims_[a] = dims[a];
   const std::int64_t pz = std::int64_t(samples.size()) / (px * py);
-  const Field f{&samples, px, py, pz, pad, p.valid};
+  field_ = Field{&samples, px, py, pz, pad, p.valid};
+  params_ = p;
+  const Field& f = field_;
   const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
   const std::int64_t keys = (nx + 2) * (ny + 2) * (nz + 2);
   bits_.assign(std::size_t((keys + 63) / 64), 0);
@@ -192,66 +186,33 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
       if (keep[q]) creaseCells[n++] = creaseCells[q];
     creaseCells.resize(n);
   }
-  if (getenv("VS_DEBUG")) fprintf(stderr, "DBG cells %zu\n", creaseCells.size());
-  // (3): the tangent planes of every voxel a crease cell's 6^3 reads, once
-  // each, in parallel (the voxels in index order, found by binary search).
-  std::vector<std::int64_t> needed;
-  {
-    std::vector<std::uint8_t> need(samples.size(), 0);
-    for (const std::int64_t key : creaseCells) {
-      const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1,
-                         ck = key / ((nx + 2) * (ny + 2)) - 1;
-      for (std::int64_t k = ck - 2; k <= ck + 3; ++k)
-        for (std::int64_t j = cj - 2; j <= cj + 3; ++j)
-          for (std::int64_t i = ci - 2; i <= ci + 3; ++i)
-            if (f.inside(i, j, k))
-              need[std::size_t((i + pad) + px * ((j + pad) + py * (k + pad)))] = 1;
-    }
-    for (std::size_t q = 0; q < need.size(); ++q)
-      if (need[q]) needed.push_back(std::int64_t(q));
-  }
-  std::vector<Fit> fits(needed.size());
-  tbb::parallel_for(std::size_t(0), needed.size(), [&](std::size_t q) {
-    const std::int64_t key = needed[q];
-    fits[q] = tangentPlane(f, key % px - pad, (key / px) % py - pad, key / (px * py) - pad, p);
-  });
-  const Fit none;
-  auto planeAt = [&](std::int64_t i, std::int64_t j, std::int64_t k) -> const Fit& {
-    if (!f.inside(i, j, k)) return none;
-    const std::int64_t key = (i + pad) + px * ((j + pad) + py * (k + pad));
-    const auto it = std::lower_bound(needed.begin(), needed.end(), key);
-    return it != needed.end() && *it == key ? fits[std::size_t(it - needed.begin())] : none;
-  };
-  // (4): per crease cell, in parallel over runs of cells.
-  struct Out {
-    std::int64_t key;
-    Cell cell;
-    std::vector<Plane> planes;
-  };
-  constexpr std::size_t kRun = 256;
-  const std::size_t runs = (creaseCells.size() + kRun - 1) / kRun;
-  std::vector<std::vector<Out>> outs(runs);
-  tbb::parallel_for(std::size_t(0), runs, [&](std::size_t run) {
-    const std::size_t end = std::min(creaseCells.size(), (run + 1) * kRun);
-    for (std::size_t q = run * kRun; q < end; ++q) {
-      const std::int64_t key = creaseCells[q];
-      Out out{key, {}, {}};
-      if (cellEnvelope(f, key, p, planeAt, &out.cell, &out.planes))
-        outs[run].push_back(std::move(out));
-    }
-  });
-  for (std::vector<Out>& run : outs)
-    for (Out& o : run) {
-      o.cell.first = std::uint32_t(planes_.size());
-      cells_.emplace(o.key, o.cell);
-      planes_.insert(planes_.end(), o.planes.begin(), o.planes.end());
-      bits_[std::size_t(o.key / 64)] |= std::uint64_t(1) << (o.key % 64);
-    }
+  // (3), (4) wait for the first query of a cell (find): a render reads a
+  // fraction of them.
+  for (const std::int64_t key : creaseCells)
+    bits_[std::size_t(key / 64)] |= std::uint64_t(1) << (key % 64);
 }
 
-template <class PlaneAt>
-bool CreaseModel::cellEnvelope(const Field& f, std::int64_t key, const CreaseParams& p,
-                               PlaneAt&& planeAt, Cell* cell, std::vector<Plane>* out) const {
+const Fit& CreaseModel::fit(std::int64_t i, std::int64_t j, std::int64_t k) const {
+  static const Fit none;
+  if (!field_.inside(i, j, k)) return none;
+  const std::int64_t key =
+      (i + field_.pad) + field_.px * ((j + field_.pad) + field_.py * (k + field_.pad));
+  auto it = fits_.find(key);
+  if (it == fits_.end()) it = fits_.emplace(key, tangentPlane(field_, i, j, k, params_)).first;
+  return it->second;
+}
+
+const CreaseModel::Entry& CreaseModel::entry(std::int64_t key) const {
+  auto it = cells_.find(key);
+  if (it != cells_.end()) return it->second;
+  Entry e;
+  e.has = cellEnvelope(key, &e.lower, &e.planes);
+  return cells_.emplace(key, std::move(e)).first->second;
+}
+
+bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, std::vector<Plane>* out) const {
+  const Field& f = field_;
+  const CreaseParams& p = params_;
   const std::int64_t nx = dims_[0], ny = dims_[1];
   const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1,
                      ck = key / ((nx + 2) * (ny + 2)) - 1;
@@ -283,19 +244,35 @@ bool CreaseModel::cellEnvelope(const Field& f, std::int64_t key, const CreasePar
       }
   if (kinkSum == 0.0) return false;
   const bool lower = kinkSum < 0.0;
-  // The tangent planes of the 6^3, merged where they agree.
+  // The tangent planes of the 4^3 (of the 6^3 where those do not make a
+  // consistent envelope: a corner), merged where they agree.
+  for (int reach = 1; reach <= 2; ++reach) {
+    out->clear();
+    if (envelopeOf(v6, ci, cj, ck, lower, reach, out)) {
+      *lowerOut = lower;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::int64_t cj,
+                             std::int64_t ck, bool lower, int reach,
+                             std::vector<Plane>* out) const {
+  const CreaseParams& p = params_;
+  const Vec3 centre(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
   struct Merged {
     Vec3 g{0.0};
     double atCentre = 0.0;
     int n = 0;
   };
   std::vector<Merged> merged;
-  for (int k = 0; k < 6; ++k)
-    for (int j = 0; j < 6; ++j)
-      for (int i = 0; i < 6; ++i) {
+  for (int k = 2 - reach; k < 4 + reach; ++k)
+    for (int j = 2 - reach; j < 4 + reach; ++j)
+      for (int i = 2 - reach; i < 4 + reach; ++i) {
         if (std::isnan(v6[k][j][i])) continue;
         const Vec3 at(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k));
-        const Fit& fit = planeAt(ci - 2 + i, cj - 2 + j, ck - 2 + k);
+        const Fit& fit = this->fit(ci - 2 + i, cj - 2 + j, ck - 2 + k);
         if (!fit.ok) continue;
         const double atCentre = fit.a + glm::dot(fit.g, centre - at);
         auto same = std::find_if(merged.begin(), merged.end(), [&](const Merged& m) {
@@ -346,25 +323,24 @@ bool CreaseModel::cellEnvelope(const Field& f, std::int64_t key, const CreasePar
             solidSide ? std::abs(env - v) <= p.envTol : (lower ? env < p.envTol : env > -p.envTol);
         if (!ok) return false;
       }
-  *cell = Cell{0, std::uint16_t(planes.size()), lower};
   return true;
 }
 
 bool CreaseModel::find(const Vec3& c, double* value, Vec3* gradient) const {
-  if (cells_.empty()) return false;
   const Vec3 fl = glm::floor(c);
   const auto i = static_cast<std::int64_t>(fl.x), j = static_cast<std::int64_t>(fl.y),
              k = static_cast<std::int64_t>(fl.z);
   if (i < -1 || j < -1 || k < -1 || i > dims_[0] || j > dims_[1] || k > dims_[2]) return false;
   const std::int64_t key = cellKey(i, j, k);
   if (!(bits_[std::size_t(key / 64)] >> (key % 64) & 1)) return false;
-  const Cell& cell = cells_.at(key);
-  double best = cell.lower ? std::numeric_limits<double>::infinity()
-                           : -std::numeric_limits<double>::infinity();
+  const Entry& e = entry(key);
+  if (!e.has) return false;
+  double best =
+      e.lower ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
   const Plane* arg = nullptr;
-  for (std::uint32_t q = cell.first; q < cell.first + cell.count; ++q) {
-    const double v = planes_[q].a + glm::dot(planes_[q].g, c);
-    if (cell.lower ? v < best : v > best) best = v, arg = &planes_[q];
+  for (const Plane& pl : e.planes) {
+    const double v = pl.a + glm::dot(pl.g, c);
+    if (e.lower ? v < best : v > best) best = v, arg = &pl;
   }
   *value = best;
   if (gradient) *gradient = arg->g;

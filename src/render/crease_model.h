@@ -32,8 +32,11 @@
 // bit per cell, and per crease cell an entry and its planes (about 100 bytes).
 #pragma once
 
+#include <oneapi/tbb/concurrent_unordered_map.h>
+
+#include <cmath>
 #include <cstdint>
-#include <unordered_map>
+#include <limits>
 #include <vector>
 
 #include "volsample/core/math.h"
@@ -41,8 +44,32 @@
 namespace vs {
 
 namespace crease_detail {
-struct Field;
-}
+
+// The padded distances with validity: what the crease model reads.
+struct Field {
+  const std::vector<float>* a = nullptr;
+  std::int64_t px = 0, py = 0, pz = 0;
+  int pad = 0;
+  double valid = 0.0;
+  bool inside(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return i >= -pad && j >= -pad && k >= -pad && i < px - pad && j < py - pad && k < pz - pad;
+  }
+  // NaN where the distance is not trusted (clamped, beyond the padding).
+  double at(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    if (!inside(i, j, k)) return std::numeric_limits<double>::quiet_NaN();
+    const double v = (*a)[std::size_t((i + pad) + px * ((j + pad) + py * (k + pad)))];
+    return std::abs(v) < valid ? v : std::numeric_limits<double>::quiet_NaN();
+  }
+};
+
+// A voxel's tangent plane: v(x) = a + g.(x - voxel).
+struct Fit {
+  bool ok = false;
+  double a = 0.0;
+  Vec3 g{0.0};
+};
+
+}  // namespace crease_detail
 
 struct CreaseParams {
   double valid = 2.5;           // |v| below this: a voxel's distance is trusted
@@ -67,30 +94,35 @@ class CreaseModel {
               const std::int64_t dims[3], const CreaseParams& params);
 
   bool find(const Vec3& c, double* value, Vec3* gradient) const;
-  std::size_t cells() const { return cells_.size(); }
 
  private:
   struct Plane {
     double a;  // v(x) = a + g.x, x the absolute voxel index
     Vec3 g;
   };
-  struct Cell {
-    std::uint32_t first;
-    std::uint16_t count;
-    bool lower;  // the minimum of the planes (a convex solid), else the maximum
+  struct Entry {
+    bool has = false;
+    bool lower = false;  // the minimum of the planes (a convex solid), else the maximum
+    std::vector<Plane> planes;
   };
-  // The envelope of one crease cell (step 4); false where it has none.
-  template <class PlaneAt>
-  bool cellEnvelope(const crease_detail::Field& f, std::int64_t key, const CreaseParams& p,
-                    PlaneAt&& planeAt, Cell* cell, std::vector<Plane>* planes) const;
   std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) const {
     return (i + 1) + (dims_[0] + 2) * ((j + 1) + (dims_[1] + 2) * (k + 1));
   }
+  // A crease cell's envelope and a voxel's tangent plane, computed on first
+  // use and kept (concurrent maps: any thread may be first; the result is
+  // the same).
+  const Entry& entry(std::int64_t key) const;
+  bool cellEnvelope(std::int64_t key, bool* lower, std::vector<Plane>* planes) const;
+  bool envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::int64_t cj, std::int64_t ck,
+                  bool lower, int reach, std::vector<Plane>* planes) const;
+  const crease_detail::Fit& fit(std::int64_t i, std::int64_t j, std::int64_t k) const;
 
+  crease_detail::Field field_;  // borrows the reconstruction's distances
+  CreaseParams params_;
   std::int64_t dims_[3] = {0, 0, 0};
-  std::vector<std::uint64_t> bits_;  // per cell key: has an envelope
-  std::unordered_map<std::int64_t, Cell> cells_;
-  std::vector<Plane> planes_;
+  std::vector<std::uint64_t> bits_;  // per cell key: a crease cell
+  mutable tbb::concurrent_unordered_map<std::int64_t, Entry> cells_;
+  mutable tbb::concurrent_unordered_map<std::int64_t, crease_detail::Fit> fits_;
 };
 
 }  // namespace vs

@@ -96,12 +96,13 @@ DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const S
   const Grid& g = sampler.grid();
   const double voxels = double(g.dims[0]) * double(g.dims[1]) * double(g.dims[2]);
   if (options.reconstruction != Reconstruction::Trilinear && voxels <= kMaxReconstructedVoxels) {
-    const Reconstruction kind =
-        options.reconstruction == Reconstruction::Distance && options.profile
-            ? Reconstruction::Distance
-            : Reconstruction::Cubic;
+    const bool distance = (options.reconstruction == Reconstruction::Distance ||
+                           options.reconstruction == Reconstruction::Creases) &&
+                          options.profile;
+    const Reconstruction kind = distance ? options.reconstruction : Reconstruction::Cubic;
     field_ = std::make_shared<ReconstructedField>(sampler.volume(), kind, options.profile);
-    distanceMarch_ = kind == Reconstruction::Distance;
+    distanceMarch_ = distance;
+    creases_ = kind == Reconstruction::Creases;
     // |grad s| <= 1: a sample more than a step (and the stand-in's margin of
     // a quarter voxel) outside the surface cannot neighbour a hidden crossing.
     if (distanceMarch_)
@@ -139,7 +140,8 @@ namespace {
 // sample after skipped space (taken at the brick's entry).
 template <class F>
 void march(const DiscreteTracer& s, const SkipGrid& skip, bool skipEmpty, const Ray& ray, double t0,
-           double t1, double h, double skipBelow, std::uint64_t& samples, F&& f) {
+           double t1, double h, double skipBelow, std::uint64_t& samples, F&& f,
+           bool creases = true) {
   if (!skip.clip(ray, t0, t1)) return;
   const IndexRay ir(s.sampler().grid(), ray);
   bool contiguous = false;
@@ -147,13 +149,13 @@ void march(const DiscreteTracer& s, const SkipGrid& skip, bool skipEmpty, const 
     auto k = static_cast<std::int64_t>(std::ceil((a - t0) / h));
     if (!contiguous) {
       ++samples;
-      if (!f(a, s.marchAt(ir.at(a)), false)) return false;
+      if (!f(a, s.marchAt(ir.at(a), creases), false)) return false;
       contiguous = true;
       if (t0 + double(k) * h <= a) ++k;
     }
     for (double t = t0 + double(k) * h; t < b; t = t0 + double(++k) * h) {
       ++samples;
-      if (!f(t, s.marchAt(ir.at(t)), true)) return false;
+      if (!f(t, s.marchAt(ir.at(t), creases), true)) return false;
     }
     return true;
   };
@@ -382,22 +384,25 @@ double DiscreteTracer::transmittance(const Ray& ray, double tmax, bool soft,
   // something else in the way (so the own band never shadows, and uint8
   // noise on it neither).
   double runMin = 2.0, maxRatio = 0.0;
-  march(*this, skip_, options_.skipEmpty, ray, 0.0, tmax, stepWorld_, soft ? 0.0 : tauMin,
-        counters.samples, [&](double t, double D, bool) {
-          runMin = std::min(runMin, D);
-          const double rise = D - runMin;
-          if (rise <= kEscapeRise) return true;
-          if (D >= tauMin || (soft && rise > maxRatio * tauMin)) {
-            const double tau = thresholdAt(ray.at(t));
-            if (D >= tau) {
-              blocked = true;
-              return false;
-            }
-            // Sec. 3: partial blockage of light through the fuzzy silhouette.
-            maxRatio = std::max(maxRatio, rise / tau);
+  march(
+      *this, skip_, options_.skipEmpty, ray, 0.0, tmax, stepWorld_, soft ? 0.0 : tauMin,
+      counters.samples,
+      [&](double t, double D, bool) {
+        runMin = std::min(runMin, D);
+        const double rise = D - runMin;
+        if (rise <= kEscapeRise) return true;
+        if (D >= tauMin || (soft && rise > maxRatio * tauMin)) {
+          const double tau = thresholdAt(ray.at(t));
+          if (D >= tau) {
+            blocked = true;
+            return false;
           }
-          return true;
-        });
+          // Sec. 3: partial blockage of light through the fuzzy silhouette.
+          maxRatio = std::max(maxRatio, rise / tau);
+        }
+        return true;
+      },
+      /*creases=*/false);  // a shadow needs no sharp edge, and it is most of the samples
   if (blocked) return 0.0;
   return soft ? 1.0 - std::min(1.0, maxRatio) : 1.0;
 }

@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <functional>
 
 #include "crease_model.h"
@@ -21,6 +20,7 @@ constexpr ReconstructionInfo kReconstructions[] = {
     {Reconstruction::Trilinear, "trilinear"},
     {Reconstruction::Cubic, "cubic"},
     {Reconstruction::Distance, "distance"},
+    {Reconstruction::Creases, "creases"},
 };
 }  // namespace
 
@@ -76,7 +76,10 @@ void prefilter(std::vector<float>& a, std::int64_t nx, std::int64_t ny, std::int
 
 ReconstructedField::ReconstructedField(const Volume& volume, Reconstruction kind,
                                        const DensityTable* profile)
-    : volume_(&volume), kind_(kind), H_(profile) {
+    : volume_(&volume),
+      kind_(kind == Reconstruction::Creases ? Reconstruction::Distance : kind),
+      H_(profile) {
+  const bool creases = kind == Reconstruction::Creases;
   if (kind_ == Reconstruction::Distance && !H_)
     throw Error("distance reconstruction: no density profile");
   if (kind_ == Reconstruction::Trilinear) return;
@@ -113,7 +116,7 @@ ReconstructedField::ReconstructedField(const Volume& volume, Reconstruction kind
             map(volume.density(g.linear(i, j, k)));
   });
   if (kind_ != Reconstruction::Distance) prefilter(coef_, px_, py_, pz_);
-  if (kind_ == Reconstruction::Distance) {
+  if (creases) {
     crease_ = std::make_shared<const CreaseModel>(samples_, px_, py_, kPad, g.dims.data(),
                                                   creaseParams(volume.dtype()));
   }
@@ -147,7 +150,6 @@ CreaseParams ReconstructedField::creaseParams(DType dtype) const {
   }
   const Grid& grid = volume_->grid();
   p.metric = Vec3(grid.voxelUnit()) / grid.spacing;
-  if (getenv("VS_KINK")) p.kink = atof(getenv("VS_KINK"));
   return p;
 }
 
@@ -254,11 +256,11 @@ double ReconstructedField::trilinearRaw(const Vec3& c) const {
   return y0 + w * (y1 - y0);
 }
 
-double ReconstructedField::marchDensity(const Vec3& ijk) const {
+double ReconstructedField::marchDensity(const Vec3& ijk, bool creases) const {
   // H decreasing and the trilinear distance at least its smallest corner: the
   // result never exceeds the cell's largest voxel density (the skip grid's bound).
   double crease;
-  if (crease_ && crease_->find(ijk, &crease, nullptr)) return profileAt(-crease);
+  if (creases && crease_ && crease_->find(ijk, &crease, nullptr)) return profileAt(-crease);
   return profileAt(-trilinearRaw(ijk));
 }
 

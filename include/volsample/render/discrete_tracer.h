@@ -89,14 +89,15 @@ class DiscreteTracer : public Tracer {
   const VolumeSampler& sampler() const { return *sampler_; }
   /// The reconstruction in use (Distance falls back to Cubic without a profile).
   Reconstruction reconstruction() const {
-    return field_ ? field_->kind() : Reconstruction::Trilinear;
+    return field_ ? (creases_ ? Reconstruction::Creases : field_->kind())
+                  : Reconstruction::Trilinear;
   }
   /// The gradient of the traced field at p (dfield/dworld, rising inwards):
   /// the reconstruction's own, or `method`'s estimate of the trilinear field's.
   Vec3 fieldGradient(const Vec3& p, GradientMethod method) const;
   /// The density the ray march reads at a fractional voxel index.
-  double marchAt(const Vec3& ijk) const {
-    return distanceMarch_ ? field_->marchDensity(ijk) : sampler_->atIndex(ijk);
+  double marchAt(const Vec3& ijk, bool creases = true) const {
+    return distanceMarch_ ? field_->marchDensity(ijk, creases) : sampler_->atIndex(ijk);
   }
 
   /// After a hit at tHit on `object`: the density maximum along the ray just
@@ -118,6 +119,7 @@ class DiscreteTracer : public Tracer {
   ObjectBvh objects_;
   std::shared_ptr<const ReconstructedField> field_;  // null: trilinear
   bool distanceMarch_ = false;
+  bool creases_ = false;  // distance with the crease model
   // The crossing of the reconstruction near the march's at tGuess (threshold
   // tau), searched from tLo on; false when it has none there.
   bool refine(const Ray& ray, double tLo, double tGuess, double tau, double* t,

@@ -18,6 +18,9 @@
 //              interpolant is biased by h^2/8 times its Laplacian. Densities
 //              are H(field). Needs the profile: the tracer falls back to
 //              `cubic` without one (render.h: distanceProfile()).
+//   creases    distance, and near sharp edges the envelope of the voxels'
+//              tangent planes (crease_model.h): edges within 0.1 voxel.
+//              Falls back like distance.
 //
 // Contract. value(ijk) is the reconstructed field, rising inwards (density,
 // or minus the distance), at a fractional voxel index; level(tau) is the value
@@ -48,7 +51,7 @@ namespace vs {
 class CreaseModel;
 struct CreaseParams;
 
-enum class Reconstruction { Trilinear, Cubic, Distance };
+enum class Reconstruction { Trilinear, Cubic, Distance, Creases };
 
 /// One entry of the reconstruction registry: what the CLI, Python and the
 /// docs call it.
@@ -75,7 +78,8 @@ class ReconstructedField {
   Vec3 gradient(const Vec3& ijk) const;
   double level(double tau) const;
   double density(const Vec3& ijk) const;
-  double marchDensity(const Vec3& ijk) const;  // Distance only
+  // Distance only; creases = false leaves out the crease model (shadow rays).
+  double marchDensity(const Vec3& ijk, bool creases = true) const;
 
  private:
   // Padded float arrays: index i of the volume is i + kPad here.

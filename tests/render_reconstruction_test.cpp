@@ -173,7 +173,7 @@ TEST(Accuracy, DistanceReconstructionMeetsTheUint8HitTargetAndBeatsTrilinear) {
 }
 
 TEST(Accuracy, DistanceReconstructionMeetsTheUint8NormalTarget) {
-  // The robust plane fit over 6^3 voxels (robust_gradient.h) on the issue's
+  // The robust plane fit over 5^3 voxels (robust_gradient.h) on the issue's
   // sphere (r = 40, oblique): under issue 21's 0.3°, with margin.
   const AccuracyReport d = sphereAccuracy(issueStudy(DType::UInt8));
   EXPECT_GT(d.normal.count, 8000u);
@@ -182,11 +182,13 @@ TEST(Accuracy, DistanceReconstructionMeetsTheUint8NormalTarget) {
 }
 
 TEST(Accuracy, CreasesAreTracedWithinATenthOfAVoxel) {
-  // Issue 21's cube (side 40, rotated about an oblique axis, oblique view):
-  // hits, false hits and false misses within 0.1 voxel of the true cube, for
-  // uint8 and float32, where the trilinear field misses by 0.3-0.4.
+  // Issue 21's cube (side 40, rotated about an oblique axis, oblique view),
+  // traced with the crease model: hits, false hits and false misses within
+  // 0.1 voxel of the true cube, for uint8 and float32, where the trilinear
+  // field misses by 0.3-0.4.
   for (DType dtype : {DType::UInt8, DType::Float32}) {
     AccuracyOptions o = issueStudy(dtype);
+    o.reconstruction = Reconstruction::Creases;
     const AccuracyReport d = cubeAccuracy(o);
     EXPECT_GT(d.edgeSurface.count, 1000u);
     EXPECT_LT(d.surface.max, 0.1) << dtypeName(dtype);

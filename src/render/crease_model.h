@@ -1,35 +1,44 @@
-// Sharp edges of the distance reconstruction (reconstruction.cpp, docs/RENDER.md
-// "Creases"): near a crease the inverted distance is an envelope of planes.
+// Sharp edges for the `creases` reconstruction (reconstruction.cpp,
+// docs/RENDER.md "Creases"): near a crease the inverted distance is an
+// envelope of planes.
 //
 // Why: a convex edge of a solid is a kink of the signed distance s: inside,
 // max(d1, d2) of its two face planes. Any smooth interpolant of its samples
 // rounds the kink, and its 0 level retreats up to a few tenths of a voxel
 // from the true edge. But the distance of a convex solid is a convex function,
-// so each voxel's tangent plane is a lower bound of it and the largest of the
-// nearby tangent planes is the edge itself; at a concave edge the smallest.
-// The voxels stay a plain volume: everything here is read from the distances.
+// so each voxel's exact tangent plane is a lower bound of it and the largest
+// of the nearby tangent planes is the edge itself; at a concave edge the
+// smallest. The voxels stay a plain volume: everything here is read from the
+// distances.
 //
-// What it does, once per volume. (1) Flags the voxels whose distance is not
-// locally linear (a second difference along an axis above `kink`). (2) The
-// cells whose 4^3 Catmull-Rom stencil holds a flagged voxel are crease cells.
-// (3) Each voxel of their stencils gets a tangent plane: of the one-sided and
-// central differences, the one that the most neighbours of its 3^3 agree with
-// (within `fitTol` + `curvTol` |u - v|^2), refitted by least squares over the
-// agreeing voxels of its 5^3 (which averages 8-bit rounding); a voxel that
-// fewer than 8 neighbours agree with (the rounded side of the edge, noise) has
-// none. (4) Per crease cell, the planes of its 4^3 are merged when they agree
-// (gradient within 0.03, value at the cell within `mergeTol`) and the
-// envelope is chosen: the minimum of the planes of the stored field v = -s
-// (a convex solid; every plane lies above every voxel of the 4^3, within
-// `envTol`), or the maximum (a concave edge: every plane below), or none (a
-// saddle, a single plane, or more than 16 planes: a curved region) where the
-// Catmull-Rom field stays.
+// Once per volume: (1) flags the voxels whose distance is not locally linear
+// (a second difference along an axis above `kink`); (2) the cells whose 4^3
+// Catmull-Rom stencil holds a flagged voxel, that the surface may pass (a
+// corner within sqrt(3)/2 of it) and whose stencil has a kink, are crease
+// cells (one bit each). On a cell's first query (find), and kept: (3) each
+// voxel of its stencil gets a tangent plane, once per voxel: the per-axis
+// essentially non-oscillatory difference (central where the axis is
+// straight, else the straighter side; the best of all 27 one-sided/central
+// stencils when fewer than 8 of its 3^3 agree), refitted three times by least
+// squares over the agreeing voxels of its 5^3 (within `fitTol` + `curvTol`
+// |u - v|^2, then `refitCurvTol`), which averages 8-bit rounding; kept only
+// with a unit gradient (a signed distance's; `normTol`). (4) The planes of
+// the cell's 4^3 (else of its 6^3: a corner) are merged where they agree
+// (gradient within 0.03, value at the cell within `mergeTol`), those that
+// cross a voxel of the 4^3 to the wrong side by more than `envTol` dropped,
+// and the envelope is kept if it reproduces the solid's side of the voxels
+// and stays on the empty side elsewhere: the minimum of the planes of the
+// stored field v = -s where the kink is concave in v (a convex edge), else
+// the maximum (a concave edge). A cell without one (fewer than 2 or more than
+// 16 planes, inconsistent) keeps the Catmull-Rom field.
 //
 // Contract. find(c) gives the envelope's value and gradient (d v / d index,
 // that of the plane that attains it) at a fractional index c whose cell has
-// one, and false elsewhere (outside the index box [-1, dims] too). Only
-// valid voxels (|v| < `valid`, so never a clamped one) contribute. Memory: one
-// bit per cell, and per crease cell an entry and its planes (about 100 bytes).
+// one, and false elsewhere (outside the index box [-1, dims] too); the same
+// for any thread and any order of queries. Only valid voxels (|v| < `valid`,
+// never a clamped one) contribute. The samples are borrowed. Memory: one bit
+// per cell, and per queried crease cell an entry and its planes (about 100
+// bytes), per voxel of their stencils a fit (about 48 bytes).
 #pragma once
 
 #include <oneapi/tbb/concurrent_unordered_map.h>

@@ -198,7 +198,7 @@ Vec3 ReconstructedField::gradient(const Vec3& c) const {
   Vec3 creaseGradient;
   if (crease_ && crease_->find(c, &crease, &creaseGradient)) return creaseGradient;
   if (kind_ == Reconstruction::Distance && fitNormals_) {
-    // 8-bit rounding: the robust plane through the 6^3 voxels around c
+    // 8-bit rounding: the robust plane through the 5^3 voxels around c
     // (robust_gradient.h); the padding (3 a side) holds its reach.
     const auto i = static_cast<std::int64_t>(f.x) - 2, j = static_cast<std::int64_t>(f.y) - 2,
                k = static_cast<std::int64_t>(f.z) - 2;

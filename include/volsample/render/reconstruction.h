@@ -32,7 +32,7 @@
 // and refines each crossing on value(). gradient(ijk) is d value / d index:
 // the interpolant's own for float32 voxels; for uint16 the distance's B-spline
 // approximant's, which averages the rounding; for uint8 (rounding 256 times
-// coarser) a robust plane fit over 6^3 voxels (robust_gradient.h).
+// coarser) a robust plane fit over 5^3 voxels (robust_gradient.h).
 // Outside the index box [-1, dims] the field is the empty outside (density 0).
 // Memory: one float per voxel, padded by kPad a side.
 #pragma once
@@ -95,7 +95,7 @@ class ReconstructedField {
   std::int64_t px_ = 0, py_ = 0, pz_ = 0;      // padded dims
   float outside_ = 0.0f;                       // the field beyond the grid
   bool smoothNormals_ = false;                 // distance, rounded voxels: B-spline gradient
-  bool fitNormals_ = false;                    // distance, uint8: robust plane fit (6^3)
+  bool fitNormals_ = false;                    // distance, uint8: robust plane fit (5^3)
   std::vector<float> samples_;                 // distance: -s per voxel (padded)
   std::vector<float> coef_;                    // B-spline coefficients (padded)
   double sMax_ = 0.0;                          // the profile's support: |s| clamp

@@ -60,12 +60,23 @@ Vec3 fitPlaneGradient(const float* p6, std::int64_t sy, std::int64_t sz, const V
   int shift[3];
   for (int a = 0; a < 3; ++a) shift[a] = t[a] >= 0.5 ? 1 : 0;
   const float* p = p6 + shift[0] + sy * shift[1] + sz * shift[2];
+  // exp(-(q - u)^2 / 2s^2) is exp(-q^2 / 2s^2) r^q times a factor of the axis
+  // alone (r = exp(u / s^2)), which scales every weight alike and so leaves
+  // the fit unchanged: one exp per axis.
+  static const double c[kN] = {
+      std::exp(-4.0 / (2.0 * kSigma * kSigma)), std::exp(-1.0 / (2.0 * kSigma * kSigma)), 1.0,
+      std::exp(-1.0 / (2.0 * kSigma * kSigma)), std::exp(-4.0 / (2.0 * kSigma * kSigma))};
   double off[3][kN], w[3][kN];
-  for (int a = 0; a < 3; ++a)
+  for (int a = 0; a < 3; ++a) {
+    const double u = t[a] - double(shift[a]);  // c's offset from the centre voxel, in [-0.5, 0.5)
+    const double r = std::exp(u / (kSigma * kSigma));
+    const double ri = 1.0 / r;
+    const double pw[kN] = {ri * ri, ri, 1.0, r, r * r};
     for (int q = 0; q < kN; ++q) {
-      off[a][q] = double(q - 2 + shift[a]) - t[a];
-      w[a][q] = std::exp(-off[a][q] * off[a][q] / (2.0 * kSigma * kSigma));
+      off[a][q] = double(q - 2) - u;
+      w[a][q] = c[q] * pw[q];
     }
+  }
   double sol[4] = {0.0, 0.0, 0.0, 0.0};
   for (int pass = 0; pass <= kReweightings; ++pass) {
     double M[4][4] = {}, b[4] = {};

@@ -72,6 +72,9 @@ class ReconstructedField {
   /// Distance and borrowed; Trilinear builds nothing.
   ReconstructedField(const Volume& volume, Reconstruction kind,
                      const DensityTable* profile = nullptr);
+  // Not copyable: the crease model borrows this object's distances.
+  ReconstructedField(const ReconstructedField&) = delete;
+  ReconstructedField& operator=(const ReconstructedField&) = delete;
 
   Reconstruction kind() const { return kind_; }
   double value(const Vec3& ijk) const;

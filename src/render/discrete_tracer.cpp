@@ -96,12 +96,17 @@ DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const S
   const Grid& g = sampler.grid();
   const double voxels = double(g.dims[0]) * double(g.dims[1]) * double(g.dims[2]);
   if (options.reconstruction != Reconstruction::Trilinear && voxels <= kMaxReconstructedVoxels) {
-    const Reconstruction kind =
-        options.reconstruction == Reconstruction::Distance && options.profile
-            ? Reconstruction::Distance
-            : Reconstruction::Cubic;
+    const bool distance = (options.reconstruction == Reconstruction::Distance ||
+                           options.reconstruction == Reconstruction::Creases) &&
+                          options.profile;
+    const Reconstruction kind = distance ? options.reconstruction : Reconstruction::Cubic;
     field_ = std::make_shared<ReconstructedField>(sampler.volume(), kind, options.profile);
-    distanceMarch_ = kind == Reconstruction::Distance;
+    distanceMarch_ = distance;
+    creases_ = kind == Reconstruction::Creases;
+    // |grad s| <= 1: a sample more than a step (and the stand-in's margin of
+    // a quarter voxel) outside the surface cannot neighbour a hidden crossing.
+    if (distanceMarch_)
+      peakFloor_ = (*options.profile)(-field_->level(minThreshold_) + options.step + 0.25);
   }
 }
 
@@ -135,7 +140,8 @@ namespace {
 // sample after skipped space (taken at the brick's entry).
 template <class F>
 void march(const DiscreteTracer& s, const SkipGrid& skip, bool skipEmpty, const Ray& ray, double t0,
-           double t1, double h, double skipBelow, std::uint64_t& samples, F&& f) {
+           double t1, double h, double skipBelow, std::uint64_t& samples, F&& f,
+           bool creases = true) {
   if (!skip.clip(ray, t0, t1)) return;
   const IndexRay ir(s.sampler().grid(), ray);
   bool contiguous = false;
@@ -143,13 +149,13 @@ void march(const DiscreteTracer& s, const SkipGrid& skip, bool skipEmpty, const 
     auto k = static_cast<std::int64_t>(std::ceil((a - t0) / h));
     if (!contiguous) {
       ++samples;
-      if (!f(a, s.marchAt(ir.at(a)), false)) return false;
+      if (!f(a, s.marchAt(ir.at(a), creases), false)) return false;
       contiguous = true;
       if (t0 + double(k) * h <= a) ++k;
     }
     for (double t = t0 + double(k) * h; t < b; t = t0 + double(++k) * h) {
       ++samples;
-      if (!f(t, s.marchAt(ir.at(t)), true)) return false;
+      if (!f(t, s.marchAt(ir.at(t), creases), true)) return false;
     }
     return true;
   };
@@ -173,7 +179,7 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   TraceResult r;
   const double tauMin = minThreshold_;
   double prevT = tmin, prevD = 0.0;
-  bool havePrev = false, escaping = fromSurface, found = false;
+  bool havePrev = false, escaping = fromSurface, found = false, peakHit = false;
   double runMin = 2.0, tEscaped = tmin;
   double t1s = 0, d1s = -1, t2s = 0, d2s = -1;  // the last two samples, for peaks
   double hitA = 0, hitB = 0, dA = 0, dB = 0;
@@ -204,6 +210,18 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
               return false;
             }
           }
+          // A peak of the samples below the threshold: the field's own peak
+          // between them may cross it (a ray grazing an edge, whose chord
+          // through the solid is shorter than a step).
+          if (distanceMarch_ && contiguous && d2s >= 0.0 && d1s >= d2s && d1s >= D &&
+              d1s >= peakFloor_ && d1s < tauMin) {
+            double tp;
+            if (peakCrossing(ray, t2s, t, tauMin, &tp, counters)) {
+              found = peakHit = true;
+              hitA = t2s, hitB = tp, hitObject = owner(ray.at(tp));
+              return false;
+            }
+          }
           // Sec. 3: a near miss is a local density maximum below the threshold.
           if (nearMisses && d2s >= 0.0 && d1s > d2s && d1s > D) {
             double tp, dp;
@@ -223,6 +241,16 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   // interpolation inside the final bracket.
   const double tau = thresholds_[hitObject];
   const IndexRay ir(sampler_->grid(), ray);
+  if (peakHit) {
+    // The field's crossing before its peak at hitB (refine brackets it).
+    if (!refine(ray, std::max(tEscaped, hitA - stepWorld_), hitB - stepWorld_, tau, &r.t, counters))
+      r.t = hitB;
+    r.hit = true;
+    r.position = ray.at(r.t);
+    r.object = hitObject;
+    if (r.nearT >= r.t) r.nearRatio = 0.0, r.nearObject = -1;
+    return r;
+  }
   double a = hitA, b = hitB;
   for (int level = 0; level < options_.bisectionLevels; ++level) {
     const double m = 0.5 * (a + b);
@@ -287,7 +315,15 @@ bool DiscreteTracer::refine(const Ray& ray, double tLo, double tGuess, double ta
   // hit the two crossings lie far apart along the ray).
   double hi = tGuess + stepWorld_, ghi = g(hi);
   for (int n = 0; n < 4 && ghi < 0.0; ++n) hi += stepWorld_, ghi = g(hi);
-  if (ghi < 0.0) return false;
+  if (ghi < 0.0) {
+    // Never inside ahead: the field may still peak inside near the guess (a
+    // chord through an edge shorter than a step).
+    double tp;
+    if (!peakCrossing(ray, std::max(tLo, tGuess - stepWorld_), tGuess + stepWorld_, tau, &tp,
+                      counters))
+      return false;
+    hi = tp, ghi = g(hi);
+  }
   double lo = std::max(tLo, tGuess - stepWorld_), glo = g(lo);
   for (int n = 0; n < 8 && glo >= 0.0 && lo > tLo; ++n)
     lo = std::max(tLo, lo - stepWorld_), glo = g(lo);
@@ -316,6 +352,28 @@ bool DiscreteTracer::refine(const Ray& ray, double tLo, double tGuess, double ta
   return true;
 }
 
+bool DiscreteTracer::peakCrossing(const Ray& ray, double a, double b, double tau, double* t,
+                                  TraceCounters& counters) const {
+  const IndexRay ir(sampler_->grid(), ray);
+  const double level = field_->level(tau);
+  auto g = [&](double u) {
+    ++counters.samples;
+    return field_->value(ir.at(u)) - level;
+  };
+  constexpr double kInvPhi = 0.6180339887498949;
+  double x1 = b - kInvPhi * (b - a), x2 = a + kInvPhi * (b - a);
+  double g1 = g(x1), g2 = g(x2);
+  for (int it = 0; it < 24 && g1 < 0.0 && g2 < 0.0; ++it) {
+    if (g1 < g2)
+      a = x1, x1 = x2, g1 = g2, x2 = a + kInvPhi * (b - a), g2 = g(x2);
+    else
+      b = x2, x2 = x1, g2 = g1, x1 = b - kInvPhi * (b - a), g1 = g(x1);
+  }
+  if (g1 < 0.0 && g2 < 0.0) return false;
+  *t = g1 >= g2 ? x1 : x2;
+  return true;
+}
+
 double DiscreteTracer::transmittance(const Ray& ray, double tmax, bool soft,
                                      TraceCounters& counters) const {
   ++counters.shadowRays;
@@ -326,22 +384,25 @@ double DiscreteTracer::transmittance(const Ray& ray, double tmax, bool soft,
   // something else in the way (so the own band never shadows, and uint8
   // noise on it neither).
   double runMin = 2.0, maxRatio = 0.0;
-  march(*this, skip_, options_.skipEmpty, ray, 0.0, tmax, stepWorld_, soft ? 0.0 : tauMin,
-        counters.samples, [&](double t, double D, bool) {
-          runMin = std::min(runMin, D);
-          const double rise = D - runMin;
-          if (rise <= kEscapeRise) return true;
-          if (D >= tauMin || (soft && rise > maxRatio * tauMin)) {
-            const double tau = thresholdAt(ray.at(t));
-            if (D >= tau) {
-              blocked = true;
-              return false;
-            }
-            // Sec. 3: partial blockage of light through the fuzzy silhouette.
-            maxRatio = std::max(maxRatio, rise / tau);
+  march(
+      *this, skip_, options_.skipEmpty, ray, 0.0, tmax, stepWorld_, soft ? 0.0 : tauMin,
+      counters.samples,
+      [&](double t, double D, bool) {
+        runMin = std::min(runMin, D);
+        const double rise = D - runMin;
+        if (rise <= kEscapeRise) return true;
+        if (D >= tauMin || (soft && rise > maxRatio * tauMin)) {
+          const double tau = thresholdAt(ray.at(t));
+          if (D >= tau) {
+            blocked = true;
+            return false;
           }
-          return true;
-        });
+          // Sec. 3: partial blockage of light through the fuzzy silhouette.
+          maxRatio = std::max(maxRatio, rise / tau);
+        }
+        return true;
+      },
+      /*creases=*/false);  // a shadow needs no sharp edge, and it is most of the samples
   if (blocked) return 0.0;
   return soft ? 1.0 - std::min(1.0, maxRatio) : 1.0;
 }

@@ -6,7 +6,9 @@
 #include <cstdint>
 #include <functional>
 
+#include "crease_model.h"
 #include "cubic_weights.h"
+#include "robust_gradient.h"
 #include "volsample/core/error.h"
 #include "volsample/core/registry.h"
 #include "volsample/render/coverage.h"
@@ -18,6 +20,7 @@ constexpr ReconstructionInfo kReconstructions[] = {
     {Reconstruction::Trilinear, "trilinear"},
     {Reconstruction::Cubic, "cubic"},
     {Reconstruction::Distance, "distance"},
+    {Reconstruction::Creases, "creases"},
 };
 }  // namespace
 
@@ -73,7 +76,10 @@ void prefilter(std::vector<float>& a, std::int64_t nx, std::int64_t ny, std::int
 
 ReconstructedField::ReconstructedField(const Volume& volume, Reconstruction kind,
                                        const DensityTable* profile)
-    : volume_(&volume), kind_(kind), H_(profile) {
+    : volume_(&volume),
+      kind_(kind == Reconstruction::Creases ? Reconstruction::Distance : kind),
+      H_(profile) {
+  const bool creases = kind == Reconstruction::Creases;
   if (kind_ == Reconstruction::Distance && !H_)
     throw Error("distance reconstruction: no density profile");
   if (kind_ == Reconstruction::Trilinear) return;
@@ -100,6 +106,7 @@ ReconstructedField::ReconstructedField(const Volume& volume, Reconstruction kind
   }
   outside_ = map(0.0);
   smoothNormals_ = volume.dtype() != DType::Float32;
+  fitNormals_ = volume.dtype() == DType::UInt8;
   std::vector<float>& a = kind_ == Reconstruction::Distance ? samples_ : coef_;
   a.assign(std::size_t(px_ * py_ * pz_), outside_);
   tbb::parallel_for(std::int64_t(0), nz, [&](std::int64_t k) {
@@ -109,6 +116,41 @@ ReconstructedField::ReconstructedField(const Volume& volume, Reconstruction kind
             map(volume.density(g.linear(i, j, k)));
   });
   if (kind_ != Reconstruction::Distance) prefilter(coef_, px_, py_, pz_);
+  if (creases) {
+    crease_ = std::make_shared<const CreaseModel>(samples_, px_, py_, kPad, g.dims.data(),
+                                                  creaseParams(volume.dtype()));
+  }
+}
+
+CreaseParams ReconstructedField::creaseParams(DType dtype) const {
+  CreaseParams p;
+  // Exact distances (float32) fit their faces' planes tightly; 8-bit ones
+  // within their rounding.
+  if (dtype == DType::Float32) p.fitTol = 0.003, p.refitCurvTol = 0.002;
+  if (dtype == DType::UInt8)
+    p.kink = 0.15, p.fitTol = 0.04, p.envTol = 0.05, p.mergeTol = 0.05, p.normTol = 0.05;
+  {
+    // Trusted where one step of the stored value moves s by under 0.03 voxel
+    // (float32: a step of 1e-5, the profile table's own flat tails).
+    const double step = dtype == DType::UInt8    ? 1.0 / 255.0
+                        : dtype == DType::UInt16 ? 1.0 / 65535.0
+                                                 : 1e-5;
+    const double maxDs = 0.03;
+    double lim = sMax_;
+    for (double s = 0.0; s < sMax_; s += 0.01) {
+      const double slope = std::min(profileAt(-s - 0.01) - profileAt(-s + 0.01),
+                                    profileAt(s - 0.01) - profileAt(s + 0.01)) /
+                           0.02;
+      if (!(step / slope < maxDs)) {
+        lim = s;
+        break;
+      }
+    }
+    p.valid = std::min(lim, sMax_ - 1e-3);
+  }
+  const Grid& grid = volume_->grid();
+  p.metric = Vec3(grid.voxelUnit()) / grid.spacing;
+  return p;
 }
 
 float ReconstructedField::raw(const std::vector<float>& a, std::int64_t i, std::int64_t j,
@@ -125,6 +167,8 @@ bool inDomain(const Vec3& c, const Grid& g) {
 
 double ReconstructedField::value(const Vec3& c) const {
   if (!inDomain(c, volume_->grid())) return outside_;
+  double crease;
+  if (crease_ && crease_->find(c, &crease, nullptr)) return crease;
   const Vec3 f = glm::floor(c);
   double w[3][4], dw[3][4];
   const bool cr = kind_ == Reconstruction::Distance;
@@ -150,6 +194,18 @@ double ReconstructedField::value(const Vec3& c) const {
 Vec3 ReconstructedField::gradient(const Vec3& c) const {
   if (!inDomain(c, volume_->grid())) return Vec3(0.0);
   const Vec3 f = glm::floor(c);
+  double crease;
+  Vec3 creaseGradient;
+  if (crease_ && crease_->find(c, &crease, &creaseGradient)) return creaseGradient;
+  if (kind_ == Reconstruction::Distance && fitNormals_) {
+    // 8-bit rounding: the robust plane through the 5^3 voxels around c
+    // (robust_gradient.h); the padding (3 a side) holds its reach.
+    const auto i = static_cast<std::int64_t>(f.x) - 2, j = static_cast<std::int64_t>(f.y) - 2,
+               k = static_cast<std::int64_t>(f.z) - 2;
+    return fitPlaneGradient(
+        &samples_[std::size_t((i + kPad) + px_ * ((j + kPad) + py_ * (k + kPad)))], px_, px_ * py_,
+        c - f, sMax_ - 1e-6);
+  }
   double w[3][4], dw[3][4];
   // The distance field's normals: Catmull-Rom's gradient where the voxels are
   // exact (float32), the B-spline approximant's where they are rounded: its
@@ -200,9 +256,11 @@ double ReconstructedField::trilinearRaw(const Vec3& c) const {
   return y0 + w * (y1 - y0);
 }
 
-double ReconstructedField::marchDensity(const Vec3& ijk) const {
+double ReconstructedField::marchDensity(const Vec3& ijk, bool creases) const {
   // H decreasing and the trilinear distance at least its smallest corner: the
   // result never exceeds the cell's largest voxel density (the skip grid's bound).
+  double crease;
+  if (creases && crease_ && crease_->find(ijk, &crease, nullptr)) return profileAt(-crease);
   return profileAt(-trilinearRaw(ijk));
 }
 

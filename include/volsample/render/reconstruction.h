@@ -18,6 +18,9 @@
 //              interpolant is biased by h^2/8 times its Laplacian. Densities
 //              are H(field). Needs the profile: the tracer falls back to
 //              `cubic` without one (render.h: distanceProfile()).
+//   creases    distance, and near sharp edges the envelope of the voxels'
+//              tangent planes (crease_model.h): edges within 0.1 voxel.
+//              Falls back like distance.
 //
 // Contract. value(ijk) is the reconstructed field, rising inwards (density,
 // or minus the distance), at a fractional voxel index; level(tau) is the value
@@ -27,8 +30,9 @@
 // never exceeds the cell's largest voxel density, so the skip grid's bricks
 // stay valid; the tracer marches on it (on the trilinear density for cubic)
 // and refines each crossing on value(). gradient(ijk) is d value / d index:
-// the interpolant's own for float32 voxels; for rounded ones (uint8, uint16)
-// the distance's B-spline approximant's, which averages the rounding.
+// the interpolant's own for float32 voxels; for uint16 the distance's B-spline
+// approximant's, which averages the rounding; for uint8 (rounding 256 times
+// coarser) a robust plane fit over 5^3 voxels (robust_gradient.h).
 // Outside the index box [-1, dims] the field is the empty outside (density 0).
 // Memory: one float per voxel, padded by kPad a side.
 #pragma once
@@ -44,7 +48,10 @@
 
 namespace vs {
 
-enum class Reconstruction { Trilinear, Cubic, Distance };
+class CreaseModel;
+struct CreaseParams;
+
+enum class Reconstruction { Trilinear, Cubic, Distance, Creases };
 
 /// One entry of the reconstruction registry: what the CLI, Python and the
 /// docs call it.
@@ -65,13 +72,17 @@ class ReconstructedField {
   /// Distance and borrowed; Trilinear builds nothing.
   ReconstructedField(const Volume& volume, Reconstruction kind,
                      const DensityTable* profile = nullptr);
+  // Not copyable: the crease model borrows this object's distances.
+  ReconstructedField(const ReconstructedField&) = delete;
+  ReconstructedField& operator=(const ReconstructedField&) = delete;
 
   Reconstruction kind() const { return kind_; }
   double value(const Vec3& ijk) const;
   Vec3 gradient(const Vec3& ijk) const;
   double level(double tau) const;
   double density(const Vec3& ijk) const;
-  double marchDensity(const Vec3& ijk) const;  // Distance only
+  // Distance only; creases = false leaves out the crease model (shadow rays).
+  double marchDensity(const Vec3& ijk, bool creases = true) const;
 
  private:
   // Padded float arrays: index i of the volume is i + kPad here.
@@ -79,17 +90,20 @@ class ReconstructedField {
   float raw(const std::vector<float>& a, std::int64_t i, std::int64_t j, std::int64_t k) const;
   double trilinearRaw(const Vec3& ijk) const;
   double profileAt(double s) const { return (*H_)(s); }
+  CreaseParams creaseParams(DType dtype) const;
 
   const Volume* volume_;
   Reconstruction kind_;
   const DensityTable* H_ = nullptr;
-  std::int64_t px_ = 0, py_ = 0, pz_ = 0;  // padded dims
-  float outside_ = 0.0f;                   // the field beyond the grid
-  bool smoothNormals_ = false;             // distance, rounded voxels: B-spline gradient
-  std::vector<float> samples_;             // distance: -s per voxel (padded)
-  std::vector<float> coef_;                // B-spline coefficients (padded)
-  double sMax_ = 0.0;                      // the profile's support: |s| clamp
-  std::vector<float> inverse_;             // D -> -s table (distance)
+  std::int64_t px_ = 0, py_ = 0, pz_ = 0;      // padded dims
+  float outside_ = 0.0f;                       // the field beyond the grid
+  bool smoothNormals_ = false;                 // distance, rounded voxels: B-spline gradient
+  bool fitNormals_ = false;                    // distance, uint8: robust plane fit (5^3)
+  std::vector<float> samples_;                 // distance: -s per voxel (padded)
+  std::vector<float> coef_;                    // B-spline coefficients (padded)
+  double sMax_ = 0.0;                          // the profile's support: |s| clamp
+  std::vector<float> inverse_;                 // D -> -s table (distance)
+  std::shared_ptr<const CreaseModel> crease_;  // distance: sharp edges (crease_model.h)
 };
 
 }  // namespace vs

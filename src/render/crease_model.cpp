@@ -1,0 +1,350 @@
+#include "crease_model.h"
+
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include "robust_gradient.h"
+
+namespace vs {
+
+namespace crease_detail {
+
+// The tangent plane at voxel (i, j, k): the difference stencil most of its
+// 3^3 agrees with, refitted over the agreeing voxels of its 5^3.
+Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
+                 const CreaseParams& p) {
+  Fit out;
+  // The 5^3 around the voxel, read once (NaN where untrusted).
+  double n5[5][5][5];
+  for (int dz = 0; dz < 5; ++dz)
+    for (int dy = 0; dy < 5; ++dy)
+      for (int dx = 0; dx < 5; ++dx) n5[dz][dy][dx] = f.at(i + dx - 2, j + dy - 2, k + dz - 2);
+  const double v0 = n5[2][2][2];
+  if (std::isnan(v0)) return out;
+  // Per axis: backward, forward and central differences (NaN when unusable).
+  const double lo[3] = {n5[2][2][1], n5[2][1][2], n5[1][2][2]};
+  const double hi[3] = {n5[2][2][3], n5[2][3][2], n5[3][2][2]};
+  double d[3][3];
+  for (int a = 0; a < 3; ++a)
+    d[a][0] = v0 - lo[a], d[a][1] = hi[a] - v0, d[a][2] = 0.5 * (hi[a] - lo[a]);
+  // How many of the 3^3 agree with the plane through the voxel with gradient g.
+  auto agrees3 = [&](const Vec3& g) {
+    int n = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const double v = n5[dz + 2][dy + 2][dx + 2];
+          const double o2 = double(dx * dx + dy * dy + dz * dz);
+          n += std::abs(v0 + g.x * dx + g.y * dy + g.z * dz - v) < p.fitTol + p.curvTol * o2;
+        }
+    return n;  // NaN never agrees
+  };
+  // First the essentially non-oscillatory choice per axis (central where
+  // the axis is straight, else the straighter side); the search over all 27
+  // stencils only when too few neighbours agree with it.
+  Vec3 bestG(0.0);
+  {
+    auto second = [](double a, double b, double c) {
+      const double e = std::abs(a - 2.0 * b + c);
+      return std::isnan(e) ? std::numeric_limits<double>::infinity() : e;
+    };
+    const double lo2[3] = {n5[2][2][0], n5[2][0][2], n5[0][2][2]};
+    const double hi2[3] = {n5[2][2][4], n5[2][4][2], n5[4][2][2]};
+    for (int a = 0; a < 3; ++a) {
+      const double straight = second(lo[a], v0, hi[a]);
+      bestG[a] = straight < p.fitTol                                      ? d[a][2]
+                 : second(lo2[a], lo[a], v0) <= second(v0, hi[a], hi2[a]) ? d[a][0]
+                                                                          : d[a][1];
+    }
+  }
+  int best = std::isnan(bestG.x + bestG.y + bestG.z) ? -1 : agrees3(bestG);
+  for (int cx = 0; cx < 3 && best < 8; ++cx)
+    for (int cy = 0; cy < 3; ++cy)
+      for (int cz = 0; cz < 3; ++cz) {
+        const Vec3 g(d[0][cx], d[1][cy], d[2][cz]);
+        if (std::isnan(g.x) || std::isnan(g.y) || std::isnan(g.z)) continue;
+        const int n = agrees3(g);
+        if (n > best) best = n, bestG = g;
+      }
+  if (best < 8) return out;
+  // Least squares over the agreeing voxels of the 5^3 (offsets from the
+  // voxel), then twice more over those that agree with the refit within a
+  // tighter curvature allowance (so that no voxel across the kink pulls it).
+  Vec3 g = bestG;
+  double a0 = v0, x[4] = {v0, g.x, g.y, g.z};
+  const double curv[3] = {p.curvTol, p.refitCurvTol, p.refitCurvTol};
+  for (int pass = 0; pass < 3; ++pass) {
+    double M[4][4] = {}, b[4] = {};
+    int n = 0;
+    for (int dz = -2; dz <= 2; ++dz)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const double v = n5[dz + 2][dy + 2][dx + 2];
+          const double o2 = double(dx * dx + dy * dy + dz * dz);
+          if (!(std::abs(a0 + g.x * dx + g.y * dy + g.z * dz - v) < p.fitTol + curv[pass] * o2))
+            continue;  // NaN too
+          ++n;
+          const double xr[4] = {1.0, double(dx), double(dy), double(dz)};
+          for (int r = 0; r < 4; ++r) {
+            b[r] += xr[r] * v;
+            for (int q = r; q < 4; ++q) M[r][q] += xr[r] * xr[q];
+          }
+        }
+    for (int r = 0; r < 4; ++r)
+      for (int q = 0; q < r; ++q) M[r][q] = M[q][r];
+    if (n < 8 || !solveNormalEquations4(M, b, x)) return out;
+    a0 = x[0], g = Vec3(x[1], x[2], x[3]);
+  }
+  if (!(std::abs(glm::length(g * p.metric) - 1.0) < p.normTol)) return out;
+  out.ok = true;
+  out.a = x[0];
+  out.g = g;
+  return out;
+}
+
+// Whether a cell can have an envelope at all, before any plane is fitted:
+// the surface may pass it (a corner within sqrt(3)/2 of it, the farthest a
+// point of the cell lies from its nearest corner) and its stencil has a kink.
+bool mayHaveEnvelope(const Field& f, std::int64_t ci, std::int64_t cj, std::int64_t ck,
+                     double kink) {
+  double nearest = 1e9;
+  for (int q = 0; q < 8; ++q) {
+    const double v = f.at(ci + (q & 1), cj + (q >> 1 & 1), ck + (q >> 2));
+    if (!std::isnan(v)) nearest = std::min(nearest, std::abs(v));
+  }
+  if (nearest > 0.9) return false;
+  for (std::int64_t k = ck - 1; k <= ck + 2; ++k)
+    for (std::int64_t j = cj - 1; j <= cj + 2; ++j)
+      for (std::int64_t i = ci - 1; i <= ci + 2; ++i) {
+        const double v = f.at(i, j, k);
+        if (std::abs(f.at(i - 1, j, k) - 2 * v + f.at(i + 1, j, k)) > kink ||
+            std::abs(f.at(i, j - 1, k) - 2 * v + f.at(i, j + 1, k)) > kink ||
+            std::abs(f.at(i, j, k - 1) - 2 * v + f.at(i, j, k + 1)) > kink)
+          return true;  // NaN fails each test
+      }
+  return false;
+}
+
+}  // namespace crease_detail
+
+using crease_detail::Field;
+using crease_detail::Fit;
+using crease_detail::mayHaveEnvelope;
+using crease_detail::tangentPlane;
+
+CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std::int64_t py,
+                         int pad, const std::int64_t dims[3], const CreaseParams& p) {
+  for (int a = 0; a < 3; ++a) dims_[a] = dims[a];
+  const std::int64_t pz = std::int64_t(samples.size()) / (px * py);
+  field_ = Field{&samples, px, py, pz, pad, p.valid};
+  params_ = p;
+  const Field& f = field_;
+  const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
+  const std::int64_t keys = (nx + 2) * (ny + 2) * (nz + 2);
+  bits_.assign(std::size_t((keys + 63) / 64), 0);
+  // (1), (2): flagged voxels mark the cells whose stencil holds them.
+  std::vector<std::int64_t> creaseCells;
+  std::vector<std::uint8_t> marked(std::size_t(keys), 0);
+  for (std::int64_t k = -1; k <= nz; ++k)
+    for (std::int64_t j = -1; j <= ny; ++j)
+      for (std::int64_t i = -1; i <= nx; ++i) {
+        const double v = f.at(i, j, k);
+        if (std::isnan(v)) continue;
+        bool kink = false;
+        const std::int64_t c[3] = {i, j, k};
+        for (int a = 0; a < 3 && !kink; ++a) {
+          std::int64_t lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
+          --lo[a], ++hi[a];
+          const double second = f.at(lo[0], lo[1], lo[2]) - 2.0 * v + f.at(hi[0], hi[1], hi[2]);
+          kink = std::abs(second) > p.kink;  // false for NaN
+        }
+        if (!kink) continue;
+        for (std::int64_t ck = std::max<std::int64_t>(-1, k - 2); ck <= std::min(nz, k + 1); ++ck)
+          for (std::int64_t cj = std::max<std::int64_t>(-1, j - 2); cj <= std::min(ny, j + 1); ++cj)
+            for (std::int64_t ci = std::max<std::int64_t>(-1, i - 2); ci <= std::min(nx, i + 1);
+                 ++ci) {
+              const std::int64_t key = cellKey(ci, cj, ck);
+              if (!marked[std::size_t(key)])
+                marked[std::size_t(key)] = 1, creaseCells.push_back(key);
+            }
+      }
+  marked = {};
+  std::sort(creaseCells.begin(), creaseCells.end());
+  {
+    std::vector<std::uint8_t> keep(creaseCells.size());
+    tbb::parallel_for(std::size_t(0), creaseCells.size(), [&](std::size_t q) {
+      const std::int64_t key = creaseCells[q];
+      keep[q] = mayHaveEnvelope(f, key % (nx + 2) - 1, (key / (nx + 2)) % (ny + 2) - 1,
+                                key / ((nx + 2) * (ny + 2)) - 1, p.kink);
+    });
+    std::size_t n = 0;
+    for (std::size_t q = 0; q < creaseCells.size(); ++q)
+      if (keep[q]) creaseCells[n++] = creaseCells[q];
+    creaseCells.resize(n);
+  }
+  // (3), (4) wait for the first query of a cell (find): a render reads a
+  // fraction of them.
+  for (const std::int64_t key : creaseCells)
+    bits_[std::size_t(key / 64)] |= std::uint64_t(1) << (key % 64);
+}
+
+const Fit& CreaseModel::fit(std::int64_t i, std::int64_t j, std::int64_t k) const {
+  static const Fit none;
+  if (!field_.inside(i, j, k)) return none;
+  const std::int64_t key =
+      (i + field_.pad) + field_.px * ((j + field_.pad) + field_.py * (k + field_.pad));
+  auto it = fits_.find(key);
+  if (it == fits_.end()) it = fits_.emplace(key, tangentPlane(field_, i, j, k, params_)).first;
+  return it->second;
+}
+
+const CreaseModel::Entry& CreaseModel::entry(std::int64_t key) const {
+  auto it = cells_.find(key);
+  if (it != cells_.end()) return it->second;
+  Entry e;
+  e.has = cellEnvelope(key, &e.lower, &e.planes);
+  return cells_.emplace(key, std::move(e)).first->second;
+}
+
+bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, std::vector<Plane>* out) const {
+  const Field& f = field_;
+  const CreaseParams& p = params_;
+  const std::int64_t nx = dims_[0], ny = dims_[1];
+  const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1,
+                     ck = key / ((nx + 2) * (ny + 2)) - 1;
+  const Vec3 centre(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
+  // The 6^3 around the cell (voxels ci - 2 .. ci + 3), NaN where untrusted.
+  double v6[6][6][6];
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 6; ++i) v6[k][j][i] = f.at(ci - 2 + i, cj - 2 + j, ck - 2 + k);
+  // Only where the surface may pass (a corner within sqrt(3)/2 of it, the
+  // farthest a point of the cell lies from its nearest corner).
+  double nearest = 1e9;
+  for (int q = 0; q < 8; ++q) {
+    const double v = v6[2 + (q >> 2)][2 + (q >> 1 & 1)][2 + (q & 1)];
+    if (!std::isnan(v)) nearest = std::min(nearest, std::abs(v));
+  }
+  if (nearest > 0.9) return false;
+  // The envelope's side: the sign of the kink (v = -s of a convex solid is
+  // concave, so its second differences are negative).
+  double kinkSum = 0.0;
+  for (int k = 1; k < 5; ++k)
+    for (int j = 1; j < 5; ++j)
+      for (int i = 1; i < 5; ++i) {
+        const double v = v6[k][j][i];
+        for (double sd :
+             {v6[k][j][i - 1] - 2 * v + v6[k][j][i + 1], v6[k][j - 1][i] - 2 * v + v6[k][j + 1][i],
+              v6[k - 1][j][i] - 2 * v + v6[k + 1][j][i]})
+          if (std::abs(sd) > p.kink) kinkSum += sd;  // NaN fails the test
+      }
+  if (kinkSum == 0.0) return false;
+  const bool lower = kinkSum < 0.0;
+  // The tangent planes of the 4^3 (of the 6^3 where those do not make a
+  // consistent envelope: a corner), merged where they agree.
+  for (int reach = 1; reach <= 2; ++reach) {
+    out->clear();
+    if (envelopeOf(v6, ci, cj, ck, lower, reach, out)) {
+      *lowerOut = lower;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::int64_t cj,
+                             std::int64_t ck, bool lower, int reach,
+                             std::vector<Plane>* out) const {
+  const CreaseParams& p = params_;
+  const Vec3 centre(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
+  struct Merged {
+    Vec3 g{0.0};
+    double atCentre = 0.0;
+    int n = 0;
+  };
+  std::vector<Merged> merged;
+  for (int k = 2 - reach; k < 4 + reach; ++k)
+    for (int j = 2 - reach; j < 4 + reach; ++j)
+      for (int i = 2 - reach; i < 4 + reach; ++i) {
+        if (std::isnan(v6[k][j][i])) continue;
+        const Vec3 at(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k));
+        const Fit& fit = this->fit(ci - 2 + i, cj - 2 + j, ck - 2 + k);
+        if (!fit.ok) continue;
+        const double atCentre = fit.a + glm::dot(fit.g, centre - at);
+        auto same = std::find_if(merged.begin(), merged.end(), [&](const Merged& m) {
+          const Vec3 dg = m.g / double(m.n) - fit.g;
+          return std::max({std::abs(dg.x), std::abs(dg.y), std::abs(dg.z)}) < 0.03 &&
+                 std::abs(m.atCentre / double(m.n) - atCentre) < p.mergeTol;
+        });
+        if (same == merged.end()) same = merged.insert(merged.end(), Merged{});
+        same->g += fit.g, same->atCentre += atCentre, ++same->n;
+      }
+  // Those that keep to the envelope's side at every voxel of the 4^3.
+  std::vector<Plane>& planes = *out;
+  for (const Merged& m : merged) {
+    const Vec3 g = m.g / double(m.n);
+    const Plane pl{m.atCentre / double(m.n) - glm::dot(g, centre), g};
+    bool keeps = true;
+    for (int k = 1; k < 5 && keeps; ++k)
+      for (int j = 1; j < 5 && keeps; ++j)
+        for (int i = 1; i < 5 && keeps; ++i) {
+          const double v = v6[k][j][i];
+          if (std::isnan(v)) continue;
+          const double e =
+              pl.a +
+              glm::dot(pl.g, Vec3(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k))) - v;
+          keeps = lower ? e >= -p.envTol : e <= p.envTol;
+        }
+    if (keeps) planes.push_back(pl);
+  }
+  if (planes.size() < 2 || planes.size() > 16) return false;
+  // The envelope is exact on the solid's side of the surface (inside a
+  // convex solid the distance is the largest of its faces'), and on the
+  // other side it must stay there: a plane that no voxel gave (a face of a
+  // corner whose voxels fitted none) would otherwise claim space for the
+  // solid.
+  for (int k = 1; k < 5; ++k)
+    for (int j = 1; j < 5; ++j)
+      for (int i = 1; i < 5; ++i) {
+        const double v = v6[k][j][i];
+        if (std::isnan(v)) continue;
+        const Vec3 at(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k));
+        double env = lower ? 1e9 : -1e9;
+        for (const Plane& pl : planes) {
+          const double e = pl.a + glm::dot(pl.g, at);
+          env = lower ? std::min(env, e) : std::max(env, e);
+        }
+        const bool solidSide = lower ? v >= 0.0 : v <= 0.0;
+        const bool ok =
+            solidSide ? std::abs(env - v) <= p.envTol : (lower ? env < p.envTol : env > -p.envTol);
+        if (!ok) return false;
+      }
+  return true;
+}
+
+bool CreaseModel::find(const Vec3& c, double* value, Vec3* gradient) const {
+  const Vec3 fl = glm::floor(c);
+  const auto i = static_cast<std::int64_t>(fl.x), j = static_cast<std::int64_t>(fl.y),
+             k = static_cast<std::int64_t>(fl.z);
+  if (i < -1 || j < -1 || k < -1 || i > dims_[0] || j > dims_[1] || k > dims_[2]) return false;
+  const std::int64_t key = cellKey(i, j, k);
+  if (!(bits_[std::size_t(key / 64)] >> (key % 64) & 1)) return false;
+  const Entry& e = entry(key);
+  if (!e.has) return false;
+  double best =
+      e.lower ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+  const Plane* arg = nullptr;
+  for (const Plane& pl : e.planes) {
+    const double v = pl.a + glm::dot(pl.g, c);
+    if (e.lower ? v < best : v > best) best = v, arg = &pl;
+  }
+  *value = best;
+  if (gradient) *gradient = arg->g;
+  return true;
+}
+
+}  // namespace vs

@@ -1,0 +1,137 @@
+// Sharp edges for the `creases` reconstruction (reconstruction.cpp,
+// docs/RENDER.md "Creases"): near a crease the inverted distance is an
+// envelope of planes.
+//
+// Why: a convex edge of a solid is a kink of the signed distance s: inside,
+// max(d1, d2) of its two face planes. Any smooth interpolant of its samples
+// rounds the kink, and its 0 level retreats up to a few tenths of a voxel
+// from the true edge. But the distance of a convex solid is a convex function,
+// so each voxel's exact tangent plane is a lower bound of it and the largest
+// of the nearby tangent planes is the edge itself; at a concave edge the
+// smallest. The voxels stay a plain volume: everything here is read from the
+// distances.
+//
+// Once per volume: (1) flags the voxels whose distance is not locally linear
+// (a second difference along an axis above `kink`); (2) the cells whose 4^3
+// Catmull-Rom stencil holds a flagged voxel, that the surface may pass (a
+// corner within sqrt(3)/2 of it) and whose stencil has a kink, are crease
+// cells (one bit each). On a cell's first query (find), and kept: (3) each
+// voxel of its stencil gets a tangent plane, once per voxel: the per-axis
+// essentially non-oscillatory difference (central where the axis is
+// straight, else the straighter side; the best of all 27 one-sided/central
+// stencils when fewer than 8 of its 3^3 agree), refitted three times by least
+// squares over the agreeing voxels of its 5^3 (within `fitTol` + `curvTol`
+// |u - v|^2, then `refitCurvTol`), which averages 8-bit rounding; kept only
+// with a unit gradient (a signed distance's; `normTol`). (4) The planes of
+// the cell's 4^3 (else of its 6^3: a corner) are merged where they agree
+// (gradient within 0.03, value at the cell within `mergeTol`), those that
+// cross a voxel of the 4^3 to the wrong side by more than `envTol` dropped,
+// and the envelope is kept if it reproduces the solid's side of the voxels
+// and stays on the empty side elsewhere: the minimum of the planes of the
+// stored field v = -s where the kink is concave in v (a convex edge), else
+// the maximum (a concave edge). A cell without one (fewer than 2 or more than
+// 16 planes, inconsistent) keeps the Catmull-Rom field.
+//
+// Contract. find(c) gives the envelope's value and gradient (d v / d index,
+// that of the plane that attains it) at a fractional index c whose cell has
+// one, and false elsewhere (outside the index box [-1, dims] too); the same
+// for any thread and any order of queries. Only valid voxels (|v| < `valid`,
+// never a clamped one) contribute. The samples are borrowed. Memory: one bit
+// per cell, and per queried crease cell an entry and its planes (about 100
+// bytes), per voxel of their stencils a fit (about 48 bytes).
+#pragma once
+
+#include <oneapi/tbb/concurrent_unordered_map.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "volsample/core/math.h"
+
+namespace vs {
+
+namespace crease_detail {
+
+// The padded distances with validity: what the crease model reads.
+struct Field {
+  const std::vector<float>* a = nullptr;
+  std::int64_t px = 0, py = 0, pz = 0;
+  int pad = 0;
+  double valid = 0.0;
+  bool inside(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return i >= -pad && j >= -pad && k >= -pad && i < px - pad && j < py - pad && k < pz - pad;
+  }
+  // NaN where the distance is not trusted (clamped, beyond the padding).
+  double at(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    if (!inside(i, j, k)) return std::numeric_limits<double>::quiet_NaN();
+    const double v = (*a)[std::size_t((i + pad) + px * ((j + pad) + py * (k + pad)))];
+    return std::abs(v) < valid ? v : std::numeric_limits<double>::quiet_NaN();
+  }
+};
+
+// A voxel's tangent plane: v(x) = a + g.(x - voxel).
+struct Fit {
+  bool ok = false;
+  double a = 0.0;
+  Vec3 g{0.0};
+};
+
+}  // namespace crease_detail
+
+struct CreaseParams {
+  double valid = 2.5;           // |v| below this: a voxel's distance is trusted
+  double kink = 0.1;            // a second difference above this flags a voxel
+  double fitTol = 0.01;         // a neighbour agrees with a plane within this ...
+  double curvTol = 0.03;        // ... plus this times its squared distance
+  double refitCurvTol = 0.005;  // the same for the refits
+  double envTol = 0.02;         // an envelope's planes may cross a voxel by this
+  double mergeTol = 0.02;
+  // A signed distance has a unit gradient: |g * metric| within normTol of 1
+  // (metric = voxel unit / spacing per axis), else the plane is a secant.
+  Vec3 metric{1.0};
+  double normTol = 0.02;
+};
+
+class CreaseModel {
+ public:
+  CreaseModel() = default;
+  /// `v(i, j, k)` for i in [-pad, nx + pad) (and so on) is
+  /// samples[(i + pad) + px ((j + pad) + py (k + pad))].
+  CreaseModel(const std::vector<float>& samples, std::int64_t px, std::int64_t py, int pad,
+              const std::int64_t dims[3], const CreaseParams& params);
+
+  bool find(const Vec3& c, double* value, Vec3* gradient) const;
+
+ private:
+  struct Plane {
+    double a;  // v(x) = a + g.x, x the absolute voxel index
+    Vec3 g;
+  };
+  struct Entry {
+    bool has = false;
+    bool lower = false;  // the minimum of the planes (a convex solid), else the maximum
+    std::vector<Plane> planes;
+  };
+  std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return (i + 1) + (dims_[0] + 2) * ((j + 1) + (dims_[1] + 2) * (k + 1));
+  }
+  // A crease cell's envelope and a voxel's tangent plane, computed on first
+  // use and kept (concurrent maps: any thread may be first; the result is
+  // the same).
+  const Entry& entry(std::int64_t key) const;
+  bool cellEnvelope(std::int64_t key, bool* lower, std::vector<Plane>* planes) const;
+  bool envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::int64_t cj, std::int64_t ck,
+                  bool lower, int reach, std::vector<Plane>* planes) const;
+  const crease_detail::Fit& fit(std::int64_t i, std::int64_t j, std::int64_t k) const;
+
+  crease_detail::Field field_;  // borrows the reconstruction's distances
+  CreaseParams params_;
+  std::int64_t dims_[3] = {0, 0, 0};
+  std::vector<std::uint64_t> bits_;  // per cell key: a crease cell
+  mutable tbb::concurrent_unordered_map<std::int64_t, Entry> cells_;
+  mutable tbb::concurrent_unordered_map<std::int64_t, crease_detail::Fit> fits_;
+};
+
+}  // namespace vs

@@ -200,7 +200,7 @@ Subcommand addAccuracyCommand(CLI::App& app) {
   c->add_option("--study", a->study, "sphere, cube or both. Default: both")
       ->check(CLI::IsMember({"sphere", "cube", "both"}));
   c->add_option("--reconstruction", a->reconstructions,
-                "Reconstructions (render --reconstruction). Default: trilinear cubic distance")
+                "Reconstructions (render --reconstruction). Default: every one")
       ->check(CLI::IsMember(vs::namesOf(vs::reconstructionInfos())));
   c->add_option("--normals", a->normals,
                 "Normal estimators of the trilinear reconstruction (the others use their own "

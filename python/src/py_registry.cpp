@@ -10,6 +10,7 @@
 #include "volsample/filters/filter.h"
 #include "volsample/io/volume_formats.h"
 #include "volsample/models/model.h"
+#include "volsample/render/reconstruction.h"
 #include "volsample/voxelize/provenance.h"
 
 namespace vs_python {
@@ -54,6 +55,7 @@ void bindRegistry(py::module_& m) {
         d["models"] = vs::namesOf(vs::modelInfos());
         d["kernels"] = vs::namesOf(vs::kernelInfos());
         d["dtypes"] = dtypeNames();
+        d["reconstructions"] = vs::namesOf(vs::reconstructionInfos());
         d["read_extensions"] = extensions(false);
         d["write_extensions"] = extensions(true);
         // The volsample_* metadata keys Python reads or writes itself.
@@ -66,7 +68,8 @@ void bindRegistry(py::module_& m) {
         d["provenance_keys"] = keys;
         return d;
       },
-      "The names the library's registries hold (models, kernels, dtypes, file extensions), in "
+      "The names the library's registries hold (models, kernels, dtypes, reconstructions, file "
+      "extensions), in "
       "registry order, and the provenance metadata keys Python uses; for tests and tools.");
 }
 

@@ -137,9 +137,11 @@ Args:
     antialias: "off", "closeness" or "coverage".
     shading: "phong" or "flat".
     normals: "central", "catmull-rom" or "bspline" (the trilinear reconstruction's).
-    reconstruction: "trilinear" (the paper's), "cubic" or "distance" (the
+    reconstruction: "trilinear" (the paper's), "cubic", "distance" (the
         default: the distance model's inverted profile; cubic for volumes
-        without volsample provenance). docs/RENDER.md "Reconstructions".
+        without volsample provenance) or "creases" (distance, with sharp
+        edges from the voxels' tangent planes). docs/RENDER.md
+        "Reconstructions".
     spp: analytic tracer samples per pixel (1..4096).
     step: ray step in voxels (0.01..4).
     threshold: surface density for every object.

@@ -14,6 +14,7 @@ _Progress = Callable[[float, str], Any]
 _Model = Literal["distance", "paper", "exact", "point"]
 _DType = Literal["uint8", "uint16", "float32"]
 _Kernel = Literal["bartlett", "box", "gaussian", "cell"]
+_Reconstruction = Literal["trilinear", "cubic", "distance", "creases"]
 
 class Error(ValueError):
     """Bad input; str(e) is the command line's one-line message."""
@@ -192,7 +193,7 @@ def render(
     bisection_levels: Optional[int] = None,
     shadows: Optional[bool] = None,
     soft_shadows: Optional[bool] = None,
-    reconstruction: Optional[Literal["trilinear", "cubic", "distance"]] = None,
+    reconstruction: Optional[_Reconstruction] = None,
     aovs: Literal[False] = False,
 ) -> npt.NDArray[np.uint8]: ...
 @overload
@@ -219,6 +220,6 @@ def render(
     bisection_levels: Optional[int] = None,
     shadows: Optional[bool] = None,
     soft_shadows: Optional[bool] = None,
-    reconstruction: Optional[Literal["trilinear", "cubic", "distance"]] = None,
+    reconstruction: Optional[_Reconstruction] = None,
     aovs: Literal[True],
 ) -> Tuple[npt.NDArray[np.uint8], dict[str, npt.NDArray[np.float32]]]: ...

@@ -29,7 +29,8 @@ def _literals(pyi_text):
 
 def test_registry_lists_every_name_once():
     r = _core._registry()
-    for key in ("models", "kernels", "dtypes", "read_extensions", "write_extensions"):
+    for key in ("models", "kernels", "dtypes", "reconstructions", "read_extensions",
+                "write_extensions"):
         assert r[key], key
         assert len(set(r[key])) == len(r[key]), key
     assert set(r["write_extensions"]) <= set(r["read_extensions"])
@@ -42,6 +43,7 @@ def test_stub_literals_are_the_registrys_names():
     assert sorted(literals["_Model"]) == sorted(r["models"])
     assert sorted(literals["_Kernel"]) == sorted(r["kernels"])
     assert sorted(literals["_DType"]) == sorted(r["dtypes"])
+    assert sorted(literals["_Reconstruction"]) == sorted(r["reconstructions"])
 
 
 def test_docstrings_name_every_registry_entry():

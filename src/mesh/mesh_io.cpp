@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <unordered_map>
+#include <vector>
 
 #include "volsample/core/error.h"
 #include "volsample/core/strings.h"
@@ -102,6 +103,7 @@ void readOff(const std::string& text, const std::string& name, std::vector<Vec3>
     verts.emplace_back(nums[0], nums[1], nums[2]);
   }
   tris.reserve(std::min(nf, text.size() / 8 + 1));
+  std::vector<std::uint32_t> idx;
   for (std::size_t f = 0; f < nf; ++f) {
     if (!nextLine())
       throw Error(
@@ -112,7 +114,7 @@ void readOff(const std::string& text, const std::string& name, std::vector<Vec3>
       throw Error(
           fmt::format("{}: line {}: face {} is not a list of 3 or more indices", name, lineNo, f));
     const auto n = static_cast<std::size_t>(k);
-    std::vector<std::uint32_t> idx(n);
+    idx.resize(n);
     for (std::size_t j = 0; j < n; ++j) {
       const double v = nums[1 + j];
       if (v < 0 || v >= double(nv) || v != std::floor(v))
@@ -243,32 +245,42 @@ TriangleMesh cleanMesh(std::vector<Vec3> vertices, const std::vector<Tri>& trian
                               vertices[i].x, vertices[i].y, vertices[i].z));
   // Join vertices at bitwise identical positions (-0 and +0 alike), keeping
   // the first index of each: files that store a corner once per triangle
-  // (STL, unindexed glTF) then share edges.
-  struct Key {
-    double x, y, z;
-    bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
+  // (STL, unindexed glTF) then share edges. Both this and the duplicate test
+  // below use open-addressing tables (a slot holds an index + 1, 0 = empty).
+  auto mix = [](std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+    std::uint64_t h =
+        (a * 0x9E3779B97F4A7C15ull) ^ (b * 0xC2B2AE3D27D4EB4Full) ^ (c * 0x165667B19E3779F9ull);
+    h ^= h >> 32;  // the table takes the low bits: mix the high ones in
+    h *= 0xD6E8FEB86659FD93ull;
+    return h ^ (h >> 32);
   };
-  struct Hash {
-    std::size_t operator()(const Key& k) const {
-      std::uint64_t h[3];
-      std::memcpy(&h[0], &k.x, 8), std::memcpy(&h[1], &k.y, 8), std::memcpy(&h[2], &k.z, 8);
-      return std::size_t((h[0] * 0x9E3779B97F4A7C15ull) ^ (h[1] * 0xC2B2AE3D27D4EB4Full) ^
-                         (h[2] * 0x165667B19E3779F9ull));
-    }
+  auto tableFor = [](std::size_t n) {
+    std::size_t size = 16;
+    while (size < 2 * n) size *= 2;
+    return std::vector<std::uint32_t>(size, 0);
   };
-  std::unordered_map<Key, std::uint32_t, Hash> seen;
-  seen.reserve(vertices.size());
-  std::vector<std::uint32_t> remap(vertices.size());
   TriangleMesh mesh;
-  for (std::size_t i = 0; i < vertices.size(); ++i) {
-    const Vec3 v = vertices[i] + Vec3(0.0);  // -0 + 0 = +0
-    auto [it, fresh] = seen.try_emplace(Key{v.x, v.y, v.z}, std::uint32_t(mesh.vertices.size()));
-    if (fresh) mesh.vertices.push_back(v);
-    remap[i] = it->second;
+  std::vector<std::uint32_t> remap(vertices.size());
+  {
+    std::vector<std::uint32_t> slots = tableFor(vertices.size());
+    const std::size_t mask = slots.size() - 1;
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+      const Vec3 v = vertices[i] + Vec3(0.0);  // -0 + 0 = +0
+      std::uint64_t b[3];
+      std::memcpy(&b[0], &v.x, 8), std::memcpy(&b[1], &v.y, 8), std::memcpy(&b[2], &v.z, 8);
+      std::size_t at = mix(b[0], b[1], b[2]) & mask;
+      while (slots[at] != 0 && mesh.vertices[slots[at] - 1] != v) at = (at + 1) & mask;
+      if (slots[at] == 0) {
+        mesh.vertices.push_back(v);
+        slots[at] = static_cast<std::uint32_t>(mesh.vertices.size());
+      }
+      remap[i] = slots[at] - 1;
+    }
   }
   rep.joinedVertices = vertices.size() - mesh.vertices.size();
   mesh.triangles.reserve(triangles.size());
-  std::unordered_map<Key, char, Hash> corners;  // sorted corner triples seen (as doubles: exact)
+  std::vector<std::uint32_t> corners = tableFor(triangles.size());  // kept triangles, by corner set
+  const std::size_t cmask = corners.size() - 1;
   for (const Tri& t : triangles) {
     for (std::uint32_t i : t)
       if (i >= vertices.size())
@@ -286,12 +298,23 @@ TriangleMesh cleanMesh(std::vector<Vec3> vertices, const std::vector<Tri>& trian
     }
     Tri sorted = r;
     std::sort(sorted.begin(), sorted.end());
-    if (!corners.try_emplace(Key{double(sorted[0]), double(sorted[1]), double(sorted[2])}, 0)
-             .second) {
+    std::size_t at = mix(sorted[0], sorted[1], sorted[2]) & cmask;
+    bool repeat = false;
+    while (corners[at] != 0) {
+      Tri o = mesh.triangles[corners[at] - 1];
+      std::sort(o.begin(), o.end());
+      if (o == sorted) {
+        repeat = true;
+        break;
+      }
+      at = (at + 1) & cmask;
+    }
+    if (repeat) {
       ++rep.duplicate;
       continue;
     }
     mesh.triangles.push_back(r);
+    corners[at] = static_cast<std::uint32_t>(mesh.triangles.size());
   }
   if (mesh.triangles.empty())
     throw Error(rep.inputTriangles == 0 ? fmt::format("{}: the mesh has no triangles", source)

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
 #if defined(__GLIBC__)
@@ -22,20 +23,27 @@ using Tri = MeshShape::Tri;
 struct HalfEdge {
   std::uint32_t lo, hi;
   int tri, k;  // edge k of tri: corner k -> corner k + 1
-  bool operator<(const HalfEdge& o) const {
-    return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : tri != o.tri ? tri < o.tri : k < o.k;
-  }
 };
 
-std::vector<HalfEdge> halfEdges(const std::vector<Tri>& tris) {
-  std::vector<HalfEdge> e;
-  e.reserve(3 * tris.size());
+// The half-edges ordered by (lo, hi, tri, k): two stable counting sorts (by hi,
+// then by lo) of the list made in (tri, k) order, linear in the mesh.
+std::vector<HalfEdge> halfEdges(const std::vector<Tri>& tris, std::size_t vertices) {
+  const std::size_t m = 3 * tris.size();
+  std::vector<HalfEdge> e(m), out(m);
   for (int t = 0; t < static_cast<int>(tris.size()); ++t)
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t a = tris[t][k], b = tris[t][(k + 1) % 3];
-      e.push_back({std::min(a, b), std::max(a, b), t, k});
+      e[3 * std::size_t(t) + k] = {std::min(a, b), std::max(a, b), t, k};
     }
-  std::sort(e.begin(), e.end());
+  std::vector<std::uint32_t> start(vertices + 1);
+  auto pass = [&](auto key, const std::vector<HalfEdge>& from, std::vector<HalfEdge>& to) {
+    std::fill(start.begin(), start.end(), 0u);
+    for (const HalfEdge& h : from) ++start[key(h) + 1];
+    for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
+    for (const HalfEdge& h : from) to[start[key(h)]++] = h;
+  };
+  pass([](const HalfEdge& h) { return h.hi; }, e, out);
+  pass([](const HalfEdge& h) { return h.lo; }, out, e);
   return e;
 }
 
@@ -50,8 +58,26 @@ void forEachEdge(const std::vector<HalfEdge>& e, F&& f) {
   }
 }
 
+// The analysis' edge figures: boundary and non-manifold edges, boundary length.
+void edgeFigures(const std::vector<HalfEdge>& e, const std::vector<Vec3>& v, MeshAnalysis& a) {
+  a.boundaryEdges = a.nonManifoldEdges = 0;
+  a.boundaryLength = 0.0;
+  forEachEdge(e, [&](std::size_t i, std::size_t j) {
+    if (j - i == 1) {
+      ++a.boundaryEdges;
+      a.boundaryLength += glm::length(v[e[i].lo] - v[e[i].hi]);
+    }
+    if (j - i > 2) ++a.nonManifoldEdges;
+  });
+}
+
 Vec3 triNormal(const std::vector<Vec3>& v, const Tri& t) {
   return glm::cross(v[t[1]] - v[t[0]], v[t[2]] - v[t[0]]);
+}
+
+// The corner of triangle b that is not on the edge (lo, hi).
+std::uint32_t opposite(const Tri& b, std::uint32_t lo, std::uint32_t hi) {
+  return b[0] != lo && b[0] != hi ? b[0] : b[1] != lo && b[1] != hi ? b[1] : b[2];
 }
 
 constexpr double kDeg = kPi / 180.0;
@@ -82,22 +108,27 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
     analysis_.internal = tris.size() - kept.size();
     if (kept.empty()) throw Error("every triangle is internal: the mesh bounds no solid");
     tris = std::move(kept);
+    if (analysis_.internal > 0) edgeFigures(halfEdges(tris, v_.size()), v_, analysis_);
   }
   t_ = std::move(tris);
-  buildFeatures();
+  for (const Tri& t : t_) {
+    analysis_.area += 0.5 * glm::length(triNormal(v_, t));
+    for (std::uint32_t i : t) bounds_.expand(v_[i]);
+  }
+  analysis_.closed = analysis_.boundaryEdges == 0 && analysis_.nonManifoldEdges == 0;
 
-  bvh_ = TriangleBvh(v_, t_);
   // Auto: closed meshes are solid. An open one is solid when it still
   // encloses: the area-weighted mean of the winding number of the other
   // triangles at each centroid (the mean of its two sides' w) is 1/2 for a
   // closed surface, shrinks with the holes' solid angle, and is 0 for a flat
   // sheet; solid when it is at least 1/4.
   if (mode == MeshSolid::Auto && !analysis_.closed) {
+    const TriangleBvh& tree = bvh();
     std::vector<double> w(t_.size()), area(t_.size());
     tbb::parallel_for(std::size_t(0), t_.size(), [&](std::size_t t) {
       const Vec3 c = (v_[t_[t][0]] + v_[t_[t][1]] + v_[t_[t][2]]) / 3.0;
       area[t] = 0.5 * glm::length(triNormal(v_, t_[t]));
-      w[t] = bvh_.winding(c, static_cast<int>(t)) * area[t];
+      w[t] = tree.winding(c, static_cast<int>(t)) * area[t];
     });
     double sum = 0.0;
     for (std::size_t t = 0; t < t_.size(); ++t) sum += w[t];  // in order: deterministic
@@ -105,33 +136,6 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
   }
   analysis_.solid = mode == MeshSolid::Solid ||
                     (mode == MeshSolid::Auto && (analysis_.closed || analysis_.enclosure >= 0.25));
-  if (analysis_.solid) {
-    classes_.push_back({EntityKind::SolidFace, 0.0});
-    std::map<std::pair<int, long>, int> index;  // (kind, bin) -> class
-    auto classFor = [&](EntityKind kind, double param, long bin) {
-      auto [it, fresh] = index.try_emplace({int(kind), bin}, int(classes_.size()));
-      if (fresh) classes_.push_back({kind, param});
-      return it->second;
-    };
-    // Edge and corner entities in 5 degree bins (a smooth mesh has few tables).
-    for (std::size_t e = 0; e < edgeClass_.size(); ++e) {
-      const double a = edgeAngle_[e];
-      if (a < 0.0) continue;
-      const long bin = std::lround(a / (5 * kDeg));
-      edgeClass_[e] = bin == 18 ? classFor(EntityKind::SolidEdge, kPi / 2, 18)
-                                : classFor(EntityKind::SolidEdge, bin * 5 * kDeg, bin);
-    }
-    for (std::size_t v = 0; v < vertClass_.size(); ++v) {
-      const double b = vertApex_[v];
-      if (b < 0.0) continue;
-      const long bin = b == 0.0 ? -1 : std::max(1L, std::lround(b / (5 * kDeg)));
-      vertClass_[v] = classFor(EntityKind::SolidVertex, bin < 0 ? 0.0 : bin * 5 * kDeg, bin);
-    }
-  } else {
-    classes_.push_back({EntityKind::PlateFace, thickness_});
-  }
-  edgeAngle_.clear(), edgeAngle_.shrink_to_fit();
-  vertApex_.clear(), vertApex_.shrink_to_fit();
 #if defined(__GLIBC__)
   // The analysis' temporary lists go back to the system now: glibc keeps
   // freed heap otherwise, and it would add to the peak next to the volume.
@@ -141,14 +145,13 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
 
 void MeshShape::orient(std::vector<Tri>& tris, MeshAnalysis& a) const {
   const int n = static_cast<int>(tris.size());
-  const std::vector<HalfEdge> e = halfEdges(tris);
+  const std::vector<HalfEdge> e = halfEdges(tris, v_.size());
+  edgeFigures(e, v_, a);  // the same edges after orientation (only corners' order changes)
   // Neighbours across manifold edges, and whether they run the edge the same
   // way (which consistent orientation forbids).
   std::vector<std::array<int, 3>> nb(n, {-1, -1, -1});
   std::vector<std::array<bool, 3>> same(n);
   forEachEdge(e, [&](std::size_t i, std::size_t j) {
-    if (j - i == 1) ++a.boundaryEdges;
-    if (j - i > 2) ++a.nonManifoldEdges;
     if (j - i != 2) return;
     const HalfEdge &x = e[i], &y = e[i + 1];
     const bool s = tris[x.tri][x.k] == tris[y.tri][y.k];
@@ -197,18 +200,42 @@ void MeshShape::orient(std::vector<Tri>& tris, MeshAnalysis& a) const {
   }
 }
 
-void MeshShape::buildFeatures() {
+void MeshShape::buildBvh() const {
+  std::lock_guard<std::mutex> lock(bvhLock_);
+  if (bvhReady_.load(std::memory_order_relaxed)) return;
+  // Isolated: a thread waiting inside the build must not pick up another
+  // query of this mesh, which would wait for the lock it holds.
+  tbb::this_task_arena::isolate([&] { bvh_ = TriangleBvh(v_, t_); });
+  bvhReady_.store(true, std::memory_order_release);
+}
+
+void MeshShape::buildFeatures() const {
+  std::lock_guard<std::mutex> lock(featuresLock_);
+  if (featuresReady_.load(std::memory_order_relaxed)) return;
+  tbb::this_task_arena::isolate([&] { buildFeatureTables(); });
+  featuresReady_.store(true, std::memory_order_release);
+}
+
+void MeshShape::buildFeatureTables() const {
   const int n = static_cast<int>(t_.size());
   std::vector<Vec3> faceN(n);  // double here; stored as float for signs
-  for (int t = 0; t < n; ++t) {
-    const Vec3 c = triNormal(v_, t_[t]);
-    analysis_.area += 0.5 * glm::length(c);
-    faceN[t] = glm::normalize(c);
-  }
-  const std::vector<HalfEdge> e = halfEdges(t_);
+  // Each corner's angle (for the angle-weighted vertex normals).
+  std::vector<std::array<double, 3>> cornerAngle(n);
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 1024), [&](const tbb::blocked_range<int>& r) {
+    for (int t = r.begin(); t != r.end(); ++t) {
+      faceN[t] = glm::normalize(triNormal(v_, t_[t]));
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t p = t_[t][k];
+        const Vec3 u = v_[t_[t][(k + 1) % 3]] - v_[p], w = v_[t_[t][(k + 2) % 3]] - v_[p];
+        cornerAngle[t][k] =
+            std::acos(std::clamp(glm::dot(u, w) / (glm::length(u) * glm::length(w)), -1.0, 1.0));
+      }
+    }
+  });
+  const std::vector<HalfEdge> e = halfEdges(t_, v_.size());
   triEdge_.assign(n, {-1, -1, -1});
-  edgeN_.clear(), edgeOpen_.clear(), edgeAngle_.clear();
-  analysis_.boundaryEdges = analysis_.nonManifoldEdges = 0;
+  edgeN_.clear(), edgeOpen_.clear();
+  std::vector<double> edgeAngle, edgeBetween;  // -1: no entity; the faces' angle
   vertOpen_.assign(v_.size(), 0);
   forEachEdge(e, [&](std::size_t i, std::size_t j) {
     const int id = static_cast<int>(edgeN_.size());
@@ -218,30 +245,22 @@ void MeshShape::buildFeatures() {
       sum += faceN[e[h].tri];
     }
     const bool open = j - i != 2;
-    if (j - i == 1) {
-      ++analysis_.boundaryEdges;
-      analysis_.boundaryLength += glm::length(v_[e[i].lo] - v_[e[i].hi]);
-    }
-    if (j - i > 2) ++analysis_.nonManifoldEdges;
     if (open) vertOpen_[e[i].lo] = vertOpen_[e[i].hi] = 1;
     edgeOpen_.push_back(open);
     edgeN_.push_back(open ? glm::vec3(0.0f) : glm::vec3(sum));
     // Interior dihedral angle of convex edges (the paper's edge entity); -1
     // for open, flat (> 175 deg) and concave edges, which use the face table.
-    double angle = -1.0;
+    double angle = -1.0, between = 0.0;
     if (!open) {
       const int t1 = e[i].tri, t2 = e[i + 1].tri;
-      const Tri& b = t_[t2];
-      const std::uint32_t o2 = b[0] != e[i].lo && b[0] != e[i].hi   ? b[0]
-                               : b[1] != e[i].lo && b[1] != e[i].hi ? b[1]
-                                                                    : b[2];
+      const std::uint32_t o2 = opposite(t_[t2], e[i].lo, e[i].hi);
       const bool convex = glm::dot(faceN[t1], v_[o2] - v_[e[i].lo]) < 0.0;
-      const double between = std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
+      between = std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
       if (convex && kPi - between < 175 * kDeg) angle = kPi - between;
     }
-    edgeAngle_.push_back(angle);
+    edgeAngle.push_back(angle);
+    edgeBetween.push_back(between);
   });
-  analysis_.closed = analysis_.boundaryEdges == 0 && analysis_.nonManifoldEdges == 0;
   edgeClass_.assign(edgeN_.size(), -1);
 
   // Angle-weighted vertex pseudo-normals; convex corners' solid angle.
@@ -249,45 +268,46 @@ void MeshShape::buildFeatures() {
   std::vector<double> angleSum(v_.size(), 0.0);
   std::vector<int> edgeCount(v_.size(), 0), concave(v_.size(), 0);
   for (int t = 0; t < n; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t p = t_[t][k];
-      const Vec3 u = v_[t_[t][(k + 1) % 3]] - v_[p], w = v_[t_[t][(k + 2) % 3]] - v_[p];
-      const double ang =
-          std::acos(std::clamp(glm::dot(u, w) / (glm::length(u) * glm::length(w)), -1.0, 1.0));
-      vertN[p] += ang * faceN[t];
-    }
+    for (int k = 0; k < 3; ++k) vertN[t_[t][k]] += cornerAngle[t][k] * faceN[t];
+  std::vector<std::array<double, 3>>().swap(cornerAngle);
   vertN_.assign(vertN.begin(), vertN.end());
   for (std::size_t id = 0, h = 0; h < e.size(); ++id) {
     // Walk the edge groups again in the same order to accumulate per-vertex angles.
     std::size_t j = h + 1;
     while (j < e.size() && e[j].lo == e[h].lo && e[j].hi == e[h].hi) ++j;
+    // Flat or concave: flat ones add pi, concave ones disqualify the corner.
+    bool flatConvex = false;
+    if (edgeAngle[id] < 0.0 && !edgeOpen_[id]) {
+      const int t1 = e[h].tri, t2 = e[h + 1].tri;
+      const std::uint32_t o2 = opposite(t_[t2], e[h].lo, e[h].hi);
+      flatConvex = glm::dot(faceN[t1], v_[o2] - v_[e[h].lo]) <= 0.0;
+    }
     for (std::uint32_t p : {e[h].lo, e[h].hi}) {
       ++edgeCount[p];
-      if (edgeAngle_[id] >= 0.0)
-        angleSum[p] += edgeAngle_[id];
+      if (edgeAngle[id] >= 0.0)
+        angleSum[p] += edgeAngle[id];
       else if (!edgeOpen_[id]) {
-        // Flat or concave: flat ones add pi, concave ones disqualify the corner.
-        const int t1 = e[h].tri, t2 = e[h + 1].tri;
-        const double between = std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
-        const Tri& b = t_[t2];
-        const std::uint32_t o2 = b[0] != e[h].lo && b[0] != e[h].hi   ? b[0]
-                                 : b[1] != e[h].lo && b[1] != e[h].hi ? b[1]
-                                                                      : b[2];
-        const bool convex = glm::dot(faceN[t1], v_[o2] - v_[e[h].lo]) <= 0.0;
-        if (convex)
-          angleSum[p] += kPi - between;
+        if (flatConvex)
+          angleSum[p] += kPi - edgeBetween[id];
         else
           concave[p] = 1;
       }
     }
     h = j;
   }
-  vertApex_.assign(v_.size(), -1.0);
+  std::vector<double> vertApex(v_.size(), -1.0);
   vertClass_.assign(v_.size(), -1);
-  // Distinct face normals per vertex, for the box-corner test.
-  std::vector<std::vector<int>> facesAt(v_.size());
-  for (int t = 0; t < n; ++t)
-    for (std::uint32_t p : t_[t]) facesAt[p].push_back(t);
+  // The faces at each vertex, in triangle order (for the box-corner test's
+  // distinct face normals).
+  std::vector<std::uint32_t> facesStart(v_.size() + 1, 0), faces(3 * std::size_t(n));
+  for (const Tri& t : t_)
+    for (std::uint32_t p : t) ++facesStart[p + 1];
+  for (std::size_t p = 0; p < v_.size(); ++p) facesStart[p + 1] += facesStart[p];
+  {
+    std::vector<std::uint32_t> at(facesStart.begin(), facesStart.end() - 1);
+    for (int t = 0; t < n; ++t)
+      for (std::uint32_t p : t_[t]) faces[at[p]++] = std::uint32_t(t);
+  }
   for (std::size_t p = 0; p < v_.size(); ++p) {
     if (vertOpen_[p] || concave[p] || edgeCount[p] < 3) continue;
     // Spherical polygon of the interior directions: area = sum of its angles
@@ -297,7 +317,8 @@ void MeshShape::buildFeatures() {
     const double apex = std::acos(std::clamp(1.0 - omega / (2 * kPi), -1.0, 1.0));
     if (apex > 85 * kDeg) continue;  // nearly flat: the face table
     std::vector<Vec3> dirs;
-    for (int t : facesAt[p]) {
+    for (std::uint32_t f = facesStart[p]; f < facesStart[p + 1]; ++f) {
+      const int t = int(faces[f]);
       bool seen = false;
       for (const Vec3& d : dirs) seen = seen || glm::dot(d, faceN[t]) > 1.0 - 1e-9;
       if (!seen) dirs.push_back(faceN[t]);
@@ -305,19 +326,45 @@ void MeshShape::buildFeatures() {
     const bool boxCorner = dirs.size() == 3 && std::abs(glm::dot(dirs[0], dirs[1])) < 1e-9 &&
                            std::abs(glm::dot(dirs[1], dirs[2])) < 1e-9 &&
                            std::abs(glm::dot(dirs[0], dirs[2])) < 1e-9;
-    vertApex_[p] = boxCorner ? 0.0 : apex;
+    vertApex[p] = boxCorner ? 0.0 : apex;
   }
   faceN_.assign(faceN.begin(), faceN.end());
+
+  // The paper model's entity classes.
+  classes_.clear();
+  if (analysis_.solid) {
+    classes_.push_back({EntityKind::SolidFace, 0.0});
+    std::map<std::pair<int, long>, int> index;  // (kind, bin) -> class
+    auto classFor = [&](EntityKind kind, double param, long bin) {
+      auto [it, fresh] = index.try_emplace({int(kind), bin}, int(classes_.size()));
+      if (fresh) classes_.push_back({kind, param});
+      return it->second;
+    };
+    // Edge and corner entities in 5 degree bins (a smooth mesh has few tables).
+    for (std::size_t id = 0; id < edgeClass_.size(); ++id) {
+      const double a = edgeAngle[id];
+      if (a < 0.0) continue;
+      const long bin = std::lround(a / (5 * kDeg));
+      edgeClass_[id] = bin == 18 ? classFor(EntityKind::SolidEdge, kPi / 2, 18)
+                                 : classFor(EntityKind::SolidEdge, bin * 5 * kDeg, bin);
+    }
+    for (std::size_t v = 0; v < vertClass_.size(); ++v) {
+      const double b = vertApex[v];
+      if (b < 0.0) continue;
+      const long bin = b == 0.0 ? -1 : std::max(1L, std::lround(b / (5 * kDeg)));
+      vertClass_[v] = classFor(EntityKind::SolidVertex, bin < 0 ? 0.0 : bin * 5 * kDeg, bin);
+    }
+  } else {
+    classes_.push_back({EntityKind::PlateFace, thickness_});
+  }
 }
 
 Aabb MeshShape::bounds() const {
-  Aabb b;
-  for (const Tri& t : t_)
-    for (std::uint32_t i : t) b.expand(v_[i]);
-  return analysis_.solid ? b : b.dilated(0.5 * thickness_);
+  return analysis_.solid ? bounds_ : bounds_.dilated(0.5 * thickness_);
 }
 
 bool MeshShape::inside(const Vec3& p, const TriangleBvh::Hit& h) const {
+  ensureFeatures();
   Vec3 n;
   if (h.feature == 0) {
     n = Vec3(faceN_[h.triangle]);
@@ -334,6 +381,7 @@ bool MeshShape::inside(const Vec3& p, const TriangleBvh::Hit& h) const {
 }
 
 EntityHit MeshShape::entityOf(const Vec3& p, const TriangleBvh::Hit& h) const {
+  ensureFeatures();
   const double d = std::sqrt(h.dist2);
   if (!analysis_.solid) return {0, d - 0.5 * thickness_};
   if (inside(p, h)) return {0, -d};
@@ -344,7 +392,8 @@ EntityHit MeshShape::entityOf(const Vec3& p, const TriangleBvh::Hit& h) const {
 }
 
 LocalShape MeshShape::localShape(const Vec3& p, double r) const {
-  const TriangleBvh::Hit h = bvh_.closest(p);
+  ensureFeatures();
+  const TriangleBvh::Hit h = bvh().closest(p);
   const double d = std::sqrt(h.dist2);
   using K = LocalShape::Kind;
   const double reach = analysis_.solid ? r : r + 0.5 * thickness_;
@@ -358,7 +407,7 @@ LocalShape MeshShape::localShape(const Vec3& p, double r) const {
   const Vec3 a0 = v_[t_[h.triangle][0]];
   const double scale = std::max(1e-300, glm::length(bounds().hi - bounds().lo));
   bool plane = true;
-  bvh_.forEachNear(p, reach, [&](int t) {
+  bvh().forEachNear(p, reach, [&](int t) {
     if (!plane) return;
     int f;
     const Tri& tr = t_[t];
@@ -386,7 +435,8 @@ void MeshShape::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
   // the state after a crossing is its kind, which makes the two hits of a ray
   // through a shared edge count once.
   std::vector<std::pair<double, bool>> hits;
-  bvh_.forEachOnSegment(origin, dir, tmax, [&](int t) {
+  ensureFeatures();
+  bvh().forEachOnSegment(origin, dir, tmax, [&](int t) {
     const Tri& tr = t_[t];
     const Vec3 e1 = v_[tr[1]] - v_[tr[0]], e2 = v_[tr[2]] - v_[tr[0]];
     const Vec3 pv = glm::cross(dir, e2);

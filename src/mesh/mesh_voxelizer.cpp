@@ -3,6 +3,7 @@
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <atomic>
@@ -387,7 +388,9 @@ class MeshBandWriter final : public ObjectWriter {
     P_.box = mesh.bounds();
     P_.entity = &density.entityTables();  // paper model; empty otherwise
     P_.reach = reachOf(P_.g, c.region, P_.box, double(P_.rb) * P_.u);
-    if (!P_.reach.empty()) bin();
+    // The band's signs read the feature tables: built beside the binning. (The
+    // BVH is built only if a row needs a winding number.)
+    if (!P_.reach.empty()) tbb::parallel_invoke([&] { bin(); }, [&] { mesh.prepareFeatures(); });
   }
 
   // The narrow band writes its own slabs; the tiled pass knows bricks only.

@@ -1,5 +1,9 @@
 #include "volsample/mesh/triangle_bvh.h"
 
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -50,37 +54,57 @@ TriangleBvh::TriangleBvh(const std::vector<Vec3>& vertices, const std::vector<Tr
   const int n = static_cast<int>(triangles.size());
   order_.resize(n);
   std::iota(order_.begin(), order_.end(), 0);
-  std::vector<Vec3> centroids(n);
-  for (int i = 0; i < n; ++i) {
-    const Tri& t = triangles[i];
-    centroids[i] = (vertices[t[0]] + vertices[t[1]] + vertices[t[2]]) / 3.0;
-  }
   if (n == 0) return;
-  nodes_.reserve(2 * (n / 4 + 1));
-  nodes_.emplace_back();
-  build(0, 0, n, centroids, 0);
+  // Each triangle's terms once; the nodes sum them in the order the build
+  // leaves order_ in, as they always did.
+  std::vector<TriTerms> terms(n);
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 2048), [&](const tbb::blocked_range<int>& r) {
+    for (int i = r.begin(); i != r.end(); ++i) {
+      const Tri& t = triangles[i];
+      const Vec3 &a = vertices[t[0]], &b = vertices[t[1]], &c = vertices[t[2]];
+      TriTerms& q = terms[i];
+      q.box.expand(a), q.box.expand(b), q.box.expand(c);
+      q.centroid = (a + b + c) / 3.0;
+      const Vec3 n2 = glm::cross(b - a, c - a);  // twice the area-weighted normal
+      q.area = 0.5 * glm::length(n2);
+      q.moment = 0.5 * n2;
+    }
+  });
+  // Every node's place is known before it is built (subtreeNodes), so the
+  // subtrees are built in parallel into the same layout as one depth-first
+  // pass would give.
+  nodes_.resize(std::size_t(subtreeNodes(n, 0)));
+  build(0, 0, n, 1, terms, 0);
 }
 
-void TriangleBvh::build(int self, int first, int count, std::vector<Vec3>& centroids, int depth) {
+int TriangleBvh::subtreeNodes(int count, int depth) {
+  if (count <= kLeafSize || depth >= kMaxDepth) return 1;
+  return 1 + subtreeNodes(count / 2, depth + 1) + subtreeNodes(count - count / 2, depth + 1);
+}
+
+void TriangleBvh::build(int self, int first, int count, int next,
+                        const std::vector<TriTerms>& terms, int depth) {
   Aabb box, cb;
   Vec3 moment(0.0), centre(0.0);
   double area = 0.0;
   for (int i = first; i < first + count; ++i) {
-    const Tri& t = (*t_)[order_[i]];
-    const Vec3 &a = (*v_)[t[0]], &b = (*v_)[t[1]], &c = (*v_)[t[2]];
-    box.expand(a), box.expand(b), box.expand(c);
-    cb.expand(centroids[order_[i]]);
-    const Vec3 n2 = glm::cross(b - a, c - a);  // twice the area-weighted normal
-    const double ar = 0.5 * glm::length(n2);
-    moment += 0.5 * n2;
-    centre += ar * centroids[order_[i]];
-    area += ar;
+    const TriTerms& q = terms[order_[i]];
+    box.expand(q.box);
+    cb.expand(q.centroid);
+    moment += q.moment;
+    centre += q.area * q.centroid;
+    area += q.area;
   }
   centre = area > 0.0 ? centre / area : 0.5 * (box.lo + box.hi);
-  double radius = 0.0;
+  // The largest distance of a vertex from the centre (sqrt is monotonic and
+  // correctly rounded: the root of the largest square is the largest root).
+  double radius2 = 0.0;
   for (int i = first; i < first + count; ++i)
-    for (std::uint32_t k : (*t_)[order_[i]])
-      radius = std::max(radius, glm::length((*v_)[k] - centre));
+    for (std::uint32_t k : (*t_)[order_[i]]) {
+      const Vec3 d = (*v_)[k] - centre;
+      radius2 = std::max(radius2, glm::dot(d, d));
+    }
+  const double radius = std::sqrt(radius2);
   Node node{};
   for (int a = 0; a < 3; ++a) {
     // Rounded outwards, so that the float box contains the double one.
@@ -96,7 +120,7 @@ void TriangleBvh::build(int self, int first, int count, std::vector<Vec3>& centr
   node.radius = std::nextafter(float(radius + glm::length(fc - centre)), INFINITY);
   node.first = first;
   // Leaves of up to 8 triangles; the depth cap keeps the query stacks (64) safe.
-  if (count <= 8 || depth >= 48) {
+  if (count <= kLeafSize || depth >= kMaxDepth) {
     node.count = count;
     nodes_[self] = node;
     return;
@@ -107,15 +131,22 @@ void TriangleBvh::build(int self, int first, int count, std::vector<Vec3>& centr
   // Median split by centroid (ties by index, so the tree is deterministic).
   std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
                    [&](int x, int y) {
-                     const double cx = centroids[x][axis], cy = centroids[y][axis];
+                     const double cx = terms[x].centroid[axis], cy = terms[y].centroid[axis];
                      return cx < cy || (cx == cy && x < y);
                    });
-  node.left = static_cast<int>(nodes_.size());
+  node.left = next;
   nodes_[self] = node;
-  nodes_.emplace_back();
-  nodes_.emplace_back();
-  build(node.left, first, mid - first, centroids, depth + 1);
-  build(node.left + 1, mid, first + count - mid, centroids, depth + 1);
+  // The children at next, next + 1; the left one's subtree below them, then the right one's.
+  const int leftNext = next + 2;
+  const int rightNext = leftNext + subtreeNodes(mid - first, depth + 1) - 1;
+  auto left = [&] { build(next, first, mid - first, leftNext, terms, depth + 1); };
+  auto right = [&] { build(next + 1, mid, first + count - mid, rightNext, terms, depth + 1); };
+  if (count >= 8192) {
+    tbb::parallel_invoke(left, right);
+  } else {
+    left();
+    right();
+  }
 }
 
 TriangleBvh::Hit TriangleBvh::closest(const Vec3& p) const {

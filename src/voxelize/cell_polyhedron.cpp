@@ -29,9 +29,7 @@
 #include "volsample/voxelize/cell_polyhedron.h"
 
 #include <fmt/format.h>
-#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
-#include <oneapi/tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
@@ -74,9 +72,10 @@ void clipPlane(const Poly& in, int axis, double plane, double sign, Poly& out) {
 }
 
 // The slab of `in` between lo and hi on `axis`; an end that bounds the whole
-// polygon is not clipped (first / last slab).
-void clipSlab(const Poly& in, int axis, double lo, double hi, bool clipLo, bool clipHi, Poly& tmp,
-              Poly& out) {
+// polygon is not clipped (first / last slab). Returns the result: `out`, or
+// `in` itself when neither end clips.
+const Poly& clipSlab(const Poly& in, int axis, double lo, double hi, bool clipLo, bool clipHi,
+                     Poly& tmp, Poly& out) {
   if (clipLo && clipHi) {
     clipPlane(in, axis, lo, 1.0, tmp);
     clipPlane(tmp, axis, hi, -1.0, out);
@@ -85,8 +84,9 @@ void clipSlab(const Poly& in, int axis, double lo, double hi, bool clipLo, bool 
   } else if (clipHi) {
     clipPlane(in, axis, hi, -1.0, out);
   } else {
-    out = in;
+    return in;
   }
+  return out;
 }
 
 // Cells [first, last] along an axis that a set with coordinates in [lo, hi]
@@ -114,10 +114,6 @@ struct Piece {
   std::uint32_t tri;
   double area, vol;
 };
-
-bool pieceBefore(const Piece& a, const Piece& b) {
-  return a.key != b.key ? a.key < b.key : a.tri < b.tri;
-}
 
 // The signed projected area and volume term of a planar polygon whose cell
 // has its bottom at height zlo (all coordinates in the same frame).
@@ -193,63 +189,78 @@ PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
     throw Error(
         fmt::format("cell fractions: the surface spans too many cells ({} x {} x {})", nx, ny, nz));
 
-  // 1. The pieces: every triangle clipped to the cells it crosses.
-  tbb::enumerable_thread_specific<std::vector<Piece>> local;
-  tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, triangles.size(), 256),
-      [&](const tbb::blocked_range<std::size_t>& r) {
-        std::vector<Piece>& out = local.local();
-        Poly tri, layer, row, cell, tmp;
-        for (std::size_t t = r.begin(); t != r.end(); ++t) {
-          // Coordinates relative to the integer cell of the first vertex.
-          const Vec3 anchor = glm::floor(triangles[t][0] + 0.5);
-          tri.n = 3;
-          for (int a = 0; a < 3; ++a) tri.p[a] = triangles[t][a] - anchor;
-          std::int64_t k0, k1;
-          polyRange(tri, 2, k0, k1);
-          for (std::int64_t k = k0; k <= k1; ++k) {
-            clipSlab(tri, 2, double(k) - 0.5, double(k) + 0.5, k > k0, k < k1, tmp, layer);
-            if (layer.n == 0) continue;
-            std::int64_t j0, j1;
-            polyRange(layer, 1, j0, j1);
-            for (std::int64_t j = j0; j <= j1; ++j) {
-              clipSlab(layer, 1, double(j) - 0.5, double(j) + 0.5, j > j0, j < j1, tmp, row);
-              if (row.n == 0) continue;
-              std::int64_t i0, i1;
-              polyRange(row, 0, i0, i1);
-              for (std::int64_t i = i0; i <= i1; ++i) {
-                clipSlab(row, 0, double(i) - 0.5, double(i) + 0.5, i > i0, i < i1, tmp, cell);
-                // Every cell the triangle reaches gets a piece, even a flat or
-                // empty one: it marks the cell as crossed.
-                Piece piece;
-                pieceIntegrals(cell, double(k) - 0.5, piece.area, piece.vol);
-                const std::int64_t gi = i + std::int64_t(anchor.x) - m.reach.lo[0];
-                const std::int64_t gj = j + std::int64_t(anchor.y) - m.reach.lo[1];
-                const std::int64_t gk = k + std::int64_t(anchor.z) - m.reach.lo[2];
-                // (Only a vertex within rounding of a plane, far from the anchor,
-                // can land a cell beyond the reach; its piece is empty.)
-                if (gi < 0 || gi >= nx || gj < 0 || gj >= ny || gk < 0 || gk >= nz) continue;
-                piece.key = (std::uint64_t(gj * nx + gi) << 32) | std::uint64_t(nz - 1 - gk);
-                piece.tri = static_cast<std::uint32_t>(t);
-                out.push_back(piece);
-              }
-            }
+  // 1. The pieces: every triangle clipped to the cells it crosses, per chunk
+  // of triangles (so the chunks in order hold the pieces in triangle order).
+  constexpr std::size_t kChunk = 256;
+  const std::size_t chunks = (triangles.size() + kChunk - 1) / kChunk;
+  std::vector<std::vector<Piece>> chunkPieces(chunks);
+  tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t ch) {
+    std::vector<Piece>& out = chunkPieces[ch];
+    out.reserve(8 * kChunk);
+    Poly tri, layerBuf, rowBuf, cellBuf, tmp;
+    const std::size_t tEnd = std::min(triangles.size(), (ch + 1) * kChunk);
+    for (std::size_t t = ch * kChunk; t != tEnd; ++t) {
+      // Coordinates relative to the integer cell of the first vertex.
+      const Vec3 anchor = glm::floor(triangles[t][0] + 0.5);
+      tri.n = 3;
+      for (int a = 0; a < 3; ++a) tri.p[a] = triangles[t][a] - anchor;
+      std::int64_t k0, k1;
+      polyRange(tri, 2, k0, k1);
+      for (std::int64_t k = k0; k <= k1; ++k) {
+        const Poly& layer =
+            clipSlab(tri, 2, double(k) - 0.5, double(k) + 0.5, k > k0, k < k1, tmp, layerBuf);
+        if (layer.n == 0) continue;
+        std::int64_t j0, j1;
+        polyRange(layer, 1, j0, j1);
+        for (std::int64_t j = j0; j <= j1; ++j) {
+          const Poly& row =
+              clipSlab(layer, 1, double(j) - 0.5, double(j) + 0.5, j > j0, j < j1, tmp, rowBuf);
+          if (row.n == 0) continue;
+          std::int64_t i0, i1;
+          polyRange(row, 0, i0, i1);
+          for (std::int64_t i = i0; i <= i1; ++i) {
+            const Poly& cell =
+                clipSlab(row, 0, double(i) - 0.5, double(i) + 0.5, i > i0, i < i1, tmp, cellBuf);
+            // Every cell the triangle reaches gets a piece, even a flat or
+            // empty one: it marks the cell as crossed.
+            Piece piece;
+            pieceIntegrals(cell, double(k) - 0.5, piece.area, piece.vol);
+            const std::int64_t gi = i + std::int64_t(anchor.x) - m.reach.lo[0];
+            const std::int64_t gj = j + std::int64_t(anchor.y) - m.reach.lo[1];
+            const std::int64_t gk = k + std::int64_t(anchor.z) - m.reach.lo[2];
+            // (Only a vertex within rounding of a plane, far from the anchor,
+            // can land a cell beyond the reach; its piece is empty.)
+            if (gi < 0 || gi >= nx || gj < 0 || gj >= ny || gk < 0 || gk >= nz) continue;
+            piece.key = (std::uint64_t(gj * nx + gi) << 32) | std::uint64_t(nz - 1 - gk);
+            piece.tri = static_cast<std::uint32_t>(t);
+            out.push_back(piece);
           }
         }
-      });
+      }
+    }
+  });
+  // A total order (cell, then triangle), so the sums below do not depend on
+  // the threads: the pieces are in triangle order, and two stable counting
+  // sorts, by layer (the key's low half) and then by column, order them by key.
   std::vector<Piece> pieces;
   {
     std::size_t total = 0;
-    for (const auto& v : local) total += v.size();
-    pieces.reserve(total);
-    for (auto& v : local) {
-      pieces.insert(pieces.end(), v.begin(), v.end());
+    for (const auto& v : chunkPieces) total += v.size();
+    std::vector<Piece> byLayer(total);
+    std::vector<std::uint64_t> at(std::size_t(nz) + 1, 0);
+    for (const auto& v : chunkPieces)
+      for (const Piece& p : v) ++at[(p.key & 0xffffffffu) + 1];
+    for (std::size_t q = 0; q + 1 < at.size(); ++q) at[q + 1] += at[q];
+    for (auto& v : chunkPieces) {
+      for (const Piece& p : v) byLayer[at[p.key & 0xffffffffu]++] = p;
       std::vector<Piece>().swap(v);
     }
+    pieces.resize(total);
+    at.assign(std::size_t(nx * ny) + 1, 0);
+    for (const Piece& p : byLayer) ++at[(p.key >> 32) + 1];
+    for (std::size_t q = 0; q + 1 < at.size(); ++q) at[q + 1] += at[q];
+    for (const Piece& p : byLayer) pieces[at[p.key >> 32]++] = p;
   }
-  // A total order (cell, then triangle): the sums below do not depend on the
-  // threads.
-  tbb::parallel_sort(pieces.begin(), pieces.end(), pieceBefore);
 
   // 2. The cells: each cell's pieces summed in triangle order, per column.
   std::vector<double> area;

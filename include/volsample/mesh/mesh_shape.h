@@ -13,6 +13,10 @@
 //      the two sides being w_others -/+ 1/2; Jacobson et al. 2013);
 //   3. pseudo-normals: angle-weighted at vertices, summed at edges
 //      (Baerentzen & Aanaes 2005), and each edge's dihedral angle.
+// Steps 1 and 2 and the analysis' figures run in the constructor; the BVH
+// and step 3's tables (what distances, signs, entities and rays read) are
+// built on the first query that needs them, once, so the cell filter's exact
+// path (boundaryTriangles) never pays for them. Queries are thread-safe.
 // sign(p): the side of the closest feature's pseudo-normal, exact for closed
 // manifold meshes; where the closest feature touches an open (boundary or
 // non-manifold) edge, the generalized winding number decides instead,
@@ -23,7 +27,9 @@
 // plates.
 #pragma once
 
+#include <atomic>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "volsample/mesh/mesh.h"
@@ -58,7 +64,7 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   MeshShape& operator=(const MeshShape&) = delete;
 
   double sdf(const Vec3& p) const {
-    const TriangleBvh::Hit h = bvh_.closest(p);
+    const TriangleBvh::Hit h = bvh().closest(p);
     const double d = std::sqrt(h.dist2);
     if (!analysis_.solid) return d - 0.5 * thickness_;
     return inside(p, h) ? -d : d;
@@ -68,10 +74,13 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   /// corner's class ({SolidVertex, 0}, the box corner, for three perpendicular
   /// faces; else the cone apex of the same solid angle) with the distance to
   /// it. Shell: 0 {PlateFace, thickness} with unsigned distance - thickness/2.
-  EntityHit entity(const Vec3& p) const { return entityOf(p, bvh_.closest(p)); }
+  EntityHit entity(const Vec3& p) const { return entityOf(p, bvh().closest(p)); }
 
   Aabb bounds() const override;
-  std::vector<EntityClass> entityClasses() const override { return classes_; }
+  std::vector<EntityClass> entityClasses() const override {
+    ensureFeatures();
+    return classes_;
+  }
   /// Outside / Inside when the ball does not reach the surface; Plane when
   /// every triangle the ball meets lies in one plane with one orientation and
   /// no open edge (shell: Slab); else Complex.
@@ -90,11 +99,18 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   /// inside-ness is the winding number's and not a polyhedron's.
   bool boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const override;
 
+  /// Builds the feature tables (signs, entities) now rather than on the first
+  /// query; bvh() builds the BVH.
+  void prepareFeatures() const { ensureFeatures(); }
+
   // For the narrow-band voxelizer (mesh_voxelizer.cpp) and tests.
   using Tri = TriangleBvh::Tri;
   const std::vector<Vec3>& vertices() const { return v_; }
   const std::vector<Tri>& triangles() const { return t_; }  // kept and oriented
-  const TriangleBvh& bvh() const { return bvh_; }
+  const TriangleBvh& bvh() const {
+    if (!bvhReady_.load(std::memory_order_acquire)) buildBvh();
+    return bvh_;
+  }
   const MeshAnalysis& analysis() const { return analysis_; }
   bool solid() const { return analysis_.solid; }
   double thickness() const { return thickness_; }
@@ -102,24 +118,32 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   bool inside(const Vec3& p, const TriangleBvh::Hit& h) const;
   EntityHit entityOf(const Vec3& p, const TriangleBvh::Hit& h) const;
   /// Generalized winding number at p.
-  double winding(const Vec3& p) const { return bvh_.winding(p); }
+  double winding(const Vec3& p) const { return bvh().winding(p); }
 
  private:
   void orient(std::vector<Tri>& tris, MeshAnalysis& a) const;
-  void buildFeatures();
+  void ensureFeatures() const {
+    if (!featuresReady_.load(std::memory_order_acquire)) buildFeatures();
+  }
+  void buildBvh() const;       // once (bvh_)
+  void buildFeatures() const;  // once (the tables below and classes_)
+  void buildFeatureTables() const;
 
   std::vector<Vec3> v_;
   std::vector<Tri> t_;
-  TriangleBvh bvh_;
   double thickness_;
   MeshAnalysis analysis_;
-  std::vector<glm::vec3> faceN_;             // unit normals (the sign's; planes use doubles)
-  std::vector<std::array<int, 3>> triEdge_;  // edge id of corner k -> k+1
-  std::vector<glm::vec3> edgeN_, vertN_;     // pseudo-normals (zero where open), for signs only
-  std::vector<unsigned char> edgeOpen_, vertOpen_;
-  std::vector<int> edgeClass_, vertClass_;    // paper classes, -1 = face table
-  std::vector<double> edgeAngle_, vertApex_;  // construction only (-1: no entity)
-  std::vector<EntityClass> classes_;
+  Aabb bounds_;  // of the kept triangles
+  // Built on first use (mutable: a query builds them, under their locks).
+  mutable std::mutex bvhLock_, featuresLock_;
+  mutable std::atomic<bool> bvhReady_{false}, featuresReady_{false};
+  mutable TriangleBvh bvh_;
+  mutable std::vector<glm::vec3> faceN_;  // unit normals (the sign's; planes use doubles)
+  mutable std::vector<std::array<int, 3>> triEdge_;  // edge id of corner k -> k+1
+  mutable std::vector<glm::vec3> edgeN_, vertN_;     // pseudo-normals (zero where open), signs only
+  mutable std::vector<unsigned char> edgeOpen_, vertOpen_;
+  mutable std::vector<int> edgeClass_, vertClass_;  // paper classes, -1 = face table
+  mutable std::vector<EntityClass> classes_;
 };
 
 }  // namespace vs

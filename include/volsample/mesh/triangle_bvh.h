@@ -126,7 +126,17 @@ class TriangleBvh {
     }
     return s;
   }
-  void build(int self, int first, int count, std::vector<Vec3>& centroids, int depth);
+  // What a node sums of each of its triangles.
+  struct TriTerms {
+    Aabb box;
+    Vec3 centroid, moment;  // moment: the area-weighted normal
+    double area;
+  };
+  static constexpr int kLeafSize = 8, kMaxDepth = 48;
+  /// Nodes of the subtree over `count` triangles at `depth` (the split is by count alone).
+  static int subtreeNodes(int count, int depth);
+  void build(int self, int first, int count, int next, const std::vector<TriTerms>& terms,
+             int depth);
 
   const std::vector<Vec3>* v_ = nullptr;
   const std::vector<Tri>* t_ = nullptr;

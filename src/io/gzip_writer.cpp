@@ -115,6 +115,8 @@ void GzipWriter::append(const std::uint8_t* data, std::size_t n) {
   // back (only finish() knows which block is the final one); large pieces go
   // in batch by batch, so memory stays bounded.
   const std::size_t full = (kBatch + 1) * kBlock;
+  // Its largest size at once: growing by doubling would copy it each time.
+  if (pending_.capacity() < kDict + full) pending_.reserve(kDict + full);
   while (n > 0) {
     const std::size_t room = dict_ + full - pending_.size();
     const std::size_t take = std::min(n, room);

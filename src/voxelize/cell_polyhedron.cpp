@@ -111,7 +111,6 @@ void polyRange(const Poly& poly, int axis, std::int64_t& first, std::int64_t& la
 // term (both in cells).
 struct Piece {
   std::uint64_t key;  // column * 2^32 + (nz - 1 - k): columns ascending, k descending
-  std::uint32_t tri;
   double area, vol;
 };
 
@@ -232,7 +231,6 @@ PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
             // can land a cell beyond the reach; its piece is empty.)
             if (gi < 0 || gi >= nx || gj < 0 || gj >= ny || gk < 0 || gk >= nz) continue;
             piece.key = (std::uint64_t(gj * nx + gi) << 32) | std::uint64_t(nz - 1 - gk);
-            piece.tri = static_cast<std::uint32_t>(t);
             out.push_back(piece);
           }
         }
@@ -240,30 +238,49 @@ PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
     }
   });
   // A total order (cell, then triangle), so the sums below do not depend on
-  // the threads: the pieces are in triangle order, and two stable counting
-  // sorts, by layer (the key's low half) and then by column, order them by key.
+  // the threads: the chunks hold the pieces in triangle order; a stable
+  // counting sort by column, then a stable insertion sort of each (short)
+  // column by layer, orders them by key.
   std::vector<Piece> pieces;
+  std::vector<std::uint64_t> colAt(std::size_t(nx * ny) + 1, 0);
   {
     std::size_t total = 0;
-    for (const auto& v : chunkPieces) total += v.size();
-    std::vector<Piece> byLayer(total);
-    std::vector<std::uint64_t> at(std::size_t(nz) + 1, 0);
-    for (const auto& v : chunkPieces)
-      for (const Piece& p : v) ++at[(p.key & 0xffffffffu) + 1];
-    for (std::size_t q = 0; q + 1 < at.size(); ++q) at[q + 1] += at[q];
+    for (const auto& v : chunkPieces) {
+      total += v.size();
+      for (const Piece& p : v) ++colAt[(p.key >> 32) + 1];
+    }
+    for (std::size_t q = 0; q + 1 < colAt.size(); ++q) colAt[q + 1] += colAt[q];
+    pieces.resize(total);
+    std::vector<std::uint64_t> at(colAt.begin(), colAt.end() - 1);
     for (auto& v : chunkPieces) {
-      for (const Piece& p : v) byLayer[at[p.key & 0xffffffffu]++] = p;
+      for (const Piece& p : v) pieces[at[p.key >> 32]++] = p;
       std::vector<Piece>().swap(v);
     }
-    pieces.resize(total);
-    at.assign(std::size_t(nx * ny) + 1, 0);
-    for (const Piece& p : byLayer) ++at[(p.key >> 32) + 1];
-    for (std::size_t q = 0; q + 1 < at.size(); ++q) at[q + 1] += at[q];
-    for (const Piece& p : byLayer) pieces[at[p.key >> 32]++] = p;
   }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, std::size_t(nx * ny), 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t c = r.begin(); c != r.end(); ++c) {
+                        Piece* const first = pieces.data() + colAt[c];
+                        Piece* const last = pieces.data() + colAt[c + 1];
+                        if (last - first > 64) {
+                          std::stable_sort(first, last, [](const Piece& a, const Piece& b) {
+                            return a.key < b.key;
+                          });
+                          continue;
+                        }
+                        for (Piece* p = first + 1; p < last; ++p) {
+                          const Piece x = *p;
+                          Piece* q = p;
+                          for (; q > first && q[-1].key > x.key; --q) *q = q[-1];
+                          *q = x;
+                        }
+                      }
+                    });
+  std::vector<std::uint64_t>().swap(colAt);
 
   // 2. The cells: each cell's pieces summed in triangle order, per column.
   std::vector<double> area;
+  area.reserve(pieces.size()), m.k.reserve(pieces.size()), m.d.reserve(pieces.size());
   m.colStart.assign(std::size_t(nx * ny) + 1, 0);
   for (std::size_t p = 0; p < pieces.size();) {
     std::size_t q = p;

@@ -19,11 +19,7 @@ namespace {
 
 using Tri = MeshShape::Tri;
 
-// One corner-to-corner edge of a triangle, keyed by its unordered vertex pair.
-struct HalfEdge {
-  std::uint32_t lo, hi;
-  int tri, k;  // edge k of tri: corner k -> corner k + 1
-};
+using mesh_detail::HalfEdge;
 
 // The half-edges ordered by (lo, hi, tri, k): two stable counting sorts (by hi,
 // then by lo) of the list made in (tri, k) order, linear in the mesh.
@@ -90,7 +86,7 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
     throw Error(fmt::format("thickness must be >= 0 (got {})", thickness));
   std::vector<Tri> tris = std::move(mesh.triangles);
   if (tris.empty()) throw Error("the mesh has no triangles");
-  orient(tris, analysis_);
+  orient(tris, analysis_, edges_);
 
   // Internal faces (nested or overlapping shells): only possible with several
   // pieces or non-manifold edges, so a clean single shell skips this pass.
@@ -108,7 +104,10 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
     analysis_.internal = tris.size() - kept.size();
     if (kept.empty()) throw Error("every triangle is internal: the mesh bounds no solid");
     tris = std::move(kept);
-    if (analysis_.internal > 0) edgeFigures(halfEdges(tris, v_.size()), v_, analysis_);
+    if (analysis_.internal > 0) {
+      edges_ = halfEdges(tris, v_.size());
+      edgeFigures(edges_, v_, analysis_);
+    }
   }
   t_ = std::move(tris);
   for (const Tri& t : t_) {
@@ -143,9 +142,11 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
 #endif
 }
 
-void MeshShape::orient(std::vector<Tri>& tris, MeshAnalysis& a) const {
+void MeshShape::orient(std::vector<Tri>& tris, MeshAnalysis& a,
+                       std::vector<HalfEdge>& edges) const {
   const int n = static_cast<int>(tris.size());
-  const std::vector<HalfEdge> e = halfEdges(tris, v_.size());
+  edges = halfEdges(tris, v_.size());
+  const std::vector<HalfEdge>& e = edges;
   edgeFigures(e, v_, a);  // the same edges after orientation (only corners' order changes)
   // Neighbours across manifold edges, and whether they run the edge the same
   // way (which consistent orientation forbids).
@@ -198,6 +199,11 @@ void MeshShape::orient(std::vector<Tri>& tris, MeshAnalysis& a) const {
       ++a.flipped;
     }
   }
+  // The same half-edges for the oriented triangles: a flipped triangle's edge
+  // k is its old edge 2 - k (corners 1 and 2 swapped), and the order, by
+  // vertex pair and triangle, does not change.
+  for (HalfEdge& h : edges)
+    if (flip[h.tri]) h.k = 2 - h.k;
 }
 
 void MeshShape::buildBvh() const {
@@ -232,7 +238,8 @@ void MeshShape::buildFeatureTables() const {
       }
     }
   });
-  const std::vector<HalfEdge> e = halfEdges(t_, v_.size());
+  const std::vector<HalfEdge> e = std::move(edges_);  // built with the orientation
+  edges_ = {};
   triEdge_.assign(n, {-1, -1, -1});
   edgeN_.clear(), edgeOpen_.clear();
   std::vector<double> edgeAngle, edgeBetween;  // -1: no entity; the faces' angle

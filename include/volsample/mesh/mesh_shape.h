@@ -40,6 +40,14 @@ namespace vs {
 
 enum class MeshSolid { Auto, Solid, Shell };
 
+namespace mesh_detail {
+// One corner-to-corner edge of a triangle, keyed by its unordered vertex pair.
+struct HalfEdge {
+  std::uint32_t lo, hi;
+  int tri, k;  // edge k of tri: corner k -> corner k + 1
+};
+}  // namespace mesh_detail
+
 struct MeshAnalysis {
   std::size_t components = 0;
   std::size_t flipped = 0;           // triangles whose orientation was reversed
@@ -121,7 +129,8 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   double winding(const Vec3& p) const { return bvh().winding(p); }
 
  private:
-  void orient(std::vector<Tri>& tris, MeshAnalysis& a) const;
+  using HalfEdge = mesh_detail::HalfEdge;
+  void orient(std::vector<Tri>& tris, MeshAnalysis& a, std::vector<HalfEdge>& edges) const;
   void ensureFeatures() const {
     if (!featuresReady_.load(std::memory_order_acquire)) buildFeatures();
   }
@@ -138,6 +147,7 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   mutable std::mutex bvhLock_, featuresLock_;
   mutable std::atomic<bool> bvhReady_{false}, featuresReady_{false};
   mutable TriangleBvh bvh_;
+  mutable std::vector<HalfEdge> edges_;   // of t_, in edge order, until the features are built
   mutable std::vector<glm::vec3> faceN_;  // unit normals (the sign's; planes use doubles)
   mutable std::vector<std::array<int, 3>> triEdge_;  // edge id of corner k -> k+1
   mutable std::vector<glm::vec3> edgeN_, vertN_;     // pseudo-normals (zero where open), signs only

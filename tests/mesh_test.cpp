@@ -6,6 +6,7 @@
 #include "volsample/mesh/mesh.h"
 
 #include <gtest/gtest.h>
+#include <oneapi/tbb/parallel_for.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -428,6 +429,47 @@ TEST(MeshSign, NestedShellsAreOneSolidAndInternalFacesDropped) {
   const MeshShape c(cavity, MeshSolid::Auto, 1.0);
   EXPECT_EQ(c.analysis().internal, 0u);
   EXPECT_GT(c.signedDistance(0.5 * (kLo + kHi)), 0.0);
+}
+
+// The BVH and the feature tables are built on the first query that needs
+// them: a first query from many threads at once sees the same tables as a
+// serial one, and a repaired mesh's tables (from the orientation's half-edges,
+// renumbered for the flipped triangles) equal those of the mesh that needed no
+// repair, bit for bit.
+TEST(MeshLazy, FirstQueriesFromManyThreadsAndRepairedMeshesGiveTheSameAnswers) {
+  const TriangleMesh good = sphereMesh(Vec3(10.1, 9.7, 10.3), 6.2, 24, 12);
+  TriangleMesh flipped = good;
+  for (std::size_t t = 0; t < flipped.triangles.size(); t += 3)
+    std::swap(flipped.triangles[t][1], flipped.triangles[t][2]);
+  std::vector<Vec3> points;
+  for (int i = 0; i < 4000; ++i)
+    points.push_back(Vec3(2.0 + 0.0041 * i, 3.0 + 0.0029 * (i % 1000), 4.0 + 0.011 * (i % 97)));
+  auto answers = [&](const MeshShape& s, bool parallel) {
+    std::vector<double> d(points.size());
+    std::vector<EntityHit> e(points.size());
+    auto one = [&](std::size_t i) {
+      d[i] = s.signedDistance(points[i]);
+      e[i] = s.nearestEntity(points[i]);
+    };
+    if (parallel)
+      tbb::parallel_for(std::size_t(0), points.size(), one);
+    else
+      for (std::size_t i = 0; i < points.size(); ++i) one(i);
+    return std::make_pair(d, e);
+  };
+  const MeshShape serial(good, MeshSolid::Auto, 1.0), concurrent(good, MeshSolid::Auto, 1.0),
+      repaired(flipped, MeshSolid::Auto, 1.0);
+  ASSERT_GT(repaired.analysis().flipped, 0u);
+  const auto a = answers(serial, false), b = answers(concurrent, true), c = answers(repaired, true);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    ASSERT_EQ(a.first[i], b.first[i]) << i;
+    ASSERT_EQ(a.first[i], c.first[i]) << i;
+    ASSERT_EQ(a.second[i].classIndex, c.second[i].classIndex) << i;
+    ASSERT_EQ(a.second[i].distance, c.second[i].distance) << i;
+  }
+  EXPECT_EQ(serial.entityClasses(), repaired.entityClasses());
+  EXPECT_EQ(serial.bvh().nodeCount(), concurrent.bvh().nodeCount());
+  EXPECT_EQ(serial.analysis().area, repaired.analysis().area);
 }
 
 // ---------------------------------------------------------------- shells

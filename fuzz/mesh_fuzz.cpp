@@ -2,7 +2,8 @@
 // The extension comes from the content, as a user's file would have it, so the
 // corpus holds plain mesh files: "OFF" -> .off, "ply" -> .ply, "glTF" (binary)
 // -> .glb, "{" -> .gltf, "solid" or an 84+ byte binary -> .stl, else .obj.
-// Then a MeshShape is built from it (orientation analysis and the BVH), as a
+// Then a MeshShape is built from it (orientation analysis; the BVH and the
+// feature tables on its first query, which follows), as a
 // scene's mesh object does.
 #include <cstring>
 

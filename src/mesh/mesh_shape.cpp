@@ -21,25 +21,38 @@ using Tri = MeshShape::Tri;
 
 using mesh_detail::HalfEdge;
 
-// The half-edges ordered by (lo, hi, tri, k): two stable counting sorts (by hi,
-// then by lo) of the list made in (tri, k) order, linear in the mesh.
+// The half-edges ordered by (lo, hi, tri, k), in linear time: a stable
+// counting sort by lo of the half-edges in (tri, k) order, then a stable
+// sort by hi within each lo (insertion sort for a vertex's few edges).
 std::vector<HalfEdge> halfEdges(const std::vector<Tri>& tris, std::size_t vertices) {
-  const std::size_t m = 3 * tris.size();
-  std::vector<HalfEdge> e(m), out(m);
-  for (int t = 0; t < static_cast<int>(tris.size()); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = tris[t][k], b = tris[t][(k + 1) % 3];
-      e[3 * std::size_t(t) + k] = {std::min(a, b), std::max(a, b), t, k};
+  std::vector<std::uint32_t> start(vertices + 1, 0);
+  for (const Tri& t : tris)
+    for (int k = 0; k < 3; ++k) ++start[std::min(t[k], t[(k + 1) % 3]) + 1];
+  for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
+  std::vector<HalfEdge> e(3 * tris.size());
+  {
+    std::vector<std::uint32_t> at(start.begin(), start.end() - 1);
+    for (int t = 0; t < static_cast<int>(tris.size()); ++t)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = tris[t][k], b = tris[t][(k + 1) % 3];
+        e[at[std::min(a, b)]++] = {std::min(a, b), std::max(a, b), t, k};
+      }
+  }
+  for (std::size_t v = 0; v < vertices; ++v) {
+    HalfEdge* const first = e.data() + start[v];
+    HalfEdge* const last = e.data() + start[v + 1];
+    if (last - first > 32) {  // a vertex of high valence: not quadratic
+      std::stable_sort(first, last,
+                       [](const HalfEdge& a, const HalfEdge& b) { return a.hi < b.hi; });
+      continue;
     }
-  std::vector<std::uint32_t> start(vertices + 1);
-  auto pass = [&](auto key, const std::vector<HalfEdge>& from, std::vector<HalfEdge>& to) {
-    std::fill(start.begin(), start.end(), 0u);
-    for (const HalfEdge& h : from) ++start[key(h) + 1];
-    for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
-    for (const HalfEdge& h : from) to[start[key(h)]++] = h;
-  };
-  pass([](const HalfEdge& h) { return h.hi; }, e, out);
-  pass([](const HalfEdge& h) { return h.lo; }, out, e);
+    for (HalfEdge* p = first + 1; p < last; ++p) {
+      const HalfEdge x = *p;
+      HalfEdge* q = p;
+      for (; q > first && q[-1].hi > x.hi; --q) *q = q[-1];
+      *q = x;
+    }
+  }
   return e;
 }
 

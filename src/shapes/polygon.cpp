@@ -196,10 +196,19 @@ void Polygon::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
     return;
   }
   // Parameters where the projected line crosses an edge, then classify the gaps
-  // by their midpoints (robust where the line passes through a vertex).
-  std::vector<double> ts;
-  ts.reserve(angles_.size() + 2);
-  ts.push_back(ts0);
+  // by their midpoints (robust where the line passes through a vertex). (On
+  // the stack for outlines of up to 62 edges: the exact model casts rays by
+  // the thousand per voxel, and a heap list per ray was most of their cost.)
+  constexpr std::size_t kOnStack = 64;
+  double onStack[kOnStack];
+  thread_local std::vector<double> onHeap;
+  double* ts = onStack;
+  if (angles_.size() + 2 > kOnStack) {
+    onHeap.resize(angles_.size() + 2);
+    ts = onHeap.data();
+  }
+  std::size_t n = 0;
+  ts[n++] = ts0;
   for (size_t i = 0; i < angles_.size(); ++i) {
     double den = cross2(d, edges_[i]);
     if (den == 0.0) continue;
@@ -207,11 +216,11 @@ void Polygon::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
     double s = cross2(w, d) / den;
     if (s < -1e-12 || s > 1.0 + 1e-12) continue;
     double t = cross2(w, edges_[i]) / den;
-    if (t > ts0 && t < ts1) ts.push_back(t);
+    if (t > ts0 && t < ts1) ts[n++] = t;
   }
-  ts.push_back(ts1);
-  std::sort(ts.begin() + 1, ts.end() - 1);
-  for (size_t i = 0; i + 1 < ts.size(); ++i) {
+  ts[n++] = ts1;
+  std::sort(ts + 1, ts + n - 1);
+  for (size_t i = 0; i + 1 < n; ++i) {
     double a = ts[i], b = ts[i + 1];
     // An unbounded last gap (ray in the plane, tmax = inf) lies outside the bounded outline.
     if (!(b > a) || !std::isfinite(b) || !inside2d(p0 + 0.5 * (a + b) * d)) continue;

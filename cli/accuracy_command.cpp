@@ -86,7 +86,9 @@ vs::AccuracyOptions studyOptions(const AccuracyArgs& a, const std::string& dt,
   vs::applyOverrides(o.filter, overrides);
   o.dtype = vs::parseDType(dt);
   o.reconstruction = vs::parseReconstruction(rec);
-  o.normals = vs::parseGradientMethod(nm);
+  // "own": a reconstruction with its own hits and normals (forEachRow); the
+  // trilinear options' defaults then, which it ignores.
+  o.normals = vs::parseGradientMethod(nm == "own" ? "central" : nm);
   o.cubicHits = hit == "tricubic";
   o.step = a.step;
   o.bisectionLevels = a.bisection;
@@ -148,8 +150,7 @@ int runAccuracy(const AccuracyArgs& a) {
         "false misses |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     forEachRow(a, [&](const std::string& dt, const std::string& rec, const std::string& hit,
                       const std::string& nm) {
-      const vs::AccuracyReport r = vs::sphereAccuracy(
-          studyOptions(a, dt, rec, hit == "own" ? "trilinear" : hit, nm == "own" ? "central" : nm));
+      const vs::AccuracyReport r = vs::sphereAccuracy(studyOptions(a, dt, rec, hit, nm));
       std::printf(
           "| %s | %s | %s | %s | %llu | %.5f | %.5f | %.5f | %.4f | %.3f | %.3f | %.3f | %llu | "
           "%llu |\n",
@@ -172,8 +173,7 @@ int runAccuracy(const AccuracyArgs& a) {
         "max depth |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     forEachRow(a, [&](const std::string& dt, const std::string& rec, const std::string& hit,
                       const std::string& nm) {
-      const vs::AccuracyReport r = vs::cubeAccuracy(
-          studyOptions(a, dt, rec, hit == "own" ? "trilinear" : hit, nm == "own" ? "central" : nm));
+      const vs::AccuracyReport r = vs::cubeAccuracy(studyOptions(a, dt, rec, hit, nm));
       std::printf(
           "| %s | %s | %s | %s | %llu | %.4f | %.4f | %.4f | %.4f | %.4f | %.3f | %llu | %.4f | "
           "%llu | %.4f |\n",

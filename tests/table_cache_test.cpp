@@ -117,20 +117,16 @@ TEST(TableCache, CorruptTruncatedAndForeignFilesAreRebuilt) {
     {
       CacheEnv on(dir.string());
       int builds = 0;
-      expectSameTable(table_cache::loadOrBuild("key a",
-                                               [&] {
-                                                 ++builds;
-                                                 return smallTable();
-                                               }),
-                      want);
+      const auto loadCounted = [&] {
+        return table_cache::loadOrBuild("key a", [&] {
+          ++builds;
+          return smallTable();
+        });
+      };
+      expectSameTable(loadCounted(), want);
       EXPECT_EQ(builds, 1);
       // Rebuilt and stored again: the next process reads it.
-      expectSameTable(table_cache::loadOrBuild("key a",
-                                               [&] {
-                                                 ++builds;
-                                                 return smallTable();
-                                               }),
-                      want);
+      expectSameTable(loadCounted(), want);
       EXPECT_EQ(builds, 1);
     }
   }

@@ -54,6 +54,19 @@ struct IndexRay {
   Vec3 at(double t) const { return o + d * t; }
 };
 
+// The reconstructed field minus the surface's level along a ray, counting
+// each sample: what refine() and peakCrossing() search.
+struct LevelAlongRay {
+  const ReconstructedField& field;
+  IndexRay ray;
+  double level;
+  std::uint64_t& samples;
+  double operator()(double t) const {
+    ++samples;
+    return field.value(ray.at(t)) - level;
+  }
+};
+
 // A box that bounds the shape's signed distance from below outside it (the
 // BVH's pruning test): the bounds of an exact distance; a CSG node's distance
 // is only a bound, min (union) or max with its first child's (intersection,
@@ -304,12 +317,8 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
 
 bool DiscreteTracer::refine(const Ray& ray, double tLo, double tGuess, double tau, double* t,
                             TraceCounters& counters) const {
-  const IndexRay ir(sampler_->grid(), ray);
-  const double level = field_->level(tau);
-  auto g = [&](double u) {
-    ++counters.samples;
-    return field_->value(ir.at(u)) - level;
-  };
+  const LevelAlongRay g{*field_, IndexRay(sampler_->grid(), ray), field_->level(tau),
+                        counters.samples};
   // A bracket around the guess: forward until the field is inside (a convex
   // edge the stand-in rounds outwards), back until it is outside (at a grazing
   // hit the two crossings lie far apart along the ray).
@@ -354,12 +363,8 @@ bool DiscreteTracer::refine(const Ray& ray, double tLo, double tGuess, double ta
 
 bool DiscreteTracer::peakCrossing(const Ray& ray, double a, double b, double tau, double* t,
                                   TraceCounters& counters) const {
-  const IndexRay ir(sampler_->grid(), ray);
-  const double level = field_->level(tau);
-  auto g = [&](double u) {
-    ++counters.samples;
-    return field_->value(ir.at(u)) - level;
-  };
+  const LevelAlongRay g{*field_, IndexRay(sampler_->grid(), ray), field_->level(tau),
+                        counters.samples};
   constexpr double kInvPhi = 0.6180339887498949;
   double x1 = b - kInvPhi * (b - a), x2 = a + kInvPhi * (b - a);
   double g1 = g(x1), g2 = g(x2);

@@ -9,13 +9,11 @@ namespace vs::voxelize_detail {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-// Sorts the first n values of v (n <= 10) in place: insertion sort, no calls.
-template <std::size_t N>
-void sortSmall(std::array<double, N>& v, int n) {
+// Sorts the first n (<= 18) entries of v by key: insertion sort, no calls.
+template <class T, std::size_t N, class Key>
+void sortSmall(std::array<T, N>& v, int n, Key key) {
   for (int i = 1; i < n; ++i)
-    for (int j = i; j > 0 && v[j] < v[j - 1]; --j) std::swap(v[j], v[j - 1]);
+    for (int j = i; j > 0 && key(v[j]) < key(v[j - 1]); --j) std::swap(v[j], v[j - 1]);
 }
 
 }  // namespace
@@ -44,8 +42,7 @@ double diskRectArea(double rho2, double x0, double x1, double y0, double y1) {
       if (-w > pt[0].x && -w < pt[1].x) pt[n++] = {-w, std::abs(y)};
       if (w > pt[0].x && w < pt[1].x) pt[n++] = {w, std::abs(y)};
     }
-  for (int i = 1; i < n; ++i)
-    for (int j = i; j > 0 && pt[j].x < pt[j - 1].x; --j) std::swap(pt[j], pt[j - 1]);
+  sortSmall(pt, n, [](const Point& p) { return p.x; });
   // S = ∫ s dx = rho² (pi/2 - t + sin(2t) / 2) / 2 with x = rho cos t: from
   // the angle, S is as well conditioned as the area itself near the rim,
   // where x s and rho² asin(x / rho) each lose half their digits.
@@ -89,7 +86,7 @@ double ballBoxFraction(const Vec3& centre, double radius, const Vec3& lo, const 
       if (-t > za && -t < zb) z[n++] = -t;
       if (t > za && t < zb) z[n++] = t;
     }
-  sortSmall(z, n);
+  sortSmall(z, n, [](double v) { return v; });
   // rho² = (r - z)(r + z): no cancellation near the poles.
   const auto area = [&](double t) {
     return diskRectArea((radius - t) * (radius + t), x0, x1, y0, y1);

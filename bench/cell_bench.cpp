@@ -44,8 +44,8 @@ bool sceneFor(benchmark::State& state, Scene& scene) {
   return true;
 }
 
-std::vector<IndexTriangle> indexTriangles(const Scene& scene) {
-  std::vector<std::array<Vec3, 3>> world;
+TriangleList indexTriangles(const Scene& scene) {
+  TriangleList world;
   scene.objects.at(0).shape->boundaryTriangles(world);
   for (auto& t : world)
     for (Vec3& p : t) p = scene.grid.indexFromWorld(p);
@@ -56,7 +56,7 @@ void cellPolyhedron(benchmark::State& state) {
   Scene scene;
   if (!sceneFor(state, scene)) return;
   const Grid& g = scene.grid;
-  const std::vector<IndexTriangle> tris = indexTriangles(scene);
+  const TriangleList tris = indexTriangles(scene);
   Volume vol(g, DType::Float32);
   std::size_t crossed = 0;
   for (auto _ : state) {

@@ -4,11 +4,23 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+
 #include "volsample/render/render.h"
 
 namespace vs::bench {
 
-inline void timeRenders(benchmark::State& state, const RenderInputs& in) {
+// VOLSAMPLE_BENCH_RECONSTRUCTION=trilinear (or cubic, distance, creases)
+// renders with that reconstruction instead of the default: builds from
+// before the default became `distance` traced trilinear, so comparing their
+// render times with this one's needs the same field (docs/BENCHMARKS.md).
+inline void applyBenchReconstruction(RenderSettings& settings) {
+  if (const char* r = std::getenv("VOLSAMPLE_BENCH_RECONSTRUCTION"))
+    settings.reconstruction = parseReconstruction(r);
+}
+
+inline void timeRenders(benchmark::State& state, RenderInputs in) {
+  applyBenchReconstruction(in.settings);
   RenderStats last;
   for (auto _ : state) {
     const RenderOutput out = render(in);

@@ -16,6 +16,7 @@
 #include <memory>
 #include <string>
 
+#include "render_timing.h"
 #include "volsample/render/dvr.h"
 #include "volsample/render/light.h"
 #include "volsample/render/material.h"
@@ -102,6 +103,7 @@ vs::RenderInputs inputsFor(const vs::Scene& scene) {
   in.model = scene.model;
   in.filter = scene.filter;
   in.thresholds.assign(scene.objects.size(), 0.5);
+  vs::bench::applyBenchReconstruction(in.settings);
   return in;
 }
 

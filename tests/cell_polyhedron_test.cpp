@@ -23,7 +23,7 @@
 namespace vs {
 namespace {
 
-using Tris = std::vector<IndexTriangle>;
+using Tris = TriangleList;
 
 Tris fromMesh(const TriangleMesh& m) {
   Tris t;
@@ -451,7 +451,7 @@ TEST(CellPolyhedron, BadAndEmptyInput) {
 
 // ---- boundaryTriangles(): closed, outward, the shape's volume.
 void expectSolid(const Shape& s, double volume) {
-  std::vector<std::array<Vec3, 3>> t = {{Vec3(9.0), Vec3(9.0), Vec3(9.0)}};  // appended after
+  TriangleList t = {{Vec3(9.0), Vec3(9.0), Vec3(9.0)}};  // appended after
   ASSERT_TRUE(s.boundaryTriangles(t));
   ASSERT_EQ(t[0][0], Vec3(9.0));
   t.erase(t.begin());
@@ -484,7 +484,7 @@ TEST(CellPolyhedron, BoundaryTrianglesOfTheShapes) {
   std::reverse(l.begin(), l.end());
   for (Vec3& v : l) v = rot * v;
   expectSolid(Polygon(l, 1.3), area * 1.3);
-  std::vector<std::array<Vec3, 3>> flat;
+  TriangleList flat;
   EXPECT_TRUE(Polygon(l, 0.0).boundaryTriangles(flat));
   EXPECT_TRUE(flat.empty());
 
@@ -492,7 +492,7 @@ TEST(CellPolyhedron, BoundaryTrianglesOfTheShapes) {
   const auto box = std::make_shared<Box>(Vec3(0.0), Vec3(1.0, 2.0, 0.5));
   expectSolid(TransformedShape(box, rot, {1, 2, 3}, 1.5), 8 * 1.0 * 2.0 * 0.5 * 1.5 * 1.5 * 1.5);
   expectSolid(TransformedShape(box, reflect, {1, 2, 3}, 0.5), 8 * 1.0 * 0.5 * 0.125 * 2.0);
-  std::vector<std::array<Vec3, 3>> none;
+  TriangleList none;
   EXPECT_FALSE(TransformedShape(std::make_shared<Sphere>(Vec3(0.0), 1.0), rot, {0, 0, 0})
                    .boundaryTriangles(none));
   EXPECT_TRUE(none.empty());

@@ -4,8 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstring>
+#include <new>
 #include <utility>
+#include <vector>
+
+#include "volsample/core/large_allocator.h"
 
 namespace vs {
 namespace {
@@ -50,6 +55,44 @@ TEST(ZeroedBuffer, CopiesAndMoves) {
   small = ZeroedBuffer(5);  // move-assign over a mapping
   EXPECT_EQ(small.size(), 5u);
   EXPECT_TRUE(allZero(small));
+}
+
+// ---- LargeAllocator (large_allocator.h): huge-page mappings from 2 MiB up,
+// operator new below, and a vector on it behaves as a vector.
+TEST(LargeAllocator, MapsLargeRequestsOnHugePageBoundariesZeroed) {
+  for (std::size_t bytes : {kLargeBytes, kLargeBytes + 1, 3 * kLargeBytes + 12345}) {
+    auto* p = static_cast<std::uint8_t*>(mapLarge(bytes));
+    ASSERT_NE(p, nullptr);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % kLargeBytes, 0u) << bytes;
+    bool zero = true;
+    for (std::size_t i = 0; i < bytes; i += 4093) zero = zero && p[i] == 0;
+    EXPECT_TRUE(zero && p[bytes - 1] == 0) << bytes;
+    p[0] = 1, p[bytes - 1] = 2;  // both ends writable
+    EXPECT_EQ(p[0] + p[bytes - 1], 3);
+    unmapLarge(p, bytes);
+  }
+  unmapLarge(nullptr, kLargeBytes);  // a no-op, as free(nullptr)
+}
+
+TEST(LargeAllocator, AVectorGrowsAcrossTheThresholdAndKeepsItsValues) {
+  std::vector<std::uint64_t, LargeAllocator<std::uint64_t>> v;
+  const std::size_t n = 3 * kLargeBytes / sizeof(std::uint64_t);  // past it by doubling
+  for (std::size_t i = 0; i < n; ++i) v.push_back(i * 2654435761u);
+  ASSERT_EQ(v.size(), n);
+  EXPECT_GE(v.capacity() * sizeof(std::uint64_t), kLargeBytes);
+  if (kLargeMaps) {  // mapped (under ASan: operator new)
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(v.data()) % kLargeBytes, 0u);
+  }
+  bool same = true;
+  for (std::size_t i = 0; i < n; ++i) same = same && v[i] == i * 2654435761u;
+  EXPECT_TRUE(same);
+  auto copy = v;  // the copy is large too
+  EXPECT_EQ(copy, v);
+  v.resize(3);
+  v.shrink_to_fit();  // back below the threshold: operator new
+  EXPECT_EQ(v.size(), 3u);
+  EXPECT_EQ(v[2], std::uint64_t(2) * 2654435761u);
+  EXPECT_THROW(LargeAllocator<std::uint64_t>().allocate(std::size_t(-1) / 4), std::bad_alloc);
 }
 
 }  // namespace

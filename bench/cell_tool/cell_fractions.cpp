@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     o.res = std::stoi(argv[2]);
     const Scene scene = meshScene(argv[1], o);
     const Grid& g = scene.grid;
-    std::vector<std::array<Vec3, 3>> tris;
+    TriangleList tris;
     if (!scene.objects.at(0).shape->boundaryTriangles(tris))
       throw Error(fmt::format("{}: not a closed solid mesh", argv[1]));
     for (auto& t : tris)

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "volsample/core/error.h"
+#include "volsample/core/large_allocator.h"
 #include "volsample/core/strings.h"
 #include "volsample/io/atomic_file.h"
 #include "volsample/io/gzip_writer.h"
@@ -509,7 +510,7 @@ class NrrdStreamSink final : public VoxelSink {
   std::int64_t depth_ = 1;
   std::unique_ptr<AtomicFile> file_;
   std::unique_ptr<GzipWriter> gzip_;
-  std::vector<std::uint8_t> slab_;
+  std::vector<std::uint8_t, LargeAllocator<std::uint8_t>> slab_;  // huge pages
 };
 
 }  // namespace

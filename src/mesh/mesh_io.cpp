@@ -9,10 +9,12 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
 #include "volsample/core/error.h"
+#include "volsample/core/large_allocator.h"
 #include "volsample/core/strings.h"
 #include "volsample/core/volume.h"
 #include "volsample/mesh/mesh.h"
@@ -34,7 +36,7 @@ using Tri = std::array<std::uint32_t, 3>;
 // clamps out-of-range indices and accepts truncated files (and a truncated
 // file then trips an assertion in its triangulation step), while the files are
 // simple enough to check completely: the header's counts must be met.
-void readOff(const std::string& text, const std::string& name, std::vector<Vec3>& verts,
+void readOff(std::string_view text, const std::string& name, std::vector<Vec3>& verts,
              std::vector<Tri>& tris) {
   std::size_t pos = 0, lineNo = 0;
   std::string_view line;
@@ -349,11 +351,14 @@ TriangleMesh loadMesh(const std::filesystem::path& path, MeshReport* report) {
   const std::string ext = lower(path.extension().string());
   if (ext == ".off") {
     in.seekg(0, std::ios::end);
-    std::string text(static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');
+    // (Huge pages: a first touch of each 4 KiB page of a large file's text
+    // costs more than parsing it; large_allocator.h.)
+    std::vector<char, LargeAllocator<char>> text(
+        static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())));
     in.seekg(0);
     in.read(text.data(), static_cast<std::streamsize>(text.size()));
     if (!in) throw Error(fmt::format("{}: read error", name));
-    readOff(text, name, verts, tris);
+    readOff(std::string_view(text.data(), text.size()), name, verts, tris);
   } else {
     in.seekg(0, std::ios::end);
     const std::streamoff size = in.tellg();

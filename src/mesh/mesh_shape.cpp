@@ -492,7 +492,7 @@ void MeshShape::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
   if (in && tmax > start) out.push_back({start, tmax});
 }
 
-bool MeshShape::boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const {
+bool MeshShape::boundaryTriangles(TriangleList& out) const {
   if (!analysis_.solid || !analysis_.closed) return false;
   out.reserve(out.size() + t_.size());
   for (const Tri& t : t_) out.push_back({v_[t[0]], v_[t[1]], v_[t[2]]});

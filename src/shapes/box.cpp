@@ -95,7 +95,7 @@ ShapePtr Box::movedNatively(const Mat3& rotation, const Vec3& translation) const
   return std::make_shared<Box>(rotation * center_ + translation, half_, rotation * rot_);
 }
 
-bool Box::boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const {
+bool Box::boundaryTriangles(TriangleList& out) const {
   Vec3 c[8];
   for (int i = 0; i < 8; ++i) {
     const Vec3 s(i & 1 ? 1.0 : -1.0, i & 2 ? 1.0 : -1.0, i & 4 ? 1.0 : -1.0);

@@ -109,7 +109,7 @@ Aabb diskBounds(const Vec3& c, const Vec3& n, double radius) {
   return {c - e, c + e};
 }
 
-void orientOutward(std::vector<std::array<Vec3, 3>>& out, std::size_t from) {
+void orientOutward(TriangleList& out, std::size_t from) {
   if (from >= out.size()) return;
   const Vec3 o = out[from][0];  // about a point of the set: small terms
   double vol = 0.0;

@@ -266,7 +266,7 @@ std::vector<std::array<std::size_t, 3>> Polygon::triangulate2d() const {
   return tris;
 }
 
-bool Polygon::boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const {
+bool Polygon::boundaryTriangles(TriangleList& out) const {
   if (thickness_ == 0.0) return true;
   const std::size_t n = angles_.size(), from = out.size();
   auto at = [&](std::size_t i, double z) {

@@ -14,7 +14,7 @@ void Shape::nearestEntityRow(const Vec3& p0, const Vec3& step, int n, EntityHit*
 
 ShapePtr Shape::movedNatively(const Mat3&, const Vec3&) const { return nullptr; }
 
-bool Shape::boundaryTriangles(std::vector<std::array<Vec3, 3>>&) const { return false; }
+bool Shape::boundaryTriangles(TriangleList&) const { return false; }
 
 ShapePtr movedShape(const ShapePtr& shape, const Mat3& rotation, const Vec3& translation) {
   if (ShapePtr s = shape->movedNatively(rotation, translation)) return s;

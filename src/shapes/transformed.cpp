@@ -107,7 +107,7 @@ ShapePtr TransformedShape::movedNatively(const Mat3& rotation, const Vec3& trans
                                             rotation * translation_ + translation, scale_);
 }
 
-bool TransformedShape::boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const {
+bool TransformedShape::boundaryTriangles(TriangleList& out) const {
   const std::size_t from = out.size();
   if (!child_->boundaryTriangles(out)) {
     out.resize(from);

@@ -29,6 +29,7 @@
 #include "volsample/voxelize/cell_polyhedron.h"
 
 #include <fmt/format.h>
+#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
@@ -37,6 +38,7 @@
 #include <limits>
 
 #include "volsample/core/error.h"
+#include "volsample/core/large_allocator.h"
 
 namespace vs {
 
@@ -114,6 +116,12 @@ struct Piece {
   double area, vol;
 };
 
+// The constructor's arrays live a fraction of a second; at 128^3 they were
+// most of a mesh command's page faults (large_allocator.h).
+template <class T>
+using Vector = std::vector<T, LargeAllocator<T>>;
+using Pieces = Vector<Piece>;
+
 // The signed projected area and volume term of a planar polygon whose cell
 // has its bottom at height zlo (all coordinates in the same frame).
 void pieceIntegrals(const Poly& poly, double zlo, double& area, double& vol) {
@@ -134,19 +142,18 @@ struct PolyhedronCells::Impl {
   IndexBox reach;
   // Per column (i fastest over reach), its crossed cells, k descending:
   // cells [colStart[c], colStart[c + 1]).
-  std::vector<std::uint64_t> colStart;
-  std::vector<std::int32_t> k;      // relative to reach.lo[2]
-  std::vector<double> d;            // the cell's fraction
-  std::vector<std::uint8_t> below;  // the value (0 / 1) of an uncrossed cell under it
+  Vector<std::uint64_t> colStart;
+  Vector<std::int32_t> k;      // relative to reach.lo[2]
+  Vector<double> d;            // the cell's fraction
+  Vector<std::uint8_t> below;  // the value (0 / 1) of an uncrossed cell under it
   // The same cells by layer (k relative to reach.lo[2]), columns ascending:
   // entries [layerStart[k], layerStart[k + 1]) of layerCol (the column) and
   // layerCell (the index into k, d and below).
-  std::vector<std::uint64_t> layerStart;
-  std::vector<std::uint32_t> layerCol, layerCell;
+  Vector<std::uint64_t> layerStart;
+  Vector<std::uint32_t> layerCol, layerCell;
 };
 
-PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
-    : impl_(std::make_unique<Impl>()) {
+PolyhedronCells::PolyhedronCells(TriangleList triangles) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   if (triangles.size() >= std::numeric_limits<std::uint32_t>::max())
     throw Error(fmt::format("cell fractions: too many triangles ({})", triangles.size()));
@@ -189,13 +196,20 @@ PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
         fmt::format("cell fractions: the surface spans too many cells ({} x {} x {})", nx, ny, nz));
 
   // 1. The pieces: every triangle clipped to the cells it crosses, per chunk
-  // of triangles (so the chunks in order hold the pieces in triangle order).
+  // of triangles (so the chunks in order hold the pieces in triangle order),
+  // into one growing array per thread (huge pages: large_allocator.h).
   constexpr std::size_t kChunk = 256;
   const std::size_t chunks = (triangles.size() + kChunk - 1) / kChunk;
-  std::vector<std::vector<Piece>> chunkPieces(chunks);
+  tbb::enumerable_thread_specific<Pieces> threadPieces;
+  struct ChunkSpan {
+    const Pieces* in = nullptr;
+    std::size_t begin = 0, end = 0;
+  };
+  std::vector<ChunkSpan> chunkSpan(chunks);
   tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t ch) {
-    std::vector<Piece>& out = chunkPieces[ch];
-    out.reserve(8 * kChunk);
+    Pieces& out = threadPieces.local();
+    if (out.capacity() == 0) out.reserve((kLargeBytes + sizeof(Piece) - 1) / sizeof(Piece));
+    const std::size_t begin = out.size();
     Poly tri, layerBuf, rowBuf, cellBuf, tmp;
     const std::size_t tEnd = std::min(triangles.size(), (ch + 1) * kChunk);
     for (std::size_t t = ch * kChunk; t != tEnd; ++t) {
@@ -236,26 +250,29 @@ PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
         }
       }
     }
+    chunkSpan[ch] = {&out, begin, out.size()};
   });
   // A total order (cell, then triangle), so the sums below do not depend on
   // the threads: the chunks hold the pieces in triangle order; a stable
   // counting sort by column, then a stable insertion sort of each (short)
   // column by layer, orders them by key.
-  std::vector<Piece> pieces;
-  std::vector<std::uint64_t> colAt(std::size_t(nx * ny) + 1, 0);
+  Pieces pieces;
+  Vector<std::uint64_t> colAt(std::size_t(nx * ny) + 1, 0);
   {
     std::size_t total = 0;
-    for (const auto& v : chunkPieces) {
-      total += v.size();
-      for (const Piece& p : v) ++colAt[(p.key >> 32) + 1];
+    for (const ChunkSpan& c : chunkSpan) {
+      total += c.end - c.begin;
+      for (std::size_t q = c.begin; q != c.end; ++q) ++colAt[((*c.in)[q].key >> 32) + 1];
     }
     for (std::size_t q = 0; q + 1 < colAt.size(); ++q) colAt[q + 1] += colAt[q];
     pieces.resize(total);
-    std::vector<std::uint64_t> at(colAt.begin(), colAt.end() - 1);
-    for (auto& v : chunkPieces) {
-      for (const Piece& p : v) pieces[at[p.key >> 32]++] = p;
-      std::vector<Piece>().swap(v);
-    }
+    Vector<std::uint64_t> at(colAt.begin(), colAt.end() - 1);
+    for (const ChunkSpan& c : chunkSpan)
+      for (std::size_t q = c.begin; q != c.end; ++q) {
+        const Piece& p = (*c.in)[q];
+        pieces[at[p.key >> 32]++] = p;
+      }
+    threadPieces.clear();
   }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, std::size_t(nx * ny), 4096),
                     [&](const tbb::blocked_range<std::size_t>& r) {
@@ -276,10 +293,10 @@ PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
                         }
                       }
                     });
-  std::vector<std::uint64_t>().swap(colAt);
+  Vector<std::uint64_t>().swap(colAt);
 
   // 2. The cells: each cell's pieces summed in triangle order, per column.
-  std::vector<double> area;
+  Vector<double> area;
   area.reserve(pieces.size()), m.k.reserve(pieces.size()), m.d.reserve(pieces.size());
   m.colStart.assign(std::size_t(nx * ny) + 1, 0);
   for (std::size_t p = 0; p < pieces.size();) {
@@ -294,7 +311,7 @@ PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
     area.push_back(a);
     p = q;
   }
-  std::vector<Piece>().swap(pieces);
+  Pieces().swap(pieces);
   for (std::size_t c = 0; c + 1 < m.colStart.size(); ++c) m.colStart[c + 1] += m.colStart[c];
 
   // 3. The columns top-down: D = A_top + the cell's volume term, and the
@@ -320,7 +337,7 @@ PolyhedronCells::PolyhedronCells(std::vector<IndexTriangle> triangles)
   for (std::size_t k = 0; k + 1 < m.layerStart.size(); ++k) m.layerStart[k + 1] += m.layerStart[k];
   m.layerCol.resize(m.k.size());
   m.layerCell.resize(m.k.size());
-  std::vector<std::uint64_t> next(m.layerStart.begin(), m.layerStart.end() - 1);
+  Vector<std::uint64_t> next(m.layerStart.begin(), m.layerStart.end() - 1);
   for (std::size_t c = 0; c + 1 < m.colStart.size(); ++c)
     for (std::uint64_t e = m.colStart[c]; e < m.colStart[c + 1]; ++e) {
       const std::uint64_t at = next[std::size_t(m.k[e])]++;

@@ -21,20 +21,17 @@ namespace vs::voxelize_detail {
 
 namespace {
 
-// Triangles in index space, outward normals kept: the grid's affine is a
-// rotation or reflection times a positive scale, and a reflection reverses
-// the winding, so two vertices swap then.
-std::vector<IndexTriangle> indexTriangles(const Grid& g,
-                                          const std::vector<std::array<Vec3, 3>>& world) {
+// Triangles into index space in place (the array is the size of the mesh;
+// a second one would be as many fresh pages), outward normals kept: the
+// grid's affine is a rotation or reflection times a positive scale, and a
+// reflection reverses the winding, so two vertices swap then.
+TriangleList toIndexSpace(const Grid& g, TriangleList triangles) {
   const bool reflects = glm::determinant(g.directions) < 0.0;
-  std::vector<IndexTriangle> out;
-  out.reserve(world.size());
-  for (const auto& t : world) {
-    IndexTriangle q{g.indexFromWorld(t[0]), g.indexFromWorld(t[1]), g.indexFromWorld(t[2])};
-    if (reflects) std::swap(q[1], q[2]);
-    out.push_back(q);
+  for (auto& t : triangles) {
+    for (Vec3& p : t) p = g.indexFromWorld(p);
+    if (reflects) std::swap(t[1], t[2]);
   }
-  return out;
+  return triangles;
 }
 
 // Brick rows of `box` (bricks aligned to global indices, as brick_pass.h's),
@@ -65,9 +62,9 @@ CellWriter::CellWriter(const WriterContext& c) {
   frameGrid_ = oriented ? grid.localFrame() : grid;
   frame_ = oriented ? inGridFrame(object, grid) : object;
   tolerance_ = object.isCsg() ? kCellCsgTolerance : kCellTolerance;
-  std::vector<std::array<Vec3, 3>> triangles;
+  TriangleList triangles;
   if (!object.isCsg() && object.shape->boundaryTriangles(triangles))
-    poly_ = std::make_unique<PolyhedronCells>(indexTriangles(grid, triangles));
+    poly_ = std::make_unique<PolyhedronCells>(toIndexSpace(grid, std::move(triangles)));
   // A ball (in the frame, where cells are boxes): its own cross-section path.
   if (!frame_.isCsg())
     visitInlined(*frame_.shape, [&](const auto& s) {

@@ -15,6 +15,8 @@
 #include <functional>
 #include <vector>
 
+#include "volsample/core/large_allocator.h"
+
 namespace vs {
 
 class AtomicFile;
@@ -50,7 +52,8 @@ class GzipWriter {
 
   AtomicFile& out_;
   int level_;
-  std::vector<std::uint8_t> pending_;  // [dict_ bytes of dictionary | undeflated stream]
+  // [dict_ bytes of dictionary | undeflated stream]; huge pages (large_allocator.h)
+  std::vector<std::uint8_t, LargeAllocator<std::uint8_t>> pending_;
   std::size_t dict_ = 0;
   std::uint64_t total_ = 0;
   unsigned long crc_;

@@ -105,7 +105,7 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   /// The kept, oriented triangles when the mesh is a closed solid (the cell
   /// filter's exact path); false for a shell or an open mesh, whose
   /// inside-ness is the winding number's and not a polyhedron's.
-  bool boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const override;
+  bool boundaryTriangles(TriangleList& out) const override;
 
   /// Builds the feature tables (signs, entities) now rather than on the first
   /// query; bvh() builds the BVH.

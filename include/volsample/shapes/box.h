@@ -73,7 +73,7 @@ class Box final : public ShapeImpl<Box> {
   /// axis and is inside the other four; else Complex.
   ShapePtr movedNatively(const Mat3& rotation, const Vec3& translation) const override;
   /// Its 12 triangles (two per face), outward.
-  bool boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const override;
+  bool boundaryTriangles(TriangleList& out) const override;
   LocalShape localShape(const Vec3& p, double r) const override;
   void rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
                     IntervalList& out) const override;

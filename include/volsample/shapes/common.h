@@ -33,7 +33,7 @@ void orthonormalFrame(const Vec3& n, Vec3& u, Vec3& v);
 /// Reverses the triangles out[from..] when they enclose a negative signed
 /// volume, so a closed set appended by boundaryTriangles() faces outward
 /// whatever the handedness of the frame it was built in.
-void orientOutward(std::vector<std::array<Vec3, 3>>& out, std::size_t from);
+void orientOutward(TriangleList& out, std::size_t from);
 
 /// Exact SDF of a capped cylinder (or any extrusion) from the radial excess dr
 /// and the axial excess dz (both negative inside).

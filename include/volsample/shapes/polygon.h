@@ -69,7 +69,7 @@ class Polygon final : public ShapeImpl<Polygon> {
   /// The prism's triangles, outward: the outline ear-clipped (concave
   /// outlines too) for the two caps, two triangles per side. Thickness 0 is a
   /// solid of no volume: true with no triangles (its cell fractions are 0).
-  bool boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const override;
+  bool boundaryTriangles(TriangleList& out) const override;
   /// The outline's triangles (indices into vertices2d()), counter-clockwise.
   std::vector<std::array<std::size_t, 3>> triangulate2d() const;
 

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "volsample/core/math.h"
+#include "volsample/core/triangle_list.h"
 
 namespace vs {
 
@@ -130,7 +131,7 @@ class Shape {
   /// outward-oriented (a, b, c counter-clockwise seen from outside), and
   /// returns true; a curved or otherwise non-polyhedral solid returns false
   /// (the default) and its cell fractions come from quadrature.
-  virtual bool boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const;
+  virtual bool boundaryTriangles(TriangleList& out) const;
 
   /// This solid moved rigidly, p -> rotation * p + translation (rotation
   /// orthonormal; a reflection is allowed), as a shape of its own kind, when

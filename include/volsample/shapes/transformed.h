@@ -41,7 +41,7 @@ class TransformedShape final : public ShapeImpl<TransformedShape> {
   ShapePtr movedNatively(const Mat3& rotation, const Vec3& translation) const override;
   /// The child's triangles moved to the world (turned round under a
   /// reflection, so they stay outward); false when the child has none.
-  bool boundaryTriangles(std::vector<std::array<Vec3, 3>>& out) const override;
+  bool boundaryTriangles(TriangleList& out) const override;
   LocalShape localShape(const Vec3& p, double r) const override;
   void rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
                     IntervalList& out) const override;

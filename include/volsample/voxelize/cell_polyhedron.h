@@ -28,6 +28,7 @@
 
 #include "volsample/core/grid.h"
 #include "volsample/core/math.h"
+#include "volsample/core/triangle_list.h"
 
 namespace vs {
 
@@ -39,7 +40,7 @@ class PolyhedronCells {
  public:
   /// Prepares the triangles (bins them by the cells they cross). Throws
   /// vs::Error for a non-finite vertex.
-  explicit PolyhedronCells(std::vector<IndexTriangle> triangles);
+  explicit PolyhedronCells(TriangleList triangles);
   ~PolyhedronCells();
   PolyhedronCells(PolyhedronCells&&) noexcept;
   PolyhedronCells& operator=(PolyhedronCells&&) noexcept;

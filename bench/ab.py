@@ -26,12 +26,12 @@ import sys
 import tempfile
 
 
-def run(binary, flt, out):
-    subprocess.run([binary, f"--benchmark_filter={flt}", "--benchmark_min_time=0.1",
-                    f"--benchmark_out={out}", "--benchmark_out_format=json"],
+def run(binary, flt, out, *extra):
+    subprocess.run([binary, f"--benchmark_filter={flt}", *extra, f"--benchmark_out={out}",
+                    "--benchmark_out_format=json"],
                    check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     with open(out) as f:
-        return json.load(f)["benchmarks"]
+        return [b for b in json.load(f)["benchmarks"] if b.get("run_type", "iteration") == "iteration"]
 
 
 def names(binary):
@@ -43,14 +43,6 @@ def names(binary):
 def exact(name):
     """A --benchmark_filter (POSIX extended regex) matching only `name`."""
     return "^" + "".join("\\" + c if c in ".[]()*+?{}|^$\\" else c for c in name) + "$"
-
-
-def run_one(binary, name, out):
-    subprocess.run([binary, f"--benchmark_filter={exact(name)}", f"--benchmark_out={out}",
-                    "--benchmark_out_format=json"],
-                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    with open(out) as f:
-        return [b for b in json.load(f)["benchmarks"] if b.get("run_type", "iteration") == "iteration"]
 
 
 def main():
@@ -78,11 +70,11 @@ def main():
             for _ in range(rounds):
                 for name in todo:
                     for side, binary in (("ref", ref), ("new", new)):
-                        record(side, run_one(binary, name, out))
+                        record(side, run(binary, exact(name), out))
         else:
             for _ in range(rounds):
                 for side, binary in (("ref", ref), ("new", new)):
-                    record(side, run(binary, flt, out))
+                    record(side, run(binary, flt, out, "--benchmark_min_time=0.1"))
     print(f"best of {rounds} alternating runs, wall ms; M/s = band voxels per second\n")
     print("| benchmark | before ms | after ms | speed-up | before M/s | after M/s |")
     print("|---|---|---|---|---|---|")

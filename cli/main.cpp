@@ -14,15 +14,14 @@
 
 int main(int argc, char** argv) {
   // A command allocates and frees arrays of a few MiB in turn (a mesh's
-  // text, its triangles, their clipped pieces, the gzip blocks). glibc would
-  // give each its own mapping and return it on free, so every one is faulted
-  // in afresh, page by page (about 4 us a page on a virtual machine); kept in
-  // the heap, the next array reuses the pages. Volumes do not go through
-  // malloc (zeroed_buffer.h), and the arrays of 2 MiB and more are on huge
-  // pages (large_allocator.h); 32 MiB is glibc's own largest dynamic
-  // threshold, and at most 64 MiB of freed heap is kept.
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 64 << 20);
+  // triangles, their BVH, a scene's objects). glibc would give each its own
+  // mapping and return it on free, so every one is faulted in afresh, page by
+  // page (about 4 us a page on a virtual machine); kept in the heap, the next
+  // array reuses the pages. The same thresholds as a distributed worker's
+  // (python/volsample/distributed_worker.py, _tune_malloc); volumes and the
+  // arrays of large_allocator.h are mappings of their own either way.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"volsample: alias-free (volume sampled) voxelization of geometric models"};
   // One line per usage error, in the same form as every other error.
   app.failure_message([](const CLI::App*, const CLI::Error& e) {

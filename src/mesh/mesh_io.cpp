@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "volsample/core/error.h"
-#include "volsample/core/large_allocator.h"
 #include "volsample/core/strings.h"
 #include "volsample/core/volume.h"
+#include "volsample/core/zeroed_buffer.h"
 #include "volsample/mesh/mesh.h"
 
 namespace vs {
@@ -351,14 +351,14 @@ TriangleMesh loadMesh(const std::filesystem::path& path, MeshReport* report) {
   const std::string ext = lower(path.extension().string());
   if (ext == ".off") {
     in.seekg(0, std::ios::end);
-    // (Huge pages: a first touch of each 4 KiB page of a large file's text
-    // costs more than parsing it; large_allocator.h.)
-    std::vector<char, LargeAllocator<char>> text(
-        static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())));
+    // (Zeroed by the kernel, on huge pages when large: a first touch of each
+    // 4 KiB page of a large file's text costs more than parsing it.)
+    ZeroedBuffer text(static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())));
+    const auto chars = reinterpret_cast<char*>(text.data());
     in.seekg(0);
-    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    in.read(chars, static_cast<std::streamsize>(text.size()));
     if (!in) throw Error(fmt::format("{}: read error", name));
-    readOff(std::string_view(text.data(), text.size()), name, verts, tris);
+    readOff(std::string_view(chars, text.size()), name, verts, tris);
   } else {
     in.seekg(0, std::ios::end);
     const std::streamoff size = in.tellg();

@@ -109,6 +109,17 @@ void polyRange(const Poly& poly, int axis, std::int64_t& first, std::int64_t& la
   cellRange(lo, hi, first, last);
 }
 
+// f(piece, c) for every cell c along `axis` that `poly` reaches, with the
+// part of `poly` in that cell's slab (maybe empty; in `buf`, or `poly` itself
+// when no plane cuts it). `tmp` is scratch.
+template <class F>
+void forEachSlab(const Poly& poly, int axis, Poly& tmp, Poly& buf, F&& f) {
+  std::int64_t c0, c1;
+  polyRange(poly, axis, c0, c1);
+  for (std::int64_t c = c0; c <= c1; ++c)
+    f(clipSlab(poly, axis, double(c) - 0.5, double(c) + 0.5, c > c0, c < c1, tmp, buf), c);
+}
+
 // One triangle's piece in one cell: its signed projected area and its volume
 // term (both in cells).
 struct Piece {
@@ -217,23 +228,11 @@ PolyhedronCells::PolyhedronCells(TriangleList triangles) : impl_(std::make_uniqu
       const Vec3 anchor = glm::floor(triangles[t][0] + 0.5);
       tri.n = 3;
       for (int a = 0; a < 3; ++a) tri.p[a] = triangles[t][a] - anchor;
-      std::int64_t k0, k1;
-      polyRange(tri, 2, k0, k1);
-      for (std::int64_t k = k0; k <= k1; ++k) {
-        const Poly& layer =
-            clipSlab(tri, 2, double(k) - 0.5, double(k) + 0.5, k > k0, k < k1, tmp, layerBuf);
-        if (layer.n == 0) continue;
-        std::int64_t j0, j1;
-        polyRange(layer, 1, j0, j1);
-        for (std::int64_t j = j0; j <= j1; ++j) {
-          const Poly& row =
-              clipSlab(layer, 1, double(j) - 0.5, double(j) + 0.5, j > j0, j < j1, tmp, rowBuf);
-          if (row.n == 0) continue;
-          std::int64_t i0, i1;
-          polyRange(row, 0, i0, i1);
-          for (std::int64_t i = i0; i <= i1; ++i) {
-            const Poly& cell =
-                clipSlab(row, 0, double(i) - 0.5, double(i) + 0.5, i > i0, i < i1, tmp, cellBuf);
+      forEachSlab(tri, 2, tmp, layerBuf, [&](const Poly& layer, std::int64_t k) {
+        if (layer.n == 0) return;
+        forEachSlab(layer, 1, tmp, rowBuf, [&](const Poly& row, std::int64_t j) {
+          if (row.n == 0) return;
+          forEachSlab(row, 0, tmp, cellBuf, [&](const Poly& cell, std::int64_t i) {
             // Every cell the triangle reaches gets a piece, even a flat or
             // empty one: it marks the cell as crossed.
             Piece piece;
@@ -243,12 +242,12 @@ PolyhedronCells::PolyhedronCells(TriangleList triangles) : impl_(std::make_uniqu
             const std::int64_t gk = k + std::int64_t(anchor.z) - m.reach.lo[2];
             // (Only a vertex within rounding of a plane, far from the anchor,
             // can land a cell beyond the reach; its piece is empty.)
-            if (gi < 0 || gi >= nx || gj < 0 || gj >= ny || gk < 0 || gk >= nz) continue;
+            if (gi < 0 || gi >= nx || gj < 0 || gj >= ny || gk < 0 || gk >= nz) return;
             piece.key = (std::uint64_t(gj * nx + gi) << 32) | std::uint64_t(nz - 1 - gk);
             out.push_back(piece);
-          }
-        }
-      }
+          });
+        });
+      });
     }
     chunkSpan[ch] = {&out, begin, out.size()};
   });

@@ -58,17 +58,11 @@ struct ObjectScratch {
   }
   void merge(const IndexBox& reached, std::size_t object, const SlabView& out,
              VoxelizeSummary& summary, bool intoOutput) {
-    // (The cell filter's precedence as a template flag: without it the rows
-    // compile to the loops they were before it existed, with no per-voxel
-    // choice of source.)
     withSampleType(out.dtype, [&](auto t) {
-      if (cell)
-        mergeAs<decltype(t), true>(reached, object, out, summary, intoOutput);
-      else
-        mergeAs<decltype(t), false>(reached, object, out, summary, intoOutput);
+      mergeAs<decltype(t)>(reached, object, out, summary, intoOutput);
     });
   }
-  template <class T, bool kCell>
+  template <class T>
   void mergeAs(const IndexBox& reached, std::size_t object, const SlabView& out,
                VoxelizeSummary& summary, bool intoOutput) {
     const SlabView view{box, DType::Float32, reinterpret_cast<std::uint8_t*>(data.data())};
@@ -78,7 +72,7 @@ struct ObjectScratch {
       const std::int64_t n = reached.size(0), i0 = reached.lo[0];
       const float* d = data.data() + view.offset(i0, j, k);
       // What the fractions and labels take: the fraction after precedence under cell.
-      const float* e = kCell ? exclusive.data() + view.offset(i0, j, k) : d;
+      const float* e = cell ? exclusive.data() + view.offset(i0, j, k) : d;
       T* o = out.as<T>() + out.offset(i0, j, k);
       if (intoOutput)
         for (std::int64_t i = 0; i < n; ++i) o[i] = std::max(o[i], quantizeAs<T>(d[i]));
@@ -92,7 +86,7 @@ struct ObjectScratch {
       if (!best.empty()) {
         float* b = best.data() + lg.linear(ri, rj, rk);
         // Under cell any fraction competes (the background's, at the slab's end).
-        constexpr float least = kCell ? 0.0f : 0.5f;
+        const float least = cell ? 0.0f : 0.5f;
         const auto label = [&](auto* l) {
           for (std::int64_t i = 0; i < n; ++i)
             if (e[i] >= least && e[i] > b[i]) {  // ties keep the lower index

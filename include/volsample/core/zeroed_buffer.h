@@ -14,11 +14,13 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "volsample/core/large_allocator.h"
+
 namespace vs {
 
 class ZeroedBuffer {
  public:
-  static constexpr std::size_t kHugeThreshold = std::size_t(4) << 20;
+  static constexpr std::size_t kHugeThreshold = kLargeBytes;  // large_allocator.h
 
   ZeroedBuffer() = default;
   explicit ZeroedBuffer(std::size_t bytes);  // throws std::bad_alloc

@@ -66,15 +66,36 @@ TEST(CellSphere, AgreesWithTheGeneralQuadrature) {
       const double q = cellFraction(shapes, lo, hi, 1e-9);
       worst = std::max(worst, std::abs(f - q));
       partial += f > 0.0 && f < 1.0;
-      // (Not for balls much smaller than the cell: the general quadrature
-      // undersamples them, by 1e-6 at r = 0.3, where a fine Riemann sum of the
-      // exact chords agrees with ballBoxFraction to 1e-9; the tiling test
-      // below covers them.)
       ASSERT_NEAR(f, q, 2e-9) << radius << " " << n;
     }
   }
   EXPECT_GT(partial, 400);
   RecordProperty("worst", std::to_string(worst));
+}
+
+// Balls much smaller than the cell: the general quadrature integrates over
+// the part of the cross-section the ball's bounds cover, so the ball cannot
+// fall between its starting nodes (unclipped, r = 0.05 read up to 2e-5 low
+// and r = 0.2 up to 4e-6, in the cells below).
+TEST(CellSphere, GeneralQuadratureSeesBallsSmallerThanTheCell) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int partial = 0;
+  for (const double radius : {0.05, 0.2}) {
+    for (int n = 0; n < 25; ++n) {
+      const Vec3 centre(1.2 * u(rng), 1.2 * u(rng), 1.2 * u(rng));
+      const Sphere sphere(centre, radius);
+      const Shape* shapes[1] = {&sphere};
+      for (int q = 0; q < 8; ++q) {  // the 8 unit cells of [-1, 1]^3
+        const Vec3 lo(-1 + (q & 1), -1 + (q >> 1 & 1), -1 + (q >> 2)), hi = lo + Vec3(1.0);
+        const double f = ballBoxFraction(centre, radius, lo, hi);
+        if (f <= 0.0) continue;
+        ++partial;
+        ASSERT_NEAR(cellFraction(shapes, lo, hi, 1e-7), f, 1e-8) << radius << " " << n;
+      }
+    }
+  }
+  EXPECT_GT(partial, 40);
 }
 
 TEST(CellSphere, ConservesTheBallOverATiling) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <new>
@@ -72,6 +73,30 @@ TEST(LargeAllocator, MapsLargeRequestsOnHugePageBoundariesZeroed) {
     unmapLarge(p, bytes);
   }
   unmapLarge(nullptr, kLargeBytes);  // a no-op, as free(nullptr)
+}
+
+// A released mapping is kept for the next request of its size; it must come
+// back zeroed whatever was written to it, and reused mappings must not overlap.
+TEST(LargeAllocator, AReusedMappingReadsAsZero) {
+  const std::size_t n = 3 * kLargeBytes + 100;
+  for (int round = 0; round < 3; ++round) {
+    auto* a = static_cast<std::uint8_t*>(mapLarge(n));
+    auto* b = static_cast<std::uint8_t*>(mapLarge(n - 7));  // the same rounded size
+    EXPECT_TRUE(a + n <= b || b + n <= a);
+    EXPECT_EQ(std::count(a, a + n, 0), std::ptrdiff_t(n)) << round;
+    EXPECT_EQ(std::count(b, b + n - 7, 0), std::ptrdiff_t(n - 7)) << round;
+    std::memset(a, 0xAB, n);
+    std::memset(b, 0xCD, n - 7);
+    unmapLarge(b, n - 7);
+    unmapLarge(a, n);
+  }
+  // Larger than what is kept: released at once, and a fresh mapping is zero.
+  const std::size_t big = std::size_t(80) << 20;
+  auto* c = static_cast<std::uint8_t*>(mapLarge(big));
+  std::memset(c, 1, big);
+  unmapLarge(c, big);
+  ZeroedBuffer z(big);
+  EXPECT_TRUE(allZero(z));
 }
 
 TEST(LargeAllocator, AVectorGrowsAcrossTheThresholdAndKeepsItsValues) {

@@ -126,11 +126,29 @@ double cellFraction(std::span<const Shape* const> shapes, const Vec3& lo, const 
   // a sliver was missed by 3e-7), the inner integrals for a tenth of that:
   // the outer rule integrates their errors over a unit width.
   const double inner = 1e-5 * tol, outer = 9e-5 * tol;
+  // Only over the part of the cross-section that the shapes' bounds cover:
+  // a part much smaller than the cell would otherwise lie between the
+  // starting nodes, where no estimate sees it (a ball of radius 0.05 cells
+  // read up to 2e-5 low, one of 0.2 cells 4e-6; clipped, 2e-12 and 3e-9).
+  // Where the bounds hold the cell, the domain is the whole cross-section.
+  Aabb bounds = shapes[0]->bounds();
+  for (std::size_t s = 1; s < shapes.size(); ++s) {
+    const Aabb o = shapes[s]->bounds();
+    bounds.lo = glm::min(bounds.lo, o.lo);
+    bounds.hi = glm::max(bounds.hi, o.hi);
+  }
+  const auto unit = [&](double x, int a, double unbounded) {
+    const double t = (x - lo[a]) / size[a];
+    return std::isnan(t) ? unbounded : std::clamp(t, 0.0, 1.0);
+  };
+  const double u0 = unit(bounds.lo[b], b, 0.0), u1 = unit(bounds.hi[b], b, 1.0);
+  const double v0 = unit(bounds.lo[c], c, 0.0), v1 = unit(bounds.hi[c], c, 1.0);
+  if (!(u1 > u0 && v1 > v0)) return 0.0;  // no volume inside the cell
   const double f = adaptive(
       [&](double v) {
-        return adaptive([&](double u) { return line(u, v); }, 0.0, 1.0, inner, kInnerStart);
+        return adaptive([&](double u) { return line(u, v); }, u0, u1, inner, kInnerStart);
       },
-      0.0, 1.0, outer, kOuterStart);
+      v0, v1, outer, kOuterStart);
   return std::clamp(f, 0.0, 1.0);
 }
 

@@ -8,7 +8,9 @@
 // cross-section perpendicular to one of its axes, the length of the union of
 // the shapes' rayIntervals (exact in 1D) along lines parallel to that axis,
 // divided by the cell's volume; the axis is the one most aligned with the
-// surface normal at the centre (fewest tangent lines). The 2D integral is a
+// surface normal at the centre (fewest tangent lines). Only the part of the
+// cross-section inside the shapes' bounds is integrated, so that a part much
+// smaller than the cell is not lost between nodes. The 2D integral is a
 // nested, globally adaptive Gauss-Lobatto-Kronrod (4/7) rule (its nodes
 // include the ends of every piece, so features touching the cell's boundary
 // are seen), started from a few pieces and refined until |K7 - L4| sums to

@@ -17,7 +17,7 @@ ObjectScratch makeObjectScratch(const Grid& grid, const IndexBox& region, std::s
       throw Error(fmt::format("--labels: {} objects do not fit uint16 labels (at most 65535)",
                               objectCount));
     summary.labels = Volume(out, objectCount < 256 ? DType::UInt8 : DType::UInt16);
-    scratch.best.assign(std::size_t(out.voxelCount()), 0.0f);
+    scratch.best = ZeroedBuffer(std::size_t(out.voxelCount()) * sizeof(float));  // 0.0f
   }
   if (options.fractions) {
     Grid stack = out;

@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "volsample/core/grid.h"
+#include "volsample/core/large_allocator.h"
+#include "volsample/core/zeroed_buffer.h"
 #include "volsample/voxelize/voxel_sink.h"
 #include "volsample/voxelize/voxelizer.h"
 
@@ -25,15 +27,34 @@ namespace vs::voxelize_detail {
 // the writers quantize, so its bytes do not change), its fractions and the
 // labels. Merging costs about what writing the object costs.
 struct ObjectScratch {
-  IndexBox region;          // the outputs' voxels
-  std::vector<float> best;  // labels: the largest density so far, per region voxel
-  IndexBox box;             // the current slab
-  std::vector<float> data;
+  // Each call makes a region's worth of floats, so they live on huge pages
+  // (large_allocator.h) and are not zeroed twice: repeated calls (Python, the
+  // benchmarks) otherwise fault in fresh 4 KiB pages of glibc's trimmed heap
+  // every time (12x the labels case's time at 128^3). A slab is zeroed where
+  // a writer reaches it (clear), so resizing it leaves its floats unset.
+  template <class T>
+  struct UnsetOnResize : LargeAllocator<T> {
+    template <class U>
+    struct rebind {
+      using other = UnsetOnResize<U>;
+    };
+    template <class U>
+    void construct(U* p) noexcept {
+      ::new (static_cast<void*>(p)) U;
+    }
+  };
+  using Floats = std::vector<float, UnsetOnResize<float>>;
+  IndexBox region;    // the outputs' voxels
+  ZeroedBuffer best;  // labels: the largest density so far (floats), per region voxel
+  IndexBox box;       // the current slab
+  Floats data;
   // The cell filter (cell_precedence.h): each object's fractions after the
   // earlier objects' precedence, which the fractions and labels take instead
   // of `data`; labels then go to the largest fraction, the background's included.
   bool cell = false;
-  std::vector<float> exclusive;
+  Floats exclusive;
+
+  float* bestFloats() { return reinterpret_cast<float*>(best.data()); }
 
   void begin(const IndexBox& slab) {
     box = slab;
@@ -83,8 +104,8 @@ struct ObjectScratch {
         T* f = summary.fractions.as<T>() + fg.linear(ri, rj, rk + std::int64_t(object) * nz);
         for (std::int64_t i = 0; i < n; ++i) f[i] = quantizeAs<T>(e[i]);
       }
-      if (!best.empty()) {
-        float* b = best.data() + lg.linear(ri, rj, rk);
+      if (best.size() > 0) {
+        float* b = bestFloats() + lg.linear(ri, rj, rk);
         // Under cell any fraction competes (the background's, at the slab's end).
         const float least = cell ? 0.0f : 0.5f;
         const auto label = [&](auto* l) {
@@ -108,7 +129,7 @@ struct ObjectScratch {
 /// object's (a tie goes to the lower index, the background's 0).
 template <class Background>
 void finishCellLabels(ObjectScratch& s, VoxelizeSummary& summary, Background&& background) {
-  if (s.best.empty()) return;
+  if (s.best.size() == 0) return;
   const SlabView view{s.box, DType::Float32, nullptr};
   const Grid& lg = summary.labels.grid();
   const IndexBox& rg = s.region;
@@ -116,7 +137,7 @@ void finishCellLabels(ObjectScratch& s, VoxelizeSummary& summary, Background&& b
     const std::size_t lin = lg.linear(s.box.lo[0] - rg.lo[0], j - rg.lo[1], k - rg.lo[2]);
     const std::size_t at = view.offset(s.box.lo[0], j, k);
     for (std::int64_t i = 0; i < s.box.size(0); ++i) {
-      if (background(at + std::size_t(i)) < double(s.best[lin + i])) continue;
+      if (background(at + std::size_t(i)) < double(s.bestFloats()[lin + i])) continue;
       if (summary.labels.dtype() == DType::UInt8)
         summary.labels.as<std::uint8_t>()[lin + i] = 0;
       else

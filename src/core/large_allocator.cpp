@@ -2,8 +2,10 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <iterator>
 #include <mutex>
 #include <utility>
 #include <vector>
@@ -45,15 +47,14 @@ void* mapLarge(std::size_t bytes) {
     void* reuse = nullptr;
     {
       const std::lock_guard<std::mutex> lock(r.mutex);
-      for (auto it = r.maps.end(); it != r.maps.begin();) {
-        --it;  // the newest first: likeliest still in cache
-        if (it->second != want) continue;
+      // The newest first: likeliest still in the CPU's caches.
+      const auto it = std::find_if(r.maps.rbegin(), r.maps.rend(),
+                                   [&](const auto& m) { return m.second == want; });
+      if (it != r.maps.rend()) {
         reuse = it->first;
         r.total -= want;
-        r.maps.erase(it);
-        break;
-      }
-      if (!reuse)
+        r.maps.erase(std::next(it).base());
+      } else
         std::erase_if(r.maps, [&](const std::pair<void*, std::size_t>& m) {
           if (m.second >= want) return false;
           munmap(m.first, m.second);

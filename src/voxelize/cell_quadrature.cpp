@@ -131,12 +131,8 @@ double cellFraction(std::span<const Shape* const> shapes, const Vec3& lo, const 
   // starting nodes, where no estimate sees it (a ball of radius 0.05 cells
   // read up to 2e-5 low, one of 0.2 cells 4e-6; clipped, 2e-12 and 3e-9).
   // Where the bounds hold the cell, the domain is the whole cross-section.
-  Aabb bounds = shapes[0]->bounds();
-  for (std::size_t s = 1; s < shapes.size(); ++s) {
-    const Aabb o = shapes[s]->bounds();
-    bounds.lo = glm::min(bounds.lo, o.lo);
-    bounds.hi = glm::max(bounds.hi, o.hi);
-  }
+  Aabb bounds;
+  for (const Shape* shape : shapes) bounds.expand(shape->bounds());
   const auto unit = [&](double x, int a, double unbounded) {
     const double t = (x - lo[a]) / size[a];
     return std::isnan(t) ? unbounded : std::clamp(t, 0.0, 1.0);

@@ -15,11 +15,13 @@
 // kept (64 MiB in all, the oldest released first) for the next mapLarge of
 // the same rounded size, which zeroes them: repeated calls then cost what
 // glibc's heap costs, without an munmap and fresh faults each time. A
-// request that finds none of its size releases the smaller ones kept. LargeAllocator<T> is a std
-// allocator that takes mapLarge for requests of at least kLargeBytes and operator new for smaller
-// ones (deallocate dispatches on the same size, as std containers pass it back), so a
-// std::vector<T, LargeAllocator<T>> behaves as a vector in every other respect; under
-// AddressSanitizer it always takes operator new.
+// request that finds none of its size releases the smaller ones kept.
+//
+// LargeAllocator<T> is a std allocator that takes mapLarge for requests of
+// at least kLargeBytes and operator new for smaller ones (deallocate
+// dispatches on the same size, as std containers pass it back), so a
+// std::vector<T, LargeAllocator<T>> behaves as a vector in every other
+// respect; under AddressSanitizer it always takes operator new.
 #pragma once
 
 #include <cstddef>

@@ -2,13 +2,14 @@
 // on first touch instead of by a serial memset at allocation.
 //
 // Contract. ZeroedBuffer(n) owns n bytes that read as zero. Buffers of at
-// least kHugeThreshold bytes are anonymous mappings, 2 MiB aligned and
-// advised as transparent huge pages (MADV_HUGEPAGE), so a 1 GiB volume takes
-// about 500 page faults, not 260,000, and those happen in the threads that
-// first write each part (in parallel) rather than all in the constructor.
-// Smaller buffers come from calloc. Copying copies the bytes; moving steals.
-// Why by hand: std::vector value-initializes (a serial memset over every
-// page), and no Debian library offers a zero-on-first-touch allocator.
+// least kHugeThreshold bytes are mapLarge's (large_allocator.h): anonymous
+// mappings, 2 MiB aligned and advised as transparent huge pages, so a 1 GiB
+// volume takes about 500 page faults, not 260,000, and those happen in the
+// threads that first write each part (in parallel) rather than all in the
+// constructor; one of up to 32 MiB may be a released mapping reused, which
+// is zeroed by a memset instead. Smaller buffers come from calloc. Copying copies the bytes; moving
+// steals. Why by hand: std::vector value-initializes (a serial memset over every page), and no
+// Debian library offers a zero-on-first-touch allocator.
 #pragma once
 
 #include <cstddef>

@@ -40,7 +40,8 @@ add_library(volsample_niftiio INTERFACE)
 target_include_directories(volsample_niftiio INTERFACE ${NIFTI_INCLUDE_DIR})
 target_link_libraries(volsample_niftiio INTERFACE ${NIFTI_IO_LIBRARY} ${NIFTI_ZNZ_LIBRARY} ZLIB::ZLIB m)
 find_package(Boost 1.74 REQUIRED)
-# Mesh files (OBJ, STL, PLY, glTF, ...): Debian's libassimp-dev.
+# Mesh files (OBJ, STL, PLY, glTF, ...): Debian's libassimp-dev, in
+# libvolsample_assimp.so below.
 find_package(assimp REQUIRED)
 # .vdb volumes (io/vdb.h; OpenVDB's headers only in src/io/vdb_module/, built as
 # libvolsample_vdb.so below): Debian's libopenvdb-dev, found directly because
@@ -71,6 +72,7 @@ endif()
 file(GLOB_RECURSE VOLSAMPLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 # src/io/vdb_module/ is the OpenVDB module (below), not part of the library.
 list(FILTER VOLSAMPLE_SOURCES EXCLUDE REGEX "/src/io/vdb_module/")
+list(FILTER VOLSAMPLE_SOURCES EXCLUDE REGEX "/src/mesh/assimp_module/")
 add_library(volsample STATIC ${VOLSAMPLE_SOURCES})
 target_include_directories(volsample PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -103,7 +105,7 @@ target_compile_options(volsample PRIVATE -fno-math-errno)
 target_compile_definitions(volsample PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(volsample PUBLIC glm::glm fmt::fmt TBB::tbb nlohmann_json::nlohmann_json
                                 PRIVATE Boost::headers ZLIB::ZLIB PNG::PNG volsample_niftiio
-                                        assimp::assimp ${BLOSC_LIBRARY} ${CMAKE_DL_LIBS})
+                                        ${BLOSC_LIBRARY} ${CMAKE_DL_LIBS})
 
 # OpenVDB (and Boost, Imath, ... behind it) cost every process 50-60 ms of
 # dynamic loading, so it lives in a module that src/io/vdb.cpp dlopens for the
@@ -124,11 +126,35 @@ target_link_options(volsample_vdb PRIVATE LINKER:--version-script=${VOLSAMPLE_VD
 set_target_properties(volsample_vdb PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                VISIBILITY_INLINES_HIDDEN ON
                                                LINK_DEPENDS ${VOLSAMPLE_VDB_EXPORTS})
-# Where an installed program finds the module: bin/ -> lib/ (or lib64/, ...).
+
+# assimp (and draco behind it: about 45,000 relocations, 7-8 ms of every
+# process's start) likewise: libvolsample_assimp.so, opened by
+# src/mesh/mesh_io.cpp for the first mesh file that is not OFF
+# (src/mesh/assimp_module_api.h). It links nothing of libvolsample.
+file(GLOB VOLSAMPLE_ASSIMP_MODULE_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/mesh/assimp_module/*.cpp)
+add_library(volsample_assimp MODULE ${VOLSAMPLE_ASSIMP_MODULE_SOURCES})
+target_compile_options(volsample_assimp PRIVATE ${VOLSAMPLE_WARNINGS})
+target_include_directories(volsample_assimp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_definitions(volsample_assimp PRIVATE GLM_FORCE_XYZW_ONLY)
+target_link_libraries(volsample_assimp PRIVATE glm::glm fmt::fmt assimp::assimp)
+set(VOLSAMPLE_ASSIMP_EXPORTS ${CMAKE_CURRENT_SOURCE_DIR}/src/mesh/assimp_module/exports.map)
+target_link_options(volsample_assimp PRIVATE LINKER:--version-script=${VOLSAMPLE_ASSIMP_EXPORTS})
+set_target_properties(volsample_assimp PROPERTIES CXX_VISIBILITY_PRESET hidden
+                                                  VISIBILITY_INLINES_HIDDEN ON
+                                                  LINK_DEPENDS ${VOLSAMPLE_ASSIMP_EXPORTS})
+# The modules, wherever a target of the library is built, are next to it.
+set(VOLSAMPLE_MODULES volsample_vdb volsample_assimp)
+
+# Where an installed program finds the modules: bin/ -> lib/ (or lib64/, ...).
 file(RELATIVE_PATH VOLSAMPLE_BINDIR_TO_LIBDIR ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_LIBDIR})
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/core/plugin_module.cpp PROPERTIES
+  COMPILE_DEFINITIONS "VOLSAMPLE_BINDIR_TO_LIBDIR=\"${VOLSAMPLE_BINDIR_TO_LIBDIR}\"")
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/io/vdb.cpp PROPERTIES
-  COMPILE_DEFINITIONS "VOLSAMPLE_BINDIR_TO_LIBDIR=\"${VOLSAMPLE_BINDIR_TO_LIBDIR}\";VOLSAMPLE_VDB_MODULE_FILE=\"$<TARGET_FILE_NAME:volsample_vdb>\"")
+  COMPILE_DEFINITIONS "VOLSAMPLE_VDB_MODULE_FILE=\"$<TARGET_FILE_NAME:volsample_vdb>\"")
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/mesh/mesh_io.cpp PROPERTIES
+  COMPILE_DEFINITIONS "VOLSAMPLE_ASSIMP_MODULE_FILE=\"$<TARGET_FILE_NAME:volsample_assimp>\"")
 # A consumer of the installed package: its program finds the module through
 # its RUNPATH (the package's library folder).
 target_link_options(volsample INTERFACE
@@ -140,7 +166,7 @@ add_executable(volsample_cli ${VOLSAMPLE_CLI_SOURCES})
 set_target_properties(volsample_cli PROPERTIES OUTPUT_NAME volsample)
 target_compile_options(volsample_cli PRIVATE ${VOLSAMPLE_WARNINGS})
 target_link_libraries(volsample_cli PRIVATE volsample CLI11::CLI11)
-add_dependencies(volsample_cli volsample_vdb)
+add_dependencies(volsample_cli ${VOLSAMPLE_MODULES})
 
 if(VOLSAMPLE_BUILD_TESTS)
   enable_testing()
@@ -155,7 +181,7 @@ if(VOLSAMPLE_BUILD_TESTS)
   target_compile_definitions(volsample_tests PRIVATE
     VOLSAMPLE_CLI="$<TARGET_FILE:volsample_cli>"
     VOLSAMPLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  add_dependencies(volsample_tests volsample_cli volsample_vdb)
+  add_dependencies(volsample_tests volsample_cli ${VOLSAMPLE_MODULES})
   include(GoogleTest)
   gtest_discover_tests(volsample_tests DISCOVERY_TIMEOUT 60)
   # The folder layering of docs/ARCHITECTURE.md, and no reference outside the repository
@@ -191,7 +217,7 @@ if(VOLSAMPLE_BUILD_BENCH)
     add_executable(volsample_bench ${VOLSAMPLE_BENCH_SOURCES})
     target_compile_options(volsample_bench PRIVATE ${VOLSAMPLE_WARNINGS})
     target_link_libraries(volsample_bench PRIVATE volsample benchmark::benchmark benchmark::benchmark_main)
-    add_dependencies(volsample_bench volsample_vdb)
+    add_dependencies(volsample_bench ${VOLSAMPLE_MODULES})
     # The example scenes, wherever the bench runs from (__FILE__ may be relative under ccache).
     target_compile_definitions(volsample_bench PRIVATE VOLSAMPLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
@@ -218,6 +244,6 @@ if(VOLSAMPLE_FUZZ)
     target_compile_options(${name} PRIVATE ${VOLSAMPLE_WARNINGS})
     target_link_libraries(${name} PRIVATE volsample)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-    add_dependencies(${name} volsample_vdb)
+    add_dependencies(${name} ${VOLSAMPLE_MODULES})
   endforeach()
 endif()

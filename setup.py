@@ -48,11 +48,13 @@ class CMakeBuild(build_ext):
                      f"{target.name} that of {sys.executable}?)")
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(built, target)
-        # The OpenVDB module, loaded by _core for the first .vdb, goes beside it.
-        module = built.parent / "libvolsample_vdb.so"
-        if not module.exists():
-            sys.exit(f"setup.py: CMake did not produce {module}")
-        shutil.copyfile(module, target.parent / module.name)
+        # The modules, loaded by _core for the first .vdb (OpenVDB) and the first
+        # mesh file that is not OFF (assimp), go beside it.
+        for module in (built.parent / "libvolsample_vdb.so",
+                       built.parent / "libvolsample_assimp.so"):
+            if not module.exists():
+                sys.exit(f"setup.py: CMake did not produce {module}")
+            shutil.copyfile(module, target.parent / module.name)
 
 
 setup(

@@ -6,6 +6,9 @@ For each mesh and resolution, in the same run:
             (the whole command; where the CLI has no cell filter yet, the
             volsample_cell_fractions tool of bench/cell_tool/, which computes the
             same exact fractions from PolyhedronCells)
+  cell raw  the same with `--encoding raw`: uncompressed, as the peer writes its
+            NIfTI (the like-for-like pair; the default .nrrd is gzip, whose
+            deflate is most of the command's time at 512)
   distance  `volsample voxelize MESH --res N --dtype float32 -o OUT.nrrd` (default model)
   mesh2voxel  MRtrix3's partial-volume image on the same grid: the mesh as a
             legacy .vtk in world coordinates, the template a NIfTI of the grid
@@ -142,8 +145,9 @@ def main():
         load = " ".join(f.read().split()[:3])
     print(f"# nproc {os.cpu_count()}, threads {a.threads}, load average {load}; "
           f"cell via {'the CLI' if has_cell else 'volsample_cell_fractions (no --filter cell in the CLI)'}")
-    print("mesh res | cell s (CPU s) | distance s (CPU s) | cell/distance wall (CPU) | "
-          "mesh2voxel s (CPU s) | m2v/cell wall (CPU) | mean mixed | p99 | max | misclassified")
+    print("mesh res | cell s (CPU s) | cell raw s (CPU s) | distance s (CPU s) | "
+          "cell/distance wall (CPU) | mesh2voxel s (CPU s) | m2v/cell wall (CPU) | "
+          "m2v/cell raw wall (CPU) | mean mixed | p99 | max | misclassified")
     for name in a.meshes:
         mesh = os.path.join(a.mesh_dir, name + ".off")
         verts, faces = read_off(mesh)
@@ -163,11 +167,20 @@ def main():
                 subprocess.run([tool, mesh, str(n), exact], check=True, capture_output=True)
             if t_cell is None:
                 raise SystemExit(f"cell failed: {err}")
+            t_raw = None
+            if has_cell:
+                t_raw, err = timed([cli, "voxelize", mesh, "--res", str(n), "--filter", "cell",
+                                    "--dtype", "float32", "--encoding", "raw", *threads, "-o",
+                                    base + "-cell-raw.nrrd"], a.runs)
+                if t_raw is None:
+                    raise SystemExit(f"cell (raw) failed: {err}")
+            raw = f"{t_raw[0]:.2f} ({t_raw[1]:.2f})" if t_raw else "-"
+
             t_dist, err = timed([cli, "voxelize", mesh, "--res", str(n), "--dtype", "float32",
                                  *threads, "-o", base + "-distance.nrrd"], a.runs)
             if t_dist is None:
                 raise SystemExit(f"distance failed: {err}")
-            row = (f"{name} {n} | {t_cell[0]:.2f} ({t_cell[1]:.2f}) | {t_dist[0]:.2f} "
+            row = (f"{name} {n} | {t_cell[0]:.2f} ({t_cell[1]:.2f}) | {raw} | {t_dist[0]:.2f} "
                    f"({t_dist[1]:.2f}) | {t_cell[0] / t_dist[0]:.2f} ({t_cell[1] / t_dist[1]:.2f})")
             if m2v and n <= a.peer_max_res:
                 tmpl = base + "-template.nii"
@@ -188,12 +201,14 @@ def main():
                         e = np.abs(got - ref)[mixed]
                         wrong = int(np.sum(((got <= eps) | (got >= 1 - eps)) &
                                            (ref > eps) & (ref < 1 - eps)))
+                        vs_raw = (f"{t_m2v[0] / t_raw[0]:.0f}x ({t_m2v[1] / t_raw[1]:.0f}x)"
+                                  if t_raw else "-")
                         row += (f" | {t_m2v[0]:.2f} ({t_m2v[1]:.2f}) | {t_m2v[0] / t_cell[0]:.0f}x "
-                                f"({t_m2v[1] / t_cell[1]:.0f}x) | {e.mean():.4f} | "
+                                f"({t_m2v[1] / t_cell[1]:.0f}x) | {vs_raw} | {e.mean():.4f} | "
                                 f"{np.percentile(e, 99):.4f} | {e.max():.4f} | {wrong} "
                                 f"({100.0 * wrong / max(1, int(np.sum(mixed))):.2f} % of mixed)")
             else:
-                row += " | - | - | - | - | - | -"
+                row += " | - | - | - | - | - | - | -"
             print(row, flush=True)
     if not a.out:
         shutil.rmtree(out, ignore_errors=True)

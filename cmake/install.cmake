@@ -3,9 +3,10 @@
 # project does
 #   find_package(volsample CONFIG REQUIRED)     # with CMAKE_PREFIX_PATH=P
 #   target_link_libraries(app PRIVATE volsample::volsample)
-# The library is static, so its private dependencies (zlib, libpng, assimp,
+# The library is static, so its private dependencies (zlib, libpng,
 # niftiio/znz, Boost headers) are link dependencies of consumers too (OpenVDB
-# is not: it is loaded with libvolsample_vdb.so, installed beside the library):
+# and assimp are not: they are loaded with libvolsample_vdb.so and
+# libvolsample_assimp.so, installed beside the library):
 # volsampleConfig.cmake finds them again (find_dependency). Components:
 # volsample_dev (library, headers, config) and volsample_cli (bin/volsample).
 include(CMakePackageConfigHelpers)
@@ -54,11 +55,13 @@ install(FILES ${PROJECT_BINARY_DIR}/volsampleConfig.cmake
               ${PROJECT_BINARY_DIR}/volsampleConfigVersion.cmake
         DESTINATION ${VOLSAMPLE_CMAKE_DIR} COMPONENT volsample_dev)
 install(TARGETS volsample_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT volsample_cli)
-# The OpenVDB module (io/vdb.h), which both the CLI and the library load for .vdb
-# files: in the library folder, found from bin/ by the CLI and through the
-# RUNPATH the package gives its consumers (CMakeLists.txt).
+# The modules (core/plugin_module.h: OpenVDB for .vdb files, assimp for mesh
+# files other than OFF), which both the CLI and the library load on first use:
+# in the library folder, found from bin/ by the CLI and through the RUNPATH
+# the package gives its consumers (CMakeLists.txt).
 foreach(component volsample_dev volsample_cli)
-  install(TARGETS volsample_vdb LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT ${component})
+  install(TARGETS ${VOLSAMPLE_MODULES} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          COMPONENT ${component})
 endforeach()
 
 # The package test: install into a scratch prefix, then configure, build and

@@ -28,11 +28,15 @@ file(GLOB VOLSAMPLE_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 pybind11_add_module(volsample_python MODULE NO_EXTRAS ${VOLSAMPLE_PYTHON_SOURCES})
 target_compile_options(volsample_python PRIVATE ${VOLSAMPLE_WARNINGS})
 target_link_libraries(volsample_python PRIVATE volsample)
-# The OpenVDB module (io/vdb.h) is found next to _core: a copy beside it.
-add_dependencies(volsample_python volsample_vdb)
-add_custom_command(TARGET volsample_python POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:volsample_vdb> ${VOLSAMPLE_PYTHON_DIR}/
+# The modules (core/plugin_module.h: OpenVDB, assimp) are found next to _core:
+# copies beside it, refreshed on every build (a module can change without _core).
+add_custom_target(volsample_python_modules
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${VOLSAMPLE_PYTHON_DIR}
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:volsample_vdb>
+          $<TARGET_FILE:volsample_assimp> ${VOLSAMPLE_PYTHON_DIR}/
   VERBATIM)
+add_dependencies(volsample_python_modules ${VOLSAMPLE_MODULES})
+add_dependencies(volsample_python volsample_python_modules)
 set_target_properties(volsample_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${VOLSAMPLE_PYTHON_DIR}

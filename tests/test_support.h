@@ -163,11 +163,12 @@ struct CliRun {
 };
 
 /// Runs `volsample ARGS` in d.work() with an empty stdin; stdout and stderr
-/// are captured through d.logs().
-inline CliRun runCli(const TempDir& d, const std::string& args) {
-  const std::string cmd = "cd '" + d.work().string() + "' && '" VOLSAMPLE_CLI "' " + args + " >'" +
-                          (d.logs() / "out").string() + "' 2>'" + (d.logs() / "err").string() +
-                          "' </dev/null";
+/// are captured through d.logs(). `env` goes before the program (variable
+/// assignments, or `env -u NAME`).
+inline CliRun runCli(const TempDir& d, const std::string& args, const std::string& env = "") {
+  const std::string cmd = "cd '" + d.work().string() + "' && " + env + " '" VOLSAMPLE_CLI "' " +
+                          args + " >'" + (d.logs() / "out").string() + "' 2>'" +
+                          (d.logs() / "err").string() + "' </dev/null";
   const int status = std::system(cmd.c_str());
   CliRun r;
   r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -17,17 +17,9 @@ namespace {
 
 using test::TempDir;
 
-struct CliResult {
-  int rc = -1;
-  std::string err;
-};
-
-// `volsample ARGS` in d.work() with the given environment assignments before it.
-CliResult cliWith(const TempDir& d, const std::string& env, const std::string& args) {
-  const std::string cmd = "cd '" + d.work().string() + "' && " + env + " '" VOLSAMPLE_CLI "' " +
-                          args + " >/dev/null 2>'" + (d.logs() / "err").string() + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, test::readFile(d.logs() / "err")};
+// `volsample ARGS` in d.work() with the given environment before it.
+test::CliRun cliWith(const TempDir& d, const std::string& env, const std::string& args) {
+  return test::runCli(d, args, env);
 }
 
 void writeScene(const TempDir& d) {
@@ -39,8 +31,8 @@ void writeScene(const TempDir& d) {
 TEST(VdbModule, MissingModuleIsAClearErrorAndNoFile) {
   TempDir d;
   writeScene(d);
-  const CliResult r = cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so",
-                              "voxelize tiny.json -o t.vdb --quiet");
+  const test::CliRun r = cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so",
+                                 "voxelize tiny.json -o t.vdb --quiet");
   EXPECT_EQ(r.rc, 1) << r.err;
   EXPECT_NE(r.err.find("OpenVDB support not found: /nonexistent/libvolsample_vdb.so"),
             std::string::npos)
@@ -48,7 +40,7 @@ TEST(VdbModule, MissingModuleIsAClearErrorAndNoFile) {
   EXPECT_FALSE(std::filesystem::exists(d.work() / "t.vdb"));
   // Reading a .vdb says the same.
   std::ofstream(d.work() / "in.vdb") << "not a vdb";
-  const CliResult read =
+  const test::CliRun read =
       cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so", "info in.vdb");
   EXPECT_NE(read.rc, 0);
   EXPECT_NE(read.err.find("OpenVDB support not found"), std::string::npos) << read.err;
@@ -57,8 +49,8 @@ TEST(VdbModule, MissingModuleIsAClearErrorAndNoFile) {
 TEST(VdbModule, OtherFormatsNeedNoModule) {
   TempDir d;
   writeScene(d);
-  const CliResult r = cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so",
-                              "voxelize tiny.json -o t.nrrd --quiet");
+  const test::CliRun r = cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so",
+                                 "voxelize tiny.json -o t.nrrd --quiet");
   EXPECT_EQ(r.rc, 0) << r.err;
   EXPECT_TRUE(std::filesystem::exists(d.work() / "t.nrrd"));
 }
@@ -70,7 +62,7 @@ TEST(VdbModule, AForeignLibraryIsRefused) {
   // not, and libc, which has no entry point of ours.
   std::ofstream(d.work() / "fake.so") << "not an ELF file";
   for (const std::string& module : {(d.work() / "fake.so").string(), std::string("libc.so.6")}) {
-    const CliResult r =
+    const test::CliRun r =
         cliWith(d, "VOLSAMPLE_VDB_MODULE='" + module + "'", "voxelize tiny.json -o t.vdb --quiet");
     EXPECT_EQ(r.rc, 1) << module << ": " << r.err;
     EXPECT_NE(r.err.find("OpenVDB support not found"), std::string::npos) << r.err;
@@ -81,10 +73,10 @@ TEST(VdbModule, AForeignLibraryIsRefused) {
 TEST(VdbModule, FoundNextToTheProgramWithoutHelp) {
   TempDir d;
   writeScene(d);
-  const CliResult w =
+  const test::CliRun w =
       cliWith(d, "env -u VOLSAMPLE_VDB_MODULE", "voxelize tiny.json -o t.vdb --quiet");
   ASSERT_EQ(w.rc, 0) << w.err;
-  const CliResult r = cliWith(d, "env -u VOLSAMPLE_VDB_MODULE", "info t.vdb");
+  const test::CliRun r = cliWith(d, "env -u VOLSAMPLE_VDB_MODULE", "info t.vdb");
   EXPECT_EQ(r.rc, 0) << r.err;
 }
 

@@ -1,6 +1,8 @@
 #include "volsample/filters/density_table.h"
 
+#include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/partitioner.h>
 #include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
@@ -12,6 +14,12 @@
 #include "binary_fields.h"
 
 namespace vs {
+
+namespace {
+// Samples per task of a table build: a few microseconds of work for the
+// cheapest profiles, small enough to spread a bunch of costly ones.
+constexpr int kSamplesPerTask = 8;
+}  // namespace
 
 DensityTable::DensityTable(std::string name, double x0, double x1, int n, const SampleFn& f,
                            int midpointChecks)
@@ -32,15 +40,28 @@ DensityTable::DensityTable(std::string name, double x0, double x1, int n, const 
   // not depend on the thread count (each value is one call of f, and the
   // errors are maxima). Isolated: a thread waiting here takes no unrelated
   // task, which could ask for a table being built (Eq1Tables' call_once).
+  // The costly samples bunch together (the line marginal's shortest chords,
+  // a few dozen of its first samples, are nearly all of its time), so the
+  // range is cut into small fixed chunks that idle threads take one by one:
+  // TBB's default partitioner left one thread with the whole bunch.
+  // The first sample is computed alone: a table that it reads (the line
+  // marginal, the integrators) is then built by all threads, not by one
+  // while the others wait in its call_once.
+  exact[0] = f(x0, &errors[0]);
   tbb::this_task_arena::isolate([&] {
-    tbb::parallel_for(0, n + checks, [&](int k) {
-      if (k < n) {
-        exact[k] = f(x0 + dx * k, &errors[k]);
-      } else {
-        double err = 0.0;
-        direct[k - n] = f(x0 + dx * (checkedInterval(k - n) + 0.5), &err);
-      }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(1, n + checks, kSamplesPerTask),
+        [&](const tbb::blocked_range<int>& range) {
+          for (int k = range.begin(); k != range.end(); ++k) {
+            if (k < n) {
+              exact[k] = f(x0 + dx * k, &errors[k]);
+            } else {
+              double err = 0.0;
+              direct[k - n] = f(x0 + dx * (checkedInterval(k - n) + 0.5), &err);
+            }
+          }
+        },
+        tbb::simple_partitioner());
   });
   for (int i = 0; i < n; ++i) {
     values_[i] = static_cast<float>(exact[i]);
@@ -124,11 +145,13 @@ const float* DensityTable2D::buildRow(int j) const {
   const std::size_t k0 = static_cast<std::size_t>(j) * n_;
   // The samples of a row are independent, so they are computed in parallel
   // (isolated, as in DensityTable: a waiting thread takes no unrelated task).
-  tbb::this_task_arena::isolate([&] {
-    tbb::parallel_for(0, n_, [&](int i) {
-      r.values[k0 + i] = static_cast<float>(r.f(x0_ + dx_ * i, x0_ + dx_ * j, &r.errors[k0 + i]));
-    });
-  });
+  // The first sample alone, as in DensityTable: tables it reads are built
+  // before the others start.
+  const auto sample = [&](int i) {
+    r.values[k0 + i] = static_cast<float>(r.f(x0_ + dx_ * i, x0_ + dx_ * j, &r.errors[k0 + i]));
+  };
+  sample(0);
+  tbb::this_task_arena::isolate([&] { tbb::parallel_for(1, n_, sample); });
   ++r.built;
   r.ready[j].store(&r.values[k0], std::memory_order_release);
   return &r.values[k0];

@@ -446,18 +446,26 @@ Eq1Tables::TablePtr Eq1Tables::entity(const EntityClass& cls) const {
                            double x0 = 0.0) {
     return onDiskFor(filter_, key, [&] {
       const int n = x0 < 0.0 ? 257 : 129;
-      return DensityTable(std::move(name), x0, R, n, [=, this](double d, double* e) {
-        if (e) *e = d == 0.0 ? 0.0 : 1e-3;  // the integrator's stated accuracy for cornered sets
-        if (d == 0.0) return atEntity;
-        // A ball whose centre is R or farther from a convex entity along its
-        // outward bisector does not reach it: exactly 0, not quadrature noise.
-        if (d >= R && !base) return 0.0;
-        const Vec3 p = outward * d;
-        const auto* planes = dynamic_cast<const PlaneSetShape*>(shape.get());
-        const double v = planes ? planes->density(tableIntegrator(), p, R)
-                                : tableIntegrator().density(*shape, p, 1.0);
-        return base ? base(d) - v : v;
-      });
+      // 16 midpoint checks, not 64: the samples' stated error (1e-3, below)
+      // is far above any interpolation error they could measure, and the
+      // checks had been a fifth to a third of a first polygon's run.
+      constexpr int kChecks = 16;
+      return DensityTable(
+          std::move(name), x0, R, n,
+          [=, this](double d, double* e) {
+            if (e)
+              *e = d == 0.0 ? 0.0 : 1e-3;  // the integrator's stated accuracy for cornered sets
+            if (d == 0.0) return atEntity;
+            // A ball whose centre is R or farther from a convex entity along its
+            // outward bisector does not reach it: exactly 0, not quadrature noise.
+            if (d >= R && !base) return 0.0;
+            const Vec3 p = outward * d;
+            const auto* planes = dynamic_cast<const PlaneSetShape*>(shape.get());
+            const double v = planes ? planes->density(tableIntegrator(), p, R)
+                                    : tableIntegrator().density(*shape, p, 1.0);
+            return base ? base(d) - v : v;
+          },
+          kChecks);
     });
   };
   switch (cls.kind) {

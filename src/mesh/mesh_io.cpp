@@ -1,23 +1,29 @@
-// Mesh files: OFF by hand, everything else through assimp (see mesh.h).
-#include <assimp/scene.h>
+// Mesh files: OFF by hand, everything else through assimp (see mesh.h), in a
+// module opened on first use (assimp_module_api.h).
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <assimp/Importer.hpp>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <string_view>
 #include <unordered_map>
 #include <vector>
 
+#include "assimp_module_api.h"
 #include "volsample/core/error.h"
+#include "volsample/core/plugin_module.h"
 #include "volsample/core/strings.h"
 #include "volsample/core/volume.h"
 #include "volsample/core/zeroed_buffer.h"
 #include "volsample/mesh/mesh.h"
+
+#ifndef VOLSAMPLE_ASSIMP_MODULE_FILE
+#define VOLSAMPLE_ASSIMP_MODULE_FILE "libvolsample_assimp.so"
+#endif
 
 namespace vs {
 
@@ -201,31 +207,25 @@ void checkPlyHeader(std::ifstream& in, std::uintmax_t fileSize, const std::strin
   in.clear();
 }
 
-// Appends the meshes of `node` and its children, in world space of the file.
-void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent,
-             const std::string& name, std::vector<Vec3>& verts, std::vector<Tri>& tris) {
-  const aiMatrix4x4 m = parent * node->mTransformation;
-  for (unsigned k = 0; k < node->mNumMeshes; ++k) {
-    const aiMesh* mesh = scene->mMeshes[node->mMeshes[k]];
-    const auto base = static_cast<std::uint32_t>(verts.size());
-    for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
-      const aiVector3D v = m * mesh->mVertices[i];
-      verts.emplace_back(v.x, v.y, v.z);
+const assimp_module::Api& assimpModule() {
+  static const assimp_module::Api* api = nullptr;
+  static std::string failure;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    try {
+      api = static_cast<const assimp_module::Api*>(openPluginModule(
+          {"mesh formats other than OFF (assimp)", VOLSAMPLE_ASSIMP_MODULE_FILE,
+           "VOLSAMPLE_ASSIMP_MODULE", VOLSAMPLE_ASSIMP_ENTRY_NAME, "the assimp module"},
+          [](const void* table) {
+            const auto* a = static_cast<const assimp_module::Api*>(table);
+            return a->abiVersion == assimp_module::kAbiVersion && a->sizeofVec3 == sizeof(Vec3);
+          }));
+    } catch (const Error& e) {
+      failure = e.what();
     }
-    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-      const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices < 3) continue;  // points and lines have no surface
-      for (unsigned j = 0; j < face.mNumIndices; ++j)
-        if (face.mIndices[j] >= mesh->mNumVertices)
-          throw Error(fmt::format("{}: face {} has vertex index {} (the mesh has {})", name, f,
-                                  face.mIndices[j], mesh->mNumVertices));
-      for (unsigned j = 1; j + 1 < face.mNumIndices; ++j)
-        tris.push_back(
-            {base + face.mIndices[0], base + face.mIndices[j], base + face.mIndices[j + 1]});
-    }
-  }
-  for (unsigned c = 0; c < node->mNumChildren; ++c)
-    collect(scene, node->mChildren[c], m, name, verts, tris);
+  });
+  if (!api) throw Error(failure);
+  return *api;
 }
 
 }  // namespace
@@ -364,14 +364,8 @@ TriangleMesh loadMesh(const std::filesystem::path& path, MeshReport* report) {
     const std::streamoff size = in.tellg();
     if (size <= 0) throw Error(fmt::format("{}: empty file", name));
     if (ext == ".ply") checkPlyHeader(in, std::uintmax_t(size), name);
-    Assimp::Importer importer;
-    // No post-processing: triangulation and joining are done here (assimp's
-    // joining compares normals and texture coordinates too, which would keep
-    // STL's per-face corners apart).
-    const aiScene* scene = importer.ReadFile(name, 0);
-    if (!scene || !scene->mRootNode)
-      throw Error(fmt::format("{}: cannot read mesh: {}", name, importer.GetErrorString()));
-    collect(scene, scene->mRootNode, aiMatrix4x4(), name, verts, tris);
+    if (std::string problem = assimpModule().read(name, name, verts, tris); !problem.empty())
+      throw Error(problem);
   }
   return cleanMesh(std::move(verts), tris, name, report);
 }

@@ -201,9 +201,9 @@ void Polygon::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
   // the thousand per voxel, and a heap list per ray was most of their cost.)
   constexpr std::size_t kOnStack = 64;
   double onStack[kOnStack];
-  thread_local std::vector<double> onHeap;
   double* ts = onStack;
   if (angles_.size() + 2 > kOnStack) {
+    thread_local std::vector<double> onHeap;
     onHeap.resize(angles_.size() + 2);
     ts = onHeap.data();
   }
@@ -219,7 +219,9 @@ void Polygon::rayIntervals(const Vec3& origin, const Vec3& dir, double tmax,
     if (t > ts0 && t < ts1) ts[n++] = t;
   }
   ts[n++] = ts1;
-  std::sort(ts + 1, ts + n - 1);
+  // Insertion sort: a ray crosses a few edges (the same order as std::sort).
+  for (std::size_t i = 2; i + 1 < n; ++i)
+    for (std::size_t j = i; j > 1 && ts[j] < ts[j - 1]; --j) std::swap(ts[j], ts[j - 1]);
   for (size_t i = 0; i + 1 < n; ++i) {
     double a = ts[i], b = ts[i + 1];
     // An unbounded last gap (ray in the plane, tmax = inf) lies outside the bounded outline.

@@ -2,6 +2,7 @@
 
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
 
 namespace vs::voxelize_detail {
 
@@ -124,11 +125,17 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
   brickPositions(g, gbx0, gnbx, voxelX, brickX);
   const bool exactUnion = static_cast<bool>(objs.unionDensity);
 
+  // Fewer tiles than a few per thread (a small grid, one object in the
+  // exact model's Eq. 1 integration) would leave threads idle: their objects'
+  // rows are split too. Many tiles keep one task per tile (no nested tasks
+  // per object).
+  const bool splitTiles = t1 - t0 < 4 * tbb::this_task_arena::max_concurrency();
+  const std::size_t maxBricks = static_cast<std::size_t>(kTile[0] / kBx + 1);
+
   PassTotals totals;
   ProgressCounter counter(progress, t1 - t0);
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(t0, t1, 1), [&](const auto& range) {
     Worker w;
-    const std::size_t maxBricks = static_cast<std::size_t>(kTile[0] / kBx + 1);
     w.dist.resize(maxBricks);
     w.cls.resize(maxBricks);
     w.runs.reserve(maxBricks);
@@ -158,14 +165,29 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
           pass.counts = counts.data();
           pass.countBox = tile;
         }
-        for (std::int64_t row = 0; row < rows; ++row) writeBrickRow(pass, row, w);
+        if (!splitTiles) {
+          for (std::int64_t row = 0; row < rows; ++row) writeBrickRow(pass, row, w);
+          continue;
+        }
+        // Few tiles: the object's brick rows in parallel too (they write
+        // disjoint voxels and counts, so the bytes do not change).
+        tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 1), [&](const auto& rr) {
+          Worker rw;
+          rw.dist.resize(maxBricks);
+          rw.cls.resize(maxBricks);
+          rw.runs.reserve(maxBricks);
+          for (std::int64_t row = rr.begin(); row != rr.end(); ++row) writeBrickRow(pass, row, rw);
+          totals.add(rw);
+        });
       }
       // 2. Exact model: where the filter ball of a voxel sees two or more
       // objects, Eq. 1 of their set union (not the maximum of their
       // densities), as a csg union node would integrate it.
       if (exactUnion) {
         T* const data = slab.as<T>();
-        for (std::int64_t k = tile.lo[2]; k < tile.hi[2]; ++k)
+        // One plane of the tile; planes write disjoint voxels, so few tiles
+        // run theirs in parallel.
+        const auto unionPlane = [&](std::int64_t k, std::vector<std::uint32_t>& planeIds) {
           for (std::int64_t j = tile.lo[1]; j < tile.hi[1]; ++j)
             for (std::int64_t i = tile.lo[0]; i < tile.hi[0]; ++i) {
               if (counts[countOffset(tile, i, j, k)] < 2) continue;
@@ -174,19 +196,30 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
               const Vec3 p(voxelX[static_cast<std::size_t>(i - gbx0 * kBx)],
                            g.origin.y + g.spacing.y * double(j),
                            g.origin.z + g.spacing.z * double(k));
-              ids.clear();
+              planeIds.clear();
               for (const std::uint32_t* it = objs.bins.begin(t); it != objs.bins.end(t); ++it) {
                 const IndexBox& r = objs.reach[*it];
                 if (!objs.unionable[*it] || i < r.lo[0] || i >= r.hi[0] || j < r.lo[1] ||
                     j >= r.hi[1] || k < r.lo[2] || k >= r.hi[2])
                   continue;
                 const ObjectDensity& d = *objs.densities[*it];
-                if (d.shape().signedDistance(p) < d.supportRadius()) ids.push_back(*it);
+                if (d.shape().signedDistance(p) < d.supportRadius()) planeIds.push_back(*it);
               }
-              if (ids.size() < 2) continue;
-              const double d = objs.unionDensity(ids, p);
+              if (planeIds.size() < 2) continue;
+              const double d = objs.unionDensity(planeIds, p);
               out = std::max(out, quantizeAs<T>(static_cast<float>(d)));
             }
+        };
+        if (!splitTiles) {
+          for (std::int64_t k = tile.lo[2]; k < tile.hi[2]; ++k) unionPlane(k, ids);
+        } else {
+          tbb::parallel_for(tbb::blocked_range<std::int64_t>(tile.lo[2], tile.hi[2], 1),
+                            [&](const auto& kr) {
+                              std::vector<std::uint32_t> own;
+                              for (std::int64_t k = kr.begin(); k != kr.end(); ++k)
+                                unionPlane(k, own);
+                            });
+        }
       }
       counter.step();
     }

@@ -18,7 +18,7 @@ run(${CMAKE_COMMAND} --install ${VOLSAMPLE_BINARY_DIR} --prefix ${prefix}
     --component volsample_dev)
 # Only the public headers, the library and the package files are installed.
 foreach(f include/volsample/core/volume.h lib/cmake/volsample/volsampleConfig.cmake
-          lib/libvolsample_vdb.so)
+          lib/libvolsample_vdb.so lib/libvolsample_assimp.so)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "package_consumer: ${prefix}/${f} was not installed")
   endif()

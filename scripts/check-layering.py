@@ -50,7 +50,7 @@ KNOWN_VIOLATIONS = """
 # slowly or are optional): `prefix : where it may be included` (path prefixes).
 PRIVATE_HEADERS = """
 openvdb/   : src/io/vdb_module/
-assimp/    : src/mesh/
+assimp/    : src/mesh/assimp_module/
 nifti      : src/io/
 png.h      : src/io/
 zlib.h     : src/io/

@@ -98,6 +98,47 @@ TEST(CellSphere, GeneralQuadratureSeesBallsSmallerThanTheCell) {
   EXPECT_GT(partial, 40);
 }
 
+// Balls about a cell across, which span it: their silhouettes and the cell's
+// edges both kink the integrand; split at the edges' crossings, the rule
+// meets the 1e-7 it is asked for. The two fixed cases read 1.85e-7 and
+// 1.06e-7 off before the split.
+TEST(CellSphere, GeneralQuadratureMeetsItsToleranceOnBallsAboutACellAcross) {
+  struct Case {
+    Vec3 centre;
+    double radius;
+    Vec3 lo;
+  };
+  for (const Case& k : {Case{Vec3(-0.99599198249477283, -0.69808089220636915, 0.15428188165531695),
+                             0.45, Vec3(-1, -1, 0)},
+                        Case{Vec3(-0.41387565416370592, -0.92159338218001086, 0.98805036957630898),
+                             0.6, Vec3(-1, -1, 0)}}) {
+    const Sphere sphere(k.centre, k.radius);
+    const Shape* shapes[1] = {&sphere};
+    const Vec3 hi = k.lo + Vec3(1.0);
+    EXPECT_NEAR(cellFraction(shapes, k.lo, hi, 1e-7), ballBoxFraction(k.centre, k.radius, k.lo, hi),
+                1e-7)
+        << k.radius;
+  }
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int partial = 0;
+  for (const double radius : {0.45, 0.6, 1.0}) {
+    for (int n = 0; n < 12; ++n) {
+      const Vec3 centre(1.2 * u(rng), 1.2 * u(rng), 1.2 * u(rng));
+      const Sphere sphere(centre, radius);
+      const Shape* shapes[1] = {&sphere};
+      for (int q = 0; q < 8; ++q) {
+        const Vec3 lo(-1 + (q & 1), -1 + (q >> 1 & 1), -1 + (q >> 2)), hi = lo + Vec3(1.0);
+        const double f = ballBoxFraction(centre, radius, lo, hi);
+        if (f <= 0.0 || f >= 1.0) continue;
+        ++partial;
+        ASSERT_NEAR(cellFraction(shapes, lo, hi, 1e-7), f, 1e-7) << radius << " " << n;
+      }
+    }
+  }
+  EXPECT_GT(partial, 60);
+}
+
 TEST(CellSphere, ConservesTheBallOverATiling) {
   // The fractions of a lattice of cells times their volume add up to the
   // ball's volume, whatever the lattice's offset and spacing.

@@ -36,6 +36,7 @@ constexpr int kMaxPieces = 160;
 // plane of lines grazes the surface its chord in the other direction is
 // narrow.
 constexpr int kInnerStart = 4, kOuterStart = 4;
+static_assert(kInnerStart <= 8 && kOuterStart <= 8, "adaptive() keeps room for 8 starting pieces");
 
 template <class F>
 Piece lobattoKronrod(F& f, double a, double b) {
@@ -47,17 +48,43 @@ Piece lobattoKronrod(F& f, double a, double b) {
   return {a, b, k * h, std::abs((k - l) * h)};
 }
 
+// Breakpoints of an integrand inside (a, b), at most kMaxBreaks (sorted).
+constexpr int kMaxBreaks = 24;
+struct Breaks {
+  std::array<double, kMaxBreaks> at;
+  int n = 0;
+  bool overflow = false;
+  void add(double x) {
+    if (n < kMaxBreaks)
+      at[n++] = x;
+    else
+      overflow = true;
+  }
+};
+
 // Globally adaptive: bisect the piece with the largest error estimate until
-// their sum is at most tol. Deterministic (the pieces and the order they are
-// summed in depend only on f).
+// their sum is at most tol. The first pieces are `start` equal ones, cut
+// again at the integrand's known kinks (`breaks`), where a rule converges
+// slowly and an estimate is unreliable. Deterministic (the pieces and the
+// order they are summed in depend only on f and the breaks).
 template <class F>
-double adaptive(F&& f, double a, double b, double tol, int start) {
+double adaptive(F&& f, double a, double b, double tol, int start, Breaks breaks = {}) {
   std::array<Piece, kMaxPieces> pieces;
-  int n = start;
-  double error = 0.0;
-  for (int p = 0; p < start; ++p) {
-    pieces[p] = lobattoKronrod(f, a + (b - a) * p / start, a + (b - a) * (p + 1) / start);
-    error += pieces[p].error;
+  std::array<double, kMaxBreaks + 8> cuts;  // start <= 8
+  int nCuts = 0;
+  for (int p = 1; p < start; ++p) cuts[nCuts++] = a + (b - a) * p / start;
+  if (!breaks.overflow)
+    for (int k = 0; k < breaks.n; ++k)
+      if (breaks.at[k] > a && breaks.at[k] < b) cuts[nCuts++] = breaks.at[k];
+  std::sort(cuts.begin(), cuts.begin() + nCuts);
+  int n = 0;
+  double error = 0.0, prev = a;
+  for (int k = 0; k <= nCuts; ++k) {
+    const double next = k < nCuts ? cuts[k] : b;
+    if (!(next > prev)) continue;  // a break at a cut, or two equal breaks
+    pieces[n] = lobattoKronrod(f, prev, next);
+    error += pieces[n++].error;
+    prev = next;
   }
   while (error > tol && n + 1 <= kMaxPieces) {
     int worst = 0;
@@ -140,11 +167,49 @@ double cellFraction(std::span<const Shape* const> shapes, const Vec3& lo, const 
   const double u0 = unit(bounds.lo[b], b, 0.0), u1 = unit(bounds.hi[b], b, 1.0);
   const double v0 = unit(bounds.lo[c], c, 0.0), v1 = unit(bounds.hi[c], c, 1.0);
   if (!(u1 > u0 && v1 > v0)) return 0.0;  // no volume inside the cell
+  // The kinks. The chord of line (u, v) is smooth in u while its ends stay
+  // inside the cell; it kinks where an end meets the cell's face t = 0 or
+  // t = length, that is where the surface crosses the lines (., v, 0) and
+  // (., v, length). Their crossings, found by rays along b, split the inner
+  // integral; the outer one is split where the surface crosses the four
+  // edges along c at u0, u1 and t = 0, length. On smooth pieces the rule
+  // converges at once, where the kinks had taken most of its pieces.
+  // (Silhouettes, where lines graze the surface, and creases stay for the
+  // refinement.)
+  thread_local IntervalList edge;
+  const auto crossings = [&](Vec3 o, int along, double from, double to, Breaks& breaks) {
+    Vec3 d(0.0);
+    d[along] = 1.0;
+    o[along] = lo[along] + from * size[along];
+    const double tmax = (to - from) * size[along];
+    for (const Shape* shape : shapes) {
+      shape->rayIntervals(o, d, tmax, edge);
+      for (const Interval& iv : edge)
+        for (const double t : {iv.t0, iv.t1})
+          if (t > 0.0 && t < tmax) breaks.add(from + t / size[along]);
+    }
+  };
+  const auto faceCrossings = [&](double u, double v, int along, double from, double to,
+                                 Breaks& breaks) {
+    for (const double t : {0.0, length}) {
+      Vec3 o = lo;
+      o[b] = lo[b] + u * size[b];
+      o[c] = lo[c] + v * size[c];
+      o[axis] = lo[axis] + t;
+      crossings(o, along, from, to, breaks);
+    }
+  };
+  Breaks outerBreaks;
+  faceCrossings(u0, v0, c, v0, v1, outerBreaks);
+  faceCrossings(u1, v0, c, v0, v1, outerBreaks);
   const double f = adaptive(
       [&](double v) {
-        return adaptive([&](double u) { return line(u, v); }, u0, u1, inner, kInnerStart);
+        Breaks innerBreaks;
+        faceCrossings(u0, v, b, u0, u1, innerBreaks);
+        return adaptive([&](double u) { return line(u, v); }, u0, u1, inner, kInnerStart,
+                        innerBreaks);
       },
-      v0, v1, outer, kOuterStart);
+      v0, v1, outer, kOuterStart, outerBreaks);
   return std::clamp(f, 0.0, 1.0);
 }
 

@@ -16,6 +16,9 @@
 #include "volsample/shapes/cylinder.h"
 #include "volsample/shapes/torus.h"
 
+// (Named QuadratureLineFamilies, not Cell...: single-threaded, so not among
+// the thread sanitizer's tests in .ci/run.)
+
 namespace {
 
 using namespace vs;
@@ -49,17 +52,17 @@ void expectFamiliesAgree(const Shape& shape, int n, int stride, const char* name
   ::testing::Test::RecordProperty(std::string(name) + "_worst", std::to_string(worst));
 }
 
-TEST(CellQuadrature, LineFamiliesAgreeOnATiltedCylinderAndItsCapRims) {
+TEST(QuadratureLineFamilies, AgreeOnATiltedCylinderAndItsCapRims) {
   expectFamiliesAgree(Cylinder(Vec3(6.2, 5.1, 4.3), Vec3(17.5, 15.2, 19.1), 4.3), 24, 1,
                       "cylinder");
 }
 
-TEST(CellQuadrature, LineFamiliesAgreeOnATorus) {
+TEST(QuadratureLineFamilies, AgreeOnATorus) {
   expectFamiliesAgree(Torus(Vec3(12.3, 11.7, 12.1), glm::normalize(Vec3(0.2, 0.3, 1.0)), 7.1, 2.6),
                       24, 5, "torus");
 }
 
-TEST(CellQuadrature, LineFamiliesAgreeOnACapsule) {
+TEST(QuadratureLineFamilies, AgreeOnACapsule) {
   expectFamiliesAgree(Capsule(Vec3(4.4, 5.3, 6.1), Vec3(18.7, 16.2, 15.3), 2.3), 24, 2, "capsule");
 }
 

@@ -100,8 +100,9 @@ TEST(CellSphere, GeneralQuadratureSeesBallsSmallerThanTheCell) {
 
 // Balls about a cell across, which span it: their silhouettes and the cell's
 // edges both kink the integrand; split at the edges' crossings, the rule
-// meets the 1e-7 it is asked for. The two fixed cases read 1.85e-7 and
-// 1.06e-7 off before the split.
+// meets the 1e-7 it is asked for. The three fixed cases read 1.85e-7,
+// 1.06e-7 and 6.8e-7 off before the split and the inner integrals' 8
+// starting pieces (the last one 6.8e-7 with the split alone).
 TEST(CellSphere, GeneralQuadratureMeetsItsToleranceOnBallsAboutACellAcross) {
   struct Case {
     Vec3 centre;
@@ -111,7 +112,9 @@ TEST(CellSphere, GeneralQuadratureMeetsItsToleranceOnBallsAboutACellAcross) {
   for (const Case& k : {Case{Vec3(-0.99599198249477283, -0.69808089220636915, 0.15428188165531695),
                              0.45, Vec3(-1, -1, 0)},
                         Case{Vec3(-0.41387565416370592, -0.92159338218001086, 0.98805036957630898),
-                             0.6, Vec3(-1, -1, 0)}}) {
+                             0.6, Vec3(-1, -1, 0)},
+                        Case{Vec3(0.086680360848826327, 0.65290018378565007, -0.71589056038587462),
+                             0.7, Vec3(0, 0, -1)}}) {
     const Sphere sphere(k.centre, k.radius);
     const Shape* shapes[1] = {&sphere};
     const Vec3 hi = k.lo + Vec3(1.0);

@@ -34,8 +34,10 @@ constexpr int kMaxPieces = 160;
 // the solid between two nodes reads 0 there, and no error estimate sees it:
 // the inner integrals (along one line family) start finer, since where a
 // plane of lines grazes the surface its chord in the other direction is
-// narrow.
-constexpr int kInnerStart = 4, kOuterStart = 4;
+// narrow. (With 4 inner pieces a ball 1.4 cells across read 6.8e-7 off, a
+// cone's apex cell 1e-6; 8 cost thick surfaces about 1.5x and meet 1e-7 on
+// every ball radius measured, docs/PARTIAL_VOLUMES.md.)
+constexpr int kInnerStart = 8, kOuterStart = 4;
 static_assert(kInnerStart <= 8 && kOuterStart <= 8, "adaptive() keeps room for 8 starting pieces");
 
 template <class F>

@@ -42,7 +42,7 @@ fs::path libraryFolder() {
 }  // namespace
 
 const void* openPluginModule(const PluginModule& module,
-                             const std::function<bool(const void*)>& accept) {
+                             const std::function<const void*(void* entry)>& open) {
   std::vector<std::string> candidates;
   if (const char* env = std::getenv(module.envVar); env && *env) {
     candidates.push_back(env);
@@ -64,9 +64,8 @@ const void* openPluginModule(const PluginModule& module,
     if (!bare && ::access(path.c_str(), F_OK) != 0) {
       problem = fmt::format("{}: no such file", path);
     } else if (void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL)) {  // never closed
-      auto entry = reinterpret_cast<const void* (*)()>(::dlsym(handle, module.entry));
-      const void* table = entry ? entry() : nullptr;
-      if (table && accept(table)) return table;
+      void* entry = ::dlsym(handle, module.entry);
+      if (const void* table = entry ? open(entry) : nullptr) return table;
       problem = fmt::format("{}: not {} of this volsample build", path, module.purpose);
       stop = true;
     } else {

@@ -29,10 +29,11 @@ const Api& loadModule() {
       api = static_cast<const Api*>(openPluginModule(
           {"OpenVDB support", VOLSAMPLE_VDB_MODULE_FILE, "VOLSAMPLE_VDB_MODULE",
            VOLSAMPLE_VDB_ENTRY_NAME, "the OpenVDB module"},
-          [](const void* table) {
-            const auto* a = static_cast<const Api*>(table);
-            return a->abiVersion == vdb_module::kAbiVersion && a->sizeofVolume == sizeof(Volume) &&
-                   a->sizeofGrid == sizeof(Grid);
+          [](void* entry) -> const void* {
+            const Api* a = reinterpret_cast<const Api* (*)()>(entry)();
+            const bool ours = a && a->abiVersion == vdb_module::kAbiVersion &&
+                              a->sizeofVolume == sizeof(Volume) && a->sizeofGrid == sizeof(Grid);
+            return ours ? a : nullptr;
           }));
     } catch (const Error& e) {
       failure = e.what();

@@ -216,9 +216,11 @@ const assimp_module::Api& assimpModule() {
       api = static_cast<const assimp_module::Api*>(openPluginModule(
           {"mesh formats other than OFF (assimp)", VOLSAMPLE_ASSIMP_MODULE_FILE,
            "VOLSAMPLE_ASSIMP_MODULE", VOLSAMPLE_ASSIMP_ENTRY_NAME, "the assimp module"},
-          [](const void* table) {
-            const auto* a = static_cast<const assimp_module::Api*>(table);
-            return a->abiVersion == assimp_module::kAbiVersion && a->sizeofVec3 == sizeof(Vec3);
+          [](void* entry) -> const void* {
+            const auto* a = reinterpret_cast<const assimp_module::Api* (*)()>(entry)();
+            const bool ours =
+                a && a->abiVersion == assimp_module::kAbiVersion && a->sizeofVec3 == sizeof(Vec3);
+            return ours ? a : nullptr;
           }));
     } catch (const Error& e) {
       failure = e.what();

@@ -18,8 +18,9 @@ struct PluginModule {
   const char* purpose;  // for messages: "the OpenVDB module"
 };
 
-/// Opens `module` and returns what its entry function returns, where
-/// `accept` takes it (the table's ABI and size fields match this build).
+/// Opens `module` and returns what `open` makes of its entry point: the
+/// caller calls it as the function it is (a table's getter) and returns the
+/// table, or null where it is not this build's (ABI and size fields).
 /// Looks in the folder of the object that holds libvolsample (the program, or
 /// the Python module), in that folder's install library folder (bin/ ->
 /// lib/), then the dynamic loader's own search; the environment variable, when
@@ -28,6 +29,6 @@ struct PluginModule {
 /// the problem and the places looked in. Not cached: callers keep the result
 /// (modules are never closed).
 const void* openPluginModule(const PluginModule& module,
-                             const std::function<bool(const void*)>& accept);
+                             const std::function<const void*(void* entry)>& open);
 
 }  // namespace vs

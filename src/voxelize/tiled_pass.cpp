@@ -131,14 +131,17 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
   // per object).
   const bool splitTiles = t1 - t0 < 4 * tbb::this_task_arena::max_concurrency();
   const std::size_t maxBricks = static_cast<std::size_t>(kTile[0] / kBx + 1);
+  const auto sizeWorker = [&](Worker& w) {
+    w.dist.resize(maxBricks);
+    w.cls.resize(maxBricks);
+    w.runs.reserve(maxBricks);
+  };
 
   PassTotals totals;
   ProgressCounter counter(progress, t1 - t0);
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(t0, t1, 1), [&](const auto& range) {
     Worker w;
-    w.dist.resize(maxBricks);
-    w.cls.resize(maxBricks);
-    w.runs.reserve(maxBricks);
+    sizeWorker(w);
     std::vector<std::uint8_t> counts;
     std::vector<std::uint32_t> ids;
     for (std::int64_t t = range.begin(); t != range.end(); ++t) {
@@ -173,9 +176,7 @@ VoxelizeStats writeTiled(const Grid& g, const IndexBox& region, const TiledObjec
         // disjoint voxels and counts, so the bytes do not change).
         tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, 1), [&](const auto& rr) {
           Worker rw;
-          rw.dist.resize(maxBricks);
-          rw.cls.resize(maxBricks);
-          rw.runs.reserve(maxBricks);
+          sizeWorker(rw);
           for (std::int64_t row = rr.begin(); row != rr.end(); ++row) writeBrickRow(pass, row, rw);
           totals.add(rw);
         });

@@ -5,7 +5,6 @@
 // module once per process).
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -15,6 +14,9 @@ namespace vs {
 namespace {
 
 using test::TempDir;
+
+constexpr const char* kMissingModule =
+    "VOLSAMPLE_ASSIMP_MODULE=/nonexistent/libvolsample_assimp.so";
 
 // A unit tetrahedron, as OBJ and as OFF.
 void writeMeshes(const TempDir& d) {
@@ -28,8 +30,7 @@ TEST(AssimpModule, MissingModuleIsAClearErrorAndNoFile) {
   TempDir d;
   writeMeshes(d);
   const test::CliRun r =
-      test::runCli(d, "voxelize tet.obj --res 16 -o t.nrrd --quiet",
-                   "VOLSAMPLE_ASSIMP_MODULE=/nonexistent/libvolsample_assimp.so");
+      test::runCli(d, "voxelize tet.obj --res 16 -o t.nrrd --quiet", kMissingModule);
   EXPECT_EQ(r.rc, 1) << r.err;
   EXPECT_NE(r.err.find("mesh formats other than OFF (assimp) not found: "
                        "/nonexistent/libvolsample_assimp.so: no such file"),
@@ -42,8 +43,7 @@ TEST(AssimpModule, OffNeedsNoModule) {
   TempDir d;
   writeMeshes(d);
   const test::CliRun r =
-      test::runCli(d, "voxelize tet.off --res 16 -o t.nrrd --quiet",
-                   "VOLSAMPLE_ASSIMP_MODULE=/nonexistent/libvolsample_assimp.so");
+      test::runCli(d, "voxelize tet.off --res 16 -o t.nrrd --quiet", kMissingModule);
   EXPECT_EQ(r.rc, 0) << r.err;
   EXPECT_TRUE(std::filesystem::exists(d.work() / "t.nrrd"));
 }
@@ -81,12 +81,8 @@ TEST(AssimpModule, FoundNextToTheProgramAndTheSameAsOff) {
 }
 
 TEST(AssimpModule, TheCliDoesNotLinkAssimp) {
-  FILE* p = ::popen("ldd '" VOLSAMPLE_CLI "' 2>/dev/null", "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  if (::pclose(p) != 0 || out.empty()) GTEST_SKIP() << "no ldd";
+  const std::string out = test::cliLibraries();
+  if (out.empty()) GTEST_SKIP() << "no ldd";
   EXPECT_EQ(out.find("libassimp"), std::string::npos) << out;
   EXPECT_EQ(out.find("libdraco"), std::string::npos) << out;
 }

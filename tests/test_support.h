@@ -8,6 +8,7 @@
 #include <zlib.h>
 
 #include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -175,6 +176,17 @@ inline CliRun runCli(const TempDir& d, const std::string& args, const std::strin
   r.out = readFile(d.logs() / "out");
   r.err = readFile(d.logs() / "err");
   return r;
+}
+
+/// `ldd volsample`'s output: the libraries the CLI loads at start ("" where
+/// there is no ldd).
+inline std::string cliLibraries() {
+  FILE* p = ::popen("ldd '" VOLSAMPLE_CLI "' 2>/dev/null", "r");
+  if (!p) return "";
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  return ::pclose(p) == 0 ? out : "";
 }
 #endif
 

@@ -3,9 +3,7 @@
 // foreign module is a clear vs::Error, not a crash. Each case runs the CLI in
 // its own process (the library opens the module once per process).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -17,10 +15,7 @@ namespace {
 
 using test::TempDir;
 
-// `volsample ARGS` in d.work() with the given environment before it.
-test::CliRun cliWith(const TempDir& d, const std::string& env, const std::string& args) {
-  return test::runCli(d, args, env);
-}
+constexpr const char* kMissingModule = "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so";
 
 void writeScene(const TempDir& d) {
   std::ofstream(d.work() / "tiny.json")
@@ -31,8 +26,7 @@ void writeScene(const TempDir& d) {
 TEST(VdbModule, MissingModuleIsAClearErrorAndNoFile) {
   TempDir d;
   writeScene(d);
-  const test::CliRun r = cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so",
-                                 "voxelize tiny.json -o t.vdb --quiet");
+  const test::CliRun r = test::runCli(d, "voxelize tiny.json -o t.vdb --quiet", kMissingModule);
   EXPECT_EQ(r.rc, 1) << r.err;
   EXPECT_NE(r.err.find("OpenVDB support not found: /nonexistent/libvolsample_vdb.so"),
             std::string::npos)
@@ -40,8 +34,7 @@ TEST(VdbModule, MissingModuleIsAClearErrorAndNoFile) {
   EXPECT_FALSE(std::filesystem::exists(d.work() / "t.vdb"));
   // Reading a .vdb says the same.
   std::ofstream(d.work() / "in.vdb") << "not a vdb";
-  const test::CliRun read =
-      cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so", "info in.vdb");
+  const test::CliRun read = test::runCli(d, "info in.vdb", kMissingModule);
   EXPECT_NE(read.rc, 0);
   EXPECT_NE(read.err.find("OpenVDB support not found"), std::string::npos) << read.err;
 }
@@ -49,8 +42,7 @@ TEST(VdbModule, MissingModuleIsAClearErrorAndNoFile) {
 TEST(VdbModule, OtherFormatsNeedNoModule) {
   TempDir d;
   writeScene(d);
-  const test::CliRun r = cliWith(d, "VOLSAMPLE_VDB_MODULE=/nonexistent/libvolsample_vdb.so",
-                                 "voxelize tiny.json -o t.nrrd --quiet");
+  const test::CliRun r = test::runCli(d, "voxelize tiny.json -o t.nrrd --quiet", kMissingModule);
   EXPECT_EQ(r.rc, 0) << r.err;
   EXPECT_TRUE(std::filesystem::exists(d.work() / "t.nrrd"));
 }
@@ -62,8 +54,8 @@ TEST(VdbModule, AForeignLibraryIsRefused) {
   // not, and libc, which has no entry point of ours.
   std::ofstream(d.work() / "fake.so") << "not an ELF file";
   for (const std::string& module : {(d.work() / "fake.so").string(), std::string("libc.so.6")}) {
-    const test::CliRun r =
-        cliWith(d, "VOLSAMPLE_VDB_MODULE='" + module + "'", "voxelize tiny.json -o t.vdb --quiet");
+    const test::CliRun r = test::runCli(d, "voxelize tiny.json -o t.vdb --quiet",
+                                        "VOLSAMPLE_VDB_MODULE='" + module + "'");
     EXPECT_EQ(r.rc, 1) << module << ": " << r.err;
     EXPECT_NE(r.err.find("OpenVDB support not found"), std::string::npos) << r.err;
     EXPECT_FALSE(std::filesystem::exists(d.work() / "t.vdb"));
@@ -74,19 +66,15 @@ TEST(VdbModule, FoundNextToTheProgramWithoutHelp) {
   TempDir d;
   writeScene(d);
   const test::CliRun w =
-      cliWith(d, "env -u VOLSAMPLE_VDB_MODULE", "voxelize tiny.json -o t.vdb --quiet");
+      test::runCli(d, "voxelize tiny.json -o t.vdb --quiet", "env -u VOLSAMPLE_VDB_MODULE");
   ASSERT_EQ(w.rc, 0) << w.err;
-  const test::CliRun r = cliWith(d, "env -u VOLSAMPLE_VDB_MODULE", "info t.vdb");
+  const test::CliRun r = test::runCli(d, "info t.vdb", "env -u VOLSAMPLE_VDB_MODULE");
   EXPECT_EQ(r.rc, 0) << r.err;
 }
 
 TEST(VdbModule, TheCliDoesNotLinkOpenVdb) {
-  FILE* p = ::popen("ldd '" VOLSAMPLE_CLI "' 2>/dev/null", "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  if (::pclose(p) != 0 || out.empty()) GTEST_SKIP() << "no ldd";
+  const std::string out = test::cliLibraries();
+  if (out.empty()) GTEST_SKIP() << "no ldd";
   EXPECT_EQ(out.find("libopenvdb"), std::string::npos) << out;
   EXPECT_EQ(out.find("libboost_iostreams"), std::string::npos) << out;
 }

@@ -3,9 +3,6 @@
 // OpenVDB, so neither the CLI nor the Python module links it.
 #include "volsample/io/vdb.h"
 
-#include <mutex>
-#include <string>
-
 #include "vdb_module_api.h"
 #include "volsample/core/error.h"
 #include "volsample/core/plugin_module.h"
@@ -21,28 +18,17 @@ namespace {
 using vdb_module::Api;
 
 const Api& loadModule() {
-  static const Api* api = nullptr;
-  static std::string failure;
-  static std::once_flag once;
-  std::call_once(once, [] {
-    try {
-      api = static_cast<const Api*>(openPluginModule(
-          {"OpenVDB support", VOLSAMPLE_VDB_MODULE_FILE, "VOLSAMPLE_VDB_MODULE",
-           VOLSAMPLE_VDB_ENTRY_NAME, "the OpenVDB module"},
-          [](void* entry) -> const void* {
-            const Api* a = reinterpret_cast<const Api* (*)()>(entry)();
-            const bool ours = a && a->abiVersion == vdb_module::kAbiVersion &&
-                              a->sizeofVolume == sizeof(Volume) && a->sizeofGrid == sizeof(Grid);
-            return ours ? a : nullptr;
-          }));
-    } catch (const Error& e) {
-      failure = e.what();
-    }
-  });
-  if (!api) throw Error(failure);
+  static const LazyPluginModule<Api> module(
+      {"OpenVDB support", VOLSAMPLE_VDB_MODULE_FILE, "VOLSAMPLE_VDB_MODULE",
+       VOLSAMPLE_VDB_ENTRY_NAME, "the OpenVDB module"},
+      [](const Api& a) {
+        return a.abiVersion == vdb_module::kAbiVersion && a.sizeofVolume == sizeof(Volume) &&
+               a.sizeofGrid == sizeof(Grid);
+      });
+  const Api& api = module.get();
   // The module's copy of the memory ceiling follows the library's.
-  api->setMemoryLimit(memoryLimit());
-  return *api;
+  api.setMemoryLimit(memoryLimit());
+  return api;
 }
 
 }  // namespace

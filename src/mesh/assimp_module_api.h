@@ -29,12 +29,10 @@ using Tri = std::array<std::uint32_t, 3>;
 struct Api {
   std::uint32_t abiVersion;  // kAbiVersion
   std::uint32_t sizeofVec3;  // sizeof(Vec3) of the module's build
-  /// Reads the mesh file `path` (shown as `name` in messages): appends its
-  /// vertices, in the file's world space (node transforms applied), and its
-  /// faces fan-triangulated (points and lines skipped). Returns "" or the
-  /// error message, which names the file.
-  std::string (*read)(const std::string& path, const std::string& name, std::vector<Vec3>& verts,
-                      std::vector<Tri>& tris);
+  /// Reads the mesh file `path`: appends its vertices, in the file's world
+  /// space (node transforms applied), and its faces fan-triangulated (points
+  /// and lines skipped). Returns "" or the error message, which names the file.
+  std::string (*read)(const std::string& path, std::vector<Vec3>& verts, std::vector<Tri>& tris);
 };
 
 }  // namespace vs::assimp_module

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <mutex>
 #include <sstream>
 #include <string_view>
 #include <unordered_map>
@@ -208,26 +207,13 @@ void checkPlyHeader(std::ifstream& in, std::uintmax_t fileSize, const std::strin
 }
 
 const assimp_module::Api& assimpModule() {
-  static const assimp_module::Api* api = nullptr;
-  static std::string failure;
-  static std::once_flag once;
-  std::call_once(once, [] {
-    try {
-      api = static_cast<const assimp_module::Api*>(openPluginModule(
-          {"mesh formats other than OFF (assimp)", VOLSAMPLE_ASSIMP_MODULE_FILE,
-           "VOLSAMPLE_ASSIMP_MODULE", VOLSAMPLE_ASSIMP_ENTRY_NAME, "the assimp module"},
-          [](void* entry) -> const void* {
-            const auto* a = reinterpret_cast<const assimp_module::Api* (*)()>(entry)();
-            const bool ours =
-                a && a->abiVersion == assimp_module::kAbiVersion && a->sizeofVec3 == sizeof(Vec3);
-            return ours ? a : nullptr;
-          }));
-    } catch (const Error& e) {
-      failure = e.what();
-    }
-  });
-  if (!api) throw Error(failure);
-  return *api;
+  static const LazyPluginModule<assimp_module::Api> module(
+      {"mesh formats other than OFF (assimp)", VOLSAMPLE_ASSIMP_MODULE_FILE,
+       "VOLSAMPLE_ASSIMP_MODULE", VOLSAMPLE_ASSIMP_ENTRY_NAME, "the assimp module"},
+      [](const assimp_module::Api& a) {
+        return a.abiVersion == assimp_module::kAbiVersion && a.sizeofVec3 == sizeof(Vec3);
+      });
+  return module.get();
 }
 
 }  // namespace
@@ -366,7 +352,7 @@ TriangleMesh loadMesh(const std::filesystem::path& path, MeshReport* report) {
     const std::streamoff size = in.tellg();
     if (size <= 0) throw Error(fmt::format("{}: empty file", name));
     if (ext == ".ply") checkPlyHeader(in, std::uintmax_t(size), name);
-    if (std::string problem = assimpModule().read(name, name, verts, tris); !problem.empty())
+    if (std::string problem = assimpModule().read(name, verts, tris); !problem.empty())
       throw Error(problem);
   }
   return cleanMesh(std::move(verts), tris, name, report);

@@ -178,36 +178,35 @@ double cellFraction(std::span<const Shape* const> shapes, const Vec3& lo, const 
   // converges at once, where the kinks had taken most of its pieces.
   // (Silhouettes, where lines graze the surface, and creases stay for the
   // refinement.)
+  // The crossings, in unit coordinates of `along` (b or c) within [from, to],
+  // of the two edge lines along it at the other cross-section coordinate
+  // `across` and at t = 0 and t = length.
   thread_local IntervalList edge;
-  const auto crossings = [&](Vec3 o, int along, double from, double to, Breaks& breaks) {
+  const auto edgeCrossings = [&](int along, double across, double from, double to, Breaks& breaks) {
+    const int other = along == b ? c : b;
     Vec3 d(0.0);
     d[along] = 1.0;
-    o[along] = lo[along] + from * size[along];
     const double tmax = (to - from) * size[along];
-    for (const Shape* shape : shapes) {
-      shape->rayIntervals(o, d, tmax, edge);
-      for (const Interval& iv : edge)
-        for (const double t : {iv.t0, iv.t1})
-          if (t > 0.0 && t < tmax) breaks.add(from + t / size[along]);
-    }
-  };
-  const auto faceCrossings = [&](double u, double v, int along, double from, double to,
-                                 Breaks& breaks) {
     for (const double t : {0.0, length}) {
       Vec3 o = lo;
-      o[b] = lo[b] + u * size[b];
-      o[c] = lo[c] + v * size[c];
+      o[along] = lo[along] + from * size[along];
+      o[other] = lo[other] + across * size[other];
       o[axis] = lo[axis] + t;
-      crossings(o, along, from, to, breaks);
+      for (const Shape* shape : shapes) {
+        shape->rayIntervals(o, d, tmax, edge);
+        for (const Interval& iv : edge)
+          for (const double s : {iv.t0, iv.t1})
+            if (s > 0.0 && s < tmax) breaks.add(from + s / size[along]);
+      }
     }
   };
   Breaks outerBreaks;
-  faceCrossings(u0, v0, c, v0, v1, outerBreaks);
-  faceCrossings(u1, v0, c, v0, v1, outerBreaks);
+  edgeCrossings(c, u0, v0, v1, outerBreaks);
+  edgeCrossings(c, u1, v0, v1, outerBreaks);
   const double f = adaptive(
       [&](double v) {
         Breaks innerBreaks;
-        faceCrossings(u0, v, b, u0, u1, innerBreaks);
+        edgeCrossings(b, v, u0, u1, innerBreaks);
         return adaptive([&](double u) { return line(u, v); }, u0, u1, inner, kInnerStart,
                         innerBreaks);
       },

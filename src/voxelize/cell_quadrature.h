@@ -18,9 +18,8 @@
 // and refined until |K7 - L4| sums to 1e-4 of `tol`: the margin makes the
 // estimate a bound in practice (an adaptive rule can still miss a feature
 // thinner than its node spacing; the tests compare with an independent
-// closed form). The result is clamped to
-// [0, 1] and depends only on the shapes and the box, so it is the same bits
-// for any thread, slab or region.
+// closed form). The result is clamped to [0, 1] and depends only on the
+// shapes and the box, so it is the same bits for any thread, slab or region.
 #pragma once
 
 #include <span>

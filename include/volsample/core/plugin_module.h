@@ -5,7 +5,10 @@
 #pragma once
 
 #include <functional>
+#include <mutex>
 #include <string>
+
+#include "volsample/core/error.h"
 
 namespace vs {
 
@@ -30,5 +33,36 @@ struct PluginModule {
 /// (modules are never closed).
 const void* openPluginModule(const PluginModule& module,
                              const std::function<const void*(void* entry)>& open);
+
+/// A module whose entry point returns a `const Api*`, opened on the first
+/// get() of the process: the table, where `ours` accepts it, or the Error of
+/// the first attempt, thrown again by every get().
+template <class Api>
+class LazyPluginModule {
+ public:
+  LazyPluginModule(PluginModule module, bool (*ours)(const Api&)) : module_(module), ours_(ours) {}
+
+  const Api& get() const {
+    std::call_once(once_, [this] {
+      try {
+        api_ = static_cast<const Api*>(openPluginModule(module_, [this](void* entry) {
+          const Api* api = reinterpret_cast<const Api* (*)()>(entry)();
+          return api && ours_(*api) ? api : nullptr;
+        }));
+      } catch (const Error& e) {
+        failure_ = e.what();
+      }
+    });
+    if (!api_) throw Error(failure_);
+    return *api_;
+  }
+
+ private:
+  PluginModule module_;
+  bool (*ours_)(const Api&);
+  mutable std::once_flag once_;
+  mutable const Api* api_ = nullptr;
+  mutable std::string failure_;
+};
 
 }  // namespace vs

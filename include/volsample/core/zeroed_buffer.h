@@ -7,9 +7,10 @@
 // volume takes about 500 page faults, not 260,000, and those happen in the
 // threads that first write each part (in parallel) rather than all in the
 // constructor; one of up to 32 MiB may be a released mapping reused, which
-// is zeroed by a memset instead. Smaller buffers come from calloc. Copying copies the bytes; moving
-// steals. Why by hand: std::vector value-initializes (a serial memset over every page), and no
-// Debian library offers a zero-on-first-touch allocator.
+// is zeroed by a memset instead. Smaller buffers come from calloc. Copying
+// copies the bytes; moving steals. Why by hand: std::vector value-initializes
+// (a serial memset over every page), and no Debian library offers a
+// zero-on-first-touch allocator.
 #pragma once
 
 #include <cstddef>

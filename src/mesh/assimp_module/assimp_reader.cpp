@@ -4,6 +4,7 @@
 
 #include <assimp/Importer.hpp>
 #include <exception>
+#include <new>
 
 #include "../assimp_module_api.h"
 
@@ -11,13 +12,10 @@ namespace vs::assimp_module {
 
 namespace {
 
-struct BadFace {
-  std::string message;
-};
-
-// Appends the meshes of `node` and its children, in world space of the file.
-void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent,
-             const std::string& name, std::vector<Vec3>& verts, std::vector<Tri>& tris) {
+// Appends the meshes of `node` and its children, in world space of the file;
+// returns "" or the problem.
+std::string collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent,
+                    const std::string& path, std::vector<Vec3>& verts, std::vector<Tri>& tris) {
   const aiMatrix4x4 m = parent * node->mTransformation;
   for (unsigned k = 0; k < node->mNumMeshes; ++k) {
     const aiMesh* mesh = scene->mMeshes[node->mMeshes[k]];
@@ -31,19 +29,21 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
       if (face.mNumIndices < 3) continue;  // points and lines have no surface
       for (unsigned j = 0; j < face.mNumIndices; ++j)
         if (face.mIndices[j] >= mesh->mNumVertices)
-          throw BadFace{fmt::format("{}: face {} has vertex index {} (the mesh has {})", name, f,
-                                    face.mIndices[j], mesh->mNumVertices)};
+          return fmt::format("{}: face {} has vertex index {} (the mesh has {})", path, f,
+                             face.mIndices[j], mesh->mNumVertices);
       for (unsigned j = 1; j + 1 < face.mNumIndices; ++j)
         tris.push_back(
             {base + face.mIndices[0], base + face.mIndices[j], base + face.mIndices[j + 1]});
     }
   }
   for (unsigned c = 0; c < node->mNumChildren; ++c)
-    collect(scene, node->mChildren[c], m, name, verts, tris);
+    if (std::string problem = collect(scene, node->mChildren[c], m, path, verts, tris);
+        !problem.empty())
+      return problem;
+  return {};
 }
 
-std::string read(const std::string& path, const std::string& name, std::vector<Vec3>& verts,
-                 std::vector<Tri>& tris) {
+std::string read(const std::string& path, std::vector<Vec3>& verts, std::vector<Tri>& tris) {
   try {
     Assimp::Importer importer;
     // No post-processing: triangulation and joining are done by the library
@@ -51,15 +51,12 @@ std::string read(const std::string& path, const std::string& name, std::vector<V
     // would keep STL's per-face corners apart).
     const aiScene* scene = importer.ReadFile(path, 0);
     if (!scene || !scene->mRootNode)
-      return fmt::format("{}: cannot read mesh: {}", name, importer.GetErrorString());
-    collect(scene, scene->mRootNode, aiMatrix4x4(), name, verts, tris);
-    return {};
-  } catch (const BadFace& e) {
-    return e.message;
+      return fmt::format("{}: cannot read mesh: {}", path, importer.GetErrorString());
+    return collect(scene, scene->mRootNode, aiMatrix4x4(), path, verts, tris);
   } catch (const std::bad_alloc&) {
-    return fmt::format("{}: out of memory reading the mesh", name);
+    return fmt::format("{}: out of memory reading the mesh", path);
   } catch (const std::exception& e) {
-    return fmt::format("{}: cannot read mesh: {}", name, e.what());
+    return fmt::format("{}: cannot read mesh: {}", path, e.what());
   }
 }
 

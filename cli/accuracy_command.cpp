@@ -28,8 +28,8 @@ struct AccuracyArgs {
   std::vector<std::string> dtypes{"uint8", "float32"};
   std::vector<std::string> normals{"bspline"};
   std::vector<std::string> reconstructions = vs::namesOf(vs::reconstructionInfos());
-  std::string study = "both";
-  double cubeSide = 40.0;
+  std::string study = "all";
+  double cubeSide = 40.0, cylinderRadius = 20.0, cylinderHeight = 30.0;
   std::string model = "distance", kernel{vs::kernelName(vs::FilterSpec{}.kernel)}, imageDir;
   double filterRadius = 3.0, sphereRadius = 40.0, step = 0.5;
   int dims = 96, width = 256, bisection = 8;
@@ -80,6 +80,8 @@ vs::AccuracyOptions studyOptions(const AccuracyArgs& a, const std::string& dt,
   o.dims = a.dims;
   o.radius = a.sphereRadius;
   o.cubeSide = a.cubeSide;
+  o.cylinderRadius = a.cylinderRadius;
+  o.cylinderHeight = a.cylinderHeight;
   o.center = vs::Vec3(0.5 * a.dims) + vs::Vec3(-0.27, 0.41, -0.12);
   const vs::SceneOverrides overrides = overridesOf(a);
   o.model = *overrides.model;
@@ -129,11 +131,15 @@ int runAccuracy(const AccuracyArgs& a) {
   // CLI11's range checks let NaN through.
   for (auto [v, name] :
        {std::pair{a.step, "--step"}, std::pair{a.filterRadius, "--radius"},
-        std::pair{a.sphereRadius, "--sphere-radius"}, std::pair{a.cubeSide, "--cube-side"}})
+        std::pair{a.sphereRadius, "--sphere-radius"}, std::pair{a.cubeSide, "--cube-side"},
+        std::pair{a.cylinderRadius, "--cylinder-radius"},
+        std::pair{a.cylinderHeight, "--cylinder-height"}})
     if (!std::isfinite(v)) throw vs::Error(fmt::format("{}: must be a finite number", name));
   if (a.antialias) return runAntialiasStudy(a);
-  const bool sphere = a.study == "sphere" || a.study == "both";
-  const bool cube = a.study == "cube" || a.study == "both";
+  const bool all = a.study == "all";
+  const bool sphere = all || a.study == "sphere" || a.study == "both";
+  const bool cube = all || a.study == "cube" || a.study == "both";
+  const bool cylinder = all || a.study == "cylinder";
   auto tagOf = [](const std::string& dt, const std::string& rec, const std::string& hit,
                   const std::string& nm) {
     return rec == "trilinear" ? fmt::format("{}-{}-{}-{}", dt, rec, hit, nm)
@@ -161,19 +167,21 @@ int runAccuracy(const AccuracyArgs& a) {
       writeImages(a, r, "sphere", tagOf(dt, rec, hit, nm), true);
     });
   }
-  if (cube) {
+  // The solids with sharp edges: the same table for each.
+  auto solidTable = [&](const char* study, const std::string& title,
+                        vs::AccuracyReport (*run)(const vs::AccuracyOptions&)) {
     std::printf(
-        "%sCube, side %g voxels, rotated about an oblique axis, %dx%d rays: distance of each hit "
-        "from the true cube, of the hits within 2 voxels of an edge, of the false hits; depth of "
-        "the false misses in the cube (voxels); normals on the faces (degrees)\n\n",
-        sphere ? "\n" : "", a.cubeSide, a.width, a.width);
+        "\n%s, %dx%d rays: distance of each hit from the true solid, of the hits within 2 voxels "
+        "of an edge, of the false hits; depth of the false misses in the solid (voxels); normals "
+        "on the faces (degrees)\n\n",
+        title.c_str(), a.width, a.width);
     std::printf(
         "| dtype | reconstruction | hits | normals | rays hit | hit mean | hit p99 | hit max | "
         "edge p99 | edge max | face normal max ° | false hits | their max | false misses | their "
         "max depth |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     forEachRow(a, [&](const std::string& dt, const std::string& rec, const std::string& hit,
                       const std::string& nm) {
-      const vs::AccuracyReport r = vs::cubeAccuracy(studyOptions(a, dt, rec, hit, nm));
+      const vs::AccuracyReport r = run(studyOptions(a, dt, rec, hit, nm));
       std::printf(
           "| %s | %s | %s | %s | %llu | %.4f | %.4f | %.4f | %.4f | %.4f | %.3f | %llu | %.4f | "
           "%llu | %.4f |\n",
@@ -181,9 +189,19 @@ int runAccuracy(const AccuracyArgs& a) {
           r.surface.mean, r.surface.p99, r.surface.max, r.edgeSurface.p99, r.edgeSurface.max,
           r.normal.max, (unsigned long long)r.falseHits, r.falseHitDistance.max,
           (unsigned long long)r.falseMisses, r.falseMissDepth.max);
-      writeImages(a, r, "cube", tagOf(dt, rec, hit, nm), true);
+      writeImages(a, r, study, tagOf(dt, rec, hit, nm), true);
     });
-  }
+  };
+  if (cube)
+    solidTable("cube",
+               fmt::format("Cube, side {:g} voxels, rotated about an oblique axis", a.cubeSide),
+               &vs::cubeAccuracy);
+  if (cylinder)
+    solidTable("cylinder",
+               fmt::format("Cylinder, radius {:g} and height {:g} voxels, oblique axis (its rims "
+                           "are curved creases)",
+                           a.cylinderRadius, a.cylinderHeight),
+               &vs::cylinderAccuracy);
   return 0;
 }
 
@@ -193,12 +211,13 @@ Subcommand addAccuracyCommand(CLI::App& app) {
   auto a = std::make_shared<AccuracyArgs>();
   CLI::App* c = app.add_subcommand(
       "accuracy",
-      "Hit and normal errors of the discrete ray tracer on a sphere (Figs. 9, 10) and a rotated "
-      "cube, per voxel type and reconstruction");
+      "Hit and normal errors of the discrete ray tracer on a sphere (Figs. 9, 10), a rotated "
+      "cube and a tilted cylinder, per voxel type and reconstruction");
   c->add_option("--dtype", a->dtypes, "Voxel types to study. Default: uint8 float32")
       ->check(CLI::IsMember(dtypeNames()));
-  c->add_option("--study", a->study, "sphere, cube or both. Default: both")
-      ->check(CLI::IsMember({"sphere", "cube", "both"}));
+  c->add_option("--study", a->study,
+                "sphere, cube, cylinder, both (sphere and cube) or all. Default: all")
+      ->check(CLI::IsMember({"sphere", "cube", "cylinder", "both", "all"}));
   c->add_option("--reconstruction", a->reconstructions,
                 "Reconstructions (render --reconstruction). Default: every one")
       ->check(CLI::IsMember(vs::namesOf(vs::reconstructionInfos())));
@@ -220,6 +239,10 @@ Subcommand addAccuracyCommand(CLI::App& app) {
       ->check(CLI::Range(2.0, 1000.0));
   c->add_option("--cube-side", a->cubeSide, "Cube side in voxels. Default: 40")
       ->check(CLI::Range(2.0, 1000.0));
+  c->add_option("--cylinder-radius", a->cylinderRadius, "Cylinder radius in voxels. Default: 20")
+      ->check(CLI::Range(1.0, 1000.0));
+  c->add_option("--cylinder-height", a->cylinderHeight, "Cylinder height in voxels. Default: 30")
+      ->check(CLI::Range(1.0, 1000.0));
   c->add_option("--dims", a->dims, "Grid size (cubic). Default: 96")->check(CLI::Range(8, 1024));
   c->add_option("--width", a->width, "Image side in pixels. Default: 256")
       ->check(CLI::Range(8, 4096));
@@ -238,7 +261,8 @@ Subcommand addAccuracyCommand(CLI::App& app) {
       ->check(CLI::Range(4, 4096));
   c->add_option("--image-dir", a->imageDir,
                 "Write the error images here: sphere-surface-*.png, sphere-normal-*.png, "
-                "cube-surface-*.png, cube-normal-*.png (green below 0.005 voxel / 0.05°, yellow "
+                "cube-surface-*.png, cube-normal-*.png, cylinder-*.png (green below 0.005 voxel / "
+                "0.05°, yellow "
                 "below 0.01 / 0.3°, red below 0.1 / 1°, magenta above; blue a false hit, white a "
                 "false miss)");
   return {c, [a] { return runAccuracy(*a); }};

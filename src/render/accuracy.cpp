@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 
@@ -12,6 +13,7 @@
 #include "volsample/render/camera.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/shapes/box.h"
+#include "volsample/shapes/cylinder.h"
 #include "volsample/shapes/sphere.h"
 #include "volsample/voxelize/voxelizer.h"
 
@@ -154,25 +156,47 @@ AccuracyReport sphereAccuracy(const AccuracyOptions& o) {
   return rep;
 }
 
-AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
-  const double h = 0.5 * o.cubeSide;
-  // Rodrigues: the rotation by the angle about the axis (columns: the box's axes).
-  const Vec3 ax = glm::normalize(o.cubeAxis);
-  const double th = o.cubeAngleDeg * kPi / 180.0, c = std::cos(th), sn = std::sin(th);
+namespace {
+
+// Rodrigues: the rotation by `angleDeg` about `axis` (columns: the rotated axes).
+Mat3 rotationAbout(const Vec3& axis, double angleDeg) {
+  const Vec3 ax = glm::normalize(axis);
+  const double th = angleDeg * kPi / 180.0, c = std::cos(th), sn = std::sin(th);
   Mat3 rot;
   for (int col = 0; col < 3; ++col) {
     Vec3 e(0.0);
     e[col] = 1.0;
     rot[col] = e * c + glm::cross(ax, e) * sn + ax * glm::dot(ax, e) * (1.0 - c);
   }
-  auto box = std::make_shared<Box>(o.center, Vec3(h), rot);
-  Object cube;
-  cube.type = "box";
-  cube.shape = box;
-  const Study study(o, cube);
+  return rot;
+}
+
+// A convex solid with sharp edges, as the cube and cylinder studies see it.
+struct SolidStudyShape {
+  std::shared_ptr<const Shape> shape;
+  std::string type;
+  double extent = 0.0;  // the camera's half width
+  // The exact chord [tIn, tOut] of a ray through the solid (tIn >= tOut: a miss).
+  std::function<void(const Ray&, double&, double&)> chord;
+  // Whether a point of the true surface lies within 2 voxels of an edge.
+  std::function<bool(const Vec3&)> nearEdge;
+  // The true outward normal of the face nearest a point (away from edges).
+  std::function<Vec3(const Vec3&)> faceNormal;
+};
+
+// Every ray of the oblique orthographic view, traced and compared with the
+// exact solid: hits (their distance to the solid: |signed distance| is exact
+// for these shapes), hits near an edge, face normals, false hits (their
+// distance) and false misses (the depth of the chord's deepest point: the
+// distance of a convex solid is convex along a line).
+AccuracyReport solidAccuracy(const AccuracyOptions& o, const SolidStudyShape& solid) {
+  Object object;
+  object.type = solid.type;
+  object.shape = solid.shape;
+  const Study study(o, object);
   const DiscreteTracer& tracer = *study.tracer;
-  const Camera cam = studyCamera(o, h * std::sqrt(3.0));
-  const Mat3 toLocal = glm::transpose(rot);
+  const Shape& shape = *solid.shape;
+  const Camera cam = studyCamera(o, solid.extent);
   AccuracyReport rep;
   initImages(rep, o.width);
   TraceCounters counters;
@@ -180,49 +204,24 @@ AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
   for (int y = 0; y < o.width; ++y)
     for (int x = 0; x < o.width; ++x) {
       const Ray ray = cam.pixelRay(x, y, o.width, o.width);
-      // The exact chord [tIn, tOut]: slabs in the box's frame.
-      const Vec3 lo = toLocal * (ray.origin - o.center), ld = toLocal * ray.dir;
-      double tIn = 0.0, tOut = inf;
-      for (int a = 0; a < 3; ++a) {
-        if (ld[a] == 0.0) {
-          if (std::abs(lo[a]) > h) tOut = -1.0;
-          continue;
-        }
-        const double t1 = (-h - lo[a]) / ld[a], t2 = (h - lo[a]) / ld[a];
-        tIn = std::max(tIn, std::min(t1, t2));
-        tOut = std::min(tOut, std::max(t1, t2));
-      }
-      TraceResult e;
-      e.hit = tIn < tOut;
-      e.t = tIn;
-      e.position = ray.at(tIn);
+      double tIn = 0.0, tOut = -1.0;
+      solid.chord(ray, tIn, tOut);
+      const bool exactHit = tIn < tOut;
       const TraceResult r = tracer.trace(ray, 0.0, inf, false, false, counters);
       const std::size_t i = std::size_t(y) * o.width + x;
       ++rep.rays;
       if (r.hit) {
-        // The hit's distance to the true cube (the box's distance is exact).
-        const double se = std::abs(box->signedDistance(r.position));
+        const double se = std::abs(shape.signedDistance(r.position));
         rep.surfaceError[i] = float(se);
-        if (e.hit) {
+        if (exactHit) {
           rep.kind[i] = 1;
-          rep.intersectionError[i] = float(std::abs(r.t - e.t));
-          accumulate(rep.intersection, std::abs(r.t - e.t));
+          rep.intersectionError[i] = float(std::abs(r.t - tIn));
+          accumulate(rep.intersection, std::abs(r.t - tIn));
           accumulate(rep.surface, se);
-          // Near an edge: the second smallest distance to a face plane, at the true hit.
-          const Vec3 q = toLocal * (e.position - o.center);
-          double m[3] = {h - std::abs(q.x), h - std::abs(q.y), h - std::abs(q.z)};
-          std::sort(m, m + 3);
-          if (m[1] < 2.0) {
+          if (solid.nearEdge(ray.at(tIn))) {
             accumulate(rep.edgeSurface, se);
           } else {
-            // On a face: its normal at the hit's own point.
-            const Vec3 ql = toLocal * (r.position - o.center);
-            int a = 0;
-            for (int k = 1; k < 3; ++k)
-              if (std::abs(ql[k]) - h > std::abs(ql[a]) - h) a = k;
-            Vec3 nl(0.0);
-            nl[a] = ql[a] > 0 ? 1.0 : -1.0;
-            const double ang = angleDeg(tracer.normal(r.position, 0), rot * nl);
+            const double ang = angleDeg(tracer.normal(r.position, 0), solid.faceNormal(r.position));
             rep.normalError[i] = float(ang);
             accumulate(rep.normal, ang);
           }
@@ -231,19 +230,18 @@ AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
           ++rep.falseHits;
           accumulate(rep.falseHitDistance, se);
         }
-      } else if (e.hit) {
+      } else if (exactHit) {
         rep.kind[i] = 3;
         ++rep.falseMisses;
-        // The chord's deepest point: the box's distance is convex along a line.
         double a = tIn, b = tOut;
         for (int it = 0; it < 80; ++it) {
           const double m1 = a + (b - a) / 3.0, m2 = b - (b - a) / 3.0;
-          if (box->signedDistance(ray.at(m1)) < box->signedDistance(ray.at(m2)))
+          if (shape.signedDistance(ray.at(m1)) < shape.signedDistance(ray.at(m2)))
             b = m2;
           else
             a = m1;
         }
-        const double depth = -box->signedDistance(ray.at(0.5 * (a + b)));
+        const double depth = -shape.signedDistance(ray.at(0.5 * (a + b)));
         rep.surfaceError[i] = float(depth);
         accumulate(rep.falseMissDepth, depth);
       }
@@ -252,6 +250,85 @@ AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
                         &rep.falseHitDistance, &rep.falseMissDepth})
     finish(*s);
   return rep;
+}
+
+}  // namespace
+
+AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
+  const double h = 0.5 * o.cubeSide;
+  const Mat3 rot = rotationAbout(o.cubeAxis, o.cubeAngleDeg);
+  const Mat3 toLocal = glm::transpose(rot);
+  SolidStudyShape solid;
+  solid.shape = std::make_shared<Box>(o.center, Vec3(h), rot);
+  solid.type = "box";
+  solid.extent = h * std::sqrt(3.0);
+  // Slabs in the box's frame.
+  solid.chord = [&](const Ray& ray, double& tIn, double& tOut) {
+    const Vec3 lo = toLocal * (ray.origin - o.center), ld = toLocal * ray.dir;
+    tIn = 0.0, tOut = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      if (ld[a] == 0.0) {
+        if (std::abs(lo[a]) > h) tOut = -1.0;
+        continue;
+      }
+      const double t1 = (-h - lo[a]) / ld[a], t2 = (h - lo[a]) / ld[a];
+      tIn = std::max(tIn, std::min(t1, t2));
+      tOut = std::min(tOut, std::max(t1, t2));
+    }
+  };
+  // Near an edge: the second smallest distance to a face plane.
+  solid.nearEdge = [&](const Vec3& p) {
+    const Vec3 q = toLocal * (p - o.center);
+    double m[3] = {h - std::abs(q.x), h - std::abs(q.y), h - std::abs(q.z)};
+    std::sort(m, m + 3);
+    return m[1] < 2.0;
+  };
+  solid.faceNormal = [&](const Vec3& p) {
+    const Vec3 ql = toLocal * (p - o.center);
+    int a = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(ql[k]) - h > std::abs(ql[a]) - h) a = k;
+    Vec3 nl(0.0);
+    nl[a] = ql[a] > 0 ? 1.0 : -1.0;
+    return rot * nl;
+  };
+  return solidAccuracy(o, solid);
+}
+
+AccuracyReport cylinderAccuracy(const AccuracyOptions& o) {
+  const Vec3 axis = rotationAbout(o.cubeAxis, o.cubeAngleDeg) * Vec3(0.0, 0.0, 1.0);
+  const double r = o.cylinderRadius, hh = 0.5 * o.cylinderHeight;
+  auto cylinder = std::make_shared<Cylinder>(o.center - hh * axis, o.center + hh * axis, r);
+  SolidStudyShape solid;
+  solid.shape = cylinder;
+  solid.type = "cylinder";
+  solid.extent = std::hypot(r, hh);
+  solid.chord = [&](const Ray& ray, double& tIn, double& tOut) {
+    IntervalList in;
+    cylinder->rayIntervals(ray.origin, ray.dir, std::numeric_limits<double>::infinity(), in);
+    tIn = 0.0, tOut = -1.0;
+    if (!in.empty()) tIn = std::max(0.0, in.front().t0), tOut = in.front().t1;
+  };
+  // Axial offset from the middle and distance from the axis.
+  auto local = [&](const Vec3& p, double& z, double& rho) {
+    const Vec3 w = p - o.center;
+    z = glm::dot(w, axis);
+    rho = glm::length(w - z * axis);
+  };
+  // Near a rim: within 2 voxels of a cap plane and of the side.
+  solid.nearEdge = [&](const Vec3& p) {
+    double z, rho;
+    local(p, z, rho);
+    return hh - std::abs(z) < 2.0 && r - rho < 2.0;
+  };
+  solid.faceNormal = [&](const Vec3& p) {
+    double z, rho;
+    local(p, z, rho);
+    if (std::abs(z) - hh > rho - r) return z > 0.0 ? axis : -axis;
+    const Vec3 w = p - o.center;
+    return glm::normalize(w - z * axis);
+  };
+  return solidAccuracy(o, solid);
 }
 
 const char* antialiasStudyScene(bool sphereOnly) {

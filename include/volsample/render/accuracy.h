@@ -17,7 +17,8 @@
 // the hits near an edge (within 2 voxels of one on the true surface), the
 // false hits' distance from the cube and the false misses' depth inside it
 // (the deepest point of the ray's chord through the true cube); normals on the
-// faces away from the edges.
+// faces away from the edges. The cylinder study (cylinderAccuracy) does the
+// same on a capped cylinder, whose rims are curved creases.
 // Statistics are given over all rays that hit both, split into the core and
 // the rim (rays whose closest approach to the centre is within 2 voxels of the
 // radius), where the paper notes the error grows: a grazing ray meets the
@@ -56,6 +57,11 @@ struct AccuracyOptions {
   double cubeSide = 40.0;
   Vec3 cubeAxis{0.31, 0.52, 0.79};
   double cubeAngleDeg = 37.0;
+  // The cylinder study: a capped cylinder (two circular rims, curved convex
+  // creases) of this radius and height about `center`, its axis the cube's
+  // rotation applied to z.
+  double cylinderRadius = 20.0;
+  double cylinderHeight = 30.0;
 };
 
 struct ErrorStats {
@@ -82,6 +88,9 @@ struct AccuracyReport {
 
 AccuracyReport sphereAccuracy(const AccuracyOptions& options);
 AccuracyReport cubeAccuracy(const AccuracyOptions& options);
+/// The cube study's statistics on the capped cylinder: hits near a rim are
+/// those within 2 voxels of a cap plane and of the side.
+AccuracyReport cylinderAccuracy(const AccuracyOptions& options);
 
 /// Silhouette error of one single-ray antialiasing mode against the
 /// supersampled analytic reference, over the edge pixels (those whose 3x3

@@ -201,6 +201,30 @@ TEST(Accuracy, CreasesAreTracedWithinATenthOfAVoxel) {
   }
 }
 
+TEST(Accuracy, CurvedCreasesAreTracedByQuadraticPatches) {
+  // The cylinder study's rims (radius 20: a curved face meets a flat one).
+  // The faces' tangent planes alone left float32 rims as the distance
+  // reconstruction has them, 0.22 voxel off; with the faces' quadratic
+  // patches the float32 rim is within a tenth, and uint8 halves its p99.
+  AccuracyOptions o = issueStudy(DType::Float32);
+  o.reconstruction = Reconstruction::Creases;
+  const AccuracyReport c = cylinderAccuracy(o);
+  o.reconstruction = Reconstruction::Distance;
+  const AccuracyReport d = cylinderAccuracy(o);
+  EXPECT_GT(c.edgeSurface.count, 1000u);
+  EXPECT_LT(c.edgeSurface.max, 0.1);
+  EXPECT_LT(c.falseHits ? c.falseHitDistance.max : 0.0, 0.1);
+  EXPECT_LT(c.falseMisses ? c.falseMissDepth.max : 0.0, 0.1);
+  EXPECT_GT(d.edgeSurface.max, 0.15);  // what the rims cost without creases
+  o = issueStudy(DType::UInt8);
+  o.reconstruction = Reconstruction::Creases;
+  const AccuracyReport c8 = cylinderAccuracy(o);
+  o.reconstruction = Reconstruction::Distance;
+  const AccuracyReport d8 = cylinderAccuracy(o);
+  EXPECT_LT(c8.edgeSurface.p99, 0.6 * d8.edgeSurface.p99);
+  EXPECT_LT(c8.falseMissDepth.max, 0.6 * d8.falseMissDepth.max);
+}
+
 TEST(Accuracy, CubeStudyMeasuresEdgesAgainstTheExactBox) {
   AccuracyOptions o;
   o.dims = 40;

@@ -13,6 +13,30 @@ namespace vs {
 
 namespace crease_detail {
 
+namespace {
+
+// Gaussian elimination of a symmetric positive system (no pivoting: the
+// diagonal dominates); false when a pivot vanishes.
+template <int N>
+bool solveSymmetric(double (&M)[N][N], double (&b)[N], double (&x)[N]) {
+  for (int r = 0; r < N; ++r) {
+    if (!(M[r][r] > 1e-12)) return false;
+    for (int q = r + 1; q < N; ++q) {
+      const double m = M[q][r] / M[r][r];
+      for (int z = r; z < N; ++z) M[q][z] -= m * M[r][z];
+      b[q] -= m * b[r];
+    }
+  }
+  for (int r = N - 1; r >= 0; --r) {
+    double v = b[r];
+    for (int q = r + 1; q < N; ++q) v -= M[r][q] * x[q];
+    x[r] = v / M[r][r];
+  }
+  return true;
+}
+
+}  // namespace
+
 // The tangent plane at voxel (i, j, k): the difference stencil most of its
 // 3^3 agrees with, refitted over the agreeing voxels of its 5^3.
 Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
@@ -72,37 +96,100 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
       }
   if (best < 8) return out;
   // Least squares over the agreeing voxels of the 5^3 (offsets from the
-  // voxel), then twice more over those that agree with the refit within a
-  // tighter curvature allowance (so that no voxel across the kink pulls it).
+  // voxel): first a plane, then three times a quadratic (the face's own
+  // curvature: a curved face's neighbours then agree within the rounding,
+  // and a voxel across the kink, whose offset grows linearly, drops out).
   Vec3 g = bestG;
-  double a0 = v0, x[4] = {v0, g.x, g.y, g.z};
-  const double curv[3] = {p.curvTol, p.refitCurvTol, p.refitCurvTol};
+  double a0 = v0;
+  Vec3 loose(0.0);  // the first pass's plane: where the quadratic starts
+  double looseA = v0;
+  bool flat = true;
+  {
+    double x[4] = {v0, g.x, g.y, g.z};
+    const double curv[3] = {p.curvTol, p.refitCurvTol, p.refitCurvTol};
+    for (int pass = 0; pass < 3 && flat; ++pass) {
+      double M[4][4] = {}, b[4] = {};
+      int n = 0;
+      for (int dz = -2; dz <= 2; ++dz)
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dx = -2; dx <= 2; ++dx) {
+            const double v = n5[dz + 2][dy + 2][dx + 2];
+            const double o2 = double(dx * dx + dy * dy + dz * dz);
+            if (!(std::abs(a0 + g.x * dx + g.y * dy + g.z * dz - v) < p.fitTol + curv[pass] * o2))
+              continue;  // NaN too
+            ++n;
+            const double xr[4] = {1.0, double(dx), double(dy), double(dz)};
+            for (int r = 0; r < 4; ++r) {
+              b[r] += xr[r] * v;
+              for (int q = r; q < 4; ++q) M[r][q] += xr[r] * xr[q];
+            }
+          }
+      for (int r = 0; r < 4; ++r)
+        for (int q = 0; q < r; ++q) M[r][q] = M[q][r];
+      if (n < 8 || !solveNormalEquations4(M, b, x)) {
+        if (pass == 0) return out;
+        flat = false;
+        break;
+      }
+      a0 = x[0], g = Vec3(x[1], x[2], x[3]);
+      if (pass == 0) looseA = a0, loose = g;
+    }
+    if (!(flat && std::abs(glm::length(g * p.metric) - 1.0) < p.normTol)) flat = false;
+  }
+  Fit plane;
+  plane.ok = flat, plane.a = a0, plane.g = g;
+  // Not flat within the refit's allowance (a curved face): a quadratic.
+  a0 = looseA, g = loose;
+  // q(o) = c0 + c1..3 . o + c4 x^2/2 + c5 y^2/2 + c6 z^2/2 + c7 xy + c8 xz + c9 yz.
+  double c[10] = {a0, g.x, g.y, g.z, 0, 0, 0, 0, 0, 0};
+  auto basis = [](int dx, int dy, int dz, double(&xr)[10]) {
+    xr[0] = 1.0, xr[1] = dx, xr[2] = dy, xr[3] = dz;
+    xr[4] = 0.5 * dx * dx, xr[5] = 0.5 * dy * dy, xr[6] = 0.5 * dz * dz;
+    xr[7] = double(dx * dy), xr[8] = double(dx * dz), xr[9] = double(dy * dz);
+  };
   for (int pass = 0; pass < 3; ++pass) {
-    double M[4][4] = {}, b[4] = {};
+    const double curv = pass == 0 ? p.curvTol : p.refitCurvTol;
+    double M[10][10] = {}, b[10] = {};
     int n = 0;
     for (int dz = -2; dz <= 2; ++dz)
       for (int dy = -2; dy <= 2; ++dy)
         for (int dx = -2; dx <= 2; ++dx) {
           const double v = n5[dz + 2][dy + 2][dx + 2];
+          double xr[10];
+          basis(dx, dy, dz, xr);
+          double q = 0.0;
+          for (int r = 0; r < 10; ++r) q += c[r] * xr[r];
           const double o2 = double(dx * dx + dy * dy + dz * dz);
-          if (!(std::abs(a0 + g.x * dx + g.y * dy + g.z * dz - v) < p.fitTol + curv[pass] * o2))
-            continue;  // NaN too
+          if (!(std::abs(q - v) < p.fitTol + curv * o2)) continue;  // NaN too
           ++n;
-          const double xr[4] = {1.0, double(dx), double(dy), double(dz)};
-          for (int r = 0; r < 4; ++r) {
+          for (int r = 0; r < 10; ++r) {
             b[r] += xr[r] * v;
-            for (int q = r; q < 4; ++q) M[r][q] += xr[r] * xr[q];
+            for (int t = r; t < 10; ++t) M[r][t] += xr[r] * xr[t];
           }
         }
-    for (int r = 0; r < 4; ++r)
-      for (int q = 0; q < r; ++q) M[r][q] = M[q][r];
-    if (n < 8 || !solveNormalEquations4(M, b, x)) return out;
-    a0 = x[0], g = Vec3(x[1], x[2], x[3]);
+    if (n < 14) return plane;
+    // A small ridge on the curvatures: voxels that span no extent along some
+    // direction leave its curvature undetermined (then 0), not the fit.
+    for (int r = 4; r < 10; ++r) M[r][r] += 1e-3;
+    for (int r = 0; r < 10; ++r)
+      for (int t = 0; t < r; ++t) M[r][t] = M[t][r];
+    if (!solveSymmetric<10>(M, b, c)) return plane;
   }
-  if (!(std::abs(glm::length(g * p.metric) - 1.0) < p.normTol)) return out;
+  g = Vec3(c[1], c[2], c[3]);
+  if (!(std::abs(glm::length(g * p.metric) - 1.0) < p.normTol)) return plane;
   out.ok = true;
-  out.a = x[0];
+  out.a = c[0];
   out.g = g;
+  // Only a gently curved face keeps its curvature (radius over 1 / maxCurv
+  // voxels): a patch of the rounded distance outside a convex edge curves
+  // sharply, and extrapolated to the other cells it would fall below the
+  // distance and cut the edge; its tangent plane stays above it.
+  const double curvature = std::sqrt(c[4] * c[4] + c[5] * c[5] + c[6] * c[6] +
+                                     2.0 * (c[7] * c[7] + c[8] * c[8] + c[9] * c[9]));
+  if (plane.ok && !(curvature >= p.minCurvature && curvature < p.maxCurvature)) return plane;
+  if (curvature < p.maxCurvature)
+    out.h[0] = c[4], out.h[1] = c[5], out.h[2] = c[6], out.h[3] = c[7], out.h[4] = c[8],
+    out.h[5] = c[9];
   return out;
 }
 
@@ -154,6 +241,9 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
       for (std::int64_t i = -1; i <= nx; ++i) {
         const double v = f.at(i, j, k);
         if (std::isnan(v)) continue;
+        // A kink deeper than this lies where the faces meet inside a thin
+        // plate (a floor, a disk), not at an edge the surface has.
+        if (std::abs(v) > p.kinkDepth) continue;
         bool kink = false;
         const std::int64_t c[3] = {i, j, k};
         for (int a = 0; a < 3 && !kink; ++a) {
@@ -207,6 +297,9 @@ const CreaseModel::Entry& CreaseModel::entry(std::int64_t key) const {
   if (it != cells_.end()) return it->second;
   Entry e;
   e.has = cellEnvelope(key, &e.lower, &e.planes);
+  const std::int64_t nx = dims_[0], ny = dims_[1];
+  e.centre = Vec3(double(key % (nx + 2) - 1) + 0.5, double((key / (nx + 2)) % (ny + 2) - 1) + 0.5,
+                  double(key / ((nx + 2) * (ny + 2)) - 1) + 0.5);
   return cells_.emplace(key, std::move(e)).first->second;
 }
 
@@ -261,9 +354,10 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
                              std::vector<Plane>* out) const {
   const CreaseParams& p = params_;
   const Vec3 centre(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
+  // Each voxel's patch moved to the cell's centre; patches that agree there
+  // (value within mergeTol, gradient within 0.03) are averaged.
   struct Merged {
-    Vec3 g{0.0};
-    double atCentre = 0.0;
+    Plane sum;
     int n = 0;
   };
   std::vector<Merged> merged;
@@ -274,29 +368,34 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
         const Vec3 at(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k));
         const Fit& fit = this->fit(ci - 2 + i, cj - 2 + j, ck - 2 + k);
         if (!fit.ok) continue;
-        const double atCentre = fit.a + glm::dot(fit.g, centre - at);
+        Plane moved = fit;
+        moved.a = fit.at(centre - at);
+        moved.g = fit.gradient(centre - at);
         auto same = std::find_if(merged.begin(), merged.end(), [&](const Merged& m) {
-          const Vec3 dg = m.g / double(m.n) - fit.g;
+          const Vec3 dg = m.sum.g / double(m.n) - moved.g;
           return std::max({std::abs(dg.x), std::abs(dg.y), std::abs(dg.z)}) < 0.03 &&
-                 std::abs(m.atCentre / double(m.n) - atCentre) < p.mergeTol;
+                 std::abs(m.sum.a / double(m.n) - moved.a) < p.mergeTol;
         });
-        if (same == merged.end()) same = merged.insert(merged.end(), Merged{});
-        same->g += fit.g, same->atCentre += atCentre, ++same->n;
+        if (same == merged.end()) {
+          merged.push_back(Merged{moved, 1});
+          continue;
+        }
+        same->sum.a += moved.a, same->sum.g += moved.g, ++same->n;
+        for (int q = 0; q < 6; ++q) same->sum.h[q] += moved.h[q];
       }
   // Those that keep to the envelope's side at every voxel of the 4^3.
   std::vector<Plane>& planes = *out;
   for (const Merged& m : merged) {
-    const Vec3 g = m.g / double(m.n);
-    const Plane pl{m.atCentre / double(m.n) - glm::dot(g, centre), g};
+    Plane pl = m.sum;
+    pl.a /= double(m.n), pl.g /= double(m.n);
+    for (int q = 0; q < 6; ++q) pl.h[q] /= double(m.n);
     bool keeps = true;
     for (int k = 1; k < 5 && keeps; ++k)
       for (int j = 1; j < 5 && keeps; ++j)
         for (int i = 1; i < 5 && keeps; ++i) {
           const double v = v6[k][j][i];
           if (std::isnan(v)) continue;
-          const double e =
-              pl.a +
-              glm::dot(pl.g, Vec3(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k))) - v;
+          const double e = pl.at(Vec3(i - 1.5 - 1.0, j - 1.5 - 1.0, k - 1.5 - 1.0)) - v;
           keeps = lower ? e >= -p.envTol : e <= p.envTol;
         }
     if (keeps) planes.push_back(pl);
@@ -304,7 +403,7 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
   if (planes.size() < 2 || planes.size() > 16) return false;
   // The envelope is exact on the solid's side of the surface (inside a
   // convex solid the distance is the largest of its faces'), and on the
-  // other side it must stay there: a plane that no voxel gave (a face of a
+  // other side it must stay there: a patch that no voxel gave (a face of a
   // corner whose voxels fitted none) would otherwise claim space for the
   // solid.
   for (int k = 1; k < 5; ++k)
@@ -312,10 +411,10 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
       for (int i = 1; i < 5; ++i) {
         const double v = v6[k][j][i];
         if (std::isnan(v)) continue;
-        const Vec3 at(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k));
+        const Vec3 o(i - 2.5, j - 2.5, k - 2.5);  // the voxel about the centre
         double env = lower ? 1e9 : -1e9;
         for (const Plane& pl : planes) {
-          const double e = pl.a + glm::dot(pl.g, at);
+          const double e = pl.at(o);
           env = lower ? std::min(env, e) : std::max(env, e);
         }
         const bool solidSide = lower ? v >= 0.0 : v <= 0.0;
@@ -335,15 +434,47 @@ bool CreaseModel::find(const Vec3& c, double* value, Vec3* gradient) const {
   if (!(bits_[std::size_t(key / 64)] >> (key % 64) & 1)) return false;
   const Entry& e = entry(key);
   if (!e.has) return false;
-  double best =
-      e.lower ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
-  const Plane* arg = nullptr;
+  // The envelope: the smallest patch (a convex edge), the largest (concave);
+  // mirrored (sign = -1) the concave case is the convex one.
+  const double sign = e.lower ? 1.0 : -1.0;
+  const Vec3 o = c - e.centre;
+  double v1 = std::numeric_limits<double>::infinity(), v2 = v1;
+  Vec3 g1(0.0), g2(0.0);
   for (const Plane& pl : e.planes) {
-    const double v = pl.a + glm::dot(pl.g, c);
-    if (e.lower ? v < best : v > best) best = v, arg = &pl;
+    const double v = sign * pl.at(o);
+    if (v < v1) {
+      v2 = v1, g2 = g1;
+      v1 = v, g1 = sign * pl.gradient(o);
+    } else if (v < v2) {
+      v2 = v, g2 = sign * pl.gradient(o);
+    }
   }
-  *value = best;
-  if (gradient) *gradient = arg->g;
+  // On the solid's side the envelope is the distance (v = min of the faces'
+  // distances). Off it, the distance is to the nearest point of the solid:
+  // past two faces that is the edge where they meet, farther than either
+  // face, so the envelope alone would read the near misses around an edge
+  // too close (coverage antialiasing turns that into bright streaks).
+  // Linearised about c: faces with unit normals n1, n2 at distances
+  // d1 = v1/|g1|, d2 = v2/|g2|, cos = n1.n2; the point is in the edge's
+  // region when stepping onto face 1 leaves it outside face 2.
+  double dist = v1;
+  Vec3 grad = g1;
+  if (v1 < 0.0 && v2 < 0.0) {
+    const double l1 = glm::length(g1), l2 = glm::length(g2);
+    if (l1 > 0.0 && l2 > 0.0) {
+      const Vec3 n1 = g1 / l1, n2 = g2 / l2;
+      const double d1 = v1 / l1, d2 = v2 / l2, cs = glm::dot(n1, n2), sn2 = 1.0 - cs * cs;
+      if (d2 - d1 * cs < 0.0 && sn2 > 1e-6) {
+        const double dd = std::sqrt(std::max(0.0, (d1 * d1 + d2 * d2 - 2.0 * cs * d1 * d2) / sn2));
+        if (dd > 0.0) {
+          dist = -dd * l1;  // in the first face's units (|g| = 1 up to the metric)
+          grad = ((d1 - cs * d2) * n1 + (d2 - cs * d1) * n2) * (-l1 / (sn2 * dd));
+        }
+      }
+    }
+  }
+  *value = sign * dist;
+  if (gradient) *gradient = sign * grad;
   return true;
 }
 

@@ -71,11 +71,21 @@ struct Field {
   }
 };
 
-// A voxel's tangent plane: v(x) = a + g.(x - voxel).
+// A voxel's face as a quadratic patch: v(x) = a + g.o + o.H.o / 2, o = x - voxel,
+// h = (Hxx, Hyy, Hzz, Hxy, Hxz, Hyz).
 struct Fit {
   bool ok = false;
   double a = 0.0;
   Vec3 g{0.0};
+  double h[6] = {0, 0, 0, 0, 0, 0};
+  double at(const Vec3& o) const {
+    return a + glm::dot(g, o) + 0.5 * (h[0] * o.x * o.x + h[1] * o.y * o.y + h[2] * o.z * o.z) +
+           h[3] * o.x * o.y + h[4] * o.x * o.z + h[5] * o.y * o.z;
+  }
+  Vec3 gradient(const Vec3& o) const {
+    return g + Vec3(h[0] * o.x + h[3] * o.y + h[4] * o.z, h[3] * o.x + h[1] * o.y + h[5] * o.z,
+                    h[4] * o.x + h[5] * o.y + h[2] * o.z);
+  }
 };
 
 }  // namespace crease_detail
@@ -88,6 +98,17 @@ struct CreaseParams {
   double refitCurvTol = 0.005;  // the same for the refits
   double envTol = 0.02;         // an envelope's planes may cross a voxel by this
   double mergeTol = 0.02;
+  // Only kinks within this distance of the surface mark cells: deeper ones
+  // are where the faces of a thin plate meet, and the plate's surface cells
+  // are single faces that Catmull-Rom traces (a floor 3 voxels thick made
+  // two thirds of Figure 5's crease cells).
+  double kinkDepth = 1.2;
+  // A face is curved (a quadratic patch) when its plane does not fit within
+  // the refit's allowance, or its fitted curvature (the Frobenius norm of the
+  // Hessian, voxel units) is at least minCurvature; above maxCurvature (the
+  // rounded distance outside an edge) only its tangent plane is kept.
+  double minCurvature = 0.01;
+  double maxCurvature = 0.1;
   // A signed distance has a unit gradient: |g * metric| within normTol of 1
   // (metric = voxel unit / spacing per axis), else the plane is a secant.
   Vec3 metric{1.0};
@@ -105,13 +126,12 @@ class CreaseModel {
   bool find(const Vec3& c, double* value, Vec3* gradient) const;
 
  private:
-  struct Plane {
-    double a;  // v(x) = a + g.x, x the absolute voxel index
-    Vec3 g;
-  };
+  // A face near the cell: the quadratic patch about the cell's centre.
+  using Plane = crease_detail::Fit;
   struct Entry {
     bool has = false;
     bool lower = false;  // the minimum of the planes (a convex solid), else the maximum
+    Vec3 centre{0.0};
     std::vector<Plane> planes;
   };
   std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) const {

@@ -127,8 +127,10 @@ CreaseParams ReconstructedField::creaseParams(DType dtype) const {
   // Exact distances (float32) fit their faces' planes tightly; 8-bit ones
   // within their rounding.
   if (dtype == DType::Float32) p.fitTol = 0.003, p.refitCurvTol = 0.002;
-  if (dtype == DType::UInt8)
+  if (dtype == DType::UInt8) {
     p.kink = 0.15, p.fitTol = 0.04, p.envTol = 0.05, p.mergeTol = 0.05, p.normTol = 0.05;
+    p.minCurvature = 0.04;  // 8-bit rounding alone gives flat faces a few hundredths
+  }
   {
     // Trusted where one step of the stored value moves s by under 0.03 voxel
     // (float32: a step of 1e-5, the profile table's own flat tails).

@@ -37,6 +37,17 @@ bool solveSymmetric(double (&M)[N][N], double (&b)[N], double (&x)[N]) {
 
 }  // namespace
 
+// Which voxels of a 5^3 a least-squares pass took (a refit over the same
+// voxels gives the same solution, so it stops there).
+struct Selection {
+  std::uint64_t bits[2] = {0, 0};
+  void add(int dx, int dy, int dz) {
+    const int q = (dx + 2) + 5 * ((dy + 2) + 5 * (dz + 2));
+    bits[q >> 6] |= std::uint64_t(1) << (q & 63);
+  }
+  bool operator==(const Selection& o) const { return bits[0] == o.bits[0] && bits[1] == o.bits[1]; }
+};
+
 // The tangent plane at voxel (i, j, k): the difference stencil most of its
 // 3^3 agrees with, refitted over the agreeing voxels of its 5^3.
 Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
@@ -104,12 +115,15 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
   Vec3 loose(0.0);  // the first pass's plane: where the quadratic starts
   double looseA = v0;
   bool flat = true;
+  int nTight = 0;
   {
     double x[4] = {v0, g.x, g.y, g.z};
     const double curv[3] = {p.curvTol, p.refitCurvTol, p.refitCurvTol};
+    Selection prev;
     for (int pass = 0; pass < 3 && flat; ++pass) {
       double M[4][4] = {}, b[4] = {};
       int n = 0;
+      Selection sel;
       for (int dz = -2; dz <= 2; ++dz)
         for (int dy = -2; dy <= 2; ++dy)
           for (int dx = -2; dx <= 2; ++dx) {
@@ -117,6 +131,7 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
             const double o2 = double(dx * dx + dy * dy + dz * dz);
             if (!(std::abs(a0 + g.x * dx + g.y * dy + g.z * dz - v) < p.fitTol + curv[pass] * o2))
               continue;  // NaN too
+            sel.add(dx, dy, dz);
             ++n;
             const double xr[4] = {1.0, double(dx), double(dy), double(dz)};
             for (int r = 0; r < 4; ++r) {
@@ -124,6 +139,8 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
               for (int q = r; q < 4; ++q) M[r][q] += xr[r] * xr[q];
             }
           }
+      if (pass > 0 && sel == prev) break;  // the same voxels: the same plane
+      prev = sel;
       for (int r = 0; r < 4; ++r)
         for (int q = 0; q < r; ++q) M[r][q] = M[q][r];
       if (n < 8 || !solveNormalEquations4(M, b, x)) {
@@ -133,6 +150,7 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
       }
       a0 = x[0], g = Vec3(x[1], x[2], x[3]);
       if (pass == 0) looseA = a0, loose = g;
+      nTight = n;
     }
     if (!(flat && std::abs(glm::length(g * p.metric) - 1.0) < p.normTol)) flat = false;
   }
@@ -147,10 +165,13 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
     xr[4] = 0.5 * dx * dx, xr[5] = 0.5 * dy * dy, xr[6] = 0.5 * dz * dz;
     xr[7] = double(dx * dy), xr[8] = double(dx * dz), xr[9] = double(dy * dz);
   };
+  int nQuad = 0;
+  Selection prevQuad;
   for (int pass = 0; pass < 3; ++pass) {
     const double curv = pass == 0 ? p.curvTol : p.refitCurvTol;
     double M[10][10] = {}, b[10] = {};
     int n = 0;
+    Selection sel;
     for (int dz = -2; dz <= 2; ++dz)
       for (int dy = -2; dy <= 2; ++dy)
         for (int dx = -2; dx <= 2; ++dx) {
@@ -161,6 +182,7 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
           for (int r = 0; r < 10; ++r) q += c[r] * xr[r];
           const double o2 = double(dx * dx + dy * dy + dz * dz);
           if (!(std::abs(q - v) < p.fitTol + curv * o2)) continue;  // NaN too
+          sel.add(dx, dy, dz);
           ++n;
           for (int r = 0; r < 10; ++r) {
             b[r] += xr[r] * v;
@@ -168,12 +190,15 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
           }
         }
     if (n < 14) return plane;
+    if (pass > 0 && sel == prevQuad) break;  // the same voxels: the same quadratic
+    prevQuad = sel;
     // A small ridge on the curvatures: voxels that span no extent along some
     // direction leave its curvature undetermined (then 0), not the fit.
     for (int r = 4; r < 10; ++r) M[r][r] += 1e-3;
     for (int r = 0; r < 10; ++r)
       for (int t = 0; t < r; ++t) M[r][t] = M[t][r];
     if (!solveSymmetric<10>(M, b, c)) return plane;
+    nQuad = n;
   }
   g = Vec3(c[1], c[2], c[3]);
   if (!(std::abs(glm::length(g * p.metric) - 1.0) < p.normTol)) return plane;
@@ -186,10 +211,13 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
   // distance and cut the edge; its tangent plane stays above it.
   const double curvature = std::sqrt(c[4] * c[4] + c[5] * c[5] + c[6] * c[6] +
                                      2.0 * (c[7] * c[7] + c[8] * c[8] + c[9] * c[9]));
-  if (plane.ok && !(curvature >= p.minCurvature && curvature < p.maxCurvature)) return plane;
-  if (curvature < p.maxCurvature)
-    out.h[0] = c[4], out.h[1] = c[5], out.h[2] = c[6], out.h[3] = c[7], out.h[4] = c[8],
-    out.h[5] = c[9];
+  // A rounded flat face near a kink also bends its quadratic a little; it is
+  // curved only where the quadratic explains clearly more voxels than the
+  // plane did (quadraticGain; on a curved face the plane keeps a thin slab).
+  if (plane.ok && nQuad < p.quadraticGain * nTight) return plane;
+  if (!(curvature >= p.minCurvature && curvature < p.maxCurvature)) return plane;
+  out.h[0] = c[4], out.h[1] = c[5], out.h[2] = c[6], out.h[3] = c[7], out.h[4] = c[8],
+  out.h[5] = c[9];
   return out;
 }
 
@@ -232,7 +260,6 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
   const Field& f = field_;
   const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
   const std::int64_t keys = (nx + 2) * (ny + 2) * (nz + 2);
-  bits_.assign(std::size_t((keys + 63) / 64), 0);
   // (1), (2): flagged voxels mark the cells whose stencil holds them.
   std::vector<std::int64_t> creaseCells;
   std::vector<std::uint8_t> marked(std::size_t(keys), 0);
@@ -278,29 +305,46 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
   }
   // (3), (4) wait for the first query of a cell (find): a render reads a
   // fraction of them.
-  for (const std::int64_t key : creaseCells)
-    bits_[std::size_t(key / 64)] |= std::uint64_t(1) << (key % 64);
+  std::vector<std::uint64_t> cellBits(std::size_t((keys + 63) / 64), 0);
+  std::vector<std::uint64_t> voxelBits(std::size_t((samples.size() + 63) / 64), 0);
+  for (const std::int64_t key : creaseCells) {
+    cellBits[std::size_t(key / 64)] |= std::uint64_t(1) << (key % 64);
+    const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1,
+                       ck = key / ((nx + 2) * (ny + 2)) - 1;
+    for (std::int64_t k = ck - 2; k <= ck + 3; ++k)
+      for (std::int64_t j = cj - 2; j <= cj + 3; ++j)
+        for (std::int64_t i = ci - 2; i <= ci + 3; ++i) {
+          if (!f.inside(i, j, k)) continue;
+          const std::int64_t v = (i + pad) + px * ((j + pad) + py * (k + pad));
+          voxelBits[std::size_t(v / 64)] |= std::uint64_t(1) << (v % 64);
+        }
+  }
+  cells_.assign(std::move(cellBits));
+  fits_.assign(std::move(voxelBits));
 }
 
-const Fit& CreaseModel::fit(std::int64_t i, std::int64_t j, std::int64_t k) const {
-  static const Fit none;
-  if (!field_.inside(i, j, k)) return none;
+Fit CreaseModel::fit(std::int64_t i, std::int64_t j, std::int64_t k) const {
+  if (!field_.inside(i, j, k)) return Fit{};
   const std::int64_t key =
       (i + field_.pad) + field_.px * ((j + field_.pad) + field_.py * (k + field_.pad));
-  auto it = fits_.find(key);
-  if (it == fits_.end()) it = fits_.emplace(key, tangentPlane(field_, i, j, k, params_)).first;
-  return it->second;
+  Fit scratch;
+  return fits_.get(
+      key, [&](std::int64_t) { return tangentPlane(field_, i, j, k, params_); }, &scratch);
 }
 
-const CreaseModel::Entry& CreaseModel::entry(std::int64_t key) const {
-  auto it = cells_.find(key);
-  if (it != cells_.end()) return it->second;
-  Entry e;
-  e.has = cellEnvelope(key, &e.lower, &e.planes);
-  const std::int64_t nx = dims_[0], ny = dims_[1];
-  e.centre = Vec3(double(key % (nx + 2) - 1) + 0.5, double((key / (nx + 2)) % (ny + 2) - 1) + 0.5,
-                  double(key / ((nx + 2) * (ny + 2)) - 1) + 0.5);
-  return cells_.emplace(key, std::move(e)).first->second;
+const CreaseModel::Entry& CreaseModel::entry(std::int64_t key, Entry* scratch) const {
+  return cells_.get(
+      key,
+      [&](std::int64_t) {
+        Entry e;
+        e.has = cellEnvelope(key, &e.lower, &e.planes);
+        const std::int64_t nx = dims_[0], ny = dims_[1];
+        e.centre =
+            Vec3(double(key % (nx + 2) - 1) + 0.5, double((key / (nx + 2)) % (ny + 2) - 1) + 0.5,
+                 double(key / ((nx + 2) * (ny + 2)) - 1) + 0.5);
+        return e;
+      },
+      scratch);
 }
 
 bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, std::vector<Plane>* out) const {
@@ -366,8 +410,13 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
       for (int i = 2 - reach; i < 4 + reach; ++i) {
         if (std::isnan(v6[k][j][i])) continue;
         const Vec3 at(double(ci - 2 + i), double(cj - 2 + j), double(ck - 2 + k));
-        const Fit& fit = this->fit(ci - 2 + i, cj - 2 + j, ck - 2 + k);
+        Fit fit = this->fit(ci - 2 + i, cj - 2 + j, ck - 2 + k);
         if (!fit.ok) continue;
+        // Off the solid's side, near an edge the distance is the rounded one
+        // around it, not a face's; rounded voxels there do not tell the two
+        // apart, so only their tangent planes (upper bounds) are kept.
+        if (!p.curvedOffSide && (lower ? v6[k][j][i] < 0.0 : v6[k][j][i] > 0.0))
+          for (double& h : fit.h) h = 0.0;
         Plane moved = fit;
         moved.a = fit.at(centre - at);
         moved.g = fit.gradient(centre - at);
@@ -425,14 +474,9 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
   return true;
 }
 
-bool CreaseModel::find(const Vec3& c, double* value, Vec3* gradient) const {
-  const Vec3 fl = glm::floor(c);
-  const auto i = static_cast<std::int64_t>(fl.x), j = static_cast<std::int64_t>(fl.y),
-             k = static_cast<std::int64_t>(fl.z);
-  if (i < -1 || j < -1 || k < -1 || i > dims_[0] || j > dims_[1] || k > dims_[2]) return false;
-  const std::int64_t key = cellKey(i, j, k);
-  if (!(bits_[std::size_t(key / 64)] >> (key % 64) & 1)) return false;
-  const Entry& e = entry(key);
+bool CreaseModel::envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec3* gradient) const {
+  Entry scratch;
+  const Entry& e = entry(key, &scratch);
   if (!e.has) return false;
   // The envelope: the smallest patch (a convex edge), the largest (concave);
   // mirrored (sign = -1) the concave case is the convex one.

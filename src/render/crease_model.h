@@ -41,8 +41,7 @@
 // bytes), per voxel of their stencils a fit (about 48 bytes).
 #pragma once
 
-#include <oneapi/tbb/concurrent_unordered_map.h>
-
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -88,6 +87,52 @@ struct Fit {
   }
 };
 
+// Values computed on first use, one slot per set bit of a bitset over keys:
+// a key's slot is its rank, so a lookup is a bit test and a popcount (a
+// concurrent hash map was a fifth of a crease render). Any thread may
+// compute a slot's value; the first to finish stores it, and every thread
+// returns the same value (compute is a pure function of the key).
+template <class T>
+class LazySlots {
+ public:
+  LazySlots() = default;
+  LazySlots(const LazySlots&) = delete;
+  LazySlots& operator=(const LazySlots&) = delete;
+  /// Takes the bitset (bit `key` set: `key` has a slot).
+  void assign(std::vector<std::uint64_t> bits) {
+    bits_ = std::move(bits);
+    rank_.resize(bits_.size());
+    std::uint32_t n = 0;
+    for (std::size_t w = 0; w < bits_.size(); ++w)
+      rank_[w] = n, n += std::uint32_t(__builtin_popcountll(bits_[w]));
+    values_ = std::vector<T>(n);
+    state_ = std::vector<std::atomic<std::uint8_t>>(n);
+  }
+  bool has(std::int64_t key) const { return bits_[std::size_t(key / 64)] >> (key % 64) & 1; }
+  std::size_t size() const { return values_.size(); }
+  /// The value of `key` (has(key) must hold), computed by `compute(key)` the first time.
+  template <class F>
+  const T& get(std::int64_t key, F&& compute, T* scratch) const {
+    const std::size_t w = std::size_t(key / 64);
+    const std::uint64_t below = (std::uint64_t(1) << (key % 64)) - 1;
+    const std::size_t slot = rank_[w] + std::size_t(__builtin_popcountll(bits_[w] & below));
+    if (state_[slot].load(std::memory_order_acquire) == 2) return values_[slot];
+    *scratch = compute(key);
+    std::uint8_t expected = 0;
+    if (state_[slot].compare_exchange_strong(expected, 1, std::memory_order_acq_rel)) {
+      values_[slot] = *scratch;
+      state_[slot].store(2, std::memory_order_release);
+    }
+    return *scratch;  // the same value whichever thread stored it
+  }
+
+ private:
+  std::vector<std::uint64_t> bits_;
+  std::vector<std::uint32_t> rank_;  // set bits before each word
+  mutable std::vector<T> values_;
+  mutable std::vector<std::atomic<std::uint8_t>> state_;  // 0 empty, 1 being stored, 2 stored
+};
+
 }  // namespace crease_detail
 
 struct CreaseParams {
@@ -103,12 +148,19 @@ struct CreaseParams {
   // are single faces that Catmull-Rom traces (a floor 3 voxels thick made
   // two thirds of Figure 5's crease cells).
   double kinkDepth = 1.2;
-  // A face is curved (a quadratic patch) when its plane does not fit within
-  // the refit's allowance, or its fitted curvature (the Frobenius norm of the
-  // Hessian, voxel units) is at least minCurvature; above maxCurvature (the
-  // rounded distance outside an edge) only its tangent plane is kept.
+  // A face is curved (a quadratic patch) when its fitted curvature (the
+  // Frobenius norm of the Hessian, voxel units) is at least minCurvature and
+  // below maxCurvature (the rounded distance outside an edge curves more);
+  // else its plane is kept.
   double minCurvature = 0.01;
   double maxCurvature = 0.1;
+  // Where the plane fitted too, the quadratic must keep this many times its
+  // voxels (0: the curvature decides alone).
+  double quadraticGain = 0.0;
+  // Whether voxels off the solid's side keep their curvature (exact ones:
+  // a curved face continues there; measured, rounded ones left the
+  // cylinder study's rims 0.13 voxel off with it, 0.085 without).
+  bool curvedOffSide = true;
   // A signed distance has a unit gradient: |g * metric| within normTol of 1
   // (metric = voxel unit / spacing per axis), else the plane is a secant.
   Vec3 metric{1.0};
@@ -123,7 +175,15 @@ class CreaseModel {
   CreaseModel(const std::vector<float>& samples, std::int64_t px, std::int64_t py, int pad,
               const std::int64_t dims[3], const CreaseParams& params);
 
-  bool find(const Vec3& c, double* value, Vec3* gradient) const;
+  bool find(const Vec3& c, double* value, Vec3* gradient) const {
+    // Inline: most queries (every march sample) are outside crease cells.
+    const double fx = std::floor(c.x), fy = std::floor(c.y), fz = std::floor(c.z);
+    if (!(fx >= -1.0 && fy >= -1.0 && fz >= -1.0 && fx <= double(dims_[0]) &&
+          fy <= double(dims_[1]) && fz <= double(dims_[2])))
+      return false;
+    const std::int64_t key = cellKey(std::int64_t(fx), std::int64_t(fy), std::int64_t(fz));
+    return cells_.has(key) && envelopeAt(key, c, value, gradient);
+  }
 
  private:
   // A face near the cell: the quadratic patch about the cell's centre.
@@ -140,18 +200,20 @@ class CreaseModel {
   // A crease cell's envelope and a voxel's tangent plane, computed on first
   // use and kept (concurrent maps: any thread may be first; the result is
   // the same).
-  const Entry& entry(std::int64_t key) const;
+  const Entry& entry(std::int64_t key, Entry* scratch) const;
+  bool envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec3* gradient) const;
   bool cellEnvelope(std::int64_t key, bool* lower, std::vector<Plane>* planes) const;
   bool envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::int64_t cj, std::int64_t ck,
                   bool lower, int reach, std::vector<Plane>* planes) const;
-  const crease_detail::Fit& fit(std::int64_t i, std::int64_t j, std::int64_t k) const;
+  crease_detail::Fit fit(std::int64_t i, std::int64_t j, std::int64_t k) const;
 
   crease_detail::Field field_;  // borrows the reconstruction's distances
   CreaseParams params_;
   std::int64_t dims_[3] = {0, 0, 0};
-  std::vector<std::uint64_t> bits_;  // per cell key: a crease cell
-  mutable tbb::concurrent_unordered_map<std::int64_t, Entry> cells_;
-  mutable tbb::concurrent_unordered_map<std::int64_t, crease_detail::Fit> fits_;
+  // Per crease cell (by cell key) its envelope; per voxel of their 6^3 (by
+  // padded index) its fit.
+  crease_detail::LazySlots<Entry> cells_;
+  crease_detail::LazySlots<crease_detail::Fit> fits_;
 };
 
 }  // namespace vs

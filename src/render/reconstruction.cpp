@@ -129,7 +129,8 @@ CreaseParams ReconstructedField::creaseParams(DType dtype) const {
   if (dtype == DType::Float32) p.fitTol = 0.003, p.refitCurvTol = 0.002;
   if (dtype == DType::UInt8) {
     p.kink = 0.15, p.fitTol = 0.04, p.envTol = 0.05, p.mergeTol = 0.05, p.normTol = 0.05;
-    p.minCurvature = 0.04;  // 8-bit rounding alone gives flat faces a few hundredths
+    // 8-bit rounding alone gives flat faces curvatures of a few hundredths.
+    p.minCurvature = 0.04, p.quadraticGain = 1.2, p.curvedOffSide = false;
   }
   {
     // Trusted where one step of the stored value moves s by under 0.03 voxel
@@ -258,12 +259,20 @@ double ReconstructedField::trilinearRaw(const Vec3& c) const {
   return y0 + w * (y1 - y0);
 }
 
-double ReconstructedField::marchDensity(const Vec3& ijk, bool creases) const {
+double ReconstructedField::marchDensity(const Vec3& ijk, bool creases, double* plain) const {
   // H decreasing and the trilinear distance at least its smallest corner: the
   // result never exceeds the cell's largest voxel density (the skip grid's bound).
+  // The crease model only near the surface: a crease cell has a corner
+  // within 0.9 voxel of it, and its envelope departs from the trilinear
+  // distance by a few tenths; 1.5 voxels out, a sample is no crossing (most
+  // march samples are there).
+  const double t = trilinearRaw(ijk);
+  const double trilinear = profileAt(-t);
+  if (plain) *plain = trilinear;
   double crease;
-  if (creases && crease_ && crease_->find(ijk, &crease, nullptr)) return profileAt(-crease);
-  return profileAt(-trilinearRaw(ijk));
+  if (creases && crease_ && std::abs(t) < 1.5 && crease_->find(ijk, &crease, nullptr))
+    return profileAt(-crease);
+  return trilinear;
 }
 
 }  // namespace vs

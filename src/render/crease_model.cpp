@@ -11,6 +11,11 @@
 
 namespace vs {
 
+namespace {
+// Patches whose normals are within about 18 degrees are of one face.
+constexpr double kSameFace = 0.95;
+}  // namespace
+
 namespace crease_detail {
 
 namespace {
@@ -260,65 +265,91 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
   const Field& f = field_;
   const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
   const std::int64_t keys = (nx + 2) * (ny + 2) * (nz + 2);
-  // (1), (2): flagged voxels mark the cells whose stencil holds them.
-  std::vector<std::int64_t> creaseCells;
-  std::vector<std::uint8_t> marked(std::size_t(keys), 0);
-  for (std::int64_t k = -1; k <= nz; ++k)
-    for (std::int64_t j = -1; j <= ny; ++j)
+  // (1) The flagged voxels, per slab in parallel (most of the set-up's time).
+  const std::vector<float>& a = samples;
+  const std::int64_t sy = px, sz = px * py;
+  std::vector<std::vector<std::int64_t>> flagged(static_cast<std::size_t>(nz + 2));
+  tbb::parallel_for(std::int64_t(-1), nz + 1, [&](std::int64_t k) {
+    std::vector<std::int64_t>& out = flagged[std::size_t(k + 1)];
+    for (std::int64_t j = -1; j <= ny; ++j) {
+      // Voxels -1 .. n and their neighbours lie in the padding (pad >= 2).
+      const std::int64_t row = pad + px * ((j + pad) + py * (k + pad));
       for (std::int64_t i = -1; i <= nx; ++i) {
-        const double v = f.at(i, j, k);
-        if (std::isnan(v)) continue;
-        // A kink deeper than this lies where the faces meet inside a thin
-        // plate (a floor, a disk), not at an edge the surface has.
-        if (std::abs(v) > p.kinkDepth) continue;
+        const std::size_t q = std::size_t(row + i);
+        const double v = a[q];
+        // A kink deeper than kinkDepth lies where the faces meet inside a
+        // thin plate (a floor, a disk), not at an edge the surface has.
+        if (!(std::abs(v) < p.valid) || std::abs(v) > p.kinkDepth) continue;
         bool kink = false;
-        const std::int64_t c[3] = {i, j, k};
-        for (int a = 0; a < 3 && !kink; ++a) {
-          std::int64_t lo[3] = {c[0], c[1], c[2]}, hi[3] = {c[0], c[1], c[2]};
-          --lo[a], ++hi[a];
-          const double second = f.at(lo[0], lo[1], lo[2]) - 2.0 * v + f.at(hi[0], hi[1], hi[2]);
-          kink = std::abs(second) > p.kink;  // false for NaN
+        for (const std::int64_t step : {std::int64_t(1), sy, sz}) {
+          const double lo = a[q - std::size_t(step)], hi = a[q + std::size_t(step)];
+          if (!(std::abs(lo) < p.valid && std::abs(hi) < p.valid)) continue;  // untrusted
+          if (std::abs(lo - 2.0 * v + hi) > p.kink) {
+            kink = true;
+            break;
+          }
         }
-        if (!kink) continue;
-        for (std::int64_t ck = std::max<std::int64_t>(-1, k - 2); ck <= std::min(nz, k + 1); ++ck)
-          for (std::int64_t cj = std::max<std::int64_t>(-1, j - 2); cj <= std::min(ny, j + 1); ++cj)
-            for (std::int64_t ci = std::max<std::int64_t>(-1, i - 2); ci <= std::min(nx, i + 1);
-                 ++ci) {
-              const std::int64_t key = cellKey(ci, cj, ck);
-              if (!marked[std::size_t(key)])
-                marked[std::size_t(key)] = 1, creaseCells.push_back(key);
-            }
+        if (kink) out.push_back(cellKey(i, j, k));
       }
-  marked = {};
-  std::sort(creaseCells.begin(), creaseCells.end());
-  {
-    std::vector<std::uint8_t> keep(creaseCells.size());
-    tbb::parallel_for(std::size_t(0), creaseCells.size(), [&](std::size_t q) {
-      const std::int64_t key = creaseCells[q];
-      keep[q] = mayHaveEnvelope(f, key % (nx + 2) - 1, (key / (nx + 2)) % (ny + 2) - 1,
-                                key / ((nx + 2) * (ny + 2)) - 1, p.kink);
-    });
-    std::size_t n = 0;
-    for (std::size_t q = 0; q < creaseCells.size(); ++q)
-      if (keep[q]) creaseCells[n++] = creaseCells[q];
-    creaseCells.resize(n);
-  }
+    }
+  });
+  // (2) They mark the cells whose stencil (voxels ci - 1 .. ci + 2) holds
+  // them; of those, the ones the surface may pass. Each slab of cells is
+  // one task (flagged voxels of slabs ck - 1 .. ck + 2), in key order.
+  std::vector<std::vector<std::int64_t>> perSlab(flagged.size());
+  tbb::parallel_for(std::int64_t(-1), nz + 1, [&](std::int64_t ck) {
+    std::vector<std::uint8_t> marked(std::size_t((nx + 2) * (ny + 2)), 0);
+    bool any = false;
+    for (std::int64_t k = std::max<std::int64_t>(-1, ck - 1); k <= std::min(nz, ck + 2); ++k)
+      for (const std::int64_t key : flagged[std::size_t(k + 1)]) {
+        const std::int64_t i = key % (nx + 2) - 1, j = (key / (nx + 2)) % (ny + 2) - 1;
+        for (std::int64_t cj = std::max<std::int64_t>(-1, j - 2); cj <= std::min(ny, j + 1); ++cj)
+          for (std::int64_t ci = std::max<std::int64_t>(-1, i - 2); ci <= std::min(nx, i + 1); ++ci)
+            marked[std::size_t((ci + 1) + (nx + 2) * (cj + 1))] = 1, any = true;
+      }
+    if (!any) return;
+    for (std::int64_t cj = -1; cj <= ny; ++cj)
+      for (std::int64_t ci = -1; ci <= nx; ++ci)
+        if (marked[std::size_t((ci + 1) + (nx + 2) * (cj + 1))] &&
+            mayHaveEnvelope(f, ci, cj, ck, p.kink))
+          perSlab[std::size_t(ck + 1)].push_back(cellKey(ci, cj, ck));
+  });
+  flagged = {};
+  std::vector<std::int64_t> creaseCells;
+  for (const std::vector<std::int64_t>& slab : perSlab)
+    creaseCells.insert(creaseCells.end(), slab.begin(), slab.end());
+  perSlab = {};
   // (3), (4) wait for the first query of a cell (find): a render reads a
-  // fraction of them.
+  // fraction of them. A cell's fits are of voxels ci - 2 .. ci + 3: each
+  // padded slab of voxels is marked by its own task from the cells that
+  // reach it (the keys are sorted by slab).
   std::vector<std::uint64_t> cellBits(std::size_t((keys + 63) / 64), 0);
-  std::vector<std::uint64_t> voxelBits(std::size_t((samples.size() + 63) / 64), 0);
-  for (const std::int64_t key : creaseCells) {
+  for (const std::int64_t key : creaseCells)
     cellBits[std::size_t(key / 64)] |= std::uint64_t(1) << (key % 64);
-    const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1,
-                       ck = key / ((nx + 2) * (ny + 2)) - 1;
-    for (std::int64_t k = ck - 2; k <= ck + 3; ++k)
+  std::vector<std::uint8_t, LargeAllocator<std::uint8_t>> voxelMask(samples.size(), 0);
+  const std::int64_t slabKeys = (nx + 2) * (ny + 2);
+  tbb::parallel_for(std::int64_t(-pad), pz - pad, [&](std::int64_t k) {
+    // Cells ck in [k - 3, k + 2], key slab ck + 1.
+    const auto from = std::lower_bound(creaseCells.begin(), creaseCells.end(),
+                                       (std::max<std::int64_t>(-1, k - 3) + 1) * slabKeys);
+    const auto to = std::lower_bound(creaseCells.begin(), creaseCells.end(),
+                                     (std::min(nz, k + 2) + 2) * slabKeys);
+    for (auto it = from; it < to; ++it) {
+      const std::int64_t key = *it;
+      const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1;
       for (std::int64_t j = cj - 2; j <= cj + 3; ++j)
-        for (std::int64_t i = ci - 2; i <= ci + 3; ++i) {
-          if (!f.inside(i, j, k)) continue;
-          const std::int64_t v = (i + pad) + px * ((j + pad) + py * (k + pad));
-          voxelBits[std::size_t(v / 64)] |= std::uint64_t(1) << (v % 64);
-        }
-  }
+        for (std::int64_t i = ci - 2; i <= ci + 3; ++i)
+          if (f.inside(i, j, k))
+            voxelMask[std::size_t((i + pad) + px * ((j + pad) + py * (k + pad)))] = 1;
+    }
+  });
+  std::vector<std::uint64_t> voxelBits(std::size_t((samples.size() + 63) / 64), 0);
+  tbb::parallel_for(std::size_t(0), voxelBits.size(), [&](std::size_t w) {
+    std::uint64_t word = 0;
+    for (std::size_t b = 0; b < 64 && 64 * w + b < voxelMask.size(); ++b)
+      word |= std::uint64_t(voxelMask[64 * w + b]) << b;
+    voxelBits[w] = word;
+  });
   cells_.assign(std::move(cellBits));
   fits_.assign(std::move(voxelBits));
 }
@@ -484,14 +515,20 @@ bool CreaseModel::envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec
   const Vec3 o = c - e.centre;
   double v1 = std::numeric_limits<double>::infinity(), v2 = v1;
   Vec3 g1(0.0), g2(0.0);
+  const Plane* first = nullptr;
   for (const Plane& pl : e.planes) {
     const double v = sign * pl.at(o);
-    if (v < v1) {
-      v2 = v1, g2 = g1;
-      v1 = v, g1 = sign * pl.gradient(o);
-    } else if (v < v2) {
-      v2 = v, g2 = sign * pl.gradient(o);
-    }
+    if (v < v1) v1 = v, first = &pl;
+  }
+  g1 = sign * first->gradient(o);
+  // The other face: the smallest patch not parallel to the first (a curved
+  // face has several patches, nearly parallel, and they meet at no edge).
+  for (const Plane& pl : e.planes) {
+    if (&pl == first) continue;
+    const Vec3 g = sign * pl.gradient(o);
+    if (glm::dot(g, g1) > kSameFace * glm::length(g) * glm::length(g1)) continue;
+    const double v = sign * pl.at(o);
+    if (v < v2) v2 = v, g2 = g;
   }
   // On the solid's side the envelope is the distance (v = min of the faces'
   // distances). Off it, the distance is to the nearest point of the solid:

@@ -41,12 +41,15 @@
 // bytes), per voxel of their stencils a fit (about 48 bytes).
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <new>
 #include <vector>
 
+#include "volsample/core/large_allocator.h"
 #include "volsample/core/math.h"
 
 namespace vs {
@@ -98,18 +101,24 @@ class LazySlots {
   LazySlots() = default;
   LazySlots(const LazySlots&) = delete;
   LazySlots& operator=(const LazySlots&) = delete;
+  ~LazySlots() { release(); }
   /// Takes the bitset (bit `key` set: `key` has a slot).
   void assign(std::vector<std::uint64_t> bits) {
+    release();
     bits_ = std::move(bits);
     rank_.resize(bits_.size());
     std::uint32_t n = 0;
     for (std::size_t w = 0; w < bits_.size(); ++w)
       rank_[w] = n, n += std::uint32_t(__builtin_popcountll(bits_[w]));
-    values_ = std::vector<T>(n);
-    state_ = std::vector<std::atomic<std::uint8_t>>(n);
+    // Uninitialised until stored: most slots a render never reads, and
+    // constructing them all (first touches of fresh pages) was half the
+    // set-up's time.
+    size_ = n;
+    values_ = LargeAllocator<T>().allocate(std::max<std::size_t>(size_, 1));
+    state_ = std::vector<std::atomic<std::uint8_t>>(size_);
   }
   bool has(std::int64_t key) const { return bits_[std::size_t(key / 64)] >> (key % 64) & 1; }
-  std::size_t size() const { return values_.size(); }
+  std::size_t size() const { return size_; }
   /// The value of `key` (has(key) must hold), computed by `compute(key)` the first time.
   template <class F>
   const T& get(std::int64_t key, F&& compute, T* scratch) const {
@@ -120,16 +129,24 @@ class LazySlots {
     *scratch = compute(key);
     std::uint8_t expected = 0;
     if (state_[slot].compare_exchange_strong(expected, 1, std::memory_order_acq_rel)) {
-      values_[slot] = *scratch;
+      new (&values_[slot]) T(*scratch);
       state_[slot].store(2, std::memory_order_release);
     }
     return *scratch;  // the same value whichever thread stored it
   }
 
  private:
+  void release() {
+    if (!values_) return;
+    for (std::size_t q = 0; q < size_; ++q)
+      if (state_[q].load(std::memory_order_relaxed) == 2) values_[q].~T();
+    LargeAllocator<T>().deallocate(values_, std::max<std::size_t>(size_, 1));
+    values_ = nullptr;
+  }
   std::vector<std::uint64_t> bits_;
   std::vector<std::uint32_t> rank_;  // set bits before each word
-  mutable std::vector<T> values_;
+  std::size_t size_ = 0;
+  T* values_ = nullptr;                                   // stored where state_ is 2
   mutable std::vector<std::atomic<std::uint8_t>> state_;  // 0 empty, 1 being stored, 2 stored
 };
 

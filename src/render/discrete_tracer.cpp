@@ -149,9 +149,8 @@ namespace {
 
 // March along a ray in [t0, t1]: fine samples on the lattice t0 + k h inside
 // bricks that may hold what we look for, none in the others (skip grid DDA).
-// f(t, D, plain, contiguous) returns false to stop (plain: D without the
-// crease model); contiguous is false for the first sample after skipped space
-// (taken at the brick's entry).
+// f(t, D, contiguous) returns false to stop; contiguous is false for the first
+// sample after skipped space (taken at the brick's entry).
 template <class F>
 void march(const DiscreteTracer& s, const SkipGrid& skip, bool skipEmpty, const Ray& ray, double t0,
            double t1, double h, double skipBelow, std::uint64_t& samples, F&& f,
@@ -163,17 +162,13 @@ void march(const DiscreteTracer& s, const SkipGrid& skip, bool skipEmpty, const 
     auto k = static_cast<std::int64_t>(std::ceil((a - t0) / h));
     if (!contiguous) {
       ++samples;
-      double plain;
-      const double D = s.marchAt(ir.at(a), creases, &plain);
-      if (!f(a, D, plain, false)) return false;
+      if (!f(a, s.marchAt(ir.at(a), creases), false)) return false;
       contiguous = true;
       if (t0 + double(k) * h <= a) ++k;
     }
     for (double t = t0 + double(k) * h; t < b; t = t0 + double(++k) * h) {
       ++samples;
-      double plain;
-      const double D = s.marchAt(ir.at(t), creases, &plain);
-      if (!f(t, D, plain, true)) return false;
+      if (!f(t, s.marchAt(ir.at(t), creases), true)) return false;
     }
     return true;
   };
@@ -200,14 +195,13 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   bool havePrev = false, escaping = fromSurface, found = false, peakHit = false;
   double runMin = 2.0, tEscaped = tmin;
   double t1s = 0, d1s = -1, t2s = 0, d2s = -1;  // the last two samples, for peaks
-  double p1s = -1, p2s = -1;                    // theirs without the crease model
   double hitA = 0, hitB = 0, dA = 0, dB = 0;
   int hitObject = -1;
   // Near misses need every non-zero brick; a plain hit only bricks reaching tauMin.
   const double skipBelow = nearMisses ? 0.0 : tauMin;
   march(*this, skip_, options_.skipEmpty, ray, tmin, tmax, stepWorld_, skipBelow, counters.samples,
-        [&](double t, double D, double plain, bool contiguous) {
-          if (!contiguous) d1s = d2s = p1s = p2s = -1, havePrev = false;
+        [&](double t, double D, bool contiguous) {
+          if (!contiguous) d1s = d2s = -1, havePrev = false;
           if (escaping) {
             runMin = std::min(runMin, D);
             if (D > runMin + kEscapeRise || runMin < kEscapeFloor * tauMin) {
@@ -241,13 +235,10 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
               return false;
             }
           }
-          // Sec. 3: a near miss is a local density maximum below the threshold,
-          // on the field without the crease model: its envelope holds in the
-          // crease cells only, and the step between them and the others
-          // would read as peaks beside every edge.
-          if (nearMisses && p2s >= 0.0 && p1s > p2s && p1s > plain) {
+          // Sec. 3: a near miss is a local density maximum below the threshold.
+          if (nearMisses && d2s >= 0.0 && d1s > d2s && d1s > D) {
             double tp, dp;
-            parabolaPeak(t2s, p2s, t1s, p1s, t, plain, &tp, &dp);
+            parabolaPeak(t2s, d2s, t1s, d1s, t, D, &tp, &dp);
             const double ratio = std::min(1.0, dp / thresholdAt(ray.at(tp)));
             if (ratio > r.nearRatio) {
               r.nearRatio = ratio, r.nearDensity = dp, r.nearT = tp;
@@ -255,7 +246,6 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
             }
           }
           t2s = t1s, d2s = d1s, t1s = t, d1s = D;
-          p2s = p1s, p1s = plain;
           prevT = t, prevD = D, havePrev = true;
           return true;
         });
@@ -402,7 +392,7 @@ double DiscreteTracer::transmittance(const Ray& ray, double tmax, bool soft,
   march(
       *this, skip_, options_.skipEmpty, ray, 0.0, tmax, stepWorld_, soft ? 0.0 : tauMin,
       counters.samples,
-      [&](double t, double D, double, bool) {
+      [&](double t, double D, bool) {
         runMin = std::min(runMin, D);
         const double rise = D - runMin;
         if (rise <= kEscapeRise) return true;
@@ -429,6 +419,7 @@ void DiscreteTracer::interiorPeak(const Ray& ray, double tHit, double* peakDensi
   const IndexRay ir(sampler_->grid(), ray);
   const double tau = thresholdAt(ray.at(tHit));
   double peak = marchAt(ir.at(tHit));
+  double tPeak = tHit, dPrev = -1.0;  // the peak's sample and the one before it
   bool rising = true;
   *tExit = std::numeric_limits<double>::infinity();
   for (double t = tHit + stepWorld_; t < tEnd; t += stepWorld_) {
@@ -440,10 +431,17 @@ void DiscreteTracer::interiorPeak(const Ray& ray, double tHit, double* peakDensi
         return;
       }
       if (D > peak) {
+        dPrev = peak, tPeak = t;
         peak = D;
         continue;
       }
       rising = false;
+      // A short chord (a ray grazing an edge) peaks between its samples.
+      if (dPrev >= 0.0) {
+        double tp, dp;
+        parabolaPeak(tPeak - stepWorld_, dPrev, tPeak, peak, t, D, &tp, &dp);
+        peak = std::min(dp, 0.999);
+      }
     }
     if (D < tau) {
       *tExit = t;

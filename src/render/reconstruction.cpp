@@ -259,20 +259,18 @@ double ReconstructedField::trilinearRaw(const Vec3& c) const {
   return y0 + w * (y1 - y0);
 }
 
-double ReconstructedField::marchDensity(const Vec3& ijk, bool creases, double* plain) const {
+double ReconstructedField::marchDensity(const Vec3& ijk, bool creases) const {
   // H decreasing and the trilinear distance at least its smallest corner: the
   // result never exceeds the cell's largest voxel density (the skip grid's bound).
   // The crease model only near the surface: a crease cell has a corner
   // within 0.9 voxel of it, and its envelope departs from the trilinear
-  // distance by a few tenths; 1.5 voxels out, a sample is no crossing (most
-  // march samples are there).
+  // distance by a few tenths; 1.5 voxels out, a sample is no crossing, and as
+  // a near miss it covers nothing (most march samples are there).
   const double t = trilinearRaw(ijk);
-  const double trilinear = profileAt(-t);
-  if (plain) *plain = trilinear;
   double crease;
   if (creases && crease_ && std::abs(t) < 1.5 && crease_->find(ijk, &crease, nullptr))
     return profileAt(-crease);
-  return trilinear;
+  return profileAt(-t);
 }
 
 }  // namespace vs

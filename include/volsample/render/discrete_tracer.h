@@ -96,13 +96,8 @@ class DiscreteTracer : public Tracer {
   /// the reconstruction's own, or `method`'s estimate of the trilinear field's.
   Vec3 fieldGradient(const Vec3& p, GradientMethod method) const;
   /// The density the ray march reads at a fractional voxel index.
-  /// `plain` (when given): the same without the crease model, a field with
-  /// no jump at a crease cell's faces (what near misses are measured on).
-  double marchAt(const Vec3& ijk, bool creases = true, double* plain = nullptr) const {
-    if (distanceMarch_) return field_->marchDensity(ijk, creases, plain);
-    const double d = sampler_->atIndex(ijk);
-    if (plain) *plain = d;
-    return d;
+  double marchAt(const Vec3& ijk, bool creases = true) const {
+    return distanceMarch_ ? field_->marchDensity(ijk, creases) : sampler_->atIndex(ijk);
   }
 
   /// After a hit at tHit on `object`: the density maximum along the ray just

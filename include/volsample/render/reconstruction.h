@@ -82,8 +82,7 @@ class ReconstructedField {
   double level(double tau) const;
   double density(const Vec3& ijk) const;
   // Distance only; creases = false leaves out the crease model (shadow rays).
-  // plain: the density without the crease model (when given).
-  double marchDensity(const Vec3& ijk, bool creases = true, double* plain = nullptr) const;
+  double marchDensity(const Vec3& ijk, bool creases = true) const;
 
  private:
   // Padded float arrays: index i of the volume is i + kPad here.

@@ -53,6 +53,33 @@ struct Selection {
   bool operator==(const Selection& o) const { return bits[0] == o.bits[0] && bits[1] == o.bits[1]; }
 };
 
+// The quadratic's basis at the 5^3 offsets (q = (dx + 2) + 5 ((dy + 2) +
+// 5 (dz + 2))), their pairwise products (upper triangle, row by row) and
+// squared lengths: the fits' inner loops read them instead of forming them.
+struct QuadraticBasis {
+  double at[125][10];
+  double products[125][55];
+  double o2[125];
+  static const QuadraticBasis& get() {
+    static const QuadraticBasis table;
+    return table;
+  }
+
+ private:
+  QuadraticBasis() {
+    for (int q = 0; q < 125; ++q) {
+      const int dx = q % 5 - 2, dy = q / 5 % 5 - 2, dz = q / 25 - 2;
+      double* x = at[q];
+      x[0] = 1.0, x[1] = dx, x[2] = dy, x[3] = dz;
+      x[4] = 0.5 * dx * dx, x[5] = 0.5 * dy * dy, x[6] = 0.5 * dz * dz;
+      x[7] = double(dx * dy), x[8] = double(dx * dz), x[9] = double(dy * dz);
+      for (int r = 0, u = 0; r < 10; ++r)
+        for (int t = r; t < 10; ++t, ++u) products[q][u] = x[r] * x[t];
+      o2[q] = double(dx * dx + dy * dy + dz * dz);
+    }
+  }
+};
+
 // The tangent plane at voxel (i, j, k): the difference stencil most of its
 // 3^3 agrees with, refitted over the agreeing voxels of its 5^3.
 Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
@@ -60,9 +87,13 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
   Fit out;
   // The 5^3 around the voxel, read once (NaN where untrusted).
   double n5[5][5][5];
+  int nValid = 0;
   for (int dz = 0; dz < 5; ++dz)
     for (int dy = 0; dy < 5; ++dy)
-      for (int dx = 0; dx < 5; ++dx) n5[dz][dy][dx] = f.at(i + dx - 2, j + dy - 2, k + dz - 2);
+      for (int dx = 0; dx < 5; ++dx) {
+        n5[dz][dy][dx] = f.at(i + dx - 2, j + dy - 2, k + dz - 2);
+        nValid += !std::isnan(n5[dz][dy][dx]);
+      }
   const double v0 = n5[2][2][2];
   if (std::isnan(v0)) return out;
   // Per axis: backward, forward and central differences (NaN when unusable).
@@ -161,49 +192,51 @@ Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
   }
   Fit plane;
   plane.ok = flat, plane.a = a0, plane.g = g;
+  // The quadratic could not keep quadraticGain times the plane's voxels.
+  if (plane.ok && p.quadraticGain * nTight > nValid) return plane;
   // Not flat within the refit's allowance (a curved face): a quadratic.
   a0 = looseA, g = loose;
   // q(o) = c0 + c1..3 . o + c4 x^2/2 + c5 y^2/2 + c6 z^2/2 + c7 xy + c8 xz + c9 yz.
   double c[10] = {a0, g.x, g.y, g.z, 0, 0, 0, 0, 0, 0};
-  auto basis = [](int dx, int dy, int dz, double(&xr)[10]) {
-    xr[0] = 1.0, xr[1] = dx, xr[2] = dy, xr[3] = dz;
-    xr[4] = 0.5 * dx * dx, xr[5] = 0.5 * dy * dy, xr[6] = 0.5 * dz * dz;
-    xr[7] = double(dx * dy), xr[8] = double(dx * dz), xr[9] = double(dy * dz);
-  };
+  const QuadraticBasis& basis = QuadraticBasis::get();
   int nQuad = 0;
   Selection prevQuad;
   for (int pass = 0; pass < 3; ++pass) {
     const double curv = pass == 0 ? p.curvTol : p.refitCurvTol;
-    double M[10][10] = {}, b[10] = {};
-    int n = 0;
+    // The voxels that agree with the current model, then (unless they are
+    // the previous pass's) their least squares, from the basis' tables.
+    int chosen[125], n = 0;
     Selection sel;
-    for (int dz = -2; dz <= 2; ++dz)
-      for (int dy = -2; dy <= 2; ++dy)
-        for (int dx = -2; dx <= 2; ++dx) {
-          const double v = n5[dz + 2][dy + 2][dx + 2];
-          double xr[10];
-          basis(dx, dy, dz, xr);
-          double q = 0.0;
-          for (int r = 0; r < 10; ++r) q += c[r] * xr[r];
-          const double o2 = double(dx * dx + dy * dy + dz * dz);
-          if (!(std::abs(q - v) < p.fitTol + curv * o2)) continue;  // NaN too
-          sel.add(dx, dy, dz);
-          ++n;
-          for (int r = 0; r < 10; ++r) {
-            b[r] += xr[r] * v;
-            for (int t = r; t < 10; ++t) M[r][t] += xr[r] * xr[t];
-          }
-        }
+    for (int q = 0; q < 125; ++q) {
+      const double v = (&n5[0][0][0])[q];
+      const double* x = basis.at[q];
+      double model = 0.0;
+      for (int r = 0; r < 10; ++r) model += c[r] * x[r];
+      if (!(std::abs(model - v) < p.fitTol + curv * basis.o2[q])) continue;  // NaN too
+      sel.bits[q >> 6] |= std::uint64_t(1) << (q & 63);
+      chosen[n++] = q;
+    }
     if (n < 14) return plane;
     if (pass > 0 && sel == prevQuad) break;  // the same voxels: the same quadratic
     prevQuad = sel;
+    double M[10][10] = {}, b[10] = {};
+    for (int m = 0; m < n; ++m) {
+      const int q = chosen[m];
+      const double v = (&n5[0][0][0])[q];
+      const double* x = basis.at[q];
+      const double* pr = basis.products[q];
+      for (int r = 0, u = 0; r < 10; ++r) {
+        b[r] += x[r] * v;
+        for (int t = r; t < 10; ++t, ++u) M[r][t] += pr[u];
+      }
+    }
+    nQuad = n;
     // A small ridge on the curvatures: voxels that span no extent along some
     // direction leave its curvature undetermined (then 0), not the fit.
     for (int r = 4; r < 10; ++r) M[r][r] += 1e-3;
     for (int r = 0; r < 10; ++r)
       for (int t = 0; t < r; ++t) M[r][t] = M[t][r];
     if (!solveSymmetric<10>(M, b, c)) return plane;
-    nQuad = n;
   }
   g = Vec3(c[1], c[2], c[3]);
   if (!(std::abs(glm::length(g * p.metric) - 1.0) < p.normTol)) return plane;
@@ -521,14 +554,19 @@ bool CreaseModel::envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec
     if (v < v1) v1 = v, first = &pl;
   }
   g1 = sign * first->gradient(o);
-  // The other face: the smallest patch not parallel to the first (a curved
-  // face has several patches, nearly parallel, and they meet at no edge).
-  for (const Plane& pl : e.planes) {
-    if (&pl == first) continue;
-    const Vec3 g = sign * pl.gradient(o);
-    if (glm::dot(g, g1) > kSameFace * glm::length(g) * glm::length(g1)) continue;
-    const double v = sign * pl.at(o);
-    if (v < v2) v2 = v, g2 = g;
+  // The other face (off the solid's side only): the smallest patch not
+  // parallel to the first (a curved face has several patches, nearly
+  // parallel, and they meet at no edge).
+  if (v1 < 0.0) {
+    const double l1 = glm::length(g1);
+    for (const Plane& pl : e.planes) {
+      if (&pl == first) continue;
+      const double v = sign * pl.at(o);
+      if (!(v < v2)) continue;
+      const Vec3 g = sign * pl.gradient(o);
+      if (glm::dot(g, g1) > kSameFace * glm::length(g) * l1) continue;
+      v2 = v, g2 = g;
+    }
   }
   // On the solid's side the envelope is the distance (v = min of the faces'
   // distances). Off it, the distance is to the nearest point of the solid:

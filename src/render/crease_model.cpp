@@ -310,17 +310,26 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
       for (std::int64_t i = -1; i <= nx; ++i) {
         const std::size_t q = std::size_t(row + i);
         const double v = a[q];
-        // A kink deeper than kinkDepth lies where the faces meet inside a
-        // thin plate (a floor, a disk), not at an edge the surface has.
-        if (!(std::abs(v) < p.valid) || std::abs(v) > p.kinkDepth) continue;
+        if (!(std::abs(v) < p.valid)) continue;
+        auto trusted = [&](double u) { return std::abs(u) < p.valid; };
         bool kink = false;
         for (const std::int64_t step : {std::int64_t(1), sy, sz}) {
-          const double lo = a[q - std::size_t(step)], hi = a[q + std::size_t(step)];
-          if (!(std::abs(lo) < p.valid && std::abs(hi) < p.valid)) continue;  // untrusted
-          if (std::abs(lo - 2.0 * v + hi) > p.kink) {
-            kink = true;
-            break;
+          const std::size_t s1 = std::size_t(step), s2 = 2 * s1;
+          const double lo = a[q - s1], hi = a[q + s1];
+          if (!trusted(lo) || !trusted(hi) || !(std::abs(lo - 2.0 * v + hi) > p.kink)) continue;
+          // Where the kink is: the lines through the two voxels either side
+          // meet there. One deeper than kinkDepth is where the faces of a
+          // thin plate (a floor, a disk) meet, not an edge the surface has.
+          const double lo2 = a[q - s2], hi2 = a[q + s2];
+          if (trusted(lo2) && trusted(hi2)) {
+            const double sL = lo - lo2, sR = hi2 - hi;
+            if (std::abs(sL - sR) > 1e-6) {
+              const double x = (hi - lo - sL - sR) / (sL - sR);  // voxels from this one
+              if (std::abs(x) <= 1.0 && std::abs(lo + sL * (x + 1.0)) > p.kinkDepth) continue;
+            }
           }
+          kink = true;
+          break;
         }
         if (kink) out.push_back(cellKey(i, j, k));
       }

@@ -160,10 +160,11 @@ struct CreaseParams {
   double refitCurvTol = 0.005;  // the same for the refits
   double envTol = 0.02;         // an envelope's planes may cross a voxel by this
   double mergeTol = 0.02;
-  // Only kinks within this distance of the surface mark cells: deeper ones
-  // are where the faces of a thin plate meet, and the plate's surface cells
-  // are single faces that Catmull-Rom traces (a floor 3 voxels thick made
-  // two thirds of Figure 5's crease cells).
+  // Only kinks within this distance of the surface mark cells (where the
+  // lines through the two voxels either side of a flagged one meet): deeper
+  // ones are where the faces of a thin plate meet, and the plate's surface
+  // cells are single faces that Catmull-Rom traces (a floor 3 voxels thick
+  // made two thirds of Figure 5's crease cells).
   double kinkDepth = 1.2;
   // A face is curved (a quadratic patch) when its fitted curvature (the
   // Frobenius norm of the Hessian, voxel units) is at least minCurvature and

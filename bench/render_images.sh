@@ -19,7 +19,8 @@ for fig in figure5-sphere-disk-cone figure6-soft-shadows; do
   "$v" render "$root/examples/$fig-point.json" -o "$img/$n-point.png" $size --antialias closeness \
     --normals central --reconstruction trilinear
   # Better than the paper: profile coverage, the distance reconstruction (the defaults).
-  "$v" render "$root/examples/$fig.json" -o "$img/$n-coverage.png" $size --antialias coverage
+  "$v" render "$root/examples/$fig.json" -o "$img/$n-coverage.png" $size --antialias coverage \
+    --reconstruction distance
   # The same with the crease model (sharp edges within 0.1 voxel).
   "$v" render "$root/examples/$fig.json" -o "$img/$n-creases.png" $size --antialias coverage \
     --reconstruction creases
@@ -29,8 +30,8 @@ for fig in figure5-sphere-disk-cone figure6-soft-shadows; do
   # The conventional ray tracer: exact intersections, one ray per pixel (jagged).
   "$v" render "$root/examples/$fig.json" -o "$img/$n-analytic.png" $size --tracer analytic
 done
-# Figs. 9 and 10 and issue 21: error images of the accuracy study, trilinear against distance
-# and creases.
+# Figs. 9 and 10 and issue 21: error images of the accuracy study (sphere, cube, cylinder),
+# trilinear against distance and creases.
 tmp=$(mktemp -d)
 "$v" accuracy --reconstruction trilinear distance creases --normals central bspline --image-dir "$tmp" \
   > /dev/null
@@ -39,7 +40,8 @@ for f in sphere-surface-uint8-trilinear-trilinear-central sphere-normal-uint8-tr
   sphere-surface-float32-trilinear-trilinear-bspline sphere-surface-float32-distance \
   sphere-normal-float32-distance cube-surface-float32-trilinear-trilinear-bspline \
   cube-surface-float32-distance cube-surface-uint8-distance cube-surface-float32-creases \
-  cube-surface-uint8-creases; do
+  cube-surface-uint8-creases cylinder-surface-float32-distance cylinder-surface-uint8-distance \
+  cylinder-surface-float32-creases cylinder-surface-uint8-creases; do
   cp "$tmp/$f.png" "$img/accuracy-${f/-trilinear-trilinear/-trilinear}.png"
 done
 rm -rf "$tmp"

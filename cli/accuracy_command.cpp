@@ -28,6 +28,7 @@ struct AccuracyArgs {
   std::vector<std::string> dtypes{"uint8", "float32"};
   std::vector<std::string> normals{"bspline"};
   std::vector<std::string> reconstructions = vs::namesOf(vs::reconstructionInfos());
+  bool reconstructionsGiven = false;  // --reconstruction on the command line
   std::string study = "all";
   double cubeSide = 40.0, cylinderRadius = 20.0, cylinderHeight = 30.0;
   std::string model = "distance", kernel{vs::kernelName(vs::FilterSpec{}.kernel)}, imageDir;
@@ -56,7 +57,14 @@ int runAntialiasStudy(const AccuracyArgs& a) {
   in.filter = scene.filter;
   in.settings.normals = vs::parseGradientMethod(a.normals.front());
   std::printf(
-      "| dtype | mode | edge pixels | RMSE | bias | max abs |\n|---|---|---|---|---|---|\n");
+      "| dtype | mode | reconstruction | edge pixels | RMSE | bias | max abs |\n"
+      "|---|---|---|---|---|---|---|\n");
+  // --reconstruction given: the discrete modes with each; else the scene's.
+  std::vector<std::optional<vs::Reconstruction>> recs;
+  if (a.reconstructionsGiven)
+    for (const std::string& r : a.reconstructions) recs.push_back(vs::parseReconstruction(r));
+  else
+    recs.push_back(std::nullopt);
   for (const std::string& dt : a.dtypes) {
     vs::VoxelizeOptions vo;
     vo.model = in.model;
@@ -65,9 +73,18 @@ int runAntialiasStudy(const AccuracyArgs& a) {
     const vs::Volume volume = vs::voxelize(scene.grid, scene.objects, vo).volume;
     in.volume = &volume;
     in.thresholds = vs::objectThresholds(scene, in.model, in.filter, &volume, std::nullopt);
-    for (const vs::EdgeStats& s : vs::antialiasStudy(in, a.spp))
-      std::printf("| %s | %s | %llu | %.4f | %+.4f | %.3f |\n", dt.c_str(), s.mode.c_str(),
-                  (unsigned long long)s.pixels, s.rmse, s.bias, s.maxAbs);
+    const vs::Reconstruction sceneRec = in.settings.reconstruction;
+    for (std::size_t q = 0; q < recs.size(); ++q) {
+      in.settings.reconstruction = recs[q].value_or(sceneRec);
+      const std::string recName(vs::reconstructionName(in.settings.reconstruction));
+      for (const vs::EdgeStats& s : vs::antialiasStudy(in, a.spp)) {
+        const bool analytic = s.mode.rfind("analytic", 0) == 0;
+        if (analytic && q > 0) continue;  // the same for every reconstruction
+        std::printf("| %s | %s | %s | %llu | %.4f | %+.4f | %.3f |\n", dt.c_str(), s.mode.c_str(),
+                    analytic ? "" : recName.c_str(), (unsigned long long)s.pixels, s.rmse, s.bias,
+                    s.maxAbs);
+      }
+    }
   }
   return 0;
 }
@@ -219,8 +236,10 @@ Subcommand addAccuracyCommand(CLI::App& app) {
                 "sphere, cube, cylinder, both (sphere and cube) or all. Default: all")
       ->check(CLI::IsMember({"sphere", "cube", "cylinder", "both", "all"}));
   c->add_option("--reconstruction", a->reconstructions,
-                "Reconstructions (render --reconstruction). Default: every one")
-      ->check(CLI::IsMember(vs::namesOf(vs::reconstructionInfos())));
+                "Reconstructions (render --reconstruction). Default: every one (with "
+                "--antialias: the scene's)")
+      ->check(CLI::IsMember(vs::namesOf(vs::reconstructionInfos())))
+      ->each([a](const std::string&) { a->reconstructionsGiven = true; });
   c->add_option("--normals", a->normals,
                 "Normal estimators of the trilinear reconstruction (the others use their own "
                 "gradient). Default: bspline")

@@ -39,8 +39,9 @@ struct RenderSettings {
   Shading shading = Shading::Phong;
   GradientMethod normals = GradientMethod::BSpline;
   bool cubicHits = false;  // "hits": "tricubic" (else "trilinear", the paper's)
-  // The field traced (reconstruction.h): the best measured (docs/RENDER.md
-  // "Reconstructions"); "trilinear" is the paper's.
+  // The field traced (reconstruction.h): the most accurate within 1.5x the
+  // paper's render time (docs/RENDER.md "Reconstructions"; "creases" is
+  // sharper at edges for 1.7x); "trilinear" is the paper's.
   Reconstruction reconstruction = Reconstruction::Distance;
   TracerKind tracer = TracerKind::Discrete;
   int spp = 1;             // analytic tracer: samples per pixel (a square: 1, 4, 9, ...)

@@ -177,6 +177,29 @@ TEST(Render, BitIdenticalForAnyThreadCount) {
             0);
 }
 
+TEST(Render, CreasesBitIdenticalForAnyThreadCount) {
+  // The crease model's cells and fits are filled lazily by whichever thread
+  // reaches them first (crease_model.h): the image must not depend on it.
+  auto r = prepare(R"({
+  "grid": { "dims": [40, 40, 40] },
+  "objects": [
+    { "type": "box", "center": [14.3, 20.2, 19.6], "size": [12, 14, 11], "rotate": [20, 30, 17] },
+    { "type": "cylinder", "base": [28.1, 12.4, 14.2], "top": [27.2, 27.9, 24.3], "radius": 6 } ],
+  "camera": { "type": "orthographic", "eye": [20, -20, 34], "look_at": [20, 20, 20], "width": 36 },
+  "render": { "width": 96, "height": 96, "reconstruction": "creases", "antialias": "coverage" }
+})");
+  r->in.settings.threads = 1;
+  const RenderOutput a = render(r->in);
+  for (int threads : {2, 4}) {
+    r->in.settings.threads = threads;
+    const RenderOutput b = render(r->in);
+    ASSERT_EQ(a.color.size(), b.color.size());
+    EXPECT_EQ(std::memcmp(a.color.data(), b.color.data(), a.color.size() * sizeof(float)), 0)
+        << threads << " threads";
+  }
+  EXPECT_GT(a.stats.primaryRays, 0u);
+}
+
 TEST(RenderSettings, BadKeysNameThePath) {
   auto fails = [](const std::string& json, const std::string& needle) {
     try {

@@ -80,10 +80,11 @@ struct QuadraticBasis {
   }
 };
 
-// The tangent plane at voxel (i, j, k): the difference stencil most of its
-// 3^3 agrees with, refitted over the agreeing voxels of its 5^3.
-Fit tangentPlane(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
-                 const CreaseParams& p) {
+// The patch of the face at voxel (i, j, k): the difference stencil most of
+// its 3^3 agrees with, refitted over the agreeing voxels of its 5^3 as a
+// plane and, where the face curves, a quadratic.
+Fit voxelPatch(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
+               const CreaseParams& p) {
   Fit out;
   // The 5^3 around the voxel, read once (NaN where untrusted).
   double n5[5][5][5];
@@ -287,7 +288,7 @@ bool mayHaveEnvelope(const Field& f, std::int64_t ci, std::int64_t cj, std::int6
 using crease_detail::Field;
 using crease_detail::Fit;
 using crease_detail::mayHaveEnvelope;
-using crease_detail::tangentPlane;
+using crease_detail::voxelPatch;
 
 CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std::int64_t py,
                          int pad, const std::int64_t dims[3], const CreaseParams& p) {
@@ -402,7 +403,7 @@ Fit CreaseModel::fit(std::int64_t i, std::int64_t j, std::int64_t k) const {
       (i + field_.pad) + field_.px * ((j + field_.pad) + field_.py * (k + field_.pad));
   Fit scratch;
   return fits_.get(
-      key, [&](std::int64_t) { return tangentPlane(field_, i, j, k, params_); }, &scratch);
+      key, [&](std::int64_t) { return voxelPatch(field_, i, j, k, params_); }, &scratch);
 }
 
 const CreaseModel::Entry& CreaseModel::entry(std::int64_t key, Entry* scratch) const {
@@ -410,7 +411,7 @@ const CreaseModel::Entry& CreaseModel::entry(std::int64_t key, Entry* scratch) c
       key,
       [&](std::int64_t) {
         Entry e;
-        e.has = cellEnvelope(key, &e.lower, &e.planes);
+        e.has = cellEnvelope(key, &e.lower, &e.patches);
         const std::int64_t nx = dims_[0], ny = dims_[1];
         e.centre =
             Vec3(double(key % (nx + 2) - 1) + 0.5, double((key / (nx + 2)) % (ny + 2) - 1) + 0.5,
@@ -420,7 +421,7 @@ const CreaseModel::Entry& CreaseModel::entry(std::int64_t key, Entry* scratch) c
       scratch);
 }
 
-bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, std::vector<Plane>* out) const {
+bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, std::vector<Patch>* out) const {
   const Field& f = field_;
   const CreaseParams& p = params_;
   const std::int64_t nx = dims_[0], ny = dims_[1];
@@ -454,7 +455,7 @@ bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, std::vector<Pla
       }
   if (kinkSum == 0.0) return false;
   const bool lower = kinkSum < 0.0;
-  // The tangent planes of the 4^3 (of the 6^3 where those do not make a
+  // The patches of the 4^3 (of the 6^3 where those do not make a
   // consistent envelope: a corner), merged where they agree.
   for (int reach = 1; reach <= 2; ++reach) {
     out->clear();
@@ -468,13 +469,13 @@ bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, std::vector<Pla
 
 bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::int64_t cj,
                              std::int64_t ck, bool lower, int reach,
-                             std::vector<Plane>* out) const {
+                             std::vector<Patch>* out) const {
   const CreaseParams& p = params_;
   const Vec3 centre(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
   // Each voxel's patch moved to the cell's centre; patches that agree there
   // (value within mergeTol, gradient within 0.03) are averaged.
   struct Merged {
-    Plane sum;
+    Patch sum;
     int n = 0;
   };
   std::vector<Merged> merged;
@@ -487,10 +488,10 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
         if (!fit.ok) continue;
         // Off the solid's side, near an edge the distance is the rounded one
         // around it, not a face's; rounded voxels there do not tell the two
-        // apart, so only their tangent planes (upper bounds) are kept.
+        // apart, so only their tangent patches (upper bounds) are kept.
         if (!p.curvedOffSide && (lower ? v6[k][j][i] < 0.0 : v6[k][j][i] > 0.0))
           for (double& h : fit.h) h = 0.0;
-        Plane moved = fit;
+        Patch moved = fit;
         moved.a = fit.at(centre - at);
         moved.g = fit.gradient(centre - at);
         auto same = std::find_if(merged.begin(), merged.end(), [&](const Merged& m) {
@@ -506,9 +507,9 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
         for (int q = 0; q < 6; ++q) same->sum.h[q] += moved.h[q];
       }
   // Those that keep to the envelope's side at every voxel of the 4^3.
-  std::vector<Plane>& planes = *out;
+  std::vector<Patch>& patches = *out;
   for (const Merged& m : merged) {
-    Plane pl = m.sum;
+    Patch pl = m.sum;
     pl.a /= double(m.n), pl.g /= double(m.n);
     for (int q = 0; q < 6; ++q) pl.h[q] /= double(m.n);
     bool keeps = true;
@@ -520,9 +521,9 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
           const double e = pl.at(Vec3(i - 1.5 - 1.0, j - 1.5 - 1.0, k - 1.5 - 1.0)) - v;
           keeps = lower ? e >= -p.envTol : e <= p.envTol;
         }
-    if (keeps) planes.push_back(pl);
+    if (keeps) patches.push_back(pl);
   }
-  if (planes.size() < 2 || planes.size() > 16) return false;
+  if (patches.size() < 2 || patches.size() > 16) return false;
   // The envelope is exact on the solid's side of the surface (inside a
   // convex solid the distance is the largest of its faces'), and on the
   // other side it must stay there: a patch that no voxel gave (a face of a
@@ -535,7 +536,7 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
         if (std::isnan(v)) continue;
         const Vec3 o(i - 2.5, j - 2.5, k - 2.5);  // the voxel about the centre
         double env = lower ? 1e9 : -1e9;
-        for (const Plane& pl : planes) {
+        for (const Patch& pl : patches) {
           const double e = pl.at(o);
           env = lower ? std::min(env, e) : std::max(env, e);
         }
@@ -557,8 +558,8 @@ bool CreaseModel::envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec
   const Vec3 o = c - e.centre;
   double v1 = std::numeric_limits<double>::infinity(), v2 = v1;
   Vec3 g1(0.0), g2(0.0);
-  const Plane* first = nullptr;
-  for (const Plane& pl : e.planes) {
+  const Patch* first = nullptr;
+  for (const Patch& pl : e.patches) {
     const double v = sign * pl.at(o);
     if (v < v1) v1 = v, first = &pl;
   }
@@ -568,7 +569,7 @@ bool CreaseModel::envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec
   // parallel, and they meet at no edge).
   if (v1 < 0.0) {
     const double l1 = glm::length(g1);
-    for (const Plane& pl : e.planes) {
+    for (const Patch& pl : e.patches) {
       if (&pl == first) continue;
       const double v = sign * pl.at(o);
       if (!(v < v2)) continue;

@@ -1,44 +1,51 @@
 // Sharp edges for the `creases` reconstruction (reconstruction.cpp,
 // docs/RENDER.md "Creases"): near a crease the inverted distance is an
-// envelope of planes.
+// envelope of the faces' patches.
 //
 // Why: a convex edge of a solid is a kink of the signed distance s: inside,
-// max(d1, d2) of its two face planes. Any smooth interpolant of its samples
-// rounds the kink, and its 0 level retreats up to a few tenths of a voxel
-// from the true edge. But the distance of a convex solid is a convex function,
-// so each voxel's exact tangent plane is a lower bound of it and the largest
-// of the nearby tangent planes is the edge itself; at a concave edge the
-// smallest. The voxels stay a plain volume: everything here is read from the
-// distances.
+// max(d1, d2) of its two faces' distances. Any smooth interpolant of its
+// samples rounds the kink, and its 0 level retreats up to a few tenths of a
+// voxel from the true edge. But near the edge the stored field v = -s is the
+// smaller of the faces' own smooth fields (the larger at a concave edge), so
+// one patch per face, read from the voxels on that face's side, and their
+// envelope reproduce it, kink and all. The voxels stay a plain volume:
+// everything here is read from the distances.
 //
-// Once per volume: (1) flags the voxels whose distance is not locally linear
-// (a second difference along an axis above `kink`); (2) the cells whose 4^3
-// Catmull-Rom stencil holds a flagged voxel, that the surface may pass (a
-// corner within sqrt(3)/2 of it) and whose stencil has a kink, are crease
-// cells (one bit each). On a cell's first query (find), and kept: (3) each
-// voxel of its stencil gets a tangent plane, once per voxel: the per-axis
-// essentially non-oscillatory difference (central where the axis is
-// straight, else the straighter side; the best of all 27 one-sided/central
-// stencils when fewer than 8 of its 3^3 agree), refitted three times by least
-// squares over the agreeing voxels of its 5^3 (within `fitTol` + `curvTol`
-// |u - v|^2, then `refitCurvTol`), which averages 8-bit rounding; kept only
-// with a unit gradient (a signed distance's; `normTol`). (4) The planes of
-// the cell's 4^3 (else of its 6^3: a corner) are merged where they agree
-// (gradient within 0.03, value at the cell within `mergeTol`), those that
-// cross a voxel of the 4^3 to the wrong side by more than `envTol` dropped,
-// and the envelope is kept if it reproduces the solid's side of the voxels
-// and stays on the empty side elsewhere: the minimum of the planes of the
-// stored field v = -s where the kink is concave in v (a convex edge), else
+// Once per volume (parallel slabs): (1) flags the voxels whose distance is
+// not locally linear (a second difference along an axis above `kink`) unless
+// the kink lies deeper than `kinkDepth` (a plate's mid-plane, not an edge);
+// (2) the cells whose 4^3 Catmull-Rom stencil holds a flagged voxel, that the
+// surface may pass (a corner within sqrt(3)/2 of it) and whose stencil has a
+// kink, are crease cells (one bit each). On a cell's first query (find), and
+// kept: (3) each voxel of its stencil gets its face's patch, once per voxel:
+// the per-axis essentially non-oscillatory difference (central where the axis
+// is straight, else the straighter side; the best of all 27 one-sided/central
+// stencils when fewer than 8 of its 3^3 agree), refitted as a plane three
+// times by least squares over the agreeing voxels of its 5^3 (within `fitTol`
+// + `curvTol` |u - v|^2, then `refitCurvTol`), which averages 8-bit rounding,
+// and as a quadratic over the same voxels; the quadratic is kept where the
+// face is curved (`minCurvature` .. `maxCurvature`, `quadraticGain`), else the
+// plane; either only with a unit gradient (a signed distance's; `normTol`).
+// (4) The patches of the cell's 4^3 (else of its 6^3: a corner) are moved to
+// the cell's centre and merged where they agree (gradient within 0.03, value
+// within `mergeTol`), those that cross a voxel of the 4^3 to the wrong side by
+// more than `envTol` dropped, and the envelope is kept if it reproduces the
+// solid's side of the voxels and stays on the empty side elsewhere: the
+// minimum of the patches where the kink is concave in v (a convex edge), else
 // the maximum (a concave edge). A cell without one (fewer than 2 or more than
-// 16 planes, inconsistent) keeps the Catmull-Rom field.
+// 16 patches, inconsistent) keeps the Catmull-Rom field.
 //
-// Contract. find(c) gives the envelope's value and gradient (d v / d index,
-// that of the plane that attains it) at a fractional index c whose cell has
-// one, and false elsewhere (outside the index box [-1, dims] too); the same
-// for any thread and any order of queries. Only valid voxels (|v| < `valid`,
-// never a clamped one) contribute. The samples are borrowed. Memory: one bit
-// per cell, and per queried crease cell an entry and its planes (about 100
-// bytes), per voxel of their stencils a fit (about 48 bytes).
+// Contract. find(c) gives, at a fractional index c whose cell has an
+// envelope, the distance field there and its gradient (d v / d index): on the
+// solid's side the envelope and the gradient of the patch that attains it;
+// off it the distance to the edge of the nearest two faces where c lies past
+// both (the nearer face alone would read c too close), else the envelope. It
+// returns false elsewhere (outside the index box [-1, dims] too); the same for
+// any thread and any order of queries. Only valid voxels (|v| < `valid`, never
+// a clamped one) contribute. The samples are borrowed. Memory: one bit per
+// cell and per padded voxel, per queried crease cell an entry and its patches
+// (88 bytes each), per voxel of their stencils a fit (88 bytes), and two bytes
+// per voxel while the model is built.
 #pragma once
 
 #include <algorithm>
@@ -158,7 +165,7 @@ struct CreaseParams {
   double fitTol = 0.01;         // a neighbour agrees with a plane within this ...
   double curvTol = 0.03;        // ... plus this times its squared distance
   double refitCurvTol = 0.005;  // the same for the refits
-  double envTol = 0.02;         // an envelope's planes may cross a voxel by this
+  double envTol = 0.02;         // an envelope's patches may cross a voxel by this
   double mergeTol = 0.02;
   // Only kinks within this distance of the surface mark cells (where the
   // lines through the two voxels either side of a flagged one meet): deeper
@@ -205,12 +212,12 @@ class CreaseModel {
 
  private:
   // A face near the cell: the quadratic patch about the cell's centre.
-  using Plane = crease_detail::Fit;
+  using Patch = crease_detail::Fit;
   struct Entry {
     bool has = false;
-    bool lower = false;  // the minimum of the planes (a convex solid), else the maximum
+    bool lower = false;  // the minimum of the patches (a convex solid), else the maximum
     Vec3 centre{0.0};
-    std::vector<Plane> planes;
+    std::vector<Patch> patches;
   };
   std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) const {
     return (i + 1) + (dims_[0] + 2) * ((j + 1) + (dims_[1] + 2) * (k + 1));
@@ -220,9 +227,9 @@ class CreaseModel {
   // the same).
   const Entry& entry(std::int64_t key, Entry* scratch) const;
   bool envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec3* gradient) const;
-  bool cellEnvelope(std::int64_t key, bool* lower, std::vector<Plane>* planes) const;
+  bool cellEnvelope(std::int64_t key, bool* lower, std::vector<Patch>* patches) const;
   bool envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::int64_t cj, std::int64_t ck,
-                  bool lower, int reach, std::vector<Plane>* planes) const;
+                  bool lower, int reach, std::vector<Patch>* patches) const;
   crease_detail::Fit fit(std::int64_t i, std::int64_t j, std::int64_t k) const;
 
   crease_detail::Field field_;  // borrows the reconstruction's distances

@@ -10,22 +10,13 @@
 #include <vector>
 
 #include "volsample/shapes/box.h"
+#include "volsample/shapes/transformed.h"
 
 namespace vs {
 namespace {
 
-// The rotation by `angle` about `axis` (Rodrigues; columns: the rotated axes).
-Mat3 rotation(const Vec3& axis, double angle) {
-  const Vec3 a = glm::normalize(axis);
-  Mat3 r;
-  for (int col = 0; col < 3; ++col) {
-    Vec3 e(0.0);
-    e[col] = 1.0;
-    r[col] = e * std::cos(angle) + glm::cross(a, e) * std::sin(angle) +
-             a * glm::dot(a, e) * (1.0 - std::cos(angle));
-  }
-  return r;
-}
+// The box's rotation: 0.4 rad about an oblique axis.
+Mat3 boxRotation() { return rotationFromAxisAngle(Vec3(0.3, 0.5, 0.8), 0.4 * 180.0 / kPi); }
 
 // v = -s of a box (rotated, off the lattice) on a 24^3 grid, padded by 3.
 struct BoxField {
@@ -33,8 +24,7 @@ struct BoxField {
   std::int64_t px = kN + 2 * kPad, py = px;
   Box box;
   std::vector<float> v;
-  BoxField()
-      : box(Vec3(11.3, 12.6, 11.8), Vec3(5.0, 6.0, 7.0), rotation(Vec3(0.3, 0.5, 0.8), 0.4)) {
+  BoxField() : box(Vec3(11.3, 12.6, 11.8), Vec3(5.0, 6.0, 7.0), boxRotation()) {
     v.resize(std::size_t(px * py * px));
     for (std::int64_t k = 0; k < px; ++k)
       for (std::int64_t j = 0; j < py; ++j)
@@ -57,7 +47,7 @@ TEST(CreaseModel, TracesABoxEdgeAndReadsTheEdgeDistanceBesideIt) {
   const std::int64_t dims[3] = {BoxField::kN, BoxField::kN, BoxField::kN};
   const CreaseModel model(b.v, b.px, b.py, BoxField::kPad, dims, exactParams());
   // Corners (three faces) are left out: the model pairs two faces.
-  const Mat3 toBox = glm::transpose(rotation(Vec3(0.3, 0.5, 0.8), 0.4));
+  const Mat3 toBox = glm::transpose(boxRotation());
   auto nearCorner = [&](const Vec3& c) {
     const Vec3 q = toBox * (c - Vec3(11.3, 12.6, 11.8)), h(5.0, 6.0, 7.0);
     int near = 0;

@@ -15,6 +15,7 @@
 #include "volsample/shapes/box.h"
 #include "volsample/shapes/cylinder.h"
 #include "volsample/shapes/sphere.h"
+#include "volsample/shapes/transformed.h"
 #include "volsample/voxelize/voxelizer.h"
 
 namespace vs {
@@ -158,19 +159,6 @@ AccuracyReport sphereAccuracy(const AccuracyOptions& o) {
 
 namespace {
 
-// Rodrigues: the rotation by `angleDeg` about `axis` (columns: the rotated axes).
-Mat3 rotationAbout(const Vec3& axis, double angleDeg) {
-  const Vec3 ax = glm::normalize(axis);
-  const double th = angleDeg * kPi / 180.0, c = std::cos(th), sn = std::sin(th);
-  Mat3 rot;
-  for (int col = 0; col < 3; ++col) {
-    Vec3 e(0.0);
-    e[col] = 1.0;
-    rot[col] = e * c + glm::cross(ax, e) * sn + ax * glm::dot(ax, e) * (1.0 - c);
-  }
-  return rot;
-}
-
 // A convex solid with sharp edges, as the cube and cylinder studies see it.
 struct SolidStudyShape {
   std::shared_ptr<const Shape> shape;
@@ -256,7 +244,7 @@ AccuracyReport solidAccuracy(const AccuracyOptions& o, const SolidStudyShape& so
 
 AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
   const double h = 0.5 * o.cubeSide;
-  const Mat3 rot = rotationAbout(o.cubeAxis, o.cubeAngleDeg);
+  const Mat3 rot = rotationFromAxisAngle(o.cubeAxis, o.cubeAngleDeg);
   const Mat3 toLocal = glm::transpose(rot);
   SolidStudyShape solid;
   solid.shape = std::make_shared<Box>(o.center, Vec3(h), rot);
@@ -296,7 +284,7 @@ AccuracyReport cubeAccuracy(const AccuracyOptions& o) {
 }
 
 AccuracyReport cylinderAccuracy(const AccuracyOptions& o) {
-  const Vec3 axis = rotationAbout(o.cubeAxis, o.cubeAngleDeg) * Vec3(0.0, 0.0, 1.0);
+  const Vec3 axis = rotationFromAxisAngle(o.cubeAxis, o.cubeAngleDeg) * Vec3(0.0, 0.0, 1.0);
   const double r = o.cylinderRadius, hh = 0.5 * o.cylinderHeight;
   auto cylinder = std::make_shared<Cylinder>(o.center - hh * axis, o.center + hh * axis, r);
   SolidStudyShape solid;

@@ -14,42 +14,17 @@ namespace vs {
 namespace {
 // Patches whose normals are within about 18 degrees are of one face.
 constexpr double kSameFace = 0.95;
+// A cell's envelope has at most this many patches (envelopeOf).
+constexpr std::size_t kMaxPatches = 16;
 }  // namespace
 
 namespace crease_detail {
-
-namespace {
-
-// Gaussian elimination of a symmetric positive system (no pivoting: the
-// diagonal dominates); false when a pivot vanishes.
-template <int N>
-bool solveSymmetric(double (&M)[N][N], double (&b)[N], double (&x)[N]) {
-  for (int r = 0; r < N; ++r) {
-    if (!(M[r][r] > 1e-12)) return false;
-    for (int q = r + 1; q < N; ++q) {
-      const double m = M[q][r] / M[r][r];
-      for (int z = r; z < N; ++z) M[q][z] -= m * M[r][z];
-      b[q] -= m * b[r];
-    }
-  }
-  for (int r = N - 1; r >= 0; --r) {
-    double v = b[r];
-    for (int q = r + 1; q < N; ++q) v -= M[r][q] * x[q];
-    x[r] = v / M[r][r];
-  }
-  return true;
-}
-
-}  // namespace
 
 // Which voxels of a 5^3 a least-squares pass took (a refit over the same
 // voxels gives the same solution, so it stops there).
 struct Selection {
   std::uint64_t bits[2] = {0, 0};
-  void add(int dx, int dy, int dz) {
-    const int q = (dx + 2) + 5 * ((dy + 2) + 5 * (dz + 2));
-    bits[q >> 6] |= std::uint64_t(1) << (q & 63);
-  }
+  void add(int q) { bits[q >> 6] |= std::uint64_t(1) << (q & 63); }
   bool operator==(const Selection& o) const { return bits[0] == o.bits[0] && bits[1] == o.bits[1]; }
 };
 
@@ -79,6 +54,48 @@ struct QuadraticBasis {
     }
   }
 };
+
+enum class Refit { Solved, Same, Failed };
+
+// One least-squares pass of the basis' first N terms (4: a plane, 10: a
+// quadratic; a small ridge on the curvatures, where voxels that span no
+// extent along some direction leave it undetermined, then 0) over the
+// voxels of the 5^3 (v, in basis order) that agree with the model c within
+// fitTol + curv |o|^2. It takes *sel and *n; c is solved for unless the
+// voxels are `prev`'s (Same: the same voxels give the same solution), and
+// stays as it was when fewer than minVoxels agree or the system is singular
+// (Failed).
+template <int N>
+Refit refit(const double (&v)[125], double (&c)[N], double fitTol, double curv, int minVoxels,
+            const Selection* prev, Selection* sel, int* n) {
+  const QuadraticBasis& basis = QuadraticBasis::get();
+  int chosen[125];
+  *sel = Selection{}, *n = 0;
+  for (int q = 0; q < 125; ++q) {
+    const double* x = basis.at[q];
+    double model = 0.0;
+    for (int r = 0; r < N; ++r) model += c[r] * x[r];
+    if (!(std::abs(model - v[q]) < fitTol + curv * basis.o2[q])) continue;  // NaN too
+    sel->add(q);
+    chosen[(*n)++] = q;
+  }
+  if (*n < minVoxels) return Refit::Failed;
+  if (prev && *sel == *prev) return Refit::Same;
+  double M[N][N] = {}, b[N] = {};
+  for (int m = 0; m < *n; ++m) {
+    const int q = chosen[m];
+    const double* x = basis.at[q];
+    const double* pr = basis.products[q];
+    for (int r = 0, u = 0; r < N; ++r, u += 10 - N) {  // u: (r, t) in the 10-term triangle
+      b[r] += x[r] * v[q];
+      for (int t = r; t < N; ++t, ++u) M[r][t] += pr[u];
+    }
+  }
+  for (int r = 4; r < N; ++r) M[r][r] += 1e-3;
+  for (int r = 0; r < N; ++r)
+    for (int t = 0; t < r; ++t) M[r][t] = M[t][r];
+  return solveNormalEquations<N>(M, b, c) ? Refit::Solved : Refit::Failed;
+}
 
 // The patch of the face at voxel (i, j, k): the difference stencil most of
 // its 3^3 agrees with, refitted over the agreeing voxels of its 5^3 as a
@@ -147,99 +164,42 @@ Fit voxelPatch(const Field& f, std::int64_t i, std::int64_t j, std::int64_t k,
   // voxel): first a plane, then three times a quadratic (the face's own
   // curvature: a curved face's neighbours then agree within the rounding,
   // and a voxel across the kink, whose offset grows linearly, drops out).
-  Vec3 g = bestG;
-  double a0 = v0;
-  Vec3 loose(0.0);  // the first pass's plane: where the quadratic starts
-  double looseA = v0;
+  const double(&v)[125] = reinterpret_cast<const double(&)[125]>(n5);
+  const double curv[3] = {p.curvTol, p.refitCurvTol, p.refitCurvTol};
+  double cp[4] = {v0, bestG.x, bestG.y, bestG.z};
+  double loose[4] = {};  // the first pass's plane: where the quadratic starts
   bool flat = true;
   int nTight = 0;
-  {
-    double x[4] = {v0, g.x, g.y, g.z};
-    const double curv[3] = {p.curvTol, p.refitCurvTol, p.refitCurvTol};
-    Selection prev;
-    for (int pass = 0; pass < 3 && flat; ++pass) {
-      double M[4][4] = {}, b[4] = {};
-      int n = 0;
-      Selection sel;
-      for (int dz = -2; dz <= 2; ++dz)
-        for (int dy = -2; dy <= 2; ++dy)
-          for (int dx = -2; dx <= 2; ++dx) {
-            const double v = n5[dz + 2][dy + 2][dx + 2];
-            const double o2 = double(dx * dx + dy * dy + dz * dz);
-            if (!(std::abs(a0 + g.x * dx + g.y * dy + g.z * dz - v) < p.fitTol + curv[pass] * o2))
-              continue;  // NaN too
-            sel.add(dx, dy, dz);
-            ++n;
-            const double xr[4] = {1.0, double(dx), double(dy), double(dz)};
-            for (int r = 0; r < 4; ++r) {
-              b[r] += xr[r] * v;
-              for (int q = r; q < 4; ++q) M[r][q] += xr[r] * xr[q];
-            }
-          }
-      if (pass > 0 && sel == prev) break;  // the same voxels: the same plane
-      prev = sel;
-      for (int r = 0; r < 4; ++r)
-        for (int q = 0; q < r; ++q) M[r][q] = M[q][r];
-      if (n < 8 || !solveNormalEquations4(M, b, x)) {
-        if (pass == 0) return out;
-        flat = false;
-        break;
-      }
-      a0 = x[0], g = Vec3(x[1], x[2], x[3]);
-      if (pass == 0) looseA = a0, loose = g;
-      nTight = n;
+  Selection prev, sel;
+  for (int pass = 0; pass < 3; ++pass) {
+    int n;
+    const Refit r = refit<4>(v, cp, p.fitTol, curv[pass], 8, pass ? &prev : nullptr, &sel, &n);
+    if (r == Refit::Same) break;
+    if (r == Refit::Failed) {
+      if (pass == 0) return out;
+      flat = false;
+      break;
     }
-    if (!(flat && std::abs(glm::length(g * p.metric) - 1.0) < p.normTol)) flat = false;
+    if (pass == 0) std::copy(cp, cp + 4, loose);
+    prev = sel, nTight = n;
   }
   Fit plane;
-  plane.ok = flat, plane.a = a0, plane.g = g;
+  plane.ok = flat && std::abs(glm::length(Vec3(cp[1], cp[2], cp[3]) * p.metric) - 1.0) < p.normTol;
+  plane.a = cp[0], plane.g = Vec3(cp[1], cp[2], cp[3]);
   // The quadratic could not keep quadraticGain times the plane's voxels.
   if (plane.ok && p.quadraticGain * nTight > nValid) return plane;
-  // Not flat within the refit's allowance (a curved face): a quadratic.
-  a0 = looseA, g = loose;
   // q(o) = c0 + c1..3 . o + c4 x^2/2 + c5 y^2/2 + c6 z^2/2 + c7 xy + c8 xz + c9 yz.
-  double c[10] = {a0, g.x, g.y, g.z, 0, 0, 0, 0, 0, 0};
-  const QuadraticBasis& basis = QuadraticBasis::get();
+  double c[10] = {loose[0], loose[1], loose[2], loose[3], 0, 0, 0, 0, 0, 0};
   int nQuad = 0;
-  Selection prevQuad;
   for (int pass = 0; pass < 3; ++pass) {
-    const double curv = pass == 0 ? p.curvTol : p.refitCurvTol;
-    // The voxels that agree with the current model, then (unless they are
-    // the previous pass's) their least squares, from the basis' tables.
-    int chosen[125], n = 0;
-    Selection sel;
-    for (int q = 0; q < 125; ++q) {
-      const double v = (&n5[0][0][0])[q];
-      const double* x = basis.at[q];
-      double model = 0.0;
-      for (int r = 0; r < 10; ++r) model += c[r] * x[r];
-      if (!(std::abs(model - v) < p.fitTol + curv * basis.o2[q])) continue;  // NaN too
-      sel.bits[q >> 6] |= std::uint64_t(1) << (q & 63);
-      chosen[n++] = q;
-    }
-    if (n < 14) return plane;
-    if (pass > 0 && sel == prevQuad) break;  // the same voxels: the same quadratic
-    prevQuad = sel;
-    double M[10][10] = {}, b[10] = {};
-    for (int m = 0; m < n; ++m) {
-      const int q = chosen[m];
-      const double v = (&n5[0][0][0])[q];
-      const double* x = basis.at[q];
-      const double* pr = basis.products[q];
-      for (int r = 0, u = 0; r < 10; ++r) {
-        b[r] += x[r] * v;
-        for (int t = r; t < 10; ++t, ++u) M[r][t] += pr[u];
-      }
-    }
-    nQuad = n;
-    // A small ridge on the curvatures: voxels that span no extent along some
-    // direction leave its curvature undetermined (then 0), not the fit.
-    for (int r = 4; r < 10; ++r) M[r][r] += 1e-3;
-    for (int r = 0; r < 10; ++r)
-      for (int t = 0; t < r; ++t) M[r][t] = M[t][r];
-    if (!solveSymmetric<10>(M, b, c)) return plane;
+    int n;
+    const Refit r = refit<10>(v, c, p.fitTol, pass == 0 ? p.curvTol : p.refitCurvTol, 14,
+                              pass ? &prev : nullptr, &sel, &n);
+    if (r == Refit::Failed) return plane;
+    if (r == Refit::Same) break;
+    prev = sel, nQuad = n;
   }
-  g = Vec3(c[1], c[2], c[3]);
+  const Vec3 g(c[1], c[2], c[3]);
   if (!(std::abs(glm::length(g * p.metric) - 1.0) < p.normTol)) return plane;
   out.ok = true;
   out.a = c[0];
@@ -345,7 +305,7 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
     bool any = false;
     for (std::int64_t k = std::max<std::int64_t>(-1, ck - 1); k <= std::min(nz, ck + 2); ++k)
       for (const std::int64_t key : flagged[std::size_t(k + 1)]) {
-        const std::int64_t i = key % (nx + 2) - 1, j = (key / (nx + 2)) % (ny + 2) - 1;
+        const auto [i, j, k0] = cellOf(key);
         for (std::int64_t cj = std::max<std::int64_t>(-1, j - 2); cj <= std::min(ny, j + 1); ++cj)
           for (std::int64_t ci = std::max<std::int64_t>(-1, i - 2); ci <= std::min(nx, i + 1); ++ci)
             marked[std::size_t((ci + 1) + (nx + 2) * (cj + 1))] = 1, any = true;
@@ -379,7 +339,7 @@ CreaseModel::CreaseModel(const std::vector<float>& samples, std::int64_t px, std
                                      (std::min(nz, k + 2) + 2) * slabKeys);
     for (auto it = from; it < to; ++it) {
       const std::int64_t key = *it;
-      const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1;
+      const auto [ci, cj, ck] = cellOf(key);
       for (std::int64_t j = cj - 2; j <= cj + 3; ++j)
         for (std::int64_t i = ci - 2; i <= ci + 3; ++i)
           if (f.inside(i, j, k))
@@ -412,10 +372,8 @@ const CreaseModel::Entry& CreaseModel::entry(std::int64_t key, Entry* scratch) c
       [&](std::int64_t) {
         Entry e;
         e.has = cellEnvelope(key, &e.lower, &e.patches);
-        const std::int64_t nx = dims_[0], ny = dims_[1];
-        e.centre =
-            Vec3(double(key % (nx + 2) - 1) + 0.5, double((key / (nx + 2)) % (ny + 2) - 1) + 0.5,
-                 double(key / ((nx + 2) * (ny + 2)) - 1) + 0.5);
+        const auto [ci, cj, ck] = cellOf(key);
+        e.centre = Vec3(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
         return e;
       },
       scratch);
@@ -424,23 +382,13 @@ const CreaseModel::Entry& CreaseModel::entry(std::int64_t key, Entry* scratch) c
 bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, std::vector<Patch>* out) const {
   const Field& f = field_;
   const CreaseParams& p = params_;
-  const std::int64_t nx = dims_[0], ny = dims_[1];
-  const std::int64_t ci = key % (nx + 2) - 1, cj = (key / (nx + 2)) % (ny + 2) - 1,
-                     ck = key / ((nx + 2) * (ny + 2)) - 1;
-  const Vec3 centre(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
+  const auto [ci, cj, ck] = cellOf(key);
   // The 6^3 around the cell (voxels ci - 2 .. ci + 3), NaN where untrusted.
   double v6[6][6][6];
   for (int k = 0; k < 6; ++k)
     for (int j = 0; j < 6; ++j)
       for (int i = 0; i < 6; ++i) v6[k][j][i] = f.at(ci - 2 + i, cj - 2 + j, ck - 2 + k);
-  // Only where the surface may pass (a corner within sqrt(3)/2 of it, the
-  // farthest a point of the cell lies from its nearest corner).
-  double nearest = 1e9;
-  for (int q = 0; q < 8; ++q) {
-    const double v = v6[2 + (q >> 2)][2 + (q >> 1 & 1)][2 + (q & 1)];
-    if (!std::isnan(v)) nearest = std::min(nearest, std::abs(v));
-  }
-  if (nearest > 0.9) return false;
+  // (Only crease cells come here: mayHaveEnvelope found the surface may pass.)
   // The envelope's side: the sign of the kink (v = -s of a convex solid is
   // concave, so its second differences are negative).
   double kinkSum = 0.0;
@@ -523,7 +471,7 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
         }
     if (keeps) patches.push_back(pl);
   }
-  if (patches.size() < 2 || patches.size() > 16) return false;
+  if (patches.size() < 2 || patches.size() > kMaxPatches) return false;
   // The envelope is exact on the solid's side of the surface (inside a
   // convex solid the distance is the largest of its faces'), and on the
   // other side it must stay there: a patch that no voxel gave (a face of a
@@ -556,26 +504,25 @@ bool CreaseModel::envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec
   // mirrored (sign = -1) the concave case is the convex one.
   const double sign = e.lower ? 1.0 : -1.0;
   const Vec3 o = c - e.centre;
+  double values[kMaxPatches];  // each patch's, mirrored
   double v1 = std::numeric_limits<double>::infinity(), v2 = v1;
-  Vec3 g1(0.0), g2(0.0);
-  const Patch* first = nullptr;
-  for (const Patch& pl : e.patches) {
-    const double v = sign * pl.at(o);
-    if (v < v1) v1 = v, first = &pl;
+  std::size_t first = 0;
+  for (std::size_t q = 0; q < e.patches.size(); ++q) {
+    values[q] = sign * e.patches[q].at(o);
+    if (values[q] < v1) v1 = values[q], first = q;
   }
-  g1 = sign * first->gradient(o);
+  const Vec3 g1 = sign * e.patches[first].gradient(o);
+  Vec3 g2(0.0);
   // The other face (off the solid's side only): the smallest patch not
   // parallel to the first (a curved face has several patches, nearly
   // parallel, and they meet at no edge).
   if (v1 < 0.0) {
     const double l1 = glm::length(g1);
-    for (const Patch& pl : e.patches) {
-      if (&pl == first) continue;
-      const double v = sign * pl.at(o);
-      if (!(v < v2)) continue;
-      const Vec3 g = sign * pl.gradient(o);
+    for (std::size_t q = 0; q < e.patches.size(); ++q) {
+      if (q == first || !(values[q] < v2)) continue;
+      const Vec3 g = sign * e.patches[q].gradient(o);
       if (glm::dot(g, g1) > kSameFace * glm::length(g) * l1) continue;
-      v2 = v, g2 = g;
+      v2 = values[q], g2 = g;
     }
   }
   // On the solid's side the envelope is the distance (v = min of the faces'

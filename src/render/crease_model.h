@@ -49,6 +49,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -125,7 +126,6 @@ class LazySlots {
     state_ = std::vector<std::atomic<std::uint8_t>>(size_);
   }
   bool has(std::int64_t key) const { return bits_[std::size_t(key / 64)] >> (key % 64) & 1; }
-  std::size_t size() const { return size_; }
   /// The value of `key` (has(key) must hold), computed by `compute(key)` the first time.
   template <class F>
   const T& get(std::int64_t key, F&& compute, T* scratch) const {
@@ -221,6 +221,11 @@ class CreaseModel {
   };
   std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) const {
     return (i + 1) + (dims_[0] + 2) * ((j + 1) + (dims_[1] + 2) * (k + 1));
+  }
+  // The cell (i, j, k) of a key: cellKey's inverse.
+  std::array<std::int64_t, 3> cellOf(std::int64_t key) const {
+    const std::int64_t sx = dims_[0] + 2, sy = dims_[1] + 2;
+    return {key % sx - 1, (key / sx) % sy - 1, key / (sx * sy) - 1};
   }
   // A crease cell's envelope and a voxel's tangent plane, computed on first
   // use and kept (concurrent maps: any thread may be first; the result is

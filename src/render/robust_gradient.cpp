@@ -11,27 +11,6 @@ constexpr double kSigma = 0.8;    // Gaussian weight, voxels
 constexpr double kScale = 0.08;   // Cauchy residual scale, voxels
 constexpr int kReweightings = 2;  // passes after the first fit
 
-}  // namespace
-
-bool solveNormalEquations4(double M[4][4], double b[4], double x[4]) {
-  for (int r = 0; r < 4; ++r) {
-    if (!(M[r][r] > 1e-12)) return false;
-    for (int q = r + 1; q < 4; ++q) {
-      const double m = M[q][r] / M[r][r];
-      for (int z = r; z < 4; ++z) M[q][z] -= m * M[r][z];
-      b[q] -= m * b[r];
-    }
-  }
-  for (int r = 3; r >= 0; --r) {
-    double v = b[r];
-    for (int q = r + 1; q < 4; ++q) v -= M[r][q] * x[q];
-    x[r] = v / M[r][r];
-  }
-  return true;
-}
-
-namespace {
-
 // Whether a voxel that counts (weight above 1 %) lies off the plane by more
 // than three residual scales: only then is it worth reweighting (a crease
 // nearby); rounding alone stays well within.
@@ -141,7 +120,7 @@ Vec3 fitPlaneGradient(const float* p6, std::int64_t sy, std::int64_t sz, const V
     for (int r = 0; r < 4; ++r)
       for (int q = 0; q < r; ++q) M[r][q] = M[q][r];
     double x[4];
-    if (!solveNormalEquations4(M, b, x))
+    if (!solveNormalEquations<4>(M, b, x))
       return pass == 0 ? Vec3(0.0) : Vec3(sol[1], sol[2], sol[3]);
     for (int r = 0; r < 4; ++r) sol[r] = x[r];
     if (pass == 0 && !outliers(p, sy, sz, off, w, clamp, sol)) break;

@@ -25,9 +25,26 @@
 
 namespace vs {
 
-/// Solves the 4x4 normal equations M x = b of a plane fit (symmetric positive
-/// definite; M and b are overwritten); false when singular.
-bool solveNormalEquations4(double M[4][4], double b[4], double x[4]);
+/// Solves the NxN normal equations M x = b of a least-squares fit (symmetric
+/// positive definite: Gaussian elimination without pivoting; M and b are
+/// overwritten); false when a pivot vanishes (singular).
+template <int N>
+bool solveNormalEquations(double (&M)[N][N], double (&b)[N], double (&x)[N]) {
+  for (int r = 0; r < N; ++r) {
+    if (!(M[r][r] > 1e-12)) return false;
+    for (int q = r + 1; q < N; ++q) {
+      const double m = M[q][r] / M[r][r];
+      for (int z = r; z < N; ++z) M[q][z] -= m * M[r][z];
+      b[q] -= m * b[r];
+    }
+  }
+  for (int r = N - 1; r >= 0; --r) {
+    double v = b[r];
+    for (int q = r + 1; q < N; ++q) v -= M[r][q] * x[q];
+    x[r] = v / M[r][r];
+  }
+  return true;
+}
 
 Vec3 fitPlaneGradient(const float* p, std::int64_t sy, std::int64_t sz, const Vec3& t,
                       double clamp);

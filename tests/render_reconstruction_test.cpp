@@ -201,6 +201,29 @@ TEST(Accuracy, CreasesAreTracedWithinATenthOfAVoxel) {
   }
 }
 
+TEST(Accuracy, EdgesTheSkipGridCouldHideAreNotMissed) {
+  // Near a convex edge the refined field (the crease envelope, Catmull-Rom's
+  // overshoot) reaches past the voxels' own densities, so a brick whose
+  // voxels all stay below the threshold may still hold a piece of the edge:
+  // the march skips only bricks below the floor that proves otherwise,
+  // whatever the brick size. Skipping the bricks below the threshold left,
+  // at bricks of 4 and 2, the cube's false misses with creases 0.06 voxel
+  // deep (0.012 here), and the cylinder's with distance 0.28 (0.21 here).
+  for (int brick : {2, 4, 8}) {
+    AccuracyOptions o = issueStudy(DType::Float32);
+    o.width = 256;
+    o.brickSize = brick;
+    o.reconstruction = Reconstruction::Creases;
+    const AccuracyReport c = cubeAccuracy(o);
+    EXPECT_GT(c.edgeSurface.count, 4000u);
+    EXPECT_LT(c.falseMisses ? c.falseMissDepth.max : 0.0, 0.03) << "brick " << brick;
+    o.reconstruction = Reconstruction::Distance;
+    const AccuracyReport d = cylinderAccuracy(o);
+    EXPECT_GT(d.edgeSurface.count, 4000u);
+    EXPECT_LT(d.falseMisses ? d.falseMissDepth.max : 0.0, 0.22) << "brick " << brick;
+  }
+}
+
 TEST(Accuracy, CurvedCreasesAreTracedByQuadraticPatches) {
   // The cylinder study's rims (radius 20: a curved face meets a flat one).
   // The faces' tangent planes alone left float32 rims as the distance

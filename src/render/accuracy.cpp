@@ -62,6 +62,7 @@ struct Study {
     DiscreteTracerOptions to;
     to.step = o.step;
     to.bisectionLevels = o.bisectionLevels;
+    to.brickSize = o.brickSize;
     to.normals = o.normals;
     to.cubicHits = o.cubicHits;
     to.reconstruction = o.reconstruction;

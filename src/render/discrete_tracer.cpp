@@ -120,6 +120,13 @@ DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const S
     // a quarter voxel) outside the surface cannot neighbour a hidden crossing.
     if (distanceMarch_)
       peakFloor_ = (*options.profile)(-field_->level(minThreshold_) + options.step + 0.25);
+    // The refined field is no bound of the voxels: near a convex edge the
+    // crease envelope, and Catmull-Rom's overshoot, reach past every voxel
+    // density of their cell. A point on the surface lies within sqrt(3)/2 of
+    // a voxel of its brick, so a brick whose voxels all lie more than that
+    // (and a step) outside holds no crossing.
+    if (distanceMarch_)
+      skipFloor_ = (*options.profile)(-field_->level(minThreshold_) + options.step + 0.87);
   }
 }
 
@@ -198,7 +205,7 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   double hitA = 0, hitB = 0, dA = 0, dB = 0;
   int hitObject = -1;
   // Near misses need every non-zero brick; a plain hit only bricks reaching tauMin.
-  const double skipBelow = nearMisses ? 0.0 : tauMin;
+  const double skipBelow = nearMisses ? 0.0 : std::min(tauMin, skipFloor_);
   march(*this, skip_, options_.skipEmpty, ray, tmin, tmax, stepWorld_, skipBelow, counters.samples,
         [&](double t, double D, bool contiguous) {
           if (!contiguous) d1s = d2s = -1, havePrev = false;

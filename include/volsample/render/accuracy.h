@@ -51,6 +51,7 @@ struct AccuracyOptions {
   bool cubicHits = false;  // refine hits on the tricubic interpolant
   double step = 0.5;       // voxels
   int bisectionLevels = 8;
+  int brickSize = 4;                  // the skip grid's (render key brick_size)
   int width = 256;                    // image side, pixels (orthographic, 2.2 radii wide)
   Vec3 viewDir{-0.48, -0.73, -0.49};  // oblique, so no axis is special
   // The cube study: side (voxels), rotation about an oblique axis; its centre is `center`.

@@ -50,7 +50,7 @@ struct DiscreteTracerOptions {
   /// threshold crossing (the paper's).
   bool cubicHits = false;
   bool skipEmpty = true;
-  int brickSize = 8;
+  int brickSize = 4;
   /// The field traced (reconstruction.h). Trilinear: the paper's, normals by
   /// `normals`. Cubic, Distance: the march brackets each crossing on the
   /// trilinear stand-in, the crossing is found on the reconstruction, and
@@ -129,6 +129,7 @@ class DiscreteTracer : public Tracer {
   bool peakCrossing(const Ray& ray, double a, double b, double tau, double* t,
                     TraceCounters& counters) const;
   double peakFloor_ = 2.0;  // the least sample peak that can hide a crossing
+  double skipFloor_ = 2.0;  // distance march: bricks below it hold no crossing of the refined field
 };
 
 }  // namespace vs

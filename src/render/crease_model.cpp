@@ -425,6 +425,10 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
   struct Merged {
     Patch sum;
     int n = 0;
+    // sum / n, kept up to date: the search below compares with every
+    // cluster for every voxel (a divide there was most of a curved cell's time).
+    Vec3 meanG{0.0};
+    double meanA = 0.0;
   };
   std::vector<Merged> merged;
   for (int k = 2 - reach; k < 4 + reach; ++k)
@@ -443,16 +447,17 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
         moved.a = fit.at(centre - at);
         moved.g = fit.gradient(centre - at);
         auto same = std::find_if(merged.begin(), merged.end(), [&](const Merged& m) {
-          const Vec3 dg = m.sum.g / double(m.n) - moved.g;
+          const Vec3 dg = m.meanG - moved.g;
           return std::max({std::abs(dg.x), std::abs(dg.y), std::abs(dg.z)}) < 0.03 &&
-                 std::abs(m.sum.a / double(m.n) - moved.a) < p.mergeTol;
+                 std::abs(m.meanA - moved.a) < p.mergeTol;
         });
         if (same == merged.end()) {
-          merged.push_back(Merged{moved, 1});
+          merged.push_back(Merged{moved, 1, moved.g, moved.a});
           continue;
         }
         same->sum.a += moved.a, same->sum.g += moved.g, ++same->n;
         for (int q = 0; q < 6; ++q) same->sum.h[q] += moved.h[q];
+        same->meanG = same->sum.g / double(same->n), same->meanA = same->sum.a / double(same->n);
       }
   // Those that keep to the envelope's side at every voxel of the 4^3.
   std::vector<Patch>& patches = *out;

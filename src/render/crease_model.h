@@ -206,7 +206,12 @@ class CreaseModel {
     if (!(fx >= -1.0 && fy >= -1.0 && fz >= -1.0 && fx <= double(dims_[0]) &&
           fy <= double(dims_[1]) && fz <= double(dims_[2])))
       return false;
-    const std::int64_t key = cellKey(std::int64_t(fx), std::int64_t(fy), std::int64_t(fz));
+    return findInCell(std::int64_t(fx), std::int64_t(fy), std::int64_t(fz), c, value, gradient);
+  }
+  /// find() for a c whose floor (i, j, k) the caller has, inside [-1, dims].
+  bool findInCell(std::int64_t i, std::int64_t j, std::int64_t k, const Vec3& c, double* value,
+                  Vec3* gradient) const {
+    const std::int64_t key = cellKey(i, j, k);
     return cells_.has(key) && envelopeAt(key, c, value, gradient);
   }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace vs {
 
@@ -82,12 +83,16 @@ double Integrator::bandDistance(int object, double density) const {
 }
 
 double Integrator::nearAlpha(const Ray& ray, const TraceResult& r, double sd, const Footprint& fp,
-                             bool primary) const {
+                             bool primary, Vec3* normal) const {
   if (s_.antialias == Antialias::Closeness || !inverse_ || !discrete_) return r.nearRatio;
   // Coverage: the near miss's distance sd to the surface from the inverted profile.
   const Vec3 p = ray.at(r.nearT);
   double nx, ny;
   const Vec3 g = discrete_->fieldGradient(p, s_.normals);
+  // The tracer's normal there (DiscreteTracer::normal): the caller needs it
+  // too, and a uint8 gradient is a plane fit.
+  const double len = glm::length(g);
+  *normal = len > 0.0 ? -g / len : Vec3(0.0);
   // Only an edge seen side-on has its gradient across the ray; otherwise keep
   // the paper's ratio.
   if (screenEdge(g, primary, &nx, &ny) < 0.5) return r.nearRatio;
@@ -128,10 +133,11 @@ Vec3 Integrator::radiance(const Ray& ray, double tmin, bool fromSurface, int dep
   if (fuzzy && r.nearObject >= 0 && r.nearRatio > 0.0) {
     // The near miss's distance to the threshold surface (inverted profile).
     const double sd = inverse_ && discrete_ ? bandDistance(r.nearObject, r.nearDensity) : 0.0;
-    const double a = std::clamp(nearAlpha(ray, r, sd, fp, primary), 0.0, 1.0);
+    Vec3 n(std::numeric_limits<double>::quiet_NaN());
+    const double a = std::clamp(nearAlpha(ray, r, sd, fp, primary, &n), 0.0, 1.0);
     if (a > 0.0) {
       Vec3 p = ray.at(r.nearT);
-      Vec3 n = tracer_.normal(p, r.nearObject);
+      if (std::isnan(n.x)) n = tracer_.normal(p, r.nearObject);
       if (glm::length(n) == 0.0) n = -ray.dir;
       // Shade the surface the ray passed by, not the empty point beside it
       // (whose shadow ray would start inside the fuzzy band): step back onto

@@ -170,9 +170,11 @@ bool inDomain(const Vec3& c, const Grid& g) {
 
 double ReconstructedField::value(const Vec3& c) const {
   if (!inDomain(c, volume_->grid())) return outside_;
-  double crease;
-  if (crease_ && crease_->find(c, &crease, nullptr)) return crease;
   const Vec3 f = glm::floor(c);
+  double crease;
+  if (crease_ && crease_->findInCell(std::int64_t(f.x), std::int64_t(f.y), std::int64_t(f.z), c,
+                                     &crease, nullptr))
+    return crease;
   double w[3][4], dw[3][4];
   const bool cr = kind_ == Reconstruction::Distance;
   const std::vector<float>& cf = cr ? samples_ : coef_;
@@ -199,7 +201,9 @@ Vec3 ReconstructedField::gradient(const Vec3& c) const {
   const Vec3 f = glm::floor(c);
   double crease;
   Vec3 creaseGradient;
-  if (crease_ && crease_->find(c, &crease, &creaseGradient)) return creaseGradient;
+  if (crease_ && crease_->findInCell(std::int64_t(f.x), std::int64_t(f.y), std::int64_t(f.z), c,
+                                     &crease, &creaseGradient))
+    return creaseGradient;
   if (kind_ == Reconstruction::Distance && fitNormals_) {
     // 8-bit rounding: the robust plane through the 5^3 voxels around c
     // (robust_gradient.h); the padding (3 a side) holds its reach.
@@ -244,8 +248,13 @@ double ReconstructedField::density(const Vec3& ijk) const {
   return kind_ == Reconstruction::Distance ? profileAt(-v) : v;
 }
 
-double ReconstructedField::trilinearRaw(const Vec3& c) const {
-  if (!inDomain(c, volume_->grid())) return outside_;
+double ReconstructedField::marchDensity(const Vec3& c, bool creases) const {
+  // H decreasing and the trilinear distance at least its smallest corner: the
+  // result never exceeds the cell's largest voxel density (the skip grid's
+  // bound), except in a crease cell.
+  if (!inDomain(c, volume_->grid())) return profileAt(-outside_);
+  // Most samples of a render come here: the floor is taken once for the
+  // trilinear distance and the crease cell alike.
   const Vec3 f = glm::floor(c);
   const auto i = static_cast<std::int64_t>(f.x), j = static_cast<std::int64_t>(f.y),
              k = static_cast<std::int64_t>(f.z);
@@ -256,19 +265,13 @@ double ReconstructedField::trilinearRaw(const Vec3& c) const {
   const double x01 = p[sz] + u * (p[sz + 1] - p[sz]),
                x11 = p[sz + sy] + u * (p[sz + sy + 1] - p[sz + sy]);
   const double y0 = x00 + v * (x10 - x00), y1 = x01 + v * (x11 - x01);
-  return y0 + w * (y1 - y0);
-}
-
-double ReconstructedField::marchDensity(const Vec3& ijk, bool creases) const {
-  // H decreasing and the trilinear distance at least its smallest corner: the
-  // result never exceeds the cell's largest voxel density (the skip grid's bound).
+  const double t = y0 + w * (y1 - y0);
   // The crease model only near the surface: a crease cell has a corner
   // within 0.9 voxel of it, and its envelope departs from the trilinear
   // distance by a few tenths; 1.5 voxels out, a sample is no crossing, and as
   // a near miss it covers nothing (most march samples are there).
-  const double t = trilinearRaw(ijk);
   double crease;
-  if (creases && crease_ && std::abs(t) < 1.5 && crease_->find(ijk, &crease, nullptr))
+  if (creases && crease_ && std::abs(t) < 1.5 && crease_->findInCell(i, j, k, c, &crease, nullptr))
     return profileAt(-crease);
   return profileAt(-t);
 }

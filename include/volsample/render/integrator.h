@@ -43,9 +43,10 @@ class Integrator {
   Vec3 shade(const Vec3& p, const Vec3& n, int object, const Ray& ray, double t, int depth,
              const Footprint& fp, TraceCounters& c) const;
   /// The near miss's alpha: its closeness ratio, or with coverage the pixel share
-  /// of an edge at distance `sd` (bandDistance) from the ray.
+  /// of an edge at distance `sd` (bandDistance) from the ray. With coverage
+  /// it also sets *normal to the tracer's normal at the near miss.
   double nearAlpha(const Ray& ray, const TraceResult& r, double sd, const Footprint& fp,
-                   bool primary) const;
+                   bool primary, Vec3* normal) const;
   /// Distance (world units) from the threshold surface of `object` to where
   /// its density is `density`, by the inverted profile (needs discrete_ and inverse_).
   double bandDistance(int object, double density) const;

@@ -28,7 +28,9 @@
 // field stands for (H(-value) for distance). marchDensity(ijk) (distance only)
 // is H of the trilinear distance, a cheap stand-in for density() whose value
 // never exceeds the cell's largest voxel density, so the skip grid's bricks
-// stay valid; the tracer marches on it (on the trilinear density for cubic)
+// stay valid (in crease cells it is H of the envelope, which can exceed them,
+// as value() can near an edge: the tracer's bricks allow for it,
+// discrete_tracer.cpp); the tracer marches on it (on the trilinear density for cubic)
 // and refines each crossing on value(). gradient(ijk) is d value / d index:
 // the interpolant's own for float32 voxels; for uint16 the distance's B-spline
 // approximant's, which averages the rounding; for uint8 (rounding 256 times
@@ -88,7 +90,6 @@ class ReconstructedField {
   // Padded float arrays: index i of the volume is i + kPad here.
   static constexpr int kPad = 3;
   float raw(const std::vector<float>& a, std::int64_t i, std::int64_t j, std::int64_t k) const;
-  double trilinearRaw(const Vec3& ijk) const;
   double profileAt(double s) const { return (*H_)(s); }
   CreaseParams creaseParams(DType dtype) const;
 

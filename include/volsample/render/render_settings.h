@@ -46,7 +46,7 @@ struct RenderSettings {
   TracerKind tracer = TracerKind::Discrete;
   int spp = 1;             // analytic tracer: samples per pixel (a square: 1, 4, 9, ...)
   bool skipEmpty = true;   // empty-space skipping (skip_grid.h); off = plain stepping
-  int brickSize = 8;       // skip grid brick, voxels
+  int brickSize = 4;       // skip grid brick, voxels (4: fewest samples for the DDA steps it adds)
   Vec3 ambientLight{1.0};  // ambient term = material.ambient * colour * ambientLight
   int threads = 0;         // 0 = all cores
   nlohmann::json modeKeys = nlohmann::json::object();  // keys owned by the mode

@@ -9,7 +9,7 @@
 // reaches the threshold. traverse() walks the bricks a ray crosses in order
 // with the 3D DDA of Amanatides & Woo (1987), in world-ray parameter t.
 //
-// Memory: 8 bytes per brick (2 floats): 1/64 byte per voxel at B = 8.
+// Memory: 8 bytes per brick (2 floats): 1/8 byte per voxel at B = 4.
 #pragma once
 
 #include <algorithm>
@@ -27,7 +27,7 @@ namespace vs {
 class SkipGrid {
  public:
   /// Builds the min/max bricks (oneTBB over brick slabs); B >= 2.
-  explicit SkipGrid(const VolumeSampler& sampler, int brickSize = 8);
+  explicit SkipGrid(const VolumeSampler& sampler, int brickSize = 4);
 
   int brickSize() const { return B_; }
   const std::array<std::int64_t, 3>& dims() const { return nb_; }

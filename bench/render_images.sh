@@ -30,7 +30,7 @@ for fig in figure5-sphere-disk-cone figure6-soft-shadows; do
   # The conventional ray tracer: exact intersections, one ray per pixel (jagged).
   "$v" render "$root/examples/$fig.json" -o "$img/$n-analytic.png" $size --tracer analytic
 done
-# Figs. 9 and 10 and issue 21: error images of the accuracy study (sphere, cube, cylinder),
+# Figs. 9 and 10 and issue 21: error images of the accuracy study (sphere, cube, cylinder, notch),
 # trilinear against distance and creases.
 tmp=$(mktemp -d)
 "$v" accuracy --reconstruction trilinear distance creases --normals central bspline --image-dir "$tmp" \
@@ -41,7 +41,8 @@ for f in sphere-surface-uint8-trilinear-trilinear-central sphere-normal-uint8-tr
   sphere-normal-float32-distance cube-surface-float32-trilinear-trilinear-bspline \
   cube-surface-float32-distance cube-surface-uint8-distance cube-surface-float32-creases \
   cube-surface-uint8-creases cylinder-surface-float32-distance cylinder-surface-uint8-distance \
-  cylinder-surface-float32-creases cylinder-surface-uint8-creases; do
+  cylinder-surface-float32-creases cylinder-surface-uint8-creases notch-surface-float32-distance \
+  notch-surface-float32-creases notch-surface-uint8-creases; do
   cp "$tmp/$f.png" "$img/accuracy-${f/-trilinear-trilinear/-trilinear}.png"
 done
 rm -rf "$tmp"

@@ -157,6 +157,7 @@ int runAccuracy(const AccuracyArgs& a) {
   const bool sphere = all || a.study == "sphere" || a.study == "both";
   const bool cube = all || a.study == "cube" || a.study == "both";
   const bool cylinder = all || a.study == "cylinder";
+  const bool notch = all || a.study == "notch";
   auto tagOf = [](const std::string& dt, const std::string& rec, const std::string& hit,
                   const std::string& nm) {
     return rec == "trilinear" ? fmt::format("{}-{}-{}-{}", dt, rec, hit, nm)
@@ -219,6 +220,12 @@ int runAccuracy(const AccuracyArgs& a) {
                            "are curved creases)",
                            a.cylinderRadius, a.cylinderHeight),
                &vs::cylinderAccuracy);
+  if (notch)
+    solidTable("notch",
+               fmt::format("Cube, side {:g} voxels, as above, minus the octant facing the camera "
+                           "(a CSG difference: three concave edges and a concave corner)",
+                           a.cubeSide),
+               &vs::notchAccuracy);
   return 0;
 }
 
@@ -233,8 +240,9 @@ Subcommand addAccuracyCommand(CLI::App& app) {
   c->add_option("--dtype", a->dtypes, "Voxel types to study. Default: uint8 float32")
       ->check(CLI::IsMember(dtypeNames()));
   c->add_option("--study", a->study,
-                "sphere, cube, cylinder, both (sphere and cube) or all. Default: all")
-      ->check(CLI::IsMember({"sphere", "cube", "cylinder", "both", "all"}));
+                "sphere, cube, cylinder, notch (the cube minus an octant), both (sphere and cube) "
+                "or all. Default: all")
+      ->check(CLI::IsMember({"sphere", "cube", "cylinder", "notch", "both", "all"}));
   c->add_option("--reconstruction", a->reconstructions,
                 "Reconstructions (render --reconstruction). Default: every one (with "
                 "--antialias: the scene's)")
@@ -280,7 +288,8 @@ Subcommand addAccuracyCommand(CLI::App& app) {
       ->check(CLI::Range(4, 4096));
   c->add_option("--image-dir", a->imageDir,
                 "Write the error images here: sphere-surface-*.png, sphere-normal-*.png, "
-                "cube-surface-*.png, cube-normal-*.png, cylinder-*.png (green below 0.005 voxel / "
+                "cube-surface-*.png, cube-normal-*.png, cylinder-*.png, notch-*.png (green below "
+                "0.005 voxel / "
                 "0.05°, yellow "
                 "below 0.01 / 0.3°, red below 0.1 / 1°, magenta above; blue a false hit, white a "
                 "false miss)");

@@ -13,6 +13,7 @@
 #include "volsample/render/camera.h"
 #include "volsample/render/discrete_tracer.h"
 #include "volsample/shapes/box.h"
+#include "volsample/shapes/csg.h"
 #include "volsample/shapes/cylinder.h"
 #include "volsample/shapes/sphere.h"
 #include "volsample/shapes/transformed.h"
@@ -316,6 +317,63 @@ AccuracyReport cylinderAccuracy(const AccuracyOptions& o) {
     if (std::abs(z) - hh > rho - r) return z > 0.0 ? axis : -axis;
     const Vec3 w = p - o.center;
     return glm::normalize(w - z * axis);
+  };
+  return solidAccuracy(o, solid);
+}
+
+AccuracyReport notchAccuracy(const AccuracyOptions& o) {
+  // The cube of cubeAccuracy minus the octant nearest the camera (a CSG
+  // difference of two boxes): three concave edges meet at a concave corner
+  // in its centre, beside the cube's convex ones. In the cube's frame,
+  // flipped per axis (s) so the notch is q > 0: the solid's faces lie on the
+  // planes |q_a| = h and, where they bound the notch, q_a = 0.
+  const double h = 0.5 * o.cubeSide;
+  const Mat3 rot = rotationFromAxisAngle(o.cubeAxis, o.cubeAngleDeg);
+  const Mat3 toLocal = glm::transpose(rot);
+  const Vec3 towardsEye = toLocal * -glm::normalize(o.viewDir);
+  Vec3 s;
+  for (int a = 0; a < 3; ++a) s[a] = towardsEye[a] >= 0.0 ? 1.0 : -1.0;
+  // The notch box reaches past the cube, so only its faces inside it count.
+  const double m = 0.5 * (h + 4.0);
+  auto cube = std::make_shared<Box>(o.center, Vec3(h), rot);
+  auto notch = std::make_shared<Box>(o.center + rot * (s * m), Vec3(m), rot);
+  auto solidShape =
+      std::make_shared<CsgShape>(CsgOp::Difference, std::vector<ShapePtr>{cube, notch});
+  SolidStudyShape solid;
+  solid.shape = solidShape;
+  solid.type = "difference";
+  solid.extent = h * std::sqrt(3.0);
+  solid.chord = [solidShape](const Ray& ray, double& tIn, double& tOut) {
+    IntervalList in;
+    solidShape->rayIntervals(ray.origin, ray.dir, std::numeric_limits<double>::infinity(), in);
+    tIn = 0.0, tOut = -1.0;
+    if (!in.empty()) tIn = std::max(0.0, in.front().t0), tOut = in.front().t1;
+  };
+  // The face planes' distances from p: |q_a| = h (outward +-a), q_a = 0 (outward +a).
+  auto planes = [=](const Vec3& p, double(&d)[6], Vec3(&n)[6]) {
+    const Vec3 q = s * (toLocal * (p - o.center));
+    for (int a = 0; a < 3; ++a) {
+      Vec3 e(0.0);
+      e[a] = s[a];
+      d[a] = h - std::abs(q[a]);
+      n[a] = rot * (q[a] >= 0.0 ? e : -e);
+      d[3 + a] = std::abs(q[a]);
+      n[3 + a] = rot * e;
+    }
+  };
+  // Near an edge: within 2 voxels of two face planes (also where one of
+  // them bounds no face there: a stricter split, never a laxer one).
+  solid.nearEdge = [=](const Vec3& p) {
+    double d[6];
+    Vec3 n[6];
+    planes(p, d, n);
+    return std::count_if(d, d + 6, [](double x) { return x < 2.0; }) >= 2;
+  };
+  solid.faceNormal = [=](const Vec3& p) {
+    double d[6];
+    Vec3 n[6];
+    planes(p, d, n);
+    return n[std::min_element(d, d + 6) - d];
   };
   return solidAccuracy(o, solid);
 }

@@ -14,8 +14,13 @@ namespace vs {
 namespace {
 // Patches whose normals are within about 18 degrees are of one face.
 constexpr double kSameFace = 0.95;
-// A cell's envelope has at most this many patches (envelopeOf).
+// A cell's envelope has at most this many patches (envelopeOf); a mixed
+// corner's (a face against an edge) at most kMaxMixedPatches.
 constexpr std::size_t kMaxPatches = 16;
+constexpr std::size_t kMaxMixedPatches = 8;
+bool sameFace(const Vec3& a, const Vec3& b) {
+  return glm::dot(a, b) > kSameFace * glm::length(a) * glm::length(b);
+}
 }  // namespace
 
 namespace crease_detail {
@@ -371,7 +376,7 @@ const CreaseModel::Entry& CreaseModel::entry(std::int64_t key, Entry* scratch) c
       key,
       [&](std::int64_t) {
         Entry e;
-        e.has = cellEnvelope(key, &e.lower, &e.patches);
+        e.has = cellEnvelope(key, &e.lower, &e.split, &e.patches);
         const auto [ci, cj, ck] = cellOf(key);
         e.centre = Vec3(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
         return e;
@@ -379,7 +384,8 @@ const CreaseModel::Entry& CreaseModel::entry(std::int64_t key, Entry* scratch) c
       scratch);
 }
 
-bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, std::vector<Patch>* out) const {
+bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, int* split,
+                               std::vector<Patch>* out) const {
   const Field& f = field_;
   const CreaseParams& p = params_;
   const auto [ci, cj, ck] = cellOf(key);
@@ -405,19 +411,86 @@ bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, std::vector<Pat
   const bool lower = kinkSum < 0.0;
   // The patches of the 4^3 (of the 6^3 where those do not make a
   // consistent envelope: a corner), merged where they agree.
+  std::vector<Patch> means[2];
+  *lowerOut = lower, *split = -1;
   for (int reach = 1; reach <= 2; ++reach) {
     out->clear();
-    if (envelopeOf(v6, ci, cj, ck, lower, reach, out)) {
-      *lowerOut = lower;
-      return true;
-    }
+    if (envelopeOf(v6, ci, cj, ck, lower, reach, out, &means[reach - 1])) return true;
   }
+  // Mixed corners only where neither makes an envelope of one kind.
+  for (const std::vector<Patch>& m : means)
+    if (mixedCorner(v6, m, out, lowerOut, split)) return true;
   return false;
 }
 
+// A corner where a face cuts an edge of the other convexity (a CSG cut
+// through a convex edge, a notch's concave edge ending on a face): one
+// patch against the envelope of the others.
+bool CreaseModel::mixedCorner(const double (&v6)[6][6][6], const std::vector<Patch>& means,
+                              std::vector<Patch>* out, bool* lowerOut, int* split) const {
+  if (means.size() < 3 || means.size() > kMaxMixedPatches) return false;
+  for (const double sign : {1.0, -1.0})
+    for (std::size_t q = 0; q < means.size(); ++q)
+      if (mixedCornerFits(v6, means, q, sign)) {
+        *out = means;
+        *lowerOut = sign > 0.0;
+        *split = int(q);
+        return true;
+      }
+  return false;
+}
+
+// Whether min(q_split, max of the others) (the patches mirrored by sign: a
+// face cutting a concave edge; sign -1 mirrors max(q_split, min of the
+// others), a face filling a convex one) reproduces the 4^3 of v6 where
+// such a corner's distance is that expression: everywhere but behind the
+// inner edge (inside both of its faces the distance to it is larger) and
+// past the cutting face (where the nearest point of the solid is an edge).
+bool CreaseModel::mixedCornerFits(const double (&v6)[6][6][6], const std::vector<Patch>& patches,
+                                  std::size_t split, double sign) const {
+  const CreaseParams& p = params_;
+  const Vec3 gs = patches[split].g;
+  // The inner edge needs two faces, neither the cutting one.
+  bool edge = false;
+  for (std::size_t a = 0; a < patches.size() && !edge; ++a)
+    for (std::size_t b = a + 1; b < patches.size() && !edge; ++b)
+      edge = a != split && b != split && !sameFace(patches[a].g, patches[b].g) &&
+             !sameFace(patches[a].g, gs) && !sameFace(patches[b].g, gs);
+  if (!edge) return false;
+  for (int k = 1; k < 5; ++k)
+    for (int j = 1; j < 5; ++j)
+      for (int i = 1; i < 5; ++i) {
+        const double v = v6[k][j][i];
+        if (std::isnan(v)) continue;
+        const Vec3 o(i - 2.5, j - 2.5, k - 2.5);
+        const double w = sign * v, a = sign * patches[split].at(o);
+        double inner = -1e9;
+        bool behind = false;  // inside two faces of the inner edge
+        for (std::size_t q = 0; q < patches.size(); ++q) {
+          if (q == split) continue;
+          const double e = sign * patches[q].at(o);
+          if (e > 0.0)
+            for (std::size_t r = 0; r < q && !behind; ++r)
+              behind = r != split && sign * patches[r].at(o) > 0.0 &&
+                       !sameFace(patches[q].g, patches[r].g);
+          inner = std::max(inner, e);
+        }
+        const double env = std::min(a, inner);
+        bool ok;
+        if (a < 0.0)
+          ok = w <= p.envTol && env < p.envTol;  // past the cutting face: outside
+        else if (behind && w > 0.0)
+          ok = env <= w + p.envTol;  // an underestimate there
+        else
+          ok = std::abs(env - w) <= p.envTol;
+        if (!ok) return false;
+      }
+  return true;
+}
+
 bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::int64_t cj,
-                             std::int64_t ck, bool lower, int reach,
-                             std::vector<Patch>* out) const {
+                             std::int64_t ck, bool lower, int reach, std::vector<Patch>* out,
+                             std::vector<Patch>* means) const {
   const CreaseParams& p = params_;
   const Vec3 centre(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
   // Each voxel's patch moved to the cell's centre; patches that agree there
@@ -461,10 +534,12 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
       }
   // Those that keep to the envelope's side at every voxel of the 4^3.
   std::vector<Patch>& patches = *out;
+  means->clear();
   for (const Merged& m : merged) {
     Patch pl = m.sum;
     pl.a /= double(m.n), pl.g /= double(m.n);
     for (int q = 0; q < 6; ++q) pl.h[q] /= double(m.n);
+    means->push_back(pl);
     bool keeps = true;
     for (int k = 1; k < 5 && keeps; ++k)
       for (int j = 1; j < 5 && keeps; ++j)
@@ -476,7 +551,13 @@ bool CreaseModel::envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::
         }
     if (keeps) patches.push_back(pl);
   }
-  if (patches.size() < 2 || patches.size() > kMaxPatches) return false;
+  return patches.size() >= 2 && patches.size() <= kMaxPatches &&
+         pureEnvelopeFits(v6, patches, lower);
+}
+
+bool CreaseModel::pureEnvelopeFits(const double (&v6)[6][6][6], const std::vector<Patch>& patches,
+                                   bool lower) const {
+  const CreaseParams& p = params_;
   // The envelope is exact on the solid's side of the surface (inside a
   // convex solid the distance is the largest of its faces'), and on the
   // other side it must stay there: a patch that no voxel gave (a face of a
@@ -509,6 +590,22 @@ bool CreaseModel::envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec
   // mirrored (sign = -1) the concave case is the convex one.
   const double sign = e.lower ? 1.0 : -1.0;
   const Vec3 o = c - e.centre;
+  if (e.split >= 0) {
+    // A mixed corner: min(cutting face, max of the others), mirrored.
+    const std::size_t s = std::size_t(e.split);
+    double inner = -std::numeric_limits<double>::infinity();
+    std::size_t innerAt = s;
+    for (std::size_t q = 0; q < e.patches.size(); ++q) {
+      if (q == s) continue;
+      const double v = sign * e.patches[q].at(o);
+      if (v > inner) inner = v, innerAt = q;
+    }
+    const double a = sign * e.patches[s].at(o);
+    const std::size_t at = a <= inner ? s : innerAt;
+    *value = a <= inner ? sign * a : sign * inner;
+    if (gradient) *gradient = e.patches[at].gradient(o);
+    return true;
+  }
   double values[kMaxPatches];  // each patch's, mirrored
   double v1 = std::numeric_limits<double>::infinity(), v2 = v1;
   std::size_t first = 0;

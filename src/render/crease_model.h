@@ -32,8 +32,13 @@
 // more than `envTol` dropped, and the envelope is kept if it reproduces the
 // solid's side of the voxels and stays on the empty side elsewhere: the
 // minimum of the patches where the kink is concave in v (a convex edge), else
-// the maximum (a concave edge). A cell without one (fewer than 2 or more than
-// 16 patches, inconsistent) keeps the Catmull-Rom field.
+// the maximum (a concave edge). (5) Where neither fits, a corner where a face
+// cuts an edge of the other kind (a concave edge ending on a face: a CSG
+// notch): one merged patch against the envelope of the others, min(face,
+// max of the others) or max(face, min of the others), kept if it reproduces
+// the 4^3 where such a corner's distance is that expression (3 to 8
+// patches). A cell without one (fewer than 2 or more than 16 patches,
+// inconsistent) keeps the Catmull-Rom field.
 //
 // Contract. find(c) gives, at a fractional index c whose cell has an
 // envelope, the distance field there and its gradient (d v / d index): on the
@@ -221,6 +226,9 @@ class CreaseModel {
   struct Entry {
     bool has = false;
     bool lower = false;  // the minimum of the patches (a convex solid), else the maximum
+    // A mixed corner: patches[split] against the others, min(split, max of
+    // the others) when lower, else max(split, min of the others); -1: none.
+    int split = -1;
     Vec3 centre{0.0};
     std::vector<Patch> patches;
   };
@@ -237,9 +245,16 @@ class CreaseModel {
   // the same).
   const Entry& entry(std::int64_t key, Entry* scratch) const;
   bool envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec3* gradient) const;
-  bool cellEnvelope(std::int64_t key, bool* lower, std::vector<Patch>* patches) const;
+  bool cellEnvelope(std::int64_t key, bool* lower, int* split, std::vector<Patch>* patches) const;
   bool envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::int64_t cj, std::int64_t ck,
-                  bool lower, int reach, std::vector<Patch>* patches) const;
+                  bool lower, int reach, std::vector<Patch>* patches,
+                  std::vector<Patch>* means) const;
+  bool mixedCorner(const double (&v6)[6][6][6], const std::vector<Patch>& means,
+                   std::vector<Patch>* out, bool* lower, int* split) const;
+  bool pureEnvelopeFits(const double (&v6)[6][6][6], const std::vector<Patch>& patches,
+                        bool lower) const;
+  bool mixedCornerFits(const double (&v6)[6][6][6], const std::vector<Patch>& patches,
+                       std::size_t split, double sign) const;
   crease_detail::Fit fit(std::int64_t i, std::int64_t j, std::int64_t k) const;
 
   crease_detail::Field field_;  // borrows the reconstruction's distances

@@ -92,6 +92,12 @@ AccuracyReport cubeAccuracy(const AccuracyOptions& options);
 /// The cube study's statistics on the capped cylinder: hits near a rim are
 /// those within 2 voxels of a cap plane and of the side.
 AccuracyReport cylinderAccuracy(const AccuracyOptions& options);
+/// The cube study's statistics on the cube minus the octant facing the
+/// camera (a CSG difference): its three concave edges and concave corner
+/// beside the convex ones. Hits near an edge are those within 2 voxels of two
+/// face planes; a false miss's depth is the deepest point of its first chord
+/// found by a ternary search (a lower bound where the chord is not convex).
+AccuracyReport notchAccuracy(const AccuracyOptions& options);
 
 /// Silhouette error of one single-ray antialiasing mode against the
 /// supersampled analytic reference, over the edge pixels (those whose 3x3

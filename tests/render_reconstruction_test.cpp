@@ -228,16 +228,16 @@ TEST(Accuracy, ConcaveEdgesOfACsgCutAreTraced) {
   // The cube minus its octant facing the camera: three concave edges, a
   // concave corner, and three corners where a concave edge ends on a face
   // (a face against the other faces' envelope). Without that mixed form the
-  // p99 of the hits was 0.027 (uint8) and 0.021 (float32), near the edges
-  // 0.067.
+  // hits near those corners were 0.22-0.24 voxel off, and the p99 near the
+  // edges 0.067; with it, all within issue 21's 0.1.
   for (DType dtype : {DType::UInt8, DType::Float32}) {
     AccuracyOptions o = issueStudy(dtype);
     o.width = 256;
     o.reconstruction = Reconstruction::Creases;
     const AccuracyReport c = notchAccuracy(o);
     EXPECT_GT(c.edgeSurface.count, 4000u);
-    EXPECT_LT(c.surface.p99, 0.02) << dtypeName(dtype);
-    EXPECT_LT(c.edgeSurface.p99, 0.06) << dtypeName(dtype);
+    EXPECT_LT(c.surface.max, 0.1) << dtypeName(dtype);
+    EXPECT_LT(c.edgeSurface.p99, 0.03) << dtypeName(dtype);
     EXPECT_EQ(c.falseHits, 0u) << dtypeName(dtype);
     EXPECT_LT(c.falseMisses ? c.falseMissDepth.max : 0.0, 0.1) << dtypeName(dtype);
     o.reconstruction = Reconstruction::Distance;

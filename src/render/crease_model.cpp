@@ -18,6 +18,8 @@ constexpr double kSameFace = 0.95;
 // corner's (a face against an edge) at most kMaxMixedPatches.
 constexpr std::size_t kMaxPatches = 16;
 constexpr std::size_t kMaxMixedPatches = 8;
+// A mixed corner's three faces are more than about 37 degrees apart.
+constexpr double kCornerFaces = 0.8;
 bool sameFace(const Vec3& a, const Vec3& b) {
   return glm::dot(a, b) > kSameFace * glm::length(a) * glm::length(b);
 }
@@ -428,11 +430,29 @@ bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, int* split,
 // patch against the envelope of the others.
 bool CreaseModel::mixedCorner(const double (&v6)[6][6][6], const std::vector<Patch>& means,
                               std::vector<Patch>* out, bool* lowerOut, int* split) const {
-  if (means.size() < 3 || means.size() > kMaxMixedPatches) return false;
+  // One patch per face (patches within 18 degrees): the one that reproduces
+  // most voxels of the 4^3 (near a corner a face's voxels are few, and the
+  // rounded distance around the edges adds patches of their own).
+  std::vector<Patch> faces;
+  std::vector<int> support;
+  for (const Patch& pl : means) {
+    int n = 0;
+    for (int k = 1; k < 5; ++k)
+      for (int j = 1; j < 5; ++j)
+        for (int i = 1; i < 5; ++i)
+          n += std::abs(pl.at(Vec3(i - 2.5, j - 2.5, k - 2.5)) - v6[k][j][i]) <= params_.envTol;
+    std::size_t f = 0;
+    while (f < faces.size() && !sameFace(faces[f].g, pl.g)) ++f;
+    if (f == faces.size())
+      faces.push_back(pl), support.push_back(n);
+    else if (n > support[f])
+      faces[f] = pl, support[f] = n;
+  }
+  if (faces.size() < 3 || faces.size() > kMaxMixedPatches) return false;
   for (const double sign : {1.0, -1.0})
-    for (std::size_t q = 0; q < means.size(); ++q)
-      if (mixedCornerFits(v6, means, q, sign)) {
-        *out = means;
+    for (std::size_t q = 0; q < faces.size(); ++q)
+      if (mixedCornerFits(v6, faces, q, sign)) {
+        *out = faces;
         *lowerOut = sign > 0.0;
         *split = int(q);
         return true;
@@ -450,12 +470,17 @@ bool CreaseModel::mixedCornerFits(const double (&v6)[6][6][6], const std::vector
                                   std::size_t split, double sign) const {
   const CreaseParams& p = params_;
   const Vec3 gs = patches[split].g;
-  // The inner edge needs two faces, neither the cutting one.
+  // The inner edge needs two faces, neither the cutting one, all three
+  // clearly apart (a smooth, strongly curved surface is no corner, though
+  // three of its patches may bound a 4^3 closely).
+  auto apart = [](const Vec3& a, const Vec3& b) {
+    return glm::dot(a, b) < kCornerFaces * glm::length(a) * glm::length(b);
+  };
   bool edge = false;
   for (std::size_t a = 0; a < patches.size() && !edge; ++a)
     for (std::size_t b = a + 1; b < patches.size() && !edge; ++b)
-      edge = a != split && b != split && !sameFace(patches[a].g, patches[b].g) &&
-             !sameFace(patches[a].g, gs) && !sameFace(patches[b].g, gs);
+      edge = a != split && b != split && apart(patches[a].g, patches[b].g) &&
+             apart(patches[a].g, gs) && apart(patches[b].g, gs);
   if (!edge) return false;
   for (int k = 1; k < 5; ++k)
     for (int j = 1; j < 5; ++j)

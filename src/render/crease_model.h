@@ -34,10 +34,11 @@
 // minimum of the patches where the kink is concave in v (a convex edge), else
 // the maximum (a concave edge). (5) Where neither fits, a corner where a face
 // cuts an edge of the other kind (a concave edge ending on a face: a CSG
-// notch): one merged patch against the envelope of the others, min(face,
-// max of the others) or max(face, min of the others), kept if it reproduces
-// the 4^3 where such a corner's distance is that expression (3 to 8
-// patches). A cell without one (fewer than 2 or more than 16 patches,
+// notch): one face's patch against the envelope of the others, min(face,
+// max of the others) or max(face, min of the others), from one merged patch
+// per face (the one reproducing most voxels; 3 to 8 faces, 3 of them over
+// 37 degrees apart), kept if it reproduces the 4^3 where such a corner's
+// distance is that expression. A cell without one (fewer than 2 or more than 16 patches,
 // inconsistent) keeps the Catmull-Rom field.
 //
 // Contract. find(c) gives, at a fractional index c whose cell has an

@@ -164,6 +164,39 @@ TEST(Render, AntialiasModesAgainstASupersampledAnalyticReference) {
   EXPECT_NEAR(err[Antialias::Off].first, jagged.first, 0.1) << "off is as jagged as 1 spp";
 }
 
+// A box whose top face looks at the camera: its silhouette is a sharp edge
+// whose near face faces the camera (as the cone's base rim in Figure 5).
+const char* kFaceOnBoxScene = R"({
+  "grid": { "dims": [48, 48, 48] },
+  "objects": [
+    { "type": "box", "center": [24.3, 23.8, 22.6], "size": [26, 20, 14], "rotate": [8, -6, 23],
+      "material": {"color": [1, 1, 1]} } ],
+  "camera": { "type": "orthographic", "eye": [24, 24, 70], "look_at": [24, 24, 24], "up": [0, 1, 0],
+              "width": 40 },
+  "render": { "width": 64, "height": 64, "shading": "flat" }
+})";
+
+TEST(Render, CoverageAntialiasesSharpSilhouettesWithTheCreaseModel) {
+  // The crease model draws the box's edges sharp; coverage then takes each
+  // silhouette pixel's share from the edge itself: outside from the field's
+  // peak beside the edge (the samples' parabola misses its kink), inside from
+  // the ray's distance to the edge (the hit's normal faces the camera, and the
+  // chord's depth says nothing of the pixel). Edge RMSE: 0.150 with
+  // antialiasing off; coverage 0.066 before, 0.038 now.
+  auto r = prepare(kFaceOnBoxScene, DType::UInt8);
+  r->in.settings.tracer = TracerKind::Analytic;
+  r->in.settings.spp = 64;
+  const RenderOutput ref = render(r->in);
+  r->in.settings.tracer = TracerKind::Discrete;
+  r->in.settings.reconstruction = Reconstruction::Creases;
+  r->in.settings.antialias = Antialias::Off;
+  const auto off = edgeError(render(r->in), ref);
+  r->in.settings.antialias = Antialias::Coverage;
+  const auto coverage = edgeError(render(r->in), ref);
+  EXPECT_LT(coverage.first, 0.35 * off.first);
+  EXPECT_LT(std::abs(coverage.second), 0.05) << "nearly unbiased";
+}
+
 TEST(Render, BitIdenticalForAnyThreadCount) {
   auto r = prepare(kMirrorScene);
   r->in.settings.antialias = Antialias::Coverage;

@@ -607,6 +607,48 @@ bool CreaseModel::pureEnvelopeFits(const double (&v6)[6][6][6], const std::vecto
   return true;
 }
 
+bool CreaseModel::edgeAt(const Vec3& c, Vec3* point, Vec3* direction) const {
+  const double fx = std::floor(c.x), fy = std::floor(c.y), fz = std::floor(c.z);
+  if (!(fx >= -1.0 && fy >= -1.0 && fz >= -1.0 && fx <= double(dims_[0]) &&
+        fy <= double(dims_[1]) && fz <= double(dims_[2])))
+    return false;
+  const std::int64_t key = cellKey(std::int64_t(fx), std::int64_t(fy), std::int64_t(fz));
+  if (!cells_.has(key)) return false;
+  Entry scratch;
+  const Entry& e = entry(key, &scratch);
+  if (!e.has || e.split >= 0) return false;
+  // The patch that attains the envelope (mirrored: the smallest) and the
+  // smallest of another face, as in envelopeAt.
+  const double sign = e.lower ? 1.0 : -1.0;
+  const Vec3 o = c - e.centre;
+  std::size_t first = 0;
+  double v1 = std::numeric_limits<double>::infinity();
+  for (std::size_t q = 0; q < e.patches.size(); ++q) {
+    const double v = sign * e.patches[q].at(o);
+    if (v < v1) v1 = v, first = q;
+  }
+  const Vec3 g1 = e.patches[first].gradient(o);
+  double v2 = std::numeric_limits<double>::infinity();
+  Vec3 g2(0.0);
+  for (std::size_t q = 0; q < e.patches.size(); ++q) {
+    const Vec3 g = e.patches[q].gradient(o);
+    if (q == first || sameFace(g, g1)) continue;
+    const double v = sign * e.patches[q].at(o);
+    if (v < v2) v2 = v, g2 = g;
+  }
+  if (!std::isfinite(v2)) return false;
+  // The planes v_k + g_k . (x - c) = 0 meet on the line through
+  // c + a g1 + b g2 (the point nearest c) along g1 x g2.
+  const double a11 = glm::dot(g1, g1), a12 = glm::dot(g1, g2), a22 = glm::dot(g2, g2);
+  const double det = a11 * a22 - a12 * a12;
+  if (!(det > 1e-9 * a11 * a22)) return false;
+  const double r1 = -sign * v1, r2 = -sign * v2;  // unmirrored plane values, negated
+  const double a = (r1 * a22 - r2 * a12) / det, b = (r2 * a11 - r1 * a12) / det;
+  *point = c + a * g1 + b * g2;
+  *direction = glm::normalize(glm::cross(g1, g2));
+  return true;
+}
+
 bool CreaseModel::envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec3* gradient) const {
   Entry scratch;
   const Entry& e = entry(key, &scratch);

@@ -140,6 +140,19 @@ Vec3 DiscreteTracer::fieldGradient(const Vec3& p, GradientMethod method) const {
   return g.worldGradientFromIndex(field_->gradient(g.indexFromWorld(p)));
 }
 
+bool DiscreteTracer::creaseEdge(const Vec3& p, Vec3* point, Vec3* direction) const {
+  if (!creases_) return false;
+  const Grid& g = sampler_->grid();
+  Vec3 q, d;
+  if (!field_->creaseEdge(g.indexFromWorld(p), &q, &d)) return false;
+  *point = g.worldFromIndex(q);
+  const Vec3 w = g.worldFromIndex(q + d) - *point;
+  const double len = glm::length(w);
+  if (!(len > 0.0)) return false;
+  *direction = w / len;
+  return true;
+}
+
 int DiscreteTracer::owner(const Vec3& p) const {
   if (shapes_.size() <= 1) return 0;
   return objects_.nearest(p, [&](int o) { return shapes_[o]->signedDistance(p); });
@@ -206,6 +219,7 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
   int hitObject = -1;
   // Near misses need every non-zero brick; a plain hit only bricks reaching tauMin.
   const double skipBelow = nearMisses ? 0.0 : std::min(tauMin, skipFloor_);
+  const IndexRay indexRay(sampler_->grid(), ray);
   march(*this, skip_, options_.skipEmpty, ray, tmin, tmax, stepWorld_, skipBelow, counters.samples,
         [&](double t, double D, bool contiguous) {
           if (!contiguous) d1s = d2s = -1, havePrev = false;
@@ -233,10 +247,11 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
           // A peak of the samples below the threshold: the field's own peak
           // between them may cross it (a ray grazing an edge, whose chord
           // through the solid is shorter than a step).
+          double fieldPeakT = -1.0;  // the field's own peak, where searched
           if (distanceMarch_ && contiguous && d2s >= 0.0 && d1s >= d2s && d1s >= D &&
               d1s >= peakFloor_ && d1s < tauMin) {
             double tp;
-            if (peakCrossing(ray, t2s, t, tauMin, &tp, counters)) {
+            if (peakCrossing(ray, t2s, t, tauMin, &tp, counters, &fieldPeakT)) {
               found = peakHit = true;
               hitA = t2s, hitB = tp, hitObject = owner(ray.at(tp));
               return false;
@@ -246,6 +261,14 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
           if (nearMisses && d2s >= 0.0 && d1s > d2s && d1s > D) {
             double tp, dp;
             parabolaPeak(t2s, d2s, t1s, d1s, t, D, &tp, &dp);
+            // Past a sharp edge the density peaks in a kink that no parabola
+            // through samples half a voxel apart reaches: the field's peak,
+            // searched above, is the near miss.
+            if (fieldPeakT >= 0.0) {
+              const double df = field_->density(indexRay.at(fieldPeakT));
+              ++counters.samples;
+              if (df > dp) tp = fieldPeakT, dp = df;
+            }
             const double ratio = std::min(1.0, dp / thresholdAt(ray.at(tp)));
             if (ratio > r.nearRatio) {
               r.nearRatio = ratio, r.nearDensity = dp, r.nearT = tp;
@@ -369,7 +392,7 @@ bool DiscreteTracer::refine(const Ray& ray, double tLo, double tGuess, double ta
 }
 
 bool DiscreteTracer::peakCrossing(const Ray& ray, double a, double b, double tau, double* t,
-                                  TraceCounters& counters) const {
+                                  TraceCounters& counters, double* peakT) const {
   const LevelAlongRay g{*field_, IndexRay(sampler_->grid(), ray), field_->level(tau),
                         counters.samples};
   constexpr double kInvPhi = 0.6180339887498949;
@@ -381,6 +404,7 @@ bool DiscreteTracer::peakCrossing(const Ray& ray, double a, double b, double tau
     else
       b = x2, x2 = x1, g2 = g1, x1 = b - kInvPhi * (b - a), g1 = g(x1);
   }
+  if (peakT) *peakT = g1 >= g2 ? x1 : x2;
   if (g1 < 0.0 && g2 < 0.0) return false;
   *t = g1 >= g2 ? x1 : x2;
   return true;

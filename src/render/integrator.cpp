@@ -119,8 +119,27 @@ Vec3 Integrator::radiance(const Ray& ray, double tmin, bool fromSurface, int dep
       double peak, tExit;
       discrete_->interiorPeak(ray, r.t, &peak, &tExit, c);
       double nx, ny;
-      if (peak < 0.999 && std::isfinite(tExit) && screenEdge(n, primary, &nx, &ny) >= 0.5) {
-        const double sd = bandDistance(r.object, peak);
+      // The edge's direction on screen: the hit's normal, when it lies
+      // across the ray. Where it faces the camera (the near face of a sharp
+      // edge, as the cone's base at its rim) the chord's depth says little
+      // about the pixel: the crease model's edge there does, the ray's
+      // distance from it being the pixel's distance from the silhouette.
+      bool edge = false;
+      double sd = 0.0;
+      if (peak < 0.999 && std::isfinite(tExit)) {
+        edge = screenEdge(n, primary, &nx, &ny) >= 0.5;
+        if (edge) sd = bandDistance(r.object, peak);
+        Vec3 q, e;
+        if (!edge && discrete_->creaseEdge(r.position, &q, &e)) {
+          const Vec3 across = glm::cross(ray.dir, e);
+          const double len = glm::length(across);
+          if (len > 1e-6 && screenEdge(across, primary, &nx, &ny) >= 0.5) {
+            edge = true;
+            sd = -std::abs(glm::dot(q - ray.origin, across)) / len;  // the ray is inside
+          }
+        }
+      }
+      if (edge) {
         const double cov = squareCoverage(sd / fp.at(r.t), nx, ny);
         if (cov < 1.0) {
           const Vec3 behind =

@@ -248,6 +248,10 @@ double ReconstructedField::density(const Vec3& ijk) const {
   return kind_ == Reconstruction::Distance ? profileAt(-v) : v;
 }
 
+bool ReconstructedField::creaseEdge(const Vec3& ijk, Vec3* point, Vec3* direction) const {
+  return crease_ && crease_->edgeAt(ijk, point, direction);
+}
+
 double ReconstructedField::marchDensity(const Vec3& c, bool creases) const {
   // H decreasing and the trilinear distance at least its smallest corner: the
   // result never exceeds the cell's largest voxel density (the skip grid's

@@ -95,6 +95,9 @@ class DiscreteTracer : public Tracer {
   /// The gradient of the traced field at p (dfield/dworld, rising inwards):
   /// the reconstruction's own, or `method`'s estimate of the trilinear field's.
   Vec3 fieldGradient(const Vec3& p, GradientMethod method) const;
+  /// With the crease model: the sharp edge nearest the world point p, as a
+  /// point on it and a unit direction (world); false where there is none.
+  bool creaseEdge(const Vec3& p, Vec3* point, Vec3* direction) const;
   /// The density the ray march reads at a fractional voxel index.
   double marchAt(const Vec3& ijk, bool creases = true) const {
     return distanceMarch_ ? field_->marchDensity(ijk, creases) : sampler_->atIndex(ijk);
@@ -125,9 +128,10 @@ class DiscreteTracer : public Tracer {
   bool refine(const Ray& ray, double tLo, double tGuess, double tau, double* t,
               TraceCounters& counters) const;
   // The reconstruction's maximum along the ray in [a, b] (golden section);
-  // true, with *t its position, when it reaches the level of threshold tau.
+  // true, with *t its position, when it reaches the level of threshold tau;
+  // *peakT (if given) is where the search ended, crossing or not.
   bool peakCrossing(const Ray& ray, double a, double b, double tau, double* t,
-                    TraceCounters& counters) const;
+                    TraceCounters& counters, double* peakT = nullptr) const;
   double peakFloor_ = 2.0;  // the least sample peak that can hide a crossing
   double skipFloor_ = 2.0;  // distance march: bricks below it hold no crossing of the refined field
 };

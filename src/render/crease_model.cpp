@@ -607,7 +607,7 @@ bool CreaseModel::pureEnvelopeFits(const double (&v6)[6][6][6], const std::vecto
   return true;
 }
 
-bool CreaseModel::edgeAt(const Vec3& c, Vec3* point, Vec3* direction) const {
+bool CreaseModel::edgeAt(const Vec3& c, Vec3* point, Vec3* direction, Vec3* faceGradients) const {
   const double fx = std::floor(c.x), fy = std::floor(c.y), fz = std::floor(c.z);
   if (!(fx >= -1.0 && fy >= -1.0 && fz >= -1.0 && fx <= double(dims_[0]) &&
         fy <= double(dims_[1]) && fz <= double(dims_[2])))
@@ -646,6 +646,7 @@ bool CreaseModel::edgeAt(const Vec3& c, Vec3* point, Vec3* direction) const {
   const double a = (r1 * a22 - r2 * a12) / det, b = (r2 * a11 - r1 * a12) / det;
   *point = c + a * g1 + b * g2;
   *direction = glm::normalize(glm::cross(g1, g2));
+  if (faceGradients) faceGradients[0] = g1, faceGradients[1] = g2;
   return true;
 }
 

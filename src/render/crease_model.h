@@ -216,9 +216,10 @@ class CreaseModel {
   }
   /// The sharp edge nearest c in a cell with an envelope: where the tangent
   /// planes at c of the patch that attains the envelope and of the nearest
-  /// patch of another face meet (a point and a direction, index space);
-  /// false elsewhere (no envelope, a mixed corner, parallel faces).
-  bool edgeAt(const Vec3& c, Vec3* point, Vec3* direction) const;
+  /// patch of another face meet (a point and a direction, index space), and
+  /// the two faces' gradients there (d v / d index, if asked for); false
+  /// elsewhere (no envelope, a mixed corner, parallel faces).
+  bool edgeAt(const Vec3& c, Vec3* point, Vec3* direction, Vec3* faceGradients = nullptr) const;
   /// find() for a c whose floor (i, j, k) the caller has, inside [-1, dims].
   bool findInCell(std::int64_t i, std::int64_t j, std::int64_t k, const Vec3& c, double* value,
                   Vec3* gradient) const {

@@ -140,11 +140,20 @@ Vec3 DiscreteTracer::fieldGradient(const Vec3& p, GradientMethod method) const {
   return g.worldGradientFromIndex(field_->gradient(g.indexFromWorld(p)));
 }
 
-bool DiscreteTracer::creaseEdge(const Vec3& p, Vec3* point, Vec3* direction) const {
+bool DiscreteTracer::creaseEdge(const Vec3& p, Vec3* point, Vec3* direction,
+                                Vec3* faceNormals) const {
   if (!creases_) return false;
   const Grid& g = sampler_->grid();
-  Vec3 q, d;
-  if (!field_->creaseEdge(g.indexFromWorld(p), &q, &d)) return false;
+  Vec3 q, d, fg[2];
+  if (!field_->creaseEdge(g.indexFromWorld(p), &q, &d, fg)) return false;
+  if (faceNormals)
+    for (int f = 0; f < 2; ++f) {
+      // The field rises inwards: the outward normal is minus its gradient.
+      const Vec3 n = -g.worldGradientFromIndex(fg[f]);
+      const double len = glm::length(n);
+      if (!(len > 0.0)) return false;
+      faceNormals[f] = n / len;
+    }
   *point = g.worldFromIndex(q);
   const Vec3 w = g.worldFromIndex(q + d) - *point;
   const double len = glm::length(w);
@@ -265,9 +274,16 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
             // through samples half a voxel apart reaches: the field's peak,
             // searched above, is the near miss.
             if (fieldPeakT >= 0.0) {
-              const double df = field_->density(indexRay.at(fieldPeakT));
-              ++counters.samples;
-              if (df > dp) tp = fieldPeakT, dp = df;
+              // Only a peak the distance can reach from the best sample (it
+              // changes by at most the length between them): a crease
+              // cell's envelope may read too near off its solid's side.
+              const Vec3 at = indexRay.at(fieldPeakT), from = indexRay.at(t1s);
+              const double rise = field_->value(at) - field_->value(from);
+              counters.samples += 2;
+              if (rise <= glm::length(at - from) + 0.02) {
+                const double df = field_->density(at);
+                if (df > dp) tp = fieldPeakT, dp = df;
+              }
             }
             const double ratio = std::min(1.0, dp / thresholdAt(ray.at(tp)));
             if (ratio > r.nearRatio) {

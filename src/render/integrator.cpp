@@ -93,10 +93,27 @@ double Integrator::nearAlpha(const Ray& ray, const TraceResult& r, double sd, co
   // too, and a uint8 gradient is a plane fit.
   const double len = glm::length(g);
   *normal = len > 0.0 ? -g / len : Vec3(0.0);
-  // Only an edge seen side-on has its gradient across the ray; otherwise keep
-  // the paper's ratio.
-  if (screenEdge(g, primary, &nx, &ny) < 0.5) return r.nearRatio;
-  return squareCoverage(sd / fp.at(r.nearT), nx, ny);
+  // Only an edge seen side-on has its gradient across the ray; beside a
+  // sharp edge whose near face looks at the camera, the distance to the
+  // edge itself; otherwise keep the paper's ratio.
+  if (screenEdge(g, primary, &nx, &ny) >= 0.5) return squareCoverage(sd / fp.at(r.nearT), nx, ny);
+  double edgeDistance;
+  if (creaseSilhouette(ray, p, primary, &edgeDistance, &nx, &ny))
+    return squareCoverage(edgeDistance / fp.at(r.nearT), nx, ny);
+  return r.nearRatio;
+}
+
+bool Integrator::creaseSilhouette(const Ray& ray, const Vec3& p, bool primary, double* distance,
+                                  double* nx, double* ny) const {
+  Vec3 q, e;
+  if (!discrete_ || !discrete_->creaseEdge(p, &q, &e)) return false;
+  // The ray and the edge: the distance between the two lines is the pixel's
+  // distance from the edge's image, along their common normal.
+  const Vec3 across = glm::cross(ray.dir, e);
+  const double len = glm::length(across);
+  if (!(len > 1e-6) || screenEdge(across, primary, nx, ny) < 0.5) return false;
+  *distance = std::abs(glm::dot(q - ray.origin, across)) / len;
+  return true;
 }
 
 Vec3 Integrator::radiance(const Ray& ray, double tmin, bool fromSurface, int depth, int layer,
@@ -129,15 +146,9 @@ Vec3 Integrator::radiance(const Ray& ray, double tmin, bool fromSurface, int dep
       if (peak < 0.999 && std::isfinite(tExit)) {
         edge = screenEdge(n, primary, &nx, &ny) >= 0.5;
         if (edge) sd = bandDistance(r.object, peak);
-        Vec3 q, e;
-        if (!edge && discrete_->creaseEdge(r.position, &q, &e)) {
-          const Vec3 across = glm::cross(ray.dir, e);
-          const double len = glm::length(across);
-          if (len > 1e-6 && screenEdge(across, primary, &nx, &ny) >= 0.5) {
-            edge = true;
-            sd = -std::abs(glm::dot(q - ray.origin, across)) / len;  // the ray is inside
-          }
-        }
+        double edgeDistance;
+        if (!edge && creaseSilhouette(ray, r.position, primary, &edgeDistance, &nx, &ny))
+          edge = true, sd = -edgeDistance;  // the ray is inside
       }
       if (edge) {
         const double cov = squareCoverage(sd / fp.at(r.t), nx, ny);
@@ -166,6 +177,12 @@ Vec3 Integrator::radiance(const Ray& ray, double tmin, bool fromSurface, int dep
         // The gradient is reliable on the surface, not out where D is tiny.
         const Vec3 ns = tracer_.normal(p, r.nearObject);
         if (glm::length(ns) > 0.0) n = ns;
+        // Past a sharp edge the field's gradient points away from the edge,
+        // the normal of no face: the pixel's covered share shows the face of
+        // the edge that looks at the ray.
+        Vec3 q, e, faces[2];
+        if (discrete_ && discrete_->creaseEdge(p, &q, &e, faces))
+          n = glm::dot(faces[0], ray.dir) <= glm::dot(faces[1], ray.dir) ? faces[0] : faces[1];
       }
       const Vec3 nearColor = shade(p, n, r.nearObject, ray, r.nearT, depth, fp, c);
       return a * nearColor + (1.0 - a) * solid;

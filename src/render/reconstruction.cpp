@@ -248,8 +248,9 @@ double ReconstructedField::density(const Vec3& ijk) const {
   return kind_ == Reconstruction::Distance ? profileAt(-v) : v;
 }
 
-bool ReconstructedField::creaseEdge(const Vec3& ijk, Vec3* point, Vec3* direction) const {
-  return crease_ && crease_->edgeAt(ijk, point, direction);
+bool ReconstructedField::creaseEdge(const Vec3& ijk, Vec3* point, Vec3* direction,
+                                    Vec3* faceGradients) const {
+  return crease_ && crease_->edgeAt(ijk, point, direction, faceGradients);
 }
 
 double ReconstructedField::marchDensity(const Vec3& c, bool creases) const {

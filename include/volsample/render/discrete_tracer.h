@@ -96,8 +96,9 @@ class DiscreteTracer : public Tracer {
   /// the reconstruction's own, or `method`'s estimate of the trilinear field's.
   Vec3 fieldGradient(const Vec3& p, GradientMethod method) const;
   /// With the crease model: the sharp edge nearest the world point p, as a
-  /// point on it and a unit direction (world); false where there is none.
-  bool creaseEdge(const Vec3& p, Vec3* point, Vec3* direction) const;
+  /// point on it and a unit direction (world), and the outward unit normals
+  /// of its two faces (if asked for); false where there is none.
+  bool creaseEdge(const Vec3& p, Vec3* point, Vec3* direction, Vec3* faceNormals = nullptr) const;
   /// The density the ray march reads at a fractional voxel index.
   double marchAt(const Vec3& ijk, bool creases = true) const {
     return distanceMarch_ ? field_->marchDensity(ijk, creases) : sampler_->atIndex(ijk);

@@ -51,6 +51,11 @@ class Integrator {
   /// its density is `density`, by the inverted profile (needs discrete_ and inverse_).
   double bandDistance(int object, double density) const;
   double screenEdge(const Vec3& g, bool primary, double* nx, double* ny) const;
+  /// With the crease model: the ray's distance from the sharp edge nearest p
+  /// (world units) and that edge's normal on screen, where the edge runs
+  /// across the ray (a silhouette); false elsewhere.
+  bool creaseSilhouette(const Ray& ray, const Vec3& p, bool primary, double* distance, double* nx,
+                        double* ny) const;
 
   const RenderInputs& in_;
   const RenderSettings& s_;

@@ -86,7 +86,8 @@ class ReconstructedField {
   // Distance only; creases = false leaves out the crease model (shadow rays).
   double marchDensity(const Vec3& ijk, bool creases = true) const;
   /// Creases only: the sharp edge nearest ijk (CreaseModel::edgeAt), index space.
-  bool creaseEdge(const Vec3& ijk, Vec3* point, Vec3* direction) const;
+  bool creaseEdge(const Vec3& ijk, Vec3* point, Vec3* direction,
+                  Vec3* faceGradients = nullptr) const;
 
  private:
   // Padded float arrays: index i of the volume is i + kPad here.

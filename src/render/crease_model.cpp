@@ -381,6 +381,15 @@ const CreaseModel::Entry& CreaseModel::entry(std::int64_t key, Entry* scratch) c
         e.has = cellEnvelope(key, &e.lower, &e.split, &e.patches);
         const auto [ci, cj, ck] = cellOf(key);
         e.centre = Vec3(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
+        for (const Patch& pl : e.patches) {
+          int n = 0;
+          for (int k = -1; k < 3; ++k)
+            for (int j = -1; j < 3; ++j)
+              for (int i = -1; i < 3; ++i)
+                n += std::abs(pl.at(Vec3(i - 0.5, j - 0.5, k - 0.5)) -
+                              field_.at(ci + i, cj + j, ck + k)) <= params_.envTol;  // NaN: no
+          e.support.push_back(n);
+        }
         return e;
       },
       scratch);
@@ -705,6 +714,13 @@ bool CreaseModel::envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec
   // region when stepping onto face 1 leaves it outside face 2.
   double dist = v1;
   Vec3 grad = g1;
+  // The normal of a face that two patches describe (rounded voxels fit a
+  // face's plane a little differently by the edge): the one more voxels
+  // bear out, wherever the two are within envTol of each other.
+  for (std::size_t q = 0, best = first; q < e.patches.size(); ++q)
+    if (q != first && e.support[q] > e.support[best] && values[q] - v1 <= params_.envTol &&
+        sameFace(e.patches[q].g, e.patches[first].g))
+      best = q, grad = sign * e.patches[q].gradient(o);
   if (v1 < 0.0 && v2 < 0.0) {
     const double l1 = glm::length(g1), l2 = glm::length(g2);
     if (l1 > 0.0 && l2 > 0.0) {

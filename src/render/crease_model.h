@@ -238,6 +238,7 @@ class CreaseModel {
     int split = -1;
     Vec3 centre{0.0};
     std::vector<Patch> patches;
+    std::vector<int> support;  // per patch: voxels of the 4^3 it reproduces (within envTol)
   };
   std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) const {
     return (i + 1) + (dims_[0] + 2) * ((j + 1) + (dims_[1] + 2) * (k + 1));

@@ -289,10 +289,8 @@ Subcommand addAccuracyCommand(CLI::App& app) {
   c->add_option("--image-dir", a->imageDir,
                 "Write the error images here: sphere-surface-*.png, sphere-normal-*.png, "
                 "cube-surface-*.png, cube-normal-*.png, cylinder-*.png, notch-*.png (green below "
-                "0.005 voxel / "
-                "0.05°, yellow "
-                "below 0.01 / 0.3°, red below 0.1 / 1°, magenta above; blue a false hit, white a "
-                "false miss)");
+                "0.005 voxel / 0.05°, yellow below 0.01 / 0.3°, red below 0.1 / 1°, magenta "
+                "above; blue a false hit, white a false miss)");
   return {c, [a] { return runAccuracy(*a); }};
 }
 

@@ -174,6 +174,16 @@ struct SolidStudyShape {
   std::function<Vec3(const Vec3&)> faceNormal;
 };
 
+// The first interval of a shape's exact ray intervals, as a chord.
+std::function<void(const Ray&, double&, double&)> firstChord(std::shared_ptr<const Shape> shape) {
+  return [shape](const Ray& ray, double& tIn, double& tOut) {
+    IntervalList in;
+    shape->rayIntervals(ray.origin, ray.dir, std::numeric_limits<double>::infinity(), in);
+    tIn = 0.0, tOut = -1.0;
+    if (!in.empty()) tIn = std::max(0.0, in.front().t0), tOut = in.front().t1;
+  };
+}
+
 // Every ray of the oblique orthographic view, traced and compared with the
 // exact solid: hits (their distance to the solid: |signed distance| is exact
 // for these shapes), hits near an edge, face normals, false hits (their
@@ -293,12 +303,7 @@ AccuracyReport cylinderAccuracy(const AccuracyOptions& o) {
   solid.shape = cylinder;
   solid.type = "cylinder";
   solid.extent = std::hypot(r, hh);
-  solid.chord = [&](const Ray& ray, double& tIn, double& tOut) {
-    IntervalList in;
-    cylinder->rayIntervals(ray.origin, ray.dir, std::numeric_limits<double>::infinity(), in);
-    tIn = 0.0, tOut = -1.0;
-    if (!in.empty()) tIn = std::max(0.0, in.front().t0), tOut = in.front().t1;
-  };
+  solid.chord = firstChord(cylinder);
   // Axial offset from the middle and distance from the axis.
   auto local = [&](const Vec3& p, double& z, double& rho) {
     const Vec3 w = p - o.center;
@@ -343,12 +348,7 @@ AccuracyReport notchAccuracy(const AccuracyOptions& o) {
   solid.shape = solidShape;
   solid.type = "difference";
   solid.extent = h * std::sqrt(3.0);
-  solid.chord = [solidShape](const Ray& ray, double& tIn, double& tOut) {
-    IntervalList in;
-    solidShape->rayIntervals(ray.origin, ray.dir, std::numeric_limits<double>::infinity(), in);
-    tIn = 0.0, tOut = -1.0;
-    if (!in.empty()) tIn = std::max(0.0, in.front().t0), tOut = in.front().t1;
-  };
+  solid.chord = firstChord(solidShape);
   // The face planes' distances from p: |q_a| = h (outward +-a), q_a = 0 (outward +a).
   auto planes = [=](const Vec3& p, double(&d)[6], Vec3(&n)[6]) {
     const Vec3 q = s * (toLocal * (p - o.center));

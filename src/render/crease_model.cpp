@@ -23,6 +23,45 @@ constexpr double kCornerFaces = 0.8;
 bool sameFace(const Vec3& a, const Vec3& b) {
   return glm::dot(a, b) > kSameFace * glm::length(a) * glm::length(b);
 }
+
+// How many voxels of the 4^3 around a cell (v6[1..4]) a patch about the
+// cell's centre reproduces within tol (a NaN voxel none).
+int supportOf(const crease_detail::Fit& patch, const double (&v6)[6][6][6], double tol) {
+  int n = 0;
+  for (int k = 1; k < 5; ++k)
+    for (int j = 1; j < 5; ++j)
+      for (int i = 1; i < 5; ++i)
+        n += std::abs(patch.at(Vec3(i - 2.5, j - 2.5, k - 2.5)) - v6[k][j][i]) <= tol;
+  return n;
+}
+
+// At o (about the cell's centre): each patch's value mirrored by sign into
+// values[], and the patch that attains the envelope (the smallest).
+std::size_t lowestPatch(const std::vector<crease_detail::Fit>& patches, const Vec3& o, double sign,
+                        double* values) {
+  std::size_t first = 0;
+  double v1 = std::numeric_limits<double>::infinity();
+  for (std::size_t q = 0; q < patches.size(); ++q) {
+    values[q] = sign * patches[q].at(o);
+    if (values[q] < v1) v1 = values[q], first = q;
+  }
+  return first;
+}
+
+// The smallest patch of another face than `first` (g1: its gradient at o,
+// mirrored), not parallel to it: a curved face has several patches, nearly
+// parallel, and they meet at no edge. patches.size() when there is none.
+std::size_t otherFace(const std::vector<crease_detail::Fit>& patches, const Vec3& o, double sign,
+                      const double* values, std::size_t first, const Vec3& g1) {
+  std::size_t second = patches.size();
+  double v2 = std::numeric_limits<double>::infinity();
+  for (std::size_t q = 0; q < patches.size(); ++q) {
+    if (q == first || !(values[q] < v2)) continue;
+    if (sameFace(sign * patches[q].gradient(o), g1)) continue;
+    v2 = values[q], second = q;
+  }
+  return second;
+}
 }  // namespace
 
 namespace crease_detail {
@@ -378,25 +417,15 @@ const CreaseModel::Entry& CreaseModel::entry(std::int64_t key, Entry* scratch) c
       key,
       [&](std::int64_t) {
         Entry e;
-        e.has = cellEnvelope(key, &e.lower, &e.split, &e.patches);
+        cellEnvelope(key, &e);
         const auto [ci, cj, ck] = cellOf(key);
         e.centre = Vec3(double(ci) + 0.5, double(cj) + 0.5, double(ck) + 0.5);
-        for (const Patch& pl : e.patches) {
-          int n = 0;
-          for (int k = -1; k < 3; ++k)
-            for (int j = -1; j < 3; ++j)
-              for (int i = -1; i < 3; ++i)
-                n += std::abs(pl.at(Vec3(i - 0.5, j - 0.5, k - 0.5)) -
-                              field_.at(ci + i, cj + j, ck + k)) <= params_.envTol;  // NaN: no
-          e.support.push_back(n);
-        }
         return e;
       },
       scratch);
 }
 
-bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, int* split,
-                               std::vector<Patch>* out) const {
+void CreaseModel::cellEnvelope(std::int64_t key, Entry* e) const {
   const Field& f = field_;
   const CreaseParams& p = params_;
   const auto [ci, cj, ck] = cellOf(key);
@@ -418,38 +447,38 @@ bool CreaseModel::cellEnvelope(std::int64_t key, bool* lowerOut, int* split,
               v6[k - 1][j][i] - 2 * v + v6[k + 1][j][i]})
           if (std::abs(sd) > p.kink) kinkSum += sd;  // NaN fails the test
       }
-  if (kinkSum == 0.0) return false;
+  if (kinkSum == 0.0) return;
   const bool lower = kinkSum < 0.0;
   // The patches of the 4^3 (of the 6^3 where those do not make a
   // consistent envelope: a corner), merged where they agree.
   std::vector<Patch> means[2];
-  *lowerOut = lower, *split = -1;
-  for (int reach = 1; reach <= 2; ++reach) {
-    out->clear();
-    if (envelopeOf(v6, ci, cj, ck, lower, reach, out, &means[reach - 1])) return true;
+  e->lower = lower, e->split = -1;
+  e->has = false;
+  for (int reach = 1; reach <= 2 && !e->has; ++reach) {
+    e->patches.clear();
+    e->has = envelopeOf(v6, ci, cj, ck, lower, reach, &e->patches, &means[reach - 1]);
   }
   // Mixed corners only where neither makes an envelope of one kind.
-  for (const std::vector<Patch>& m : means)
-    if (mixedCorner(v6, m, out, lowerOut, split)) return true;
-  return false;
+  for (int reach = 0; reach < 2 && !e->has; ++reach) e->has = mixedCorner(v6, means[reach], e);
+  if (!e->has) {
+    e->patches.clear();
+    return;
+  }
+  for (const Patch& pl : e->patches) e->support.push_back(supportOf(pl, v6, p.envTol));
 }
 
 // A corner where a face cuts an edge of the other convexity (a CSG cut
 // through a convex edge, a notch's concave edge ending on a face): one
 // patch against the envelope of the others.
 bool CreaseModel::mixedCorner(const double (&v6)[6][6][6], const std::vector<Patch>& means,
-                              std::vector<Patch>* out, bool* lowerOut, int* split) const {
+                              Entry* e) const {
   // One patch per face (patches within 18 degrees): the one that reproduces
   // most voxels of the 4^3 (near a corner a face's voxels are few, and the
   // rounded distance around the edges adds patches of their own).
   std::vector<Patch> faces;
   std::vector<int> support;
   for (const Patch& pl : means) {
-    int n = 0;
-    for (int k = 1; k < 5; ++k)
-      for (int j = 1; j < 5; ++j)
-        for (int i = 1; i < 5; ++i)
-          n += std::abs(pl.at(Vec3(i - 2.5, j - 2.5, k - 2.5)) - v6[k][j][i]) <= params_.envTol;
+    const int n = supportOf(pl, v6, params_.envTol);
     std::size_t f = 0;
     while (f < faces.size() && !sameFace(faces[f].g, pl.g)) ++f;
     if (f == faces.size())
@@ -461,9 +490,9 @@ bool CreaseModel::mixedCorner(const double (&v6)[6][6][6], const std::vector<Pat
   for (const double sign : {1.0, -1.0})
     for (std::size_t q = 0; q < faces.size(); ++q)
       if (mixedCornerFits(v6, faces, q, sign)) {
-        *out = faces;
-        *lowerOut = sign > 0.0;
-        *split = int(q);
+        e->patches = faces;
+        e->lower = sign > 0.0;
+        e->split = int(q);
         return true;
       }
   return false;
@@ -617,35 +646,22 @@ bool CreaseModel::pureEnvelopeFits(const double (&v6)[6][6][6], const std::vecto
 }
 
 bool CreaseModel::edgeAt(const Vec3& c, Vec3* point, Vec3* direction, Vec3* faceGradients) const {
-  const double fx = std::floor(c.x), fy = std::floor(c.y), fz = std::floor(c.z);
-  if (!(fx >= -1.0 && fy >= -1.0 && fz >= -1.0 && fx <= double(dims_[0]) &&
-        fy <= double(dims_[1]) && fz <= double(dims_[2])))
-    return false;
-  const std::int64_t key = cellKey(std::int64_t(fx), std::int64_t(fy), std::int64_t(fz));
-  if (!cells_.has(key)) return false;
+  std::int64_t key;
+  if (!cellKeyAt(c, &key) || !cells_.has(key)) return false;
   Entry scratch;
   const Entry& e = entry(key, &scratch);
   if (!e.has || e.split >= 0) return false;
-  // The patch that attains the envelope (mirrored: the smallest) and the
-  // smallest of another face, as in envelopeAt.
+  // The patch that attains the envelope and the nearest of another face, as
+  // in envelopeAt.
   const double sign = e.lower ? 1.0 : -1.0;
   const Vec3 o = c - e.centre;
-  std::size_t first = 0;
-  double v1 = std::numeric_limits<double>::infinity();
-  for (std::size_t q = 0; q < e.patches.size(); ++q) {
-    const double v = sign * e.patches[q].at(o);
-    if (v < v1) v1 = v, first = q;
-  }
+  double values[kMaxPatches];  // mirrored
+  const std::size_t first = lowestPatch(e.patches, o, sign, values);
   const Vec3 g1 = e.patches[first].gradient(o);
-  double v2 = std::numeric_limits<double>::infinity();
-  Vec3 g2(0.0);
-  for (std::size_t q = 0; q < e.patches.size(); ++q) {
-    const Vec3 g = e.patches[q].gradient(o);
-    if (q == first || sameFace(g, g1)) continue;
-    const double v = sign * e.patches[q].at(o);
-    if (v < v2) v2 = v, g2 = g;
-  }
-  if (!std::isfinite(v2)) return false;
+  const std::size_t second = otherFace(e.patches, o, sign, values, first, sign * g1);
+  if (second == e.patches.size()) return false;
+  const Vec3 g2 = e.patches[second].gradient(o);
+  const double v1 = values[first], v2 = values[second];
   // The planes v_k + g_k . (x - c) = 0 meet on the line through
   // c + a g1 + b g2 (the point nearest c) along g1 x g2.
   const double a11 = glm::dot(g1, g1), a12 = glm::dot(g1, g2), a22 = glm::dot(g2, g2);
@@ -684,25 +700,15 @@ bool CreaseModel::envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec
     return true;
   }
   double values[kMaxPatches];  // each patch's, mirrored
-  double v1 = std::numeric_limits<double>::infinity(), v2 = v1;
-  std::size_t first = 0;
-  for (std::size_t q = 0; q < e.patches.size(); ++q) {
-    values[q] = sign * e.patches[q].at(o);
-    if (values[q] < v1) v1 = values[q], first = q;
-  }
+  const std::size_t first = lowestPatch(e.patches, o, sign, values);
+  const double v1 = values[first];
   const Vec3 g1 = sign * e.patches[first].gradient(o);
+  // The other face, off the solid's side only.
+  double v2 = std::numeric_limits<double>::infinity();
   Vec3 g2(0.0);
-  // The other face (off the solid's side only): the smallest patch not
-  // parallel to the first (a curved face has several patches, nearly
-  // parallel, and they meet at no edge).
   if (v1 < 0.0) {
-    const double l1 = glm::length(g1);
-    for (std::size_t q = 0; q < e.patches.size(); ++q) {
-      if (q == first || !(values[q] < v2)) continue;
-      const Vec3 g = sign * e.patches[q].gradient(o);
-      if (glm::dot(g, g1) > kSameFace * glm::length(g) * l1) continue;
-      v2 = values[q], g2 = g;
-    }
+    const std::size_t second = otherFace(e.patches, o, sign, values, first, g1);
+    if (second < e.patches.size()) v2 = values[second], g2 = sign * e.patches[second].gradient(o);
   }
   // On the solid's side the envelope is the distance (v = min of the faces'
   // distances). Off it, the distance is to the nearest point of the solid:

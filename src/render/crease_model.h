@@ -50,8 +50,8 @@
 // any thread and any order of queries. Only valid voxels (|v| < `valid`, never
 // a clamped one) contribute. The samples are borrowed. Memory: one bit per
 // cell and per padded voxel, per queried crease cell an entry and its patches
-// (88 bytes each), per voxel of their stencils a fit (88 bytes), and two bytes
-// per voxel while the model is built.
+// (92 bytes each, with its support), per voxel of their stencils a fit (88
+// bytes), and two bytes per voxel while the model is built.
 #pragma once
 
 #include <algorithm>
@@ -208,11 +208,8 @@ class CreaseModel {
 
   bool find(const Vec3& c, double* value, Vec3* gradient) const {
     // Inline: most queries (every march sample) are outside crease cells.
-    const double fx = std::floor(c.x), fy = std::floor(c.y), fz = std::floor(c.z);
-    if (!(fx >= -1.0 && fy >= -1.0 && fz >= -1.0 && fx <= double(dims_[0]) &&
-          fy <= double(dims_[1]) && fz <= double(dims_[2])))
-      return false;
-    return findInCell(std::int64_t(fx), std::int64_t(fy), std::int64_t(fz), c, value, gradient);
+    std::int64_t key;
+    return cellKeyAt(c, &key) && cells_.has(key) && envelopeAt(key, c, value, gradient);
   }
   /// The sharp edge nearest c in a cell with an envelope: where the tangent
   /// planes at c of the patch that attains the envelope and of the nearest
@@ -243,6 +240,15 @@ class CreaseModel {
   std::int64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) const {
     return (i + 1) + (dims_[0] + 2) * ((j + 1) + (dims_[1] + 2) * (k + 1));
   }
+  // The key of the cell holding c; false outside the index box [-1, dims].
+  bool cellKeyAt(const Vec3& c, std::int64_t* key) const {
+    const double fx = std::floor(c.x), fy = std::floor(c.y), fz = std::floor(c.z);
+    if (!(fx >= -1.0 && fy >= -1.0 && fz >= -1.0 && fx <= double(dims_[0]) &&
+          fy <= double(dims_[1]) && fz <= double(dims_[2])))
+      return false;
+    *key = cellKey(std::int64_t(fx), std::int64_t(fy), std::int64_t(fz));
+    return true;
+  }
   // The cell (i, j, k) of a key: cellKey's inverse.
   std::array<std::int64_t, 3> cellOf(std::int64_t key) const {
     const std::int64_t sx = dims_[0] + 2, sy = dims_[1] + 2;
@@ -253,12 +259,12 @@ class CreaseModel {
   // the same).
   const Entry& entry(std::int64_t key, Entry* scratch) const;
   bool envelopeAt(std::int64_t key, const Vec3& c, double* value, Vec3* gradient) const;
-  bool cellEnvelope(std::int64_t key, bool* lower, int* split, std::vector<Patch>* patches) const;
+  // Fills e's envelope (has, lower, split, patches, support) from the voxels.
+  void cellEnvelope(std::int64_t key, Entry* e) const;
   bool envelopeOf(const double (&v6)[6][6][6], std::int64_t ci, std::int64_t cj, std::int64_t ck,
                   bool lower, int reach, std::vector<Patch>* patches,
                   std::vector<Patch>* means) const;
-  bool mixedCorner(const double (&v6)[6][6][6], const std::vector<Patch>& means,
-                   std::vector<Patch>* out, bool* lower, int* split) const;
+  bool mixedCorner(const double (&v6)[6][6][6], const std::vector<Patch>& means, Entry* e) const;
   bool pureEnvelopeFits(const double (&v6)[6][6][6], const std::vector<Patch>& patches,
                         bool lower) const;
   bool mixedCornerFits(const double (&v6)[6][6][6], const std::vector<Patch>& patches,

@@ -118,15 +118,16 @@ DiscreteTracer::DiscreteTracer(const VolumeSampler& sampler, std::vector<const S
     creases_ = kind == Reconstruction::Creases;
     // |grad s| <= 1: a sample more than a step (and the stand-in's margin of
     // a quarter voxel) outside the surface cannot neighbour a hidden crossing.
-    if (distanceMarch_)
-      peakFloor_ = (*options.profile)(-field_->level(minThreshold_) + options.step + 0.25);
     // The refined field is no bound of the voxels: near a convex edge the
     // crease envelope, and Catmull-Rom's overshoot, reach past every voxel
     // density of their cell. A point on the surface lies within sqrt(3)/2 of
     // a voxel of its brick, so a brick whose voxels all lie more than that
     // (and a step) outside holds no crossing.
-    if (distanceMarch_)
-      skipFloor_ = (*options.profile)(-field_->level(minThreshold_) + options.step + 0.87);
+    if (distanceMarch_) {
+      const double surface = -field_->level(minThreshold_);
+      peakFloor_ = (*options.profile)(surface + options.step + 0.25);
+      skipFloor_ = (*options.profile)(surface + options.step + 0.87);
+    }
   }
 }
 
@@ -148,11 +149,8 @@ bool DiscreteTracer::creaseEdge(const Vec3& p, Vec3* point, Vec3* direction,
   if (!field_->creaseEdge(g.indexFromWorld(p), &q, &d, fg)) return false;
   if (faceNormals)
     for (int f = 0; f < 2; ++f) {
-      // The field rises inwards: the outward normal is minus its gradient.
-      const Vec3 n = -g.worldGradientFromIndex(fg[f]);
-      const double len = glm::length(n);
-      if (!(len > 0.0)) return false;
-      faceNormals[f] = n / len;
+      faceNormals[f] = outwardNormal(g.worldGradientFromIndex(fg[f]));
+      if (faceNormals[f] == Vec3(0.0)) return false;
     }
   *point = g.worldFromIndex(q);
   const Vec3 w = g.worldFromIndex(q + d) - *point;
@@ -168,10 +166,7 @@ int DiscreteTracer::owner(const Vec3& p) const {
 }
 
 Vec3 DiscreteTracer::normal(const Vec3& p, int) const {
-  // Density rises inwards, so the outward normal is minus the gradient (Sec. 3).
-  const Vec3 g = fieldGradient(p, options_.normals);
-  const double len = glm::length(g);
-  return len > 0.0 ? -g / len : Vec3(0.0);
+  return outwardNormal(fieldGradient(p, options_.normals));
 }
 
 namespace {
@@ -278,10 +273,10 @@ TraceResult DiscreteTracer::trace(const Ray& ray, double tmin, double tmax, bool
               // changes by at most the length between them): a crease
               // cell's envelope may read too near off its solid's side.
               const Vec3 at = indexRay.at(fieldPeakT), from = indexRay.at(t1s);
-              const double rise = field_->value(at) - field_->value(from);
+              const double peak = field_->value(at);
               counters.samples += 2;
-              if (rise <= glm::length(at - from) + 0.02) {
-                const double df = field_->density(at);
+              if (peak - field_->value(from) <= glm::length(at - from) + 0.02) {
+                const double df = field_->densityOf(peak);
                 if (df > dp) tp = fieldPeakT, dp = df;
               }
             }

@@ -89,10 +89,9 @@ double Integrator::nearAlpha(const Ray& ray, const TraceResult& r, double sd, co
   const Vec3 p = ray.at(r.nearT);
   double nx, ny;
   const Vec3 g = discrete_->fieldGradient(p, s_.normals);
-  // The tracer's normal there (DiscreteTracer::normal): the caller needs it
-  // too, and a uint8 gradient is a plane fit.
-  const double len = glm::length(g);
-  *normal = len > 0.0 ? -g / len : Vec3(0.0);
+  // The tracer's normal there: the caller needs it too, and a uint8
+  // gradient is a plane fit.
+  *normal = DiscreteTracer::outwardNormal(g);
   // Only an edge seen side-on has its gradient across the ray; beside a
   // sharp edge whose near face looks at the camera, the distance to the
   // edge itself; otherwise keep the paper's ratio.

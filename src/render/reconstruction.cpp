@@ -243,11 +243,6 @@ double ReconstructedField::level(double tau) const {
   return -ProfileInverse(*H_).distance(tau);
 }
 
-double ReconstructedField::density(const Vec3& ijk) const {
-  const double v = value(ijk);
-  return kind_ == Reconstruction::Distance ? profileAt(-v) : v;
-}
-
 bool ReconstructedField::creaseEdge(const Vec3& ijk, Vec3* point, Vec3* direction,
                                     Vec3* faceGradients) const {
   return crease_ && crease_->edgeAt(ijk, point, direction, faceGradients);

@@ -74,6 +74,12 @@ class DiscreteTracer : public Tracer {
   TraceResult trace(const Ray& ray, double tmin, double tmax, bool fromSurface, bool nearMisses,
                     TraceCounters& counters) const override;
   Vec3 normal(const Vec3& p, int object) const override;
+  /// The outward unit normal of a field gradient (the field rises inwards,
+  /// Sec. 3); 0 for a zero gradient.
+  static Vec3 outwardNormal(const Vec3& gradient) {
+    const double len = glm::length(gradient);
+    return len > 0.0 ? -gradient / len : Vec3(0.0);
+  }
   double transmittance(const Ray& ray, double tmax, bool soft,
                        TraceCounters& counters) const override;
   bool fuzzy() const override { return true; }

@@ -82,7 +82,11 @@ class ReconstructedField {
   double value(const Vec3& ijk) const;
   Vec3 gradient(const Vec3& ijk) const;
   double level(double tau) const;
-  double density(const Vec3& ijk) const;
+  double density(const Vec3& ijk) const { return densityOf(value(ijk)); }
+  /// The density a value of the field stands for (H(-value) for distance).
+  double densityOf(double value) const {
+    return kind_ == Reconstruction::Distance ? profileAt(-value) : value;
+  }
   // Distance only; creases = false leaves out the crease model (shadow rays).
   double marchDensity(const Vec3& ijk, bool creases = true) const;
   /// Creases only: the sharp edge nearest ijk (CreaseModel::edgeAt), index space.

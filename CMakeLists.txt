@@ -52,6 +52,10 @@ find_library(OPENVDB_LIBRARY openvdb REQUIRED)
 # blosc: src/io/zarr.cpp compresses and decompresses Zarr chunks with it, and
 # src/io/vdb_module/vdb_precheck.cpp validates each compressed chunk's header before OpenVDB reads it.
 find_library(BLOSC_LIBRARY blosc REQUIRED)
+# ISA-L's igzip: src/io/gzip_writer.cpp deflates gzip outputs with it (many
+# times zlib's speed on voxel data; docs/FORMATS.md, "Compression").
+find_path(ISAL_INCLUDE_DIR isa-l/igzip_lib.h REQUIRED)
+find_library(ISAL_LIBRARY isal REQUIRED)
 find_package(Imath REQUIRED)  # OpenVDB's headers use Imath's half (a link dependency)
 
 set(VOLSAMPLE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
@@ -105,7 +109,8 @@ target_compile_options(volsample PRIVATE -fno-math-errno)
 target_compile_definitions(volsample PUBLIC GLM_FORCE_XYZW_ONLY)
 target_link_libraries(volsample PUBLIC glm::glm fmt::fmt TBB::tbb nlohmann_json::nlohmann_json
                                 PRIVATE Boost::headers ZLIB::ZLIB PNG::PNG volsample_niftiio
-                                        ${BLOSC_LIBRARY} ${CMAKE_DL_LIBS})
+                                        ${BLOSC_LIBRARY} ${ISAL_LIBRARY} ${CMAKE_DL_LIBS})
+target_include_directories(volsample PRIVATE ${ISAL_INCLUDE_DIR})
 
 # OpenVDB (and Boost, Imath, ... behind it) cost every process 50-60 ms of
 # dynamic loading, so it lives in a module that src/io/vdb.cpp dlopens for the

@@ -9,6 +9,8 @@ packages=(
   zlib1g-dev libpng-dev libnifti2-dev libassimp-dev libopenvdb-dev
   # .zarr chunks (src/io/zarr.cpp); OpenVDB depends on it too.
   libblosc-dev
+  # gzip outputs (.nrrd, .nii.gz) are deflated by ISA-L (src/io/gzip_writer.cpp).
+  libisal-dev
   libgtest-dev libbenchmark-dev
   # .ci/run's sanitizer and fuzz builds (docs/RELIABILITY.md): clang with
   # libFuzzer and the sanitizer runtimes; ccache shares objects between builds.

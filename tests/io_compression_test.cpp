@@ -60,13 +60,22 @@ std::vector<std::string> compressedExtensions() {
 }  // namespace
 
 TEST(Compression, TheSharedOptionMapsNamesToEachFormatsLevels) {
-  const vs::CompressionLevels gzip{vs::kGzipFastLevel, vs::kDefaultGzipLevel, vs::kGzipBestLevel};
-  EXPECT_EQ(vs::compressionLevel({}, gzip), vs::kDefaultGzipLevel);
-  EXPECT_EQ(vs::compressionLevel({{"compression", "fast"}}, gzip), vs::kGzipFastLevel);
-  EXPECT_EQ(vs::compressionLevel({{"compression", "default"}}, gzip), vs::kDefaultGzipLevel);
-  EXPECT_EQ(vs::compressionLevel({{"compression", "best"}}, gzip), vs::kGzipBestLevel);
-  EXPECT_EQ(vs::compressionLevel({{"compression", "4"}}, gzip), 4);
-  EXPECT_LT(vs::kGzipFastLevel, vs::kGzipBestLevel);
+  const vs::CompressionLevels blosc{1, 5, 9};
+  EXPECT_EQ(vs::compressionLevel({}, blosc), 5);
+  EXPECT_EQ(vs::compressionLevel({{"compression", "fast"}}, blosc), 1);
+  EXPECT_EQ(vs::compressionLevel({{"compression", "default"}}, blosc), 5);
+  EXPECT_EQ(vs::compressionLevel({{"compression", "best"}}, blosc), 9);
+  EXPECT_EQ(vs::compressionLevel({{"compression", "4"}}, blosc), 4);
+  // The gzip formats: names to a deflate engine and level, numbers to zlib's.
+  using Engine = vs::GzipLevel::Engine;
+  EXPECT_EQ(vs::gzipLevel({}), vs::kDefaultGzipLevel);
+  EXPECT_EQ(vs::gzipLevel({{"compression", "fast"}}), vs::kGzipFastLevel);
+  EXPECT_EQ(vs::gzipLevel({{"compression", "default"}}), vs::kDefaultGzipLevel);
+  EXPECT_EQ(vs::gzipLevel({{"compression", "best"}}), vs::kGzipBestLevel);
+  EXPECT_EQ(vs::gzipLevel({{"compression", "4"}}), (vs::GzipLevel{Engine::Zlib, 4}));
+  EXPECT_EQ(vs::kDefaultGzipLevel.engine, Engine::Isal);
+  EXPECT_EQ(vs::kGzipBestLevel, (vs::GzipLevel{Engine::Zlib, 9}));
+  EXPECT_THROW(vs::gzipLevel({{"compression", "0"}}), vs::Error);
   // Every compressed format declares it: NRRD, NIfTI and OpenVDB at least.
   const std::vector<std::string> names = vs::formatsWithOption("compression");
   for (const char* want : {"NRRD", "NIfTI-1", "OpenVDB"})
@@ -97,6 +106,7 @@ TEST(Compression, GzipOutputsShrinkAsTheLevelRisesAndStayOneZlibReadableMember) 
   const vs::Volume v = texturedBall(vs::DType::UInt16);
   for (const std::string ext : {".nrrd", ".nii.gz"}) {
     std::vector<std::uintmax_t> sizes;
+    // fast and default are both ISA-L's level 1 (docs/FORMATS.md says why).
     for (const char* setting : {"fast", "default", "best"}) {
       vs::VolumeWriteOptions o;
       o.format = {{"compression", setting}};
@@ -104,22 +114,25 @@ TEST(Compression, GzipOutputsShrinkAsTheLevelRisesAndStayOneZlibReadableMember) 
       vs::writeVolume(v, path, o);
       sizes.push_back(std::filesystem::file_size(path));
     }
-    EXPECT_GT(sizes[0], sizes[1]) << ext;
-    EXPECT_GE(sizes[1], sizes[2]) << ext;
+    EXPECT_EQ(sizes[0], sizes[1]) << ext;
+    EXPECT_GT(sizes[1], sizes[2]) << ext;
   }
-  // zlib's own inflate reads the .nii.gz as one member to its end.
-  const std::string gz = readFile(dir / "s_best.nii.gz");
-  z_stream zs{};
-  ASSERT_EQ(inflateInit2(&zs, 15 + 16), Z_OK);
-  std::string out(gz.size() * 64 + (1 << 20), '\0');
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(gz.data()));
-  zs.avail_in = uInt(gz.size());
-  zs.next_out = reinterpret_cast<Bytef*>(out.data());
-  zs.avail_out = uInt(out.size());
-  EXPECT_EQ(inflate(&zs, Z_FINISH), Z_STREAM_END);
-  EXPECT_EQ(zs.avail_in, 0u);             // nothing after the one member
-  EXPECT_GT(zs.total_out, v.byteSize());  // header, extension and samples
-  inflateEnd(&zs);
+  // zlib's own inflate reads the .nii.gz of each engine as one member to its end.
+  for (const char* name : {"s_default.nii.gz", "s_best.nii.gz"}) {
+    SCOPED_TRACE(name);
+    const std::string gz = readFile(dir / name);
+    z_stream zs{};
+    ASSERT_EQ(inflateInit2(&zs, 15 + 16), Z_OK);
+    std::string out(gz.size() * 64 + (1 << 20), '\0');
+    zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(gz.data()));
+    zs.avail_in = uInt(gz.size());
+    zs.next_out = reinterpret_cast<Bytef*>(out.data());
+    zs.avail_out = uInt(out.size());
+    EXPECT_EQ(inflate(&zs, Z_FINISH), Z_STREAM_END);
+    EXPECT_EQ(zs.avail_in, 0u);             // nothing after the one member
+    EXPECT_GT(zs.total_out, v.byteSize());  // header, extension and samples
+    inflateEnd(&zs);
+  }
 }
 
 TEST(Compression, BadValuesAreRefusedBeforeAnyFileIsWritten) {

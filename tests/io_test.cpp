@@ -274,40 +274,45 @@ TEST(NrrdTest, BadInputsThrowNamingTheFile) {
 }
 
 TEST(NrrdTest, GzipOfManyBlocksIsOneStandardMemberForAnyThreadCount) {
-  // 3.4 MB of float32: four 1 MiB deflate blocks written in parallel.
-  TempDir dir;
-  vs::Grid g;
-  g.dims = {101, 90, 94};
-  vs::Volume v(g, vs::DType::Float32);
-  for (std::size_t i = 0; i < std::size_t(g.voxelCount()); ++i)
-    v.as<float>()[i] = float(i % 977 == 0 ? std::sin(double(i)) : double((i / 4096) % 7) / 7.0);
-  const std::string one = dir.file("one.nrrd"), two = dir.file("two.nrrd");
-  {
-    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
-    vs::writeNrrd(v, one, vs::NrrdEncoding::Gzip);
+  // 3.4 MB of float32: four 1 MiB deflate blocks written in parallel, by
+  // each deflate engine (ISA-L by default, zlib for numbered levels).
+  for (const vs::GzipLevel level :
+       {vs::kDefaultGzipLevel, vs::GzipLevel{vs::GzipLevel::Engine::Zlib, 6}}) {
+    SCOPED_TRACE(level.engine == vs::GzipLevel::Engine::Isal ? "ISA-L" : "zlib");
+    TempDir dir;
+    vs::Grid g;
+    g.dims = {101, 90, 94};
+    vs::Volume v(g, vs::DType::Float32);
+    for (std::size_t i = 0; i < std::size_t(g.voxelCount()); ++i)
+      v.as<float>()[i] = float(i % 977 == 0 ? std::sin(double(i)) : double((i / 4096) % 7) / 7.0);
+    const std::string one = dir.file("one.nrrd"), two = dir.file("two.nrrd");
+    {
+      tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+      vs::writeNrrd(v, one, vs::NrrdEncoding::Gzip, 1, level);
+    }
+    {
+      tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+      vs::writeNrrd(v, two, vs::NrrdEncoding::Gzip, 1, level);
+    }
+    const std::string bytes = readFile(one);
+    EXPECT_EQ(bytes, readFile(two));
+    expectSameVolume(v, vs::readNrrd(one));
+    // zlib's own gzip decoder (CRC and length checked) gives the samples back
+    // from a single member.
+    const std::size_t start = header(one).size() + 1;
+    z_stream zs{};
+    ASSERT_EQ(inflateInit2(&zs, 15 + 16), Z_OK);
+    std::vector<unsigned char> out(v.byteSize() + 16);
+    zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data() + start));
+    zs.avail_in = static_cast<uInt>(bytes.size() - start);
+    zs.next_out = out.data();
+    zs.avail_out = static_cast<uInt>(out.size());
+    EXPECT_EQ(inflate(&zs, Z_FINISH), Z_STREAM_END);
+    EXPECT_EQ(zs.avail_in, 0u);  // nothing after the first member
+    EXPECT_EQ(zs.total_out, v.byteSize());
+    inflateEnd(&zs);
+    EXPECT_EQ(std::memcmp(out.data(), v.data(), v.byteSize()), 0);
   }
-  {
-    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
-    vs::writeNrrd(v, two, vs::NrrdEncoding::Gzip);
-  }
-  const std::string bytes = readFile(one);
-  EXPECT_EQ(bytes, readFile(two));
-  expectSameVolume(v, vs::readNrrd(one));
-  // zlib's own gzip decoder (CRC and length checked) gives the samples back
-  // from a single member.
-  const std::size_t start = header(one).size() + 1;
-  z_stream zs{};
-  ASSERT_EQ(inflateInit2(&zs, 15 + 16), Z_OK);
-  std::vector<unsigned char> out(v.byteSize() + 16);
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data() + start));
-  zs.avail_in = static_cast<uInt>(bytes.size() - start);
-  zs.next_out = out.data();
-  zs.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(inflate(&zs, Z_FINISH), Z_STREAM_END);
-  EXPECT_EQ(zs.avail_in, 0u);  // nothing after the first member
-  EXPECT_EQ(zs.total_out, v.byteSize());
-  inflateEnd(&zs);
-  EXPECT_EQ(std::memcmp(out.data(), v.data(), v.byteSize()), 0);
 }
 
 TEST(NrrdTest, DamagedGzipThrows) {

@@ -1,13 +1,17 @@
 #include "volsample/io/gzip_writer.h"
 
 #include <fmt/format.h>
+#include <isa-l/crc.h>
+#include <isa-l/igzip_lib.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <zlib.h>
 
 #include <algorithm>
+#include <memory>
 
 #include "volsample/core/error.h"
 #include "volsample/io/atomic_file.h"
+#include "volsample/io/volume_format.h"
 
 namespace vs {
 
@@ -25,13 +29,14 @@ struct Deflated {
   bool failed = false;
 };
 
-// One block: raw deflate of in[dict, dict + n), primed with in[0, dict) as
-// dictionary, ended by a sync flush that byte-aligns it (the last block by
-// Z_FINISH).
-void deflateBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool last, int level,
-                  Deflated& d) {
-  d.length = n;
-  d.crc = crc32(0L, in + dict, static_cast<uInt>(n));
+// Output grows in steps: voxel data compresses well, so no worst-case buffer.
+constexpr std::size_t kOutStep = std::size_t(1) << 16;
+
+// One block with zlib: raw deflate of in[dict, dict + n), primed with
+// in[0, dict) as dictionary, ended by a sync flush that byte-aligns it (the
+// last block by Z_FINISH).
+void zlibBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool last, int level,
+               Deflated& d) {
   z_stream zs{};
   if (deflateInit2(&zs, level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
     d.failed = true;
@@ -40,13 +45,11 @@ void deflateBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool 
   if (dict > 0) deflateSetDictionary(&zs, in, static_cast<uInt>(dict));
   zs.next_in = const_cast<Bytef*>(in + dict);
   zs.avail_in = static_cast<uInt>(n);
-  // Output grows in steps: voxel data compresses well, so no worst-case buffer.
-  constexpr std::size_t kStep = std::size_t(1) << 16;
   for (;;) {
     const std::size_t used = d.bytes.size();
-    d.bytes.resize(used + kStep);
+    d.bytes.resize(used + kOutStep);
     zs.next_out = d.bytes.data() + used;
-    zs.avail_out = static_cast<uInt>(kStep);
+    zs.avail_out = static_cast<uInt>(kOutStep);
     const int rc = deflate(&zs, last ? Z_FINISH : Z_SYNC_FLUSH);
     d.bytes.resize(d.bytes.size() - zs.avail_out);
     if (rc == Z_STREAM_ERROR) {
@@ -58,10 +61,76 @@ void deflateBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool 
   deflateEnd(&zs);
 }
 
+// The same block with ISA-L's igzip: its level buffer is allocated once per
+// thread (about 300 KiB), the stream state per block.
+void isalBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool last, int level,
+               Deflated& d) {
+  static constexpr std::uint32_t kLevelBuf[] = {ISAL_DEF_LVL0_DEFAULT, ISAL_DEF_LVL1_DEFAULT,
+                                                ISAL_DEF_LVL2_DEFAULT, ISAL_DEF_LVL3_DEFAULT};
+  thread_local std::vector<std::uint8_t> levelBuf;
+  if (levelBuf.size() < kLevelBuf[level]) levelBuf.resize(kLevelBuf[level]);
+  auto zs = std::make_unique<isal_zstream>();  // about 200 KiB: not on the stack
+  isal_deflate_init(zs.get());
+  zs->level = static_cast<std::uint32_t>(level);
+  zs->level_buf = levelBuf.data();
+  zs->level_buf_size = kLevelBuf[level];
+  zs->gzip_flag = IGZIP_DEFLATE;
+  zs->flush = SYNC_FLUSH;
+  zs->end_of_stream = last ? 1 : 0;
+  if (dict > 0 && isal_deflate_set_dict(zs.get(), const_cast<std::uint8_t*>(in),
+                                        static_cast<std::uint32_t>(dict)) != COMP_OK) {
+    d.failed = true;
+    return;
+  }
+  zs->next_in = const_cast<std::uint8_t*>(in + dict);
+  zs->avail_in = static_cast<std::uint32_t>(n);
+  for (;;) {
+    const std::size_t used = d.bytes.size();
+    d.bytes.resize(used + kOutStep);
+    zs->next_out = d.bytes.data() + used;
+    zs->avail_out = static_cast<std::uint32_t>(kOutStep);
+    const int rc = isal_deflate(zs.get());
+    d.bytes.resize(d.bytes.size() - zs->avail_out);
+    if (rc != COMP_OK) {
+      d.failed = true;
+      break;
+    }
+    // Done when the stream ended, or (sync flush) all input is in and the
+    // empty stored block that byte-aligns it is out (igzip_lib.h).
+    if (last ? zs->internal_state.state == ZSTATE_END
+             : (zs->avail_in == 0 && zs->internal_state.state == ZSTATE_NEW_HDR))
+      break;
+  }
+}
+
+// ISA-L's AVX and AVX-512 routines return with the vector registers' upper
+// halves dirty. The rest of volsample is SSE code (no -mavx), and SSE
+// instructions after dirty upper halves pay a merge on every instruction:
+// measured, the mesh band's scatter ran 2.1x slower on a thread after one
+// ISA-L call (bunny00 at 512). vzeroupper clears that state.
+void clearUpperVectorState() {
+#if defined(__x86_64__) || defined(__i386__)
+  static const bool avx = __builtin_cpu_supports("avx");
+  if (avx) asm volatile("vzeroupper" ::: "memory");
+#endif
+}
+
+void deflateBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool last,
+                  GzipLevel level, Deflated& d) {
+  d.length = n;
+  // ISA-L's CRC folds with carry-less multiplies: several times zlib's speed.
+  d.crc = crc32_gzip_refl(0, in + dict, n);
+  if (level.engine == GzipLevel::Engine::Isal)
+    isalBlock(in, dict, n, last, level.level, d);
+  else
+    zlibBlock(in, dict, n, last, level.level, d);
+  clearUpperVectorState();
+}
+
 // Appends the deflated blocks in order and folds their CRCs into crc.
 void appendBlocks(AtomicFile& out, const std::vector<Deflated>& done, uLong& crc) {
   for (const Deflated& d : done) {
-    if (d.failed) throw Error(fmt::format("{}: zlib compression failed", out.path()));
+    if (d.failed) throw Error(fmt::format("{}: deflate compression failed", out.path()));
     out.write(d.bytes.data(), d.bytes.size());
     crc = crc32_combine(crc, d.crc, static_cast<z_off_t>(d.length));
   }
@@ -84,7 +153,17 @@ void writeTrailer(AtomicFile& out, uLong crc, std::uint64_t size) {
 // the blocks are concatenated after one gzip header, followed by the combined
 // CRC-32 and the length: one ordinary gzip member. Fixed blocks make the
 // bytes the same for any number of threads.
-void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes, int level) {
+GzipLevel gzipLevel(const std::map<std::string, std::string>& formatOptions) {
+  const auto it = formatOptions.find("compression");
+  const std::string value = it == formatOptions.end() ? "default" : it->second;
+  if (value == "fast") return kGzipFastLevel;
+  if (value == "default") return kDefaultGzipLevel;
+  if (value == "best") return kGzipBestLevel;
+  // A number is zlib's level; compressionLevel checks it and names the problem.
+  return {GzipLevel::Engine::Zlib, compressionLevel(formatOptions, {})};
+}
+
+void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes, GzipLevel level) {
   const std::size_t blocks = std::max<std::size_t>(1, (size + kBlock - 1) / kBlock);
   out.write(kHeader, sizeof kHeader);
   uLong crc = crc32(0L, Z_NULL, 0);
@@ -104,7 +183,7 @@ void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes, 
   writeTrailer(out, crc, size);
 }
 
-GzipWriter::GzipWriter(AtomicFile& out, int level)
+GzipWriter::GzipWriter(AtomicFile& out, GzipLevel level)
     : out_(out), level_(level), crc_(crc32(0L, Z_NULL, 0)) {
   out_.write(kHeader, sizeof kHeader);
 }

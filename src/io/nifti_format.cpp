@@ -16,7 +16,7 @@ NiftiWriteOptions niftiOptions(const VolumeWriteOptions& o) {
   if (const auto code = intOption(o.format, "qform_code")) n.qformCode = *code;
   n.labels = o.content == VolumeContent::Labels;
   n.frames = o.frames;
-  n.gzipLevel = compressionLevel(o.format, {kGzipFastLevel, kDefaultGzipLevel, kGzipBestLevel});
+  n.gzipLevel = gzipLevel(o.format);
   return n;
 }
 

@@ -466,7 +466,7 @@ std::string nrrdHeader(const Grid& g, DType dtype, const std::map<std::string, s
 // writeNrrd writes for the same volume.
 class NrrdStreamSink final : public VoxelSink {
  public:
-  NrrdStreamSink(std::string path, NrrdEncoding encoding, int gzipLevel)
+  NrrdStreamSink(std::string path, NrrdEncoding encoding, GzipLevel gzipLevel)
       : path_(std::move(path)), encoding_(encoding), gzipLevel_(gzipLevel) {}
 
   void begin(const Grid& grid, const IndexBox& region, DType dtype,
@@ -505,7 +505,7 @@ class NrrdStreamSink final : public VoxelSink {
  private:
   std::string path_;
   NrrdEncoding encoding_;
-  int gzipLevel_;
+  GzipLevel gzipLevel_;
   DType dtype_ = DType::UInt8;
   std::int64_t depth_ = 1;
   std::unique_ptr<AtomicFile> file_;
@@ -515,12 +515,13 @@ class NrrdStreamSink final : public VoxelSink {
 
 }  // namespace
 
-std::unique_ptr<VoxelSink> nrrdSink(const std::string& path, NrrdEncoding encoding, int gzipLevel) {
+std::unique_ptr<VoxelSink> nrrdSink(const std::string& path, NrrdEncoding encoding,
+                                    GzipLevel gzipLevel) {
   return std::make_unique<NrrdStreamSink>(path, encoding, gzipLevel);
 }
 
 void writeNrrd(const Volume& volume, const std::string& path, NrrdEncoding encoding,
-               std::int64_t frames, int gzipLevel) {
+               std::int64_t frames, GzipLevel gzipLevel) {
   if (frames < 1 || volume.grid().dims[2] % frames != 0)
     throw Error(fmt::format("{}: {} frames do not divide the volume's {} slices", path, frames,
                             volume.grid().dims[2]));

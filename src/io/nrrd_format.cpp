@@ -11,9 +11,7 @@ NrrdEncoding encodingOf(const VolumeWriteOptions& o) {
   return textOption(o.format, "encoding", "gzip") == "raw" ? NrrdEncoding::Raw : NrrdEncoding::Gzip;
 }
 
-int gzipLevelOf(const VolumeWriteOptions& o) {
-  return compressionLevel(o.format, {kGzipFastLevel, kDefaultGzipLevel, kGzipBestLevel});
-}
+GzipLevel gzipLevelOf(const VolumeWriteOptions& o) { return gzipLevel(o.format); }
 
 }  // namespace
 

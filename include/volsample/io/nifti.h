@@ -89,8 +89,8 @@ struct NiftiWriteOptions {
   /// Integer labels (`--labels`): scl_slope 1 (the stored values themselves),
   /// intent NIFTI_INTENT_LABEL, cal_max the largest label.
   bool labels = false;
-  /// zlib's level (1-9) for .nii.gz.
-  int gzipLevel = kDefaultGzipLevel;
+  /// The deflate engine and level for .nii.gz.
+  GzipLevel gzipLevel = kDefaultGzipLevel;
 };
 
 /// Writes NIfTI-1 as above, gzip-compressed when the path ends in ".gz"

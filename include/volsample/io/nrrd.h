@@ -28,10 +28,10 @@ enum class NrrdEncoding { Raw, Gzip };
 /// `frames` > 1 (`--fractions`): the volume holds that many volumes one
 /// after another along z, written as a 4D NRRD (the 4th axis of kind
 /// "list", space direction "none") on the grid of the first nz / frames slices.
-/// `gzipLevel`: zlib's level for the gzip encoding (1-9).
+/// `gzipLevel`: the deflate engine and level of the gzip encoding.
 void writeNrrd(const Volume& volume, const std::string& path,
                NrrdEncoding encoding = NrrdEncoding::Gzip, std::int64_t frames = 1,
-               int gzipLevel = kDefaultGzipLevel);
+               GzipLevel gzipLevel = kDefaultGzipLevel);
 
 /// The voxelizer's streaming NRRD output: the header when voxelizing starts,
 /// then each z-slab (a few MiB, through one reused buffer) compressed and
@@ -39,7 +39,7 @@ void writeNrrd(const Volume& volume, const std::string& path,
 /// equals writeNrrd's for the same volume, byte for byte.
 std::unique_ptr<VoxelSink> nrrdSink(const std::string& path,
                                     NrrdEncoding encoding = NrrdEncoding::Gzip,
-                                    int gzipLevel = kDefaultGzipLevel);
+                                    GzipLevel gzipLevel = kDefaultGzipLevel);
 
 /// Reads an attached-header NRRD: encodings raw, gzip/gz and ascii/text;
 /// little or big endian; `space directions` (any orthogonal axes: the Grid

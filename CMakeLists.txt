@@ -171,6 +171,20 @@ add_executable(volsample_cli ${VOLSAMPLE_CLI_SOURCES})
 set_target_properties(volsample_cli PROPERTIES OUTPUT_NAME volsample)
 target_compile_options(volsample_cli PRIVATE ${VOLSAMPLE_WARNINGS})
 target_link_libraries(volsample_cli PRIVATE volsample CLI11::CLI11)
+# jemalloc (Debian libjemalloc-dev), linked statically into the CLI only (the
+# library and the Python module keep their host's allocator): with its
+# transparent huge pages a mesh command's tens of MiB of temporaries (half-
+# edges, feature tables, bins) fault in 2 MiB at a time instead of 4 KiB:
+# 5,900 -> 1,700 page faults and 0.17 -> 0.14 s for bunny00 at --res 64
+# (docs/BENCHMARKS.md, "Whole commands"). The sanitizers bring their own
+# allocator, so their builds keep glibc's.
+if(NOT (VOLSAMPLE_SANITIZE OR VOLSAMPLE_TSAN OR VOLSAMPLE_FUZZ))
+  find_library(JEMALLOC_STATIC_LIBRARY libjemalloc_pic.a REQUIRED)
+  find_package(Threads REQUIRED)
+  target_link_libraries(volsample_cli PRIVATE ${JEMALLOC_STATIC_LIBRARY} Threads::Threads
+                                              ${CMAKE_DL_LIBS} m)
+  target_compile_definitions(volsample_cli PRIVATE VOLSAMPLE_JEMALLOC)
+endif()
 add_dependencies(volsample_cli ${VOLSAMPLE_MODULES})
 
 if(VOLSAMPLE_BUILD_TESTS)

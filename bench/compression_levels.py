@@ -3,17 +3,22 @@
 
 Voxelizes a mesh once into a raw NRRD, then deflates its samples in 1 MiB blocks (what the
 parallel gzip writer does, src/io/gzip_writer.cpp) with zlib at every level and, for comparison,
-with libdeflate (Debian's libdeflate0, through ctypes) when it is installed. Prints one-core
+with libdeflate (Debian's libdeflate0, through ctypes) when it is installed, and with ISA-L's
+igzip command (Debian's `isal`; one thread, one stream) at its levels 0-3. Prints one-core
 throughput (CPU time, so a busy machine moves it less than wall time) and the compression ratio;
-then times the whole `volsample voxelize` command at fast, default and best.
+then times the whole `volsample voxelize` command (wall and CPU seconds, bytes) with the raw
+encoding and at fast, default, best and zlib's levels 1, 3 and 6, alternating RUNS times.
 
-    python3 bench/compression_levels.py [--mesh M] [--res N] [--volsample build/volsample]
+    python3 bench/compression_levels.py [--mesh M] [--res N] [--filter cell --dtype float32]
+                                        [--runs 3] [--volsample build/volsample]
 """
 
 import argparse
 import ctypes
 import ctypes.util
 import os
+import resource
+import shutil
 import subprocess
 import tempfile
 import time
@@ -59,18 +64,48 @@ def measure(data, run):
     return len(data) / (time.process_time() - t) / 1e6, len(data) / n
 
 
+def igzip(path, level):
+    """One-core MB/s and ratio of ISA-L's igzip command on the samples file."""
+    if not shutil.which("igzip"):
+        return None
+    size = os.path.getsize(path)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    out = subprocess.run(["igzip", "-T", "1", f"-{level}", "-c", path], check=True,
+                         stdout=subprocess.PIPE).stdout
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return size / max(cpu, 1e-6) / 1e6, size / len(out)
+
+
+def command(argv):
+    """Wall and CPU seconds of one child process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    subprocess.run(argv, check=True)
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser()
     ap.add_argument("--mesh", default=os.path.join(here, "..", "..", "shared", "data", "meshes",
                                                    "bunny00.off"))
     ap.add_argument("--res", type=int, default=512)
+    ap.add_argument("--filter", default=None, help="e.g. cell")
+    ap.add_argument("--dtype", default=None, help="e.g. float32")
+    ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--volsample", default=os.path.join(here, "..", "build", "volsample"))
     a = ap.parse_args()
+    base = [a.volsample, "voxelize", a.mesh, "--res", str(a.res), "-q"]
+    if a.filter:
+        base += ["--filter", a.filter]
+    if a.dtype:
+        base += ["--dtype", a.dtype]
     with tempfile.TemporaryDirectory() as d:
         raw = os.path.join(d, "raw.nrrd")
-        subprocess.run([a.volsample, "voxelize", a.mesh, "--res", str(a.res), "-o", raw,
-                        "--encoding", "raw", "-q"], check=True)
+        subprocess.run(base + ["-o", raw, "--encoding", "raw"], check=True)
         data = samples(raw)
         print(f"{a.mesh} at --res {a.res}: {len(data) / 1e6:.0f} MB of samples")
         print("codec       level  MB/s (1 core)  ratio")
@@ -82,14 +117,29 @@ def main():
             if run:
                 mbs, ratio = measure(data, run)
                 print(f"libdeflate  {level:5d}  {mbs:13.0f}  {ratio:5.1f}")
-        print("whole command (wall s, bytes):")
-        for setting in ("fast", "default", "best"):
-            out = os.path.join(d, f"{setting}.nrrd")
-            t = time.perf_counter()
-            subprocess.run([a.volsample, "voxelize", a.mesh, "--res", str(a.res), "-o", out,
-                            "--compression", setting, "-q"], check=True)
-            print(f"  --compression {setting:7s} {time.perf_counter() - t:6.2f} s "
-                  f"{os.path.getsize(out):12d} bytes")
+        samples_file = os.path.join(d, "samples.raw")
+        with open(samples_file, "wb") as f:
+            f.write(data)
+        for level in range(4):
+            got = igzip(samples_file, level)
+            if got:
+                print(f"ISA-L igzip {level:5d}  {got[0]:13.0f}  {got[1]:5.1f}")
+        os.remove(samples_file)
+        settings = [("raw", ["--encoding", "raw"])] + [
+            (s, ["--compression", s]) for s in ("fast", "default", "best", "1", "3", "6")]
+        times = {name: [] for name, _ in settings}
+        sizes = {}
+        for _ in range(a.runs):
+            for name, extra in settings:
+                out = os.path.join(d, f"{name}.nrrd")
+                times[name].append(command(base + ["-o", out] + extra))
+                sizes[name] = os.path.getsize(out)
+                os.remove(out)
+        print(f"whole command, best of {a.runs} (wall s, CPU s, bytes):")
+        for name, _ in settings:
+            wall = min(t[0] for t in times[name])
+            cpu = min(t[1] for t in times[name])
+            print(f"  {name:8s} {wall:6.2f} s {cpu:6.2f} s {sizes[name]:12d} bytes")
 
 
 if __name__ == "__main__":

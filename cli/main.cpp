@@ -12,6 +12,15 @@
 #include "commands.h"
 #include "volsample/core/error.h"
 
+#ifdef VOLSAMPLE_JEMALLOC
+// jemalloc's options, read at its first allocation (CMakeLists.txt says why
+// the CLI links it): transparent huge pages for its extents and metadata.
+extern "C" {
+// NOLINTNEXTLINE: the name jemalloc looks for.
+const char* malloc_conf = "thp:always,metadata_thp:auto";
+}
+#endif
+
 int main(int argc, char** argv) {
   // A command allocates and frees arrays of a few MiB in turn (a mesh's
   // triangles, their BVH, a scene's objects). glibc would give each its own
@@ -19,7 +28,9 @@ int main(int argc, char** argv) {
   // page (about 4 us a page on a virtual machine); kept in the heap, the next
   // array reuses the pages. The same thresholds as a distributed worker's
   // (python/volsample/distributed_worker.py, _tune_malloc); volumes and the
-  // arrays of large_allocator.h are mappings of their own either way.
+  // arrays of large_allocator.h are mappings of their own either way. (With
+  // jemalloc, the release build's allocator, these only tune glibc's unused
+  // one; they hold for the sanitizer builds.)
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"volsample: alias-free (volume sampled) voxelization of geometric models"};

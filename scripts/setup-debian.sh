@@ -11,6 +11,8 @@ packages=(
   libblosc-dev
   # gzip outputs (.nrrd, .nii.gz) are deflated by ISA-L (src/io/gzip_writer.cpp).
   libisal-dev
+  # The CLI's allocator (CMakeLists.txt says why), linked statically.
+  libjemalloc-dev
   libgtest-dev libbenchmark-dev
   # .ci/run's sanitizer and fuzz builds (docs/RELIABILITY.md): clang with
   # libFuzzer and the sanitizer runtimes; ccache shares objects between builds.

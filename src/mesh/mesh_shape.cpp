@@ -254,33 +254,47 @@ void MeshShape::buildFeatureTables() const {
   const std::vector<HalfEdge> e = std::move(edges_);  // built with the orientation
   edges_ = {};
   triEdge_.assign(n, {-1, -1, -1});
-  edgeN_.clear(), edgeOpen_.clear();
-  std::vector<double> edgeAngle, edgeBetween;  // -1: no entity; the faces' angle
+  // Each undirected edge (a run of half-edges with one vertex pair) is an id,
+  // in run order; the runs are found serially (one comparison per half-edge),
+  // the edges' figures in parallel (each writes only its own slots).
+  std::vector<std::uint32_t> run;  // run[id], run[id + 1]: edge id's half-edges
+  run.reserve(e.size() / 2 + 2);
+  forEachEdge(e, [&](std::size_t i, std::size_t) { run.push_back(std::uint32_t(i)); });
+  run.push_back(std::uint32_t(e.size()));
+  const std::size_t edges = run.size() - 1;
+  edgeN_.assign(edges, glm::vec3(0.0f));
+  edgeOpen_.assign(edges, 0);
+  std::vector<double> edgeAngle(edges), edgeBetween(edges);  // -1: no entity; the faces' angle
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges, 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t id = r.begin(); id != r.end(); ++id) {
+                        const std::size_t i = run[id], j = run[id + 1];
+                        Vec3 sum(0.0);
+                        for (std::size_t h = i; h < j; ++h) {
+                          triEdge_[e[h].tri][e[h].k] = static_cast<int>(id);
+                          sum += faceN[e[h].tri];
+                        }
+                        const bool open = j - i != 2;
+                        edgeOpen_[id] = open;
+                        if (!open) edgeN_[id] = glm::vec3(sum);
+                        // Interior dihedral angle of convex edges (the paper's edge entity); -1
+                        // for open, flat (> 175 deg) and concave edges, which use the face table.
+                        double angle = -1.0, between = 0.0;
+                        if (!open) {
+                          const int t1 = e[i].tri, t2 = e[i + 1].tri;
+                          const std::uint32_t o2 = opposite(t_[t2], e[i].lo, e[i].hi);
+                          const bool convex = glm::dot(faceN[t1], v_[o2] - v_[e[i].lo]) < 0.0;
+                          between =
+                              std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
+                          if (convex && kPi - between < 175 * kDeg) angle = kPi - between;
+                        }
+                        edgeAngle[id] = angle;
+                        edgeBetween[id] = between;
+                      }
+                    });
   vertOpen_.assign(v_.size(), 0);
-  forEachEdge(e, [&](std::size_t i, std::size_t j) {
-    const int id = static_cast<int>(edgeN_.size());
-    Vec3 sum(0.0);
-    for (std::size_t h = i; h < j; ++h) {
-      triEdge_[e[h].tri][e[h].k] = id;
-      sum += faceN[e[h].tri];
-    }
-    const bool open = j - i != 2;
-    if (open) vertOpen_[e[i].lo] = vertOpen_[e[i].hi] = 1;
-    edgeOpen_.push_back(open);
-    edgeN_.push_back(open ? glm::vec3(0.0f) : glm::vec3(sum));
-    // Interior dihedral angle of convex edges (the paper's edge entity); -1
-    // for open, flat (> 175 deg) and concave edges, which use the face table.
-    double angle = -1.0, between = 0.0;
-    if (!open) {
-      const int t1 = e[i].tri, t2 = e[i + 1].tri;
-      const std::uint32_t o2 = opposite(t_[t2], e[i].lo, e[i].hi);
-      const bool convex = glm::dot(faceN[t1], v_[o2] - v_[e[i].lo]) < 0.0;
-      between = std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
-      if (convex && kPi - between < 175 * kDeg) angle = kPi - between;
-    }
-    edgeAngle.push_back(angle);
-    edgeBetween.push_back(between);
-  });
+  for (std::size_t id = 0; id < edges; ++id)
+    if (edgeOpen_[id]) vertOpen_[e[run[id]].lo] = vertOpen_[e[run[id]].hi] = 1;
   edgeClass_.assign(edgeN_.size(), -1);
 
   // Angle-weighted vertex pseudo-normals; convex corners' solid angle.
@@ -291,10 +305,9 @@ void MeshShape::buildFeatureTables() const {
     for (int k = 0; k < 3; ++k) vertN[t_[t][k]] += cornerAngle[t][k] * faceN[t];
   std::vector<std::array<double, 3>>().swap(cornerAngle);
   vertN_.assign(vertN.begin(), vertN.end());
-  for (std::size_t id = 0, h = 0; h < e.size(); ++id) {
-    // Walk the edge groups again in the same order to accumulate per-vertex angles.
-    std::size_t j = h + 1;
-    while (j < e.size() && e[j].lo == e[h].lo && e[j].hi == e[h].hi) ++j;
+  for (std::size_t id = 0; id < edges; ++id) {
+    // The edges again, in the same order, for the per-vertex angles.
+    const std::size_t h = run[id];
     // Flat or concave: flat ones add pi, concave ones disqualify the corner.
     bool flatConvex = false;
     if (edgeAngle[id] < 0.0 && !edgeOpen_[id]) {
@@ -313,7 +326,6 @@ void MeshShape::buildFeatureTables() const {
           concave[p] = 1;
       }
     }
-    h = j;
   }
   std::vector<double> vertApex(v_.size(), -1.0);
   vertClass_.assign(v_.size(), -1);

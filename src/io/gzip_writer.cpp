@@ -61,15 +61,16 @@ void zlibBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool las
   deflateEnd(&zs);
 }
 
-// The same block with ISA-L's igzip: its level buffer is allocated once per
-// thread (about 300 KiB), the stream state per block.
+// The same block with ISA-L's igzip (level 0-3): its level buffer is
+// allocated once per thread (about 280 KiB at level 1), the stream state per
+// block.
 void isalBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool last, int level,
                Deflated& d) {
   static constexpr std::uint32_t kLevelBuf[] = {ISAL_DEF_LVL0_DEFAULT, ISAL_DEF_LVL1_DEFAULT,
                                                 ISAL_DEF_LVL2_DEFAULT, ISAL_DEF_LVL3_DEFAULT};
   thread_local std::vector<std::uint8_t> levelBuf;
   if (levelBuf.size() < kLevelBuf[level]) levelBuf.resize(kLevelBuf[level]);
-  auto zs = std::make_unique<isal_zstream>();  // about 200 KiB: not on the stack
+  auto zs = std::make_unique<isal_zstream>();  // about 80 KiB: not on the stack
   isal_deflate_init(zs.get());
   zs->level = static_cast<std::uint32_t>(level);
   zs->level_buf = levelBuf.data();
@@ -148,11 +149,6 @@ void writeTrailer(AtomicFile& out, uLong crc, std::uint64_t size) {
 
 }  // namespace
 
-// Written by hand because zlib compresses on one thread only (and gzip took
-// half of a mesh voxelization's time). Each block is deflated on its own and
-// the blocks are concatenated after one gzip header, followed by the combined
-// CRC-32 and the length: one ordinary gzip member. Fixed blocks make the
-// bytes the same for any number of threads.
 GzipLevel gzipLevel(const std::map<std::string, std::string>& formatOptions) {
   const auto it = formatOptions.find("compression");
   const std::string value = it == formatOptions.end() ? "default" : it->second;
@@ -163,6 +159,11 @@ GzipLevel gzipLevel(const std::map<std::string, std::string>& formatOptions) {
   return {GzipLevel::Engine::Zlib, compressionLevel(formatOptions, {})};
 }
 
+// Written by hand because neither zlib nor ISA-L deflates one stream on
+// several threads (and gzip took half of a mesh voxelization's time). Each block is deflated on its
+// own and the blocks are concatenated after one gzip header, followed by the combined CRC-32 and
+// the length: one ordinary gzip member. Fixed blocks make the bytes the same for any number of
+// threads.
 void writeGzip(AtomicFile& out, std::size_t size, const GzipStreamBytes& bytes, GzipLevel level) {
   const std::size_t blocks = std::max<std::size_t>(1, (size + kBlock - 1) / kBlock);
   out.write(kHeader, sizeof kHeader);

@@ -3,6 +3,7 @@
 // (io/vdb.h). Every written file is read back equal; the formats' own Python
 // readers (nibabel, pyopenvdb) check placement and values when installed.
 #include <gtest/gtest.h>
+#include <oneapi/tbb/global_control.h>
 
 #include <cmath>
 #include <cstdio>
@@ -477,6 +478,32 @@ TEST(VdbFiles, TruncatedCorruptOrMissingFilesNameTheFile) {
   for (std::size_t i = 40; i < 200; ++i) corrupt[i] = char(corrupt[i] ^ 0xa5);
   writeFile(path, corrupt);
   expectError([&] { vs::readVolume(path); }, {path});
+}
+
+// The module writes the leaves' buffers in parallel batches of 16,384 leaves
+// (vdb_openvdb.cpp, ParallelWriteTree): more leaves than one batch, written on
+// one thread and on three, give the same file but for the header's random
+// UUID (36 characters from byte 21), and read back as the volume.
+TEST(VdbFiles, ParallelLeafBuffersGiveTheSameFileForAnyThreadCount) {
+  TempDir dir;
+  vs::Grid g;
+  g.dims = {272, 256, 128};  // 34 x 32 x 16 = 17,408 leaves, none constant
+  vs::Volume v(g, vs::DType::UInt8);
+  for (std::int64_t k = 0; k < g.dims[2]; ++k)
+    for (std::int64_t j = 0; j < g.dims[1]; ++j)
+      for (std::int64_t i = 0; i < g.dims[0]; ++i)
+        v.as<std::uint8_t>()[g.linear(i, j, k)] = std::uint8_t(1 + (i * 7 + j * 3 + k) % 250);
+  for (int threads : {1, 3}) {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    vs::writeVdb(v, dir.file("t" + std::to_string(threads) + ".vdb"));
+  }
+  std::string one = readFile(dir / "t1.vdb"), three = readFile(dir / "t3.vdb");
+  ASSERT_EQ(one.size(), three.size());
+  ASSERT_GT(one.size(), 57u);
+  one.replace(21, 36, 36, '-');
+  three.replace(21, 36, 36, '-');
+  EXPECT_TRUE(one == three);
+  expectSameVolume(vs::readVolume(dir.file("t3.vdb")), v, "3 threads");
 }
 
 TEST(VdbFiles, ReservedMetadataKeysAreRefusedAndLeaveNoFile) {

@@ -124,6 +124,20 @@ float densityOf(T v) {
     return float(double(v) / double(std::numeric_limits<T>::max()));
 }
 
+// densityOf for every sample, from a table where the type has few values.
+template <class T>
+struct DensityTable {
+  float operator()(T v) const { return densityOf(v); }
+};
+template <>
+struct DensityTable<std::uint8_t> {
+  DensityTable() {
+    for (int i = 0; i < 256; ++i) table[i] = densityOf(std::uint8_t(i));
+  }
+  float operator()(std::uint8_t v) const { return table[v]; }
+  float table[256];
+};
+
 // A stored sample from D: quantized for integer dtypes (exact on a file
 // volsample wrote), the value itself for float32 (raw values of scans stay).
 template <class T>
@@ -370,18 +384,28 @@ class Builder {
     });
 
     // 2b. The leaves, a block per task: active where the sample is not 0.
+    // Written through the leaf's buffer and mask (setValueOn checks for an
+    // out-of-core buffer at every voxel), with uint8's densities from a table
+    // of the same values.
+    const DensityTable<T> density;
     tbb::parallel_for(std::size_t(0), blocks_.size(), [&](std::size_t b) {
       Block& block = blocks_[b];
       if (block.kind != Block::Kind::Leaf) return;
       std::array<std::int64_t, 3> b0{}, b1{};
       extent(b, b0, b1);
       block.leaf = std::make_unique<LeafT>(block.origin, 0.0f, false);
+      float* const values = block.leaf->buffer().data();
+      LeafT::NodeMaskType& active = block.leaf->getValueMask();
       for (std::int64_t z = b0[2]; z < b1[2]; ++z)
-        for (std::int64_t y = b0[1]; y < b1[1]; ++y)
+        for (std::int64_t y = b0[1]; y < b1[1]; ++y) {
+          const T* row = &sample(lo[0], y, z);  // row[x - lo[0]]: voxel (x, y, z)
           for (std::int64_t x = b0[0]; x < b1[0]; ++x)
-            if (const T v = sample(x, y, z); v != T(0))
-              block.leaf->setValueOn(LeafT::coordToOffset(Coord(int(x), int(y), int(z))),
-                                     densityOf(v));
+            if (const T v = row[x - lo[0]]; v != T(0)) {
+              const openvdb::Index at = LeafT::coordToOffset(Coord(int(x), int(y), int(z)));
+              values[at] = density(v);
+              active.setOn(at);
+            }
+        }
     });
 
     // 3. Into the tree, from this thread.

@@ -1,6 +1,7 @@
 #include "volsample/io/nrrd.h"
 
 #include <fmt/format.h>
+#include <oneapi/tbb/task_group.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -461,48 +462,71 @@ std::string nrrdHeader(const Grid& g, DType dtype, const std::map<std::string, s
 }
 
 // The streaming NRRD sink: the header first, then each slab as it completes,
-// through one reused buffer (no page-in of a dense grid) and the streaming
+// through two reused buffers (no page-in of a dense grid) and the streaming
 // parallel gzip writer, whose bytes equal writeGzip's: the file is the one
-// writeNrrd writes for the same volume.
+// writeNrrd writes for the same volume. A slab is compressed and written in
+// a background task while the voxelizer fills the other buffer, so the
+// deflate's serial parts (its copy, its last block, the file write) overlap
+// the next slab's voxels; one task at a time, so the stream's order holds.
 class NrrdStreamSink final : public VoxelSink {
  public:
   NrrdStreamSink(std::string path, NrrdEncoding encoding, GzipLevel gzipLevel)
       : path_(std::move(path)), encoding_(encoding), gzipLevel_(gzipLevel) {}
+  ~NrrdStreamSink() noexcept override {
+    // A voxelizer that failed leaves the last task running: let it end (its
+    // error, if any, is of no interest now; the file is never committed).
+    try {
+      writing_.wait();
+    } catch (...) {
+    }
+  }
 
   void begin(const Grid& grid, const IndexBox& region, DType dtype,
              const std::map<std::string, std::string>& metadata) override {
     const Grid sub = grid.subGrid(region);
     const std::string header = nrrdHeader(sub, dtype, metadata, encoding_, path_);
     dtype_ = dtype;
-    // About 16 MiB a slab: big enough for parallel work, small enough to stay
-    // in the reused buffer's warm pages.
+    // About 8 MiB a slab: big enough for parallel work, small enough to stay
+    // in the reused buffers' warm pages and to give the writing task a slab
+    // to overlap with the next.
     const double plane = double(sub.dims[0]) * double(sub.dims[1]) * double(dtypeSize(dtype));
-    depth_ = std::clamp<std::int64_t>(std::int64_t(16.0 * (1 << 20) / plane), 1, 64);
+    depth_ = std::clamp<std::int64_t>(std::int64_t(8.0 * (1 << 20) / plane), 1, 64);
     file_ = std::make_unique<AtomicFile>(path_);
     file_->write(header.data(), header.size());
     if (encoding_ == NrrdEncoding::Gzip) gzip_ = std::make_unique<GzipWriter>(*file_, gzipLevel_);
   }
   std::int64_t slabDepth() const override { return depth_; }
   SlabView acquire(const IndexBox& box) override {
-    slab_.assign(std::size_t(box.voxelCount()) * dtypeSize(dtype_), 0);
-    return {box, dtype_, slab_.data()};
+    // The buffer the task before last wrote from: that task has finished
+    // (commit waits for each task before it starts the next).
+    Buffer& slab = slabs_[next_];
+    slab.assign(std::size_t(box.voxelCount()) * dtypeSize(dtype_), 0);
+    return {box, dtype_, slab.data()};
   }
   void commit(const SlabView& slab) override {
+    writing_.wait();  // the previous slab's task (rethrows its error)
+    std::uint8_t* const data = slab.data;
     const std::size_t n = std::size_t(slab.box.voxelCount()) * dtypeSize(dtype_);
-    const std::size_t es = dtypeSize(dtype_);
-    if (std::endian::native == std::endian::big && es > 1) swapSampleBytes(slab.data, n / es, es);
-    if (gzip_)
-      gzip_->append(slab.data, n);
-    else
-      file_->write(slab.data, n);
+    writing_.run([this, data, n] {
+      const std::size_t es = dtypeSize(dtype_);
+      if (std::endian::native == std::endian::big && es > 1) swapSampleBytes(data, n / es, es);
+      if (gzip_)
+        gzip_->append(data, n);
+      else
+        file_->write(data, n);
+    });
+    next_ ^= 1;
   }
   void finish() override {
+    writing_.wait();
     if (gzip_) gzip_->finish();
     file_->commit();
-    slab_ = {};
+    slabs_[0] = {};
+    slabs_[1] = {};
   }
 
  private:
+  using Buffer = std::vector<std::uint8_t, LargeAllocator<std::uint8_t>>;  // huge pages
   std::string path_;
   NrrdEncoding encoding_;
   GzipLevel gzipLevel_;
@@ -510,7 +534,9 @@ class NrrdStreamSink final : public VoxelSink {
   std::int64_t depth_ = 1;
   std::unique_ptr<AtomicFile> file_;
   std::unique_ptr<GzipWriter> gzip_;
-  std::vector<std::uint8_t, LargeAllocator<std::uint8_t>> slab_;  // huge pages
+  Buffer slabs_[2];
+  int next_ = 0;
+  tbb::task_group writing_;  // declared last: destroyed (and waited for) first
 };
 
 }  // namespace

@@ -175,7 +175,7 @@ target_link_libraries(volsample_cli PRIVATE volsample CLI11::CLI11)
 # library and the Python module keep their host's allocator): with its
 # transparent huge pages a mesh command's tens of MiB of temporaries (half-
 # edges, feature tables, bins) fault in 2 MiB at a time instead of 4 KiB:
-# 5,900 -> 1,700 page faults and 0.17 -> 0.14 s for bunny00 at --res 64
+# 5,900 -> 1,650 page faults and 0.18 -> 0.15 s for bunny00 at --res 64
 # (docs/BENCHMARKS.md, "Whole commands"). The sanitizers bring their own
 # allocator, so their builds keep glibc's.
 if(NOT (VOLSAMPLE_SANITIZE OR VOLSAMPLE_TSAN OR VOLSAMPLE_FUZZ))

@@ -211,3 +211,15 @@ TEST(ReliabilityFindings, AVdbTileFlagThatIsNotABoolIsRefused) {
   EXPECT_ERROR_HAS(vs::readVolume(d.file("v6.vdb")), "v6.vdb: corrupt or truncated OpenVDB file",
                    "active flag is 93");
 }
+
+// V7: the grid metadata "is_saved_as_half_float" decides how OpenVDB reads the values (it
+// replaces what the descriptor's "_HalfFloat" set); as a string it made the precheck walk full
+// floats where OpenVDB read half floats, and OpenVDB then asked for 2.7 EB. It is refused by
+// name; a consistent half-float grid still reads (EveryCompressionAndHalfFloatsPass...).
+TEST(ReliabilityFindings, AVdbHalfFloatFlagIsReadAsOpenVdbReadsIt) {
+  TempDir d;
+  writeFile(d / "v7.vdb", readFile(fs::path(VOLSAMPLE_SOURCE_DIR) /
+                                   "fuzz/corpus/vdb/regress-v7-half-flag-string.vdb"));
+  EXPECT_ERROR_HAS(vs::readVolume(d.file("v7.vdb")), "v7.vdb: corrupt or truncated OpenVDB file",
+                   "is_saved_as_half_float", "where a bool is expected");
+}

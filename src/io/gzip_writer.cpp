@@ -68,6 +68,10 @@ void isalBlock(const std::uint8_t* in, std::size_t dict, std::size_t n, bool las
                Deflated& d) {
   static constexpr std::uint32_t kLevelBuf[] = {ISAL_DEF_LVL0_DEFAULT, ISAL_DEF_LVL1_DEFAULT,
                                                 ISAL_DEF_LVL2_DEFAULT, ISAL_DEF_LVL3_DEFAULT};
+  if (level < 0 || level > ISAL_DEF_MAX_LEVEL) {
+    d.failed = true;
+    return;
+  }
   thread_local std::vector<std::uint8_t> levelBuf;
   if (levelBuf.size() < kLevelBuf[level]) levelBuf.resize(kLevelBuf[level]);
   auto zs = std::make_unique<isal_zstream>();  // about 80 KiB: not on the stack

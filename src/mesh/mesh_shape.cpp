@@ -265,32 +265,32 @@ void MeshShape::buildFeatureTables() const {
   edgeN_.assign(edges, glm::vec3(0.0f));
   edgeOpen_.assign(edges, 0);
   std::vector<double> edgeAngle(edges), edgeBetween(edges);  // -1: no entity; the faces' angle
+  auto figures = [&](std::size_t id) {
+    const std::size_t i = run[id], j = run[id + 1];
+    Vec3 sum(0.0);
+    for (std::size_t h = i; h < j; ++h) {
+      triEdge_[e[h].tri][e[h].k] = static_cast<int>(id);
+      sum += faceN[e[h].tri];
+    }
+    const bool open = j - i != 2;
+    edgeOpen_[id] = open;
+    if (!open) edgeN_[id] = glm::vec3(sum);
+    // Interior dihedral angle of convex edges (the paper's edge entity); -1
+    // for open, flat (> 175 deg) and concave edges, which use the face table.
+    double angle = -1.0, between = 0.0;
+    if (!open) {
+      const int t1 = e[i].tri, t2 = e[i + 1].tri;
+      const std::uint32_t o2 = opposite(t_[t2], e[i].lo, e[i].hi);
+      const bool convex = glm::dot(faceN[t1], v_[o2] - v_[e[i].lo]) < 0.0;
+      between = std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
+      if (convex && kPi - between < 175 * kDeg) angle = kPi - between;
+    }
+    edgeAngle[id] = angle;
+    edgeBetween[id] = between;
+  };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges, 4096),
                     [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t id = r.begin(); id != r.end(); ++id) {
-                        const std::size_t i = run[id], j = run[id + 1];
-                        Vec3 sum(0.0);
-                        for (std::size_t h = i; h < j; ++h) {
-                          triEdge_[e[h].tri][e[h].k] = static_cast<int>(id);
-                          sum += faceN[e[h].tri];
-                        }
-                        const bool open = j - i != 2;
-                        edgeOpen_[id] = open;
-                        if (!open) edgeN_[id] = glm::vec3(sum);
-                        // Interior dihedral angle of convex edges (the paper's edge entity); -1
-                        // for open, flat (> 175 deg) and concave edges, which use the face table.
-                        double angle = -1.0, between = 0.0;
-                        if (!open) {
-                          const int t1 = e[i].tri, t2 = e[i + 1].tri;
-                          const std::uint32_t o2 = opposite(t_[t2], e[i].lo, e[i].hi);
-                          const bool convex = glm::dot(faceN[t1], v_[o2] - v_[e[i].lo]) < 0.0;
-                          between =
-                              std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
-                          if (convex && kPi - between < 175 * kDeg) angle = kPi - between;
-                        }
-                        edgeAngle[id] = angle;
-                        edgeBetween[id] = between;
-                      }
+                      for (std::size_t id = r.begin(); id != r.end(); ++id) figures(id);
                     });
   vertOpen_.assign(v_.size(), 0);
   for (std::size_t id = 0; id < edges; ++id)

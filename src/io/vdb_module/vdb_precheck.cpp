@@ -47,7 +47,9 @@ constexpr std::uint32_t kOldestVersion = openvdb::OPENVDB_FILE_VERSION_NODE_MASK
 constexpr std::uint32_t kNewestVersion = openvdb::OPENVDB_FILE_VERSION;
 constexpr std::string_view kFloatTree = "Tree_float_5_4_3";
 constexpr std::string_view kHalfSuffix = "_HalfFloat";  // GridDescriptor: saved as half floats
-constexpr std::size_t kMaxName = 1 << 16;               // grid, type and metadata names
+constexpr std::string_view kHalfFloatKey =
+    "is_saved_as_half_float";              // GridBase::META_SAVE_HALF_FLOAT
+constexpr std::size_t kMaxName = 1 << 16;  // grid, type and metadata names
 constexpr std::string_view kPreferredGrid = "density";
 constexpr std::size_t kBloscPad = 128;  // BLOSC_PAD_BYTES of OpenVDB's points/StreamCompression.cc
 
@@ -206,8 +208,13 @@ std::vector<std::uint32_t> readMask(Bytes& b, int log2dim, std::string_view what
   return on;
 }
 
-// MetaMap::readMeta: a count, then (name, type name, uint32 size, value) per entry.
-void checkMetaMap(Bytes& b, std::string_view owner) {
+// MetaMap::readMeta: a count, then (name, type name, uint32 size, value) per entry. Returns
+// whether the grid's values are half floats as the reader decides it: readMeta clears the map
+// that GridDescriptor's "_HalfFloat" had set, and GridBase::saveFloatAsHalf() then reads the
+// metadata "is_saved_as_half_float" (false when absent). A file whose descriptor and metadata
+// disagree is read by the metadata; only a bool entry is accepted for it.
+bool checkMetaMap(Bytes& b, std::string_view owner) {
+  bool half = false;
   const auto count = b.read<std::uint32_t>("metadata count");
   if (std::uint64_t(count) * 12 > b.left())
     b.fail(fmt::format("{} claims {} metadata entries", owner, count));
@@ -247,6 +254,11 @@ void checkMetaMap(Bytes& b, std::string_view owner) {
       }
       if (b.pos() > end) b.fail(fmt::format("{} is longer than its size {}", what, numBytes));
       b.seek(end, what);
+    } else if (name == kHalfFloatKey) {
+      if (type != "bool" || numBytes != 1)
+        b.fail(fmt::format("{}: {} bytes of type '{}' where a bool is expected", what, numBytes,
+                           type));
+      half = b.read<std::uint8_t>(what) != 0;  // TypedMetadata<bool>::asBool
     } else if (type == "string" || !openvdb::Metadata::isRegisteredType(type)) {
       b.skip(numBytes, what);  // StringMetadata and UnknownMetadata read exactly numBytes
     } else {
@@ -257,6 +269,7 @@ void checkMetaMap(Bytes& b, std::string_view owner) {
       b.skip(numBytes, what);
     }
   }
+  return half;
 }
 
 // Transform::read: a map type name, then that map's fields (openvdb/math/Maps.h, read()).
@@ -368,14 +381,13 @@ VdbPrecheck precheckVdbFile(const std::string& path) {
   VdbPrecheck result;
   result.hasGridOffsets = b.read<char>("grid offsets flag") != 0;
   b.skip(36, "file UUID");
-  checkMetaMap(b, "file");
+  (void)checkMetaMap(b, "file");
   const auto gridCount = b.read<std::int32_t>("grid count");
   if (gridCount < 0 || std::uint64_t(gridCount) * 36 > b.left())
     b.fail(fmt::format("grid count {}", gridCount));
 
   struct Descriptor {
     std::string uniqueName, type, parent;
-    bool half;
     std::int64_t gridPos, blockPos, endPos;
   };
   std::vector<Descriptor> grids;
@@ -385,8 +397,8 @@ VdbPrecheck precheckVdbFile(const std::string& path) {
     Descriptor d;
     d.uniqueName = b.readString("grid name");
     d.type = b.readString("grid type");
-    d.half = d.type.ends_with(kHalfSuffix);
-    if (d.half) d.type.resize(d.type.size() - kHalfSuffix.size());
+    // The suffix does not decide how the values are read (checkMetaMap says why).
+    if (d.type.ends_with(kHalfSuffix)) d.type.resize(d.type.size() - kHalfSuffix.size());
     d.parent = b.readString("grid instance parent");
     d.gridPos = b.read<std::int64_t>("grid position");
     d.blockPos = b.read<std::int64_t>("grid block position");
@@ -413,9 +425,9 @@ VdbPrecheck precheckVdbFile(const std::string& path) {
                         "only FloatGrids can be checked and read",
                         owner, d.type));
       const auto compression = b.read<std::uint32_t>("grid compression");
-      checkMetaMap(b, owner);
+      const bool half = checkMetaMap(b, owner);
       checkTransform(b, owner);
-      if (d.parent.empty()) checkFloatTree(b, compression, d.half, owner, -1);
+      if (d.parent.empty()) checkFloatTree(b, compression, half, owner, -1);
     }
     grids.push_back(std::move(d));
   }
@@ -430,9 +442,9 @@ VdbPrecheck precheckVdbFile(const std::string& path) {
         fmt::format("grid '{}'", d.uniqueName.substr(0, d.uniqueName.find('\x1e')));
     b.seek(std::uint64_t(d.gridPos), "grid position");
     const auto compression = b.read<std::uint32_t>("grid compression");
-    checkMetaMap(b, owner);
+    const bool half = checkMetaMap(b, owner);
     checkTransform(b, owner);
-    checkFloatTree(b, compression, d.half, owner, d.blockPos);
+    checkFloatTree(b, compression, half, owner, d.blockPos);
     if (b.pos() != std::uint64_t(d.endPos))
       b.fail(fmt::format("{}: the buffers end at byte {}, its descriptor says {}", owner, b.pos(),
                          d.endPos));

@@ -19,7 +19,8 @@ namespace {
 
 constexpr std::size_t kBlock = std::size_t(1) << 20, kDict = std::size_t(1) << 15;
 constexpr std::size_t kBatch = 8;  // blocks in flight: bounds the extra memory
-// mtime 0, no name, xfl 0, OS 3 (Unix): what zlib writes at level 6.
+// mtime 0, no name, xfl 0, OS 3 (Unix): zlib's own header at level 6, for
+// both engines (the header does not say which one deflated the blocks).
 constexpr std::uint8_t kHeader[10] = {0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3};
 
 struct Deflated {
@@ -154,8 +155,7 @@ void writeTrailer(AtomicFile& out, uLong crc, std::uint64_t size) {
 }  // namespace
 
 GzipLevel gzipLevel(const std::map<std::string, std::string>& formatOptions) {
-  const auto it = formatOptions.find("compression");
-  const std::string value = it == formatOptions.end() ? "default" : it->second;
+  const std::string value = textOption(formatOptions, "compression", "default");
   if (value == "fast") return kGzipFastLevel;
   if (value == "default") return kDefaultGzipLevel;
   if (value == "best") return kGzipBestLevel;

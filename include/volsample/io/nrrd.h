@@ -34,7 +34,7 @@ void writeNrrd(const Volume& volume, const std::string& path,
                GzipLevel gzipLevel = kDefaultGzipLevel);
 
 /// The voxelizer's streaming NRRD output: the header when voxelizing starts,
-/// then each z-slab (a few MiB, through one reused buffer) compressed and
+/// then each z-slab (a few MiB, through two reused buffers) compressed and
 /// written as it completes, so the dense grid is never allocated. The file
 /// equals writeNrrd's for the same volume, byte for byte.
 std::unique_ptr<VoxelSink> nrrdSink(const std::string& path,

@@ -91,6 +91,9 @@ std::uint32_t opposite(const Tri& b, std::uint32_t lo, std::uint32_t hi) {
 
 constexpr double kDeg = kPi / 180.0;
 
+// Meshes above this many triangles give their temporaries back (malloc_trim).
+constexpr std::size_t kTrimTriangles = 250'000;
+
 }  // namespace
 
 MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
@@ -137,10 +140,12 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
   if (mode == MeshSolid::Auto && !analysis_.closed) {
     const TriangleBvh& tree = bvh();
     std::vector<double> w(t_.size()), area(t_.size());
-    tbb::parallel_for(std::size_t(0), t_.size(), [&](std::size_t t) {
+    const std::vector<int>& order = tree.leafOrder();
+    tbb::parallel_for(std::size_t(0), t_.size(), [&](std::size_t i) {
+      const int t = order[i];
       const Vec3 c = (v_[t_[t][0]] + v_[t_[t][1]] + v_[t_[t][2]]) / 3.0;
       area[t] = 0.5 * glm::length(triNormal(v_, t_[t]));
-      w[t] = tree.winding(c, static_cast<int>(t)) * area[t];
+      w[t] = tree.winding(c, t) * area[t];
     });
     double sum = 0.0;
     for (std::size_t t = 0; t < t_.size(); ++t) sum += w[t];  // in order: deterministic
@@ -149,9 +154,11 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
   analysis_.solid = mode == MeshSolid::Solid ||
                     (mode == MeshSolid::Auto && (analysis_.closed || analysis_.enclosure >= 0.25));
 #if defined(__GLIBC__)
-  // The analysis' temporary lists go back to the system now: glibc keeps
-  // freed heap otherwise, and it would add to the peak next to the volume.
-  malloc_trim(0);
+  // A large mesh's temporary lists go back to the system now: glibc keeps
+  // freed heap otherwise, and it would add to the peak next to the volume. A
+  // small mesh's (under about 20 MB) stay for the next allocations, which
+  // would otherwise fault their pages in afresh (a batch of small files).
+  if (t_.size() > kTrimTriangles) malloc_trim(0);
 #endif
 }
 

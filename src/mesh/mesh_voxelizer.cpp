@@ -10,237 +10,27 @@
 #include <bit>
 #include <cmath>
 #include <limits>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+
+#include "band_scatter.h"
 
 namespace vs {
 
 namespace {
 
-constexpr int kGroup = 8;   // z slices per bin of triangles
-constexpr int kChunk = 64;  // voxels per bit of Buffers::touched
-
-// floor / ceil to an index, clamped first so that vertices far outside the
-// grid convert without overflow.
-std::int64_t floorIndex(double v) {
-  return static_cast<std::int64_t>(std::floor(std::clamp(v, -1e15, 1e15)));
-}
-std::int64_t ceilIndex(double v) {
-  return static_cast<std::int64_t>(std::ceil(std::clamp(v, -1e15, 1e15)));
-}
-
-// Per-thread slice buffers over the writer's reach in x and y (kept across
-// slabs: they are reset where they were touched, never reallocated).
-struct Buffers {
-  std::vector<float> d2;  // per voxel of the slice: smallest squared distance (voxel units)
-  std::vector<int> tri;   // and its triangle
-  // Per row: which chunks of kChunk voxels a triangle touched (bit c of word
-  // c / 64 of the row's `words`), so a row is scanned where the band is, not
-  // across the interior between its two sides.
-  std::vector<std::uint64_t> touched;
-  std::size_t words = 0;
-  std::vector<int> bandX;  // per row: band voxels and their sides
-  std::vector<unsigned char> bandIn;
-};
-
-struct Pass {
-  const MeshShape* mesh;
-  NarrowBandRule rule;  // the model's (models/model.h)
-  Grid g;
-  IndexBox reach;  // the voxels this mesh can change (region ∩ dilated bounds)
-  double u;        // voxel unit (world)
-  float rb;        // band radius, voxel units
-  Vec3 scale;      // voxel spacing in voxel units
-  const DensityTable* H = nullptr;
-  const std::vector<DensityTable>* entity = nullptr;  // paper model (ObjectDensity's)
-  Aabb box;                                           // the mesh's bounds (world)
-};
-
-// Step 2 for one triangle on slice k: the branch-free point-triangle squared
-// distance along each row of its dilated box. Every term is affine or
-// quadratic in x with per-row constants, so the inner loop is a few
-// multiply-adds, clamps and minima per voxel.
-void scatter(const Pass& P, const glm::vec3& A, const glm::vec3& B, const glm::vec3& C, int t,
-             int k, Buffers& buf) {
-  using F = float;
-  const std::int64_t X0 = P.reach.lo[0], X1 = P.reach.hi[0], Y0 = P.reach.lo[1], Y1 = P.reach.hi[1],
-                     W = X1 - X0;
-  const F rb = P.rb, sx = F(P.scale.x), sy = F(P.scale.y);
-  const F z = F(k) * F(P.scale.z);
-  const F a[3] = {F(A.x), F(A.y), F(A.z)}, b[3] = {F(B.x), F(B.y), F(B.z)},
-          c[3] = {F(C.x), F(C.y), F(C.z)};
-  const F* s[3] = {a, b, c};  // edge k starts at s[k]
-  F e[3][3];
-  for (int d = 0; d < 3; ++d) e[0][d] = b[d] - a[d], e[1][d] = c[d] - b[d], e[2][d] = a[d] - c[d];
-  // Normal N = e0 x (c - a) = -(e0 x e2).
-  const F N[3] = {-(e[0][1] * e[2][2] - e[0][2] * e[2][1]),
-                  -(e[0][2] * e[2][0] - e[0][0] * e[2][2]),
-                  -(e[0][0] * e[2][1] - e[0][1] * e[2][0])};
-  const F nlen = std::sqrt(N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
-  if (!(nlen > 0.0f)) return;
-  const F n[3] = {N[0] / nlen, N[1] / nlen, N[2] / nlen};
-  F m[3][3], il[3], ee[3];
-  for (int q = 0; q < 3; ++q) {
-    // Inward edge normal N x e_q.
-    m[q][0] = N[1] * e[q][2] - N[2] * e[q][1];
-    m[q][1] = N[2] * e[q][0] - N[0] * e[q][2];
-    m[q][2] = N[0] * e[q][1] - N[1] * e[q][0];
-    ee[q] = e[q][0] * e[q][0] + e[q][1] * e[q][1] + e[q][2] * e[q][2];
-    il[q] = 1.0f / ee[q];
-  }
-  const F ylo = std::min({a[1], b[1], c[1]}) - rb, yhi = std::max({a[1], b[1], c[1]}) + rb;
-  const F xlo0 = std::min({a[0], b[0], c[0]}) - rb, xhi0 = std::max({a[0], b[0], c[0]}) + rb;
-  const std::int64_t j0 = std::max<std::int64_t>(Y0, ceilIndex(ylo / sy));
-  const std::int64_t j1 = std::min<std::int64_t>(Y1 - 1, floorIndex(yhi / sy));
-  float* const d2 = buf.d2.data();
-  int* const tri = buf.tri.data();
-  // The triangle seen along x (projected onto the yz plane): a row is within
-  // rb of the triangle only if its (y, z) is within rb of the projection, and
-  // then only over the triangle's x extent widened by sqrt(rb^2 - d^2). This
-  // trims the box to about the true rb-neighbourhood (a ball for a small
-  // triangle: half the box).
-  const F txlo = std::min({a[0], b[0], c[0]}), txhi = std::max({a[0], b[0], c[0]});
-  const F P0[2] = {a[1], a[2]}, P1[2] = {b[1], b[2]}, P2[2] = {c[1], c[2]};
-  const F area2 = (P1[0] - P0[0]) * (P2[1] - P0[1]) - (P1[1] - P0[1]) * (P2[0] - P0[0]);
-  auto yzDist2 = [&](F y, F zz) {
-    const F* pts[3] = {P0, P1, P2};
-    F best = std::numeric_limits<F>::infinity();
-    int sides = 0;
-    for (int q = 0; q < 3; ++q) {
-      const F* u = pts[q];
-      const F* v = pts[(q + 1) % 3];
-      const F ex = v[0] - u[0], ez = v[1] - u[1], wx = y - u[0], wz = zz - u[1];
-      const F l2 = ex * ex + ez * ez;
-      const F tt = l2 > 0.0f ? std::clamp((wx * ex + wz * ez) / l2, 0.0f, 1.0f) : 0.0f;
-      const F dx = wx - tt * ex, dz = wz - tt * ez;
-      best = std::min(best, dx * dx + dz * dz);
-      sides += (ex * wz - ez * wx) * area2 > 0.0f;
-    }
-    return sides == 3 ? 0.0f : best;
-  };
-  for (std::int64_t j = j0; j <= j1; ++j) {
-    const F y = F(j) * sy;
-    const F d2yz = yzDist2(y, z);
-    if (d2yz >= rb * rb) continue;
-    const F widen = std::sqrt(rb * rb - d2yz);
-    // The x range: the box, trimmed as above and to the slab |n . (p - a)| < rb.
-    F xlo = std::max(xlo0, txlo - widen), xhi = std::min(xhi0, txhi + widen);
-    const F s0 = n[1] * (y - a[1]) + n[2] * (z - a[2]) - n[0] * a[0];
-    if (std::abs(n[0]) > 1e-3f) {
-      const F x1 = (-rb - s0) / n[0], x2 = (rb - s0) / n[0];
-      xlo = std::max(xlo, std::min(x1, x2));
-      xhi = std::min(xhi, std::max(x1, x2));
-    } else if (std::abs(s0) >= rb) {
-      continue;
-    }
-    const std::int64_t i0 = std::max<std::int64_t>(X0, ceilIndex(xlo / sx));
-    std::int64_t i1 = std::min<std::int64_t>(X1 - 1, floorIndex(xhi / sx));
-    if (i0 > i1) continue;
-    // Whole groups of four where the row allows: a voxel beyond the trimmed
-    // range just gets this triangle's true distance as a candidate (never a
-    // band voxel's minimum, so the band does not depend on where the range
-    // was clipped).
-    i1 = std::min<std::int64_t>(X1 - 1, i0 + ((i1 - i0) / 4) * 4 + 3);
-    F in0[3], g0[3], h0[3];
-    for (int q = 0; q < 3; ++q) {
-      const F wy = y - s[q][1], wz = z - s[q][2];
-      in0[q] = m[q][1] * wy + m[q][2] * wz - m[q][0] * s[q][0];
-      g0[q] = e[q][1] * wy + e[q][2] * wz - e[q][0] * s[q][0];
-      h0[q] = wy * wy + wz * wz;
-    }
-    // rowD[i - X0] is voxel (i, j) of the slice.
-    float* const rowD = d2 + (j - Y0) * W;
-    int* const rowT = tri + (j - Y0) * W;
-    // Named scalars (not arrays) so that the loop below is one straight-line
-    // body the compiler vectorizes (4 voxels per SSE instruction).
-    const F n0 = n[0], ma = m[0][0], mb = m[1][0], mc = m[2][0];
-    const F ia = in0[0], ib = in0[1], ic = in0[2];
-    const F ea = e[0][0], eb = e[1][0], ec = e[2][0];
-    const F ga = g0[0], gb = g0[1], gc = g0[2];
-    const F la = il[0], lb = il[1], lc = il[2];
-    const F qa = ee[0], qb = ee[1], qc = ee[2];
-    const F sa = s[0][0], sb = s[1][0], sc = s[2][0];
-    const F ha = h0[0], hb = h0[1], hc = h0[2];
-    auto seg = [](F x, F e1, F g1, F l1, F q1, F s1, F h1) {
-      const F we = e1 * x + g1;
-      F tt = we * l1;
-      tt = tt < 0.0f ? 0.0f : tt;
-      tt = tt > 1.0f ? 1.0f : tt;
-      const F wx = x - s1;
-      return wx * wx + h1 - tt * (2.0f * we - tt * q1);
-    };
-    auto voxel = [&](int i) {
-      const F x = F(i) * sx;
-      const F sd = n0 * x + s0;
-      F in = ma * x + ia;
-      const F inB = mb * x + ib, inC = mc * x + ic;
-      in = in < inB ? in : inB;
-      in = in < inC ? in : inC;
-      const F da = seg(x, ea, ga, la, qa, sa, ha), db = seg(x, eb, gb, lb, qb, sb, hb),
-              dc = seg(x, ec, gc, lc, qc, sc, hc);
-      F best = da < db ? da : db;
-      best = best < dc ? best : dc;
-      const F dd = in >= 0.0f ? sd * sd : best;
-      if (dd < rowD[i - X0]) rowD[i - X0] = dd, rowT[i - X0] = t;
-    };
-    int i = int(i0);
-#if defined(__SSE2__)
-    // The same operations, four voxels at a time (GCC does not vectorize the
-    // loop by itself); SSE2 is part of x86-64. Without FMA contraction
-    // (-std=c++20 implies -ffp-contract=off) lanes equal the scalar code.
-    {
-      const __m128 vsx = _mm_set1_ps(sx), zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f),
-                   two = _mm_set1_ps(2.0f);
-      const __m128i vt = _mm_set1_epi32(t);
-      auto vseg = [&](__m128 x, F e1, F g1, F l1, F q1, F s1, F h1) {
-        const __m128 we = _mm_add_ps(_mm_mul_ps(_mm_set1_ps(e1), x), _mm_set1_ps(g1));
-        __m128 tt = _mm_mul_ps(we, _mm_set1_ps(l1));
-        tt = _mm_min_ps(_mm_max_ps(tt, zero), one);
-        const __m128 wx = _mm_sub_ps(x, _mm_set1_ps(s1));
-        return _mm_sub_ps(
-            _mm_add_ps(_mm_mul_ps(wx, wx), _mm_set1_ps(h1)),
-            _mm_mul_ps(tt, _mm_sub_ps(_mm_mul_ps(two, we), _mm_mul_ps(tt, _mm_set1_ps(q1)))));
-      };
-      auto affine = [](__m128 x, F a1, F b1) {
-        return _mm_add_ps(_mm_mul_ps(_mm_set1_ps(a1), x), _mm_set1_ps(b1));
-      };
-      for (; i + 3 <= int(i1); i += 4) {
-        const __m128 x = _mm_mul_ps(_mm_cvtepi32_ps(_mm_setr_epi32(i, i + 1, i + 2, i + 3)), vsx);
-        const __m128 sd = affine(x, n0, s0);
-        const __m128 in =
-            _mm_min_ps(_mm_min_ps(affine(x, ma, ia), affine(x, mb, ib)), affine(x, mc, ic));
-        const __m128 best =
-            _mm_min_ps(_mm_min_ps(vseg(x, ea, ga, la, qa, sa, ha), vseg(x, eb, gb, lb, qb, sb, hb)),
-                       vseg(x, ec, gc, lc, qc, sc, hc));
-        const __m128 inside = _mm_cmpge_ps(in, zero);
-        const __m128 dd =
-            _mm_or_ps(_mm_and_ps(inside, _mm_mul_ps(sd, sd)), _mm_andnot_ps(inside, best));
-        const __m128 old = _mm_loadu_ps(rowD + (i - X0));
-        const __m128 closer = _mm_cmplt_ps(dd, old);
-        _mm_storeu_ps(rowD + (i - X0),
-                      _mm_or_ps(_mm_and_ps(closer, dd), _mm_andnot_ps(closer, old)));
-        const __m128i oldT = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rowT + (i - X0)));
-        const __m128i mask = _mm_castps_si128(closer);
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(rowT + (i - X0)),
-                         _mm_or_si128(_mm_and_si128(mask, vt), _mm_andnot_si128(mask, oldT)));
-      }
-    }
-#endif
-    for (; i <= int(i1); ++i) voxel(i);
-    std::uint64_t* const rowBits = buf.touched.data() + std::size_t(j - Y0) * buf.words;
-    for (std::int64_t ch = (i0 - X0) / kChunk; ch <= (i1 - X0) / kChunk; ++ch)
-      rowBits[ch / 64] |= std::uint64_t(1) << (ch % 64);
-  }
-}
+using mesh_detail::BandPass;
+using mesh_detail::ceilIndex;
+using mesh_detail::floorIndex;
+using mesh_detail::kChunk;
+using mesh_detail::kGroup;
+using mesh_detail::SliceBuffers;
 
 // Steps 3 and 4 for row j of slice k, over the reach's x range. line[i - lx]
 // is the output voxel (i, j, k). `prevSide` is the side (1 inside) of voxel
 // (X0, j - 1, k) when that row was just done (else -1); the function returns
 // the side of voxel (X0, j, k) for the next row.
 template <class T, NarrowBandRule Rule>
-int finishRow(const Pass& P, std::int64_t j, std::int64_t k, Buffers& buf, T* line, std::int64_t lx,
-              int prevSide, std::uint64_t& band, std::uint64_t& interior) {
+int finishRow(const BandPass& P, std::int64_t j, std::int64_t k, SliceBuffers& buf, T* line,
+              std::int64_t lx, int prevSide, std::uint64_t& band, std::uint64_t& interior) {
   const MeshShape& mesh = *P.mesh;
   const std::int64_t X0 = P.reach.lo[0], X1 = P.reach.hi[0], W = X1 - X0;
   const bool solid = mesh.solid();
@@ -475,7 +265,7 @@ class MeshBandWriter final : public ObjectWriter {
     // Slices are independent: each task scatters and finishes whole slices.
     tbb::parallel_for(
         tbb::blocked_range<std::int64_t>(box.lo[2], box.hi[2], 1), [&](const auto& r) {
-          Buffers& buf = local_.local();
+          SliceBuffers& buf = local_.local();
           if (buf.d2.size() != W * H) {
             buf.d2.assign(W * H, std::numeric_limits<float>::infinity());
             buf.tri.assign(W * H, 0);
@@ -485,12 +275,22 @@ class MeshBandWriter final : public ObjectWriter {
           std::uint64_t nBand = 0, nInterior = 0;
           for (std::int64_t k = r.begin(); k != r.end(); ++k) {
             // 2. Scatter the slice's triangles.
+            // The bin's triangle setups serve each of its slices this
+            // thread takes.
             const std::int64_t q = k / kGroup - groupBase_;
+            if (buf.setupBin != q) {
+              buf.setups.resize(start_[q + 1] - start_[q]);
+              for (std::uint32_t at = start_[q]; at < start_[q + 1]; ++at) {
+                const auto& t = Tr[bins_[at]];
+                buf.setups[at - start_[q]] =
+                    mesh_detail::setupTriangle(P_, L_[t[0]], L_[t[1]], L_[t[2]]);
+              }
+              buf.setupBin = q;
+            }
             for (std::uint32_t at = start_[q]; at < start_[q + 1]; ++at) {
               const std::uint32_t ti = bins_[at];
               if (k < slices_[ti][0] || k > slices_[ti][1]) continue;
-              const auto& t = Tr[ti];
-              scatter(P_, L_[t[0]], L_[t[1]], L_[t[2]], int(ti), int(k), buf);
+              mesh_detail::scatterTriangle(P_, buf.setups[at - start_[q]], int(ti), k, buf);
             }
             // 3, 4. The band voxels and the interior, row by row (a slab spans
             // the region's x and y range, so it holds every row of the reach);
@@ -514,12 +314,12 @@ class MeshBandWriter final : public ObjectWriter {
     return stats;
   }
 
-  Pass P_;
+  BandPass P_;
   std::vector<glm::vec3> L_;
   std::int64_t groupBase_ = 0;
   std::vector<std::uint32_t> start_, bins_;
   std::vector<std::array<std::int32_t, 2>> slices_;
-  tbb::enumerable_thread_specific<Buffers> local_;
+  tbb::enumerable_thread_specific<SliceBuffers> local_;
 };
 
 }  // namespace

@@ -103,6 +103,9 @@ class TriangleBvh {
   }
 
   std::size_t nodeCount() const { return nodes_.size(); }
+  /// The triangles in leaf order (the tree's depth-first order): neighbours
+  /// in space are mostly neighbours here.
+  const std::vector<int>& leafOrder() const { return order_; }
 
  private:
   // 64 bytes: single-precision bounds rounded outwards (so the pruning stays

@@ -242,14 +242,24 @@ void MeshShape::buildFeatures() const {
   featuresReady_.store(true, std::memory_order_release);
 }
 
+// The triangles' unit normals (double), as both tables compute them.
+std::vector<Vec3> MeshShape::faceNormals() const {
+  std::vector<Vec3> faceN(t_.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, t_.size(), 1024),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t t = r.begin(); t != r.end(); ++t)
+                        faceN[t] = glm::normalize(triNormal(v_, t_[t]));
+                    });
+  return faceN;
+}
+
 void MeshShape::buildFeatureTables() const {
   const int n = static_cast<int>(t_.size());
-  std::vector<Vec3> faceN(n);  // double here; stored as float for signs
+  const std::vector<Vec3> faceN = faceNormals();  // double here; stored as float for signs
   // Each corner's angle (for the angle-weighted vertex normals).
   std::vector<std::array<double, 3>> cornerAngle(n);
   tbb::parallel_for(tbb::blocked_range<int>(0, n, 1024), [&](const tbb::blocked_range<int>& r) {
     for (int t = r.begin(); t != r.end(); ++t) {
-      faceN[t] = glm::normalize(triNormal(v_, t_[t]));
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t p = t_[t][k];
         const Vec3 u = v_[t_[t][(k + 1) % 3]] - v_[p], w = v_[t_[t][(k + 2) % 3]] - v_[p];
@@ -263,55 +273,94 @@ void MeshShape::buildFeatureTables() const {
   triEdge_.assign(n, {-1, -1, -1});
   // Each undirected edge (a run of half-edges with one vertex pair) is an id,
   // in run order; the runs are found serially (one comparison per half-edge),
-  // the edges' figures in parallel (each writes only its own slots).
-  std::vector<std::uint32_t> run;  // run[id], run[id + 1]: edge id's half-edges
-  run.reserve(e.size() / 2 + 2);
-  forEachEdge(e, [&](std::size_t i, std::size_t) { run.push_back(std::uint32_t(i)); });
-  run.push_back(std::uint32_t(e.size()));
+  // the edges' normals in parallel (each writes only its own slots).
+  const std::vector<std::uint32_t> run = edgeRuns(e);
   const std::size_t edges = run.size() - 1;
   edgeN_.assign(edges, glm::vec3(0.0f));
   edgeOpen_.assign(edges, 0);
-  std::vector<double> edgeAngle(edges), edgeBetween(edges);  // -1: no entity; the faces' angle
-  auto figures = [&](std::size_t id) {
-    const std::size_t i = run[id], j = run[id + 1];
-    Vec3 sum(0.0);
-    for (std::size_t h = i; h < j; ++h) {
-      triEdge_[e[h].tri][e[h].k] = static_cast<int>(id);
-      sum += faceN[e[h].tri];
-    }
-    const bool open = j - i != 2;
-    edgeOpen_[id] = open;
-    if (!open) edgeN_[id] = glm::vec3(sum);
-    // Interior dihedral angle of convex edges (the paper's edge entity); -1
-    // for open, flat (> 175 deg) and concave edges, which use the face table.
-    double angle = -1.0, between = 0.0;
-    if (!open) {
-      const int t1 = e[i].tri, t2 = e[i + 1].tri;
-      const std::uint32_t o2 = opposite(t_[t2], e[i].lo, e[i].hi);
-      const bool convex = glm::dot(faceN[t1], v_[o2] - v_[e[i].lo]) < 0.0;
-      between = std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
-      if (convex && kPi - between < 175 * kDeg) angle = kPi - between;
-    }
-    edgeAngle[id] = angle;
-    edgeBetween[id] = between;
-  };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges, 4096),
                     [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t id = r.begin(); id != r.end(); ++id) figures(id);
+                      for (std::size_t id = r.begin(); id != r.end(); ++id) {
+                        const std::size_t i = run[id], j = run[id + 1];
+                        Vec3 sum(0.0);
+                        for (std::size_t h = i; h < j; ++h) {
+                          triEdge_[e[h].tri][e[h].k] = static_cast<int>(id);
+                          sum += faceN[e[h].tri];
+                        }
+                        const bool open = j - i != 2;
+                        edgeOpen_[id] = open;
+                        if (!open) edgeN_[id] = glm::vec3(sum);
+                      }
                     });
   vertOpen_.assign(v_.size(), 0);
   for (std::size_t id = 0; id < edges; ++id)
     if (edgeOpen_[id]) vertOpen_[e[run[id]].lo] = vertOpen_[e[run[id]].hi] = 1;
-  edgeClass_.assign(edgeN_.size(), -1);
 
-  // Angle-weighted vertex pseudo-normals; convex corners' solid angle.
+  // Angle-weighted vertex pseudo-normals.
   std::vector<Vec3> vertN(v_.size(), Vec3(0.0));
-  std::vector<double> angleSum(v_.size(), 0.0);
-  std::vector<int> edgeCount(v_.size(), 0), concave(v_.size(), 0);
   for (int t = 0; t < n; ++t)
     for (int k = 0; k < 3; ++k) vertN[t_[t][k]] += cornerAngle[t][k] * faceN[t];
-  std::vector<std::array<double, 3>>().swap(cornerAngle);
   vertN_.assign(vertN.begin(), vertN.end());
+  faceN_.assign(faceN.begin(), faceN.end());
+}
+
+std::vector<std::uint32_t> MeshShape::edgeRuns(const std::vector<HalfEdge>& e) {
+  std::vector<std::uint32_t> run;  // run[id], run[id + 1]: edge id's half-edges
+  run.reserve(e.size() / 2 + 2);
+  forEachEdge(e, [&](std::size_t i, std::size_t) { run.push_back(std::uint32_t(i)); });
+  run.push_back(std::uint32_t(e.size()));
+  return run;
+}
+
+void MeshShape::buildClasses() const {
+  ensureFeatures();
+  std::lock_guard<std::mutex> lock(classesLock_);
+  if (classesReady_.load(std::memory_order_relaxed)) return;
+  tbb::this_task_arena::isolate([&] { buildEntityClasses(); });
+  classesReady_.store(true, std::memory_order_release);
+}
+
+// The paper model's entities: convex edges by dihedral angle, convex corners
+// by solid angle. Only the paper model (and the models' plate check) asks for
+// them, so the half-edges and face normals are built again here rather than
+// kept beside every mesh.
+void MeshShape::buildEntityClasses() const {
+  classes_.clear();
+  edgeClass_.assign(edgeN_.size(), -1);
+  vertClass_.assign(v_.size(), -1);
+  if (!analysis_.solid) {
+    classes_.push_back({EntityKind::PlateFace, thickness_});
+    return;
+  }
+  const int n = static_cast<int>(t_.size());
+  const std::vector<Vec3> faceN = faceNormals();
+  const std::vector<HalfEdge> e = halfEdges(t_, v_.size());  // the same order as the signs'
+  const std::vector<std::uint32_t> run = edgeRuns(e);
+  const std::size_t edges = run.size() - 1;
+  std::vector<double> edgeAngle(edges), edgeBetween(edges);  // -1: no entity; the faces' angle
+  // Interior dihedral angle of convex edges (the paper's edge entity); -1 for
+  // open, flat (> 175 deg) and concave edges, which use the face table.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges, 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t id = r.begin(); id != r.end(); ++id) {
+                        const std::size_t i = run[id];
+                        double angle = -1.0, between = 0.0;
+                        if (!edgeOpen_[id]) {
+                          const int t1 = e[i].tri, t2 = e[i + 1].tri;
+                          const std::uint32_t o2 = opposite(t_[t2], e[i].lo, e[i].hi);
+                          const bool convex = glm::dot(faceN[t1], v_[o2] - v_[e[i].lo]) < 0.0;
+                          between =
+                              std::acos(std::clamp(glm::dot(faceN[t1], faceN[t2]), -1.0, 1.0));
+                          if (convex && kPi - between < 175 * kDeg) angle = kPi - between;
+                        }
+                        edgeAngle[id] = angle;
+                        edgeBetween[id] = between;
+                      }
+                    });
+
+  // Convex corners' solid angle.
+  std::vector<double> angleSum(v_.size(), 0.0);
+  std::vector<int> edgeCount(v_.size(), 0), concave(v_.size(), 0);
   for (std::size_t id = 0; id < edges; ++id) {
     // The edges again, in the same order, for the per-vertex angles.
     const std::size_t h = run[id];
@@ -335,7 +384,6 @@ void MeshShape::buildFeatureTables() const {
     }
   }
   std::vector<double> vertApex(v_.size(), -1.0);
-  vertClass_.assign(v_.size(), -1);
   // The faces at each vertex, in triangle order (for the box-corner test's
   // distinct face normals).
   std::vector<std::uint32_t> facesStart(v_.size() + 1, 0), faces(3 * std::size_t(n));
@@ -347,6 +395,7 @@ void MeshShape::buildFeatureTables() const {
     for (int t = 0; t < n; ++t)
       for (std::uint32_t p : t_[t]) faces[at[p]++] = std::uint32_t(t);
   }
+  std::vector<Vec3> dirs;
   for (std::size_t p = 0; p < v_.size(); ++p) {
     if (vertOpen_[p] || concave[p] || edgeCount[p] < 3) continue;
     // Spherical polygon of the interior directions: area = sum of its angles
@@ -355,7 +404,7 @@ void MeshShape::buildFeatureTables() const {
     if (!(omega > 0.0 && omega < 2 * kPi)) continue;
     const double apex = std::acos(std::clamp(1.0 - omega / (2 * kPi), -1.0, 1.0));
     if (apex > 85 * kDeg) continue;  // nearly flat: the face table
-    std::vector<Vec3> dirs;
+    dirs.clear();
     for (std::uint32_t f = facesStart[p]; f < facesStart[p + 1]; ++f) {
       const int t = int(faces[f]);
       bool seen = false;
@@ -367,11 +416,9 @@ void MeshShape::buildFeatureTables() const {
                            std::abs(glm::dot(dirs[0], dirs[2])) < 1e-9;
     vertApex[p] = boxCorner ? 0.0 : apex;
   }
-  faceN_.assign(faceN.begin(), faceN.end());
 
-  // The paper model's entity classes.
-  classes_.clear();
-  if (analysis_.solid) {
+  // The classes.
+  {
     classes_.push_back({EntityKind::SolidFace, 0.0});
     std::map<std::pair<int, long>, int> index;  // (kind, bin) -> class
     auto classFor = [&](EntityKind kind, double param, long bin) {
@@ -393,8 +440,6 @@ void MeshShape::buildFeatureTables() const {
       const long bin = b == 0.0 ? -1 : std::max(1L, std::lround(b / (5 * kDeg)));
       vertClass_[v] = classFor(EntityKind::SolidVertex, bin < 0 ? 0.0 : bin * 5 * kDeg, bin);
     }
-  } else {
-    classes_.push_back({EntityKind::PlateFace, thickness_});
   }
 }
 
@@ -420,7 +465,7 @@ bool MeshShape::inside(const Vec3& p, const TriangleBvh::Hit& h) const {
 }
 
 EntityHit MeshShape::entityOf(const Vec3& p, const TriangleBvh::Hit& h) const {
-  ensureFeatures();
+  ensureClasses();
   const double d = std::sqrt(h.dist2);
   if (!analysis_.solid) return {0, d - 0.5 * thickness_};
   if (inside(p, h)) return {0, -d};

@@ -180,7 +180,9 @@ class MeshBandWriter final : public ObjectWriter {
     P_.reach = reachOf(P_.g, c.region, P_.box, double(P_.rb) * P_.u);
     // The band's signs read the feature tables: built beside the binning. (The
     // BVH is built only if a row needs a winding number.)
-    if (!P_.reach.empty()) tbb::parallel_invoke([&] { bin(); }, [&] { mesh.prepareFeatures(); });
+    if (!P_.reach.empty())
+      tbb::parallel_invoke([&] { bin(); },
+                           [&] { mesh.prepareFeatures(P_.rule == NarrowBandRule::EntityTables); });
   }
 
   // The narrow band writes its own slabs; the tiled pass knows bricks only.

@@ -86,7 +86,7 @@ class MeshShape final : public ShapeImpl<MeshShape> {
 
   Aabb bounds() const override;
   std::vector<EntityClass> entityClasses() const override {
-    ensureFeatures();
+    ensureClasses();
     return classes_;
   }
   /// Outside / Inside when the ball does not reach the surface; Plane when
@@ -107,9 +107,12 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   /// inside-ness is the winding number's and not a polyhedron's.
   bool boundaryTriangles(TriangleList& out) const override;
 
-  /// Builds the feature tables (signs, entities) now rather than on the first
-  /// query; bvh() builds the BVH.
-  void prepareFeatures() const { ensureFeatures(); }
+  /// Builds the sign tables now rather than on the first query (and with
+  /// `entities`, the paper model's entity classes too); bvh() builds the BVH.
+  void prepareFeatures(bool entities = false) const {
+    ensureFeatures();
+    if (entities) ensureClasses();
+  }
 
   // For the narrow-band voxelizer (mesh_voxelizer.cpp) and tests.
   using Tri = TriangleBvh::Tri;
@@ -134,9 +137,16 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   void ensureFeatures() const {
     if (!featuresReady_.load(std::memory_order_acquire)) buildFeatures();
   }
+  void ensureClasses() const {
+    if (!classesReady_.load(std::memory_order_acquire)) buildClasses();
+  }
   void buildBvh() const;       // once (bvh_)
-  void buildFeatures() const;  // once (the tables below and classes_)
+  void buildFeatures() const;  // once (the sign tables below)
+  void buildClasses() const;   // once (edgeClass_, vertClass_, classes_), after the features
   void buildFeatureTables() const;
+  void buildEntityClasses() const;
+  std::vector<Vec3> faceNormals() const;
+  static std::vector<std::uint32_t> edgeRuns(const std::vector<HalfEdge>& e);
 
   std::vector<Vec3> v_;
   std::vector<Tri> t_;
@@ -144,8 +154,8 @@ class MeshShape final : public ShapeImpl<MeshShape> {
   MeshAnalysis analysis_;
   Aabb bounds_;  // of the kept triangles
   // Built on first use (mutable: a query builds them, under their locks).
-  mutable std::mutex bvhLock_, featuresLock_;
-  mutable std::atomic<bool> bvhReady_{false}, featuresReady_{false};
+  mutable std::mutex bvhLock_, featuresLock_, classesLock_;
+  mutable std::atomic<bool> bvhReady_{false}, featuresReady_{false}, classesReady_{false};
   mutable TriangleBvh bvh_;
   mutable std::vector<HalfEdge> edges_;   // of t_, in edge order, until the features are built
   mutable std::vector<glm::vec3> faceN_;  // unit normals (the sign's; planes use doubles)

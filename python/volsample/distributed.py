@@ -454,12 +454,15 @@ def voxelize_files(paths, out_dir, *, res=None, spacing=None, client=None, suffi
     ]
     try:
         _wait(futures, progress, timeout, "voxelize_files")
-        results = []
-        for f, i in zip(futures, inputs):
-            try:
-                results.append(f.result())
-            except Exception as e:  # the task itself died (a worker lost, a crash)
-                results.append({"ok": False, "error": f"{i}: {type(e).__name__}: {e}"})
+        try:  # all results in one round trip (one per future took 0.25 s for 200 files)
+            results = client.gather(futures)
+        except Exception:  # some task itself died (a worker lost, a crash): file by file
+            results = []
+            for f, i in zip(futures, inputs):
+                try:
+                    results.append(f.result())
+                except Exception as e:
+                    results.append({"ok": False, "error": f"{i}: {type(e).__name__}: {e}"})
     except BaseException:
         client.cancel(futures)
         raise

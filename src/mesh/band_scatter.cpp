@@ -76,6 +76,40 @@ struct Sse {
   static M both(M a, M b) { return _mm_and_ps(a, b); }
   static V select(M m, V a, V b) { return _mm_or_ps(_mm_and_ps(m, a.v), _mm_andnot_ps(m, b.v)); }
 };
+
+// Eight rows as two SSE halves in lockstep: the row setup is a chain of
+// divisions and a square root, and two independent chains hide each other's
+// latency (a triangle a few voxels across reaches about seven rows).
+struct F8 {
+  F4 lo, hi;
+  F8() = default;
+  F8(F4 a, F4 b) : lo(a), hi(b) {}
+  F8(F x) : lo(x), hi(x) {}  // NOLINT
+};
+inline F8 operator+(F8 a, F8 b) { return {a.lo + b.lo, a.hi + b.hi}; }
+inline F8 operator-(F8 a, F8 b) { return {a.lo - b.lo, a.hi - b.hi}; }
+inline F8 operator*(F8 a, F8 b) { return {a.lo * b.lo, a.hi * b.hi}; }
+inline F8 operator/(F8 a, F8 b) { return {a.lo / b.lo, a.hi / b.hi}; }
+struct M8 {
+  __m128 lo, hi;
+};
+
+struct Sse8 {
+  using V = F8;
+  using M = M8;
+  static V splat(F x) { return x; }
+  static V min(V a, V b) { return {Sse::min(a.lo, b.lo), Sse::min(a.hi, b.hi)}; }
+  static V max(V a, V b) { return {Sse::max(a.lo, b.lo), Sse::max(a.hi, b.hi)}; }
+  static V clamp01(V a) { return {Sse::clamp01(a.lo), Sse::clamp01(a.hi)}; }
+  static V sqrt(V a) { return {Sse::sqrt(a.lo), Sse::sqrt(a.hi)}; }
+  static V abs(V a) { return {Sse::abs(a.lo), Sse::abs(a.hi)}; }
+  static M gt(V a, V b) { return {Sse::gt(a.lo, b.lo), Sse::gt(a.hi, b.hi)}; }
+  static M notGe(V a, V b) { return {Sse::notGe(a.lo, b.lo), Sse::notGe(a.hi, b.hi)}; }
+  static M both(M a, M b) { return {Sse::both(a.lo, b.lo), Sse::both(a.hi, b.hi)}; }
+  static V select(M m, V a, V b) {
+    return {Sse::select(m.lo, a.lo, b.lo), Sse::select(m.hi, a.hi, b.hi)};
+  }
+};
 #endif
 
 // One row's (or four rows') terms: whether it is within reach, its x range
@@ -127,8 +161,9 @@ RowTerms<L> rowTerms(const TriangleSetup& S, typename L::V y, F z, F rb, F sx) {
     r.reached = L::both(r.reached, L::notGe(L::abs(s0), rb));
   }
   r.s0 = s0;
-  r.qlo = xlo / sx;
-  r.qhi = xhi / sx;
+  // x / 1 is x exactly: the common isotropic grid skips the divisions.
+  r.qlo = sx == 1.0f ? xlo : xlo / sx;
+  r.qhi = sx == 1.0f ? xhi : xhi / sx;
   for (int q = 0; q < 3; ++q) {
     const V wy = y - S.v[q][1];
     const F wz = z - S.v[q][2];
@@ -234,8 +269,11 @@ std::int64_t scanRowSse(const VoxelTerms& K, const RowVectors& R, int t, std::in
 
 // Lane L of every row vector, broadcast.
 template <int L>
-RowVectors laneOf(const RowTerms<Sse>& r) {
-  auto b = [](const F4& v) { return _mm_shuffle_ps(v.v, v.v, _MM_SHUFFLE(L, L, L, L)); };
+RowVectors laneOf(const RowTerms<Sse8>& r) {
+  auto b = [](const F8& v) {
+    const __m128 h = L < 4 ? v.lo.v : v.hi.v;
+    return _mm_shuffle_ps(h, h, _MM_SHUFFLE(L % 4, L % 4, L % 4, L % 4));
+  };
   RowVectors out;
   out.s0 = b(r.s0);
   for (int q = 0; q < 3; ++q)
@@ -297,9 +335,10 @@ void scatterTriangle(const BandPass& P, const TriangleSetup& S, int t, std::int6
   // true distance as a candidate, never a band voxel's minimum, so the band
   // does not depend on where the range was clipped), then the chunks touched.
   // `scan(i0, i1, rowD, rowT)` does the voxels.
-  auto row = [&](std::int64_t j, F qlo, F qhi, auto&& scan) {
-    const std::int64_t i0 = std::max<std::int64_t>(X0, ceilIndexOf(qlo));
-    std::int64_t i1 = std::min<std::int64_t>(X1 - 1, floorIndexOf(qhi));
+  // `lo` and `hi` are the ceiling and floor of the row's trimmed x range.
+  auto row = [&](std::int64_t j, std::int64_t lo, std::int64_t hi, auto&& scan) {
+    const std::int64_t i0 = std::max<std::int64_t>(X0, lo);
+    std::int64_t i1 = std::min<std::int64_t>(X1 - 1, hi);
     if (i0 > i1) return;
     i1 = std::min<std::int64_t>(X1 - 1, i0 + ((i1 - i0) / 4) * 4 + 3);
     scan(i0, i1, d2 + (j - Y0) * W, tri + (j - Y0) * W);
@@ -309,35 +348,58 @@ void scatterTriangle(const BandPass& P, const TriangleSetup& S, int t, std::int6
   };
   std::int64_t j = S.j0;
 #if defined(__SSE2__)
-  // Four rows at a time: the lanes are rows j .. j + 3.
+  // Eight rows at a time: the lanes are rows j .. j + 7.
   const VoxelTerms K(S);
-  for (; j <= S.j1; j += 4) {
-    alignas(16) F ys[4], qlo[4], qhi[4];
-    for (int l = 0; l < 4; ++l) ys[l] = F(j + l) * sy;
-    const RowTerms<Sse> r = rowTerms<Sse>(S, F4(_mm_load_ps(ys)), z, rb, sx);
-    int reached = _mm_movemask_ps(r.reached);
-    if (S.j1 - j < 3) reached &= (1 << (S.j1 - j + 1)) - 1;
+  for (; j <= S.j1; j += 8) {
+    alignas(16) F ys[8], qlo[8], qhi[8];
+    for (int l = 0; l < 8; ++l) ys[l] = F(j + l) * sy;
+    const RowTerms<Sse8> r = rowTerms<Sse8>(S, F8(_mm_load_ps(ys), _mm_load_ps(ys + 4)), z, rb, sx);
+    int reached = _mm_movemask_ps(r.reached.lo) | _mm_movemask_ps(r.reached.hi) << 4;
+    if (S.j1 - j < 7) reached &= (1 << (S.j1 - j + 1)) - 1;
     if (reached == 0) continue;
-    _mm_store_ps(qlo, r.qlo.v);
-    _mm_store_ps(qhi, r.qhi.v);
+    // Ceiling and floor as ceilIndexOf / floorIndexOf take them, four
+    // lanes at a time; a lane of 1e9 or more (or NaN) takes the scalar path.
+    alignas(16) std::int32_t lo[8], hi[8];
+    int moderate = 0;
+    for (int h = 0; h < 2; ++h) {
+      const __m128 ql = h == 0 ? r.qlo.lo.v : r.qlo.hi.v, qh = h == 0 ? r.qhi.lo.v : r.qhi.hi.v;
+      _mm_store_ps(qlo + 4 * h, ql);
+      _mm_store_ps(qhi + 4 * h, qh);
+      const __m128 limit = _mm_set1_ps(1e9f);
+      moderate |= _mm_movemask_ps(_mm_and_ps(_mm_cmplt_ps(Sse::abs(ql).v, limit),
+                                             _mm_cmplt_ps(Sse::abs(qh).v, limit)))
+                  << (4 * h);
+      const __m128i tl = _mm_cvttps_epi32(ql), th = _mm_cvttps_epi32(qh);
+      // Truncation, then one step: up where it fell below, down where above.
+      _mm_store_si128(reinterpret_cast<__m128i*>(lo + 4 * h),
+                      _mm_sub_epi32(tl, _mm_castps_si128(_mm_cmplt_ps(_mm_cvtepi32_ps(tl), ql))));
+      _mm_store_si128(reinterpret_cast<__m128i*>(hi + 4 * h),
+                      _mm_add_epi32(th, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(th), qh))));
+    }
     auto lane = [&]<int L>() {
       if (!(reached >> L & 1)) return;
-      row(j + L, qlo[L], qhi[L], [&](std::int64_t i0, std::int64_t i1, float* rowD, int* rowT) {
-        const RowVectors R = laneOf<L>(r);
-        const std::int64_t i = scanRowSse(K, R, t, i0, i1, X0, sx, rowD, rowT);
-        if (i > i1) return;
-        const RowConstants c{
-            _mm_cvtss_f32(R.s0),
-            {_mm_cvtss_f32(R.in0[0]), _mm_cvtss_f32(R.in0[1]), _mm_cvtss_f32(R.in0[2])},
-            {_mm_cvtss_f32(R.g0[0]), _mm_cvtss_f32(R.g0[1]), _mm_cvtss_f32(R.g0[2])},
-            {_mm_cvtss_f32(R.h0[0]), _mm_cvtss_f32(R.h0[1]), _mm_cvtss_f32(R.h0[2])}};
-        scanRowScalar(S, c, t, i, i1, X0, sx, rowD, rowT);
-      });
+      const bool fast = moderate >> L & 1;
+      row(j + L, fast ? lo[L] : ceilIndexOf(qlo[L]), fast ? hi[L] : floorIndexOf(qhi[L]),
+          [&](std::int64_t i0, std::int64_t i1, float* rowD, int* rowT) {
+            const RowVectors R = laneOf<L>(r);
+            const std::int64_t i = scanRowSse(K, R, t, i0, i1, X0, sx, rowD, rowT);
+            if (i > i1) return;
+            const RowConstants c{
+                _mm_cvtss_f32(R.s0),
+                {_mm_cvtss_f32(R.in0[0]), _mm_cvtss_f32(R.in0[1]), _mm_cvtss_f32(R.in0[2])},
+                {_mm_cvtss_f32(R.g0[0]), _mm_cvtss_f32(R.g0[1]), _mm_cvtss_f32(R.g0[2])},
+                {_mm_cvtss_f32(R.h0[0]), _mm_cvtss_f32(R.h0[1]), _mm_cvtss_f32(R.h0[2])}};
+            scanRowScalar(S, c, t, i, i1, X0, sx, rowD, rowT);
+          });
     };
     lane.template operator()<0>();
     lane.template operator()<1>();
     lane.template operator()<2>();
     lane.template operator()<3>();
+    lane.template operator()<4>();
+    lane.template operator()<5>();
+    lane.template operator()<6>();
+    lane.template operator()<7>();
   }
 #endif
   for (; j <= S.j1; ++j) {
@@ -348,9 +410,10 @@ void scatterTriangle(const BandPass& P, const TriangleSetup& S, int t, std::int6
                          {r.in0[0], r.in0[1], r.in0[2]},
                          {r.g0[0], r.g0[1], r.g0[2]},
                          {r.h0[0], r.h0[1], r.h0[2]}};
-    row(j, r.qlo, r.qhi, [&](std::int64_t i0, std::int64_t i1, float* rowD, int* rowT) {
-      scanRowScalar(S, c, t, i0, i1, X0, sx, rowD, rowT);
-    });
+    row(j, ceilIndexOf(r.qlo), floorIndexOf(r.qhi),
+        [&](std::int64_t i0, std::int64_t i1, float* rowD, int* rowT) {
+          scanRowScalar(S, c, t, i0, i1, X0, sx, rowD, rowT);
+        });
   }
 }
 

@@ -140,13 +140,25 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
   if (mode == MeshSolid::Auto && !analysis_.closed) {
     const TriangleBvh& tree = bvh();
     std::vector<double> w(t_.size()), area(t_.size());
+    // The centroids in the tree's leaf order, so that a packet of them is
+    // close together (TriangleBvh::windings).
     const std::vector<int>& order = tree.leafOrder();
-    tbb::parallel_for(std::size_t(0), t_.size(), [&](std::size_t i) {
-      const int t = order[i];
-      const Vec3 c = (v_[t_[t][0]] + v_[t_[t][1]] + v_[t_[t][2]]) / 3.0;
-      area[t] = 0.5 * glm::length(triNormal(v_, t_[t]));
-      w[t] = tree.winding(c, t) * area[t];
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, t_.size(), 256),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+          std::vector<Vec3> c(r.size());
+          std::vector<double> wind(r.size());
+          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const Tri& tri = t_[order[i]];
+            c[i - r.begin()] = (v_[tri[0]] + v_[tri[1]] + v_[tri[2]]) / 3.0;
+          }
+          tree.windings(c.data(), order.data() + r.begin(), r.size(), wind.data());
+          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const int t = order[i];
+            area[t] = 0.5 * glm::length(triNormal(v_, t_[t]));
+            w[t] = wind[i - r.begin()] * area[t];
+          }
+        });
     double sum = 0.0;
     for (std::size_t t = 0; t < t_.size(); ++t) sum += w[t];  // in order: deterministic
     analysis_.enclosure = sum / analysis_.area;

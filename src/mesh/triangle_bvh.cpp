@@ -5,6 +5,7 @@
 #include <oneapi/tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numeric>
 
@@ -180,6 +181,63 @@ TriangleBvh::Hit TriangleBvh::closest(const Vec3& p) const {
     }
   }
   return best;
+}
+
+void TriangleBvh::windings(const Vec3* points, const int* exclude, std::size_t n,
+                           double* out) const {
+  // Up to 16 points walk the tree together: a node is visited while it is
+  // near one of them, and each point adds what its own walk would add at that
+  // node, in the same depth-first order, so every sum is winding()'s bit for
+  // bit; the tree's nodes are read once per packet instead of once per point.
+  constexpr int kPacket = 16;
+  constexpr double kBeta = 2.0;
+  for (std::size_t start = 0; start < n; start += kPacket) {
+    const int m = int(std::min<std::size_t>(kPacket, n - start));
+    const Vec3* const p = points + start;
+    const int* const ex = exclude + start;
+    double omega[kPacket] = {};
+    if (!nodes_.empty()) {
+      struct Entry {
+        int node;
+        std::uint32_t lanes;
+      };
+      Entry stack[64];
+      int top = 0;
+      stack[top++] = {0, (1u << m) - 1};
+      while (top > 0) {
+        const Entry at = stack[--top];
+        const Node& nd = nodes_[at.node];
+        const Vec3 c(nd.centre[0], nd.centre[1], nd.centre[2]);
+        const Vec3 moment(nd.moment[0], nd.moment[1], nd.moment[2]);
+        const double far2 = kBeta * kBeta * double(nd.radius) * double(nd.radius);
+        std::uint32_t near = 0;
+        for (std::uint32_t bits = at.lanes; bits != 0; bits &= bits - 1) {
+          const int l = std::countr_zero(bits);
+          const Vec3 d = c - p[l];
+          const double r2 = glm::dot(d, d);
+          if (r2 > far2)
+            omega[l] += glm::dot(moment, d) / (r2 * std::sqrt(r2));
+          else
+            near |= 1u << l;
+        }
+        if (near == 0) continue;
+        if (nd.count > 0) {
+          for (std::uint32_t bits = near; bits != 0; bits &= bits - 1) {
+            const int l = std::countr_zero(bits);
+            for (int i = nd.first; i < nd.first + nd.count; ++i) {
+              if (order_[i] == ex[l]) continue;
+              const Tri& t = (*t_)[order_[i]];
+              omega[l] += solidAngle(p[l], (*v_)[t[0]], (*v_)[t[1]], (*v_)[t[2]]);
+            }
+          }
+        } else {
+          stack[top++] = {nd.left, near};
+          stack[top++] = {nd.left + 1, near};
+        }
+      }
+    }
+    for (int l = 0; l < m; ++l) out[start + l] = omega[l] / (4.0 * kPi);
+  }
 }
 
 double TriangleBvh::winding(const Vec3& p, int exclude) const {

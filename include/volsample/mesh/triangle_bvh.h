@@ -52,6 +52,10 @@ class TriangleBvh {
   /// Fast generalized winding number (beta = 2). `exclude` (a triangle index,
   /// or -1) is left out of the sum; p must then lie on that triangle.
   double winding(const Vec3& p, int exclude = -1) const;
+  /// winding(points[i], exclude[i]) for i < n into out[i], the same values;
+  /// faster for many points when neighbours in the list are neighbours in
+  /// space (leafOrder()): a packet of points walks the tree once.
+  void windings(const Vec3* points, const int* exclude, std::size_t n, double* out) const;
 
   /// Calls f(triangle) for every triangle whose bounding box meets the ball.
   template <class F>

@@ -322,9 +322,13 @@ TriangleSetup setupTriangle(const BandPass& P, const glm::vec3& A, const glm::ve
   return S;
 }
 
-void scatterTriangle(const BandPass& P, const TriangleSetup& S, int t, std::int64_t k,
-                     SliceBuffers& buf) {
-  if (S.skip) return;
+namespace {
+
+// kVector: rows eight at a time and voxels four at a time (SSE2); else one
+// by one, the reference the vector path equals.
+template <bool kVector>
+void scatterRows(const BandPass& P, const TriangleSetup& S, int t, std::int64_t k,
+                 SliceBuffers& buf) {
   const std::int64_t X0 = P.reach.lo[0], X1 = P.reach.hi[0], Y0 = P.reach.lo[1], W = X1 - X0;
   const F rb = P.rb, sx = F(P.scale.x), sy = F(P.scale.y);
   const F z = F(k) * F(P.scale.z);
@@ -334,8 +338,8 @@ void scatterTriangle(const BandPass& P, const TriangleSetup& S, int t, std::int6
   // row allows (a voxel beyond the trimmed range just gets this triangle's
   // true distance as a candidate, never a band voxel's minimum, so the band
   // does not depend on where the range was clipped), then the chunks touched.
+  // `lo` and `hi` are the ceiling and floor of the row's trimmed x range;
   // `scan(i0, i1, rowD, rowT)` does the voxels.
-  // `lo` and `hi` are the ceiling and floor of the row's trimmed x range.
   auto row = [&](std::int64_t j, std::int64_t lo, std::int64_t hi, auto&& scan) {
     const std::int64_t i0 = std::max<std::int64_t>(X0, lo);
     std::int64_t i1 = std::min<std::int64_t>(X1 - 1, hi);
@@ -348,58 +352,61 @@ void scatterTriangle(const BandPass& P, const TriangleSetup& S, int t, std::int6
   };
   std::int64_t j = S.j0;
 #if defined(__SSE2__)
-  // Eight rows at a time: the lanes are rows j .. j + 7.
-  const VoxelTerms K(S);
-  for (; j <= S.j1; j += 8) {
-    alignas(16) F ys[8], qlo[8], qhi[8];
-    for (int l = 0; l < 8; ++l) ys[l] = F(j + l) * sy;
-    const RowTerms<Sse8> r = rowTerms<Sse8>(S, F8(_mm_load_ps(ys), _mm_load_ps(ys + 4)), z, rb, sx);
-    int reached = _mm_movemask_ps(r.reached.lo) | _mm_movemask_ps(r.reached.hi) << 4;
-    if (S.j1 - j < 7) reached &= (1 << (S.j1 - j + 1)) - 1;
-    if (reached == 0) continue;
-    // Ceiling and floor as ceilIndexOf / floorIndexOf take them, four
-    // lanes at a time; a lane of 1e9 or more (or NaN) takes the scalar path.
-    alignas(16) std::int32_t lo[8], hi[8];
-    int moderate = 0;
-    for (int h = 0; h < 2; ++h) {
-      const __m128 ql = h == 0 ? r.qlo.lo.v : r.qlo.hi.v, qh = h == 0 ? r.qhi.lo.v : r.qhi.hi.v;
-      _mm_store_ps(qlo + 4 * h, ql);
-      _mm_store_ps(qhi + 4 * h, qh);
-      const __m128 limit = _mm_set1_ps(1e9f);
-      moderate |= _mm_movemask_ps(_mm_and_ps(_mm_cmplt_ps(Sse::abs(ql).v, limit),
-                                             _mm_cmplt_ps(Sse::abs(qh).v, limit)))
-                  << (4 * h);
-      const __m128i tl = _mm_cvttps_epi32(ql), th = _mm_cvttps_epi32(qh);
-      // Truncation, then one step: up where it fell below, down where above.
-      _mm_store_si128(reinterpret_cast<__m128i*>(lo + 4 * h),
-                      _mm_sub_epi32(tl, _mm_castps_si128(_mm_cmplt_ps(_mm_cvtepi32_ps(tl), ql))));
-      _mm_store_si128(reinterpret_cast<__m128i*>(hi + 4 * h),
-                      _mm_add_epi32(th, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(th), qh))));
+  if constexpr (kVector) {
+    // Eight rows at a time: the lanes are rows j .. j + 7.
+    const VoxelTerms K(S);
+    for (; j <= S.j1; j += 8) {
+      alignas(16) F ys[8], qlo[8], qhi[8];
+      for (int l = 0; l < 8; ++l) ys[l] = F(j + l) * sy;
+      const RowTerms<Sse8> r =
+          rowTerms<Sse8>(S, F8(_mm_load_ps(ys), _mm_load_ps(ys + 4)), z, rb, sx);
+      int reached = _mm_movemask_ps(r.reached.lo) | _mm_movemask_ps(r.reached.hi) << 4;
+      if (S.j1 - j < 7) reached &= (1 << (S.j1 - j + 1)) - 1;
+      if (reached == 0) continue;
+      // Ceiling and floor as ceilIndexOf / floorIndexOf take them, four
+      // lanes at a time; a lane of 1e9 or more (or NaN) takes the scalar path.
+      alignas(16) std::int32_t lo[8], hi[8];
+      int moderate = 0;
+      for (int h = 0; h < 2; ++h) {
+        const __m128 ql = h == 0 ? r.qlo.lo.v : r.qlo.hi.v, qh = h == 0 ? r.qhi.lo.v : r.qhi.hi.v;
+        _mm_store_ps(qlo + 4 * h, ql);
+        _mm_store_ps(qhi + 4 * h, qh);
+        const __m128 limit = _mm_set1_ps(1e9f);
+        moderate |= _mm_movemask_ps(_mm_and_ps(_mm_cmplt_ps(Sse::abs(ql).v, limit),
+                                               _mm_cmplt_ps(Sse::abs(qh).v, limit)))
+                    << (4 * h);
+        const __m128i tl = _mm_cvttps_epi32(ql), th = _mm_cvttps_epi32(qh);
+        // Truncation, then one step: up where it fell below, down where above.
+        _mm_store_si128(reinterpret_cast<__m128i*>(lo + 4 * h),
+                        _mm_sub_epi32(tl, _mm_castps_si128(_mm_cmplt_ps(_mm_cvtepi32_ps(tl), ql))));
+        _mm_store_si128(reinterpret_cast<__m128i*>(hi + 4 * h),
+                        _mm_add_epi32(th, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(th), qh))));
+      }
+      auto lane = [&]<int L>() {
+        if (!(reached >> L & 1)) return;
+        const bool fast = moderate >> L & 1;
+        row(j + L, fast ? lo[L] : ceilIndexOf(qlo[L]), fast ? hi[L] : floorIndexOf(qhi[L]),
+            [&](std::int64_t i0, std::int64_t i1, float* rowD, int* rowT) {
+              const RowVectors R = laneOf<L>(r);
+              const std::int64_t i = scanRowSse(K, R, t, i0, i1, X0, sx, rowD, rowT);
+              if (i > i1) return;
+              const RowConstants c{
+                  _mm_cvtss_f32(R.s0),
+                  {_mm_cvtss_f32(R.in0[0]), _mm_cvtss_f32(R.in0[1]), _mm_cvtss_f32(R.in0[2])},
+                  {_mm_cvtss_f32(R.g0[0]), _mm_cvtss_f32(R.g0[1]), _mm_cvtss_f32(R.g0[2])},
+                  {_mm_cvtss_f32(R.h0[0]), _mm_cvtss_f32(R.h0[1]), _mm_cvtss_f32(R.h0[2])}};
+              scanRowScalar(S, c, t, i, i1, X0, sx, rowD, rowT);
+            });
+      };
+      lane.template operator()<0>();
+      lane.template operator()<1>();
+      lane.template operator()<2>();
+      lane.template operator()<3>();
+      lane.template operator()<4>();
+      lane.template operator()<5>();
+      lane.template operator()<6>();
+      lane.template operator()<7>();
     }
-    auto lane = [&]<int L>() {
-      if (!(reached >> L & 1)) return;
-      const bool fast = moderate >> L & 1;
-      row(j + L, fast ? lo[L] : ceilIndexOf(qlo[L]), fast ? hi[L] : floorIndexOf(qhi[L]),
-          [&](std::int64_t i0, std::int64_t i1, float* rowD, int* rowT) {
-            const RowVectors R = laneOf<L>(r);
-            const std::int64_t i = scanRowSse(K, R, t, i0, i1, X0, sx, rowD, rowT);
-            if (i > i1) return;
-            const RowConstants c{
-                _mm_cvtss_f32(R.s0),
-                {_mm_cvtss_f32(R.in0[0]), _mm_cvtss_f32(R.in0[1]), _mm_cvtss_f32(R.in0[2])},
-                {_mm_cvtss_f32(R.g0[0]), _mm_cvtss_f32(R.g0[1]), _mm_cvtss_f32(R.g0[2])},
-                {_mm_cvtss_f32(R.h0[0]), _mm_cvtss_f32(R.h0[1]), _mm_cvtss_f32(R.h0[2])}};
-            scanRowScalar(S, c, t, i, i1, X0, sx, rowD, rowT);
-          });
-    };
-    lane.template operator()<0>();
-    lane.template operator()<1>();
-    lane.template operator()<2>();
-    lane.template operator()<3>();
-    lane.template operator()<4>();
-    lane.template operator()<5>();
-    lane.template operator()<6>();
-    lane.template operator()<7>();
   }
 #endif
   for (; j <= S.j1; ++j) {
@@ -415,6 +422,18 @@ void scatterTriangle(const BandPass& P, const TriangleSetup& S, int t, std::int6
           scanRowScalar(S, c, t, i0, i1, X0, sx, rowD, rowT);
         });
   }
+}
+
+}  // namespace
+
+void scatterTriangle(const BandPass& P, const TriangleSetup& S, int t, std::int64_t k,
+                     SliceBuffers& buf) {
+  if (!S.skip) scatterRows<true>(P, S, t, k, buf);
+}
+
+void scatterTriangleOneByOne(const BandPass& P, const TriangleSetup& S, int t, std::int64_t k,
+                             SliceBuffers& buf) {
+  if (!S.skip) scatterRows<false>(P, S, t, k, buf);
 }
 
 }  // namespace vs::mesh_detail

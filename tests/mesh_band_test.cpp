@@ -4,6 +4,7 @@
 // are promised bit-identical whatever path a build or a CPU takes.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -64,21 +65,30 @@ TEST(MeshBand, VectorScatterEqualsTheOneByOnePathBitForBit) {
     P.scale = scale;
     P.rb = 3.0f;
     P.reach = IndexBox{{-2, 1, 0}, {41, 37, 40}};
-    SliceBuffers a = buffersFor(P.reach), b = buffersFor(P.reach);
+    // The baseline kernel, the AVX2 one where the CPU has it, and the
+    // one-by-one path, on the same slices.
+    SliceBuffers sse = buffersFor(P.reach), avx = buffersFor(P.reach), one = buffersFor(P.reach);
     std::size_t written = 0;
+    bool avx2 = true;
     for (int k = 0; k < 40; k += 3) {
       for (std::size_t t = 0; t < zoo.size(); ++t) {
         const auto S = mesh_detail::setupTriangle(P, zoo[t][0], zoo[t][1], zoo[t][2]);
-        mesh_detail::scatterTriangle(P, S, int(t), k, a);
-        mesh_detail::scatterTriangleOneByOne(P, S, int(t), k, b);
+        mesh_detail::scatterTriangleSse2(P, S, int(t), k, sse);
+        avx2 = mesh_detail::scatterTriangleAvx2(P, S, int(t), k, avx) && avx2;
+        mesh_detail::scatterTriangleOneByOne(P, S, int(t), k, one);
       }
-      ASSERT_EQ(0, std::memcmp(a.d2.data(), b.d2.data(), a.d2.size() * sizeof(float))) << k;
-      ASSERT_EQ(a.tri, b.tri) << k;
-      ASSERT_EQ(a.touched, b.touched) << k;
-      for (float d : a.d2) written += d < P.rb * P.rb;
-      a = buffersFor(P.reach), b = buffersFor(P.reach);
+      for (const SliceBuffers* v : {&sse, &avx}) {
+        if (v == &avx && !avx2) continue;
+        SCOPED_TRACE(v == &sse ? "sse2" : "avx2");
+        ASSERT_EQ(0, std::memcmp(v->d2.data(), one.d2.data(), one.d2.size() * sizeof(float))) << k;
+        ASSERT_EQ(v->tri, one.tri) << k;
+        ASSERT_EQ(v->touched, one.touched) << k;
+      }
+      for (float d : one.d2) written += d < P.rb * P.rb;
+      sse = buffersFor(P.reach), avx = buffersFor(P.reach), one = buffersFor(P.reach);
     }
     EXPECT_GT(written, 10000u);  // the zoo reached the band
+    if (!avx2) std::printf("[ note     ] no AVX2 here: its kernel was not compared\n");
   }
 }
 

@@ -94,6 +94,12 @@ struct SliceBuffers {
 // Step 2 for triangle t (set up as S) on slice k.
 void scatterTriangle(const BandPass& P, const TriangleSetup& S, int t, std::int64_t k,
                      SliceBuffers& buf);
+// The kernels it chooses between: AVX2 (false, doing nothing, where the CPU
+// or the compiler has none) and the baseline SSE2 one.
+bool scatterTriangleAvx2(const BandPass& P, const TriangleSetup& S, int t, std::int64_t k,
+                         SliceBuffers& buf);
+void scatterTriangleSse2(const BandPass& P, const TriangleSetup& S, int t, std::int64_t k,
+                         SliceBuffers& buf);
 // The same, one row and one voxel at a time: what the vector path computes,
 // lane for lane (the path of builds without SSE2; the tests compare them).
 void scatterTriangleOneByOne(const BandPass& P, const TriangleSetup& S, int t, std::int64_t k,

@@ -24,6 +24,9 @@ using mesh_detail::kChunk;
 using mesh_detail::kGroup;
 using mesh_detail::SliceBuffers;
 
+// The most triangle setups a thread keeps for one bin of slices (about 24 MB).
+constexpr std::uint32_t kMaxCachedSetups = 1u << 17;
+
 // Steps 3 and 4 for row j of slice k, over the reach's x range. line[i - lx]
 // is the output voxel (i, j, k). `prevSide` is the side (1 inside) of voxel
 // (X0, j - 1, k) when that row was just done (else -1); the function returns
@@ -278,21 +281,31 @@ class MeshBandWriter final : public ObjectWriter {
           for (std::int64_t k = r.begin(); k != r.end(); ++k) {
             // 2. Scatter the slice's triangles.
             // The bin's triangle setups serve each of its slices this
-            // thread takes.
+            // thread takes; a bin too large to keep them (a huge mesh on a
+            // coarse grid) sets each triangle up per slice instead.
             const std::int64_t q = k / kGroup - groupBase_;
-            if (buf.setupBin != q) {
-              buf.setups.resize(start_[q + 1] - start_[q]);
-              for (std::uint32_t at = start_[q]; at < start_[q + 1]; ++at) {
+            const std::uint32_t first = start_[q], last = start_[q + 1];
+            const bool cached = last - first <= kMaxCachedSetups;
+            if (cached && buf.setupBin != q) {
+              buf.setups.resize(last - first);
+              for (std::uint32_t at = first; at < last; ++at) {
                 const auto& t = Tr[bins_[at]];
-                buf.setups[at - start_[q]] =
+                buf.setups[at - first] =
                     mesh_detail::setupTriangle(P_, L_[t[0]], L_[t[1]], L_[t[2]]);
               }
               buf.setupBin = q;
             }
-            for (std::uint32_t at = start_[q]; at < start_[q + 1]; ++at) {
+            for (std::uint32_t at = first; at < last; ++at) {
               const std::uint32_t ti = bins_[at];
               if (k < slices_[ti][0] || k > slices_[ti][1]) continue;
-              mesh_detail::scatterTriangle(P_, buf.setups[at - start_[q]], int(ti), k, buf);
+              if (cached) {
+                mesh_detail::scatterTriangle(P_, buf.setups[at - first], int(ti), k, buf);
+              } else {
+                const auto& t = Tr[ti];
+                mesh_detail::scatterTriangle(
+                    P_, mesh_detail::setupTriangle(P_, L_[t[0]], L_[t[1]], L_[t[2]]), int(ti), k,
+                    buf);
+              }
             }
             // 3, 4. The band voxels and the interior, row by row (a slab spans
             // the region's x and y range, so it holds every row of the reach);

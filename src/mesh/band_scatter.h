@@ -9,10 +9,12 @@
 //     yz projection, the row range), built once per triangle and bin of
 //     slices and reused by each slice the triangle reaches;
 //   * the row setup: which voxels of a row are within reach (the triangle
-//     seen along x and the slab |n . (p - a)| < rb), computed four rows at a
-//     time;
+//     seen along x and the slab |n . (p - a)| < rb), computed eight rows at
+//     a time;
 //   * the voxel loop: the branch-free point-triangle distance, four voxels
-//     at a time.
+//     at a time (eight with AVX2).
+// Both are written once (band_scatter_lanes.h) on a register type's
+// overloaded operations, for each kernel's registers.
 // Every quantity is computed by the same operations in the same order as a
 // scalar evaluation would (IEEE add, multiply, divide and sqrt are exact per
 // lane, and minima and maxima take their operands in std::min's order), so

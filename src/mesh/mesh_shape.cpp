@@ -91,6 +91,28 @@ std::uint32_t opposite(const Tri& b, std::uint32_t lo, std::uint32_t hi) {
 
 constexpr double kDeg = kPi / 180.0;
 
+// Each triangle's winding number of the others at its centroid: the
+// centroids in the tree's leaf order, so that a packet of them is close
+// together (TriangleBvh::windings).
+std::vector<double> centroidWindings(const TriangleBvh& tree, const std::vector<Vec3>& v,
+                                     const std::vector<Tri>& tris) {
+  std::vector<double> w(tris.size());
+  const std::vector<int>& order = tree.leafOrder();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tris.size(), 256),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      std::vector<Vec3> c(r.size());
+                      std::vector<double> wind(r.size());
+                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        const Tri& t = tris[order[i]];
+                        c[i - r.begin()] = (v[t[0]] + v[t[1]] + v[t[2]]) / 3.0;
+                      }
+                      tree.windings(c.data(), order.data() + r.begin(), r.size(), wind.data());
+                      for (std::size_t i = r.begin(); i != r.end(); ++i)
+                        w[order[i]] = wind[i - r.begin()];
+                    });
+  return w;
+}
+
 // Meshes above this many triangles give their temporaries back (malloc_trim).
 constexpr std::size_t kTrimTriangles = 250'000;
 
@@ -107,16 +129,11 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
   // Internal faces (nested or overlapping shells): only possible with several
   // pieces or non-manifold edges, so a clean single shell skips this pass.
   if (analysis_.components > 1 || analysis_.nonManifoldEdges > 0) {
-    const TriangleBvh all(v_, tris);
-    std::vector<unsigned char> keep(tris.size());
-    tbb::parallel_for(std::size_t(0), tris.size(), [&](std::size_t t) {
-      const Vec3 c = (v_[tris[t][0]] + v_[tris[t][1]] + v_[tris[t][2]]) / 3.0;
-      const double w = all.winding(c, static_cast<int>(t));
-      keep[t] = w >= 0.0 && w < 1.0;  // one side w - 1/2 < 1/2, the other w + 1/2 >= 1/2
-    });
+    const std::vector<double> w = centroidWindings(TriangleBvh(v_, tris), v_, tris);
     std::vector<Tri> kept;
     for (std::size_t t = 0; t < tris.size(); ++t)
-      if (keep[t]) kept.push_back(tris[t]);
+      if (w[t] >= 0.0 && w[t] < 1.0)
+        kept.push_back(tris[t]);  // one side w - 1/2 < 1/2, the other w + 1/2 >= 1/2
     analysis_.internal = tris.size() - kept.size();
     if (kept.empty()) throw Error("every triangle is internal: the mesh bounds no solid");
     tris = std::move(kept);
@@ -138,29 +155,10 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSolid mode, double thickness)
   // closed surface, shrinks with the holes' solid angle, and is 0 for a flat
   // sheet; solid when it is at least 1/4.
   if (mode == MeshSolid::Auto && !analysis_.closed) {
-    const TriangleBvh& tree = bvh();
-    std::vector<double> w(t_.size()), area(t_.size());
-    // The centroids in the tree's leaf order, so that a packet of them is
-    // close together (TriangleBvh::windings).
-    const std::vector<int>& order = tree.leafOrder();
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, t_.size(), 256),
-        [&](const tbb::blocked_range<std::size_t>& r) {
-          std::vector<Vec3> c(r.size());
-          std::vector<double> wind(r.size());
-          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-            const Tri& tri = t_[order[i]];
-            c[i - r.begin()] = (v_[tri[0]] + v_[tri[1]] + v_[tri[2]]) / 3.0;
-          }
-          tree.windings(c.data(), order.data() + r.begin(), r.size(), wind.data());
-          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-            const int t = order[i];
-            area[t] = 0.5 * glm::length(triNormal(v_, t_[t]));
-            w[t] = wind[i - r.begin()] * area[t];
-          }
-        });
+    const std::vector<double> w = centroidWindings(bvh(), v_, t_);
     double sum = 0.0;
-    for (std::size_t t = 0; t < t_.size(); ++t) sum += w[t];  // in order: deterministic
+    for (std::size_t t = 0; t < t_.size(); ++t)  // in order: deterministic
+      sum += w[t] * (0.5 * glm::length(triNormal(v_, t_[t])));
     analysis_.enclosure = sum / analysis_.area;
   }
   analysis_.solid = mode == MeshSolid::Solid ||

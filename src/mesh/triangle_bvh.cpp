@@ -240,6 +240,10 @@ void TriangleBvh::windings(const Vec3* points, const int* exclude, std::size_t n
   }
 }
 
+// windings() for one point, kept apart: a packet's sums live in memory, one
+// point's in a register (a packet of one made an open bunny's command 5 %
+// slower). The two walks must stay the same operations in the same order
+// (tests/mesh_band_test.cpp compares them).
 double TriangleBvh::winding(const Vec3& p, int exclude) const {
   if (nodes_.empty()) return 0.0;
   constexpr double kBeta = 2.0;
